@@ -1,0 +1,51 @@
+//! # vengine-analytic
+//!
+//! The closed-form crank mechanism of an offset spark-ignition engine (thesis "Engine modelling
+//! for virtual mapping", Chapter 4, with the corrections listed in the project's errata),
+//! for any number of cylinders. Pure math: no rigid-body engine, no I/O.
+//!
+//! ## Conventions
+//! - SI units everywhere: m, m², m³, s, rad, rad/s, rad/s², Pa, N.
+//! - Crank arm angle ψ, measured from the cylinder axis, positive in the direction of rotation
+//!   (clockwise in the thesis' figures). Engine angle θ = 0 at TDC of cylinder 1 before its
+//!   expansion stroke; ψ = φ_TDC + θ (Eq. 4.7).
+//! - Frame: origin at the crank centre, `y` along the cylinder axis towards the head, `x`
+//!   across it; the crank pin is at (K·sin ψ, K·cos ψ), the piston pin on the line x = −O_t.
+//! - Total offset O_t = O_c + O_p (Eq. 4.1), either sign.
+//! - x_cyl is the piston's distance from TDC, positive towards BDC (Eq. 4.14).
+//!
+//! ## Example
+//! ```
+//! use vengine_analytic::{CrankGeometry, Engine, Mechanism, Strokes};
+//! let geometry = CrankGeometry {
+//!     crank_radius: 0.027, rod_length: 0.13, crank_offset: 0.0, pin_offset: -0.005,
+//!     bore: 0.072, compression_ratio: 10.0, rod_cg_from_big_end: 0.04,
+//! };
+//! let engine = Engine::from_firing_order(Mechanism::new(geometry)?, Strokes::Four, &[1, 3, 4, 2])?;
+//! let table = engine.cycle_table(1f64.to_radians(), 9000.0 * std::f64::consts::PI / 30.0, 0.0)?;
+//! assert_eq!(table.len(), 720);
+//! # Ok::<(), vengine_analytic::AnalyticError>(())
+//! ```
+#![deny(missing_docs)]
+
+mod engine;
+mod error;
+mod mechanism;
+
+pub use engine::{
+    cycle_angle, firing_interval, phases_from_firing_order, CycleTable, Engine, Strokes,
+};
+pub use error::AnalyticError;
+pub use mechanism::{
+    compression_ratio_equivalence, compression_ratio_equivalence_from_rate, CrankGeometry,
+    CylinderState, Mechanism,
+};
+
+/// Converts engine speed from rev/min to rad/s: ω = N·π/30.
+///
+/// ```
+/// assert!((vengine_analytic::rpm_to_rad_s(9000.0) - 942.4778).abs() < 1e-4);
+/// ```
+pub fn rpm_to_rad_s(rpm: f64) -> f64 {
+    rpm * std::f64::consts::PI / 30.0
+}
