@@ -1,0 +1,213 @@
+//! Shared test helpers: random geometries and a second-order forward-mode jet.
+#![allow(dead_code)]
+
+use proptest::prelude::*;
+use proptest::test_runner::FileFailurePersistence;
+use vengine_analytic::{CrankGeometry, Mechanism};
+
+/// Random valid geometry over the whole space the project claims: L/K 2.5–6, |O_t| ≤ 0.3 K,
+/// any bore, r 6–16, L_c anywhere on the rod.
+pub fn geometry() -> impl Strategy<Value = CrankGeometry> {
+    (
+        0.005f64..0.2,
+        2.5f64..6.0,
+        -0.3f64..0.3,
+        0.0f64..1.0,
+        0.01f64..1.0,
+        6.0f64..16.0,
+        0.0f64..=1.0,
+    )
+        .prop_map(|(k, l_over_k, offset_over_k, crank_share, bore, r, cg)| {
+            let l = k * l_over_k;
+            let offset = offset_over_k * k;
+            CrankGeometry {
+                crank_radius: k,
+                rod_length: l,
+                crank_offset: offset * crank_share,
+                pin_offset: offset * (1.0 - crank_share),
+                bore,
+                compression_ratio: r,
+                rod_cg_from_big_end: cg * l,
+            }
+        })
+}
+
+/// Random operating point: θ over several cycles either side of zero, ω up to ±15 000 rpm,
+/// α up to ±30 000 rad/s² (the thesis' Mercury marine example).
+pub fn operating_point() -> impl Strategy<Value = (f64, f64, f64)> {
+    (-30.0f64..30.0, -1600.0f64..1600.0, -30000.0f64..30000.0)
+}
+
+pub fn mechanism(g: CrankGeometry) -> Mechanism {
+    Mechanism::new(g).expect("strategy makes valid geometries")
+}
+
+/// Truncated Taylor jet (value, first, second derivative) with respect to time.
+///
+/// Seeding the crank angle with (ψ, ω, α) and pushing it through a *position* formula gives
+/// that quantity's velocity and acceleration by the chain rule alone, independent of the
+/// thesis' derived A, B, C expressions.
+#[derive(Debug, Clone, Copy)]
+pub struct Jet {
+    pub v: f64,
+    pub d1: f64,
+    pub d2: f64,
+}
+
+impl Jet {
+    pub fn constant(v: f64) -> Self {
+        Self { v, d1: 0.0, d2: 0.0 }
+    }
+    pub fn seed(v: f64, d1: f64, d2: f64) -> Self {
+        Self { v, d1, d2 }
+    }
+    pub fn sin(self) -> Self {
+        let (s, c) = self.v.sin_cos();
+        Self {
+            v: s,
+            d1: c * self.d1,
+            d2: c * self.d2 - s * self.d1 * self.d1,
+        }
+    }
+    pub fn cos(self) -> Self {
+        let (s, c) = self.v.sin_cos();
+        Self {
+            v: c,
+            d1: -s * self.d1,
+            d2: -s * self.d2 - c * self.d1 * self.d1,
+        }
+    }
+    pub fn sqrt(self) -> Self {
+        let g = self.v.sqrt();
+        Self {
+            v: g,
+            d1: self.d1 / (2.0 * g),
+            d2: self.d2 / (2.0 * g) - self.d1 * self.d1 / (4.0 * g * g * g),
+        }
+    }
+    pub fn asin(self) -> Self {
+        let w = 1.0 - self.v * self.v;
+        let r = w.sqrt();
+        Self {
+            v: self.v.asin(),
+            d1: self.d1 / r,
+            d2: self.d2 / r + self.v * self.d1 * self.d1 / (w * r),
+        }
+    }
+    pub fn scale(self, k: f64) -> Self {
+        Self {
+            v: self.v * k,
+            d1: self.d1 * k,
+            d2: self.d2 * k,
+        }
+    }
+}
+
+impl std::ops::Add for Jet {
+    type Output = Jet;
+    fn add(self, o: Jet) -> Jet {
+        Jet {
+            v: self.v + o.v,
+            d1: self.d1 + o.d1,
+            d2: self.d2 + o.d2,
+        }
+    }
+}
+
+impl std::ops::Sub for Jet {
+    type Output = Jet;
+    fn sub(self, o: Jet) -> Jet {
+        Jet {
+            v: self.v - o.v,
+            d1: self.d1 - o.d1,
+            d2: self.d2 - o.d2,
+        }
+    }
+}
+
+impl std::ops::Mul for Jet {
+    type Output = Jet;
+    fn mul(self, o: Jet) -> Jet {
+        Jet {
+            v: self.v * o.v,
+            d1: self.d1 * o.v + self.v * o.d1,
+            d2: self.d2 * o.v + 2.0 * self.d1 * o.d1 + self.v * o.d2,
+        }
+    }
+}
+
+/// The position formulas of the thesis, written directly (Eq. 4.8, 4.38, 4.39, 4.47), on jets.
+pub struct JetPositions {
+    pub pin: Jet,
+    pub rod_cg_x: Jet,
+    pub rod_cg_y: Jet,
+    pub rod_angle: Jet,
+}
+
+pub fn jet_positions(g: &CrankGeometry, psi: Jet) -> JetPositions {
+    let k = g.crank_radius;
+    let l = g.rod_length;
+    let o = g.crank_offset + g.pin_offset;
+    let lambda = g.rod_cg_from_big_end / l;
+    let s = psi.sin();
+    let c = psi.cos();
+    let u = s.scale(k) + Jet::constant(o);
+    let root = (Jet::constant(l * l) - u * u).sqrt();
+    JetPositions {
+        pin: c.scale(k) + root,
+        rod_cg_x: s.scale(k) - u.scale(lambda),
+        rod_cg_y: c.scale(k) + root.scale(lambda),
+        rod_angle: u.scale(1.0 / l).asin().scale(-1.0),
+    }
+}
+
+/// Magnitude scales of the terms that make up each kinematic quantity: the round-off of any
+/// correct evaluation is a small multiple of f64::EPSILON times these.
+pub struct Scales {
+    /// m: position terms
+    pub position: f64,
+    /// m/s: velocity terms
+    pub velocity: f64,
+    /// m/s²: acceleration terms
+    pub acceleration: f64,
+    /// rad/s: rod angular velocity terms
+    pub angular_velocity: f64,
+    /// rad/s²: rod angular acceleration terms
+    pub angular_acceleration: f64,
+}
+
+pub fn scales(g: &CrankGeometry, psi: f64, omega: f64, alpha: f64) -> Scales {
+    let k = g.crank_radius;
+    let l = g.rod_length;
+    let o = (g.crank_offset + g.pin_offset).abs();
+    let u = k * psi.sin().abs() + o;
+    let root = (l * l - u * u).sqrt();
+    // |dx/dψ| terms ≤ K + K·u/root; |d²x/dψ²| terms ≤ K + K²L²/root³ + K·u/root.
+    let first = k + k * u / root;
+    let second = k + k * k * l * l / root.powi(3) + k * u / root;
+    let first_angle = k / root;
+    let second_angle = k / root + k * k * u / root.powi(3);
+    Scales {
+        position: l + k,
+        velocity: omega.abs() * first,
+        acceleration: alpha.abs() * first + omega * omega * second,
+        angular_velocity: omega.abs() * first_angle,
+        angular_acceleration: alpha.abs() * first_angle + omega * omega * second_angle,
+    }
+}
+
+/// Round-off allowance: `ops` floating-point operations' worth of relative error on `scale`
+/// (plus the crank angle's own rounding, |ψ|·ε, which moves every quantity by ≈ its rate).
+pub fn tolerance(ops: f64, scale: f64) -> f64 {
+    ops * f64::EPSILON * scale
+}
+
+/// Proptest configuration: `cases` cases, failures persisted under the workspace's committed
+/// `proptest-regressions/` directory (replayed first on every run).
+pub fn config(cases: u32, file: &'static str) -> ProptestConfig {
+    ProptestConfig {
+        cases,
+        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(file))),
+        ..ProptestConfig::default()
+    }
+}
