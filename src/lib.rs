@@ -1,1 +1,21 @@
-//! vengine
+//! # vengine
+//!
+//! A physics-based, cycle-by-cycle virtual spark-ignition engine whose closed-form mechanism
+//! equations are verified against a rigid-body model. This crate is the command-line tool and
+//! a thin façade over the workspace:
+//!
+//! - [`analytic`]: the closed-form crank mechanism (thesis Ch. 4), pure math;
+//! - [`multibody`]: the rapier3d-f64 rigid-body model of the cranktrain;
+//! - [`urdf`]: URDF ⇄ engine ⇄ rapier conversions;
+//! - [`verify`]: analytic against multibody cross-checks;
+//! - [`engine_file`]: the engine file (TOML) and its validation;
+//! - [`tables`]: the CSV tables the command line writes.
+#![deny(missing_docs)]
+
+pub use vengine_analytic as analytic;
+pub use vengine_multibody as multibody;
+pub use vengine_urdf as urdf;
+pub use vengine_verify as verify;
+
+pub mod engine_file;
+pub mod tables;

@@ -161,7 +161,10 @@ impl Engine {
         let period = strokes.cycle_angle();
         for (i, &phase) in phases.iter().enumerate() {
             if !phase.is_finite() {
-                return Err(invalid(format!("cylinder {} has a non-finite phase", i + 1)));
+                return Err(invalid(format!(
+                    "cylinder {} has a non-finite phase",
+                    i + 1
+                )));
             }
             if !(0.0..period).contains(&phase) {
                 return Err(invalid(format!(
@@ -239,7 +242,10 @@ impl Engine {
     /// Cycle angle of cylinder `index` (0-based): its own engine angle reduced to one cycle
     /// (rad).
     pub fn cylinder_cycle_angle(&self, index: usize, engine_angle: f64) -> f64 {
-        cycle_angle(self.cylinder_engine_angle(index, engine_angle), self.strokes)
+        cycle_angle(
+            self.cylinder_engine_angle(index, engine_angle),
+            self.strokes,
+        )
     }
 
     /// Every quantity of cylinder `index` (0-based) at engine angle θ (rad), ω (rad/s),
@@ -251,16 +257,29 @@ impl Engine {
         omega: f64,
         alpha: f64,
     ) -> CylinderState {
-        self.mechanism
-            .evaluate(self.cylinder_engine_angle(index, engine_angle), omega, alpha)
+        self.mechanism.evaluate(
+            self.cylinder_engine_angle(index, engine_angle),
+            omega,
+            alpha,
+        )
     }
 
     /// Every cylinder at one instant into `out` (one element per cylinder).
     ///
     /// # Panics
     /// If `out.len()` differs from the cylinder count.
-    pub fn evaluate_all(&self, engine_angle: f64, omega: f64, alpha: f64, out: &mut [CylinderState]) {
-        assert_eq!(out.len(), self.phases.len(), "one output state per cylinder");
+    pub fn evaluate_all(
+        &self,
+        engine_angle: f64,
+        omega: f64,
+        alpha: f64,
+        out: &mut [CylinderState],
+    ) {
+        assert_eq!(
+            out.len(),
+            self.phases.len(),
+            "one output state per cylinder"
+        );
         for (state, &phase) in out.iter_mut().zip(&self.phases) {
             *state = self.mechanism.evaluate(engine_angle - phase, omega, alpha);
         }
@@ -288,10 +307,14 @@ impl Engine {
             .sum()
     }
 
-    /// Crankcase volume V_c = V_cTDC − π·B²/4·Σ x_cyl (m³) (Eq. 4.36).
+    /// Crankcase volume V_c = V_cTDC − π·B²/4·(Σ x_cyl(θ) − Σ x_cyl(0)) (m³) (Eq. 4.36,
+    /// generalised).
     ///
-    /// `crankcase_volume_tdc`: V_cTDC (m³), the crankcase volume with every piston at its TDC
-    /// (a reference: pistons of a multi-cylinder engine are not all there at once).
+    /// `crankcase_volume_tdc`: V_cTDC (m³), the crankcase volume with cylinder 1 at TDC
+    /// (θ = 0), as Appendix A defines it. For one cylinder Σ x_cyl(0) = 0 and this is Eq. 4.36 as
+    /// printed; with several, the printed form would make V_cTDC the volume with every piston at
+    /// TDC at once, which no multi-cylinder engine reaches, so the pistons' displacement at
+    /// θ = 0 is taken off.
     ///
     /// ```
     /// use vengine_analytic::{CrankGeometry, Engine, Mechanism, Strokes};
@@ -305,7 +328,9 @@ impl Engine {
     /// assert!((v - (0.004 - 2.198612e-4)).abs() < 1e-10);
     /// ```
     pub fn crankcase_volume(&self, crankcase_volume_tdc: f64, engine_angle: f64) -> f64 {
-        crankcase_volume_tdc - self.mechanism.piston_area() * self.total_piston_position(engine_angle)
+        crankcase_volume_tdc
+            - self.mechanism.piston_area()
+                * (self.total_piston_position(engine_angle) - self.total_piston_position(0.0))
     }
 
     /// Crankcase volume rate dV_c/dt = −π·B²/4·Σ v_cyl (m³/s) (Eq. 4.37).
@@ -317,7 +342,12 @@ impl Engine {
     /// constant ω (rad/s) and α (rad/s²). `step` is Δθ (rad) and must be positive and finite.
     ///
     /// Uses the fast uniform-step path of [`Mechanism::evaluate_uniform`] for each cylinder.
-    pub fn cycle_table(&self, step: f64, omega: f64, alpha: f64) -> Result<CycleTable, AnalyticError> {
+    pub fn cycle_table(
+        &self,
+        step: f64,
+        omega: f64,
+        alpha: f64,
+    ) -> Result<CycleTable, AnalyticError> {
         positive("step", step)?;
         finite("omega", omega)?;
         finite("alpha", alpha)?;
@@ -328,56 +358,56 @@ impl Engine {
         let points = points.max(1);
         let n = self.phases.len();
         let mut states = vec![CylinderState::default(); points * n];
-        let mut column = vec![CylinderState::default(); points];
-        for (c, &phase) in self.phases.iter().enumerate() {
+        for (column, &phase) in states.chunks_mut(points).zip(&self.phases) {
             self.mechanism
-                .evaluate_uniform(-phase, step, omega, alpha, &mut column);
-            for (p, state) in column.iter().enumerate() {
-                states[p * n + c] = *state;
-            }
+                .evaluate_uniform(-phase, step, omega, alpha, column);
         }
         Ok(CycleTable {
             step,
-            cylinders: n,
+            points,
             states,
         })
     }
 }
 
 /// Every cylinder's state at evenly spaced engine angles over one cycle.
+///
+/// Stored cylinder by cylinder, so each cylinder's whole cycle is one contiguous slice.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CycleTable {
     step: f64,
-    cylinders: usize,
+    points: usize,
     states: Vec<CylinderState>,
 }
 
 impl CycleTable {
     /// Number of engine angles in the table.
     pub fn len(&self) -> usize {
-        self.states.len() / self.cylinders
+        self.points
     }
 
     /// True when the table holds no angle (never, for a table from [`Engine::cycle_table`]).
     pub fn is_empty(&self) -> bool {
-        self.states.is_empty()
+        self.points == 0
     }
 
-    /// The engine angle θ (rad) of row `point`.
+    /// Number of cylinders in the table.
+    pub fn cylinder_count(&self) -> usize {
+        self.states.len() / self.points.max(1)
+    }
+
+    /// The engine angle θ (rad) of row `point`: `point`·Δθ.
     pub fn engine_angle(&self, point: usize) -> f64 {
         point as f64 * self.step
     }
 
-    /// Every cylinder's state at row `point`, indexed by cylinder number − 1.
-    pub fn row(&self, point: usize) -> &[CylinderState] {
-        &self.states[point * self.cylinders..(point + 1) * self.cylinders]
+    /// Cylinder `index` (0-based) over the whole cycle, one state per engine angle.
+    pub fn cylinder(&self, index: usize) -> &[CylinderState] {
+        &self.states[index * self.points..(index + 1) * self.points]
     }
 
-    /// Iterates (θ, states of every cylinder) over the table.
-    pub fn rows(&self) -> impl Iterator<Item = (f64, &[CylinderState])> + '_ {
-        self.states
-            .chunks(self.cylinders)
-            .enumerate()
-            .map(move |(p, row)| (p as f64 * self.step, row))
+    /// The state of cylinder `index` (0-based) at row `point`.
+    pub fn state(&self, point: usize, index: usize) -> &CylinderState {
+        &self.states[index * self.points + point]
     }
 }

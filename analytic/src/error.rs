@@ -86,3 +86,40 @@ pub(crate) fn non_negative(parameter: &'static str, value: f64) -> Result<f64, A
         })
     }
 }
+
+/// Largest length accepted (m). No engine is larger; the bound keeps squares and products of
+/// lengths far from overflow.
+pub const MAX_LENGTH: f64 = 1.0e3;
+/// Smallest crank radius, rod length or bore accepted (m).
+pub const MIN_LENGTH: f64 = 1.0e-6;
+
+/// Checks that a length is finite and within [`MIN_LENGTH`, `MAX_LENGTH`] m.
+pub(crate) fn length(parameter: &'static str, value: f64) -> Result<f64, AnalyticError> {
+    positive(parameter, value)?;
+    if !(MIN_LENGTH..=MAX_LENGTH).contains(&value) {
+        return Err(AnalyticError::OutOfRange {
+            parameter,
+            value,
+            reason: format!("must be between {MIN_LENGTH} m and {MAX_LENGTH} m"),
+        });
+    }
+    Ok(value)
+}
+
+/// Checks that `value` is finite, greater than zero and at most `max` (`unit` for the message).
+pub(crate) fn positive_at_most(
+    parameter: &'static str,
+    value: f64,
+    max: f64,
+    unit: &str,
+) -> Result<f64, AnalyticError> {
+    positive(parameter, value)?;
+    if value > max {
+        return Err(AnalyticError::OutOfRange {
+            parameter,
+            value,
+            reason: format!("must not exceed {max} {unit}"),
+        });
+    }
+    Ok(value)
+}

@@ -30,12 +30,14 @@
 
 mod engine;
 mod error;
+mod masses;
 mod mechanism;
 
 pub use engine::{
     cycle_angle, firing_interval, phases_from_firing_order, CycleTable, Engine, Strokes,
 };
 pub use error::AnalyticError;
+pub use masses::MassProperties;
 pub use mechanism::{
     compression_ratio_equivalence, compression_ratio_equivalence_from_rate, CrankGeometry,
     CylinderState, Mechanism,

@@ -9,7 +9,7 @@
 //!
 //! Every function below takes SI units (m, rad, rad/s, rad/s², Pa) and returns SI units.
 
-use crate::error::{finite, non_negative, positive, AnalyticError};
+use crate::error::{finite, length, non_negative, AnalyticError, MAX_LENGTH};
 use std::f64::consts::PI;
 
 /// The geometry of one cylinder's crank mechanism, as given by the user.
@@ -125,8 +125,10 @@ pub struct Mechanism {
 impl Mechanism {
     /// Validates a geometry and precomputes the mechanism's constants.
     ///
-    /// Rejected: any non-finite value; K, L, B ≤ 0; r ≤ 1; L ≤ K + |O_t| (the rod could not
-    /// reach the pin line at every crank angle: the mechanism would lock); L_c outside [0, L].
+    /// Rejected: any non-finite value; K, L, B outside [1e-6, 1e3] m or offsets beyond ±1e3 m
+    /// (no engine; the bound keeps every product of lengths finite); r ≤ 1 or r > 1000;
+    /// L ≤ K + |O_t| (the rod could not reach the pin line at every crank angle: the mechanism
+    /// would lock); L_c outside [0, L].
     ///
     /// ```
     /// use vengine_analytic::{CrankGeometry, Mechanism};
@@ -137,11 +139,20 @@ impl Mechanism {
     /// assert!(Mechanism::new(locked).is_err());
     /// ```
     pub fn new(geometry: CrankGeometry) -> Result<Self, AnalyticError> {
-        let k = positive("crank_radius", geometry.crank_radius)?;
-        let l = positive("rod_length", geometry.rod_length)?;
+        let k = length("crank_radius", geometry.crank_radius)?;
+        let l = length("rod_length", geometry.rod_length)?;
         let oc = finite("crank_offset", geometry.crank_offset)?;
         let op = finite("pin_offset", geometry.pin_offset)?;
-        let bore = positive("bore", geometry.bore)?;
+        for (parameter, value) in [("crank_offset", oc), ("pin_offset", op)] {
+            if value.abs() > MAX_LENGTH {
+                return Err(AnalyticError::OutOfRange {
+                    parameter,
+                    value,
+                    reason: format!("must be within ±{MAX_LENGTH} m"),
+                });
+            }
+        }
+        let bore = length("bore", geometry.bore)?;
         let r = finite("compression_ratio", geometry.compression_ratio)?;
         let lc = non_negative("rod_cg_from_big_end", geometry.rod_cg_from_big_end)?;
         let offset = oc + op;
@@ -156,6 +167,13 @@ impl Mechanism {
                 parameter: "compression_ratio",
                 value: r,
                 reason: "must be greater than 1 (V_BDC / V_TDC)".into(),
+            });
+        }
+        if r > 1000.0 {
+            return Err(AnalyticError::OutOfRange {
+                parameter: "compression_ratio",
+                value: r,
+                reason: "must not exceed 1000".into(),
             });
         }
         // The margin keeps the square root of Eq. 4.8 well away from zero in floating point.
@@ -491,7 +509,8 @@ impl Mechanism {
     /// assert!((m.pin_acceleration(std::f64::consts::FRAC_PI_2, 0.0, 10.0) + 0.27).abs() < 1e-14);
     /// ```
     pub fn pin_acceleration(&self, crank_angle: f64, omega: f64, alpha: f64) -> f64 {
-        -alpha * self.velocity_ratio(crank_angle) - omega * omega * self.acceleration_ratio(crank_angle)
+        -alpha * self.velocity_ratio(crank_angle)
+            - omega * omega * self.acceleration_ratio(crank_angle)
     }
 
     /// Piston distance from TDC, x_cyl = Xp_TDC − x_pin(ψ) (m), positive towards BDC
@@ -784,8 +803,7 @@ impl Mechanism {
             rod_cg_ay: -alpha * a_g - omega2 * bc_g,
             rod_angle: -(u / self.l).asin(),
             rod_angular_velocity: -omega * rod_velocity_ratio,
-            rod_angular_acceleration: -alpha * rod_velocity_ratio
-                - omega2 * rod_acceleration_ratio,
+            rod_angular_acceleration: -alpha * rod_velocity_ratio - omega2 * rod_acceleration_ratio,
         }
     }
 

@@ -21,7 +21,10 @@ fn appendix_a() -> Mechanism {
 }
 
 fn degrees(phases: &[f64]) -> Vec<f64> {
-    phases.iter().map(|p| (p.to_degrees() * 1e9).round() / 1e9).collect()
+    phases
+        .iter()
+        .map(|p| (p.to_degrees() * 1e9).round() / 1e9)
+        .collect()
 }
 
 #[test]
@@ -119,7 +122,7 @@ proptest! {
         e.evaluate_all(theta, omega, 0.0, &mut states);
         let cylinders: f64 = states.iter().map(|s| s.volume).sum();
         let total = e.crankcase_volume(reference, theta) + cylinders;
-        let expected = reference + n as f64 * m.tdc_volume();
+        let expected = reference + m.piston_area() * e.total_piston_position(0.0) + n as f64 * m.tdc_volume();
         let tol = 64.0 * f64::EPSILON * (reference + n as f64 * m.bdc_volume());
         prop_assert!((total - expected).abs() <= tol, "total {total} expected {expected}");
         let rate_sum: f64 = states.iter().map(|s| s.volume_rate).sum();
@@ -153,15 +156,27 @@ proptest! {
         let e = Engine::from_firing_order(mechanism(g), Strokes::Four, &[1, 3, 4, 2]).unwrap();
         let table = e.cycle_table(step_deg.to_radians(), omega, alpha).unwrap();
         prop_assert_eq!(table.len(), (720.0 / step_deg).ceil() as usize);
-        for (theta, row) in table.rows() {
+        prop_assert_eq!(table.cylinder_count(), 4);
+        for p in 0..table.len() {
+            let theta = table.engine_angle(p);
             prop_assert!(theta < 4.0 * PI);
-            for (i, got) in row.iter().enumerate() {
+            for i in 0..4 {
+                let got = table.state(p, i);
                 let want = e.evaluate_cylinder(i, theta, omega, alpha);
                 let sc = scales(&g, want.crank_angle, omega, alpha);
                 prop_assert!((got.piston_acceleration - want.piston_acceleration).abs() <= 1024.0 * f64::EPSILON * sc.acceleration);
             }
         }
     }
+}
+
+#[test]
+fn crankcase_volume_is_the_reference_at_cylinder_1_tdc() {
+    // Appendix A: "VcTDC = crankcase volume, Cyl-1 at TDC".
+    let e = Engine::from_firing_order(appendix_a(), Strokes::Four, &[1, 2, 3]).unwrap();
+    assert_eq!(e.crankcase_volume(0.004, 0.0), 0.004);
+    // One revolution later cylinder 1 is again at TDC and the others are where they were.
+    assert!((e.crankcase_volume(0.004, 2.0 * PI) - 0.004).abs() < 1e-17);
 }
 
 #[test]
@@ -192,7 +207,9 @@ fn cylinders_1_and_4_of_a_1342_four_move_together() {
     let e = Engine::from_firing_order(appendix_a(), Strokes::Four, &[1, 3, 4, 2]).unwrap();
     for i in 0..72 {
         let theta = (i as f64 * 10.0).to_radians();
-        let v: Vec<f64> = (0..4).map(|c| e.evaluate_cylinder(c, theta, 0.0, 0.0).volume).collect();
+        let v: Vec<f64> = (0..4)
+            .map(|c| e.evaluate_cylinder(c, theta, 0.0, 0.0).volume)
+            .collect();
         assert!((v[0] - v[3]).abs() < 1e-18 && (v[1] - v[2]).abs() < 1e-18);
     }
 }

@@ -266,7 +266,10 @@ fn table_4_1_offset_stroke() {
     let by_hand = (0.157f64 * 0.157 - 0.000025).sqrt() - (0.103f64 * 0.103 - 0.000025).sqrt();
     assert!((m.stroke() - by_hand).abs() < 1e-15);
     assert!((m.stroke() - 0.0540418).abs() < 1e-7);
-    assert!((m.stroke() - 2.0 * 0.027).abs() > 1e-5, "the offset changes the stroke");
+    assert!(
+        (m.stroke() - 2.0 * 0.027).abs() > 1e-5,
+        "the offset changes the stroke"
+    );
     assert!((m.stroke_duration_down().to_degrees() - 179.0426).abs() < 1e-4);
 }
 

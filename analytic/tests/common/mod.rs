@@ -56,7 +56,11 @@ pub struct Jet {
 
 impl Jet {
     pub fn constant(v: f64) -> Self {
-        Self { v, d1: 0.0, d2: 0.0 }
+        Self {
+            v,
+            d1: 0.0,
+            d2: 0.0,
+        }
     }
     pub fn seed(v: f64, d1: f64, d2: f64) -> Self {
         Self { v, d1, d2 }

@@ -1,0 +1,631 @@
+//! The engine file (TOML), as `shared/interfaces.md` defines it, and its validation.
+//!
+//! Parsing is strict: unknown keys are errors (they are typos), every value is checked for
+//! physical sense, and every message names the file, the key and the reason.
+
+use serde::Deserialize;
+use std::f64::consts::PI;
+use std::path::Path;
+use thiserror::Error;
+use vengine_analytic::{
+    phases_from_firing_order, AnalyticError, CrankGeometry, Engine, MassProperties, Mechanism,
+    Strokes,
+};
+
+/// The thesis' Appendix A engine with documented assumed masses: the engine used when no
+/// `--engine` is given. Identical to `examples/engines/appendix-a.toml`.
+pub const BUILTIN_ENGINE_TOML: &str = include_str!("../examples/engines/appendix-a.toml");
+
+/// Name shown for the built-in engine in messages.
+pub const BUILTIN_ENGINE_SOURCE: &str = "<built-in appendix-a engine>";
+
+/// Why an engine file was rejected.
+#[derive(Debug, Error)]
+pub enum EngineFileError {
+    /// The file could not be read.
+    #[error("{path}: cannot read the engine file: {error}")]
+    Read {
+        /// The file.
+        path: String,
+        /// The I/O error (part of the message, not a separate cause).
+        error: std::io::Error,
+    },
+    /// The file is not valid TOML, or has a key of the wrong type, a missing key or an unknown
+    /// key.
+    #[error("{path}:{line}:{column}: {reason}")]
+    Syntax {
+        /// The file.
+        path: String,
+        /// 1-based line of the offending text.
+        line: usize,
+        /// 1-based column of the offending text.
+        column: usize,
+        /// The parser's reason, naming the key.
+        reason: String,
+    },
+    /// A value makes no physical sense.
+    #[error("{path}: {key}: {reason}")]
+    Invalid {
+        /// The file.
+        path: String,
+        /// The key, with its section (`crank.rod_length_m`).
+        key: String,
+        /// Why.
+        reason: String,
+    },
+    /// A command needs a section the file does not have.
+    #[error("{path}: {needed_by} needs the [{section}] section, which the file does not have")]
+    MissingSection {
+        /// The file.
+        path: String,
+        /// The section name.
+        section: &'static str,
+        /// What needs it.
+        needed_by: String,
+    },
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawEngine {
+    name: Option<String>,
+    strokes: i64,
+    firing_order: Option<Vec<i64>>,
+    phases_deg: Option<Vec<f64>>,
+    crank: RawCrank,
+    masses: Option<RawMasses>,
+    throttle: Option<RawThrottle>,
+    valves: Option<RawValves>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCrank {
+    crank_radius_m: f64,
+    rod_length_m: f64,
+    crank_offset_m: f64,
+    pin_offset_m: f64,
+    bore_m: f64,
+    compression_ratio: f64,
+    crankcase_volume_tdc_m3: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawMasses {
+    piston_kg: f64,
+    rod_kg: f64,
+    rod_cg_from_big_end_m: f64,
+    rod_inertia_kg_m2: f64,
+    crankshaft_inertia_kg_m2: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawThrottle {
+    bore_m: f64,
+    shaft_diameter_m: f64,
+    closed_angle_deg: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawValves {
+    intake: Option<RawValve>,
+    exhaust: Option<RawValve>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawValve {
+    count_per_cylinder: i64,
+    head_diameter_m: f64,
+    inner_seat_diameter_m: f64,
+    stem_diameter_m: f64,
+    seat_angle_deg: f64,
+}
+
+/// The crank section, validated (SI units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CrankSection {
+    /// K (m).
+    pub crank_radius: f64,
+    /// L (m).
+    pub rod_length: f64,
+    /// O_c (m).
+    pub crank_offset: f64,
+    /// O_p (m).
+    pub pin_offset: f64,
+    /// B (m).
+    pub bore: f64,
+    /// r.
+    pub compression_ratio: f64,
+    /// V_cTDC (m³), crankcase volume with cylinder 1 at TDC.
+    pub crankcase_volume_tdc: Option<f64>,
+}
+
+/// The masses section, validated (SI units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MassesSection {
+    /// Piston, pin, rings, clips, and the rod, crankshaft inertias.
+    pub properties: MassProperties,
+    /// L_c (m).
+    pub rod_cg_from_big_end: f64,
+}
+
+/// The throttle section, validated (SI units, radians).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ThrottleSection {
+    /// Throttle bore D_th (m).
+    pub bore: f64,
+    /// Throttle shaft diameter D_sh (m).
+    pub shaft_diameter: f64,
+    /// Plate angle when closed, θ_thC (rad).
+    pub closed_angle: f64,
+}
+
+/// One valve set (intake or exhaust), validated (SI units, radians).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ValveSection {
+    /// Valves of this kind per cylinder.
+    pub count_per_cylinder: u32,
+    /// Head diameter D (m).
+    pub head_diameter: f64,
+    /// Inner seat (port) diameter D_i (m).
+    pub inner_seat_diameter: f64,
+    /// Stem diameter d (m).
+    pub stem_diameter: f64,
+    /// Seat angle (rad).
+    pub seat_angle: f64,
+}
+
+/// An engine file, parsed and validated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EngineFile {
+    /// Where it came from (a path, or [`BUILTIN_ENGINE_SOURCE`]).
+    pub source: String,
+    /// The engine's name.
+    pub name: String,
+    /// Strokes per cycle.
+    pub strokes: Strokes,
+    /// The firing order, when the file gives one.
+    pub firing_order: Option<Vec<i64>>,
+    /// Phase of every cylinder (rad), by cylinder number − 1.
+    pub phases: Vec<f64>,
+    /// `[crank]`.
+    pub crank: CrankSection,
+    /// `[masses]`, if present.
+    pub masses: Option<MassesSection>,
+    /// `[throttle]`, if present.
+    pub throttle: Option<ThrottleSection>,
+    /// `[valves.intake]`, if present.
+    pub intake_valves: Option<ValveSection>,
+    /// `[valves.exhaust]`, if present.
+    pub exhaust_valves: Option<ValveSection>,
+}
+
+impl EngineFile {
+    /// Reads and validates the engine file at `path`.
+    pub fn load(path: &Path) -> Result<Self, EngineFileError> {
+        let shown = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|error| EngineFileError::Read {
+            path: shown.clone(),
+            error,
+        })?;
+        Self::parse(&text, &shown)
+    }
+
+    /// The built-in engine (thesis Appendix A, assumed masses).
+    pub fn builtin() -> Self {
+        Self::parse(BUILTIN_ENGINE_TOML, BUILTIN_ENGINE_SOURCE)
+            .expect("the built-in engine file is valid (tested)")
+    }
+
+    /// Parses and validates engine-file text; `source` names it in messages.
+    pub fn parse(text: &str, source: &str) -> Result<Self, EngineFileError> {
+        let raw: RawEngine = toml::from_str(text).map_err(|e| syntax_error(text, source, &e))?;
+        let invalid = |key: &str, reason: String| EngineFileError::Invalid {
+            path: source.to_string(),
+            key: key.to_string(),
+            reason,
+        };
+        let strokes = Strokes::from_count(raw.strokes)
+            .map_err(|_| invalid("strokes", format!("is {}; it must be 2 or 4", raw.strokes)))?;
+
+        let c = &raw.crank;
+        for (key, value) in [
+            ("crank.crank_radius_m", c.crank_radius_m),
+            ("crank.rod_length_m", c.rod_length_m),
+            ("crank.crank_offset_m", c.crank_offset_m),
+            ("crank.pin_offset_m", c.pin_offset_m),
+            ("crank.bore_m", c.bore_m),
+            ("crank.compression_ratio", c.compression_ratio),
+        ] {
+            if !value.is_finite() {
+                return Err(invalid(
+                    key,
+                    format!("must be a finite number, got {value}"),
+                ));
+            }
+        }
+        let crank = CrankSection {
+            crank_radius: c.crank_radius_m,
+            rod_length: c.rod_length_m,
+            crank_offset: c.crank_offset_m,
+            pin_offset: c.pin_offset_m,
+            bore: c.bore_m,
+            compression_ratio: c.compression_ratio,
+            crankcase_volume_tdc: c.crankcase_volume_tdc_m3,
+        };
+
+        let masses = match &raw.masses {
+            None => None,
+            Some(m) => {
+                let properties = MassProperties {
+                    piston_mass: m.piston_kg,
+                    rod_mass: m.rod_kg,
+                    rod_inertia: m.rod_inertia_kg_m2,
+                    crankshaft_inertia: m.crankshaft_inertia_kg_m2,
+                }
+                .validated()
+                .map_err(|e| analytic_to_file(source, e))?;
+                Some(MassesSection {
+                    properties,
+                    rod_cg_from_big_end: m.rod_cg_from_big_end_m,
+                })
+            }
+        };
+
+        // Geometry check (with the rod CG when the masses give it, else at the big end).
+        let geometry = geometry_of(&crank, masses.map_or(0.0, |m| m.rod_cg_from_big_end));
+        let mechanism = Mechanism::new(geometry).map_err(|e| analytic_to_file(source, e))?;
+
+        let (firing_order, phases) = match (&raw.firing_order, &raw.phases_deg) {
+            (Some(_), Some(_)) => {
+                return Err(invalid(
+                    "firing_order",
+                    "give either firing_order or phases_deg, not both".into(),
+                ))
+            }
+            (None, None) => {
+                return Err(invalid(
+                    "firing_order",
+                    "missing: give firing_order (e.g. [1, 3, 4, 2]) or phases_deg".into(),
+                ))
+            }
+            (Some(order), None) => {
+                let phases = phases_from_firing_order(strokes, order)
+                    .map_err(|e| analytic_to_file(source, e))?;
+                (Some(order.clone()), phases)
+            }
+            (None, Some(degrees)) => {
+                if let Some(bad) = degrees.iter().find(|d| !d.is_finite()) {
+                    return Err(invalid(
+                        "phases_deg",
+                        format!("{bad} is not a finite angle"),
+                    ));
+                }
+                (None, degrees.iter().map(|d| d.to_radians()).collect())
+            }
+        };
+        // Phase rules (cylinder 1 at 0, all within one cycle) live in Engine::new.
+        let engine = Engine::new(mechanism, strokes, phases.clone()).map_err(|e| {
+            let key = if firing_order.is_some() {
+                "firing_order"
+            } else {
+                "phases_deg"
+            };
+            invalid(key, strip_analytic_prefix(&e))
+        })?;
+
+        if let Some(v) = crank.crankcase_volume_tdc {
+            check_crankcase(&engine, v).map_err(|r| invalid("crank.crankcase_volume_tdc_m3", r))?;
+        }
+
+        let throttle = match &raw.throttle {
+            None => None,
+            Some(t) => Some(validate_throttle(t).map_err(|(k, r)| invalid(k, r))?),
+        };
+        let (intake_valves, exhaust_valves) = match &raw.valves {
+            None => (None, None),
+            Some(v) => (
+                match &v.intake {
+                    None => None,
+                    Some(x) => {
+                        Some(validate_valve(x, "valves.intake").map_err(|(k, r)| invalid(&k, r))?)
+                    }
+                },
+                match &v.exhaust {
+                    None => None,
+                    Some(x) => {
+                        Some(validate_valve(x, "valves.exhaust").map_err(|(k, r)| invalid(&k, r))?)
+                    }
+                },
+            ),
+        };
+
+        let name = match raw.name {
+            Some(n) if n.trim().is_empty() => {
+                return Err(invalid("name", "must not be empty".into()))
+            }
+            Some(n) => n,
+            None => Path::new(source)
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "engine".into()),
+        };
+
+        Ok(Self {
+            source: source.to_string(),
+            name,
+            strokes,
+            firing_order,
+            phases,
+            crank,
+            masses,
+            throttle,
+            intake_valves,
+            exhaust_valves,
+        })
+    }
+
+    /// The `[masses]` section, or an error naming the command that needs it.
+    pub fn require_masses(&self, needed_by: &str) -> Result<&MassesSection, EngineFileError> {
+        self.masses
+            .as_ref()
+            .ok_or_else(|| EngineFileError::MissingSection {
+                path: self.source.clone(),
+                section: "masses",
+                needed_by: needed_by.to_string(),
+            })
+    }
+
+    /// The crank geometry with the rod centre of mass from `[masses]` (which `needed_by`
+    /// requires).
+    pub fn geometry(&self, needed_by: &str) -> Result<CrankGeometry, EngineFileError> {
+        let masses = self.require_masses(needed_by)?;
+        Ok(geometry_of(&self.crank, masses.rod_cg_from_big_end))
+    }
+
+    /// The validated multi-cylinder engine (needs `[masses]` for the rod centre of mass).
+    pub fn engine(&self, needed_by: &str) -> Result<Engine, EngineFileError> {
+        let geometry = self.geometry(needed_by)?;
+        let mechanism = Mechanism::new(geometry).map_err(|e| analytic_to_file(&self.source, e))?;
+        Engine::new(mechanism, self.strokes, self.phases.clone())
+            .map_err(|e| analytic_to_file(&self.source, e))
+    }
+
+    /// Number of cylinders.
+    pub fn cylinder_count(&self) -> usize {
+        self.phases.len()
+    }
+}
+
+fn geometry_of(crank: &CrankSection, rod_cg_from_big_end: f64) -> CrankGeometry {
+    CrankGeometry {
+        crank_radius: crank.crank_radius,
+        rod_length: crank.rod_length,
+        crank_offset: crank.crank_offset,
+        pin_offset: crank.pin_offset,
+        bore: crank.bore,
+        compression_ratio: crank.compression_ratio,
+        rod_cg_from_big_end,
+    }
+}
+
+/// The engine-file key of an analytic parameter name.
+fn key_of(parameter: &str) -> &'static str {
+    match parameter {
+        "crank_radius" => "crank.crank_radius_m",
+        "rod_length" => "crank.rod_length_m",
+        "crank_offset" => "crank.crank_offset_m",
+        "pin_offset" => "crank.pin_offset_m",
+        "bore" => "crank.bore_m",
+        "compression_ratio" => "crank.compression_ratio",
+        "rod_cg_from_big_end" => "masses.rod_cg_from_big_end_m",
+        "piston_mass" => "masses.piston_kg",
+        "rod_mass" => "masses.rod_kg",
+        "rod_inertia" => "masses.rod_inertia_kg_m2",
+        "crankshaft_inertia" => "masses.crankshaft_inertia_kg_m2",
+        _ => "engine",
+    }
+}
+
+fn strip_analytic_prefix(e: &AnalyticError) -> String {
+    match e {
+        AnalyticError::InvalidFiringOrder { order, reason } => format!("{order:?} {reason}"),
+        AnalyticError::InvalidPhases { reason, .. } => reason.clone(),
+        other => other.to_string(),
+    }
+}
+
+fn analytic_to_file(source: &str, e: AnalyticError) -> EngineFileError {
+    let (key, reason) = match &e {
+        AnalyticError::NotFinite { parameter, value } => (
+            key_of(parameter).to_string(),
+            format!("must be a finite number, got {value}"),
+        ),
+        AnalyticError::OutOfRange {
+            parameter,
+            value,
+            reason,
+        } => (key_of(parameter).to_string(), format!("{value}: {reason}")),
+        AnalyticError::InvalidFiringOrder { .. } => {
+            ("firing_order".into(), strip_analytic_prefix(&e))
+        }
+        AnalyticError::InvalidPhases { .. } => ("phases_deg".into(), strip_analytic_prefix(&e)),
+        AnalyticError::InvalidStrokes { strokes } => {
+            ("strokes".into(), format!("is {strokes}; it must be 2 or 4"))
+        }
+    };
+    EngineFileError::Invalid {
+        path: source.to_string(),
+        key,
+        reason,
+    }
+}
+
+fn syntax_error(text: &str, source: &str, e: &toml::de::Error) -> EngineFileError {
+    let (line, column) = match e.span() {
+        Some(span) => {
+            let before = &text[..span.start.min(text.len())];
+            let line = before.matches('\n').count() + 1;
+            let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+            (line, column)
+        }
+        None => (1, 1),
+    };
+    // toml's message is multi-line with a source excerpt; keep the reason, on one line.
+    let reason = e
+        .message()
+        .lines()
+        .next()
+        .unwrap_or("invalid TOML")
+        .trim()
+        .to_string();
+    EngineFileError::Syntax {
+        path: source.to_string(),
+        line,
+        column,
+        reason,
+    }
+}
+
+fn check_crankcase(engine: &Engine, volume: f64) -> Result<(), String> {
+    if !volume.is_finite() {
+        return Err(format!("must be a finite number, got {volume}"));
+    }
+    if volume <= 0.0 || volume > 1e6 {
+        return Err(format!(
+            "{volume}: must be greater than zero and at most 1e6 m³"
+        ));
+    }
+    // The pistons sweep volume out of the crankcase; it must stay positive over the cycle.
+    let samples = 7200;
+    let period = engine.strokes().cycle_angle();
+    let (mut smallest, mut at) = (f64::INFINITY, 0.0);
+    for i in 0..samples {
+        let theta = period * i as f64 / samples as f64;
+        let v = engine.crankcase_volume(volume, theta);
+        if v < smallest {
+            smallest = v;
+            at = theta;
+        }
+    }
+    if smallest <= 0.0 {
+        return Err(format!(
+            "{volume} m³ is too small: the pistons would sweep the crankcase volume to {smallest:.3e} m³ at engine angle {:.1}°",
+            at.to_degrees()
+        ));
+    }
+    Ok(())
+}
+
+type KeyReason = (&'static str, String);
+
+fn validate_throttle(t: &RawThrottle) -> Result<ThrottleSection, KeyReason> {
+    positive_key("throttle.bore_m", t.bore_m)?;
+    if t.bore_m > 1e3 {
+        return Err((
+            "throttle.bore_m",
+            format!("{}: must not exceed 1000 m", t.bore_m),
+        ));
+    }
+    finite_key("throttle.shaft_diameter_m", t.shaft_diameter_m)?;
+    if t.shaft_diameter_m < 0.0 {
+        return Err((
+            "throttle.shaft_diameter_m",
+            format!("{}: must not be negative", t.shaft_diameter_m),
+        ));
+    }
+    if t.shaft_diameter_m >= t.bore_m {
+        return Err((
+            "throttle.shaft_diameter_m",
+            format!(
+                "{} m: the shaft must be narrower than the throttle bore ({} m)",
+                t.shaft_diameter_m, t.bore_m
+            ),
+        ));
+    }
+    finite_key("throttle.closed_angle_deg", t.closed_angle_deg)?;
+    if !(0.0..90.0).contains(&t.closed_angle_deg) {
+        return Err((
+            "throttle.closed_angle_deg",
+            format!("{}: must be in [0, 90) degrees", t.closed_angle_deg),
+        ));
+    }
+    Ok(ThrottleSection {
+        bore: t.bore_m,
+        shaft_diameter: t.shaft_diameter_m,
+        closed_angle: t.closed_angle_deg * PI / 180.0,
+    })
+}
+
+fn validate_valve(v: &RawValve, section: &str) -> Result<ValveSection, (String, String)> {
+    let key = |k: &str| format!("{section}.{k}");
+    let wrap = |(k, r): KeyReason| (key(k), r);
+    if v.count_per_cylinder < 1 || v.count_per_cylinder > 16 {
+        return Err((
+            key("count_per_cylinder"),
+            format!("{}: must be between 1 and 16", v.count_per_cylinder),
+        ));
+    }
+    positive_key("head_diameter_m", v.head_diameter_m).map_err(wrap)?;
+    if v.head_diameter_m > 1e3 {
+        return Err((
+            key("head_diameter_m"),
+            format!("{}: must not exceed 1000 m", v.head_diameter_m),
+        ));
+    }
+    positive_key("inner_seat_diameter_m", v.inner_seat_diameter_m).map_err(wrap)?;
+    finite_key("stem_diameter_m", v.stem_diameter_m).map_err(wrap)?;
+    finite_key("seat_angle_deg", v.seat_angle_deg).map_err(wrap)?;
+    if v.inner_seat_diameter_m >= v.head_diameter_m {
+        return Err((
+            key("inner_seat_diameter_m"),
+            format!(
+                "{} m: the inner seat (port) diameter must be smaller than the head diameter ({} m)",
+                v.inner_seat_diameter_m, v.head_diameter_m
+            ),
+        ));
+    }
+    if v.stem_diameter_m < 0.0 || v.stem_diameter_m >= v.inner_seat_diameter_m {
+        return Err((
+            key("stem_diameter_m"),
+            format!(
+                "{} m: the stem must be at least 0 and narrower than the port ({} m)",
+                v.stem_diameter_m, v.inner_seat_diameter_m
+            ),
+        ));
+    }
+    if !(v.seat_angle_deg > 0.0 && v.seat_angle_deg < 90.0) {
+        return Err((
+            key("seat_angle_deg"),
+            format!("{}: must be between 0 and 90 degrees", v.seat_angle_deg),
+        ));
+    }
+    Ok(ValveSection {
+        count_per_cylinder: v.count_per_cylinder as u32,
+        head_diameter: v.head_diameter_m,
+        inner_seat_diameter: v.inner_seat_diameter_m,
+        stem_diameter: v.stem_diameter_m,
+        seat_angle: v.seat_angle_deg * PI / 180.0,
+    })
+}
+
+fn finite_key(key: &'static str, value: f64) -> Result<(), KeyReason> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err((key, format!("must be a finite number, got {value}")))
+    }
+}
+
+fn positive_key(key: &'static str, value: f64) -> Result<(), KeyReason> {
+    finite_key(key, value)?;
+    if value > 0.0 {
+        Ok(())
+    } else {
+        Err((key, format!("{value}: must be greater than zero")))
+    }
+}

@@ -1,0 +1,137 @@
+//! CSV tables written by the command line (column names as `shared/interfaces.md` defines).
+
+use std::f64::consts::PI;
+use std::io::{self, Write};
+use vengine_analytic::{CylinderState, Engine};
+
+/// Columns of `vengine kinematics`, in order.
+pub const KINEMATICS_COLUMNS: [&str; 18] = [
+    "theta_deg",
+    "psi_deg",
+    "x_m",
+    "v_m_s",
+    "a_m_s2",
+    "volume_m3",
+    "dvolume_m3_s",
+    "d2volume_m3_s2",
+    "area_m2",
+    "rod_cg_x_m",
+    "rod_cg_y_m",
+    "rod_cg_vx_m_s",
+    "rod_cg_vy_m_s",
+    "rod_cg_ax_m_s2",
+    "rod_cg_ay_m_s2",
+    "rod_angle_rad",
+    "rod_omega_rad_s",
+    "rod_alpha_rad_s2",
+];
+
+/// The largest table a command writes, in rows (a guard against a mistyped step).
+pub const MAX_ROWS: usize = 10_000_000;
+
+/// Number of rows θ = 0, Δ, 2Δ, … strictly below one cycle of `cycle_deg` degrees.
+///
+/// Errors (as a reason) when the step is not a positive finite number or makes more than
+/// [`MAX_ROWS`] rows.
+pub fn row_count(cycle_deg: f64, step_deg: f64) -> Result<usize, String> {
+    if !step_deg.is_finite() || step_deg <= 0.0 {
+        return Err(format!(
+            "--step-deg {step_deg}: must be a positive number of degrees"
+        ));
+    }
+    if step_deg > cycle_deg {
+        return Err(format!(
+            "--step-deg {step_deg}: must not exceed one cycle ({cycle_deg}°)"
+        ));
+    }
+    let rows = ((cycle_deg / step_deg) * (1.0 - 1e-12)).ceil();
+    if rows > MAX_ROWS as f64 {
+        return Err(format!(
+            "--step-deg {step_deg}: would write {rows:.0} rows, more than the limit of {MAX_ROWS}"
+        ));
+    }
+    Ok(rows as usize)
+}
+
+/// An angle in degrees reduced to [0, 360).
+pub fn wrap_degrees(angle_deg: f64) -> f64 {
+    let w = angle_deg.rem_euclid(360.0);
+    if w >= 360.0 {
+        0.0
+    } else {
+        w
+    }
+}
+
+/// Writes one cylinder's kinematics over one cycle as CSV: θ = i·`step_deg` for i < `rows`.
+///
+/// `cylinder`: 0-based index; `omega` (rad/s) and `alpha` (rad/s²) constant over the table.
+pub fn write_kinematics(
+    out: &mut dyn Write,
+    engine: &Engine,
+    cylinder: usize,
+    omega: f64,
+    alpha: f64,
+    step_deg: f64,
+    rows: usize,
+) -> io::Result<()> {
+    writeln!(out, "{}", KINEMATICS_COLUMNS.join(","))?;
+    let phase = engine.phases()[cylinder];
+    let mechanism = engine.mechanism();
+    let step = step_deg * PI / 180.0;
+    let mut states = vec![CylinderState::default(); rows.min(4096)];
+    let mut first = 0;
+    while first < rows {
+        let count = (rows - first).min(states.len());
+        let block = &mut states[..count];
+        mechanism.evaluate_uniform(first as f64 * step - phase, step, omega, alpha, block);
+        for (j, s) in block.iter().enumerate() {
+            let theta_deg = (first + j) as f64 * step_deg;
+            let psi_deg = wrap_degrees(s.crank_angle * 180.0 / PI);
+            write_row(
+                out,
+                &[
+                    theta_deg,
+                    psi_deg,
+                    s.piston_position,
+                    s.piston_velocity,
+                    s.piston_acceleration,
+                    s.volume,
+                    s.volume_rate,
+                    s.volume_acceleration,
+                    s.area,
+                    s.rod_cg_x,
+                    s.rod_cg_y,
+                    s.rod_cg_vx,
+                    s.rod_cg_vy,
+                    s.rod_cg_ax,
+                    s.rod_cg_ay,
+                    s.rod_angle,
+                    s.rod_angular_velocity,
+                    s.rod_angular_acceleration,
+                ],
+            )?;
+        }
+        first += count;
+    }
+    Ok(())
+}
+
+/// Writes one CSV row of numbers, each in its shortest round-trip form (`ryu`).
+pub fn write_row(out: &mut dyn Write, values: &[f64]) -> io::Result<()> {
+    let mut buffer = ryu::Buffer::new();
+    let mut line = String::with_capacity(values.len() * 24);
+    for (i, &v) in values.iter().enumerate() {
+        if i > 0 {
+            line.push(',');
+        }
+        // Integral values print without ".0" (an angle column reads 90, not 90.0).
+        if v == v.trunc() && v.abs() < 1e15 {
+            let _ = std::fmt::Write::write_fmt(&mut line, format_args!("{}", v as i64));
+        } else {
+            line.push_str(buffer.format(v));
+        }
+    }
+    line.push('\n');
+    out.write_all(line.as_bytes())
+}

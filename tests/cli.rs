@@ -1,0 +1,304 @@
+//! The command line as a user runs it: outputs, and every rejection path of the engine file
+//! and the flags (one-line message, non-zero exit, never a panic).
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn vengine(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_vengine"))
+        .args(args)
+        .output()
+        .expect("the vengine binary runs")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8(o.stdout.clone()).unwrap()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8(o.stderr.clone()).unwrap()
+}
+
+/// Writes `text` to a fresh engine file under the test's scratch directory.
+fn engine_file(name: &str, text: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-engines");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+const TABLE_4_1: &str = "examples/engines/table-4-1.toml";
+
+fn column(csv: &str, name: &str) -> Vec<f64> {
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let index = header
+        .iter()
+        .position(|h| *h == name)
+        .expect("column exists");
+    lines
+        .map(|l| l.split(',').nth(index).unwrap().parse::<f64>().unwrap())
+        .collect()
+}
+
+#[test]
+fn table_4_1_at_9000_rpm_has_720_rows_and_the_offset_stroke() {
+    let o = vengine(&[
+        "kinematics",
+        "--engine",
+        TABLE_4_1,
+        "--rpm",
+        "9000",
+        "--step-deg",
+        "1",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = stdout(&o);
+    assert_eq!(csv.lines().count(), 721, "header + 720 rows");
+    let x = column(&csv, "x_m");
+    let largest = x.iter().cloned().fold(f64::MIN, f64::max);
+    // √(0.157² − 0.005²) − √(0.103² − 0.005²) = 0.0540418 m, not 2K = 0.054 m
+    assert!((largest - 0.0540418).abs() < 1e-6, "largest x_m {largest}");
+    assert!((largest - 0.054).abs() > 1e-5);
+    let theta = column(&csv, "theta_deg");
+    assert_eq!(theta[0], 0.0);
+    assert_eq!(theta[719], 719.0);
+}
+
+#[test]
+fn kinematics_header_is_the_contract() {
+    let o = vengine(&["kinematics", "--rpm", "3000"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let header = stdout(&o).lines().next().unwrap().to_string();
+    assert_eq!(
+        header,
+        "theta_deg,psi_deg,x_m,v_m_s,a_m_s2,volume_m3,dvolume_m3_s,d2volume_m3_s2,area_m2,\
+         rod_cg_x_m,rod_cg_y_m,rod_cg_vx_m_s,rod_cg_vy_m_s,rod_cg_ax_m_s2,rod_cg_ay_m_s2,\
+         rod_angle_rad,rod_omega_rad_s,rod_alpha_rad_s2"
+    );
+}
+
+#[test]
+fn each_cylinder_of_the_builtin_engine_is_at_tdc_at_its_phase() {
+    // Appendix A, 1-3-4-2: phases 0, 540, 180, 360°.
+    for (cylinder, phase) in [("1", 0usize), ("2", 540), ("3", 180), ("4", 360)] {
+        let o = vengine(&["kinematics", "--rpm", "2000", "--cylinder", cylinder]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let x = column(&stdout(&o), "x_m");
+        assert_eq!(x.len(), 720);
+        assert!(
+            x[phase].abs() < 1e-12,
+            "cylinder {cylinder} x at {phase}° = {}",
+            x[phase]
+        );
+        let smallest = x.iter().cloned().fold(f64::MAX, f64::min);
+        assert_eq!(smallest, x[phase]);
+    }
+}
+
+#[test]
+fn output_file_and_two_stroke_rows() {
+    let engine = engine_file(
+        "two-stroke",
+        &std::fs::read_to_string(TABLE_4_1)
+            .unwrap()
+            .replace("strokes = 4", "strokes = 2"),
+    );
+    let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("two-stroke.csv");
+    let o = vengine(&[
+        "kinematics",
+        "--engine",
+        engine.to_str().unwrap(),
+        "--rpm",
+        "6000",
+        "--step-deg",
+        "0.5",
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(o.stdout.is_empty());
+    let csv = std::fs::read_to_string(&out).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 720, "360° in 0.5° steps");
+}
+
+/// Expects a rejection: non-zero exit, one line on stderr holding every `needles`, no panic.
+fn rejected(o: &Output, needles: &[&str]) {
+    let err = stderr(o);
+    assert!(!o.status.success(), "accepted; stderr: {err}");
+    assert!(!err.contains("panicked"), "panic: {err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
+    assert!(err.starts_with("vengine: error: "), "{err}");
+    for needle in needles {
+        assert!(err.contains(needle), "'{needle}' missing from: {err}");
+    }
+    assert!(o.stdout.is_empty(), "no partial table on error");
+}
+
+fn base() -> String {
+    std::fs::read_to_string("examples/engines/appendix-a.toml").unwrap()
+}
+
+#[test]
+fn engine_file_rejections_name_file_key_and_reason() {
+    let cases: Vec<(&str, String, Vec<&str>)> = vec![
+        ("unknown-top", base().replace("strokes = 4", "strokes = 4\ncolour = \"red\""), vec!["unknown field `colour`", ":12:1:"]),
+        ("unknown-crank", base().replace("bore_m = 0.072", "bore_m = 0.072\ncrank_radus_m = 1.0"), vec!["unknown field `crank_radus_m`"]),
+        ("missing-crank-key", base().replace("rod_length_m = 0.13", ""), vec!["rod_length_m"]),
+        ("missing-crank", "name = \"x\"\nstrokes = 4\nfiring_order = [1]\n".to_string(), vec!["crank"]),
+        ("wrong-type", base().replace("bore_m = 0.072", "bore_m = \"big\""), vec!["invalid type"]),
+        ("not-toml", "this is [not toml".to_string(), vec![":1:"]),
+        ("nan", base().replace("crank_radius_m = 0.027", "crank_radius_m = nan"), vec!["crank.crank_radius_m", "finite"]),
+        ("inf", base().replace("rod_length_m = 0.13", "rod_length_m = inf"), vec!["crank.rod_length_m", "finite"]),
+        ("neg-inf", base().replace("pin_offset_m = -0.005", "pin_offset_m = -inf"), vec!["crank.pin_offset_m", "finite"]),
+        ("nan-mass", base().replace("piston_kg = 0.30", "piston_kg = nan"), vec!["masses.piston_kg", "finite"]),
+        // Regression (found by the engine-file property test): 1e308 overflowed (L + K)².
+        ("huge-rod", base().replace("rod_length_m = 0.13", "rod_length_m = 1e308"), vec!["crank.rod_length_m", "between"]),
+        ("huge-mass", base().replace("piston_kg = 0.30", "piston_kg = 1e300"), vec!["masses.piston_kg", "exceed"]),
+        ("locked", base().replace("rod_length_m = 0.13", "rod_length_m = 0.031"), vec!["crank.rod_length_m", "locks"]),
+        ("locked-by-offset", base().replace("crank_offset_m = 0.0", "crank_offset_m = -0.1"), vec!["crank.rod_length_m", "locks"]),
+        ("r-one", base().replace("compression_ratio = 10.0", "compression_ratio = 1.0"), vec!["crank.compression_ratio", "greater than 1"]),
+        ("r-below", base().replace("compression_ratio = 10.0", "compression_ratio = 0.5"), vec!["crank.compression_ratio"]),
+        ("k-zero", base().replace("crank_radius_m = 0.027", "crank_radius_m = 0.0"), vec!["crank.crank_radius_m", "greater than zero"]),
+        ("bore-neg", base().replace("bore_m = 0.072", "bore_m = -0.072"), vec!["crank.bore_m"]),
+        ("mass-neg", base().replace("rod_kg = 0.40", "rod_kg = -0.40"), vec!["masses.rod_kg", "greater than zero"]),
+        ("inertia-zero", base().replace("rod_inertia_kg_m2 = 1.5e-3", "rod_inertia_kg_m2 = 0.0"), vec!["masses.rod_inertia_kg_m2"]),
+        ("crank-inertia-neg", base().replace("crankshaft_inertia_kg_m2 = 1.0", "crankshaft_inertia_kg_m2 = -1.0"), vec!["masses.crankshaft_inertia_kg_m2"]),
+        ("cg-off-rod", base().replace("rod_cg_from_big_end_m = 0.040", "rod_cg_from_big_end_m = 0.2"), vec!["masses.rod_cg_from_big_end_m", "on the rod"]),
+        ("cg-neg", base().replace("rod_cg_from_big_end_m = 0.040", "rod_cg_from_big_end_m = -0.01"), vec!["masses.rod_cg_from_big_end_m"]),
+        ("fo-dup", base().replace("[1, 3, 4, 2]", "[1, 3, 3, 2]"), vec!["firing_order", "appears twice"]),
+        ("fo-range", base().replace("[1, 3, 4, 2]", "[1, 3, 5, 2]"), vec!["firing_order", "outside 1..=4"]),
+        ("fo-start", base().replace("[1, 3, 4, 2]", "[3, 1, 4, 2]"), vec!["firing_order", "begin with cylinder 1"]),
+        ("fo-empty", base().replace("[1, 3, 4, 2]", "[]"), vec!["firing_order", "no cylinder"]),
+        ("fo-and-phases", base().replace("firing_order = [1, 3, 4, 2]", "firing_order = [1, 3, 4, 2]\nphases_deg = [0, 540, 180, 360]"), vec!["firing_order", "not both"]),
+        ("no-phasing", base().replace("firing_order = [1, 3, 4, 2]", ""), vec!["firing_order", "missing"]),
+        ("phase-1", base().replace("firing_order = [1, 3, 4, 2]", "phases_deg = [10, 540, 180, 360]"), vec!["phases_deg", "cylinder 1 must have phase 0"]),
+        ("phase-big", base().replace("firing_order = [1, 3, 4, 2]", "phases_deg = [0, 720, 180, 360]"), vec!["phases_deg", "outside [0, 720"]),
+        ("phase-nan", base().replace("firing_order = [1, 3, 4, 2]", "phases_deg = [0, nan, 180, 360]"), vec!["phases_deg", "finite"]),
+        ("strokes", base().replace("strokes = 4", "strokes = 3"), vec!["strokes", "2 or 4"]),
+        ("shaft-wide", base().replace("shaft_diameter_m = 0.006", "shaft_diameter_m = 0.06"), vec!["throttle.shaft_diameter_m", "narrower"]),
+        ("closed-90", base().replace("closed_angle_deg = 4.0", "closed_angle_deg = 90.0"), vec!["throttle.closed_angle_deg"]),
+        ("valve-port", base().replace("inner_seat_diameter_m = 0.026", "inner_seat_diameter_m = 0.031"), vec!["valves.intake.inner_seat_diameter_m"]),
+        ("valve-stem", base().replace("stem_diameter_m = 0.005\nseat_angle_deg = 45.0\n\n[valves.exhaust]", "stem_diameter_m = 0.027\nseat_angle_deg = 45.0\n\n[valves.exhaust]"), vec!["valves.intake.stem_diameter_m"]),
+        ("valve-seat", base().replace("seat_angle_deg = 45.0\nEOF", "").replace("[valves.exhaust]\ncount_per_cylinder = 2\nhead_diameter_m = 0.026\ninner_seat_diameter_m = 0.022\nstem_diameter_m = 0.005\nseat_angle_deg = 45.0", "[valves.exhaust]\ncount_per_cylinder = 2\nhead_diameter_m = 0.026\ninner_seat_diameter_m = 0.022\nstem_diameter_m = 0.005\nseat_angle_deg = 0.0"), vec!["valves.exhaust.seat_angle_deg"]),
+        ("valve-count", base().replace("count_per_cylinder = 2\nhead_diameter_m = 0.030", "count_per_cylinder = 0\nhead_diameter_m = 0.030"), vec!["valves.intake.count_per_cylinder"]),
+        ("valve-unknown", base().replace("[valves.exhaust]", "[valves.exaust]"), vec!["unknown field `exaust`"]),
+        ("crankcase-small", base().replace("crankcase_volume_tdc_m3 = 0.004", "crankcase_volume_tdc_m3 = 0.00001"), vec!["crank.crankcase_volume_tdc_m3", "too small"]),
+        ("crankcase-neg", base().replace("crankcase_volume_tdc_m3 = 0.004", "crankcase_volume_tdc_m3 = -0.004"), vec!["crank.crankcase_volume_tdc_m3"]),
+        ("crankcase-nan", base().replace("crankcase_volume_tdc_m3 = 0.004", "crankcase_volume_tdc_m3 = nan"), vec!["crank.crankcase_volume_tdc_m3", "finite"]),
+        ("name-empty", base().replace("name = \"thesis-appendix-a\"", "name = \"  \""), vec!["name", "empty"]),
+    ];
+    for (name, text, needles) in cases {
+        assert_ne!(text, base(), "case {name} must change the file");
+        let path = engine_file(name, &text);
+        let shown = path.display().to_string();
+        let o = vengine(&["kinematics", "--engine", &shown, "--rpm", "3000"]);
+        let mut all = needles.clone();
+        all.push(&shown);
+        eprintln!("case {name}");
+        rejected(&o, &all);
+    }
+}
+
+#[test]
+fn missing_and_unreadable_files() {
+    let o = vengine(&[
+        "kinematics",
+        "--engine",
+        "no/such/engine.toml",
+        "--rpm",
+        "3000",
+    ]);
+    rejected(&o, &["no/such/engine.toml", "cannot read"]);
+    let o = vengine(&["kinematics", "--engine", "examples", "--rpm", "3000"]);
+    rejected(&o, &["examples", "cannot read"]);
+}
+
+#[test]
+fn engine_without_masses_says_which_section() {
+    let text = base();
+    let start = text.find("\n[masses]").unwrap();
+    let end = text.find("\n[throttle]").unwrap();
+    let path = engine_file("no-masses", &format!("{}{}", &text[..start], &text[end..]));
+    let o = vengine(&[
+        "kinematics",
+        "--engine",
+        path.to_str().unwrap(),
+        "--rpm",
+        "3000",
+    ]);
+    rejected(&o, &["[masses]", "kinematics"]);
+}
+
+#[test]
+fn flag_rejections() {
+    for (args, needles) in [
+        (vec!["kinematics", "--rpm", "-100"], vec!["--rpm"]),
+        (vec!["kinematics", "--rpm", "nan"], vec!["--rpm"]),
+        (vec!["kinematics", "--rpm", "inf"], vec!["--rpm"]),
+        (vec!["kinematics", "--rpm", "fast"], vec!["fast"]),
+        (vec!["kinematics"], vec!["--rpm"]),
+        (
+            vec!["kinematics", "--rpm", "3000", "--alpha", "nan"],
+            vec!["--alpha"],
+        ),
+        (
+            vec!["kinematics", "--rpm", "3000", "--step-deg", "0"],
+            vec!["--step-deg"],
+        ),
+        (
+            vec!["kinematics", "--rpm", "3000", "--step-deg", "-1"],
+            vec!["--step-deg"],
+        ),
+        (
+            vec!["kinematics", "--rpm", "3000", "--step-deg", "1e-9"],
+            vec!["--step-deg", "rows"],
+        ),
+        (
+            vec!["kinematics", "--rpm", "3000", "--step-deg", "800"],
+            vec!["--step-deg"],
+        ),
+        (
+            vec!["kinematics", "--rpm", "3000", "--cylinder", "0"],
+            vec!["--cylinder"],
+        ),
+        (
+            vec!["kinematics", "--rpm", "3000", "--cylinder", "5"],
+            vec!["--cylinder", "1 to 4"],
+        ),
+        (
+            vec!["kinematics", "--rpm", "3000", "--frobnicate"],
+            vec!["--frobnicate"],
+        ),
+        (
+            vec![
+                "kinematics",
+                "--rpm",
+                "3000",
+                "--output",
+                "/no/such/dir/out.csv",
+            ],
+            vec!["/no/such/dir/out.csv"],
+        ),
+        (vec!["warp-drive"], vec!["warp-drive"]),
+    ] {
+        let o = vengine(&args);
+        rejected(&o, &needles);
+    }
+}
+
+#[test]
+fn negative_alpha_is_a_value_not_a_flag() {
+    let o = vengine(&[
+        "kinematics",
+        "--rpm",
+        "100",
+        "--alpha",
+        "-25000",
+        "--step-deg",
+        "90",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(stdout(&o).lines().count(), 1 + 8);
+}
