@@ -8,8 +8,8 @@ use std::f64::consts::PI;
 use std::path::Path;
 use thiserror::Error;
 use vengine_analytic::{
-    phases_from_firing_order, AnalyticError, CrankGeometry, Engine, MassProperties, Mechanism,
-    Strokes,
+    phases_from_firing_order, AnalyticError, CrankGeometry, Cranktrain, Engine, MassProperties,
+    Mechanism, Strokes,
 };
 
 /// The thesis' Appendix A engine with documented assumed masses: the engine used when no
@@ -393,6 +393,13 @@ impl EngineFile {
         let mechanism = Mechanism::new(geometry).map_err(|e| analytic_to_file(&self.source, e))?;
         Engine::new(mechanism, self.strokes, self.phases.clone())
             .map_err(|e| analytic_to_file(&self.source, e))
+    }
+
+    /// The engine with its moving parts' masses (needs `[masses]`).
+    pub fn cranktrain(&self, needed_by: &str) -> Result<Cranktrain, EngineFileError> {
+        let engine = self.engine(needed_by)?;
+        let masses = self.require_masses(needed_by)?;
+        Cranktrain::new(engine, masses.properties).map_err(|e| analytic_to_file(&self.source, e))
     }
 
     /// Number of cylinders.

@@ -25,6 +25,8 @@ struct Cli {
 enum Command {
     /// One cylinder's crank-mechanism kinematics over one cycle (thesis Ch. 4).
     Kinematics(KinematicsArgs),
+    /// Inertia torque of each cylinder's piston and rod on the crankshaft, and their sum.
+    Torque(TorqueArgs),
 }
 
 #[derive(Debug, Args)]
@@ -68,6 +70,31 @@ struct KinematicsArgs {
         allow_negative_numbers = true
     )]
     cylinder: i64,
+}
+
+#[derive(Debug, Args)]
+struct TorqueArgs {
+    #[command(flatten)]
+    common: Common,
+    /// Engine speed (rev/min), ≥ 0.
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
+    rpm: f64,
+    /// Crankshaft angular acceleration (rad/s²).
+    #[arg(
+        long,
+        value_name = "RAD_S2",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
+    alpha: f64,
+    /// Engine-angle step (degrees); rows run from 0 to just below one cycle.
+    #[arg(
+        long,
+        value_name = "D",
+        default_value_t = 1.0,
+        allow_negative_numbers = true
+    )]
+    step_deg: f64,
 }
 
 fn main() -> ExitCode {
@@ -118,6 +145,7 @@ fn run() -> anyhow::Result<ExitCode> {
     };
     match cli.command {
         Command::Kinematics(args) => kinematics(args),
+        Command::Torque(args) => torque(args),
     }
 }
 
@@ -161,14 +189,28 @@ fn check_rpm(rpm: f64) -> anyhow::Result<f64> {
     Ok(rpm_to_rad_s(rpm))
 }
 
+fn check_alpha(alpha: f64) -> anyhow::Result<f64> {
+    if !alpha.is_finite() {
+        bail!("--alpha {alpha}: must be a finite angular acceleration in rad/s²");
+    }
+    Ok(alpha)
+}
+
+fn torque(args: TorqueArgs) -> anyhow::Result<ExitCode> {
+    let omega = check_rpm(args.rpm)?;
+    let alpha = check_alpha(args.alpha)?;
+    let file = load_engine(&args.common)?;
+    let train = file.cranktrain("torque")?;
+    let cycle_deg = train.engine().strokes().cycle_angle().to_degrees();
+    let rows = tables::row_count(cycle_deg.round(), args.step_deg).map_err(|r| anyhow!(r))?;
+    with_output(&args.common, |out| {
+        tables::write_torque(out, &train, omega, alpha, args.step_deg, rows)
+    })
+}
+
 fn kinematics(args: KinematicsArgs) -> anyhow::Result<ExitCode> {
     let omega = check_rpm(args.rpm)?;
-    if !args.alpha.is_finite() {
-        bail!(
-            "--alpha {}: must be a finite angular acceleration in rad/s²",
-            args.alpha
-        );
-    }
+    check_alpha(args.alpha)?;
     let file = load_engine(&args.common)?;
     let engine = file.engine("kinematics (the rod_cg_* columns need rod_cg_from_big_end_m)")?;
     let n = engine.cylinder_count();

@@ -2,7 +2,7 @@
 
 use std::f64::consts::PI;
 use std::io::{self, Write};
-use vengine_analytic::{CylinderState, Engine};
+use vengine_analytic::{Cranktrain, CylinderState, Engine};
 
 /// Columns of `vengine kinematics`, in order.
 pub const KINEMATICS_COLUMNS: [&str; 18] = [
@@ -134,4 +134,42 @@ pub fn write_row(out: &mut dyn Write, values: &[f64]) -> io::Result<()> {
     }
     line.push('\n');
     out.write_all(line.as_bytes())
+}
+
+/// Column names of `vengine torque` for `cylinders` cylinders:
+/// `theta_deg, cyl1_nm, …, cylN_nm, total_nm`.
+pub fn torque_columns(cylinders: usize) -> Vec<String> {
+    let mut columns = vec!["theta_deg".to_string()];
+    columns.extend((1..=cylinders).map(|i| format!("cyl{i}_nm")));
+    columns.push("total_nm".into());
+    columns
+}
+
+/// Writes the inertia torque of every cylinder and their sum over one cycle as CSV:
+/// θ = i·`step_deg` for i < `rows`, at constant `omega` (rad/s) and `alpha` (rad/s²).
+pub fn write_torque(
+    out: &mut dyn Write,
+    train: &Cranktrain,
+    omega: f64,
+    alpha: f64,
+    step_deg: f64,
+    rows: usize,
+) -> io::Result<()> {
+    let n = train.engine().cylinder_count();
+    writeln!(out, "{}", torque_columns(n).join(","))?;
+    let mut row = vec![0.0; n + 2];
+    for i in 0..rows {
+        let theta_deg = i as f64 * step_deg;
+        let theta = theta_deg * PI / 180.0;
+        row[0] = theta_deg;
+        let mut total = 0.0;
+        for c in 0..n {
+            let t = train.cylinder_inertia_torque(c, theta, omega, alpha);
+            row[1 + c] = t;
+            total += t;
+        }
+        row[n + 1] = total;
+        write_row(out, &row)?;
+    }
+    Ok(())
 }

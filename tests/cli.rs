@@ -302,3 +302,57 @@ fn negative_alpha_is_a_value_not_a_flag() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(stdout(&o).lines().count(), 1 + 8);
 }
+
+#[test]
+fn torque_table_columns_and_balance() {
+    let o = vengine(&["torque", "--rpm", "6000", "--step-deg", "0.5"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = stdout(&o);
+    assert_eq!(
+        csv.lines().next().unwrap(),
+        "theta_deg,cyl1_nm,cyl2_nm,cyl3_nm,cyl4_nm,total_nm"
+    );
+    assert_eq!(csv.lines().count(), 1 + 1440);
+    let total = column(&csv, "total_nm");
+    let parts: Vec<Vec<f64>> = (1..=4)
+        .map(|c| column(&csv, &format!("cyl{c}_nm")))
+        .collect();
+    for (i, t) in total.iter().enumerate() {
+        let sum: f64 = parts.iter().map(|p| p[i]).sum();
+        assert!((t - sum).abs() <= 1e-12 * t.abs().max(1.0));
+    }
+    // At constant speed each cylinder's inertia torque averages to zero over a cycle.
+    for p in &parts {
+        let mean = p.iter().sum::<f64>() / p.len() as f64;
+        let peak = p.iter().cloned().fold(0.0f64, |a, b| a.max(b.abs()));
+        assert!(mean.abs() < 1e-9 * peak, "mean {mean} peak {peak}");
+    }
+}
+
+#[test]
+fn torque_needs_masses_and_valid_flags() {
+    let text = base();
+    let start = text.find("\n[masses]").unwrap();
+    let end = text.find("\n[throttle]").unwrap();
+    let path = engine_file(
+        "no-masses-torque",
+        &format!("{}{}", &text[..start], &text[end..]),
+    );
+    let o = vengine(&[
+        "torque",
+        "--engine",
+        path.to_str().unwrap(),
+        "--rpm",
+        "3000",
+    ]);
+    rejected(&o, &["[masses]", "torque"]);
+    rejected(&vengine(&["torque", "--rpm", "-5"]), &["--rpm"]);
+    rejected(
+        &vengine(&["torque", "--rpm", "5", "--step-deg", "0"]),
+        &["--step-deg"],
+    );
+    rejected(
+        &vengine(&["torque", "--rpm", "5", "--alpha", "inf"]),
+        &["--alpha"],
+    );
+}

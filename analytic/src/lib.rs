@@ -28,11 +28,13 @@
 //! ```
 #![deny(missing_docs)]
 
+mod dynamics;
 mod engine;
 mod error;
 mod masses;
 mod mechanism;
 
+pub use dynamics::{Cranktrain, CylinderDynamics, CylinderLoads, ReducedInertia};
 pub use engine::{
     cycle_angle, firing_interval, phases_from_firing_order, CycleTable, Engine, Strokes,
 };
