@@ -204,7 +204,10 @@ proptest! {
         close("r", r, g.compression_ratio, 32.0 * f64::EPSILON * r)?;
         // The area at TDC is the two bore discs plus the liner of the clearance height.
         let expected_area = 2.0 * m.piston_area() + PI * g.bore * m.chamber_height();
-        close("A at TDC", tdc.area, expected_area, tolerance(32.0, expected_area))?;
+        // x_cyl at TDC is a difference of two ≈ (L + K) numbers: its round-off, times the
+        // bore's perimeter, is part of the scale.
+        let scale = expected_area + PI * g.bore * (g.rod_length + g.crank_radius);
+        close("A at TDC", tdc.area, expected_area, tolerance(32.0, scale))?;
     }
 
     /// The uniform-step fast path agrees with single evaluations.

@@ -208,9 +208,17 @@ pub fn tolerance(ops: f64, scale: f64) -> f64 {
 
 /// Proptest configuration: `cases` cases, failures persisted under the workspace's committed
 /// `proptest-regressions/` directory (replayed first on every run).
+///
+/// `VENGINE_PROPTEST_SCALE` (a positive number, default 1) multiplies every case count, for
+/// long validation runs: `VENGINE_PROPTEST_SCALE=50 cargo test --release`.
 pub fn config(cases: u32, file: &'static str) -> ProptestConfig {
+    let scale = std::env::var("VENGINE_PROPTEST_SCALE")
+        .ok()
+        .and_then(|s| s.parse::<f64>().ok())
+        .filter(|s| s.is_finite() && *s > 0.0)
+        .unwrap_or(1.0);
     ProptestConfig {
-        cases,
+        cases: ((cases as f64 * scale).ceil() as u32).max(1),
         failure_persistence: Some(Box::new(FileFailurePersistence::Direct(file))),
         ..ProptestConfig::default()
     }
