@@ -1,0 +1,532 @@
+//! The cranktrain in a rapier [`Model`]: its parts, its two simulation modes and its record.
+//!
+//! ## Roles (the naming convention of `vengine-urdf`)
+//! For cylinders 1..=n: a link `crankshaft` on a revolute/continuous joint `crank` to the fixed
+//! root; links `rod_<i>` on joints `big_end_<i>` to the crankshaft; links `piston_<i>` on
+//! prismatic joints `slider_<i>` to the root; loop closures `small_end_<i>` joining `rod_<i>`
+//! (first frame, the small-end centre) to `piston_<i>` (second frame, the pin centre).
+//!
+//! World frame (the thesis' frame): origin at the crank centre, y along the cylinders towards
+//! the heads, x across, z along the crankshaft. Crank and big-end axes must be parallel to z, the
+//! sliders parallel to y. The crank arm angle ψ of cylinder 1 is measured from +y towards +x
+//! (clockwise seen from +z, the thesis' positive direction), whatever the joints' own zero
+//! and sign.
+//!
+//! ## How rapier is used, and why
+//! The step is rapier's soft-constraint solver reduced to one substep, one biased
+//! Gauss–Seidel pass and no unbiased "stabilization" pass (`num_solver_iterations = 1`,
+//! `num_internal_pgs_iterations = 1`, `num_internal_stabilization_iterations = 0`). The
+//! stabilization pass re-projects velocities after the position update and mixes its
+//! correction impulses into the joint impulses; without it the step is symplectic Euler with
+//! velocity-level constraints, whose meaning is clean and measured here:
+//! - positions after a step are those at its end, t_{n+1};
+//! - generalized velocities after a step are (q_{n+1} − q_n)/Δt: central differences at the
+//!   midpoint t_{n+½} (second order). Rapier refreshes a body's Cartesian velocity from them
+//!   only at the start of the next step, so after a step `RigidBody::linvel` holds the previous
+//!   step's; the rods' Cartesian velocities recorded here are therefore the central
+//!   differences of their positions over the step, also at t_{n+½};
+//! - the drive motor's impulse over a step, divided by Δt, is the drive torque at the step's
+//!   start configuration t_n.
+//!
+//! The crank is driven at a prescribed speed by a motor-only impulse joint in parallel with
+//! the crank joint (rapier's multibody joint motors write no impulse back), its target speed
+//! set each step to ω(t_{n+½}) so the crank angle integrates exactly for a constant
+//! acceleration. Loop closures impose only the two translation rows normal to the hinge.
+
+use crate::error::MultibodyError;
+use crate::model::{JointKind, LinkId, Model};
+use rapier3d_f64::na::{Isometry3, Vector3};
+use rapier3d_f64::prelude::*;
+
+/// How the crankshaft moves.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Drive {
+    /// Prescribed motion: ω(t) = `initial_speed` + `acceleration`·t (rad/s, rad/s²); the drive
+    /// torque is read back.
+    Speed {
+        /// ω at t = 0 (rad/s).
+        initial_speed: f64,
+        /// α, constant (rad/s²).
+        acceleration: f64,
+    },
+    /// Free crankshaft under a constant applied torque (N·m, positive with rotation).
+    Torque {
+        /// The applied torque (N·m).
+        torque: f64,
+    },
+}
+
+/// One piston after a step.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PistonSample {
+    /// Piston-pin distance from the crank centre along the cylinder, x_pin (m), at t_{n+1}.
+    pub position: f64,
+    /// Its velocity (m/s), at t_{n+½}.
+    pub velocity: f64,
+}
+
+/// One rod after a step.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RodSample {
+    /// Centre of mass, x (m), at t_{n+1}.
+    pub cg_x: f64,
+    /// Centre of mass, y (m), at t_{n+1}.
+    pub cg_y: f64,
+    /// Centre-of-mass velocity, x (m/s), at t_{n+½}.
+    pub cg_vx: f64,
+    /// Centre-of-mass velocity, y (m/s), at t_{n+½}.
+    pub cg_vy: f64,
+    /// Rod angle τ from the cylinder axis, clockwise positive (rad), at t_{n+1}.
+    pub angle: f64,
+    /// Rod angular velocity, clockwise positive (rad/s), at t_{n+½}.
+    pub angular_velocity: f64,
+}
+
+/// The whole cranktrain after one step.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Sample {
+    /// Time at the end of the step, t_{n+1} (s).
+    pub time: f64,
+    /// Crank arm angle ψ of cylinder 1 (rad, unwrapped), at t_{n+1}.
+    pub crank_angle: f64,
+    /// Crankshaft speed (rad/s), at t_{n+½}.
+    pub crank_speed: f64,
+    /// Drive torque on the crankshaft, positive with rotation (N·m), at t_n; `None` in
+    /// torque mode.
+    pub drive_torque: Option<f64>,
+    /// Every piston, by cylinder.
+    pub pistons: Vec<PistonSample>,
+    /// Every rod, by cylinder.
+    pub rods: Vec<RodSample>,
+    /// Largest loop-closure gap (m), at t_{n+1}.
+    pub closure_residual: f64,
+    /// Kinetic energy of every body (J), from the step's velocities.
+    pub kinetic_energy: f64,
+}
+
+/// The state of one cylinder to start a run from (positions and velocities in the world frame).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CylinderStart {
+    /// Rod angle τ, clockwise positive (rad).
+    pub rod_angle: f64,
+    /// Rod angular velocity (rad/s).
+    pub rod_angular_velocity: f64,
+    /// Piston-pin position x_pin (m).
+    pub pin_position: f64,
+    /// Piston-pin velocity (m/s).
+    pub pin_velocity: f64,
+}
+
+#[derive(Debug, Clone)]
+struct Cylinder {
+    rod: LinkId,
+    piston: LinkId,
+    big_end: String,
+    slider: String,
+    /// big-end and small-end centres in the rod's frame
+    big_end_local: Vector3<f64>,
+    small_end_local: Vector3<f64>,
+    pin_local: Vector3<f64>,
+    /// joint coordinate → world: τ = rod_angle_zero + crank_sign·q_crank + big_end_sign·q
+    rod_angle_zero: f64,
+    big_end_sign: f64,
+    /// x_pin = pin_zero + slider_sign·q
+    pin_zero: f64,
+    slider_sign: f64,
+}
+
+/// A rapier cranktrain ready to run.
+#[derive(Debug)]
+pub struct CranktrainModel {
+    model: Model,
+    crankshaft: LinkId,
+    crank_joint: String,
+    crank_sign: f64,
+    crank_angle_zero: f64,
+    cylinders: Vec<Cylinder>,
+    drive: Option<ImpulseJointHandle>,
+    time: f64,
+}
+
+fn world_axis(model: &Model, joint: &str) -> Result<Vector3<f64>, MultibodyError> {
+    let info = model.joint(joint).ok_or_else(|| MultibodyError::NotACranktrain {
+        reason: format!("it has no joint named {joint}"),
+    })?;
+    let parent_pose = model.body(info.parent).position();
+    let axis = parent_pose.transform_vector(info.frame1.rotation * Vector::X);
+    Ok(Vector3::new(axis.x, axis.y, axis.z))
+}
+
+fn sign_along(axis: Vector3<f64>, along: Vector3<f64>, joint: &str) -> Result<f64, MultibodyError> {
+    let d = axis.dot(&along);
+    if (d.abs() - 1.0).abs() > 1e-9 {
+        return Err(MultibodyError::NotACranktrain {
+            reason: format!(
+                "joint {joint} axis ({:.4}, {:.4}, {:.4}) must be parallel to ({}, {}, {})",
+                axis.x, axis.y, axis.z, along.x, along.y, along.z
+            ),
+        });
+    }
+    Ok(d.signum())
+}
+
+fn point_world(model: &Model, link: LinkId, local: &Vector3<f64>) -> Vector3<f64> {
+    let p = model
+        .body(link)
+        .position()
+        .transform_point(Vector::new(local.x, local.y, local.z));
+    Vector3::new(p.x, p.y, p.z)
+}
+
+/// Clockwise angle of `v` from +y (rad), in (−π, π].
+fn clockwise_from_y(v: Vector3<f64>) -> f64 {
+    v.x.atan2(v.y)
+}
+
+impl CranktrainModel {
+    /// Finds the cranktrain's parts in `model` (see the module's naming convention) and
+    /// prepares the solver settings. Every joint must be at zero (as built).
+    pub fn from_model(mut model: Model) -> Result<Self, MultibodyError> {
+        let not = |reason: String| MultibodyError::NotACranktrain { reason };
+        let link = |model: &Model, name: &str| {
+            model
+                .link(name)
+                .ok_or_else(|| not(format!("it has no link named {name}")))
+        };
+        let crankshaft = link(&model, "crankshaft")?;
+        let crank = model
+            .joint("crank")
+            .ok_or_else(|| not("it has no joint named crank".into()))?
+            .clone();
+        if crank.child != crankshaft || !matches!(crank.kind, JointKind::Continuous | JointKind::Revolute) {
+            return Err(not("joint crank must turn link crankshaft".into()));
+        }
+        let z = Vector3::z();
+        let y = Vector3::y();
+        // ψ grows clockwise seen from +z, i.e. about −z.
+        let crank_sign = -sign_along(world_axis(&model, "crank")?, z, "crank")?;
+
+        let mut cylinders = Vec::new();
+        for i in 1.. {
+            let rod_name = format!("rod_{i}");
+            if model.link(&rod_name).is_none() {
+                break;
+            }
+            let rod = link(&model, &rod_name)?;
+            let piston = link(&model, &format!("piston_{i}"))?;
+            let big_end = format!("big_end_{i}");
+            let slider = format!("slider_{i}");
+            let b = model
+                .joint(&big_end)
+                .ok_or_else(|| not(format!("it has no joint named {big_end}")))?
+                .clone();
+            if b.parent != crankshaft || b.child != rod || !matches!(b.kind, JointKind::Continuous | JointKind::Revolute) {
+                return Err(not(format!("joint {big_end} must hinge {rod_name} on the crankshaft")));
+            }
+            let s = model
+                .joint(&slider)
+                .ok_or_else(|| not(format!("it has no joint named {slider}")))?
+                .clone();
+            if s.child != piston || s.kind != JointKind::Prismatic || !model.body(s.parent).is_fixed() {
+                return Err(not(format!("joint {slider} must slide piston_{i} on the fixed root")));
+            }
+            let closure_name = format!("small_end_{i}");
+            let closure = model
+                .closures()
+                .iter()
+                .find(|c| c.name == closure_name)
+                .ok_or_else(|| not(format!("it has no loop closure named {closure_name}")))?
+                .clone();
+            if closure.link1 != rod || closure.link2 != piston {
+                return Err(not(format!(
+                    "loop closure {closure_name} must join {rod_name} (first) to piston_{i} (second)"
+                )));
+            }
+            let big_end_sign = -sign_along(world_axis(&model, &big_end)?, z, &big_end)?;
+            let slider_sign = sign_along(world_axis(&model, &slider)?, y, &slider)?;
+            // The big-end centre is the joint frame's origin on the rod.
+            let f2 = b.frame2.translation;
+            let big_end_local = Vector3::new(f2.x, f2.y, f2.z);
+            let small_end_local: Vector3<f64> = closure.frame1.translation.vector;
+            let pin_local: Vector3<f64> = closure.frame2.translation.vector;
+            cylinders.push(Cylinder {
+                rod,
+                piston,
+                big_end,
+                slider,
+                big_end_local,
+                small_end_local,
+                pin_local,
+                rod_angle_zero: 0.0,
+                big_end_sign,
+                pin_zero: 0.0,
+                slider_sign,
+            });
+        }
+        if cylinders.is_empty() {
+            return Err(not("it has no rod_1".into()));
+        }
+        // Measure the zero configuration (all joints at 0, as built).
+        let pin1 = point_world(&model, cylinders[0].rod, &cylinders[0].big_end_local);
+        let crank_angle_zero = clockwise_from_y(pin1);
+        for c in &mut cylinders {
+            let a = point_world(&model, c.rod, &c.big_end_local);
+            let b = point_world(&model, c.rod, &c.small_end_local);
+            c.rod_angle_zero = clockwise_from_y(b - a);
+            c.pin_zero = point_world(&model, c.piston, &c.pin_local).y;
+        }
+
+        let params = &mut model.world.integration_parameters;
+        params.num_solver_iterations = 1;
+        params.num_internal_pgs_iterations = 1;
+        params.num_internal_stabilization_iterations = 0;
+        params.normalized_allowed_linear_error = 0.0;
+        params.normalized_max_corrective_velocity = f64::MAX;
+        params.normalized_max_linear_velocity = f64::MAX;
+        params.dt = 1e-6;
+
+        Ok(Self {
+            crankshaft,
+            crank_joint: crank.name.clone(),
+            crank_sign,
+            crank_angle_zero,
+            cylinders,
+            model,
+            drive: None,
+            time: 0.0,
+        })
+    }
+
+    /// Number of cylinders.
+    pub fn cylinder_count(&self) -> usize {
+        self.cylinders.len()
+    }
+
+    /// The underlying model.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// Crank arm angle ψ of cylinder 1 (rad) as seen in the world.
+    pub fn crank_angle(&self) -> Result<f64, MultibodyError> {
+        Ok(self.crank_angle_zero + self.crank_sign * self.model.joint_position(&self.crank_joint)?)
+    }
+
+    /// Puts the cranktrain in a state: ψ of cylinder 1 (rad), crank speed (rad/s), and each
+    /// cylinder's rod and piston. Time restarts at zero.
+    pub fn set_state(
+        &mut self,
+        crank_angle: f64,
+        crank_speed: f64,
+        cylinders: &[CylinderStart],
+    ) -> Result<(), MultibodyError> {
+        if cylinders.len() != self.cylinders.len() {
+            return Err(MultibodyError::Setting {
+                setting: "initial state",
+                reason: format!(
+                    "gives {} cylinders, the model has {}",
+                    cylinders.len(),
+                    self.cylinders.len()
+                ),
+            });
+        }
+        let qc = (crank_angle - self.crank_angle_zero) * self.crank_sign;
+        let qcd = crank_speed * self.crank_sign;
+        let mut states: Vec<(String, f64, f64)> = vec![(self.crank_joint.clone(), qc, qcd)];
+        for (c, start) in self.cylinders.iter().zip(cylinders) {
+            // τ = τ0 + ψ-part + big-end part; both turn about z.
+            let relative = start.rod_angle - c.rod_angle_zero - (crank_angle - self.crank_angle_zero);
+            let relative_rate = start.rod_angular_velocity - crank_speed;
+            states.push((c.big_end.clone(), relative * c.big_end_sign, relative_rate * c.big_end_sign));
+            states.push((
+                c.slider.clone(),
+                (start.pin_position - c.pin_zero) * c.slider_sign,
+                start.pin_velocity * c.slider_sign,
+            ));
+        }
+        let refs: Vec<(&str, f64, f64)> = states.iter().map(|(n, q, v)| (n.as_str(), *q, *v)).collect();
+        self.model.set_joint_states(&refs)?;
+        self.time = 0.0;
+        Ok(())
+    }
+
+    fn ensure_drive(&mut self) -> ImpulseJointHandle {
+        if let Some(h) = self.drive {
+            return h;
+        }
+        let info = self.model.joint(&self.crank_joint).expect("checked").clone();
+        let joint = GenericJointBuilder::new(JointAxesMask::empty())
+            .local_frame1(info.frame1)
+            .local_frame2(info.frame2)
+            .motor_velocity(JointAxis::AngX, 0.0, 1.0e12)
+            .motor_max_force(JointAxis::AngX, f64::MAX)
+            .build();
+        let h = self.model.world.insert_impulse_joint(
+            self.model.body_handle(info.parent),
+            self.model.body_handle(self.crankshaft),
+            joint,
+        );
+        self.drive = Some(h);
+        h
+    }
+
+    /// Runs `steps` steps of `time_step` seconds under `drive`, calling `record` after each.
+    pub fn run(
+        &mut self,
+        drive: Drive,
+        time_step: f64,
+        steps: usize,
+        mut record: impl FnMut(&Sample),
+    ) -> Result<(), MultibodyError> {
+        if !(time_step.is_finite() && time_step > 0.0) {
+            return Err(MultibodyError::Setting {
+                setting: "time_step",
+                reason: format!("{time_step} s must be a positive number"),
+            });
+        }
+        self.model.world.integration_parameters.dt = time_step;
+        let crank_handle = self.model.body_handle(self.crankshaft);
+        let drive_handle = match drive {
+            Drive::Speed { .. } => Some(self.ensure_drive()),
+            Drive::Torque { .. } => {
+                if let Some(h) = self.drive.take() {
+                    self.model.world.remove_impulse_joint(h);
+                }
+                None
+            }
+        };
+        match drive {
+            Drive::Speed {
+                initial_speed,
+                acceleration,
+            } if !(initial_speed.is_finite() && acceleration.is_finite()) => {
+                return Err(MultibodyError::Setting {
+                    setting: "drive",
+                    reason: "speed and acceleration must be finite".into(),
+                })
+            }
+            Drive::Torque { torque } => {
+                if !torque.is_finite() {
+                    return Err(MultibodyError::Setting {
+                        setting: "drive",
+                        reason: "torque must be finite".into(),
+                    });
+                }
+                let rb = &mut self.model.world.bodies[crank_handle];
+                rb.reset_torques(true);
+                // ψ grows about −z·crank_sign·… : the world z component of a torque that
+                // turns ψ positively is −1 per N·m.
+                rb.add_torque(Vector::new(0.0, 0.0, -torque), true);
+            }
+            _ => {}
+        }
+        let mut sample = Sample {
+            pistons: vec![PistonSample::default(); self.cylinders.len()],
+            rods: vec![RodSample::default(); self.cylinders.len()],
+            ..Sample::default()
+        };
+        // A zero-length step applies the user changes (new joints, the state just set) to
+        // rapier's islands and constraint graph without moving anything; otherwise the first
+        // real step runs before the loop closures take part.
+        self.model.world.integration_parameters.dt = 0.0;
+        self.model.step();
+        self.model.world.integration_parameters.dt = time_step;
+        let mut previous = self.snapshot()?;
+        let crank_inertia = self.model.inertia_about(self.crankshaft, Vector3::z());
+        for _ in 0..steps {
+            if let (Some(h), Drive::Speed { initial_speed, acceleration }) = (drive_handle, drive) {
+                let target = initial_speed + acceleration * (self.time + 0.5 * time_step);
+                let joint = self.model.world.impulse_joints.get_mut(h, true).expect("drive exists");
+                joint
+                    .data
+                    .set_motor_velocity(JointAxis::AngX, target * self.crank_sign, 1.0e12);
+            }
+            // The step solves its constraints with one Gauss–Seidel pass, which is exact once
+            // the joint impulses are warm; the first step of a run has none, so it iterates to
+            // convergence instead.
+            let first = self.time == 0.0;
+            if first {
+                self.model.world.integration_parameters.num_internal_pgs_iterations = 64;
+            }
+            self.model.step();
+            if first {
+                self.model.world.integration_parameters.num_internal_pgs_iterations = 1;
+            }
+            self.time += time_step;
+            let now = self.snapshot()?;
+            let rate = |a: f64, b: f64| (b - a) / time_step;
+            sample.time = self.time;
+            sample.crank_angle = now.crank_angle;
+            sample.crank_speed = self.crank_sign * self.model.joint_velocity(&self.crank_joint)?;
+            sample.drive_torque = drive_handle.map(|h| {
+                let joint = self.model.world.impulse_joints.get(h).expect("drive exists");
+                // The motor's impulse acts on the first body (the root); the crankshaft gets
+                // its opposite.
+                -joint.data.motors[JointAxis::AngX as usize].impulse / time_step * self.crank_sign
+            });
+            let mut energy = 0.5 * crank_inertia * sample.crank_speed * sample.crank_speed;
+            for (i, c) in self.cylinders.iter().enumerate() {
+                let (p0, p1) = (&previous.cylinders[i], &now.cylinders[i]);
+                let piston = &mut sample.pistons[i];
+                piston.position = p1.pin;
+                piston.velocity = self.model.joint_velocity(&c.slider)? * c.slider_sign;
+                let rod = &mut sample.rods[i];
+                rod.cg_x = p1.cg.x;
+                rod.cg_y = p1.cg.y;
+                rod.cg_vx = rate(p0.cg.x, p1.cg.x);
+                rod.cg_vy = rate(p0.cg.y, p1.cg.y);
+                rod.angle = p1.rod_angle;
+                rod.angular_velocity = rate(p0.rod_angle, p1.rod_angle);
+                energy += 0.5 * self.model.mass(c.piston) * piston.velocity * piston.velocity
+                    + 0.5 * self.model.mass(c.rod) * (rod.cg_vx * rod.cg_vx + rod.cg_vy * rod.cg_vy)
+                    + 0.5 * self.model.inertia_about(c.rod, Vector3::z()) * rod.angular_velocity * rod.angular_velocity;
+            }
+            sample.kinetic_energy = energy;
+            sample.closure_residual = self.model.closure_residual();
+            previous = now;
+            record(&sample);
+        }
+        Ok(())
+    }
+
+    fn snapshot(&self) -> Result<Snapshot, MultibodyError> {
+        Ok(Snapshot {
+            crank_angle: self.crank_angle()?,
+            cylinders: self
+                .cylinders
+                .iter()
+                .map(|c| {
+                    let a = point_world(&self.model, c.rod, &c.big_end_local);
+                    let b = point_world(&self.model, c.rod, &c.small_end_local);
+                    CylinderSnapshot {
+                        pin: point_world(&self.model, c.piston, &c.pin_local).y,
+                        cg: self.model.center_of_mass(c.rod),
+
+                        rod_angle: clockwise_from_y(b - a),
+                    }
+                })
+                .collect(),
+        })
+    }
+}
+
+struct CylinderSnapshot {
+    pin: f64,
+    cg: Vector3<f64>,
+    rod_angle: f64,
+}
+
+struct Snapshot {
+    #[allow(dead_code)]
+    crank_angle: f64,
+    cylinders: Vec<CylinderSnapshot>,
+}
+
+/// The pose of a frame given as translation and roll-pitch-yaw (URDF's convention: fixed
+/// axes x, y, z in that order), for building models by hand.
+pub fn pose_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Vector3::new(xyz[0], xyz[1], xyz[2]).into(),
+        rapier3d_f64::na::UnitQuaternion::from_euler_angles(rpy[0], rpy[1], rpy[2]),
+    )
+}
