@@ -27,6 +27,64 @@ enum Command {
     Kinematics(KinematicsArgs),
     /// Inertia torque of each cylinder's piston and rod on the crankshaft, and their sum.
     Torque(TorqueArgs),
+    /// The engine's cranktrain as URDF (XML), loop closures included.
+    Urdf(UrdfArgs),
+    /// The analytic equations against the rapier multibody model, point by point.
+    Verify(VerifyArgs),
+}
+
+#[derive(Debug, Args)]
+struct UrdfArgs {
+    #[command(flatten)]
+    common: Common,
+}
+
+#[derive(Debug, Args)]
+struct VerifyArgs {
+    #[command(flatten)]
+    common: Common,
+    /// Crank speed (rev/min), > 0.
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = 9000.0,
+        allow_negative_numbers = true
+    )]
+    rpm: f64,
+    /// Crank acceleration in the driven run (rad/s²).
+    #[arg(
+        long,
+        value_name = "RAD_S2",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
+    alpha: f64,
+    /// Revolutions simulated in each of the two runs.
+    #[arg(
+        long,
+        value_name = "R",
+        default_value_t = 2.0,
+        allow_negative_numbers = true
+    )]
+    revolutions: f64,
+    /// Steps per crank revolution (sets the time step).
+    #[arg(long, value_name = "N", default_value_t = vengine::verify::STEPS_PER_REVOLUTION)]
+    steps_per_rev: usize,
+    /// Torque applied to the free crankshaft in the free run (N·m).
+    #[arg(
+        long,
+        value_name = "NM",
+        default_value_t = 20.0,
+        allow_negative_numbers = true
+    )]
+    free_torque: f64,
+    /// Build the rapier model from this URDF instead of from the engine file (the engine file
+    /// still gives the analytic side).
+    #[arg(long, value_name = "FILE")]
+    urdf: Option<PathBuf>,
+    /// Write the report as JSON instead of CSV.
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(Debug, Args)]
@@ -146,6 +204,8 @@ fn run() -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Kinematics(args) => kinematics(args),
         Command::Torque(args) => torque(args),
+        Command::Urdf(args) => urdf(args),
+        Command::Verify(args) => verify(args),
     }
 }
 
@@ -233,5 +293,75 @@ fn kinematics(args: KinematicsArgs) -> anyhow::Result<ExitCode> {
             args.step_deg,
             rows,
         )
+    })
+}
+
+fn urdf(args: UrdfArgs) -> anyhow::Result<ExitCode> {
+    let file = load_engine(&args.common)?;
+    let train = file.cranktrain("urdf")?;
+    let text = vengine::urdf::write_cranktrain(&vengine::urdf::CranktrainUrdf {
+        name: &file.name,
+        cranktrain: &train,
+    });
+    with_output(&args.common, |out| out.write_all(text.as_bytes()))
+}
+
+/// Exit code of a verification that ran and failed.
+const VERIFY_FAILED: u8 = 3;
+
+fn verify(args: VerifyArgs) -> anyhow::Result<ExitCode> {
+    if !args.rpm.is_finite() || args.rpm <= 0.0 {
+        bail!("--rpm {}: must be a finite speed > 0 rev/min", args.rpm);
+    }
+    check_alpha(args.alpha)?;
+    let file = load_engine(&args.common)?;
+    let train = file.cranktrain("verify")?;
+    let mut model = match &args.urdf {
+        Some(path) => {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("{}: cannot read the URDF", path.display()))?;
+            vengine::urdf::load_cranktrain(&text).with_context(|| path.display().to_string())?
+        }
+        None => {
+            let text = vengine::urdf::write_cranktrain(&vengine::urdf::CranktrainUrdf {
+                name: &file.name,
+                cranktrain: &train,
+            });
+            vengine::urdf::load_cranktrain(&text)
+                .context("the URDF written from the engine did not load (a bug)")?
+        }
+    };
+    let settings = vengine::verify::Settings {
+        rpm: args.rpm,
+        alpha: args.alpha,
+        revolutions: args.revolutions,
+        steps_per_revolution: args.steps_per_rev,
+        free_torque: args.free_torque,
+    };
+    let report = vengine::verify::verify(&train, &mut model, &settings)?;
+    let passed = report.passed();
+    with_output(&args.common, |out| {
+        if args.json {
+            let json = tables::verify_json(&report, &file.name, &settings);
+            writeln!(out, "{json}")
+        } else {
+            tables::write_verify(out, &report)
+        }
+    })?;
+    let failed = report.quantities.iter().filter(|q| !q.passed()).count();
+    eprintln!(
+        "vengine verify: {} ({} of {} quantities within tolerance); loop-closure residual {:.2e} m; 2 runs of {} steps of {:.3e} s in {:.2} s",
+        if passed { "PASSED" } else { "FAILED" },
+        report.quantities.len() - failed,
+        report.quantities.len(),
+        report.closure_residual,
+        report.steps,
+        report.time_step,
+        report.run_time
+    );
+    Ok(if passed {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(VERIFY_FAILED)
     })
 }

@@ -173,3 +173,62 @@ pub fn write_torque(
     }
     Ok(())
 }
+
+/// Writes a verification report as CSV:
+/// `quantity, max_abs_error, max_rel_error, tolerance, passed`.
+pub fn write_verify(out: &mut dyn Write, report: &vengine_verify::Report) -> io::Result<()> {
+    writeln!(out, "quantity,max_abs_error,max_rel_error,tolerance,passed")?;
+    let mut buffer = ryu::Buffer::new();
+    for q in &report.quantities {
+        let abs = buffer.format(q.max_abs_error).to_string();
+        let rel = buffer.format(q.max_rel_error).to_string();
+        let tol = buffer.format(q.tolerance).to_string();
+        writeln!(out, "{},{abs},{rel},{tol},{}", q.name, q.passed())?;
+    }
+    Ok(())
+}
+
+/// A verification report as JSON (`shared/interfaces.md`): `passed`, `quantities` (each
+/// `name, max_abs_error, max_rel_error, tolerance, passed`), plus the run's settings, the
+/// loop-closure residual and the run time.
+pub fn verify_json(
+    report: &vengine_verify::Report,
+    engine: &str,
+    settings: &vengine_verify::Settings,
+) -> String {
+    // JSON has no NaN: a NaN error (a diverged run) is written as null, and fails.
+    let num = |v: f64| {
+        if v.is_finite() {
+            serde_json::json!(v)
+        } else {
+            serde_json::Value::Null
+        }
+    };
+    let quantities: Vec<serde_json::Value> = report
+        .quantities
+        .iter()
+        .map(|q| {
+            serde_json::json!({
+                "name": q.name,
+                "max_abs_error": num(q.max_abs_error),
+                "max_rel_error": num(q.max_rel_error),
+                "tolerance": q.tolerance,
+                "passed": q.passed(),
+            })
+        })
+        .collect();
+    serde_json::json!({
+        "passed": report.passed(),
+        "engine": engine,
+        "rpm": settings.rpm,
+        "alpha_rad_s2": settings.alpha,
+        "revolutions": settings.revolutions,
+        "free_torque_nm": settings.free_torque,
+        "time_step_s": report.time_step,
+        "steps": report.steps,
+        "closure_residual_m": num(report.closure_residual),
+        "run_time_s": report.run_time,
+        "quantities": quantities,
+    })
+    .to_string()
+}

@@ -149,9 +149,11 @@ pub struct CranktrainModel {
 }
 
 fn world_axis(model: &Model, joint: &str) -> Result<Vector3<f64>, MultibodyError> {
-    let info = model.joint(joint).ok_or_else(|| MultibodyError::NotACranktrain {
-        reason: format!("it has no joint named {joint}"),
-    })?;
+    let info = model
+        .joint(joint)
+        .ok_or_else(|| MultibodyError::NotACranktrain {
+            reason: format!("it has no joint named {joint}"),
+        })?;
     let parent_pose = model.body(info.parent).position();
     let axis = parent_pose.transform_vector(info.frame1.rotation * Vector::X);
     Ok(Vector3::new(axis.x, axis.y, axis.z))
@@ -198,7 +200,9 @@ impl CranktrainModel {
             .joint("crank")
             .ok_or_else(|| not("it has no joint named crank".into()))?
             .clone();
-        if crank.child != crankshaft || !matches!(crank.kind, JointKind::Continuous | JointKind::Revolute) {
+        if crank.child != crankshaft
+            || !matches!(crank.kind, JointKind::Continuous | JointKind::Revolute)
+        {
             return Err(not("joint crank must turn link crankshaft".into()));
         }
         let z = Vector3::z();
@@ -220,15 +224,25 @@ impl CranktrainModel {
                 .joint(&big_end)
                 .ok_or_else(|| not(format!("it has no joint named {big_end}")))?
                 .clone();
-            if b.parent != crankshaft || b.child != rod || !matches!(b.kind, JointKind::Continuous | JointKind::Revolute) {
-                return Err(not(format!("joint {big_end} must hinge {rod_name} on the crankshaft")));
+            if b.parent != crankshaft
+                || b.child != rod
+                || !matches!(b.kind, JointKind::Continuous | JointKind::Revolute)
+            {
+                return Err(not(format!(
+                    "joint {big_end} must hinge {rod_name} on the crankshaft"
+                )));
             }
             let s = model
                 .joint(&slider)
                 .ok_or_else(|| not(format!("it has no joint named {slider}")))?
                 .clone();
-            if s.child != piston || s.kind != JointKind::Prismatic || !model.body(s.parent).is_fixed() {
-                return Err(not(format!("joint {slider} must slide piston_{i} on the fixed root")));
+            if s.child != piston
+                || s.kind != JointKind::Prismatic
+                || !model.body(s.parent).is_fixed()
+            {
+                return Err(not(format!(
+                    "joint {slider} must slide piston_{i} on the fixed root"
+                )));
             }
             let closure_name = format!("small_end_{i}");
             let closure = model
@@ -309,7 +323,8 @@ impl CranktrainModel {
 
     /// Crank arm angle ψ of cylinder 1 (rad) as seen in the world.
     pub fn crank_angle(&self) -> Result<f64, MultibodyError> {
-        Ok(self.crank_angle_zero + self.crank_sign * self.model.joint_position(&self.crank_joint)?)
+        Ok(self.crank_angle_zero
+            + self.crank_sign * self.model.joint_position(&self.crank_joint)?)
     }
 
     /// Puts the cranktrain in a state: ψ of cylinder 1 (rad), crank speed (rad/s), and each
@@ -335,16 +350,24 @@ impl CranktrainModel {
         let mut states: Vec<(String, f64, f64)> = vec![(self.crank_joint.clone(), qc, qcd)];
         for (c, start) in self.cylinders.iter().zip(cylinders) {
             // τ = τ0 + ψ-part + big-end part; both turn about z.
-            let relative = start.rod_angle - c.rod_angle_zero - (crank_angle - self.crank_angle_zero);
+            let relative =
+                start.rod_angle - c.rod_angle_zero - (crank_angle - self.crank_angle_zero);
             let relative_rate = start.rod_angular_velocity - crank_speed;
-            states.push((c.big_end.clone(), relative * c.big_end_sign, relative_rate * c.big_end_sign));
+            states.push((
+                c.big_end.clone(),
+                relative * c.big_end_sign,
+                relative_rate * c.big_end_sign,
+            ));
             states.push((
                 c.slider.clone(),
                 (start.pin_position - c.pin_zero) * c.slider_sign,
                 start.pin_velocity * c.slider_sign,
             ));
         }
-        let refs: Vec<(&str, f64, f64)> = states.iter().map(|(n, q, v)| (n.as_str(), *q, *v)).collect();
+        let refs: Vec<(&str, f64, f64)> = states
+            .iter()
+            .map(|(n, q, v)| (n.as_str(), *q, *v))
+            .collect();
         self.model.set_joint_states(&refs)?;
         self.time = 0.0;
         Ok(())
@@ -354,7 +377,11 @@ impl CranktrainModel {
         if let Some(h) = self.drive {
             return h;
         }
-        let info = self.model.joint(&self.crank_joint).expect("checked").clone();
+        let info = self
+            .model
+            .joint(&self.crank_joint)
+            .expect("checked")
+            .clone();
         let joint = GenericJointBuilder::new(JointAxesMask::empty())
             .local_frame1(info.frame1)
             .local_frame2(info.frame2)
@@ -434,9 +461,21 @@ impl CranktrainModel {
         let mut previous = self.snapshot()?;
         let crank_inertia = self.model.inertia_about(self.crankshaft, Vector3::z());
         for _ in 0..steps {
-            if let (Some(h), Drive::Speed { initial_speed, acceleration }) = (drive_handle, drive) {
+            if let (
+                Some(h),
+                Drive::Speed {
+                    initial_speed,
+                    acceleration,
+                },
+            ) = (drive_handle, drive)
+            {
                 let target = initial_speed + acceleration * (self.time + 0.5 * time_step);
-                let joint = self.model.world.impulse_joints.get_mut(h, true).expect("drive exists");
+                let joint = self
+                    .model
+                    .world
+                    .impulse_joints
+                    .get_mut(h, true)
+                    .expect("drive exists");
                 joint
                     .data
                     .set_motor_velocity(JointAxis::AngX, target * self.crank_sign, 1.0e12);
@@ -446,11 +485,17 @@ impl CranktrainModel {
             // convergence instead.
             let first = self.time == 0.0;
             if first {
-                self.model.world.integration_parameters.num_internal_pgs_iterations = 64;
+                self.model
+                    .world
+                    .integration_parameters
+                    .num_internal_pgs_iterations = 64;
             }
             self.model.step();
             if first {
-                self.model.world.integration_parameters.num_internal_pgs_iterations = 1;
+                self.model
+                    .world
+                    .integration_parameters
+                    .num_internal_pgs_iterations = 1;
             }
             self.time += time_step;
             let now = self.snapshot()?;
@@ -459,7 +504,12 @@ impl CranktrainModel {
             sample.crank_angle = now.crank_angle;
             sample.crank_speed = self.crank_sign * self.model.joint_velocity(&self.crank_joint)?;
             sample.drive_torque = drive_handle.map(|h| {
-                let joint = self.model.world.impulse_joints.get(h).expect("drive exists");
+                let joint = self
+                    .model
+                    .world
+                    .impulse_joints
+                    .get(h)
+                    .expect("drive exists");
                 // The motor's impulse acts on the first body (the root); the crankshaft gets
                 // its opposite.
                 -joint.data.motors[JointAxis::AngX as usize].impulse / time_step * self.crank_sign
@@ -478,8 +528,13 @@ impl CranktrainModel {
                 rod.angle = p1.rod_angle;
                 rod.angular_velocity = rate(p0.rod_angle, p1.rod_angle);
                 energy += 0.5 * self.model.mass(c.piston) * piston.velocity * piston.velocity
-                    + 0.5 * self.model.mass(c.rod) * (rod.cg_vx * rod.cg_vx + rod.cg_vy * rod.cg_vy)
-                    + 0.5 * self.model.inertia_about(c.rod, Vector3::z()) * rod.angular_velocity * rod.angular_velocity;
+                    + 0.5
+                        * self.model.mass(c.rod)
+                        * (rod.cg_vx * rod.cg_vx + rod.cg_vy * rod.cg_vy)
+                    + 0.5
+                        * self.model.inertia_about(c.rod, Vector3::z())
+                        * rod.angular_velocity
+                        * rod.angular_velocity;
             }
             sample.kinetic_energy = energy;
             sample.closure_residual = self.model.closure_residual();

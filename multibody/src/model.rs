@@ -123,8 +123,14 @@ impl std::fmt::Debug for Model {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Model")
             .field("links", &self.link_names)
-            .field("joints", &self.joints.iter().map(|j| &j.name).collect::<Vec<_>>())
-            .field("closures", &self.closures.iter().map(|c| &c.name).collect::<Vec<_>>())
+            .field(
+                "joints",
+                &self.joints.iter().map(|j| &j.name).collect::<Vec<_>>(),
+            )
+            .field(
+                "closures",
+                &self.closures.iter().map(|c| &c.name).collect::<Vec<_>>(),
+            )
             .finish()
     }
 }
@@ -152,7 +158,12 @@ fn x_onto(axis: &Vector3<f64>) -> UnitQuaternion<f64> {
 
 fn finite_iso(iso: &Isometry3<f64>) -> bool {
     iso.translation.vector.iter().all(|v| v.is_finite())
-        && iso.rotation.quaternion().coords.iter().all(|v| v.is_finite())
+        && iso
+            .rotation
+            .quaternion()
+            .coords
+            .iter()
+            .all(|v| v.is_finite())
 }
 
 impl ModelBuilder {
@@ -191,7 +202,9 @@ impl ModelBuilder {
             if !(i.mass.is_finite() && i.mass > 0.0) {
                 return Err(bad(format!("mass {} must be finite and positive", i.mass)));
             }
-            if !i.center_of_mass.iter().all(|v| v.is_finite()) || !i.inertia.iter().all(|v| v.is_finite()) {
+            if !i.center_of_mass.iter().all(|v| v.is_finite())
+                || !i.inertia.iter().all(|v| v.is_finite())
+            {
                 return Err(bad("centre of mass and inertia must be finite".into()));
             }
             if (i.inertia - i.inertia.transpose()).abs().max() > 1e-12 * i.inertia.abs().max() {
@@ -242,7 +255,10 @@ impl ModelBuilder {
         self.check_link(child, name)?;
         if parent == child {
             return Err(MultibodyError::Topology {
-                reason: format!("joint {name} joins link {} to itself", self.links[child.0].name),
+                reason: format!(
+                    "joint {name} joins link {} to itself",
+                    self.links[child.0].name
+                ),
             });
         }
         if !finite_iso(&origin) {
@@ -418,9 +434,7 @@ impl ModelBuilder {
             let frame1 = to_pose(&(spec.origin * Isometry3::from_parts(Default::default(), align)));
             let frame2 = to_pose(&Isometry3::from_parts(Default::default(), align));
             let locked = match spec.kind {
-                JointKind::Continuous | JointKind::Revolute => {
-                    JointAxesMask::LOCKED_REVOLUTE_AXES
-                }
+                JointKind::Continuous | JointKind::Revolute => JointAxesMask::LOCKED_REVOLUTE_AXES,
                 JointKind::Prismatic => JointAxesMask::LOCKED_PRISMATIC_AXES,
                 JointKind::Fixed => JointAxesMask::LOCKED_FIXED_AXES,
             };
@@ -511,7 +525,11 @@ impl ModelBuilder {
     }
 }
 
-fn unit_axis(axis: Vector3<f64>, joint: &str, needed: bool) -> Result<Vector3<f64>, MultibodyError> {
+fn unit_axis(
+    axis: Vector3<f64>,
+    joint: &str,
+    needed: bool,
+) -> Result<Vector3<f64>, MultibodyError> {
     let norm = axis.norm();
     if !needed {
         return Ok(Vector3::x());
@@ -650,8 +668,14 @@ impl Model {
         self.closures
             .iter()
             .map(|c| {
-                let p1 = self.body(c.link1).position().transform_point(to_point(&c.frame1));
-                let p2 = self.body(c.link2).position().transform_point(to_point(&c.frame2));
+                let p1 = self
+                    .body(c.link1)
+                    .position()
+                    .transform_point(to_point(&c.frame1));
+                let p2 = self
+                    .body(c.link2)
+                    .position()
+                    .transform_point(to_point(&c.frame2));
                 let d = p2 - p1;
                 // planar: ignore the component along the crank axis (world z for vengine's
                 // models, and the closure axis in general)
@@ -693,7 +717,10 @@ impl Model {
     /// when it steps).
     pub fn center_of_mass(&self, id: LinkId) -> Vector3<f64> {
         let rb = self.body(id);
-        from_vector(rb.position().transform_point(rb.mass_properties().local_mprops.local_com))
+        from_vector(
+            rb.position()
+                .transform_point(rb.mass_properties().local_mprops.local_com),
+        )
     }
 
     /// Steps the world once.

@@ -30,11 +30,9 @@ fn attribute(e: &BytesStart<'_>, key: &str) -> Result<Option<String>, UrdfError>
             reason: err.to_string(),
         })?;
         if a.key.as_ref() == key.as_bytes() {
-            let v = a
-                .unescape_value()
-                .map_err(|err| UrdfError::Parse {
-                    reason: err.to_string(),
-                })?;
+            let v = a.unescape_value().map_err(|err| UrdfError::Parse {
+                reason: err.to_string(),
+            })?;
             return Ok(Some(v.into_owned()));
         }
     }
@@ -110,7 +108,10 @@ pub fn loop_closures(urdf: &str) -> Result<Vec<LoopClosure>, UrdfError> {
                     tag @ (b"link1" | b"link2") => {
                         let link = attribute(&e, "link")?.ok_or_else(|| UrdfError::LoopJoint {
                             name: p.name.clone(),
-                            reason: format!("<{}> needs a link attribute", String::from_utf8_lossy(tag)),
+                            reason: format!(
+                                "<{}> needs a link attribute",
+                                String::from_utf8_lossy(tag)
+                            ),
                         })?;
                         let pose = pose_xyz_rpy(
                             triple(attribute(&e, "xyz")?, "xyz", &p.name)?,
@@ -187,7 +188,12 @@ fn finite_all(values: &[f64]) -> bool {
 pub fn load_model(urdf: &str) -> Result<Model, UrdfError> {
     let closures = loop_closures(urdf)?;
     let robot = urdf_rs::read_from_string(urdf).map_err(|e| UrdfError::Parse {
-        reason: e.to_string().lines().next().unwrap_or("invalid URDF").to_string(),
+        reason: e
+            .to_string()
+            .lines()
+            .next()
+            .unwrap_or("invalid URDF")
+            .to_string(),
     })?;
     let mut builder = ModelBuilder::new();
     for link in &robot.links {

@@ -53,9 +53,21 @@ fn inertial(out: &mut String, com: [f64; 3], mass: f64, diag: [f64; 3]) {
 
 fn visual_box(out: &mut String, center: [f64; 3], yaw: f64, size: [f64; 3], rgba: &str) {
     let _ = writeln!(out, "    <visual>");
-    let _ = writeln!(out, "      <origin xyz=\"{}\" rpy=\"0 0 {}\"/>", xyz(center), num(yaw));
-    let _ = writeln!(out, "      <geometry><box size=\"{}\"/></geometry>", xyz(size));
-    let _ = writeln!(out, "      <material name=\"{rgba}\"><color rgba=\"{rgba}\"/></material>");
+    let _ = writeln!(
+        out,
+        "      <origin xyz=\"{}\" rpy=\"0 0 {}\"/>",
+        xyz(center),
+        num(yaw)
+    );
+    let _ = writeln!(
+        out,
+        "      <geometry><box size=\"{}\"/></geometry>",
+        xyz(size)
+    );
+    let _ = writeln!(
+        out,
+        "      <material name=\"{rgba}\"><color rgba=\"{rgba}\"/></material>"
+    );
     let _ = writeln!(out, "    </visual>");
 }
 
@@ -87,13 +99,32 @@ pub fn write_cranktrain(input: &CranktrainUrdf<'_>) -> String {
 
     let mut out = String::new();
     let _ = writeln!(out, "<?xml version=\"1.0\"?>");
-    let _ = writeln!(out, "<!-- The cranktrain of engine \"{}\", written by vengine {}.", escape(input.name), env!("CARGO_PKG_VERSION"));
+    let _ = writeln!(
+        out,
+        "<!-- The cranktrain of engine \"{}\", written by vengine {}.",
+        escape(input.name),
+        env!("CARGO_PKG_VERSION")
+    );
     let _ = writeln!(out, "     Frame: origin at the crank centre, y along the cylinders, x across, z along the crankshaft.");
     let _ = writeln!(out, "     Positive rotation (the thesis' clockwise) is about -z. All joints at zero: engine angle 0,");
-    let _ = writeln!(out, "     cylinder 1 at TDC. The crank joint's coordinate is the engine angle.");
-    let _ = writeln!(out, "     K = {} m, L = {} m, total offset O_t = {} m, L_c = {} m, phi_TDC = {} rad.", num(k), num(l), num(offset), num(lc), num(phi_tdc));
+    let _ = writeln!(
+        out,
+        "     cylinder 1 at TDC. The crank joint's coordinate is the engine angle."
+    );
+    let _ = writeln!(
+        out,
+        "     K = {} m, L = {} m, total offset O_t = {} m, L_c = {} m, phi_TDC = {} rad.",
+        num(k),
+        num(l),
+        num(offset),
+        num(lc),
+        num(phi_tdc)
+    );
     let _ = writeln!(out, "     Loop closures (rod small end to piston pin) are <loop_joint> elements, which standard URDF");
-    let _ = writeln!(out, "     readers ignore; see the vengine-urdf documentation. -->");
+    let _ = writeln!(
+        out,
+        "     readers ignore; see the vengine-urdf documentation. -->"
+    );
     let _ = writeln!(out, "<robot name=\"{}\">", escape(input.name));
     let _ = writeln!(out, "  <link name=\"world\"/>");
 
@@ -114,7 +145,11 @@ pub fn write_cranktrain(input: &CranktrainUrdf<'_>) -> String {
     }
     let _ = writeln!(out, "  </link>");
     let _ = writeln!(out, "  <joint name=\"crank\" type=\"continuous\">");
-    let _ = writeln!(out, "    <origin xyz=\"0 0 0\" rpy=\"0 0 {}\"/>", num(-phi_tdc));
+    let _ = writeln!(
+        out,
+        "    <origin xyz=\"0 0 0\" rpy=\"0 0 {}\"/>",
+        num(-phi_tdc)
+    );
     let _ = writeln!(out, "    <parent link=\"world\"/>");
     let _ = writeln!(out, "    <child link=\"crankshaft\"/>");
     let _ = writeln!(out, "    <axis xyz=\"0 0 -1\"/>");
@@ -129,8 +164,19 @@ pub fn write_cranktrain(input: &CranktrainUrdf<'_>) -> String {
         // Rod.
         let _ = writeln!(out, "  <link name=\"rod_{n}\">");
         let ig = parts.rod_inertia;
-        inertial(&mut out, [0.0, lc, 0.0], parts.rod_mass, [ig, ig / 20.0, ig]);
-        visual_box(&mut out, [0.0, 0.5 * l, 0.0], 0.0, [0.15 * g.bore, l, 0.08 * g.bore], "0.35 0.45 0.8 1");
+        inertial(
+            &mut out,
+            [0.0, lc, 0.0],
+            parts.rod_mass,
+            [ig, ig / 20.0, ig],
+        );
+        visual_box(
+            &mut out,
+            [0.0, 0.5 * l, 0.0],
+            0.0,
+            [0.15 * g.bore, l, 0.08 * g.bore],
+            "0.35 0.45 0.8 1",
+        );
         let _ = writeln!(out, "  </link>");
         // At θ = 0 the crank frame is turned clockwise by φ_TDC and cylinder i's pin is at
         // ψ_i = φ_TDC − ζ_i, i.e. clockwise by −ζ_i from the crank frame's +y; the rod, at
@@ -152,7 +198,12 @@ pub fn write_cranktrain(input: &CranktrainUrdf<'_>) -> String {
         let _ = writeln!(out, "  <link name=\"piston_{n}\">");
         let mp = parts.piston_mass;
         let r2 = (0.5 * g.bore).powi(2);
-        inertial(&mut out, [0.0; 3], mp, [0.4 * mp * r2, 0.4 * mp * r2, 0.4 * mp * r2]);
+        inertial(
+            &mut out,
+            [0.0; 3],
+            mp,
+            [0.4 * mp * r2, 0.4 * mp * r2, 0.4 * mp * r2],
+        );
         let _ = writeln!(out, "    <visual>");
         let _ = writeln!(
             out,
@@ -166,11 +217,18 @@ pub fn write_cranktrain(input: &CranktrainUrdf<'_>) -> String {
             num(0.5 * g.bore),
             num(0.7 * g.bore)
         );
-        let _ = writeln!(out, "      <material name=\"0.75 0.75 0.7 1\"><color rgba=\"0.75 0.75 0.7 1\"/></material>");
+        let _ = writeln!(
+            out,
+            "      <material name=\"0.75 0.75 0.7 1\"><color rgba=\"0.75 0.75 0.7 1\"/></material>"
+        );
         let _ = writeln!(out, "    </visual>");
         let _ = writeln!(out, "  </link>");
         let _ = writeln!(out, "  <joint name=\"slider_{n}\" type=\"prismatic\">");
-        let _ = writeln!(out, "    <origin xyz=\"{}\" rpy=\"0 0 0\"/>", xyz([-offset, start.pin_position, z]));
+        let _ = writeln!(
+            out,
+            "    <origin xyz=\"{}\" rpy=\"0 0 0\"/>",
+            xyz([-offset, start.pin_position, z])
+        );
         let _ = writeln!(out, "    <parent link=\"world\"/>");
         let _ = writeln!(out, "    <child link=\"piston_{n}\"/>");
         let _ = writeln!(out, "    <axis xyz=\"0 1 0\"/>");
@@ -181,9 +239,19 @@ pub fn write_cranktrain(input: &CranktrainUrdf<'_>) -> String {
             num(m.pin_position_tdc() - start.pin_position)
         );
         let _ = writeln!(out, "  </joint>");
-        let _ = writeln!(closures, "  <loop_joint name=\"small_end_{n}\" type=\"revolute\">");
-        let _ = writeln!(closures, "    <link1 link=\"rod_{n}\" xyz=\"0 {} 0\" rpy=\"0 0 0\"/>", num(l));
-        let _ = writeln!(closures, "    <link2 link=\"piston_{n}\" xyz=\"0 0 0\" rpy=\"0 0 0\"/>");
+        let _ = writeln!(
+            closures,
+            "  <loop_joint name=\"small_end_{n}\" type=\"revolute\">"
+        );
+        let _ = writeln!(
+            closures,
+            "    <link1 link=\"rod_{n}\" xyz=\"0 {} 0\" rpy=\"0 0 0\"/>",
+            num(l)
+        );
+        let _ = writeln!(
+            closures,
+            "    <link2 link=\"piston_{n}\" xyz=\"0 0 0\" rpy=\"0 0 0\"/>"
+        );
         let _ = writeln!(closures, "    <axis xyz=\"0 0 -1\"/>");
         let _ = writeln!(closures, "  </loop_joint>");
     }

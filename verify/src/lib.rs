@@ -36,9 +36,11 @@ pub use vengine_analytic as analytic;
 pub use vengine_multibody as multibody;
 pub use vengine_urdf as urdf;
 
-/// Default steps per crank revolution: 13 333, i.e. 4.7e-4 rad (0.027°) per step, which is a
-/// 0.5 µs step at 9000 rpm.
-pub const STEPS_PER_REVOLUTION: usize = 13_333;
+/// Default steps per crank revolution: 16 000, i.e. 3.9e-4 rad (0.0225°) per step, a 0.42 µs
+/// step at 9000 rpm. Rapier's position error (the loop-closure gap) falls with the square of the
+/// step: at 13 333 steps it measured 6.8e-8 of the stroke on the Table 4.1 mechanism, too close
+/// to the 1e-7 target.
+pub const STEPS_PER_REVOLUTION: usize = 16_000;
 
 /// Relative tolerance of every quantity against its peak.
 pub const RELATIVE_TOLERANCE: f64 = 1e-4;
@@ -150,7 +152,11 @@ impl Tracker {
     fn add(&mut self, rapier: f64, analytic: f64) {
         let e = (rapier - analytic).abs();
         // NaN poisons the maximum on purpose.
-        self.max_error = if e.is_nan() || self.max_error.is_nan() { f64::NAN } else { self.max_error.max(e) };
+        self.max_error = if e.is_nan() || self.max_error.is_nan() {
+            f64::NAN
+        } else {
+            self.max_error.max(e)
+        };
         self.peak = self.peak.max(analytic.abs());
     }
 
@@ -179,8 +185,12 @@ fn staggered_starts(
 ) -> Vec<CylinderStart> {
     (0..train.engine().cylinder_count())
         .map(|i| {
-            let p = train.engine().evaluate_cylinder(i, engine_angle, omega, 0.0);
-            let v = train.engine().evaluate_cylinder(i, velocity_angle, omega, 0.0);
+            let p = train
+                .engine()
+                .evaluate_cylinder(i, engine_angle, omega, 0.0);
+            let v = train
+                .engine()
+                .evaluate_cylinder(i, velocity_angle, omega, 0.0);
             CylinderStart {
                 rod_angle: p.rod_angle,
                 rod_angular_velocity: v.rod_angular_velocity,
@@ -215,7 +225,11 @@ fn start_run(
     let at = |t: f64| (omega0 * t + 0.5 * alpha * t * t, omega0 + alpha * t);
     let (theta, _) = at(t_start);
     let (theta_v, omega_v) = at(t_start - 0.5 * dt);
-    model.set_state(phi + theta, omega_v, &staggered_starts(train, theta, omega_v, theta_v))?;
+    model.set_state(
+        phi + theta,
+        omega_v,
+        &staggered_starts(train, theta, omega_v, theta_v),
+    )?;
     let drive = match torque {
         Some(torque) => Drive::Torque { torque },
         None => Drive::Speed {
@@ -244,7 +258,7 @@ fn check_match(train: &Cranktrain, model: &mut CranktrainModel) -> Result<(), Ve
         let psi = m.crank_angle(angle);
         model.set_state(psi, 0.0, &starts(train, angle, 0.0))?;
         let gap = model.model().closure_residual();
-        if !(gap <= 1e-9 * m.stroke()) {
+        if gap.is_nan() || gap > 1e-9 * m.stroke() {
             return Err(VerifyError::Mismatch {
                 reason: format!(
                     "put in the analytic configuration at engine angle {angle} rad, its loop closures gap by {gap:e} m (wrong crank radius, rod length, offset or phasing?)"
@@ -263,22 +277,37 @@ pub fn verify(
 ) -> Result<Report, VerifyError> {
     let bad = |setting: &'static str, reason: String| VerifyError::Setting { setting, reason };
     if !(settings.rpm.is_finite() && settings.rpm > 0.0) {
-        return Err(bad("rpm", format!("{} must be a positive speed", settings.rpm)));
+        return Err(bad(
+            "rpm",
+            format!("{} must be a positive speed", settings.rpm),
+        ));
     }
     if !settings.alpha.is_finite() {
         return Err(bad("alpha", format!("{} must be finite", settings.alpha)));
     }
-    if !(settings.revolutions.is_finite() && settings.revolutions > 0.0 && settings.revolutions <= 1000.0) {
-        return Err(bad("revolutions", format!("{} must be in (0, 1000]", settings.revolutions)));
+    if !(settings.revolutions.is_finite()
+        && settings.revolutions > 0.0
+        && settings.revolutions <= 1000.0)
+    {
+        return Err(bad(
+            "revolutions",
+            format!("{} must be in (0, 1000]", settings.revolutions),
+        ));
     }
     if !(100..=10_000_000).contains(&settings.steps_per_revolution) {
         return Err(bad(
             "steps_per_revolution",
-            format!("{} must be between 100 and 10 000 000", settings.steps_per_revolution),
+            format!(
+                "{} must be between 100 and 10 000 000",
+                settings.steps_per_revolution
+            ),
         ));
     }
     if !settings.free_torque.is_finite() {
-        return Err(bad("free_torque", format!("{} must be finite", settings.free_torque)));
+        return Err(bad(
+            "free_torque",
+            format!("{} must be finite", settings.free_torque),
+        ));
     }
     check_match(train, model)?;
     let started = Instant::now();
@@ -365,8 +394,14 @@ pub fn verify(
         for _ in 0..count {
             let (th, om) = *y;
             let k1 = (om, f(th, om));
-            let k2 = (om + 0.5 * h * k1.1, f(th + 0.5 * h * k1.0, om + 0.5 * h * k1.1));
-            let k3 = (om + 0.5 * h * k2.1, f(th + 0.5 * h * k2.0, om + 0.5 * h * k2.1));
+            let k2 = (
+                om + 0.5 * h * k1.1,
+                f(th + 0.5 * h * k1.0, om + 0.5 * h * k1.1),
+            );
+            let k3 = (
+                om + 0.5 * h * k2.1,
+                f(th + 0.5 * h * k2.0, om + 0.5 * h * k2.1),
+            );
             let k4 = (om + h * k3.1, f(th + h * k3.0, om + h * k3.1));
             y.0 += h / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0);
             y.1 += h / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1);
