@@ -100,7 +100,8 @@ pub struct Sample {
     pub rods: Vec<RodSample>,
     /// Largest loop-closure gap (m), at t_{n+1}.
     pub closure_residual: f64,
-    /// Kinetic energy of every body (J), from the step's velocities.
+    /// Kinetic energy of every moving link (J), from each link's motion over the step
+    /// (planar: its centre of mass's translation and its rotation about z), at t_{n+½}.
     pub kinetic_energy: f64,
 }
 
@@ -459,7 +460,6 @@ impl CranktrainModel {
         self.model.step();
         self.model.world.integration_parameters.dt = time_step;
         let mut previous = self.snapshot()?;
-        let crank_inertia = self.model.inertia_about(self.crankshaft, Vector3::z());
         for _ in 0..steps {
             if let (
                 Some(h),
@@ -514,7 +514,14 @@ impl CranktrainModel {
                 // its opposite.
                 -joint.data.motors[JointAxis::AngX as usize].impulse / time_step * self.crank_sign
             });
-            let mut energy = 0.5 * crank_inertia * sample.crank_speed * sample.crank_speed;
+            // Kinetic energy of every moving link from its motion over the step (centre of
+            // mass and rotation about z, both central differences at t_{n+½}).
+            let mut energy = 0.0;
+            for (l, p) in now.links.iter().zip(&previous.links) {
+                let v = (l.cg - p.cg) / time_step;
+                let w = wrap_angle(l.angle - p.angle) / time_step;
+                energy += 0.5 * l.mass * v.norm_squared() + 0.5 * l.inertia_z * w * w;
+            }
             for (i, c) in self.cylinders.iter().enumerate() {
                 let (p0, p1) = (&previous.cylinders[i], &now.cylinders[i]);
                 let piston = &mut sample.pistons[i];
@@ -527,14 +534,6 @@ impl CranktrainModel {
                 rod.cg_vy = rate(p0.cg.y, p1.cg.y);
                 rod.angle = p1.rod_angle;
                 rod.angular_velocity = rate(p0.rod_angle, p1.rod_angle);
-                energy += 0.5 * self.model.mass(c.piston) * piston.velocity * piston.velocity
-                    + 0.5
-                        * self.model.mass(c.rod)
-                        * (rod.cg_vx * rod.cg_vx + rod.cg_vy * rod.cg_vy)
-                    + 0.5
-                        * self.model.inertia_about(c.rod, Vector3::z())
-                        * rod.angular_velocity
-                        * rod.angular_velocity;
             }
             sample.kinetic_energy = energy;
             sample.closure_residual = self.model.closure_residual();
@@ -545,7 +544,21 @@ impl CranktrainModel {
     }
 
     fn snapshot(&self) -> Result<Snapshot, MultibodyError> {
+        let links = (0..self.model.link_count())
+            .map(LinkId)
+            .filter(|&id| self.model.body(id).is_dynamic())
+            .map(|id| {
+                let x = *self.model.body(id).rotation() * Vector::X;
+                LinkSnapshot {
+                    cg: self.model.center_of_mass(id),
+                    angle: x.y.atan2(x.x),
+                    mass: self.model.mass(id),
+                    inertia_z: self.model.inertia_about(id, Vector3::z()),
+                }
+            })
+            .collect();
         Ok(Snapshot {
+            links,
             crank_angle: self.crank_angle()?,
             cylinders: self
                 .cylinders
@@ -571,7 +584,27 @@ struct CylinderSnapshot {
     rod_angle: f64,
 }
 
+struct LinkSnapshot {
+    cg: Vector3<f64>,
+    /// rotation about z (counter-clockwise), from the link's x axis
+    angle: f64,
+    mass: f64,
+    inertia_z: f64,
+}
+
+/// An angle difference reduced to (−π, π].
+fn wrap_angle(a: f64) -> f64 {
+    use std::f64::consts::PI;
+    let w = (a + PI).rem_euclid(2.0 * PI) - PI;
+    if w <= -PI {
+        w + 2.0 * PI
+    } else {
+        w
+    }
+}
+
 struct Snapshot {
+    links: Vec<LinkSnapshot>,
     #[allow(dead_code)]
     crank_angle: f64,
     cylinders: Vec<CylinderSnapshot>,
