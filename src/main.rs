@@ -67,9 +67,10 @@ struct VerifyArgs {
         allow_negative_numbers = true
     )]
     revolutions: f64,
-    /// Steps per crank revolution (sets the time step).
-    #[arg(long, value_name = "N", default_value_t = vengine::verify::STEPS_PER_REVOLUTION)]
-    steps_per_rev: usize,
+    /// Steps per crank revolution (sets the time step). Default: automatic, 16 000 doubled up
+    /// to three times while a quantity misses its tolerance.
+    #[arg(long, value_name = "N")]
+    steps_per_rev: Option<usize>,
     /// Torque applied to the free crankshaft in the free run (N·m).
     #[arg(
         long,
@@ -350,13 +351,19 @@ fn verify(args: VerifyArgs) -> anyhow::Result<ExitCode> {
     })?;
     let failed = report.quantities.iter().filter(|q| !q.passed()).count();
     eprintln!(
-        "vengine verify: {} ({} of {} quantities within tolerance); loop-closure residual {:.2e} m; 2 runs of {} steps of {:.3e} s in {:.2} s",
+        "vengine verify: {} ({} of {} quantities within tolerance); loop-closure residual {:.2e} m; 2 runs of {} steps of {:.3e} s ({} steps per revolution{}) in {:.2} s",
         if passed { "PASSED" } else { "FAILED" },
         report.quantities.len() - failed,
         report.quantities.len(),
         report.closure_residual,
         report.steps,
         report.time_step,
+        report.attempts.last().copied().unwrap_or(0),
+        if report.attempts.len() > 1 {
+            format!(", after trying {:?}", &report.attempts[..report.attempts.len() - 1])
+        } else {
+            String::new()
+        },
         report.run_time
     );
     Ok(if passed {

@@ -226,6 +226,8 @@ pub fn verify_json(
         "free_torque_nm": settings.free_torque,
         "time_step_s": report.time_step,
         "steps": report.steps,
+        "steps_per_revolution": report.attempts.last(),
+        "attempted_steps_per_revolution": report.attempts,
         "closure_residual_m": num(report.closure_residual),
         "run_time_s": report.run_time,
         "quantities": quantities,

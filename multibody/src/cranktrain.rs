@@ -291,14 +291,7 @@ impl CranktrainModel {
             c.pin_zero = point_world(&model, c.piston, &c.pin_local).y;
         }
 
-        let params = &mut model.world.integration_parameters;
-        params.num_solver_iterations = 1;
-        params.num_internal_pgs_iterations = 1;
-        params.num_internal_stabilization_iterations = 0;
-        params.normalized_allowed_linear_error = 0.0;
-        params.normalized_max_corrective_velocity = f64::MAX;
-        params.normalized_max_linear_velocity = f64::MAX;
-        params.dt = 1e-6;
+        model.world.integration_parameters.dt = 1e-6;
 
         Ok(Self {
             crankshaft,
@@ -414,6 +407,8 @@ impl CranktrainModel {
         }
         self.model.world.integration_parameters.dt = time_step;
         let crank_handle = self.model.body_handle(self.crankshaft);
+        // A torque applied by an earlier free run persists on the body in rapier: clear it.
+        self.model.world.bodies[crank_handle].reset_torques(true);
         let drive_handle = match drive {
             Drive::Speed { .. } => Some(self.ensure_drive()),
             Drive::Torque { .. } => {
@@ -440,11 +435,9 @@ impl CranktrainModel {
                         reason: "torque must be finite".into(),
                     });
                 }
-                let rb = &mut self.model.world.bodies[crank_handle];
-                rb.reset_torques(true);
-                // ψ grows about −z·crank_sign·… : the world z component of a torque that
-                // turns ψ positively is −1 per N·m.
-                rb.add_torque(Vector::new(0.0, 0.0, -torque), true);
+                // ψ grows clockwise seen from +z: a torque turning ψ positively points to −z.
+                self.model.world.bodies[crank_handle]
+                    .add_torque(Vector::new(0.0, 0.0, -torque), true);
             }
             _ => {}
         }

@@ -331,7 +331,8 @@ impl ModelBuilder {
     }
 
     /// Builds the rapier world: the root (the one link that is no joint's child) is fixed,
-    /// every other link a dynamic body in one multibody, joint damping zeroed.
+    /// every other link a dynamic body in one multibody, joint damping zeroed, the solver set
+    /// by [`precise_step`].
     pub fn build(self) -> Result<Model, MultibodyError> {
         let n = self.links.len();
         if n == 0 {
@@ -392,6 +393,7 @@ impl ModelBuilder {
 
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::ZERO;
+        precise_step(&mut world.integration_parameters);
         let mut handles = Vec::with_capacity(n);
         for (i, link) in self.links.iter().enumerate() {
             let body = if i == root {
@@ -523,6 +525,18 @@ impl ModelBuilder {
             multibody,
         })
     }
+}
+
+/// Rapier's solver reduced to symplectic Euler: one substep, one biased Gauss–Seidel pass, no
+/// unbiased stabilization pass, no caps on corrective or body speeds. See
+/// [`crate::cranktrain`] for what the step's positions, velocities and impulses then mean.
+pub fn precise_step(params: &mut IntegrationParameters) {
+    params.num_solver_iterations = 1;
+    params.num_internal_pgs_iterations = 1;
+    params.num_internal_stabilization_iterations = 0;
+    params.normalized_allowed_linear_error = 0.0;
+    params.normalized_max_corrective_velocity = f64::MAX;
+    params.normalized_max_linear_velocity = f64::MAX;
 }
 
 fn unit_axis(

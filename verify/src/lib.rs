@@ -42,6 +42,17 @@ pub use vengine_urdf as urdf;
 /// to the 1e-7 target.
 pub const STEPS_PER_REVOLUTION: usize = 16_000;
 
+/// Doublings of the step count the automatic mode may make.
+///
+/// Rapier's constrained step is second order in positions (the loop closures are corrected
+/// at every step) but first order in the dynamics: the position-correction momentum it carries
+/// varies along the cycle, which shows in the drive torque and the free crank's motion. The
+/// constant depends on the engine (rod ratio, mass distribution): for the thesis' mechanism
+/// the default step leaves the torque an order of magnitude inside the target, for a
+/// big-end-light rod at L/K = 2.5 only just. Halving the step halves a discretisation error;
+/// an error in the equations does not shrink, so refining cannot make a wrong equation pass.
+pub const MAX_REFINEMENTS: usize = 3;
+
 /// Relative tolerance of every quantity against its peak.
 pub const RELATIVE_TOLERANCE: f64 = 1e-4;
 
@@ -79,8 +90,10 @@ pub struct Settings {
     pub alpha: f64,
     /// Revolutions to simulate in each mode.
     pub revolutions: f64,
-    /// Steps per revolution (sets the time step from the speed).
-    pub steps_per_revolution: usize,
+    /// Steps per revolution (sets the time step from the speed). `None`: automatic — start at
+    /// [`STEPS_PER_REVOLUTION`] and double, up to [`MAX_REFINEMENTS`] times, while any quantity
+    /// misses its tolerance.
+    pub steps_per_revolution: Option<usize>,
     /// Torque applied to the free crankshaft (N·m).
     pub free_torque: f64,
 }
@@ -91,7 +104,7 @@ impl Default for Settings {
             rpm: 9000.0,
             alpha: 0.0,
             revolutions: 2.0,
-            steps_per_revolution: STEPS_PER_REVOLUTION,
+            steps_per_revolution: None,
             free_torque: 20.0,
         }
     }
@@ -131,6 +144,8 @@ pub struct Report {
     pub time_step: f64,
     /// Steps in each run.
     pub steps: usize,
+    /// Steps per revolution of every attempt, in order (the last is the one reported).
+    pub attempts: Vec<usize>,
     /// Wall-clock time of both runs (s).
     pub run_time: f64,
 }
@@ -294,14 +309,13 @@ pub fn verify(
             format!("{} must be in (0, 1000]", settings.revolutions),
         ));
     }
-    if !(100..=10_000_000).contains(&settings.steps_per_revolution) {
-        return Err(bad(
-            "steps_per_revolution",
-            format!(
-                "{} must be between 100 and 10 000 000",
-                settings.steps_per_revolution
-            ),
-        ));
+    if let Some(steps) = settings.steps_per_revolution {
+        if !(100..=10_000_000).contains(&steps) {
+            return Err(bad(
+                "steps_per_revolution",
+                format!("{steps} must be between 100 and 10 000 000"),
+            ));
+        }
     }
     if !settings.free_torque.is_finite() {
         return Err(bad(
@@ -311,9 +325,35 @@ pub fn verify(
     }
     check_match(train, model)?;
     let started = Instant::now();
+    let mut attempts = Vec::new();
+    let mut per_revolution = settings
+        .steps_per_revolution
+        .unwrap_or(STEPS_PER_REVOLUTION);
+    loop {
+        attempts.push(per_revolution);
+        let mut report = run_once(train, model, settings, per_revolution)?;
+        let again = settings.steps_per_revolution.is_none()
+            && !report.passed()
+            && attempts.len() <= MAX_REFINEMENTS;
+        if !again {
+            report.attempts = attempts;
+            report.run_time = started.elapsed().as_secs_f64();
+            return Ok(report);
+        }
+        per_revolution *= 2;
+    }
+}
+
+/// One pair of runs (driven, free) at `per_revolution` steps per revolution.
+fn run_once(
+    train: &Cranktrain,
+    model: &mut CranktrainModel,
+    settings: &Settings,
+    per_revolution: usize,
+) -> Result<Report, VerifyError> {
     let omega0 = settings.rpm * PI / 30.0;
-    let dt = 2.0 * PI / omega0 / settings.steps_per_revolution as f64;
-    let steps = (settings.revolutions * settings.steps_per_revolution as f64).round() as usize;
+    let dt = 2.0 * PI / omega0 / per_revolution as f64;
+    let steps = (settings.revolutions * per_revolution as f64).round() as usize;
     let engine = train.engine();
     let mech = engine.mechanism();
     let phi = mech.obliquity_tdc();
@@ -380,9 +420,6 @@ pub fn verify(
     // ---- Free mode ----
     let applied = settings.free_torque;
     let drive = start_run(train, model, omega0, 0.0, Some(applied), dt)?;
-    // The lead-in ran under the torque from θ(−lead) = −ω₀·lead; the reference starts
-    // from rapier's state at t = 0 only in its initial condition's definition: both start at
-    // the lead-in's start on the same θ, ω.
     let mut free_theta = Tracker::default();
     let mut free_omega = Tracker::default();
     let mut energy = Tracker::default();
@@ -408,9 +445,11 @@ pub fn verify(
         }
     };
     // Rapier's state at the lead-in's start is θ = −ω₀·lead with ω₀ at its half step before;
-    // the reference starts from the same θ with ω₀ at the same instant (to O(Δt·α), below
-    // the comparison's resolution) and is advanced through the lead-in too.
-    let mut y = (-omega0 * lead, omega0);
+    // the reference starts from the same θ with ω taken to the same instant by a half Euler
+    // step (error O(Δt²)), and is advanced through the lead-in too.
+    // rapier's ω₀ belongs to half a step before its θ: bring it to the same instant.
+    let theta_start = -omega0 * lead;
+    let mut y = (theta_start, omega0 + 0.5 * dt * f(theta_start, omega0));
     advance(&mut y, sub * LEAD_IN_STEPS);
     let mut last_theta = 0.0;
     model.run(drive, dt, steps, |s: &Sample| {
@@ -453,6 +492,7 @@ pub fn verify(
         closure_residual: residual,
         time_step: dt,
         steps,
-        run_time: started.elapsed().as_secs_f64(),
+        attempts: vec![per_revolution],
+        run_time: 0.0,
     })
 }

@@ -1,0 +1,166 @@
+//! The rapier model on textbook cases, and every rejection path of the builder.
+
+use vengine_multibody::cranktrain::pose_xyz_rpy;
+use vengine_multibody::model::{JointKind, LinkInertia, ModelBuilder};
+use vengine_multibody::na::{Matrix3, Vector3};
+use vengine_multibody::MultibodyError;
+
+fn inertia(mass: f64, diag: [f64; 3]) -> Option<LinkInertia> {
+    Some(LinkInertia {
+        mass,
+        center_of_mass: Vector3::zeros(),
+        inertia: Matrix3::from_diagonal(&Vector3::new(diag[0], diag[1], diag[2])),
+    })
+}
+
+/// A lone flywheel on a revolute joint, driven by a constant torque: θ = ω₀t + ½(T/J)t²
+/// exactly (symplectic Euler is exact for constant acceleration at half-step velocities).
+#[test]
+fn flywheel_under_constant_torque_is_uniformly_accelerated() {
+    let mut b = ModelBuilder::new();
+    let ground = b.add_link("ground", None).unwrap();
+    let wheel = b.add_link("wheel", inertia(3.0, [0.3, 0.3, 0.5])).unwrap();
+    b.add_joint(
+        "axle",
+        JointKind::Continuous,
+        ground,
+        wheel,
+        pose_xyz_rpy([0.0; 3], [0.0; 3]),
+        Vector3::z(),
+    )
+    .unwrap();
+    let mut model = b.build().unwrap();
+    let handle = model.body_handle(wheel);
+    model.world.integration_parameters.dt = 1e-3;
+    model.world.bodies[handle].add_torque(rapier3d_f64::prelude::Vector::new(0.0, 0.0, 2.0), true);
+    let alpha = 2.0 / 0.5;
+    let mut theta = 0.0;
+    for n in 1..=1000 {
+        model.step();
+        // symplectic Euler: ω_n = α·n·dt, θ_n = Σ ω_k·dt = α·dt²·n(n+1)/2
+        let t = n as f64 * 1e-3;
+        let expected = alpha * 1e-6 * (n * (n + 1)) as f64 / 2.0;
+        theta = model.joint_position("axle").unwrap();
+        assert!(
+            (theta - expected).abs() < 1e-12 * expected.max(1.0),
+            "step {n}: {theta} vs {expected}"
+        );
+        let omega = model.joint_velocity("axle").unwrap();
+        assert!((omega - alpha * t).abs() < 1e-12 * (alpha * t));
+    }
+    // and against the continuous solution, to first order in dt
+    assert!((theta - 0.5 * alpha * 1.0).abs() < alpha * 1e-3);
+}
+
+#[test]
+fn builder_rejections_name_the_part() {
+    let unit = pose_xyz_rpy([0.0; 3], [0.0; 3]);
+    // duplicate link
+    let mut b = ModelBuilder::new();
+    b.add_link("a", None).unwrap();
+    assert!(matches!(
+        b.add_link("a", None),
+        Err(MultibodyError::Duplicate { .. })
+    ));
+    // bad inertia: not positive definite, triangle inequality, NaN, non-symmetric, zero mass
+    for (mass, m, needle) in [
+        (
+            1.0,
+            Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, 0.0)),
+            "positive definite",
+        ),
+        (
+            1.0,
+            Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, 3.0)),
+            "triangle",
+        ),
+        (
+            1.0,
+            Matrix3::from_diagonal(&Vector3::new(f64::NAN, 1.0, 1.0)),
+            "finite",
+        ),
+        (
+            1.0,
+            Matrix3::new(1.0, 0.5, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0),
+            "symmetric",
+        ),
+        (0.0, Matrix3::identity(), "mass"),
+        (-1.0, Matrix3::identity(), "mass"),
+    ] {
+        let mut b = ModelBuilder::new();
+        let err = b
+            .add_link(
+                "bad",
+                Some(LinkInertia {
+                    mass,
+                    center_of_mass: Vector3::zeros(),
+                    inertia: m,
+                }),
+            )
+            .unwrap_err();
+        assert!(
+            err.to_string().contains(needle) && err.to_string().contains("bad"),
+            "{err}"
+        );
+    }
+    // zero axis
+    let mut b = ModelBuilder::new();
+    let g = b.add_link("g", None).unwrap();
+    let w = b.add_link("w", inertia(1.0, [1.0, 1.0, 1.0])).unwrap();
+    let err = b
+        .add_joint("j", JointKind::Revolute, g, w, unit, Vector3::zeros())
+        .unwrap_err();
+    assert!(err.to_string().contains("no direction"), "{err}");
+    // a joint to itself
+    let err = b
+        .add_joint("k", JointKind::Revolute, w, w, unit, Vector3::z())
+        .unwrap_err();
+    assert!(err.to_string().contains("itself"), "{err}");
+    // two roots
+    let mut b = ModelBuilder::new();
+    b.add_link("g1", None).unwrap();
+    b.add_link("g2", None).unwrap();
+    let err = b.build().unwrap_err();
+    assert!(err.to_string().contains("exactly one root"), "{err}");
+    // a link with two parents
+    let mut b = ModelBuilder::new();
+    let g = b.add_link("g", None).unwrap();
+    let a = b.add_link("a", inertia(1.0, [1.0, 1.0, 1.0])).unwrap();
+    let c = b.add_link("c", inertia(1.0, [1.0, 1.0, 1.0])).unwrap();
+    b.add_joint("ga", JointKind::Revolute, g, a, unit, Vector3::z())
+        .unwrap();
+    b.add_joint("gc", JointKind::Revolute, g, c, unit, Vector3::z())
+        .unwrap();
+    b.add_joint("ac", JointKind::Revolute, a, c, unit, Vector3::z())
+        .unwrap();
+    let err = b.build().unwrap_err();
+    assert!(err.to_string().contains("child of two joints"), "{err}");
+    // a massless moving link
+    let mut b = ModelBuilder::new();
+    let g = b.add_link("g", None).unwrap();
+    let a = b.add_link("ghost", None).unwrap();
+    let c = b.add_link("c", inertia(1.0, [1.0, 1.0, 1.0])).unwrap();
+    b.add_joint("ga", JointKind::Revolute, g, a, unit, Vector3::z())
+        .unwrap();
+    b.add_joint("ac", JointKind::Revolute, a, c, unit, Vector3::z())
+        .unwrap();
+    let err = b.build().unwrap_err();
+    assert!(err.to_string().contains("ghost"), "{err}");
+    // a cycle detached from the root
+    let mut b = ModelBuilder::new();
+    b.add_link("g", None).unwrap();
+    let a = b.add_link("a", inertia(1.0, [1.0, 1.0, 1.0])).unwrap();
+    let c = b.add_link("c", inertia(1.0, [1.0, 1.0, 1.0])).unwrap();
+    b.add_joint("ac", JointKind::Revolute, a, c, unit, Vector3::z())
+        .unwrap();
+    b.add_joint("ca", JointKind::Revolute, c, a, unit, Vector3::z())
+        .unwrap();
+    let err = b.build().unwrap_err();
+    assert!(err.to_string().contains("root"), "{err}");
+    // the model has no cranktrain
+    let mut b = ModelBuilder::new();
+    b.add_link("g", None).unwrap();
+    let err =
+        vengine_multibody::cranktrain::CranktrainModel::from_model(b.build().unwrap()).unwrap_err();
+    assert!(err.to_string().contains("crankshaft"), "{err}");
+}

@@ -1,0 +1,217 @@
+//! The URDF writer and loader: what standard readers see, loop closures, the loader's
+//! geometry on a hand-written file, and every rejection path.
+
+use vengine_analytic::{CrankGeometry, Cranktrain, Engine, MassProperties, Mechanism, Strokes};
+use vengine_multibody::na::{Matrix3, Vector3};
+use vengine_urdf::*;
+
+fn appendix_a() -> Cranktrain {
+    let m = Mechanism::new(CrankGeometry {
+        crank_radius: 0.027,
+        rod_length: 0.13,
+        crank_offset: 0.0,
+        pin_offset: -0.005,
+        bore: 0.072,
+        compression_ratio: 10.0,
+        rod_cg_from_big_end: 0.04,
+    })
+    .unwrap();
+    let e = Engine::from_firing_order(m, Strokes::Four, &[1, 3, 4, 2]).unwrap();
+    Cranktrain::new(
+        e,
+        MassProperties {
+            piston_mass: 0.3,
+            rod_mass: 0.4,
+            rod_inertia: 1.5e-3,
+            crankshaft_inertia: 1.0,
+        },
+    )
+    .unwrap()
+}
+
+fn written() -> String {
+    write_cranktrain(&CranktrainUrdf {
+        name: "appendix-a",
+        cranktrain: &appendix_a(),
+    })
+}
+
+#[test]
+fn standard_readers_see_a_tree_and_ignore_the_closures() {
+    let robot = urdf_rs::read_from_string(&written()).unwrap();
+    assert_eq!(robot.name, "appendix-a");
+    // world, crankshaft, 4 rods, 4 pistons; crank, 4 big ends, 4 sliders
+    assert_eq!(robot.links.len(), 10);
+    assert_eq!(robot.joints.len(), 9);
+    let crank = robot.joints.iter().find(|j| j.name == "crank").unwrap();
+    assert_eq!(crank.axis.xyz.0, [0.0, 0.0, -1.0]);
+    let rod = robot.links.iter().find(|l| l.name == "rod_3").unwrap();
+    assert_eq!(rod.inertial.mass.value, 0.4);
+    assert_eq!(rod.inertial.origin.xyz.0, [0.0, 0.04, 0.0]);
+    assert_eq!(rod.inertial.inertia.izz, 1.5e-3);
+    // and urdf-rs writes it back without the closures (they are not URDF)
+    let again = urdf_rs::write_to_string(&robot).unwrap();
+    assert!(!again.contains("loop_joint"));
+}
+
+#[test]
+fn loop_closures_are_read_back() {
+    let closures = loop_closures(&written()).unwrap();
+    assert_eq!(closures.len(), 4);
+    for (i, c) in closures.iter().enumerate() {
+        assert_eq!(c.name, format!("small_end_{}", i + 1));
+        assert_eq!(c.link1, format!("rod_{}", i + 1));
+        assert_eq!(c.link2, format!("piston_{}", i + 1));
+        assert_eq!(c.frame1.translation.vector, Vector3::new(0.0, 0.13, 0.0));
+        assert_eq!(c.axis, Vector3::new(0.0, 0.0, -1.0));
+    }
+}
+
+/// At all-zero joint positions the written train is assembled at engine angle 0: every loop
+/// closes, and each pin sits where the analytic kinematics put it.
+#[test]
+fn zero_configuration_is_assembled_at_tdc_of_cylinder_1() {
+    let train = appendix_a();
+    let model = load_model(&written()).unwrap();
+    assert!(
+        model.closure_residual() < 1e-15,
+        "gap {}",
+        model.closure_residual()
+    );
+    for i in 0..4 {
+        let piston = model.link(&format!("piston_{}", i + 1)).unwrap();
+        let y = model.body(piston).position().translation.y;
+        let expected = train
+            .engine()
+            .evaluate_cylinder(i, 0.0, 0.0, 0.0)
+            .pin_position;
+        assert!((y - expected).abs() < 1e-15);
+    }
+}
+
+/// The inertial origin's rpy is honoured: a tensor given in a frame turned 90° about z is the
+/// rod's tensor with x and y swapped.
+#[test]
+fn inertial_rpy_rotates_the_tensor() {
+    let urdf = r#"<robot name="r">
+      <link name="g"/>
+      <link name="bar"><inertial><origin xyz="0.1 0 0" rpy="0 0 1.5707963267948966"/>
+        <mass value="2"/><inertia ixx="1" ixy="0" ixz="0" iyy="3" iyz="0" izz="3.5"/></inertial></link>
+      <joint name="j" type="revolute"><parent link="g"/><child link="bar"/><axis xyz="0 0 1"/>
+        <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+    </robot>"#;
+    let model = load_model(urdf).unwrap();
+    let bar = model.link("bar").unwrap();
+    let about_x = model.inertia_about(bar, Vector3::x());
+    let about_y = model.inertia_about(bar, Vector3::y());
+    let about_z = model.inertia_about(bar, Vector3::z());
+    assert!(
+        (about_x - 3.0).abs() < 1e-12 && (about_y - 1.0).abs() < 1e-12,
+        "{about_x} {about_y}"
+    );
+    assert!((about_z - 3.5).abs() < 1e-12);
+    assert!((model.center_of_mass(bar) - Vector3::new(0.1, 0.0, 0.0)).norm() < 1e-15);
+    let _ = Matrix3::<f64>::identity();
+}
+
+#[test]
+fn the_handwritten_urdf_loads_as_a_cranktrain() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../examples/urdf/table-4-1-handwritten.urdf"
+    ))
+    .unwrap();
+    let train = load_cranktrain(&text).unwrap();
+    assert_eq!(train.cylinder_count(), 1);
+    let model = train.model();
+    assert!(model.joint("flywheel_mount").is_some());
+    assert_eq!(model.closures().len(), 1);
+}
+
+fn rejected(urdf: &str, needle: &str) {
+    let err = load_model(urdf).unwrap_err().to_string();
+    assert!(err.contains(needle), "'{needle}' not in: {err}");
+    assert!(!err.contains('\n'), "one line: {err}");
+}
+
+#[test]
+fn rejections_name_what_and_why() {
+    let head = r#"<robot name="r"><link name="g"/>
+      <link name="a"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>"#;
+    let joint = r#"<joint name="j" type="continuous"><parent link="g"/><child link="a"/><axis xyz="0 0 1"/></joint>"#;
+    rejected("<robot", "not a readable URDF");
+    rejected(
+        &format!(
+            r#"{head}<joint name="j" type="floating"><parent link="g"/><child link="a"/></joint></robot>"#
+        ),
+        "type floating is not supported",
+    );
+    rejected(
+        &format!(
+            r#"{head}<joint name="j" type="continuous"><parent link="g"/><child link="zz"/></joint></robot>"#
+        ),
+        "zz",
+    );
+    rejected(
+        &format!(
+            r#"{head}{joint}<loop_joint name="c" type="revolute"><link1 link="a" xyz="0 0 0" rpy="0 0 0"/><link2 link="nope" xyz="0 0 0" rpy="0 0 0"/><axis xyz="0 0 1"/></loop_joint></robot>"#
+        ),
+        "loop_joint c refers to link nope",
+    );
+    rejected(
+        &format!(
+            r#"{head}{joint}<loop_joint name="c" type="spherical"><link1 link="a"/><link2 link="g"/><axis xyz="0 0 1"/></loop_joint></robot>"#
+        ),
+        "type spherical is not supported",
+    );
+    rejected(
+        &format!(
+            r#"{head}{joint}<loop_joint name="c" type="revolute"><link1 link="a"/><link2 link="g"/></loop_joint></robot>"#
+        ),
+        "needs an <axis",
+    );
+    rejected(
+        &format!(
+            r#"{head}{joint}<loop_joint name="c" type="revolute"><link1 link="a" xyz="0 x 0"/><link2 link="g"/><axis xyz="0 0 1"/></loop_joint></robot>"#
+        ),
+        "x is not a finite number",
+    );
+    rejected(
+        &format!(
+            r#"{head}{joint}<loop_joint name="c" type="revolute"><link1 link="a" xyz="0 0"/><link2 link="g"/><axis xyz="0 0 1"/></loop_joint></robot>"#
+        ),
+        "needs three numbers",
+    );
+    rejected(
+        &format!(
+            r#"{head}{joint}<loop_joint name="c" type="revolute"><link2 link="g"/><axis xyz="0 0 1"/></loop_joint></robot>"#
+        ),
+        "needs a <link1",
+    );
+    rejected(
+        &format!(r#"{head}{joint}<loop_joint name="c" type="revolute"/></robot>"#),
+        "is empty",
+    );
+    rejected(
+        &format!(
+            r#"{head}{joint}<loop_joint name="c" type="revolute"><link1 link="a"/><link2 link="g"/><axis xyz="0 0 0"/></loop_joint></robot>"#
+        ),
+        "axis has no direction",
+    );
+    rejected(
+        &format!(
+            r#"{head}<joint name="j" type="continuous"><origin xyz="nan 0 0"/><parent link="g"/><child link="a"/><axis xyz="0 0 1"/></joint></robot>"#
+        ),
+        "finite",
+    );
+    // a moving link without mass
+    rejected(
+        r#"<robot name="r"><link name="g"/><link name="a"/><joint name="j" type="continuous"><parent link="g"/><child link="a"/><axis xyz="0 0 1"/></joint></robot>"#,
+        "link a: a moving link needs a mass",
+    );
+    // not a cranktrain
+    let err = load_cranktrain(&format!("{head}{joint}</robot>"))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("not a vengine cranktrain"), "{err}");
+}
