@@ -356,3 +356,107 @@ fn torque_needs_masses_and_valid_flags() {
         &["--alpha"],
     );
 }
+
+#[test]
+fn urdf_command_writes_a_loadable_cranktrain() {
+    let o = vengine(&["urdf"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(text.starts_with("<?xml"));
+    let robot = vengine::urdf::urdf_rs::read_from_string(&text).unwrap();
+    assert_eq!(robot.links.len(), 10);
+    assert_eq!(vengine::urdf::loop_closures(&text).unwrap().len(), 4);
+    let model = vengine::urdf::load_cranktrain(&text).unwrap();
+    assert_eq!(model.cylinder_count(), 4);
+}
+
+#[test]
+fn verify_json_has_the_contract_fields() {
+    let o = vengine(&[
+        "verify",
+        "--engine",
+        TABLE_4_1,
+        "--json",
+        "--revolutions",
+        "0.5",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(v["passed"], true);
+    let quantities = v["quantities"].as_array().unwrap();
+    assert!(quantities.len() >= 10);
+    for q in quantities {
+        for key in ["name", "max_abs_error", "max_rel_error", "tolerance"] {
+            assert!(!q[key].is_null(), "{key} in {q}");
+        }
+    }
+    let names: Vec<&str> = quantities
+        .iter()
+        .map(|q| q["name"].as_str().unwrap())
+        .collect();
+    for needed in [
+        "piston_x",
+        "piston_v",
+        "piston_a",
+        "rod_cg_x",
+        "rod_angle",
+        "rod_omega",
+        "drive_torque",
+        "free_crank_angle",
+    ] {
+        assert!(names.contains(&needed), "{needed}");
+    }
+}
+
+#[test]
+fn verify_exits_3_when_a_quantity_fails() {
+    let o = vengine(&[
+        "verify",
+        "--engine",
+        TABLE_4_1,
+        "--steps-per-rev",
+        "300",
+        "--revolutions",
+        "1",
+    ]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert!(stderr(&o).contains("FAILED"));
+    assert!(stdout(&o).contains(",false"));
+}
+
+#[test]
+fn verify_the_handwritten_urdf_and_reject_bad_ones() {
+    let o = vengine(&[
+        "verify",
+        "--engine",
+        TABLE_4_1,
+        "--urdf",
+        "examples/urdf/table-4-1-handwritten.urdf",
+        "--revolutions",
+        "0.5",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // the built-in engine's analytic side against the one-cylinder URDF
+    let o = vengine(&[
+        "verify",
+        "--urdf",
+        "examples/urdf/table-4-1-handwritten.urdf",
+    ]);
+    rejected(&o, &["does not match", "cylinders"]);
+    let broken = engine_file("broken-urdf", "<robot name=\"x\"><link name=\"a\"></robot>");
+    let o = vengine(&["verify", "--urdf", broken.to_str().unwrap()]);
+    rejected(&o, &["broken-urdf", "not a readable URDF"]);
+    rejected(
+        &vengine(&["verify", "--urdf", "no/such.urdf"]),
+        &["no/such.urdf", "cannot read"],
+    );
+    rejected(&vengine(&["verify", "--rpm", "0"]), &["--rpm"]);
+    rejected(
+        &vengine(&["verify", "--steps-per-rev", "5"]),
+        &["steps_per_revolution"],
+    );
+    rejected(
+        &vengine(&["verify", "--revolutions", "nan"]),
+        &["revolutions"],
+    );
+}
