@@ -63,6 +63,11 @@ pub struct PistonSample {
     pub position: f64,
     /// Its velocity (m/s), at t_{n+½}.
     pub velocity: f64,
+    /// Force of the rod on the piston at the pin, world x (N), at t_n: the loop closure's
+    /// impulse over the step divided by Δt.
+    pub pin_force_x: f64,
+    /// The same, world y (N).
+    pub pin_force_y: f64,
 }
 
 /// One rod after a step.
@@ -120,6 +125,7 @@ pub struct CylinderStart {
 
 #[derive(Debug, Clone)]
 struct Cylinder {
+    closure: ImpulseJointHandle,
     rod: LinkId,
     piston: LinkId,
     big_end: String,
@@ -265,6 +271,7 @@ impl CranktrainModel {
             let small_end_local: Vector3<f64> = closure.frame1.translation.vector;
             let pin_local: Vector3<f64> = closure.frame2.translation.vector;
             cylinders.push(Cylinder {
+                closure: closure.handle,
                 rod,
                 piston,
                 big_end,
@@ -453,6 +460,18 @@ impl CranktrainModel {
         self.model.step();
         self.model.world.integration_parameters.dt = time_step;
         let mut previous = self.snapshot()?;
+        // Mass and moment of inertia about z of every moving link: constant, since every link
+        // turns about z only.
+        let link_inertias: Vec<(f64, f64)> = (0..self.model.link_count())
+            .map(LinkId)
+            .filter(|&id| self.model.body(id).is_dynamic())
+            .map(|id| {
+                (
+                    self.model.mass(id),
+                    self.model.inertia_about(id, Vector3::z()),
+                )
+            })
+            .collect();
         for _ in 0..steps {
             if let (
                 Some(h),
@@ -510,15 +529,20 @@ impl CranktrainModel {
             // Kinetic energy of every moving link from its motion over the step (centre of
             // mass and rotation about z, both central differences at t_{n+½}).
             let mut energy = 0.0;
-            for (l, p) in now.links.iter().zip(&previous.links) {
+            for ((l, p), &(mass, inertia_z)) in
+                now.links.iter().zip(&previous.links).zip(&link_inertias)
+            {
                 let v = (l.cg - p.cg) / time_step;
                 let w = wrap_angle(l.angle - p.angle) / time_step;
-                energy += 0.5 * l.mass * v.norm_squared() + 0.5 * l.inertia_z * w * w;
+                energy += 0.5 * mass * v.norm_squared() + 0.5 * inertia_z * w * w;
             }
             for (i, c) in self.cylinders.iter().enumerate() {
                 let (p0, p1) = (&previous.cylinders[i], &now.cylinders[i]);
                 let piston = &mut sample.pistons[i];
                 piston.position = p1.pin;
+                let (fx, fy) = self.pin_force(c, time_step);
+                piston.pin_force_x = fx;
+                piston.pin_force_y = fy;
                 piston.velocity = self.model.joint_velocity(&c.slider)? * c.slider_sign;
                 let rod = &mut sample.rods[i];
                 rod.cg_x = p1.cg.x;
@@ -536,6 +560,22 @@ impl CranktrainModel {
         Ok(())
     }
 
+    /// The loop closure's force on the piston (world x, y) from its impulse over the last step.
+    fn pin_force(&self, c: &Cylinder, time_step: f64) -> (f64, f64) {
+        let joint = self
+            .model
+            .world
+            .impulse_joints
+            .get(c.closure)
+            .expect("closure exists");
+        // The impulses are expressed in the closure's frame on the first body (the rod),
+        // rows y and z (normal to the hinge axis x); they act on the second body (the piston)
+        // with a negative sign, as the drive motor's.
+        let frame = self.model.body(c.rod).rotation() * joint.data.local_frame1.rotation;
+        let impulse = frame * Vector::new(0.0, joint.impulses[1], joint.impulses[2]);
+        (-impulse.x / time_step, -impulse.y / time_step)
+    }
+
     fn snapshot(&self) -> Result<Snapshot, MultibodyError> {
         let links = (0..self.model.link_count())
             .map(LinkId)
@@ -545,8 +585,6 @@ impl CranktrainModel {
                 LinkSnapshot {
                     cg: self.model.center_of_mass(id),
                     angle: x.y.atan2(x.x),
-                    mass: self.model.mass(id),
-                    inertia_z: self.model.inertia_about(id, Vector3::z()),
                 }
             })
             .collect();
@@ -581,8 +619,6 @@ struct LinkSnapshot {
     cg: Vector3<f64>,
     /// rotation about z (counter-clockwise), from the link's x axis
     angle: f64,
-    mass: f64,
-    inertia_z: f64,
 }
 
 /// An angle difference reduced to (−π, π].

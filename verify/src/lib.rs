@@ -175,6 +175,17 @@ impl Tracker {
         self.peak = self.peak.max(analytic.abs());
     }
 
+    /// A vector quantity: the error is the norm of the difference, the peak the largest norm.
+    fn add_vector(&mut self, rapier: (f64, f64), analytic: (f64, f64)) {
+        let e = (rapier.0 - analytic.0).hypot(rapier.1 - analytic.1);
+        self.max_error = if e.is_nan() || self.max_error.is_nan() {
+            f64::NAN
+        } else {
+            self.max_error.max(e)
+        };
+        self.peak = self.peak.max(analytic.0.hypot(analytic.1));
+    }
+
     fn finish(&self, name: &str, scale: Option<f64>, tolerance: f64) -> Quantity {
         let scale = scale.unwrap_or(self.peak);
         Quantity {
@@ -375,6 +386,7 @@ fn run_once(
     let mut rod_angle = Tracker::default();
     let mut rod_omega = Tracker::default();
     let mut torque = Tracker::default();
+    let mut pin_force = Tracker::default();
     let mut crank_angle = Tracker::default();
     let mut residual: f64 = 0.0;
     let mut prev_theta = 0.0; // engine angle at the start of the step
@@ -406,6 +418,12 @@ fn run_once(
             if let Some(prev) = &prev_v {
                 piston_a.add((p.velocity - prev[c]) / dt, start[c].pin_acceleration);
             }
+            // Newton–Euler pin force (no gas) at the step's start, like the drive torque.
+            let loads = train.cylinder().loads(&start[c], 0.0);
+            pin_force.add_vector(
+                (p.pin_force_x, p.pin_force_y),
+                (loads.rod_on_piston_x, loads.rod_on_piston_y),
+            );
         }
         if let Some(t) = s.drive_torque {
             let needed = masses.crankshaft_inertia * alpha
@@ -482,6 +500,7 @@ fn run_once(
         rod_angle.finish("rod_angle", None, tol),
         rod_omega.finish("rod_omega", None, tol),
         torque.finish("drive_torque", None, tol),
+        pin_force.finish("pin_force", None, tol),
         crank_angle.finish("driven_crank_angle", None, tol),
         free_theta.finish("free_crank_angle", None, tol),
         free_omega.finish("free_crank_speed", None, tol),
