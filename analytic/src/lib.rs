@@ -1,8 +1,10 @@
 //! # vengine-analytic
 //!
-//! The closed-form crank mechanism of an offset spark-ignition engine (thesis "Engine modelling
-//! for virtual mapping", Chapter 4, with the corrections listed in the project's errata),
-//! for any number of cylinders. Pure math: no rigid-body engine, no I/O.
+//! The closed-form models of an offset spark-ignition engine (thesis "Engine modelling for
+//! virtual mapping", with the corrections listed in the project's errata): the crank mechanism
+//! for any number of cylinders and its inertia torque (Ch. 4), the butterfly throttle and its
+//! signal chain (Ch. 6, 10), compressible orifice flow (Eq. 2.2–2.4), engine inertia and its
+//! measurement (Ch. 7). Pure math: no rigid-body engine, no I/O.
 //!
 //! ## Conventions
 //! - SI units everywhere: m, m², m³, s, rad, rad/s, rad/s², Pa, N.
@@ -31,18 +33,32 @@
 mod dynamics;
 mod engine;
 mod error;
+mod flow;
+mod inertia;
 mod masses;
 mod mechanism;
+mod throttle;
 
 pub use dynamics::{Cranktrain, CylinderDynamics, CylinderLoads, ReducedInertia};
 pub use engine::{
     cycle_angle, firing_interval, phases_from_firing_order, CycleTable, Engine, Strokes,
 };
 pub use error::AnalyticError;
+pub use flow::{
+    critical_pressure_ratio, flow_function, orifice_mass_flow, DischargeCoefficient, OrificeGas,
+};
+pub use inertia::{
+    effective_inertia, estimate_inertia, example_wot_torque, savitzky_golay, simulate_run_up,
+    BinEstimate, DrivenComponent, InertiaEstimate, RunUp, MIN_HALF_WINDOW,
+};
 pub use masses::MassProperties;
 pub use mechanism::{
     compression_ratio_equivalence, compression_ratio_equivalence_from_rate, CrankGeometry,
     CylinderState, Mechanism,
+};
+pub use throttle::{
+    closed_angle_from_plate, throttle_angle_from_tps, Throttle, ThrottleGeometry, ThrottleTable,
+    TpsCalibration,
 };
 
 /// Converts engine speed from rev/min to rad/s: ω = N·π/30.
