@@ -9,7 +9,8 @@
 //! - [`urdf`]: URDF ⇄ engine ⇄ rapier conversions;
 //! - [`verify`]: analytic against multibody cross-checks;
 //! - [`engine_file`]: the engine file (TOML) and its validation;
-//! - [`tables`]: the CSV tables the command line writes.
+//! - [`tables`]: the CSV tables the command line writes;
+//! - [`logs`]: the run-up logs and component files the inertia commands read.
 #![deny(missing_docs)]
 
 pub use vengine_analytic as analytic;
@@ -18,4 +19,5 @@ pub use vengine_urdf as urdf;
 pub use vengine_verify as verify;
 
 pub mod engine_file;
+pub mod logs;
 pub mod tables;

@@ -31,6 +31,131 @@ enum Command {
     Urdf(UrdfArgs),
     /// The analytic equations against the rapier multibody model, point by point.
     Verify(VerifyArgs),
+    /// Throttle flow area and its rate against throttle angle (thesis Ch. 6).
+    Throttle(ThrottleArgs),
+    /// Throttle position sensor voltage to position, angle and area (thesis Ch. 10).
+    Tps(TpsArgs),
+    /// Engine inertia: effective inertia of a drive, or its estimate from two run-ups (Ch. 7).
+    #[command(subcommand)]
+    Inertia(InertiaCommand),
+}
+
+#[derive(Debug, Args)]
+struct ThrottleGeometryArgs {
+    /// Throttle bore (m); with --shaft-m and --closed-deg overrides the engine's [throttle].
+    #[arg(long, value_name = "D", allow_negative_numbers = true)]
+    bore_m: Option<f64>,
+    /// Shaft diameter (m).
+    #[arg(long, value_name = "d", allow_negative_numbers = true)]
+    shaft_m: Option<f64>,
+    /// Closed plate angle (degrees).
+    #[arg(long, value_name = "c", allow_negative_numbers = true)]
+    closed_deg: Option<f64>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum ThrottleModel {
+    /// Eq. 6.1–6.11.
+    Accurate,
+    /// Eq. 6.12–6.15.
+    Approximate,
+    /// The thesis' literature model 1 (Heywood 1988).
+    #[value(name = "literature-1")]
+    Literature1,
+    /// The thesis' literature model 2 (its ref. [13]).
+    #[value(name = "literature-2")]
+    Literature2,
+}
+
+#[derive(Debug, Args)]
+struct ThrottleArgs {
+    #[command(flatten)]
+    common: Common,
+    #[command(flatten)]
+    geometry: ThrottleGeometryArgs,
+    /// Which area model.
+    #[arg(long, value_enum, default_value = "accurate")]
+    model: ThrottleModel,
+    /// Throttle-angle step (degrees), from closed to wide open.
+    #[arg(
+        long,
+        value_name = "D",
+        default_value_t = 1.0,
+        allow_negative_numbers = true
+    )]
+    step_deg: f64,
+}
+
+#[derive(Debug, Args)]
+struct TpsArgs {
+    #[command(flatten)]
+    common: Common,
+    #[command(flatten)]
+    geometry: ThrottleGeometryArgs,
+    /// Sensor voltage with the throttle closed (V).
+    #[arg(long, value_name = "V", allow_negative_numbers = true)]
+    closed_v: f64,
+    /// Sensor voltage wide open (V).
+    #[arg(long, value_name = "V", allow_negative_numbers = true)]
+    wot_v: f64,
+    /// Round the position to the nearest percent (filters sensor noise, Eq. 10.1).
+    #[arg(long)]
+    round: bool,
+    /// Voltages to convert (repeatable); default: 21 steps from closed to wide open.
+    #[arg(long = "voltage", value_name = "V", allow_negative_numbers = true)]
+    voltages: Vec<f64>,
+}
+
+#[derive(Debug, Subcommand)]
+enum InertiaCommand {
+    /// Effective inertia at the crankshaft of a drive described in a TOML file.
+    Effective(EffectiveArgs),
+    /// Engine inertia from a baseline run-up and one with a known added inertia.
+    Estimate(EstimateArgs),
+}
+
+#[derive(Debug, Args)]
+struct EffectiveArgs {
+    /// Components file: crankshaft_inertia_kg_m2, optional [chain], [[component]] entries.
+    #[arg(long, value_name = "FILE")]
+    components: PathBuf,
+    /// Write the table to FILE instead of stdout.
+    #[arg(long, short = 'o', value_name = "FILE")]
+    output: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+struct EstimateArgs {
+    /// The engine's own run-up: CSV with time_s, speed_rpm.
+    #[arg(long, value_name = "FILE")]
+    baseline: PathBuf,
+    /// The run-up with the added inertia: CSV with time_s, speed_rpm.
+    #[arg(long, value_name = "FILE")]
+    added: PathBuf,
+    /// The added inertia (kg·m²).
+    #[arg(
+        long = "added-inertia-kg-m2",
+        value_name = "X",
+        allow_negative_numbers = true
+    )]
+    added_inertia: f64,
+    /// Speed bin width (rev/min).
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = 250.0,
+        allow_negative_numbers = true
+    )]
+    bin_rpm: f64,
+    /// Samples each side of the smoothing derivative's window.
+    #[arg(long, value_name = "N", default_value_t = 15)]
+    half_window: usize,
+    /// Write JSON instead of CSV.
+    #[arg(long)]
+    json: bool,
+    /// Write the table to FILE instead of stdout.
+    #[arg(long, short = 'o', value_name = "FILE")]
+    output: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]
@@ -207,6 +332,10 @@ fn run() -> anyhow::Result<ExitCode> {
         Command::Torque(args) => torque(args),
         Command::Urdf(args) => urdf(args),
         Command::Verify(args) => verify(args),
+        Command::Throttle(args) => throttle(args),
+        Command::Tps(args) => tps(args),
+        Command::Inertia(InertiaCommand::Effective(args)) => inertia_effective(args),
+        Command::Inertia(InertiaCommand::Estimate(args)) => inertia_estimate(args),
     }
 }
 
@@ -371,4 +500,216 @@ fn verify(args: VerifyArgs) -> anyhow::Result<ExitCode> {
     } else {
         ExitCode::from(VERIFY_FAILED)
     })
+}
+
+/// The throttle from the flags, or else from the engine file's [throttle].
+fn throttle_from(
+    common: &Common,
+    g: &ThrottleGeometryArgs,
+) -> anyhow::Result<vengine::analytic::Throttle> {
+    use vengine::analytic::{Throttle, ThrottleGeometry};
+    let geometry = match (g.bore_m, g.shaft_m, g.closed_deg) {
+        (Some(bore), Some(shaft), Some(closed)) => ThrottleGeometry {
+            bore,
+            shaft_diameter: shaft,
+            closed_angle: closed.to_radians(),
+        },
+        (None, None, None) => {
+            let file = load_engine(common)?;
+            let t = file.throttle.ok_or_else(|| {
+                anyhow!(
+                    "{}: the throttle needs the [throttle] section, which the file does not have (or give --bore-m, --shaft-m and --closed-deg)",
+                    file.source
+                )
+            })?;
+            ThrottleGeometry {
+                bore: t.bore,
+                shaft_diameter: t.shaft_diameter,
+                closed_angle: t.closed_angle,
+            }
+        }
+        _ => bail!("give all three of --bore-m, --shaft-m and --closed-deg, or none"),
+    };
+    let flag = |p: &str| match p {
+        "bore" => "--bore-m",
+        "shaft_diameter" => "--shaft-m",
+        _ => "--closed-deg",
+    };
+    Throttle::new(geometry).map_err(|e| match e {
+        vengine::analytic::AnalyticError::OutOfRange {
+            parameter, reason, ..
+        } => {
+            anyhow!("{}: {reason}", flag(parameter))
+        }
+        vengine::analytic::AnalyticError::NotFinite { parameter, .. } => {
+            anyhow!("{}: must be a finite number", flag(parameter))
+        }
+        other => anyhow!("{other}"),
+    })
+}
+
+fn throttle(args: ThrottleArgs) -> anyhow::Result<ExitCode> {
+    let t = throttle_from(&args.common, &args.geometry)?;
+    let wot = t.wide_open_angle().to_degrees();
+    let rows = tables::row_count(wot, args.step_deg).map_err(|r| anyhow!(r))?;
+    with_output(&args.common, |out| {
+        writeln!(out, "alpha_deg,area_m2,darea_dalpha_m2_rad")?;
+        let mut angles: Vec<f64> = (0..rows).map(|i| i as f64 * args.step_deg).collect();
+        angles.push(wot);
+        for deg in angles {
+            let a = deg.to_radians();
+            let (area, rate) = match args.model {
+                ThrottleModel::Accurate => (Some(t.area(a)), Some(t.area_rate_coefficient(a))),
+                ThrottleModel::Approximate => (
+                    Some(t.approximate_area(a)),
+                    Some(t.approximate_rate_coefficient(a)),
+                ),
+                ThrottleModel::Literature1 => (t.literature_area_1(a), None),
+                ThrottleModel::Literature2 => (t.literature_area_2(a), None),
+            };
+            tables::write_optional_row(out, &[Some(deg), area, rate])?;
+        }
+        Ok(())
+    })
+}
+
+fn tps(args: TpsArgs) -> anyhow::Result<ExitCode> {
+    let t = throttle_from(&args.common, &args.geometry)?;
+    let cal = vengine::analytic::TpsCalibration::new(args.closed_v, args.wot_v, args.round)
+        .map_err(|_| anyhow!("--closed-v and --wot-v must be finite and differ"))?;
+    let voltages: Vec<f64> = if args.voltages.is_empty() {
+        (0..=20)
+            .map(|i| args.closed_v + (args.wot_v - args.closed_v) * i as f64 / 20.0)
+            .collect()
+    } else {
+        if let Some(v) = args.voltages.iter().find(|v| !v.is_finite()) {
+            bail!("--voltage {v}: must be a finite voltage");
+        }
+        args.voltages.clone()
+    };
+    let closed = t.geometry().closed_angle;
+    with_output(&args.common, |out| {
+        writeln!(out, "voltage_v,tps_percent,alpha_deg,area_m2")?;
+        for v in voltages {
+            let p = cal.percent(v);
+            let a = vengine::analytic::throttle_angle_from_tps(p, closed);
+            tables::write_row(out, &[v, p, a.to_degrees(), t.area(a)])?;
+        }
+        Ok(())
+    })
+}
+
+fn output_of(output: &Option<PathBuf>) -> Common {
+    Common {
+        engine: None,
+        output: output.clone(),
+    }
+}
+
+fn inertia_effective(args: EffectiveArgs) -> anyhow::Result<ExitCode> {
+    let c = vengine::logs::read_components(&args.components).map_err(|e| anyhow!(e))?;
+    let (mass, radius) = c.chain.unwrap_or((0.0, 0.0));
+    let total =
+        vengine::analytic::effective_inertia(c.crankshaft_inertia, &c.components, mass, radius)
+            .map_err(|e| anyhow!("{}: {e}", args.components.display()))?;
+    with_output(&output_of(&args.output), |out| {
+        writeln!(out, "component,inertia_kg_m2,speed_ratio,effective_kg_m2")?;
+        let row = |out: &mut dyn Write, name: &str, cells: [Option<f64>; 3]| {
+            write!(out, "{},", name.replace(',', ";"))?;
+            tables::write_optional_row(out, &cells)
+        };
+        let j = c.crankshaft_inertia;
+        row(out, "crankshaft", [Some(j), Some(1.0), Some(j)])?;
+        for p in &c.components {
+            let eff = p.speed_ratio * p.speed_ratio * p.inertia;
+            row(
+                out,
+                &p.name,
+                [Some(p.inertia), Some(p.speed_ratio), Some(eff)],
+            )?;
+        }
+        if c.chain.is_some() {
+            row(out, "chain", [None, None, Some(mass * radius * radius)])?;
+        }
+        row(out, "total", [None, None, Some(total)])
+    })
+}
+
+fn inertia_estimate(args: EstimateArgs) -> anyhow::Result<ExitCode> {
+    use std::f64::consts::PI;
+    let base = vengine::logs::read_run_up(&args.baseline).map_err(|e| anyhow!(e))?;
+    let added = vengine::logs::read_run_up(&args.added).map_err(|e| anyhow!(e))?;
+    if !(args.added_inertia.is_finite() && args.added_inertia > 0.0) {
+        bail!(
+            "--added-inertia-kg-m2 {}: must be a positive inertia",
+            args.added_inertia
+        );
+    }
+    if !(args.bin_rpm.is_finite() && args.bin_rpm > 0.0) {
+        bail!("--bin-rpm {}: must be a positive speed", args.bin_rpm);
+    }
+    let e = vengine::analytic::estimate_inertia(
+        &base,
+        &added,
+        args.added_inertia,
+        args.bin_rpm * PI / 30.0,
+        args.half_window,
+    )
+    .map_err(|e| match e {
+        vengine::analytic::AnalyticError::OutOfRange {
+            parameter: "half_window",
+            ..
+        } => {
+            anyhow!("--half-window {}: must be at least 2", args.half_window)
+        }
+        vengine::analytic::AnalyticError::OutOfRange { reason, .. } => anyhow!("{reason}"),
+        other => anyhow!("{other}"),
+    })?;
+    with_output(&output_of(&args.output), |out| {
+        if args.json {
+            let bins: Vec<serde_json::Value> = e
+                .bins
+                .iter()
+                .map(|b| {
+                    serde_json::json!({
+                        "speed_rpm": b.speed * 30.0 / PI,
+                        "baseline_alpha_rad_s2": b.baseline_acceleration,
+                        "added_alpha_rad_s2": b.added_acceleration,
+                        "inertia_kg_m2": b.inertia,
+                    })
+                })
+                .collect();
+            let v = serde_json::json!({
+                "mean_inertia_kg_m2": e.mean,
+                "spread_kg_m2": e.spread,
+                "bins": bins,
+            });
+            writeln!(out, "{v}")
+        } else {
+            writeln!(
+                out,
+                "speed_rpm,baseline_alpha_rad_s2,added_alpha_rad_s2,inertia_kg_m2"
+            )?;
+            for b in &e.bins {
+                tables::write_row(
+                    out,
+                    &[
+                        b.speed * 30.0 / PI,
+                        b.baseline_acceleration,
+                        b.added_acceleration,
+                        b.inertia,
+                    ],
+                )?;
+            }
+            Ok(())
+        }
+    })?;
+    eprintln!(
+        "mean_inertia_kg_m2 = {:.5} (spread {:.5} over {} bins of {} rpm)",
+        e.mean,
+        e.spread,
+        e.bins.len(),
+        args.bin_rpm
+    );
+    Ok(ExitCode::SUCCESS)
 }

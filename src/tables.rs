@@ -117,19 +117,38 @@ pub fn write_kinematics(
     Ok(())
 }
 
-/// Writes one CSV row of numbers, each in its shortest round-trip form (`ryu`).
+/// Writes one CSV row of numbers, each as [`push_number`] formats it.
 pub fn write_row(out: &mut dyn Write, values: &[f64]) -> io::Result<()> {
-    let mut buffer = ryu::Buffer::new();
     let mut line = String::with_capacity(values.len() * 24);
     for (i, &v) in values.iter().enumerate() {
         if i > 0 {
             line.push(',');
         }
-        // Integral values print without ".0" (an angle column reads 90, not 90.0).
-        if v == v.trunc() && v.abs() < 1e15 {
-            let _ = std::fmt::Write::write_fmt(&mut line, format_args!("{}", v as i64));
-        } else {
-            line.push_str(buffer.format(v));
+        push_number(&mut line, v);
+    }
+    line.push('\n');
+    out.write_all(line.as_bytes())
+}
+
+/// Appends a number in its shortest round-trip form (`ryu`); integral values without ".0"
+/// (an angle column reads 90, not 90.0).
+pub fn push_number(line: &mut String, v: f64) {
+    if v == v.trunc() && v.abs() < 1e15 {
+        let _ = std::fmt::Write::write_fmt(line, format_args!("{}", v as i64));
+    } else {
+        line.push_str(ryu::Buffer::new().format(v));
+    }
+}
+
+/// Writes one CSV row of optional numbers: `None` is an empty cell (a model undefined there).
+pub fn write_optional_row(out: &mut dyn Write, values: &[Option<f64>]) -> io::Result<()> {
+    let mut line = String::with_capacity(values.len() * 24);
+    for (i, v) in values.iter().enumerate() {
+        if i > 0 {
+            line.push(',');
+        }
+        if let Some(v) = v {
+            push_number(&mut line, *v);
         }
     }
     line.push('\n');

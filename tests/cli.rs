@@ -460,3 +460,251 @@ fn verify_the_handwritten_urdf_and_reject_bad_ones() {
         &["revolutions"],
     );
 }
+
+#[test]
+fn throttle_command_models_and_overrides() {
+    let o = vengine(&[
+        "throttle",
+        "--bore-m",
+        "0.06",
+        "--shaft-m",
+        "0.01",
+        "--closed-deg",
+        "0",
+        "--step-deg",
+        "1",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = stdout(&o);
+    assert_eq!(
+        csv.lines().next().unwrap(),
+        "alpha_deg,area_m2,darea_dalpha_m2_rad"
+    );
+    let area = column(&csv, "area_m2");
+    assert_eq!(area.len(), 91, "0..=90 degrees");
+    assert_eq!(area[0], 0.0);
+    // wide open: the bore minus the shaft, two circular segments (Eq. 6.1) worked by hand
+    let theta = (0.01f64 / 0.06).acos();
+    let a_max = 0.06 * 0.06 / 4.0 * 2.0 * theta - 0.5 * 0.06 * 0.01 * theta.sin();
+    assert!((area[90] - a_max).abs() < 1e-15);
+    // literature model 2 leaves the cells empty where it is undefined
+    let o = vengine(&[
+        "throttle",
+        "--bore-m",
+        "0.06",
+        "--shaft-m",
+        "0.01",
+        "--closed-deg",
+        "0",
+        "--model",
+        "literature-2",
+        "--step-deg",
+        "10",
+    ]);
+    let last = stdout(&o).lines().last().unwrap().to_string();
+    assert_eq!(last, "90,,");
+    // the built-in engine's [throttle]: 86° wide open
+    let o = vengine(&["throttle", "--step-deg", "43"]);
+    assert_eq!(stdout(&o).lines().count(), 1 + 3);
+    rejected(
+        &vengine(&["throttle", "--bore-m", "0.06"]),
+        &["--bore-m", "--shaft-m", "--closed-deg"],
+    );
+    rejected(
+        &vengine(&[
+            "throttle",
+            "--bore-m",
+            "0.06",
+            "--shaft-m",
+            "0.07",
+            "--closed-deg",
+            "0",
+        ]),
+        &["--shaft-m", "narrower"],
+    );
+    rejected(
+        &vengine(&[
+            "throttle",
+            "--bore-m",
+            "0.06",
+            "--shaft-m",
+            "0.01",
+            "--closed-deg",
+            "95",
+        ]),
+        &["--closed-deg"],
+    );
+    rejected(&vengine(&["throttle", "--step-deg", "0"]), &["--step-deg"]);
+    let no_throttle = engine_file("no-throttle", &std::fs::read_to_string(TABLE_4_1).unwrap());
+    rejected(
+        &vengine(&["throttle", "--engine", no_throttle.to_str().unwrap()]),
+        &["[throttle]"],
+    );
+}
+
+#[test]
+fn tps_command_converts_voltages() {
+    let o = vengine(&[
+        "tps",
+        "--closed-v",
+        "0.5",
+        "--wot-v",
+        "4.5",
+        "--voltage",
+        "0.5",
+        "--voltage",
+        "2.5",
+        "--voltage",
+        "4.5",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = stdout(&o);
+    assert_eq!(column(&csv, "tps_percent"), [0.0, 50.0, 100.0]);
+    assert_eq!(column(&csv, "alpha_deg"), [0.0, 43.0, 86.0]);
+    let o = vengine(&["tps", "--closed-v", "0.5", "--wot-v", "4.5"]);
+    assert_eq!(stdout(&o).lines().count(), 1 + 21);
+    rejected(
+        &vengine(&["tps", "--closed-v", "1", "--wot-v", "1"]),
+        &["--closed-v", "differ"],
+    );
+    rejected(
+        &vengine(&[
+            "tps",
+            "--closed-v",
+            "0.5",
+            "--wot-v",
+            "4.5",
+            "--voltage",
+            "nan",
+        ]),
+        &["--voltage"],
+    );
+}
+
+#[test]
+fn inertia_commands_on_the_sample_data() {
+    let o = vengine(&[
+        "inertia",
+        "effective",
+        "--components",
+        "examples/inertia/drive.toml",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = stdout(&o);
+    let total: f64 = csv
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .nth(3)
+        .unwrap()
+        .parse()
+        .unwrap();
+    // 0.08 + ¼·(0.0016 + 0.0015) + 0.0002 + 6.25·0.0009 + 0.35·0.021², by hand
+    let by_hand = 0.08 + 0.25 * 0.0031 + 0.0002 + 6.25 * 0.0009 + 0.35 * 0.021 * 0.021;
+    assert!((total - by_hand).abs() < 1e-15, "{total} vs {by_hand}");
+
+    let o = vengine(&[
+        "inertia",
+        "estimate",
+        "--baseline",
+        "examples/inertia/runup-baseline.csv",
+        "--added",
+        "examples/inertia/runup-added.csv",
+        "--added-inertia-kg-m2",
+        "0.5",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let mean = v["mean_inertia_kg_m2"].as_f64().unwrap();
+    let spread = v["spread_kg_m2"].as_f64().unwrap();
+    let n = v["bins"].as_array().unwrap().len() as f64;
+    assert!(
+        (mean - 0.3).abs() < 3.0 * spread / n.sqrt() + 0.002,
+        "mean {mean} spread {spread}"
+    );
+    assert!(stderr(&o).contains("mean_inertia_kg_m2"));
+}
+
+#[test]
+fn inertia_estimate_rejects_bad_logs() {
+    let good = "examples/inertia/runup-baseline.csv";
+    let short = engine_file("short-log", "time_s,speed_rpm\n0,1000\n0.1,1100\n");
+    let backwards = engine_file(
+        "backwards-log",
+        &(0..20)
+            .map(|i| {
+                format!(
+                    "{},{}\n",
+                    if i == 9 { 0.0 } else { i as f64 * 0.1 },
+                    2000 + 10 * i
+                )
+            })
+            .fold("time_s,speed_rpm\n".to_string(), |a, b| a + &b),
+    );
+    let no_column = engine_file("no-column-log", "t,rpm\n0,1\n");
+    let garbage = engine_file("garbage-log", "time_s,speed_rpm\n0,fast\n");
+    let ragged = engine_file("ragged-log", "time_s,speed_rpm\n0,1,2\n");
+    let fast = engine_file(
+        "no-overlap-log",
+        &(0..40)
+            .map(|i| format!("{},{}\n", i as f64 * 0.1, 9000 + 10 * i))
+            .fold("time_s,speed_rpm\n".to_string(), |a, b| a + &b),
+    );
+    for (log, needle) in [
+        (short.to_str().unwrap(), "too short"),
+        (
+            backwards.to_str().unwrap(),
+            "does not increase at sample 10",
+        ),
+        (no_column.to_str().unwrap(), "no time_s column"),
+        (garbage.to_str().unwrap(), "line 2: speed_rpm \"fast\""),
+        (ragged.to_str().unwrap(), "line 2: 3 fields"),
+        (fast.to_str().unwrap(), "share no speed range"),
+        ("no/such.csv", "cannot read"),
+    ] {
+        let o = vengine(&[
+            "inertia",
+            "estimate",
+            "--baseline",
+            good,
+            "--added",
+            log,
+            "--added-inertia-kg-m2",
+            "0.5",
+        ]);
+        rejected(&o, &[needle]);
+    }
+    let o = vengine(&[
+        "inertia",
+        "estimate",
+        "--baseline",
+        good,
+        "--added",
+        good,
+        "--added-inertia-kg-m2",
+        "-1",
+    ]);
+    rejected(&o, &["--added-inertia-kg-m2"]);
+    let bad_components = engine_file("bad-components", "crankshaft_inertia_kg_m2 = 0.1\n[[component]]\nname = \"x\"\ninertia_kg_m2 = -1.0\nspeed_ratio = 1.0\n");
+    rejected(
+        &vengine(&[
+            "inertia",
+            "effective",
+            "--components",
+            bad_components.to_str().unwrap(),
+        ]),
+        &["bad-components", "negative"],
+    );
+    let typo = engine_file("typo-components", "crankshaft_inertia = 0.1\n");
+    rejected(
+        &vengine(&[
+            "inertia",
+            "effective",
+            "--components",
+            typo.to_str().unwrap(),
+        ]),
+        &["typo-components", "crankshaft_inertia"],
+    );
+}

@@ -198,9 +198,9 @@ fn solve(a: &mut [[f64; 5]; 5], b: &mut [f64; 5], m: usize) -> [f64; 5] {
 pub struct BinEstimate {
     /// Bin centre (rad/s).
     pub speed: f64,
-    /// Mean acceleration of the baseline run in the bin, α_e (rad/s²).
+    /// Acceleration of the baseline run at the bin centre, α_e (rad/s²).
     pub baseline_acceleration: f64,
-    /// Mean acceleration of the run with the added inertia, α_a (rad/s²).
+    /// Acceleration of the run with the added inertia at the bin centre, α_a (rad/s²).
     pub added_acceleration: f64,
     /// I_e = α_a·I_a/(α_e − α_a) (kg·m²) (Eq. 7.12).
     pub inertia: f64,
@@ -223,8 +223,9 @@ pub struct InertiaEstimate {
 /// an added inertia I_a (`added`), both under the same speed-dependent torque (Eq. 7.8–7.12).
 ///
 /// Both logs are differentiated by [`savitzky_golay`] (degree 2, `half_window` samples each
-/// side); accelerations are averaged in speed bins `bin_width` (rad/s) wide over the speed range
-/// both runs cover; in each bin I_e = α_a·I_a/(α_e − α_a).
+/// side); in speed bins `bin_width` (rad/s) wide over the range both runs cover, each run's
+/// acceleration at the bin centre is a least-squares line α(ω) through its samples in the bin;
+/// then I_e = α_a·I_a/(α_e − α_a).
 pub fn estimate_inertia(
     baseline: &RunUp,
     added: &RunUp,
@@ -283,24 +284,42 @@ pub fn estimate_inertia(
     for k in 0..count {
         let from = lo + k as f64 * bin_width;
         let to = from + bin_width;
-        let mean_in = |s: &[f64], a: &[f64]| {
-            let mut sum = 0.0;
-            let mut n = 0usize;
-            for (v, acc) in s.iter().zip(a) {
-                if *v >= from && *v < to {
-                    sum += acc;
+        let centre = 0.5 * (from + to);
+        // Acceleration at the bin centre: a least-squares line α(ω) through the run's samples
+        // in the bin, so the two runs compare at the same speed although their samples fall
+        // at different speeds inside it (the torque, hence α, changes across a bin).
+        let at_centre = |s: &[f64], a: &[f64]| {
+            let (mut n, mut sw, mut sa, mut sww, mut swa) = (0usize, 0.0, 0.0, 0.0, 0.0);
+            for (w, acc) in s.iter().zip(a) {
+                if *w >= from && *w < to {
+                    let x = w - centre;
                     n += 1;
+                    sw += x;
+                    sa += acc;
+                    sww += x * x;
+                    swa += x * acc;
                 }
             }
-            (if n > 0 { sum / n as f64 } else { f64::NAN }, n)
+            if n == 0 {
+                return (f64::NAN, 0);
+            }
+            let nf = n as f64;
+            let det = nf * sww - sw * sw;
+            let value = if n >= 2 && det > 1e-12 * nf * sww.max(f64::MIN_POSITIVE) {
+                let slope = (nf * swa - sw * sa) / det;
+                (sa - slope * sw) / nf
+            } else {
+                sa / nf
+            };
+            (value, n)
         };
-        let (alpha_e, ne) = mean_in(&sb, &ab);
-        let (alpha_a, na) = mean_in(&sa, &aa);
+        let (alpha_e, ne) = at_centre(&sb, &ab);
+        let (alpha_a, na) = at_centre(&sa, &aa);
         if ne == 0 || na == 0 {
             continue;
         }
         bins.push(BinEstimate {
-            speed: 0.5 * (from + to),
+            speed: centre,
             baseline_acceleration: alpha_e,
             added_acceleration: alpha_a,
             inertia: alpha_a * added_inertia / (alpha_e - alpha_a),
