@@ -170,10 +170,11 @@ fn solve(a: &mut [[f64; 5]; 5], b: &mut [f64; 5], m: usize) -> [f64; 5] {
         if d == 0.0 {
             continue;
         }
+        let pivot_row = a[col];
         for row in col + 1..m {
             let f = a[row][col] / d;
-            for k in col..m {
-                a[row][k] -= f * a[col][k];
+            for (x, p) in a[row][col..m].iter_mut().zip(&pivot_row[col..m]) {
+                *x -= f * p;
             }
             b[row] -= f * b[col];
         }
@@ -181,8 +182,8 @@ fn solve(a: &mut [[f64; 5]; 5], b: &mut [f64; 5], m: usize) -> [f64; 5] {
     let mut x = [0.0; 5];
     for row in (0..m).rev() {
         let mut s = b[row];
-        for k in row + 1..m {
-            s -= a[row][k] * x[k];
+        for (coefficient, value) in a[row][row + 1..m].iter().zip(&x[row + 1..m]) {
+            s -= coefficient * value;
         }
         x[row] = if a[row][row] == 0.0 {
             0.0
