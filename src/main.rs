@@ -559,7 +559,10 @@ fn throttle(args: ThrottleArgs) -> anyhow::Result<ExitCode> {
         for deg in angles {
             let a = deg.to_radians();
             let (area, rate) = match args.model {
-                ThrottleModel::Accurate => (Some(t.area(a)), Some(t.area_rate_coefficient(a))),
+                ThrottleModel::Accurate => {
+                    let (area, rate) = t.area_and_rate_coefficient(a);
+                    (Some(area), Some(rate))
+                }
                 ThrottleModel::Approximate => (
                     Some(t.approximate_area(a)),
                     Some(t.approximate_rate_coefficient(a)),

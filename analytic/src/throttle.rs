@@ -191,6 +191,26 @@ impl Throttle {
         )
     }
 
+    /// Area and rate coefficient together, (A_th, C_th) (m², m²/rad), sharing the plate
+    /// height and θ_p: one cosine, one sine, one arccosine.
+    pub fn area_and_rate_coefficient(&self, alpha: f64) -> (f64, f64) {
+        let a = self.clamp(alpha);
+        let (s, c) = (self.geometry.closed_angle + a).sin_cos();
+        let h = self.plate_diameter * c;
+        let (bore, shaft) = (self.geometry.bore, self.geometry.shaft_diameter);
+        if h <= shaft {
+            return (self.max_area, 0.0);
+        }
+        let cos_theta = shaft / h;
+        let theta = cos_theta.acos();
+        let sin_theta = (1.0 - cos_theta * cos_theta).sqrt();
+        let plate = h * bore / 2.0 * theta - 0.5 * bore * shaft * sin_theta;
+        (
+            (self.max_area - plate).max(0.0),
+            0.5 * bore * self.plate_diameter * s * (theta + sin_theta * cos_theta),
+        )
+    }
+
     /// dA_th/dt = ω_α·C_th(α) (m²/s) (Eq. 6.10); `plate_speed` ω_α in rad/s.
     pub fn area_rate(&self, alpha: f64, plate_speed: f64) -> f64 {
         plate_speed * self.area_rate_coefficient(alpha)

@@ -64,6 +64,9 @@ proptest! {
             prop_assert!(alpha >= t.hidden_angle());
         }
         prop_assert!((t.area_rate(alpha, 3.0) - 3.0 * c).abs() <= 1e-15 * scale);
+        let (fused_area, fused_rate) = t.area_and_rate_coefficient(alpha);
+        prop_assert!((fused_area - t.area(alpha)).abs() <= 1e-15 * t.max_area());
+        prop_assert!((fused_rate - c).abs() <= 1e-14 * scale);
     }
 
     /// Literature model 2 is the accurate model until the plate hides, then undefined.
