@@ -38,6 +38,69 @@ enum Command {
     /// Engine inertia: effective inertia of a drive, or its estimate from two run-ups (Ch. 7).
     #[command(subcommand)]
     Inertia(InertiaCommand),
+    /// The ideal Otto cycle with constant or variable specific heats (thesis Ch. 8.3).
+    Otto(OttoArgs),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum Properties {
+    /// cp = 3.5·R, k = 1.4 (cold-air standard).
+    Constant,
+    /// The thesis' polynomial for air (Eq. 8.8), valid 300–1000 K.
+    Thesis,
+    /// NASA 7-coefficient polynomials of dry air (GRI-Mech 3.0 data), 300–3500 K.
+    Nasa,
+}
+
+#[derive(Debug, Args)]
+struct OttoArgs {
+    /// Compression ratio r = V1/V2 (> 1).
+    #[arg(
+        long,
+        value_name = "R",
+        default_value_t = 10.0,
+        allow_negative_numbers = true
+    )]
+    compression_ratio: f64,
+    /// Temperature at the start of compression (K).
+    #[arg(
+        long = "t1-k",
+        value_name = "T",
+        default_value_t = 300.0,
+        allow_negative_numbers = true
+    )]
+    t1: f64,
+    /// Pressure at the start of compression (Pa).
+    #[arg(
+        long = "p1-pa",
+        value_name = "P",
+        default_value_t = 1.0e5,
+        allow_negative_numbers = true
+    )]
+    p1: f64,
+    /// Heat added per kilogram of gas (kJ/kg).
+    #[arg(
+        long = "heat-kj-kg",
+        value_name = "Q",
+        default_value_t = 1800.0,
+        allow_negative_numbers = true
+    )]
+    heat: f64,
+    /// Working-gas properties.
+    #[arg(long, value_enum, default_value = "nasa")]
+    properties: Properties,
+    /// Efficiency against compression ratio (2 to 20 in steps of 0.5) instead of one cycle.
+    #[arg(long, conflicts_with = "pv")]
+    sweep: bool,
+    /// The cycle's P–V diagram (v_m3_kg, p_pa: 100 points along each isentrope, the constant-volume lines between) instead of its states.
+    #[arg(long)]
+    pv: bool,
+    /// Write JSON instead of CSV (the states and efficiency).
+    #[arg(long, conflicts_with_all = ["sweep", "pv"])]
+    json: bool,
+    /// Write the table to FILE instead of stdout.
+    #[arg(long, short = 'o', value_name = "FILE")]
+    output: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]
@@ -336,6 +399,7 @@ fn run() -> anyhow::Result<ExitCode> {
         Command::Tps(args) => tps(args),
         Command::Inertia(InertiaCommand::Effective(args)) => inertia_effective(args),
         Command::Inertia(InertiaCommand::Estimate(args)) => inertia_estimate(args),
+        Command::Otto(args) => otto(args),
     }
 }
 
@@ -715,4 +779,126 @@ fn inertia_estimate(args: EstimateArgs) -> anyhow::Result<ExitCode> {
         args.bin_rpm
     );
     Ok(ExitCode::SUCCESS)
+}
+
+fn otto(args: OttoArgs) -> anyhow::Result<ExitCode> {
+    use vengine::analytic::{otto_cycle, GasModel};
+    for (flag, v, ok) in [
+        (
+            "--compression-ratio",
+            args.compression_ratio,
+            args.compression_ratio > 1.0 && args.compression_ratio <= 1000.0,
+        ),
+        ("--t1-k", args.t1, args.t1 > 0.0 && args.t1 <= 6000.0),
+        ("--p1-pa", args.p1, args.p1 > 0.0 && args.p1 <= 1e9),
+        (
+            "--heat-kj-kg",
+            args.heat,
+            args.heat > 0.0 && args.heat <= 1e5,
+        ),
+    ] {
+        if !(v.is_finite() && ok) {
+            bail!("{flag} {v}: out of range (ratio in (1, 1000], T in (0, 6000] K, p in (0, 1e9] Pa, heat in (0, 1e5] kJ/kg)");
+        }
+    }
+    let gas = match args.properties {
+        Properties::Constant => GasModel::constant_air(),
+        Properties::Thesis => GasModel::Thesis,
+        Properties::Nasa => GasModel::nasa_air(),
+    };
+    let heat = args.heat * 1e3;
+    let cycle = otto_cycle(&gas, args.compression_ratio, args.t1, args.p1, heat);
+    let hottest = cycle.states[2].temperature;
+    let (lo, hi) = gas.valid_range();
+    if !gas.in_range(args.t1) || !gas.in_range(hottest) {
+        eprintln!(
+            "vengine otto: warning: the cycle spans {:.0}–{:.0} K, outside the {:?} properties' valid range {:.0}–{:.0} K",
+            args.t1, hottest, args.properties, lo, hi
+        );
+    }
+    let common = output_of(&args.output);
+    with_output(&common, |out| {
+        if args.sweep {
+            writeln!(out, "compression_ratio,efficiency")?;
+            for i in 0..=36 {
+                let r = 2.0 + 0.5 * i as f64;
+                tables::write_row(
+                    out,
+                    &[r, otto_cycle(&gas, r, args.t1, args.p1, heat).efficiency],
+                )?;
+            }
+        } else if args.pv {
+            writeln!(out, "v_m3_kg,p_pa")?;
+            let s = &cycle.states;
+            let rgas = gas.gas_constant();
+            let isentrope = |out: &mut dyn Write,
+                             from: &vengine::analytic::State,
+                             to_v: f64|
+             -> io::Result<()> {
+                for i in 0..100 {
+                    let v =
+                        from.specific_volume * (to_v / from.specific_volume).powf(i as f64 / 99.0);
+                    let t = gas.isentropic_temperature(from.temperature, from.specific_volume / v);
+                    tables::write_row(out, &[v, rgas * t / v])?;
+                }
+                Ok(())
+            };
+            isentrope(out, &s[0], s[1].specific_volume)?;
+            for i in 1..99 {
+                let f = i as f64 / 99.0;
+                tables::write_row(
+                    out,
+                    &[
+                        s[1].specific_volume,
+                        s[1].pressure + f * (s[2].pressure - s[1].pressure),
+                    ],
+                )?;
+            }
+            isentrope(out, &s[2], s[3].specific_volume)?;
+            for i in 1..=99 {
+                let f = i as f64 / 99.0;
+                tables::write_row(
+                    out,
+                    &[
+                        s[3].specific_volume,
+                        s[3].pressure + f * (s[0].pressure - s[3].pressure),
+                    ],
+                )?;
+            }
+        } else if args.json {
+            let mut v = serde_json::Map::new();
+            for (i, s) in cycle.states.iter().enumerate() {
+                v.insert(format!("t{}_k", i + 1), serde_json::json!(s.temperature));
+                v.insert(format!("p{}_pa", i + 1), serde_json::json!(s.pressure));
+                v.insert(
+                    format!("v{}_m3_kg", i + 1),
+                    serde_json::json!(s.specific_volume),
+                );
+            }
+            v.insert("efficiency".into(), serde_json::json!(cycle.efficiency));
+            v.insert("work_j_kg".into(), serde_json::json!(cycle.work));
+            writeln!(out, "{}", serde_json::Value::Object(v))?;
+        } else {
+            writeln!(
+                out,
+                "t1_k,p1_pa,t2_k,p2_pa,t3_k,p3_pa,t4_k,p4_pa,efficiency"
+            )?;
+            let s = &cycle.states;
+            tables::write_row(
+                out,
+                &[
+                    s[0].temperature,
+                    s[0].pressure,
+                    s[1].temperature,
+                    s[1].pressure,
+                    s[2].temperature,
+                    s[2].pressure,
+                    s[3].temperature,
+                    s[3].pressure,
+                    cycle.efficiency,
+                ],
+            )?;
+        }
+        Ok(())
+    })
 }

@@ -708,3 +708,61 @@ fn inertia_estimate_rejects_bad_logs() {
         &["typo-components", "crankshaft_inertia"],
     );
 }
+
+#[test]
+fn otto_command_states_sweep_and_pv() {
+    let o = vengine(&[
+        "otto",
+        "--compression-ratio",
+        "8",
+        "--properties",
+        "constant",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = stdout(&o);
+    assert_eq!(
+        csv.lines().next().unwrap(),
+        "t1_k,p1_pa,t2_k,p2_pa,t3_k,p3_pa,t4_k,p4_pa,efficiency"
+    );
+    let eta = column(&csv, "efficiency")[0];
+    assert!(
+        (eta - (1.0 - 8f64.powf(-0.4))).abs() < 1e-12,
+        "textbook 1 − r^(1−k)"
+    );
+    let o = vengine(&["otto", "--properties", "nasa", "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    for key in [
+        "t1_k",
+        "p1_pa",
+        "t2_k",
+        "p2_pa",
+        "t3_k",
+        "p3_pa",
+        "t4_k",
+        "p4_pa",
+        "efficiency",
+    ] {
+        assert!(v[key].is_number(), "{key}");
+    }
+    assert!(v["efficiency"].as_f64().unwrap() < 1.0 - 10f64.powf(-0.4));
+    let o = vengine(&["otto", "--sweep", "--properties", "thesis"]);
+    let eff = column(&stdout(&o), "efficiency");
+    assert_eq!(eff.len(), 37);
+    assert!(
+        eff.windows(2).all(|w| w[1] > w[0]),
+        "efficiency rises with r"
+    );
+    assert!(stderr(&o).contains("warning") && stderr(&o).contains("valid range"));
+    let o = vengine(&["otto", "--pv"]);
+    assert_eq!(stdout(&o).lines().count(), 1 + 100 + 98 + 100 + 99);
+    rejected(
+        &vengine(&["otto", "--compression-ratio", "1"]),
+        &["--compression-ratio"],
+    );
+    rejected(&vengine(&["otto", "--t1-k", "-5"]), &["--t1-k"]);
+    rejected(
+        &vengine(&["otto", "--heat-kj-kg", "nan"]),
+        &["--heat-kj-kg"],
+    );
+    rejected(&vengine(&["otto", "--properties", "magic"]), &["magic"]);
+}

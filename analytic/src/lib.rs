@@ -37,6 +37,7 @@ mod flow;
 mod inertia;
 mod masses;
 mod mechanism;
+mod thermo;
 mod throttle;
 
 pub use dynamics::{Cranktrain, CylinderDynamics, CylinderLoads, ReducedInertia};
@@ -55,6 +56,10 @@ pub use masses::MassProperties;
 pub use mechanism::{
     compression_ratio_equivalence, compression_ratio_equivalence_from_rate, CrankGeometry,
     CylinderState, Mechanism,
+};
+pub use thermo::{
+    isentropic_step, otto_cycle, GasModel, NasaMixture, NasaSpecies, OttoCycle, State, ARGON,
+    CARBON_DIOXIDE, NITROGEN, OXYGEN, THESIS_CP_COEFFICIENTS, UNIVERSAL_GAS_CONSTANT,
 };
 pub use throttle::{
     closed_angle_from_plate, throttle_angle_from_tps, Throttle, ThrottleGeometry, ThrottleTable,
