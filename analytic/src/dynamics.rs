@@ -85,7 +85,12 @@ impl CylinderDynamics {
     /// ```
     pub fn reduced_inertia(&self, engine_angle: f64) -> ReducedInertia {
         // With ω = 1, α = 0 the "velocities" are d/dψ and the "accelerations" d²/dψ².
-        let s = self.mechanism.evaluate(engine_angle, 1.0, 0.0);
+        self.reduced_inertia_of(&self.mechanism.evaluate(engine_angle, 1.0, 0.0))
+    }
+
+    /// [`CylinderDynamics::reduced_inertia`] from a state evaluated at ω = 1, α = 0.
+    pub fn reduced_inertia_of(&self, unit: &CylinderState) -> ReducedInertia {
+        let s = unit;
         let m = &self.masses;
         let inertia = m.piston_mass * s.pin_velocity * s.pin_velocity
             + m.rod_mass * (s.rod_cg_vx * s.rod_cg_vx + s.rod_cg_vy * s.rod_cg_vy)

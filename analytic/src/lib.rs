@@ -37,6 +37,7 @@ mod flow;
 mod inertia;
 mod masses;
 mod mechanism;
+pub mod sies;
 mod thermo;
 mod throttle;
 

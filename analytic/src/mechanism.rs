@@ -88,6 +88,48 @@ pub struct CylinderState {
     pub rod_angular_acceleration: f64,
 }
 
+impl CylinderState {
+    /// This state, evaluated at unit speed and no acceleration (ω = 1, α = 0, so its
+    /// velocities are d/dψ and its accelerations d²/dψ²), taken to speed ω (rad/s) and
+    /// acceleration α (rad/s²): velocities ×ω, accelerations α·(d/dψ) + ω²·(d²/dψ²), positions
+    /// unchanged. Exact, since every rate is linear in ω, α and ω².
+    ///
+    /// ```
+    /// # use vengine_analytic::{CrankGeometry, Mechanism};
+    /// # let g = CrankGeometry { crank_radius: 0.027, rod_length: 0.13, crank_offset: 0.0,
+    /// #     pin_offset: 0.005, bore: 0.072, compression_ratio: 10.0, rod_cg_from_big_end: 0.04 };
+    /// let m = Mechanism::new(g).unwrap();
+    /// let direct = m.evaluate(1.0, 300.0, 50.0);
+    /// let scaled = m.evaluate(1.0, 1.0, 0.0).at_speed(300.0, 50.0);
+    /// assert!((direct.piston_acceleration - scaled.piston_acceleration).abs() < 1e-9);
+    /// ```
+    pub fn at_speed(&self, omega: f64, alpha: f64) -> CylinderState {
+        let w2 = omega * omega;
+        let rate = |first: f64| omega * first;
+        let accel = |first: f64, second: f64| alpha * first + w2 * second;
+        CylinderState {
+            pin_velocity: rate(self.pin_velocity),
+            pin_acceleration: accel(self.pin_velocity, self.pin_acceleration),
+            piston_velocity: rate(self.piston_velocity),
+            piston_acceleration: accel(self.piston_velocity, self.piston_acceleration),
+            volume_rate: rate(self.volume_rate),
+            volume_acceleration: accel(self.volume_rate, self.volume_acceleration),
+            area_rate: rate(self.area_rate),
+            area_acceleration: accel(self.area_rate, self.area_acceleration),
+            rod_cg_vx: rate(self.rod_cg_vx),
+            rod_cg_vy: rate(self.rod_cg_vy),
+            rod_cg_ax: accel(self.rod_cg_vx, self.rod_cg_ax),
+            rod_cg_ay: accel(self.rod_cg_vy, self.rod_cg_ay),
+            rod_angular_velocity: rate(self.rod_angular_velocity),
+            rod_angular_acceleration: accel(
+                self.rod_angular_velocity,
+                self.rod_angular_acceleration,
+            ),
+            ..*self
+        }
+    }
+}
+
 /// A validated crank mechanism with its derived constants computed once.
 ///
 /// Build it with [`Mechanism::new`]; evaluate every quantity at once with

@@ -1,0 +1,518 @@
+//! The SIES time-domain framework (thesis Ch. 9): a fixed-step simulator of the whole engine
+//! with its two crankshaft structures.
+//!
+//! - **Virtual engine** (Ch. 9.1, Fig. 9.2): torques and inertias come in, the crankshaft's
+//!   α, ω, θ are integrated from J(θ)·α + ½·J′(θ)·ω² = T, where J(θ) = J_crank + J_connection +
+//!   Σ J_eq,i(θ) carries every cylinder's piston and rod, so the speed fluctuates as it
+//!   physically does.
+//! - **Engine sub-model** (Fig. 9.3): the speed and acceleration are prescribed (a constant, a
+//!   ramp or a table) and θ follows exactly.
+//!
+//! Every step evaluates the cycle angle (Ch. 9.2), every cylinder's kinematics, the crankcase
+//! volume and the compression-ratio equivalence, the throttle angle and area, and the valve areas
+//! when a valvetrain is connected.
+
+use crate::dynamics::Cranktrain;
+use crate::engine::cycle_angle;
+use crate::error::AnalyticError;
+use crate::mechanism::CylinderState;
+use crate::throttle::Throttle;
+
+/// How the crankshaft's speed is prescribed in the engine sub-model structure.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SpeedProfile {
+    /// ω constant (rad/s).
+    Constant(f64),
+    /// ω(t) = `initial` + `acceleration`·t (rad/s, rad/s²).
+    Ramp {
+        /// ω at t = 0 (rad/s).
+        initial: f64,
+        /// α (rad/s²).
+        acceleration: f64,
+    },
+    /// ω linear between (time (s), speed (rad/s)) points, constant beyond them.
+    Table(SpeedTable),
+}
+
+/// A speed table with its integral precomputed, so each look-up is a binary search.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpeedTable {
+    times: Vec<f64>,
+    speeds: Vec<f64>,
+    /// θ travelled from the first point to each point (rad)
+    angles: Vec<f64>,
+}
+
+impl SpeedTable {
+    /// From (time (s), speed (rad/s)) points: at least one, finite, times strictly increasing.
+    pub fn new(points: &[(f64, f64)]) -> Result<Self, AnalyticError> {
+        let bad = |reason: &str| AnalyticError::OutOfRange {
+            parameter: "speed_table",
+            value: f64::NAN,
+            reason: reason.to_string(),
+        };
+        if points.is_empty() {
+            return Err(bad("the speed table is empty"));
+        }
+        if points.iter().any(|(t, w)| !t.is_finite() || !w.is_finite()) {
+            return Err(bad("the speed table holds a non-finite number"));
+        }
+        if points.windows(2).any(|p| p[1].0 <= p[0].0) {
+            return Err(bad("the speed table's times must increase"));
+        }
+        let mut angles = vec![0.0];
+        for p in points.windows(2) {
+            let last = angles[angles.len() - 1];
+            angles.push(last + 0.5 * (p[0].1 + p[1].1) * (p[1].0 - p[0].0));
+        }
+        Ok(Self {
+            times: points.iter().map(|p| p.0).collect(),
+            speeds: points.iter().map(|p| p.1).collect(),
+            angles,
+        })
+    }
+
+    /// θ from the table's first time to `t`, ω at `t` and α at `t` (constant speed outside).
+    fn state(&self, t: f64) -> (f64, f64, f64) {
+        let n = self.times.len();
+        if t <= self.times[0] {
+            return ((t - self.times[0]) * self.speeds[0], self.speeds[0], 0.0);
+        }
+        if t >= self.times[n - 1] {
+            return (
+                self.angles[n - 1] + (t - self.times[n - 1]) * self.speeds[n - 1],
+                self.speeds[n - 1],
+                0.0,
+            );
+        }
+        let i = self.times.partition_point(|&x| x <= t) - 1;
+        let slope = (self.speeds[i + 1] - self.speeds[i]) / (self.times[i + 1] - self.times[i]);
+        let dt = t - self.times[i];
+        let w = self.speeds[i] + slope * dt;
+        (self.angles[i] + 0.5 * (self.speeds[i] + w) * dt, w, slope)
+    }
+}
+
+impl SpeedProfile {
+    /// Checks the profile's numbers are finite (a table is checked when built).
+    pub fn validated(self) -> Result<Self, AnalyticError> {
+        let finite = match &self {
+            Self::Constant(w) => w.is_finite(),
+            Self::Ramp {
+                initial,
+                acceleration,
+            } => initial.is_finite() && acceleration.is_finite(),
+            Self::Table(_) => true,
+        };
+        if !finite {
+            return Err(AnalyticError::OutOfRange {
+                parameter: "speed_profile",
+                value: f64::NAN,
+                reason: "the speed and acceleration must be finite".into(),
+            });
+        }
+        Ok(self)
+    }
+
+    /// (θ travelled since t = 0 (rad), ω (rad/s), α (rad/s²)) at time t (s), exactly.
+    pub fn at(&self, t: f64) -> (f64, f64, f64) {
+        match self {
+            Self::Constant(w) => (w * t, *w, 0.0),
+            Self::Ramp {
+                initial,
+                acceleration,
+            } => (
+                initial * t + 0.5 * acceleration * t * t,
+                initial + acceleration * t,
+                *acceleration,
+            ),
+            Self::Table(table) => {
+                let (angle, w, a) = table.state(t);
+                (angle - table.state(0.0).0, w, a)
+            }
+        }
+    }
+}
+
+/// What drives the crankshaft.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Crankshaft {
+    /// The virtual engine: θ, ω integrated under `torque` (N·m, constant, positive with
+    /// rotation) plus the connection's torque, from `initial_speed` (rad/s).
+    VirtualEngine {
+        /// Torque applied to the crankshaft (N·m), e.g. the engine's mean indicated torque.
+        torque: f64,
+        /// ω at t = 0 (rad/s).
+        initial_speed: f64,
+    },
+    /// The engine sub-model: speed prescribed.
+    SubModel(SpeedProfile),
+}
+
+/// Time integrator of the virtual engine.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Integrator {
+    /// Semi-implicit Euler (ω first, then θ with the new ω): the thesis' fixed-step scheme,
+    /// first order, one evaluation per step.
+    SemiImplicitEuler,
+    /// Classical fourth-order Runge–Kutta, four evaluations per step.
+    RungeKutta4,
+}
+
+/// A model coupled to the crankshaft (the "engine connection" of Fig. 9.3): it adds inertia
+/// and a torque. A dynamometer, a clutch and gearbox, a vehicle as an effective inertia and a
+/// road load are all this.
+pub trait EngineConnection {
+    /// Inertia it adds at the crankshaft (kg·m²).
+    fn inertia(&self) -> f64;
+    /// Torque it applies to the crankshaft at time t (s), crank angle θ (rad), speed ω (rad/s),
+    /// positive with rotation (N·m). Called once per step (at its start) with `dt` (s), so a
+    /// controller may integrate its state.
+    fn torque(&mut self, time: f64, engine_angle: f64, speed: f64, dt: f64) -> f64;
+}
+
+/// A dynamometer holding a speed set-point with a PI controller, its torque limited to
+/// ±`max_torque` (N·m).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Dynamometer {
+    /// Rotor inertia (kg·m²).
+    pub inertia: f64,
+    /// Speed set-point (rad/s).
+    pub setpoint: f64,
+    /// Proportional gain (N·m per rad/s).
+    pub proportional: f64,
+    /// Integral gain (N·m per rad).
+    pub integral: f64,
+    /// Torque limit (N·m).
+    pub max_torque: f64,
+    /// The integrator's state (rad).
+    pub error_integral: f64,
+}
+
+impl EngineConnection for Dynamometer {
+    fn inertia(&self) -> f64 {
+        self.inertia
+    }
+
+    fn torque(&mut self, _time: f64, _angle: f64, speed: f64, dt: f64) -> f64 {
+        let error = self.setpoint - speed;
+        let unclamped =
+            self.proportional * error + self.integral * (self.error_integral + error * dt);
+        let torque = unclamped.clamp(-self.max_torque, self.max_torque);
+        // anti-windup: integrate only while not saturated
+        if torque == unclamped {
+            self.error_integral += error * dt;
+        }
+        torque
+    }
+}
+
+/// A throttle plate angle set-point over time (α from closed, rad).
+pub trait ThrottleController {
+    /// The plate angle at time t (s) and engine speed ω (rad/s).
+    fn angle(&mut self, time: f64, speed: f64) -> f64;
+}
+
+/// The throttle's control input (Fig. 9.16).
+pub enum ThrottleInput {
+    /// Held at an angle (rad from closed).
+    Constant(f64),
+    /// From `from` to `to` (rad) over `duration` (s) starting at `start` (s).
+    Ramp {
+        /// Angle before the ramp (rad).
+        from: f64,
+        /// Angle after it (rad).
+        to: f64,
+        /// Start time (s).
+        start: f64,
+        /// Duration (s).
+        duration: f64,
+    },
+    /// `before` until `at` (s), then `after` (rad).
+    Step {
+        /// Angle before (rad).
+        before: f64,
+        /// Angle after (rad).
+        after: f64,
+        /// Switch time (s).
+        at: f64,
+    },
+    /// Linear between (time (s), angle (rad)) points.
+    Table(Vec<(f64, f64)>),
+    /// A plate-controller model.
+    Controller(Box<dyn ThrottleController>),
+}
+
+impl std::fmt::Debug for ThrottleInput {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Constant(a) => write!(f, "Constant({a})"),
+            Self::Ramp {
+                from,
+                to,
+                start,
+                duration,
+            } => write!(f, "Ramp({from} → {to}, {start} s, {duration} s)"),
+            Self::Step { before, after, at } => write!(f, "Step({before} → {after} at {at} s)"),
+            Self::Table(p) => write!(f, "Table({} points)", p.len()),
+            Self::Controller(_) => write!(f, "Controller"),
+        }
+    }
+}
+
+impl ThrottleInput {
+    fn angle(&mut self, t: f64, speed: f64) -> f64 {
+        match self {
+            Self::Constant(a) => *a,
+            Self::Ramp {
+                from,
+                to,
+                start,
+                duration,
+            } => {
+                if t <= *start {
+                    *from
+                } else if *duration <= 0.0 || t >= *start + *duration {
+                    *to
+                } else {
+                    *from + (*to - *from) * (t - *start) / *duration
+                }
+            }
+            Self::Step { before, after, at } => {
+                if t < *at {
+                    *before
+                } else {
+                    *after
+                }
+            }
+            Self::Table(points) => {
+                if points.is_empty() {
+                    return 0.0;
+                }
+                if t <= points[0].0 {
+                    return points[0].1;
+                }
+                for p in points.windows(2) {
+                    if t <= p[1].0 {
+                        return p[0].1 + (p[1].1 - p[0].1) * (t - p[0].0) / (p[1].0 - p[0].0);
+                    }
+                }
+                points[points.len() - 1].1
+            }
+            Self::Controller(c) => c.angle(t, speed),
+        }
+    }
+}
+
+/// Valve flow areas against the cycle angle and speed: the slot the valvetrain model fills.
+pub trait Valvetrain {
+    /// (intake, exhaust) flow area of one cylinder (m²) at its cycle angle (rad) and the engine
+    /// speed (rad/s).
+    fn areas(&self, cycle_angle: f64, speed: f64) -> (f64, f64);
+}
+
+/// One step's results.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct StepRecord {
+    /// Time (s).
+    pub time: f64,
+    /// Engine angle θ (rad, unbounded).
+    pub engine_angle: f64,
+    /// Cycle angle (rad, [0, 4π) or [0, 2π)).
+    pub cycle_angle: f64,
+    /// Crank speed ω (rad/s).
+    pub speed: f64,
+    /// Crank acceleration α (rad/s²).
+    pub acceleration: f64,
+    /// Sum of the cylinders' inertia torques (N·m).
+    pub inertia_torque: f64,
+    /// The connection's torque (N·m).
+    pub connection_torque: f64,
+    /// Kinetic energy of the crankshaft, connection, pistons and rods, ½·J(θ)·ω² (J).
+    pub kinetic_energy: f64,
+    /// Every cylinder's state.
+    pub cylinders: Vec<CylinderState>,
+    /// Every cylinder's compression-ratio equivalence over one step, 1 − V̇·Δt/V (Eq. 8.5).
+    pub compression_ratio_equivalence: Vec<f64>,
+    /// Crankcase volume (m³), when the engine gives V_cTDC.
+    pub crankcase_volume: Option<f64>,
+    /// Throttle angle (rad from closed) and flow area (m²), when a throttle is fitted.
+    pub throttle: Option<(f64, f64)>,
+    /// Every cylinder's (intake, exhaust) valve area (m²), when a valvetrain is connected.
+    pub valves: Vec<(f64, f64)>,
+}
+
+/// The simulation's set-up.
+pub struct Simulation {
+    /// The engine and its moving parts.
+    pub cranktrain: Cranktrain,
+    /// Crankcase volume with cylinder 1 at TDC (m³), if known.
+    pub crankcase_volume_tdc: Option<f64>,
+    /// What drives the crankshaft.
+    pub crankshaft: Crankshaft,
+    /// Time step (s).
+    pub step: f64,
+    /// Integrator of the virtual engine.
+    pub integrator: Integrator,
+    /// The throttle and its input, if fitted.
+    pub throttle: Option<(Throttle, ThrottleInput)>,
+    /// The connection, if any.
+    pub connection: Option<Box<dyn EngineConnection>>,
+    /// The valvetrain, if any.
+    pub valvetrain: Option<Box<dyn Valvetrain>>,
+}
+
+impl Simulation {
+    /// Runs for `duration` (s), calling `record` every `every`-th step (and at t = 0).
+    pub fn run(
+        &mut self,
+        duration: f64,
+        every: usize,
+        mut record: impl FnMut(&StepRecord),
+    ) -> Result<(), AnalyticError> {
+        let bad = |parameter, value: f64, reason: &str| AnalyticError::OutOfRange {
+            parameter,
+            value,
+            reason: reason.to_string(),
+        };
+        if !(self.step.is_finite() && self.step > 0.0 && self.step <= 0.1) {
+            return Err(bad("step", self.step, "must be in (0, 0.1] s"));
+        }
+        if !(duration.is_finite() && duration >= 0.0 && duration / self.step <= 1e9) {
+            return Err(bad(
+                "duration",
+                duration,
+                "must be finite, ≥ 0 and at most 1e9 steps",
+            ));
+        }
+        let steps = (duration / self.step).round() as usize;
+        let every = every.max(1);
+        let engine = self.cranktrain.engine().clone();
+        let n = engine.cylinder_count();
+        let connection_inertia = self.connection.as_ref().map_or(0.0, |c| c.inertia());
+        let (mut theta, mut omega) = match &self.crankshaft {
+            Crankshaft::VirtualEngine { initial_speed, .. } => (0.0, *initial_speed),
+            Crankshaft::SubModel(profile) => {
+                let (_, w, _) = profile.at(0.0);
+                (0.0, w)
+            }
+        };
+        let mut rec = StepRecord {
+            cylinders: vec![CylinderState::default(); n],
+            compression_ratio_equivalence: vec![1.0; n],
+            ..StepRecord::default()
+        };
+        let mechanism = *engine.mechanism();
+        let parts = *self.cranktrain.cylinder();
+        let crank_inertia = parts.masses().crankshaft_inertia + connection_inertia;
+        let mut unit = vec![CylinderState::default(); n];
+        let mut cylinder_inertia = vec![
+            crate::dynamics::ReducedInertia {
+                inertia: 0.0,
+                derivative: 0.0
+            };
+            n
+        ];
+        let total_inertia = |theta: f64| {
+            let j = self.cranktrain.reduced_inertia(theta);
+            (j.inertia + connection_inertia, j.derivative)
+        };
+        let mut alpha;
+        for k in 0..=steps {
+            let t = k as f64 * self.step;
+            // the connection's torque over this step
+            let connection_torque = match self.connection.as_mut() {
+                Some(c) => c.torque(t, theta, omega, self.step),
+                None => 0.0,
+            };
+            // one unit-speed evaluation per cylinder gives J(θ), J′(θ) and, scaled, the states
+            let (mut j, mut dj) = (crank_inertia, 0.0);
+            for (i, phase) in engine.phases().iter().enumerate() {
+                unit[i] = mechanism.evaluate(theta - phase, 1.0, 0.0);
+                cylinder_inertia[i] = parts.reduced_inertia_of(&unit[i]);
+                j += cylinder_inertia[i].inertia;
+                dj += cylinder_inertia[i].derivative;
+            }
+            alpha = match &self.crankshaft {
+                Crankshaft::VirtualEngine { torque, .. } => {
+                    (torque + connection_torque - 0.5 * dj * omega * omega) / j
+                }
+                Crankshaft::SubModel(profile) => profile.at(t).2,
+            };
+            // record the state at t
+            if k % every == 0 || k == steps {
+                rec.time = t;
+                rec.engine_angle = theta;
+                rec.cycle_angle = cycle_angle(theta, engine.strokes());
+                rec.speed = omega;
+                rec.acceleration = alpha;
+                rec.connection_torque = connection_torque;
+                rec.inertia_torque = 0.0;
+                for i in 0..n {
+                    let s = unit[i].at_speed(omega, alpha);
+                    let ji = cylinder_inertia[i];
+                    rec.inertia_torque -= ji.inertia * alpha + 0.5 * ji.derivative * omega * omega;
+                    // Eq. 8.5, the rate form over one step
+                    rec.compression_ratio_equivalence[i] =
+                        crate::mechanism::compression_ratio_equivalence_from_rate(
+                            s.volume,
+                            s.volume_rate,
+                            self.step,
+                        );
+                    rec.cylinders[i] = s;
+                }
+                rec.kinetic_energy = 0.5 * j * omega * omega;
+                rec.crankcase_volume = self
+                    .crankcase_volume_tdc
+                    .map(|v| engine.crankcase_volume(v, theta));
+                rec.throttle = self.throttle.as_mut().map(|(throttle, input)| {
+                    let a = input.angle(t, omega);
+                    (a, throttle.area(a))
+                });
+                rec.valves.clear();
+                if let Some(v) = &self.valvetrain {
+                    for i in 0..n {
+                        rec.valves
+                            .push(v.areas(engine.cylinder_cycle_angle(i, theta), omega));
+                    }
+                }
+                record(&rec);
+            }
+            if k == steps {
+                break;
+            }
+            // advance
+            match &self.crankshaft {
+                Crankshaft::SubModel(profile) => {
+                    let (angle, w, _) = profile.at(t + self.step);
+                    theta = angle;
+                    omega = w;
+                }
+                Crankshaft::VirtualEngine { torque, .. } => {
+                    let applied = torque + connection_torque;
+                    let equation = |theta: f64, omega: f64| {
+                        let (j, dj) = total_inertia(theta);
+                        (applied - 0.5 * dj * omega * omega) / j
+                    };
+                    let h = self.step;
+                    match self.integrator {
+                        Integrator::SemiImplicitEuler => {
+                            omega += h * alpha;
+                            theta += h * omega;
+                        }
+                        Integrator::RungeKutta4 => {
+                            let f = |th: f64, w: f64| (w, equation(th, w));
+                            let k1 = (omega, alpha);
+                            let k2 = f(theta + 0.5 * h * k1.0, omega + 0.5 * h * k1.1);
+                            let k3 = f(theta + 0.5 * h * k2.0, omega + 0.5 * h * k2.1);
+                            let k4 = f(theta + h * k3.0, omega + h * k3.1);
+                            theta += h / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0);
+                            omega += h / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1);
+                        }
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,326 @@
+//! The SIES simulator: the energy balance of the virtual engine (the test that the dynamics
+//! are right), integrator orders, the two crankshaft structures agreeing, the inputs.
+
+use std::f64::consts::PI;
+use vengine_analytic::sies::*;
+use vengine_analytic::*;
+
+fn appendix_a() -> Cranktrain {
+    let m = Mechanism::new(CrankGeometry {
+        crank_radius: 0.027,
+        rod_length: 0.13,
+        crank_offset: 0.0,
+        pin_offset: -0.005,
+        bore: 0.072,
+        compression_ratio: 10.0,
+        rod_cg_from_big_end: 0.04,
+    })
+    .unwrap();
+    let e = Engine::from_firing_order(m, Strokes::Four, &[1, 3, 4, 2]).unwrap();
+    Cranktrain::new(
+        e,
+        MassProperties {
+            piston_mass: 0.3,
+            rod_mass: 0.4,
+            rod_inertia: 1.5e-3,
+            crankshaft_inertia: 1.0,
+        },
+    )
+    .unwrap()
+}
+
+fn simulation(crankshaft: Crankshaft, step: f64, integrator: Integrator) -> Simulation {
+    Simulation {
+        cranktrain: appendix_a(),
+        crankcase_volume_tdc: Some(0.004),
+        crankshaft,
+        step,
+        integrator,
+        throttle: None,
+        connection: None,
+        valvetrain: None,
+    }
+}
+
+/// (work done by the torque, change of kinetic energy) over a run.
+fn energy_balance(torque: f64, step: f64, integrator: Integrator, duration: f64) -> (f64, f64) {
+    let mut sim = simulation(
+        Crankshaft::VirtualEngine {
+            torque,
+            initial_speed: 500.0 * PI / 30.0,
+        },
+        step,
+        integrator,
+    );
+    let (mut first, mut last) = (None, None);
+    sim.run(duration, 1, |r| {
+        if first.is_none() {
+            first = Some((r.engine_angle, r.kinetic_energy));
+        }
+        last = Some((r.engine_angle, r.kinetic_energy));
+    })
+    .unwrap();
+    let (first, last) = (first.unwrap(), last.unwrap());
+    (torque * (last.0 - first.0), last.1 - first.1)
+}
+
+/// The thesis' second run (Fig. 9.24): a constant 100 N·m accelerates the engine from 500 rpm.
+/// The work done equals the change of kinetic energy of the crankshaft, pistons and rods
+/// (½·J(θ)·ω²) — to the integrator's order: RK4's error falls 16-fold when the step halves.
+#[test]
+fn virtual_engine_work_equals_kinetic_energy() {
+    let (w1, e1) = energy_balance(100.0, 1e-4, Integrator::RungeKutta4, 1.0);
+    let (w2, e2) = energy_balance(100.0, 5e-5, Integrator::RungeKutta4, 1.0);
+    let (err1, err2) = ((w1 - e1).abs(), (w2 - e2).abs());
+    assert!(err1 < 1e-7 * w1, "RK4 at 1e-4 s: work {w1} J, ΔE {e1} J");
+    assert!(err1 / err2 > 10.0, "fourth order: {err1:e} then {err2:e}");
+    // semi-implicit Euler: first order
+    let (w3, e3) = energy_balance(100.0, 1e-4, Integrator::SemiImplicitEuler, 1.0);
+    let (w4, e4) = energy_balance(100.0, 5e-5, Integrator::SemiImplicitEuler, 1.0);
+    let ratio = (w3 - e3).abs() / (w4 - e4).abs();
+    assert!((ratio - 2.0).abs() < 0.3, "first order: ratio {ratio}");
+    assert!((w3 - e3).abs() < 2e-3 * w3);
+}
+
+/// Without torque the energy stays but the speed does not: it breathes with J(θ), twice per
+/// revolution for an inline four.
+#[test]
+fn coasting_speed_fluctuates_at_constant_energy() {
+    let mut sim = simulation(
+        Crankshaft::VirtualEngine {
+            torque: 0.0,
+            initial_speed: 3000.0 * PI / 30.0,
+        },
+        1e-5,
+        Integrator::RungeKutta4,
+    );
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    let (mut e_lo, mut e_hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    sim.run(0.04, 1, |r| {
+        lo = lo.min(r.speed);
+        hi = hi.max(r.speed);
+        e_lo = e_lo.min(r.kinetic_energy);
+        e_hi = e_hi.max(r.kinetic_energy);
+    })
+    .unwrap();
+    assert!(hi - lo > 0.05, "the speed fluctuates: {lo}..{hi}");
+    assert!((e_hi - e_lo) < 1e-9 * e_hi, "energy {e_lo}..{e_hi}");
+}
+
+/// The two crankshaft structures agree when they see the same speed: the virtual engine's ω(t)
+/// fed as a table to the sub-model gives the same θ(t), to the table's trapezoid error.
+#[test]
+fn the_two_structures_agree_on_the_same_speed() {
+    let mut virtual_engine = simulation(
+        Crankshaft::VirtualEngine {
+            torque: 100.0,
+            initial_speed: 500.0 * PI / 30.0,
+        },
+        1e-4,
+        Integrator::RungeKutta4,
+    );
+    let mut table = Vec::new();
+    let mut thetas = Vec::new();
+    virtual_engine
+        .run(0.5, 1, |r| {
+            table.push((r.time, r.speed));
+            thetas.push(r.engine_angle);
+        })
+        .unwrap();
+    let mut sub = simulation(
+        Crankshaft::SubModel(SpeedProfile::Table(SpeedTable::new(&table).unwrap())),
+        1e-4,
+        Integrator::SemiImplicitEuler,
+    );
+    let mut i = 0;
+    let mut worst: f64 = 0.0;
+    sub.run(0.5, 1, |r| {
+        worst = worst.max((r.engine_angle - thetas[i]).abs());
+        i += 1;
+    })
+    .unwrap();
+    assert_eq!(i, thetas.len());
+    // trapezoid on ω(t): error ≈ h²/12·|α′|·t; α′ = dα/dt is of order J′/J·ω·α here
+    assert!(worst < 1e-5, "θ differs by {worst} rad");
+}
+
+#[test]
+fn prescribed_speeds_integrate_exactly() {
+    let w = 2000.0 * PI / 30.0;
+    let mut sim = simulation(
+        Crankshaft::SubModel(SpeedProfile::Constant(w)),
+        1e-4,
+        Integrator::SemiImplicitEuler,
+    );
+    sim.run(0.1, 1, |r| {
+        assert!((r.engine_angle - w * r.time).abs() < 1e-9);
+        assert!(r.cycle_angle >= 0.0 && r.cycle_angle < 4.0 * PI);
+        assert_eq!(r.acceleration, 0.0);
+    })
+    .unwrap();
+    let mut sim = simulation(
+        Crankshaft::SubModel(SpeedProfile::Ramp {
+            initial: w,
+            acceleration: 300.0,
+        }),
+        1e-4,
+        Integrator::SemiImplicitEuler,
+    );
+    sim.run(0.1, 10, |r| {
+        assert!((r.engine_angle - (w * r.time + 150.0 * r.time * r.time)).abs() < 1e-9);
+        assert_eq!(r.acceleration, 300.0);
+    })
+    .unwrap();
+    let profile =
+        SpeedProfile::Table(SpeedTable::new(&[(0.0, 100.0), (1.0, 200.0), (2.0, 200.0)]).unwrap());
+    // at a knot α is the slope of the segment starting there (the one the run follows next)
+    assert_eq!(profile.at(1.0), (150.0, 200.0, 0.0));
+    assert_eq!(profile.at(3.0).0, 150.0 + 400.0);
+    assert_eq!(profile.at(0.5), (0.5 * (100.0 + 150.0) * 0.5, 150.0, 100.0));
+    assert!(SpeedTable::new(&[]).is_err());
+    assert!(SpeedTable::new(&[(1.0, 1.0), (0.5, 2.0)]).is_err());
+    assert!(SpeedTable::new(&[(0.0, f64::NAN)]).is_err());
+    assert!(SpeedProfile::Constant(f64::INFINITY).validated().is_err());
+}
+
+/// The recorded kinematics equal a direct evaluation, and the crankcase plus cylinders keep
+/// their volume.
+#[test]
+fn recorded_states_are_the_engine_kinematics() {
+    let mut sim = simulation(
+        Crankshaft::VirtualEngine {
+            torque: 50.0,
+            initial_speed: 200.0,
+        },
+        1e-4,
+        Integrator::SemiImplicitEuler,
+    );
+    let engine = appendix_a().engine().clone();
+    sim.run(0.05, 7, |r| {
+        for (i, s) in r.cylinders.iter().enumerate() {
+            let direct = engine.evaluate_cylinder(i, r.engine_angle, r.speed, r.acceleration);
+            assert!(
+                (s.piston_acceleration - direct.piston_acceleration).abs()
+                    < 1e-9 * direct.piston_acceleration.abs().max(1.0)
+            );
+            assert!(
+                (r.compression_ratio_equivalence[i] - (1.0 - s.volume_rate * 1e-4 / s.volume))
+                    .abs()
+                    < 1e-15
+            );
+        }
+        let total: f64 =
+            r.crankcase_volume.unwrap() + r.cylinders.iter().map(|s| s.volume).sum::<f64>();
+        let at_zero = 0.004
+            + engine.mechanism().piston_area() * engine.total_piston_position(0.0)
+            + 4.0 * engine.mechanism().tdc_volume();
+        assert!((total - at_zero).abs() < 1e-15);
+    })
+    .unwrap();
+}
+
+#[test]
+fn a_dynamometer_holds_its_set_point() {
+    let mut sim = simulation(
+        Crankshaft::VirtualEngine {
+            torque: 100.0,
+            initial_speed: 1500.0 * PI / 30.0,
+        },
+        1e-4,
+        Integrator::SemiImplicitEuler,
+    );
+    let setpoint = 3000.0 * PI / 30.0;
+    sim.connection = Some(Box::new(Dynamometer {
+        inertia: 0.5,
+        setpoint,
+        proportional: 20.0,
+        integral: 200.0,
+        max_torque: 400.0,
+        error_integral: 0.0,
+    }));
+    let mut late = Vec::new();
+    let mut torque = Vec::new();
+    sim.run(5.0, 1, |r| {
+        if r.time > 4.0 {
+            late.push(r.speed);
+            torque.push(r.connection_torque);
+        }
+    })
+    .unwrap();
+    let mean = late.iter().sum::<f64>() / late.len() as f64;
+    assert!(
+        (mean - setpoint).abs() < 0.01 * setpoint,
+        "mean {mean} set {setpoint}"
+    );
+    let mean_torque = torque.iter().sum::<f64>() / torque.len() as f64;
+    assert!(
+        (mean_torque + 100.0).abs() < 2.0,
+        "the dyno absorbs the engine's 100 N·m: {mean_torque}"
+    );
+}
+
+#[test]
+fn throttle_inputs_and_bad_settings() {
+    let t = Throttle::new(ThrottleGeometry {
+        bore: 0.05,
+        shaft_diameter: 0.006,
+        closed_angle: 4f64.to_radians(),
+    })
+    .unwrap();
+    let mut sim = simulation(
+        Crankshaft::SubModel(SpeedProfile::Constant(100.0)),
+        1e-3,
+        Integrator::SemiImplicitEuler,
+    );
+    sim.throttle = Some((
+        t,
+        ThrottleInput::Ramp {
+            from: 0.0,
+            to: 1.0,
+            start: 0.1,
+            duration: 0.2,
+        },
+    ));
+    let mut seen = Vec::new();
+    sim.run(0.4, 50, |r| seen.push((r.time, r.throttle.unwrap().0)))
+        .unwrap();
+    assert_eq!(seen[0].1, 0.0);
+    assert!((seen[4].1 - 0.5).abs() < 1e-12, "{:?}", seen[4]);
+    assert_eq!(seen.last().unwrap().1, 1.0);
+    let mut step = ThrottleInput::Step {
+        before: 0.1,
+        after: 0.7,
+        at: 0.2,
+    };
+    let mut table = ThrottleInput::Table(vec![(0.0, 0.0), (1.0, 1.0)]);
+    let mut sim = simulation(
+        Crankshaft::SubModel(SpeedProfile::Constant(100.0)),
+        1e-3,
+        Integrator::SemiImplicitEuler,
+    );
+    sim.throttle = Some((
+        t,
+        std::mem::replace(&mut step, ThrottleInput::Constant(0.0)),
+    ));
+    let mut last = 0.0;
+    sim.run(0.3, 1, |r| last = r.throttle.unwrap().0).unwrap();
+    assert_eq!(last, 0.7);
+    sim.throttle = Some((
+        t,
+        std::mem::replace(&mut table, ThrottleInput::Constant(0.0)),
+    ));
+    sim.run(0.25, 1, |r| last = r.throttle.unwrap().0).unwrap();
+    assert!((last - 0.25).abs() < 1e-12);
+    let mut bad = simulation(
+        Crankshaft::SubModel(SpeedProfile::Constant(100.0)),
+        0.0,
+        Integrator::SemiImplicitEuler,
+    );
+    assert!(bad.run(1.0, 1, |_| {}).is_err());
+    let mut bad = simulation(
+        Crankshaft::SubModel(SpeedProfile::Constant(100.0)),
+        1e-4,
+        Integrator::SemiImplicitEuler,
+    );
+    assert!(bad.run(f64::NAN, 1, |_| {}).is_err());
+}
