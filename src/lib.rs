@@ -10,7 +10,8 @@
 //! - [`verify`]: analytic against multibody cross-checks;
 //! - [`engine_file`]: the engine file (TOML) and its validation;
 //! - [`tables`]: the CSV tables the command line writes;
-//! - [`logs`]: the run-up logs and component files the inertia commands read.
+//! - [`logs`]: the run-up logs and component files the inertia commands read;
+//! - [`scenario`]: the simulation scenarios `vengine simulate` reads.
 #![deny(missing_docs)]
 
 pub use vengine_analytic as analytic;
@@ -20,4 +21,5 @@ pub use vengine_verify as verify;
 
 pub mod engine_file;
 pub mod logs;
+pub mod scenario;
 pub mod tables;

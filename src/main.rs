@@ -40,6 +40,79 @@ enum Command {
     Inertia(InertiaCommand),
     /// The ideal Otto cycle with constant or variable specific heats (thesis Ch. 8.3).
     Otto(OttoArgs),
+    /// The SIES time-domain simulation of the whole engine (thesis Ch. 9).
+    Simulate(SimulateArgs),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum Mode {
+    /// Virtual engine: a torque drives the crankshaft, its speed is integrated.
+    Torque,
+    /// Engine sub-model: the speed is prescribed.
+    Speed,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum IntegratorChoice {
+    /// Semi-implicit Euler (first order, the thesis' fixed-step scheme).
+    Euler,
+    /// Classical Runge–Kutta (fourth order).
+    Rk4,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum Channel {
+    /// cyl<i>_volume_m3 and cyl<i>_crr (compression-ratio equivalence).
+    Volumes,
+    /// crankcase_volume_m3 (needs crankcase_volume_tdc_m3).
+    Crankcase,
+    /// throttle_deg, throttle_area_m2 (needs a throttle input).
+    Throttle,
+    /// inertia_torque_nm, connection_torque_nm.
+    Torque,
+    /// kinetic_energy_j (crankshaft, connection, pistons and rods).
+    Energy,
+    /// cyl<i>_intake_area_m2, cyl<i>_exhaust_area_m2 (needs a valvetrain model).
+    Valves,
+}
+
+#[derive(Debug, Args)]
+struct SimulateArgs {
+    #[command(flatten)]
+    common: Common,
+    /// Scenario file (TOML); the flags below override it.
+    #[arg(long, value_name = "FILE")]
+    scenario: Option<PathBuf>,
+    /// Crankshaft structure.
+    #[arg(long, value_enum)]
+    mode: Option<Mode>,
+    /// Torque mode: torque on the crankshaft (N·m).
+    #[arg(long, value_name = "T", allow_negative_numbers = true)]
+    torque_nm: Option<f64>,
+    /// Torque mode: speed at t = 0 (rev/min).
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
+    initial_rpm: Option<f64>,
+    /// Speed mode: speed (rev/min).
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
+    rpm: Option<f64>,
+    /// Speed mode: acceleration of a ramp from --rpm (rad/s²).
+    #[arg(long, value_name = "RAD_S2", allow_negative_numbers = true)]
+    alpha: Option<f64>,
+    /// Simulated time (s).
+    #[arg(long, value_name = "D", allow_negative_numbers = true)]
+    duration_s: Option<f64>,
+    /// Time step (s); default 1e-4 (Appendix A).
+    #[arg(long, value_name = "H", allow_negative_numbers = true)]
+    step_s: Option<f64>,
+    /// Integrator of the virtual engine.
+    #[arg(long, value_enum)]
+    integrator: Option<IntegratorChoice>,
+    /// Write every N-th step.
+    #[arg(long, value_name = "N")]
+    every: Option<usize>,
+    /// Extra channels, comma separated.
+    #[arg(long, value_enum, value_delimiter = ',')]
+    channels: Vec<Channel>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -400,6 +473,7 @@ fn run() -> anyhow::Result<ExitCode> {
         Command::Inertia(InertiaCommand::Effective(args)) => inertia_effective(args),
         Command::Inertia(InertiaCommand::Estimate(args)) => inertia_estimate(args),
         Command::Otto(args) => otto(args),
+        Command::Simulate(args) => simulate(args),
     }
 }
 
@@ -901,4 +975,335 @@ fn otto(args: OttoArgs) -> anyhow::Result<ExitCode> {
         }
         Ok(())
     })
+}
+
+fn simulate(args: SimulateArgs) -> anyhow::Result<ExitCode> {
+    use std::f64::consts::PI;
+    use vengine::analytic::sies::*;
+    let scenario = match &args.scenario {
+        Some(p) => vengine::scenario::Scenario::load(p).map_err(|e| anyhow!(e))?,
+        None => vengine::scenario::Scenario::default(),
+    };
+    let shown = args
+        .scenario
+        .as_ref()
+        .map(|p| p.display().to_string())
+        .unwrap_or_else(|| "the command line".into());
+    let engine_path = args.common.engine.clone().or(scenario.engine.clone());
+    let file = match &engine_path {
+        Some(p) => EngineFile::load(p)?,
+        None => EngineFile::builtin(),
+    };
+    let train = file.cranktrain("simulate")?;
+    let rpm = |n: f64| n * PI / 30.0;
+    let sim_section = &scenario.simulation;
+    let step = args.step_s.or(sim_section.step_s).unwrap_or(1e-4);
+    let duration = args.duration_s.or(sim_section.duration_s).ok_or_else(|| {
+        anyhow!("{shown}: give the simulated time (--duration-s or [simulation] duration_s)")
+    })?;
+    let every = args.every.or(sim_section.record_every).unwrap_or(1);
+    if every == 0 {
+        bail!("--every 0: must be at least 1");
+    }
+    let integrator = match args.integrator {
+        Some(IntegratorChoice::Euler) => Integrator::SemiImplicitEuler,
+        Some(IntegratorChoice::Rk4) => Integrator::RungeKutta4,
+        None => match sim_section.integrator.as_deref() {
+            None | Some("euler") => Integrator::SemiImplicitEuler,
+            Some("rk4") => Integrator::RungeKutta4,
+            Some(other) => {
+                bail!("{shown}: simulation.integrator: {other:?} is neither \"euler\" nor \"rk4\"")
+            }
+        },
+    };
+    let section = scenario.crankshaft.clone();
+    let mode = match args.mode {
+        Some(m) => m,
+        None => match section.as_ref().map(|s| s.mode.as_str()) {
+            Some("torque") => Mode::Torque,
+            Some("speed") => Mode::Speed,
+            Some(other) => {
+                bail!("{shown}: crankshaft.mode: {other:?} is neither \"torque\" nor \"speed\"")
+            }
+            None => bail!(
+                "{shown}: give the crankshaft structure (--mode torque|speed or [crankshaft] mode)"
+            ),
+        },
+    };
+    let finite = |flag: &str, v: f64| -> anyhow::Result<f64> {
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            bail!("{flag} {v}: must be a finite number")
+        }
+    };
+    let crankshaft = match mode {
+        Mode::Torque => {
+            let torque = args
+                .torque_nm
+                .or(section.as_ref().and_then(|s| s.torque_nm))
+                .unwrap_or(0.0);
+            let initial = args
+                .initial_rpm
+                .or(section.as_ref().and_then(|s| s.initial_rpm))
+                .unwrap_or(500.0);
+            Crankshaft::VirtualEngine {
+                torque: finite("--torque-nm", torque)?,
+                initial_speed: rpm(finite("--initial-rpm", initial)?),
+            }
+        }
+        Mode::Speed => {
+            let table = section
+                .as_ref()
+                .and_then(|s| s.table_time_s.clone().zip(s.table_rpm.clone()));
+            let table = table.filter(|_| args.rpm.is_none());
+            let profile = if let Some((times, speeds)) = table {
+                if times.len() != speeds.len() {
+                    bail!("{shown}: crankshaft.table_time_s and table_rpm differ in length");
+                }
+                let points: Vec<(f64, f64)> =
+                    times.into_iter().zip(speeds.into_iter().map(rpm)).collect();
+                SpeedProfile::Table(
+                    SpeedTable::new(&points).map_err(|e| anyhow!("{shown}: crankshaft: {e}"))?,
+                )
+            } else {
+                let n = args
+                    .rpm
+                    .or(section.as_ref().and_then(|s| s.rpm))
+                    .ok_or_else(|| {
+                        anyhow!("{shown}: speed mode needs --rpm (or [crankshaft] rpm or a table)")
+                    })?;
+                match args.alpha.or(section.as_ref().and_then(|s| s.alpha_rad_s2)) {
+                    Some(a) => SpeedProfile::Ramp {
+                        initial: rpm(finite("--rpm", n)?),
+                        acceleration: finite("--alpha", a)?,
+                    },
+                    None => SpeedProfile::Constant(rpm(finite("--rpm", n)?)),
+                }
+            };
+            Crankshaft::SubModel(profile)
+        }
+    };
+    let throttle = match &scenario.throttle {
+        None => None,
+        Some(t) => {
+            let geometry = file.throttle.ok_or_else(|| {
+                anyhow!(
+                    "{}: the scenario's throttle input needs the engine's [throttle] section",
+                    file.source
+                )
+            })?;
+            let throttle = vengine::analytic::Throttle::new(vengine::analytic::ThrottleGeometry {
+                bore: geometry.bore,
+                shaft_diameter: geometry.shaft_diameter,
+                closed_angle: geometry.closed_angle,
+            })?;
+            let need = |v: Option<f64>, key: &str| {
+                v.ok_or_else(|| {
+                    anyhow!("{shown}: throttle.{key} is missing for input {:?}", t.input)
+                })
+            };
+            let input = match t.input.as_str() {
+                "constant" => ThrottleInput::Constant(need(t.angle_deg, "angle_deg")?.to_radians()),
+                "ramp" => ThrottleInput::Ramp {
+                    from: need(t.from_deg, "from_deg")?.to_radians(),
+                    to: need(t.to_deg, "to_deg")?.to_radians(),
+                    start: t.start_s.unwrap_or(0.0),
+                    duration: need(t.ramp_s, "ramp_s")?,
+                },
+                "step" => ThrottleInput::Step {
+                    before: need(t.before_deg, "before_deg")?.to_radians(),
+                    after: need(t.after_deg, "after_deg")?.to_radians(),
+                    at: need(t.at_s, "at_s")?,
+                },
+                "table" => {
+                    let (times, angles) = t
+                        .table_time_s
+                        .clone()
+                        .zip(t.table_deg.clone())
+                        .ok_or_else(|| {
+                            anyhow!("{shown}: throttle table needs table_time_s and table_deg")
+                        })?;
+                    if times.len() != angles.len()
+                        || times.is_empty()
+                        || times.windows(2).any(|w| w[1] <= w[0])
+                    {
+                        bail!("{shown}: throttle table: times must increase and match the angles one to one");
+                    }
+                    ThrottleInput::Table(
+                        times
+                            .into_iter()
+                            .zip(angles.into_iter().map(f64::to_radians))
+                            .collect(),
+                    )
+                }
+                other => {
+                    bail!("{shown}: throttle.input: {other:?} is not constant, ramp, step or table")
+                }
+            };
+            Some((throttle, input))
+        }
+    };
+    let connection: Option<Box<dyn EngineConnection>> = match &scenario.dynamometer {
+        None => None,
+        Some(d) => {
+            for (key, v) in [
+                ("inertia_kg_m2", d.inertia_kg_m2),
+                ("setpoint_rpm", d.setpoint_rpm),
+                ("kp_nm_s_rad", d.kp_nm_s_rad),
+                ("ki_nm_rad", d.ki_nm_rad),
+                ("max_torque_nm", d.max_torque_nm),
+            ] {
+                if !v.is_finite() || v < 0.0 {
+                    bail!("{shown}: dynamometer.{key}: {v} must be a finite number ≥ 0");
+                }
+            }
+            Some(Box::new(Dynamometer {
+                inertia: d.inertia_kg_m2,
+                setpoint: rpm(d.setpoint_rpm),
+                proportional: d.kp_nm_s_rad,
+                integral: d.ki_nm_rad,
+                max_torque: d.max_torque_nm,
+                error_integral: 0.0,
+            }))
+        }
+    };
+    let has = |c: Channel| args.channels.contains(&c);
+    if has(Channel::Valves) {
+        bail!("--channels valves: valve flow areas need the valvetrain model (cam lobes and lift), which this build does not have yet");
+    }
+    if has(Channel::Throttle) && throttle.is_none() {
+        bail!("--channels throttle: the scenario has no [throttle] input");
+    }
+    if has(Channel::Crankcase) && file.crank.crankcase_volume_tdc.is_none() {
+        bail!(
+            "--channels crankcase: {} has no crank.crankcase_volume_tdc_m3",
+            file.source
+        );
+    }
+    let n = train.engine().cylinder_count();
+    let mut sim = Simulation {
+        cranktrain: train,
+        crankcase_volume_tdc: file.crank.crankcase_volume_tdc,
+        crankshaft,
+        step,
+        integrator,
+        throttle,
+        connection,
+        valvetrain: None,
+    };
+    if !(step.is_finite() && step > 0.0 && step <= 0.1) {
+        bail!("--step-s {step}: must be in (0, 0.1] s");
+    }
+    if !(duration.is_finite() && duration >= 0.0 && duration / step <= 1e9) {
+        bail!("--duration-s {duration}: must be finite, ≥ 0 and at most 1e9 steps");
+    }
+    let total_steps = duration / step;
+    let progress = std::io::IsTerminal::is_terminal(&std::io::stderr()) && total_steps >= 2e6;
+    let mut result = Ok(());
+    let code = with_output(&args.common, |out| {
+        let mut header = vec![
+            "time_s",
+            "theta_deg",
+            "cycle_deg",
+            "omega_rad_s",
+            "alpha_rad_s2",
+        ]
+        .into_iter()
+        .map(String::from)
+        .collect::<Vec<_>>();
+        if has(Channel::Volumes) {
+            for i in 1..=n {
+                header.push(format!("cyl{i}_volume_m3"));
+                header.push(format!("cyl{i}_crr"));
+            }
+        }
+        if has(Channel::Crankcase) {
+            header.push("crankcase_volume_m3".into());
+        }
+        if has(Channel::Throttle) {
+            header.push("throttle_deg".into());
+            header.push("throttle_area_m2".into());
+        }
+        if has(Channel::Torque) {
+            header.push("inertia_torque_nm".into());
+            header.push("connection_torque_nm".into());
+        }
+        if has(Channel::Energy) {
+            header.push("kinetic_energy_j".into());
+        }
+        writeln!(out, "{}", header.join(","))?;
+        let mut row = Vec::with_capacity(header.len());
+        let mut io_error = None;
+        let mut last_percent = 0;
+        result = sim.run(duration, every, |r| {
+            if io_error.is_some() {
+                return;
+            }
+            row.clear();
+            row.extend([
+                r.time,
+                r.engine_angle.to_degrees(),
+                r.cycle_angle.to_degrees(),
+                r.speed,
+                r.acceleration,
+            ]);
+            if has(Channel::Volumes) {
+                for (s, c) in r.cylinders.iter().zip(&r.compression_ratio_equivalence) {
+                    row.push(s.volume);
+                    row.push(*c);
+                }
+            }
+            if has(Channel::Crankcase) {
+                row.push(r.crankcase_volume.unwrap_or(f64::NAN));
+            }
+            if has(Channel::Throttle) {
+                let (a, area) = r.throttle.unwrap_or((f64::NAN, f64::NAN));
+                row.push(a.to_degrees());
+                row.push(area);
+            }
+            if has(Channel::Torque) {
+                row.push(r.inertia_torque);
+                row.push(r.connection_torque);
+            }
+            if has(Channel::Energy) {
+                row.push(r.kinetic_energy);
+            }
+            if let Err(e) = tables::write_row(out, &row) {
+                io_error = Some(e);
+            }
+            if progress {
+                let percent = (100.0 * r.time / duration) as u32;
+                if percent > last_percent {
+                    last_percent = percent;
+                    eprint!("\rsimulating: {percent:3}%");
+                }
+            }
+        });
+        if progress {
+            eprintln!();
+        }
+        match io_error {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    })?;
+    result.map_err(|e| match e {
+        vengine::analytic::AnalyticError::OutOfRange {
+            parameter,
+            value,
+            reason,
+        } => {
+            anyhow!(
+                "{}: {value}: {reason}",
+                if parameter == "step" {
+                    "--step-s"
+                } else {
+                    "--duration-s"
+                }
+            )
+        }
+        other => anyhow!("{other}"),
+    })?;
+    Ok(code)
 }

@@ -766,3 +766,161 @@ fn otto_command_states_sweep_and_pv() {
     );
     rejected(&vengine(&["otto", "--properties", "magic"]), &["magic"]);
 }
+
+#[test]
+fn simulate_the_thesis_scenarios() {
+    let o = vengine(&[
+        "simulate",
+        "--scenario",
+        "examples/scenarios/thesis-100nm-acceleration.toml",
+        "--channels",
+        "energy",
+        "--every",
+        "1",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = stdout(&o);
+    let header = csv.lines().next().unwrap();
+    assert!(header.starts_with("time_s,theta_deg,cycle_deg,omega_rad_s,alpha_rad_s2"));
+    let (theta, energy) = (column(&csv, "theta_deg"), column(&csv, "kinetic_energy_j"));
+    assert_eq!(theta.len(), 20_001, "2 s at 1e-4 s, both ends");
+    // work of 100 N·m equals the kinetic energy gained (RK4)
+    let work = 100.0 * (theta[theta.len() - 1] - theta[0]).to_radians();
+    let gained = energy[energy.len() - 1] - energy[0];
+    assert!(
+        (work - gained).abs() < 1e-6 * work,
+        "work {work} J, energy {gained} J"
+    );
+    let cycle = column(&csv, "cycle_deg");
+    assert!(cycle.iter().all(|c| (0.0..720.0).contains(c)));
+
+    let o = vengine(&[
+        "simulate",
+        "--scenario",
+        "examples/scenarios/thesis-constant-speed.toml",
+        "--channels",
+        "volumes,crankcase,throttle",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = stdout(&o);
+    let omega = column(&csv, "omega_rad_s");
+    assert!(omega
+        .iter()
+        .all(|w| (w - 3000.0 * std::f64::consts::PI / 30.0).abs() < 1e-12));
+    let area = column(&csv, "throttle_area_m2");
+    assert_eq!(area[0], 0.0);
+    assert!(area.windows(2).all(|w| w[1] >= w[0]));
+    assert_eq!(column(&csv, "cyl4_volume_m3").len(), 2001);
+
+    let o = vengine(&[
+        "simulate",
+        "--scenario",
+        "examples/scenarios/dynamometer-3000rpm.toml",
+        "--channels",
+        "torque",
+    ]);
+    let omega = column(&stdout(&o), "omega_rad_s");
+    let late = &omega[omega.len() - 50..];
+    let mean = late.iter().sum::<f64>() / late.len() as f64;
+    assert!((mean - 3000.0 * std::f64::consts::PI / 30.0).abs() < 0.02 * 314.0);
+}
+
+#[test]
+fn simulate_flags_and_rejections() {
+    let o = vengine(&[
+        "simulate",
+        "--mode",
+        "speed",
+        "--rpm",
+        "1200",
+        "--alpha",
+        "100",
+        "--duration-s",
+        "0.01",
+        "--step-s",
+        "1e-3",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = stdout(&o);
+    assert_eq!(column(&csv, "alpha_rad_s2")[3], 100.0);
+    rejected(
+        &vengine(&["simulate", "--mode", "speed", "--duration-s", "1"]),
+        &["--rpm"],
+    );
+    rejected(
+        &vengine(&["simulate", "--rpm", "1000", "--duration-s", "1"]),
+        &["--mode"],
+    );
+    rejected(
+        &vengine(&["simulate", "--mode", "torque"]),
+        &["--duration-s"],
+    );
+    rejected(
+        &vengine(&[
+            "simulate",
+            "--mode",
+            "torque",
+            "--duration-s",
+            "1",
+            "--step-s",
+            "0",
+        ]),
+        &["--step-s"],
+    );
+    rejected(
+        &vengine(&["simulate", "--mode", "torque", "--duration-s", "nan"]),
+        &["--duration-s"],
+    );
+    rejected(
+        &vengine(&[
+            "simulate",
+            "--mode",
+            "torque",
+            "--duration-s",
+            "1",
+            "--channels",
+            "valves",
+        ]),
+        &["valvetrain"],
+    );
+    rejected(
+        &vengine(&[
+            "simulate",
+            "--mode",
+            "torque",
+            "--duration-s",
+            "1",
+            "--channels",
+            "throttle",
+        ]),
+        &["throttle"],
+    );
+    rejected(
+        &vengine(&[
+            "simulate",
+            "--mode",
+            "torque",
+            "--duration-s",
+            "1",
+            "--torque-nm",
+            "inf",
+        ]),
+        &["--torque-nm"],
+    );
+    let bad = engine_file(
+        "bad-scenario",
+        "[simulation]\nstep_s = 1e-4\nduraton_s = 2.0\n",
+    );
+    rejected(
+        &vengine(&["simulate", "--scenario", bad.to_str().unwrap()]),
+        &["bad-scenario", "duraton_s"],
+    );
+    let bad = engine_file(
+        "bad-mode",
+        "[simulation]\nduration_s = 1.0\n[crankshaft]\nmode = \"warp\"\n",
+    );
+    rejected(
+        &vengine(&["simulate", "--scenario", bad.to_str().unwrap()]),
+        &["bad-mode", "warp"],
+    );
+}

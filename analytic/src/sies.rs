@@ -406,6 +406,8 @@ impl Simulation {
         let parts = *self.cranktrain.cylinder();
         let crank_inertia = parts.masses().crankshaft_inertia + connection_inertia;
         let mut unit = vec![CylinderState::default(); n];
+        let piston_area = mechanism.piston_area();
+        let pistons_at_zero = engine.total_piston_position(0.0);
         let mut cylinder_inertia = vec![
             crate::dynamics::ReducedInertia {
                 inertia: 0.0,
@@ -462,9 +464,12 @@ impl Simulation {
                     rec.cylinders[i] = s;
                 }
                 rec.kinetic_energy = 0.5 * j * omega * omega;
+                // Eq. 4.36 from the pistons just evaluated (the sum engine.crankcase_volume
+                // takes, without evaluating them again)
+                let swept: f64 = rec.cylinders.iter().map(|s| s.piston_position).sum();
                 rec.crankcase_volume = self
                     .crankcase_volume_tdc
-                    .map(|v| engine.crankcase_volume(v, theta));
+                    .map(|v| v - piston_area * (swept - pistons_at_zero));
                 rec.throttle = self.throttle.as_mut().map(|(throttle, input)| {
                     let a = input.angle(t, omega);
                     (a, throttle.area(a))

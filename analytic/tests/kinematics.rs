@@ -210,6 +210,22 @@ proptest! {
         close("A at TDC", tdc.area, expected_area, tolerance(32.0, scale))?;
     }
 
+    /// A unit-speed evaluation taken to (ω, α) equals the direct evaluation (every rate is
+    /// linear in ω, α and ω²), which the simulator relies on.
+    #[test]
+    fn unit_speed_states_scale_exactly(g in geometry(), (theta, omega, alpha) in operating_point()) {
+        let m = mechanism(g);
+        let direct = m.evaluate(theta, omega, alpha);
+        let scaled = m.evaluate(theta, 1.0, 0.0).at_speed(omega, alpha);
+        let sc = scales(&g, direct.crank_angle, omega, alpha);
+        close("x", scaled.piston_position, direct.piston_position, 0.0)?;
+        close("v", scaled.piston_velocity, direct.piston_velocity, tolerance(8.0, sc.velocity))?;
+        close("a", scaled.piston_acceleration, direct.piston_acceleration, tolerance(8.0, sc.acceleration))?;
+        close("cg ay", scaled.rod_cg_ay, direct.rod_cg_ay, tolerance(8.0, sc.acceleration))?;
+        close("rod alpha", scaled.rod_angular_acceleration, direct.rod_angular_acceleration, tolerance(8.0, sc.angular_acceleration))?;
+        close("dV", scaled.volume_rate, direct.volume_rate, m.piston_area() * tolerance(8.0, sc.velocity))?;
+    }
+
     /// The uniform-step fast path agrees with single evaluations.
     #[test]
     fn uniform_path_matches_single_evaluations(
