@@ -406,6 +406,8 @@ impl Simulation {
         let parts = *self.cranktrain.cylinder();
         let crank_inertia = parts.masses().crankshaft_inertia + connection_inertia;
         let mut unit = vec![CylinderState::default(); n];
+        let mut trig = vec![(0.0f64, 1.0f64); n];
+        let mut last_theta = theta;
         let piston_area = mechanism.piston_area();
         let pistons_at_zero = engine.total_piston_position(0.0);
         let mut cylinder_inertia = vec![
@@ -429,8 +431,25 @@ impl Simulation {
             };
             // one unit-speed evaluation per cylinder gives J(θ), J′(θ) and, scaled, the states
             let (mut j, mut dj) = (crank_inertia, 0.0);
+            // sin ψ and cos ψ of every cylinder advance together by the step's Δθ (one sin_cos
+            // for all of them), re-anchored exactly every 64 steps so the drift stays a few ulps
+            if k % 64 == 0 {
+                for (i, phase) in engine.phases().iter().enumerate() {
+                    let psi = mechanism.crank_angle(theta - phase);
+                    trig[i] = psi.sin_cos();
+                }
+            } else {
+                let (sd, cd) = (theta - last_theta).sin_cos();
+                for (s, c) in trig.iter_mut() {
+                    let next = *s * cd + *c * sd;
+                    *c = *c * cd - *s * sd;
+                    *s = next;
+                }
+            }
+            last_theta = theta;
             for (i, phase) in engine.phases().iter().enumerate() {
-                unit[i] = mechanism.evaluate(theta - phase, 1.0, 0.0);
+                let psi = mechanism.crank_angle(theta - phase);
+                unit[i] = mechanism.evaluate_sin_cos(psi, trig[i].0, trig[i].1, 1.0, 0.0);
                 cylinder_inertia[i] = parts.reduced_inertia_of(&unit[i]);
                 j += cylinder_inertia[i].inertia;
                 dj += cylinder_inertia[i].derivative;
