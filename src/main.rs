@@ -42,6 +42,47 @@ enum Command {
     Otto(OttoArgs),
     /// The SIES time-domain simulation of the whole engine (thesis Ch. 9).
     Simulate(SimulateArgs),
+    /// Valve flow area against lift (thesis Ch. 5.4).
+    ValveArea(ValveAreaArgs),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum ValveKind {
+    /// The engine's [valves.intake].
+    Intake,
+    /// The engine's [valves.exhaust].
+    Exhaust,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum ValveModelChoice {
+    /// Model 1: π·D·L, limited by π·D²/4.
+    Curtain,
+    /// Model 2: the seat gap, limited by the port π·D_i²/4.
+    Gap,
+    /// Model 3: the three-regime restriction area.
+    Restriction,
+}
+
+#[derive(Debug, Args)]
+struct ValveAreaArgs {
+    #[command(flatten)]
+    common: Common,
+    /// Which valve set of the engine file.
+    #[arg(long, value_enum)]
+    valve: ValveKind,
+    /// Area model.
+    #[arg(long, value_enum, default_value = "restriction")]
+    model: ValveModelChoice,
+    /// Largest lift (m); default: 1.5 × the model's maximum effective lift.
+    #[arg(long, value_name = "X", allow_negative_numbers = true)]
+    max_lift_m: Option<f64>,
+    /// Number of lifts from 0 to the largest.
+    #[arg(long, value_name = "N", default_value_t = 101)]
+    points: usize,
+    /// Multiply by the valves per cylinder (the cylinder's total area).
+    #[arg(long)]
+    per_cylinder: bool,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -474,6 +515,7 @@ fn run() -> anyhow::Result<ExitCode> {
         Command::Inertia(InertiaCommand::Estimate(args)) => inertia_estimate(args),
         Command::Otto(args) => otto(args),
         Command::Simulate(args) => simulate(args),
+        Command::ValveArea(args) => valve_area(args),
     }
 }
 
@@ -1306,4 +1348,65 @@ fn simulate(args: SimulateArgs) -> anyhow::Result<ExitCode> {
         other => anyhow!("{other}"),
     })?;
     Ok(code)
+}
+
+fn valve_area(args: ValveAreaArgs) -> anyhow::Result<ExitCode> {
+    use vengine::analytic::{Valve, ValveAreaModel, ValveGeometry};
+    let file = load_engine(&args.common)?;
+    let (section, name) = match args.valve {
+        ValveKind::Intake => (file.intake_valves, "valves.intake"),
+        ValveKind::Exhaust => (file.exhaust_valves, "valves.exhaust"),
+    };
+    let s = section.ok_or_else(|| {
+        anyhow!(
+            "{}: valve-area needs the [{name}] section, which the file does not have",
+            file.source
+        )
+    })?;
+    let valve = Valve::new(ValveGeometry {
+        head_diameter: s.head_diameter,
+        inner_seat_diameter: s.inner_seat_diameter,
+        stem_diameter: s.stem_diameter,
+        seat_angle: s.seat_angle,
+    })
+    .map_err(|e| anyhow!("{}: {name}: {e}", file.source))?;
+    let model = match args.model {
+        ValveModelChoice::Curtain => ValveAreaModel::Curtain,
+        ValveModelChoice::Gap => ValveAreaModel::Gap,
+        ValveModelChoice::Restriction => ValveAreaModel::Restriction,
+    };
+    let max = args
+        .max_lift_m
+        .unwrap_or(1.5 * valve.max_effective_lift(model));
+    if !(max.is_finite() && max > 0.0 && max <= 1.0) {
+        bail!("--max-lift-m {max}: must be in (0, 1] m");
+    }
+    if !(2..=10_000_000).contains(&args.points) {
+        bail!("--points {}: must be between 2 and 10 000 000", args.points);
+    }
+    let count = if args.per_cylinder {
+        s.count_per_cylinder as f64
+    } else {
+        1.0
+    };
+    with_output(&args.common, |out| {
+        writeln!(out, "lift_m,area_m2")?;
+        for i in 0..args.points {
+            let lift = max * i as f64 / (args.points - 1) as f64;
+            tables::write_row(out, &[lift, count * valve.area(model, lift)])?;
+        }
+        Ok(())
+    })?;
+    eprintln!(
+        "vengine valve-area: {name}, {:?} model: maximum effective lift {:.4} mm, port area {:.4e} m²{}",
+        args.model,
+        valve.max_effective_lift(model) * 1e3,
+        valve.port_area(model),
+        if model == ValveAreaModel::Restriction {
+            format!(", low/high-lift switch at {:.4} mm", valve.regime_switch_lift() * 1e3)
+        } else {
+            String::new()
+        }
+    );
+    Ok(ExitCode::SUCCESS)
 }

@@ -924,3 +924,51 @@ fn simulate_flags_and_rejections() {
         &["bad-mode", "warp"],
     );
 }
+
+#[test]
+fn valve_area_command() {
+    let o = vengine(&[
+        "valve-area",
+        "--valve",
+        "intake",
+        "--model",
+        "curtain",
+        "--max-lift-m",
+        "0.01",
+        "--points",
+        "11",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = stdout(&o);
+    assert_eq!(csv.lines().next().unwrap(), "lift_m,area_m2");
+    let area = column(&csv, "area_m2");
+    // model 1 on the Appendix A intake (D = 30 mm): π·D·L until the port area π·D²/4 at 7.5 mm
+    assert!((area[5] - std::f64::consts::PI * 0.03 * 0.005).abs() < 1e-15);
+    assert!((area[10] - std::f64::consts::PI * 0.03 * 0.03 / 4.0).abs() < 1e-15);
+    let o = vengine(&[
+        "valve-area",
+        "--valve",
+        "exhaust",
+        "--per-cylinder",
+        "--points",
+        "3",
+    ]);
+    let one = vengine(&["valve-area", "--valve", "exhaust", "--points", "3"]);
+    let (two, single) = (
+        column(&stdout(&o), "area_m2"),
+        column(&stdout(&one), "area_m2"),
+    );
+    assert_eq!(two[2], 2.0 * single[2]);
+    rejected(
+        &vengine(&["valve-area", "--valve", "intake", "--points", "1"]),
+        &["--points"],
+    );
+    rejected(
+        &vengine(&["valve-area", "--valve", "intake", "--max-lift-m", "-1"]),
+        &["--max-lift-m"],
+    );
+    rejected(
+        &vengine(&["valve-area", "--valve", "intake", "--engine", TABLE_4_1]),
+        &["[valves.intake]"],
+    );
+}

@@ -40,6 +40,7 @@ mod mechanism;
 pub mod sies;
 mod thermo;
 mod throttle;
+mod valves;
 
 pub use dynamics::{Cranktrain, CylinderDynamics, CylinderLoads, ReducedInertia};
 pub use engine::{
@@ -66,6 +67,7 @@ pub use throttle::{
     closed_angle_from_plate, throttle_angle_from_tps, Throttle, ThrottleGeometry, ThrottleTable,
     TpsCalibration,
 };
+pub use valves::{Valve, ValveAreaModel, ValveGeometry};
 
 /// Converts engine speed from rev/min to rad/s: ω = N·π/30.
 ///
