@@ -30,6 +30,7 @@
 //! ```
 #![deny(missing_docs)]
 
+mod cam;
 mod dynamics;
 mod engine;
 mod error;
@@ -42,6 +43,7 @@ mod thermo;
 mod throttle;
 mod valves;
 
+pub use cam::{sine_step, CamLobe};
 pub use dynamics::{Cranktrain, CylinderDynamics, CylinderLoads, ReducedInertia};
 pub use engine::{
     cycle_angle, firing_interval, phases_from_firing_order, CycleTable, Engine, Strokes,

@@ -1,0 +1,103 @@
+//! The cam–follower contact solved on parry geometry (thesis Ch. 5.2).
+//!
+//! A flat follower's face touches a lobe only on its convex hull, so the follower's lift at a cam
+//! angle is the hull's support distance in the follower's direction, and the contact point is the
+//! support point: exact for non-convex lobes too. The lobe is a parry `ConvexPolyhedron` (the
+//! profile extruded across the cam's width); each angle is one support-map query with the
+//! direction turned into the lobe's frame, instead of the thesis' rotation of every profile
+//! point (Eq. 5.7).
+//!
+//! Frame: cam centre at the origin, the follower above it along +y, its face normal −y. A cam
+//! angle φ (rad) turns the lobe by s_r·φ, s_r = +1 counter-clockwise, −1 clockwise (Eq. 5.8
+//! takes φ = crank angle / 2).
+
+use crate::error::MultibodyError;
+use rapier3d_f64::parry::shape::{ConvexPolyhedron, SupportMap};
+use rapier3d_f64::prelude::Vector;
+
+/// The flat follower's contact at one cam angle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlatContact {
+    /// Follower lift above the base circle (m), before any valve clearance.
+    pub lift: f64,
+    /// Effective radius of the cam torque: the contact point's offset across the follower axis
+    /// (m), signed (Fig. 5.10); the cam torque is T = −R_eff·F (Eq. 5.9).
+    pub effective_radius: f64,
+}
+
+/// A lobe ready for contact queries.
+pub struct FlatFollowerSolver {
+    hull: ConvexPolyhedron,
+    base_radius: f64,
+    direction: f64,
+}
+
+impl std::fmt::Debug for FlatFollowerSolver {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("FlatFollowerSolver")
+            .field("base_radius", &self.base_radius)
+            .field("direction", &self.direction)
+            .finish()
+    }
+}
+
+impl FlatFollowerSolver {
+    /// From a profile of (cam angle (rad), radius (m)) points around the lobe; `base_radius` is
+    /// the radius lift is measured from (m), `counter_clockwise` the rotation direction.
+    pub fn new(
+        profile: &[(f64, f64)],
+        base_radius: f64,
+        counter_clockwise: bool,
+    ) -> Result<Self, MultibodyError> {
+        let bad = |reason: String| MultibodyError::Setting {
+            setting: "cam profile",
+            reason,
+        };
+        if profile.len() < 3 {
+            return Err(bad(format!(
+                "{} points cannot outline a lobe",
+                profile.len()
+            )));
+        }
+        if let Some((a, r)) = profile
+            .iter()
+            .find(|(a, r)| !a.is_finite() || !r.is_finite() || *r <= 0.0)
+        {
+            return Err(bad(format!(
+                "point ({a}, {r}) is not a finite angle with a positive radius"
+            )));
+        }
+        let width = profile.iter().map(|p| p.1).fold(0.0, f64::max);
+        let mut points = Vec::with_capacity(2 * profile.len());
+        for &(a, r) in profile {
+            // the lobe's own frame: angle measured from +y towards +x
+            let (s, c) = a.sin_cos();
+            points.push(Vector::new(r * s, r * c, -width));
+            points.push(Vector::new(r * s, r * c, width));
+        }
+        let hull = ConvexPolyhedron::from_convex_hull(&points)
+            .ok_or_else(|| bad("its convex hull is degenerate".into()))?;
+        Ok(Self {
+            hull,
+            base_radius,
+            direction: if counter_clockwise { 1.0 } else { -1.0 },
+        })
+    }
+
+    /// The contact at cam angle φ (rad).
+    pub fn contact(&self, cam_angle: f64) -> FlatContact {
+        // the lobe turned by β = s_r·φ; query the follower's direction (+y) turned by −β
+        let beta = self.direction * cam_angle;
+        let (s, c) = beta.sin_cos();
+        // rotate (0, 1) by −β: (sin β, cos β)
+        let d = Vector::new(s, c, 0.0);
+        let p = self.hull.local_support_point(d);
+        // back into the world: rotate p by +β
+        let world_x = p.x * c - p.y * s;
+        let world_y = p.x * s + p.y * c;
+        FlatContact {
+            lift: world_y - self.base_radius,
+            effective_radius: world_x,
+        }
+    }
+}
