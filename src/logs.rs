@@ -127,3 +127,93 @@ pub fn read_components(path: &Path) -> Result<Components, String> {
             .collect(),
     })
 }
+
+/// Reads a cam profile: two columns, cam angle (degrees, evenly stepped from 0 over one
+/// revolution; a closing 360 is allowed) and radius (mm), separated by tabs, commas or spaces
+/// (the thesis' contact-solver input format, or CSV with an optional header line). Returns
+/// (angle (rad), radius (m)) points. Errors name the file, the line and the reason.
+pub fn read_cam_profile(path: &Path) -> Result<Vec<(f64, f64)>, String> {
+    let shown = path.display();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("{shown}: cannot read the profile: {e}"))?;
+    let mut rows: Vec<(usize, f64, f64)> = Vec::new();
+    for (index, line) in text.lines().enumerate() {
+        let line_no = index + 1;
+        let trimmed = line.trim();
+        if trimmed.is_empty() || trimmed.starts_with('#') {
+            continue;
+        }
+        let fields: Vec<&str> = trimmed
+            .split(|c: char| c == '\t' || c == ',' || c == ' ')
+            .filter(|s| !s.is_empty())
+            .collect();
+        if rows.is_empty()
+            && fields.iter().any(|f| f.parse::<f64>().is_err())
+            && fields.iter().all(|f| f.chars().any(|c| c.is_alphabetic()))
+        {
+            continue; // a header line
+        }
+        if fields.len() != 2 {
+            return Err(format!("{shown}: line {line_no}: {} columns, a profile has 2 (cam angle in degrees, radius in mm)", fields.len()));
+        }
+        let number = |s: &str, what: &str| {
+            s.parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| {
+                    format!("{shown}: line {line_no}: {what} {s:?} is not a finite number")
+                })
+        };
+        let angle = number(fields[0], "the angle")?;
+        let radius = number(fields[1], "the radius")?;
+        if radius <= 0.0 {
+            return Err(format!(
+                "{shown}: line {line_no}: the radius {radius} mm must be positive"
+            ));
+        }
+        rows.push((line_no, angle, radius));
+    }
+    if rows.len() < 8 {
+        return Err(format!(
+            "{shown}: {} points do not describe a lobe (at least 8 are needed)",
+            rows.len()
+        ));
+    }
+    if rows[0].1.abs() > 1e-9 {
+        return Err(format!(
+            "{shown}: line {}: the first angle is {}°, the profile must start at 0°",
+            rows[0].0, rows[0].1
+        ));
+    }
+    let step = rows[1].1 - rows[0].1;
+    if step <= 0.0 {
+        return Err(format!(
+            "{shown}: line {}: the angles must increase",
+            rows[1].0
+        ));
+    }
+    for w in rows.windows(2) {
+        if ((w[1].1 - w[0].1) - step).abs() > 1e-6 * step.max(1.0) {
+            return Err(format!(
+                "{shown}: line {}: the angle steps by {}° where the profile steps by {step}° (the steps must be constant)",
+                w[1].0,
+                w[1].1 - w[0].1
+            ));
+        }
+    }
+    let last = rows[rows.len() - 1];
+    if (last.1 - 360.0).abs() < 1e-6 {
+        rows.pop(); // a closing 360° repeats 0°
+    } else if ((last.1 + step) - 360.0).abs() > 1e-6 * 360.0 {
+        return Err(format!(
+            "{shown}: line {}: the profile ends at {}°; with its {step}° step it must end at {}° to cover one revolution",
+            last.0,
+            last.1,
+            360.0 - step
+        ));
+    }
+    Ok(rows
+        .into_iter()
+        .map(|(_, a, r)| (a.to_radians(), r * 1e-3))
+        .collect())
+}

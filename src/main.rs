@@ -44,6 +44,106 @@ enum Command {
     Simulate(SimulateArgs),
     /// Valve flow area against lift (thesis Ch. 5.4).
     ValveArea(ValveAreaArgs),
+    /// Cam lobes: build a designed lobe, or solve a profile's flat-follower contact (Ch. 5.1–5.2).
+    #[command(subcommand)]
+    Cam(CamCommand),
+}
+
+#[derive(Debug, Subcommand)]
+enum CamCommand {
+    /// A designed lobe (Eq. 5.3–5.6) as a profile: cam angle (deg), radius (mm).
+    Build(CamBuildArgs),
+    /// A profile's flat-follower lift and effective radius over one cycle (parry contact).
+    Solve(CamSolveArgs),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum ProfileFormat {
+    /// CSV with a header row.
+    Csv,
+    /// The thesis' tab-delimited, headerless files in mm.
+    Thesis,
+}
+
+#[derive(Debug, Args)]
+struct CamBuildArgs {
+    /// Base-circle diameter (m).
+    #[arg(long, value_name = "D", allow_negative_numbers = true)]
+    base_diameter_m: f64,
+    /// Maximum lobe height (m).
+    #[arg(long, value_name = "H", allow_negative_numbers = true)]
+    max_lift_m: f64,
+    /// Opening ramp (cam degrees).
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
+    opening_deg: f64,
+    /// Closing ramp (cam degrees).
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
+    closing_deg: f64,
+    /// Dwell at full lift (cam degrees).
+    #[arg(
+        long,
+        value_name = "DEG",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
+    dwell_deg: f64,
+    /// Smoothing factor u (≥ 1).
+    #[arg(
+        long,
+        value_name = "U",
+        default_value_t = 1.0,
+        allow_negative_numbers = true
+    )]
+    smoothing: f64,
+    /// Points over the revolution.
+    #[arg(long, value_name = "N", default_value_t = 360)]
+    points: usize,
+    /// Output format.
+    #[arg(long, value_enum, default_value = "csv")]
+    format: ProfileFormat,
+    /// Write to FILE instead of stdout.
+    #[arg(long, short = 'o', value_name = "FILE")]
+    output: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+struct CamSolveArgs {
+    /// The lobe profile: cam angle (deg, evenly stepped from 0), radius (mm); tab, comma or space separated.
+    #[arg(long, value_name = "FILE")]
+    profile: PathBuf,
+    /// Valve clearance (m): lift below it does not open the valve.
+    #[arg(
+        long,
+        value_name = "C",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
+    clearance_m: f64,
+    /// Cam rotation seen from the follower's side.
+    #[arg(long, value_enum, default_value = "ccw")]
+    direction: Direction,
+    /// Crank-angle step (degrees) over 0–720.
+    #[arg(
+        long,
+        value_name = "D",
+        default_value_t = 1.0,
+        allow_negative_numbers = true
+    )]
+    step_deg: f64,
+    /// Output format.
+    #[arg(long, value_enum, default_value = "csv")]
+    format: ProfileFormat,
+    /// Write to FILE instead of stdout.
+    #[arg(long, short = 'o', value_name = "FILE")]
+    output: Option<PathBuf>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum Direction {
+    /// Clockwise.
+    Cw,
+    /// Counter-clockwise.
+    Ccw,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -516,6 +616,8 @@ fn run() -> anyhow::Result<ExitCode> {
         Command::Otto(args) => otto(args),
         Command::Simulate(args) => simulate(args),
         Command::ValveArea(args) => valve_area(args),
+        Command::Cam(CamCommand::Build(args)) => cam_build(args),
+        Command::Cam(CamCommand::Solve(args)) => cam_solve(args),
     }
 }
 
@@ -1409,4 +1511,93 @@ fn valve_area(args: ValveAreaArgs) -> anyhow::Result<ExitCode> {
         }
     );
     Ok(ExitCode::SUCCESS)
+}
+
+fn cam_build(args: CamBuildArgs) -> anyhow::Result<ExitCode> {
+    let lobe = vengine::analytic::CamLobe {
+        base_diameter: args.base_diameter_m,
+        max_lift: args.max_lift_m,
+        opening_duration: args.opening_deg.to_radians(),
+        closing_duration: args.closing_deg.to_radians(),
+        nose_dwell: args.dwell_deg.to_radians(),
+        smoothing: args.smoothing,
+    }
+    .validated()
+    .map_err(|e| match e {
+        vengine::analytic::AnalyticError::OutOfRange {
+            parameter, reason, ..
+        } => {
+            let flag = match parameter {
+                "base_diameter" => "--base-diameter-m",
+                "max_lift" => "--max-lift-m",
+                "opening_duration" => "--opening-deg",
+                "closing_duration" => "--closing-deg",
+                "smoothing" => "--smoothing",
+                _ => "--dwell-deg",
+            };
+            anyhow!("{flag}: {reason}")
+        }
+        other => anyhow!("{other}"),
+    })?;
+    if !(8..=1_000_000).contains(&args.points) {
+        bail!("--points {}: must be between 8 and 1 000 000", args.points);
+    }
+    with_output(&output_of(&args.output), |out| {
+        if args.format == ProfileFormat::Csv {
+            writeln!(out, "cam_deg,radius_mm")?;
+        }
+        for (a, r) in lobe.profile(args.points) {
+            match args.format {
+                ProfileFormat::Csv => tables::write_row(out, &[a.to_degrees(), r * 1e3])?,
+                ProfileFormat::Thesis => writeln!(out, "{:.6}\t{:.6}", a.to_degrees(), r * 1e3)?,
+            }
+        }
+        Ok(())
+    })
+}
+
+fn cam_solve(args: CamSolveArgs) -> anyhow::Result<ExitCode> {
+    let profile = vengine::logs::read_cam_profile(&args.profile).map_err(|e| anyhow!(e))?;
+    if !(args.clearance_m.is_finite() && args.clearance_m >= 0.0) {
+        bail!(
+            "--clearance-m {}: must be a finite clearance ≥ 0",
+            args.clearance_m
+        );
+    }
+    let rows = tables::row_count(720.0, args.step_deg).map_err(|r| anyhow!(r))?;
+    let base = profile.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+    let solver = vengine::multibody::cam::FlatFollowerSolver::new(
+        &profile,
+        base,
+        args.direction == Direction::Ccw,
+    )
+    .map_err(|e| anyhow!("{}: {e}", args.profile.display()))?;
+    // cam angle = crank angle / 2 (Eq. 5.8)
+    let step = args.step_deg.to_radians();
+    let contacts: Vec<_> = (0..rows)
+        .map(|i| solver.contact(0.5 * i as f64 * step))
+        .collect();
+    let lift = |i: usize| (contacts[i % rows].lift - args.clearance_m).max(0.0);
+    with_output(&output_of(&args.output), |out| {
+        if args.format == ProfileFormat::Csv {
+            writeln!(out, "crank_deg,lift_m,velocity_m_rad,effective_radius_m")?;
+        }
+        for (i, c) in contacts.iter().enumerate() {
+            let crank = i as f64 * args.step_deg;
+            match args.format {
+                ProfileFormat::Csv => {
+                    // d(lift)/d(crank angle), central difference over the periodic cycle
+                    let velocity = (lift(i + 1) - lift(i + rows - 1)) / (2.0 * step);
+                    tables::write_row(out, &[crank, lift(i), velocity, c.effective_radius])?
+                }
+                ProfileFormat::Thesis => writeln!(
+                    out,
+                    "{crank}\t{:.6}\t{:.6}",
+                    lift(i) * 1e3,
+                    c.effective_radius * 1e3
+                )?,
+            }
+        }
+        Ok(())
+    })
 }

@@ -972,3 +972,127 @@ fn valve_area_command() {
         &["[valves.intake]"],
     );
 }
+
+#[test]
+fn cam_build_and_solve() {
+    let o = vengine(&[
+        "cam",
+        "solve",
+        "--profile",
+        "examples/cams/designed-lobe.txt",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = stdout(&o);
+    assert_eq!(
+        csv.lines().next().unwrap(),
+        "crank_deg,lift_m,velocity_m_rad,effective_radius_m"
+    );
+    let lift = column(&csv, "lift_m");
+    assert_eq!(lift.len(), 720);
+    // the nose (8.5 mm above the 17.5 mm base circle) at crank 0
+    assert!((lift[0] - 0.0085).abs() < 1e-9);
+    assert!(lift.iter().all(|l| *l >= 0.0));
+    // the lobe (70° + 4° + 70° of cam) opens the valve for about twice that in crank degrees
+    let open = lift.iter().filter(|l| **l > 1e-9).count();
+    assert!((open as i64 - 288).abs() <= 4, "open for {open}°");
+    // clearance shortens the event
+    let o = vengine(&[
+        "cam",
+        "solve",
+        "--profile",
+        "examples/cams/designed-lobe.txt",
+        "--clearance-m",
+        "0.0003",
+    ]);
+    let shorter = column(&stdout(&o), "lift_m")
+        .iter()
+        .filter(|l| **l > 1e-9)
+        .count();
+    assert!(shorter < open);
+    // the thesis format: tab-delimited, mm
+    let o = vengine(&[
+        "cam",
+        "solve",
+        "--profile",
+        "examples/cams/designed-lobe.txt",
+        "--format",
+        "thesis",
+        "--step-deg",
+        "360",
+    ]);
+    assert_eq!(stdout(&o).lines().next().unwrap(), "0\t8.500000\t0.000000");
+}
+
+#[test]
+fn cam_profile_rejections() {
+    for (name, text, needle) in [
+        ("cam-columns", "0\t20\t1\n", "line 1: 3 columns"),
+        ("cam-nan", "0\t20\n1\tnan\n", "line 2: the radius"),
+        (
+            "cam-negative",
+            "0\t20\n1\t-20\n",
+            "line 2: the radius -20 mm must be positive",
+        ),
+        ("cam-short", "0\t20\n1\t20\n", "at least 8"),
+        (
+            "cam-uneven",
+            "0\t20\n1\t20\n2\t20\n4\t20\n5\t20\n6\t20\n7\t20\n8\t20\n",
+            "line 4: the angle steps by 2°",
+        ),
+        (
+            "cam-partial",
+            "0\t20\n1\t20\n2\t20\n3\t20\n4\t20\n5\t20\n6\t20\n7\t20\n",
+            "cover one revolution",
+        ),
+        (
+            "cam-start",
+            "5\t20\n6\t20\n7\t20\n8\t20\n9\t20\n10\t20\n11\t20\n12\t20\n",
+            "start at 0",
+        ),
+    ] {
+        let path = engine_file(name, text);
+        let o = vengine(&["cam", "solve", "--profile", path.to_str().unwrap()]);
+        rejected(&o, &[name, needle]);
+    }
+    rejected(
+        &vengine(&[
+            "cam",
+            "build",
+            "--base-diameter-m",
+            "0.03",
+            "--max-lift-m",
+            "0.01",
+            "--opening-deg",
+            "200",
+            "--closing-deg",
+            "200",
+        ]),
+        &["--closing-deg", "revolution"],
+    );
+    rejected(
+        &vengine(&[
+            "cam",
+            "build",
+            "--base-diameter-m",
+            "0",
+            "--max-lift-m",
+            "0.01",
+            "--opening-deg",
+            "60",
+            "--closing-deg",
+            "60",
+        ]),
+        &["--base-diameter-m"],
+    );
+    rejected(
+        &vengine(&[
+            "cam",
+            "solve",
+            "--profile",
+            "examples/cams/designed-lobe.txt",
+            "--clearance-m",
+            "-1",
+        ]),
+        &["--clearance-m"],
+    );
+}
