@@ -144,7 +144,7 @@ pub fn read_cam_profile(path: &Path) -> Result<Vec<(f64, f64)>, String> {
             continue;
         }
         let fields: Vec<&str> = trimmed
-            .split(|c: char| c == '\t' || c == ',' || c == ' ')
+            .split(['\t', ',', ' '])
             .filter(|s| !s.is_empty())
             .collect();
         if rows.is_empty()
