@@ -76,6 +76,55 @@ struct RawEngine {
     masses: Option<RawMasses>,
     throttle: Option<RawThrottle>,
     valves: Option<RawValves>,
+    cams: Option<RawCams>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCams {
+    intake: Option<RawCam>,
+    exhaust: Option<RawCam>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCam {
+    base_diameter_m: f64,
+    max_lift_m: f64,
+    opening_deg: f64,
+    closing_deg: f64,
+    #[serde(default)]
+    dwell_deg: f64,
+    #[serde(default = "one")]
+    smoothing: f64,
+    peak_crank_deg: f64,
+    #[serde(default)]
+    clearance_m: f64,
+    #[serde(default = "one")]
+    rocker_ratio: f64,
+    phasing_rpm: Option<Vec<f64>>,
+    phasing_deg: Option<Vec<f64>>,
+    rocker_rpm: Option<Vec<f64>>,
+    rocker_ratio_map: Option<Vec<f64>>,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// One camshaft's lobe and timing, validated (SI units, radians).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CamSection {
+    /// The designed lobe (Eq. 5.3–5.6).
+    pub lobe: vengine_analytic::CamLobe,
+    /// Crank angle of peak lift in cylinder 1's cycle (rad, 0 = firing TDC).
+    pub peak_angle: f64,
+    /// Follower-to-valve clearance (m).
+    pub clearance: f64,
+    /// Rocker ratio against speed.
+    pub rocker_ratio: vengine_analytic::RpmMap,
+    /// Cam phasing against speed (crank rad, positive advances).
+    pub phasing: vengine_analytic::RpmMap,
 }
 
 #[derive(Debug, Deserialize)]
@@ -202,6 +251,10 @@ pub struct EngineFile {
     pub intake_valves: Option<ValveSection>,
     /// `[valves.exhaust]`, if present.
     pub exhaust_valves: Option<ValveSection>,
+    /// `[cams.intake]`, if present.
+    pub intake_cam: Option<CamSection>,
+    /// `[cams.exhaust]`, if present.
+    pub exhaust_cam: Option<CamSection>,
 }
 
 impl EngineFile {
@@ -344,6 +397,24 @@ impl EngineFile {
             ),
         };
 
+        let (intake_cam, exhaust_cam) = match &raw.cams {
+            None => (None, None),
+            Some(c) => (
+                match &c.intake {
+                    None => None,
+                    Some(x) => {
+                        Some(validate_cam(x, "cams.intake").map_err(|(k, r)| invalid(&k, r))?)
+                    }
+                },
+                match &c.exhaust {
+                    None => None,
+                    Some(x) => {
+                        Some(validate_cam(x, "cams.exhaust").map_err(|(k, r)| invalid(&k, r))?)
+                    }
+                },
+            ),
+        };
+
         let name = match raw.name {
             Some(n) if n.trim().is_empty() => {
                 return Err(invalid("name", "must not be empty".into()))
@@ -366,6 +437,8 @@ impl EngineFile {
             throttle,
             intake_valves,
             exhaust_valves,
+            intake_cam,
+            exhaust_cam,
         })
     }
 
@@ -634,5 +707,119 @@ fn positive_key(key: &'static str, value: f64) -> Result<(), KeyReason> {
         Ok(())
     } else {
         Err((key, format!("{value}: must be greater than zero")))
+    }
+}
+
+fn validate_cam(c: &RawCam, section: &str) -> Result<CamSection, (String, String)> {
+    use vengine_analytic::{AnalyticError, CamLobe, RpmMap};
+    let key = |k: &str| format!("{section}.{k}");
+    let lobe = CamLobe {
+        base_diameter: c.base_diameter_m,
+        max_lift: c.max_lift_m,
+        opening_duration: c.opening_deg.to_radians(),
+        closing_duration: c.closing_deg.to_radians(),
+        nose_dwell: c.dwell_deg.to_radians(),
+        smoothing: c.smoothing,
+    }
+    .validated()
+    .map_err(|e| match e {
+        AnalyticError::OutOfRange {
+            parameter, reason, ..
+        } => (key(cam_key(parameter)), reason),
+        AnalyticError::NotFinite { parameter, value } => (
+            key(cam_key(parameter)),
+            format!("must be a finite number, got {value}"),
+        ),
+        other => (key("base_diameter_m"), other.to_string()),
+    })?;
+    for (k, v) in [
+        ("peak_crank_deg", c.peak_crank_deg),
+        ("clearance_m", c.clearance_m),
+        ("rocker_ratio", c.rocker_ratio),
+    ] {
+        if !v.is_finite() {
+            return Err((key(k), format!("must be a finite number, got {v}")));
+        }
+    }
+    if !(0.0..720.0).contains(&c.peak_crank_deg) {
+        return Err((
+            key("peak_crank_deg"),
+            format!("{}: must be in [0, 720) degrees", c.peak_crank_deg),
+        ));
+    }
+    if c.clearance_m < 0.0 || c.clearance_m >= c.max_lift_m {
+        return Err((
+            key("clearance_m"),
+            format!(
+                "{}: must be at least 0 and below the lobe's lift",
+                c.clearance_m
+            ),
+        ));
+    }
+    if !(c.rocker_ratio > 0.0 && c.rocker_ratio <= 5.0) {
+        return Err((
+            key("rocker_ratio"),
+            format!("{}: must be in (0, 5]", c.rocker_ratio),
+        ));
+    }
+    let rpm = |v: &[f64]| {
+        v.iter()
+            .map(|n| n * std::f64::consts::PI / 30.0)
+            .collect::<Vec<_>>()
+    };
+    let map = |speeds: &Option<Vec<f64>>,
+               values: &Option<Vec<f64>>,
+               sk: &str,
+               vk: &str,
+               convert: fn(f64) -> f64|
+     -> Result<Option<RpmMap>, (String, String)> {
+        match (speeds, values) {
+            (None, None) => Ok(None),
+            (Some(s), Some(v)) => RpmMap::new(rpm(s), v.iter().map(|x| convert(*x)).collect())
+                .map(Some)
+                .map_err(|e| {
+                    (
+                        key(sk),
+                        e.to_string()
+                            .trim_start_matches("rpm_map = NaN: ")
+                            .to_string(),
+                    )
+                }),
+            _ => Err((key(vk), format!("give both {sk} and {vk}, or neither"))),
+        }
+    };
+    let phasing = map(
+        &c.phasing_rpm,
+        &c.phasing_deg,
+        "phasing_rpm",
+        "phasing_deg",
+        f64::to_radians,
+    )?
+    .unwrap_or_else(|| RpmMap::constant(0.0));
+    let rocker = map(
+        &c.rocker_rpm,
+        &c.rocker_ratio_map,
+        "rocker_rpm",
+        "rocker_ratio_map",
+        |x| x,
+    )?
+    .unwrap_or_else(|| RpmMap::constant(c.rocker_ratio));
+    Ok(CamSection {
+        lobe,
+        peak_angle: c.peak_crank_deg.to_radians(),
+        clearance: c.clearance_m,
+        rocker_ratio: rocker,
+        phasing,
+    })
+}
+
+fn cam_key(parameter: &str) -> &'static str {
+    match parameter {
+        "base_diameter" => "base_diameter_m",
+        "max_lift" => "max_lift_m",
+        "opening_duration" => "opening_deg",
+        "closing_duration" => "closing_deg",
+        "nose_dwell" => "dwell_deg",
+        _ => "smoothing",
     }
 }

@@ -11,7 +11,8 @@
 //! - [`engine_file`]: the engine file (TOML) and its validation;
 //! - [`tables`]: the CSV tables the command line writes;
 //! - [`logs`]: the run-up logs and component files the inertia commands read;
-//! - [`scenario`]: the simulation scenarios `vengine simulate` reads.
+//! - [`scenario`]: the simulation scenarios `vengine simulate` reads;
+//! - [`valvetrain`]: the engine's valvetrain from its `[cams.*]` and `[valves.*]`.
 #![deny(missing_docs)]
 
 pub use vengine_analytic as analytic;
@@ -23,3 +24,4 @@ pub mod engine_file;
 pub mod logs;
 pub mod scenario;
 pub mod tables;
+pub mod valvetrain;

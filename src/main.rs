@@ -47,6 +47,25 @@ enum Command {
     /// Cam lobes: build a designed lobe, or solve a profile's flat-follower contact (Ch. 5.1–5.2).
     #[command(subcommand)]
     Cam(CamCommand),
+    /// Every cylinder's intake and exhaust valve lift and flow area over the cycle (Ch. 5, 9.4).
+    Valvetrain(ValvetrainArgs),
+}
+
+#[derive(Debug, Args)]
+struct ValvetrainArgs {
+    #[command(flatten)]
+    common: Common,
+    /// Engine speed (rev/min), for the phasing and rocker-ratio maps.
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
+    rpm: f64,
+    /// Engine-angle step (degrees).
+    #[arg(
+        long,
+        value_name = "D",
+        default_value_t = 1.0,
+        allow_negative_numbers = true
+    )]
+    step_deg: f64,
 }
 
 #[derive(Debug, Subcommand)]
@@ -618,6 +637,7 @@ fn run() -> anyhow::Result<ExitCode> {
         Command::ValveArea(args) => valve_area(args),
         Command::Cam(CamCommand::Build(args)) => cam_build(args),
         Command::Cam(CamCommand::Solve(args)) => cam_solve(args),
+        Command::Valvetrain(args) => valvetrain(args),
     }
 }
 
@@ -1313,9 +1333,13 @@ fn simulate(args: SimulateArgs) -> anyhow::Result<ExitCode> {
         }
     };
     let has = |c: Channel| args.channels.contains(&c);
-    if has(Channel::Valves) {
-        bail!("--channels valves: valve flow areas need the valvetrain model (cam lobes and lift), which this build does not have yet");
-    }
+    let valvetrain: Option<Box<dyn Valvetrain>> = if has(Channel::Valves) {
+        Some(Box::new(
+            vengine::valvetrain::valvetrain(&file, "--channels valves").map_err(|e| anyhow!(e))?,
+        ))
+    } else {
+        None
+    };
     if has(Channel::Throttle) && throttle.is_none() {
         bail!("--channels throttle: the scenario has no [throttle] input");
     }
@@ -1334,7 +1358,7 @@ fn simulate(args: SimulateArgs) -> anyhow::Result<ExitCode> {
         integrator,
         throttle,
         connection,
-        valvetrain: None,
+        valvetrain,
     };
     if !(step.is_finite() && step > 0.0 && step <= 0.1) {
         bail!("--step-s {step}: must be in (0, 0.1] s");
@@ -1376,6 +1400,12 @@ fn simulate(args: SimulateArgs) -> anyhow::Result<ExitCode> {
         if has(Channel::Energy) {
             header.push("kinetic_energy_j".into());
         }
+        if has(Channel::Valves) {
+            for i in 1..=n {
+                header.push(format!("cyl{i}_intake_area_m2"));
+                header.push(format!("cyl{i}_exhaust_area_m2"));
+            }
+        }
         writeln!(out, "{}", header.join(","))?;
         let mut row = Vec::with_capacity(header.len());
         let mut io_error = None;
@@ -1412,6 +1442,10 @@ fn simulate(args: SimulateArgs) -> anyhow::Result<ExitCode> {
             }
             if has(Channel::Energy) {
                 row.push(r.kinetic_energy);
+            }
+            for (intake, exhaust) in &r.valves {
+                row.push(*intake);
+                row.push(*exhaust);
             }
             if let Err(e) = tables::write_row(out, &row) {
                 io_error = Some(e);
@@ -1600,4 +1634,65 @@ fn cam_solve(args: CamSolveArgs) -> anyhow::Result<ExitCode> {
         }
         Ok(())
     })
+}
+
+fn valvetrain(args: ValvetrainArgs) -> anyhow::Result<ExitCode> {
+    let omega = check_rpm(args.rpm)?;
+    let file = load_engine(&args.common)?;
+    let engine = file.engine("valvetrain")?;
+    let train = vengine::valvetrain::valvetrain(&file, "valvetrain").map_err(|e| anyhow!(e))?;
+    let cycle_deg = engine.strokes().cycle_angle().to_degrees();
+    let rows = tables::row_count(cycle_deg.round(), args.step_deg).map_err(|r| anyhow!(r))?;
+    let n = engine.cylinder_count();
+    with_output(&args.common, |out| {
+        let mut header = vec!["theta_deg".to_string()];
+        for i in 1..=n {
+            for c in [
+                "intake_lift_m",
+                "intake_area_m2",
+                "exhaust_lift_m",
+                "exhaust_area_m2",
+            ] {
+                header.push(format!("cyl{i}_{c}"));
+            }
+        }
+        writeln!(out, "{}", header.join(","))?;
+        let mut row = Vec::with_capacity(header.len());
+        for k in 0..rows {
+            let deg = k as f64 * args.step_deg;
+            let theta = deg.to_radians();
+            row.clear();
+            row.push(deg);
+            for i in 0..n {
+                let c = engine.cylinder_cycle_angle(i, theta);
+                row.extend([
+                    train.intake.lift(c, omega),
+                    train.intake.area(c, omega),
+                    train.exhaust.lift(c, omega),
+                    train.exhaust.area(c, omega),
+                ]);
+            }
+            tables::write_row(out, &row)?;
+        }
+        Ok(())
+    })?;
+    let cycle = engine.strokes().cycle_angle();
+    let fmt = |t: Option<(f64, f64)>| match t {
+        Some((o, c)) => format!("{:.1}°–{:.1}°", o.to_degrees(), c.to_degrees()),
+        None => "never".into(),
+    };
+    for (check, label) in [(0.0, "zero lift"), (0.001, "1 mm")] {
+        let i = train.intake.timing(check, omega, 7200);
+        let e = train.exhaust.timing(check, omega, 7200);
+        let lap = match (i, e) {
+            (Some(i), Some(e)) => vengine::analytic::overlap(i, e, cycle).to_degrees(),
+            _ => 0.0,
+        };
+        eprintln!(
+            "vengine valvetrain: cylinder 1 at {label}: intake open {}, exhaust open {}, overlap {lap:.1}°",
+            fmt(i),
+            fmt(e)
+        );
+    }
+    Ok(ExitCode::SUCCESS)
 }

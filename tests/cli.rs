@@ -874,6 +874,8 @@ fn simulate_flags_and_rejections() {
     rejected(
         &vengine(&[
             "simulate",
+            "--engine",
+            TABLE_4_1,
             "--mode",
             "torque",
             "--duration-s",
@@ -881,7 +883,7 @@ fn simulate_flags_and_rejections() {
             "--channels",
             "valves",
         ]),
-        &["valvetrain"],
+        &["[cams.intake]", "--channels valves"],
     );
     rejected(
         &vengine(&[
@@ -1094,5 +1096,54 @@ fn cam_profile_rejections() {
             "-1",
         ]),
         &["--clearance-m"],
+    );
+}
+
+#[test]
+fn valvetrain_and_simulated_valve_areas() {
+    let o = vengine(&["valvetrain", "--rpm", "3000"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = stdout(&o);
+    let c1 = column(&csv, "cyl1_intake_lift_m");
+    let c3 = column(&csv, "cyl3_intake_lift_m");
+    assert_eq!(c1.len(), 720);
+    // cylinder 3 fires 180° after cylinder 1: the same event, 180° later
+    for k in 0..720 {
+        assert!((c3[(k + 180) % 720] - c1[k]).abs() < 1e-12, "{k}");
+    }
+    // the nose: 8.5 mm lobe less 0.2 mm clearance, at 470°
+    assert!((c1[470] - 0.0083).abs() < 1e-6, "{}", c1[470]);
+    assert!(stderr(&o).contains("overlap"));
+    // the simulator's valve channel gives the same areas
+    let o = vengine(&[
+        "simulate",
+        "--mode",
+        "speed",
+        "--rpm",
+        "3000",
+        "--duration-s",
+        "0.04",
+        "--step-s",
+        "1e-4",
+        "--channels",
+        "valves",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let sim = stdout(&o);
+    let theta = column(&sim, "theta_deg");
+    let area = column(&sim, "cyl1_intake_area_m2");
+    let vt_area = column(&csv, "cyl1_intake_area_m2");
+    let mut compared = 0;
+    for (t, a) in theta.iter().zip(&area) {
+        let d = t.round();
+        if (t - d).abs() < 1e-9 && (d as usize) < 720 {
+            assert!((a - vt_area[d as usize]).abs() < 1e-12, "{t}");
+            compared += 1;
+        }
+    }
+    assert!(compared > 50, "{compared}");
+    rejected(
+        &vengine(&["valvetrain", "--rpm", "3000", "--engine", TABLE_4_1]),
+        &["[cams.intake]"],
     );
 }

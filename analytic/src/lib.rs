@@ -42,6 +42,7 @@ pub mod sies;
 mod thermo;
 mod throttle;
 mod valves;
+mod valvetrain;
 
 pub use cam::{sine_step, CamLobe};
 pub use dynamics::{Cranktrain, CylinderDynamics, CylinderLoads, ReducedInertia};
@@ -70,6 +71,7 @@ pub use throttle::{
     TpsCalibration,
 };
 pub use valves::{Valve, ValveAreaModel, ValveGeometry};
+pub use valvetrain::{overlap, CamValvetrain, LiftCurve, RpmMap, ValveSet};
 
 /// Converts engine speed from rev/min to rad/s: ω = N·π/30.
 ///

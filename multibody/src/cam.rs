@@ -68,14 +68,40 @@ impl FlatFollowerSolver {
             )));
         }
         let width = profile.iter().map(|p| p.1).fold(0.0, f64::max);
-        let mut points = Vec::with_capacity(2 * profile.len());
-        for &(a, r) in profile {
-            // the lobe's own frame: angle measured from +y towards +x
-            let (s, c) = a.sin_cos();
-            points.push(Vector::new(r * s, r * c, -width));
-            points.push(Vector::new(r * s, r * c, width));
+        // the lobe's own frame: angle measured from +y towards +x
+        let outline: Vec<(f64, f64)> = profile
+            .iter()
+            .map(|&(a, r)| {
+                let (s, c) = a.sin_cos();
+                (r * s, r * c)
+            })
+            .collect();
+        // A flat face touches only the convex hull; build it in the plane (monotone chain) and
+        // extrude it into a prism mesh for parry (its 3-D hull builder is slow on the prism's
+        // thousands of coplanar cap points).
+        let hull2 = convex_hull(&outline);
+        if hull2.len() < 3 {
+            return Err(bad("its convex hull is degenerate".into()));
         }
-        let hull = ConvexPolyhedron::from_convex_hull(&points)
+        let n = hull2.len() as u32;
+        let mut points = Vec::with_capacity(2 * hull2.len());
+        for &(x, y) in &hull2 {
+            points.push(Vector::new(x, y, -width));
+        }
+        for &(x, y) in &hull2 {
+            points.push(Vector::new(x, y, width));
+        }
+        let mut triangles: Vec<[u32; 3]> = Vec::with_capacity(4 * hull2.len());
+        for i in 1..n - 1 {
+            triangles.push([0, i + 1, i]); // bottom cap, facing −z
+            triangles.push([n, n + i, n + i + 1]); // top cap, facing +z
+        }
+        for i in 0..n {
+            let j = (i + 1) % n;
+            triangles.push([i, j, n + j]);
+            triangles.push([i, n + j, n + i]);
+        }
+        let hull = ConvexPolyhedron::from_convex_mesh(points, &triangles)
             .ok_or_else(|| bad("its convex hull is degenerate".into()))?;
         Ok(Self {
             hull,
@@ -100,4 +126,27 @@ impl FlatFollowerSolver {
             effective_radius: world_x,
         }
     }
+}
+
+/// Convex hull of planar points, counter-clockwise, without collinear points (Andrew's
+/// monotone chain).
+fn convex_hull(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    let mut p: Vec<(f64, f64)> = points.to_vec();
+    p.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    p.dedup();
+    if p.len() < 3 {
+        return p;
+    }
+    let cross = |o: (f64, f64), a: (f64, f64), b: (f64, f64)| {
+        (a.0 - o.0) * (b.1 - o.1) - (a.1 - o.1) * (b.0 - o.0)
+    };
+    let mut hull: Vec<(f64, f64)> = Vec::with_capacity(2 * p.len());
+    for &q in p.iter().chain(p.iter().rev().skip(1)) {
+        while hull.len() >= 2 && cross(hull[hull.len() - 2], hull[hull.len() - 1], q) <= 0.0 {
+            hull.pop();
+        }
+        hull.push(q);
+    }
+    hull.pop();
+    hull
 }
