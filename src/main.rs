@@ -149,6 +149,18 @@ struct CamSolveArgs {
         allow_negative_numbers = true
     )]
     step_deg: f64,
+    /// Resample the profile to N points (periodic monotone cubic, PCHIP) before anything else.
+    #[arg(long, value_name = "N")]
+    resample: Option<usize>,
+    /// Savitzky–Golay smoothing of the radius: samples each side (0: none).
+    #[arg(long, value_name = "H", default_value_t = 0)]
+    smooth_half_span: usize,
+    /// Savitzky–Golay polynomial degree.
+    #[arg(long, value_name = "D", default_value_t = 2)]
+    smooth_degree: usize,
+    /// Savitzky–Golay passes.
+    #[arg(long, value_name = "P", default_value_t = 1)]
+    smooth_passes: usize,
     /// Output format.
     #[arg(long, value_enum, default_value = "csv")]
     format: ProfileFormat,
@@ -1591,7 +1603,49 @@ fn cam_build(args: CamBuildArgs) -> anyhow::Result<ExitCode> {
 }
 
 fn cam_solve(args: CamSolveArgs) -> anyhow::Result<ExitCode> {
-    let profile = vengine::logs::read_cam_profile(&args.profile).map_err(|e| anyhow!(e))?;
+    let mut profile = vengine::logs::read_cam_profile(&args.profile).map_err(|e| anyhow!(e))?;
+    let nose = |p: &[(f64, f64)]| {
+        let lo = p.iter().map(|x| x.1).fold(f64::INFINITY, f64::min);
+        p.iter().map(|x| x.1).fold(0.0, f64::max) - lo
+    };
+    let raw_nose = nose(&profile);
+    if let Some(n) = args.resample {
+        if !(8..=1_000_000).contains(&n) {
+            bail!("--resample {n}: must be between 8 and 1 000 000 points");
+        }
+        let radii: Vec<f64> = profile.iter().map(|p| p.1).collect();
+        let r = vengine::analytic::resample_periodic(&radii, n).map_err(|e| anyhow!("{e}"))?;
+        profile = r
+            .into_iter()
+            .enumerate()
+            .map(|(k, v)| (2.0 * std::f64::consts::PI * k as f64 / n as f64, v))
+            .collect();
+    }
+    if args.smooth_half_span > 0 {
+        let radii: Vec<f64> = profile.iter().map(|p| p.1).collect();
+        let s = vengine::analytic::smooth_periodic(
+            &radii,
+            args.smooth_half_span,
+            args.smooth_degree,
+            args.smooth_passes,
+        )
+        .map_err(|e| {
+            anyhow!(
+                "--smooth-half-span / --smooth-degree: {}",
+                e.to_string().trim_start_matches("smoothing = NaN: ")
+            )
+        })?;
+        for (p, v) in profile.iter_mut().zip(s) {
+            p.1 = v;
+        }
+        let after = nose(&profile);
+        eprintln!(
+            "vengine cam solve: smoothing moved the nose lift from {:.4} mm to {:.4} mm ({:+.2}%)",
+            raw_nose * 1e3,
+            after * 1e3,
+            100.0 * (after / raw_nose - 1.0)
+        );
+    }
     if !(args.clearance_m.is_finite() && args.clearance_m >= 0.0) {
         bail!(
             "--clearance-m {}: must be a finite clearance ≥ 0",

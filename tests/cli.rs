@@ -1147,3 +1147,45 @@ fn valvetrain_and_simulated_valve_areas() {
         &["[cams.intake]"],
     );
 }
+
+#[test]
+fn measured_profile_smoothing_reports_the_nose_change() {
+    let o = vengine(&[
+        "cam",
+        "solve",
+        "--profile",
+        "examples/cams/measured-lobe.txt",
+        "--resample",
+        "3600",
+        "--smooth-half-span",
+        "40",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("nose lift from"), "{}", stderr(&o));
+    let lift = column(&stdout(&o), "lift_m");
+    // the measured lobe is the designed 8.5 mm lobe under dial-gauge noise
+    let peak = lift.iter().cloned().fold(0.0, f64::max);
+    assert!((peak - 0.0085).abs() < 0.0001, "peak {peak}");
+    rejected(
+        &vengine(&[
+            "cam",
+            "solve",
+            "--profile",
+            "examples/cams/measured-lobe.txt",
+            "--smooth-half-span",
+            "400",
+        ]),
+        &["--smooth-half-span"],
+    );
+    rejected(
+        &vengine(&[
+            "cam",
+            "solve",
+            "--profile",
+            "examples/cams/measured-lobe.txt",
+            "--resample",
+            "3",
+        ]),
+        &["--resample"],
+    );
+}

@@ -38,6 +38,7 @@ mod flow;
 mod inertia;
 mod masses;
 mod mechanism;
+mod profile;
 pub mod sies;
 mod thermo;
 mod throttle;
@@ -62,6 +63,7 @@ pub use mechanism::{
     compression_ratio_equivalence, compression_ratio_equivalence_from_rate, CrankGeometry,
     CylinderState, Mechanism,
 };
+pub use profile::{resample_periodic, smooth_periodic};
 pub use thermo::{
     isentropic_step, otto_cycle, GasModel, NasaMixture, NasaSpecies, OttoCycle, State, ARGON,
     CARBON_DIOXIDE, NITROGEN, OXYGEN, THESIS_CP_COEFFICIENTS, UNIVERSAL_GAS_CONSTANT,

@@ -1,0 +1,72 @@
+//! Profile processing: Savitzky–Golay keeps polynomials and cuts noise by its predicted
+//! factor; PCHIP keeps the data and their monotony.
+
+use vengine_analytic::*;
+
+#[test]
+fn savitzky_golay_keeps_local_polynomials_and_cuts_noise_as_predicted() {
+    let n = 400;
+    let cubic: Vec<f64> = (0..n)
+        .map(|k| {
+            let x = k as f64 / n as f64;
+            1.0 + 2.0 * x - 3.0 * x * x + 0.5 * x * x * x
+        })
+        .collect();
+    let s = smooth_periodic(&cubic, 6, 3, 2).unwrap();
+    for k in 20..n - 20 {
+        assert!((s[k] - cubic[k]).abs() < 1e-12, "{k}");
+    }
+    // white noise: variance falls by Σw² per pass; the tabulated quadratic 9-point weights
+    // (Savitzky & Golay 1964) are (−21, 14, 39, 54, 59, 54, 39, 14, −21)/231
+    let mut state = 12345u64;
+    let mut noise = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state % 1_000_000) as f64 / 1_000_000.0 - 0.5
+    };
+    let v: Vec<f64> = (0..200_000).map(|_| noise()).collect();
+    let var = |x: &[f64]| x.iter().map(|a| a * a).sum::<f64>() / x.len() as f64;
+    let one = smooth_periodic(&v, 4, 2, 1).unwrap();
+    let table = [-21.0, 14.0, 39.0, 54.0, 59.0, 54.0, 39.0, 14.0, -21.0];
+    let predicted: f64 = table.iter().map(|w: &f64| (w / 231.0).powi(2)).sum();
+    let ratio = var(&one) / var(&v);
+    assert!(
+        (ratio - predicted).abs() < 0.01,
+        "variance ratio {ratio}, predicted {predicted}"
+    );
+    // and the weights themselves: an impulse comes out as the table
+    let mut impulse = vec![0.0; 40];
+    impulse[20] = 1.0;
+    let response = smooth_periodic(&impulse, 4, 2, 1).unwrap();
+    for (j, w) in table.iter().enumerate() {
+        assert!((response[24 - j] - w / 231.0).abs() < 1e-14, "{j}");
+    }
+    assert!(smooth_periodic(&v[..5], 4, 2, 1).is_err());
+    assert!(smooth_periodic(&v[..50], 2, 4, 1).is_err());
+}
+
+#[test]
+fn pchip_resampling_keeps_data_and_monotony() {
+    let data = vec![0.0, 0.0, 0.1, 0.5, 2.0, 5.0, 5.5, 5.6, 5.6, 3.0, 1.0, 0.0];
+    let r = resample_periodic(&data, 120).unwrap();
+    for (k, d) in data.iter().enumerate() {
+        assert!((r[10 * k] - d).abs() < 1e-15, "data point {k}");
+    }
+    // rising from sample 1 to 7, falling from 8 to 11: so is the resample, with no overshoot
+    for i in 10..70 {
+        assert!(r[i + 1] >= r[i] - 1e-15, "{i}");
+    }
+    for i in 80..110 {
+        assert!(r[i + 1] <= r[i] + 1e-15, "{i}");
+    }
+    let (lo, hi) = (0.0, 5.6);
+    assert!(r.iter().all(|v| *v >= lo - 1e-15 && *v <= hi + 1e-15));
+    // a straight ramp's interior is reproduced exactly
+    let ramp: Vec<f64> = (0..20).map(|k| k as f64).collect();
+    let rr = resample_periodic(&ramp, 200).unwrap();
+    for (i, v) in rr.iter().enumerate().take(180).skip(20) {
+        assert!((v - i as f64 / 10.0).abs() < 1e-12, "{i}");
+    }
+    assert!(resample_periodic(&[1.0, 2.0], 10).is_err());
+}
