@@ -18,7 +18,7 @@ fn main() {
     }
     .validated()
     .expect("valid lobe");
-    let mut state = 0x5DEE_CE66_Du64;
+    let mut state = 0x0005_DEEC_E66D_u64;
     let mut uniform = || {
         state = state
             .wrapping_mul(6_364_136_223_846_793_005)
