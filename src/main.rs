@@ -569,8 +569,13 @@ struct TorqueArgs {
     #[command(flatten)]
     common: Common,
     /// Engine speed (rev/min), ≥ 0.
-    #[arg(long, value_name = "N", allow_negative_numbers = true)]
-    rpm: f64,
+    #[arg(
+        long,
+        value_name = "N",
+        allow_negative_numbers = true,
+        required_unless_present = "map"
+    )]
+    rpm: Option<f64>,
     /// Crankshaft angular acceleration (rad/s²).
     #[arg(
         long,
@@ -587,6 +592,42 @@ struct TorqueArgs {
         allow_negative_numbers = true
     )]
     step_deg: f64,
+    /// Instead of the table: its harmonic orders (`series, order, amplitude_nm, phase_deg`),
+    /// per cylinder and total, from an FFT over one cycle.
+    #[arg(long, conflicts_with = "map")]
+    orders: bool,
+    /// Highest order listed with --orders.
+    #[arg(
+        long,
+        value_name = "K",
+        default_value_t = 12.0,
+        allow_negative_numbers = true
+    )]
+    max_order: f64,
+    /// Instead of the table: a torque map over --rpm-list × --alpha-list (long format:
+    /// `theta_deg, rpm, alpha_rad_s2, total_nm`).
+    #[arg(long)]
+    map: bool,
+    /// Speeds of the map (rev/min), comma separated.
+    #[arg(
+        long,
+        value_name = "N,…",
+        value_delimiter = ',',
+        allow_negative_numbers = true
+    )]
+    rpm_list: Vec<f64>,
+    /// Accelerations of the map (rad/s²), comma separated; default 0.
+    #[arg(
+        long,
+        value_name = "A,…",
+        value_delimiter = ',',
+        allow_negative_numbers = true
+    )]
+    alpha_list: Vec<f64>,
+    /// With --map: the wide format, `theta_deg` and one `total_nm_<rpm>rpm[_<alpha>rad_s2]`
+    /// column per point.
+    #[arg(long, requires = "map")]
+    wide: bool,
 }
 
 fn main() -> ExitCode {
@@ -701,12 +742,102 @@ fn check_alpha(alpha: f64) -> anyhow::Result<f64> {
 }
 
 fn torque(args: TorqueArgs) -> anyhow::Result<ExitCode> {
-    let omega = check_rpm(args.rpm)?;
+    let omega = match args.rpm {
+        Some(n) => check_rpm(n)?,
+        None => 0.0,
+    };
     let alpha = check_alpha(args.alpha)?;
     let file = load_engine(&args.common)?;
     let train = file.cranktrain("torque")?;
     let cycle_deg = train.engine().strokes().cycle_angle().to_degrees();
     let rows = tables::row_count(cycle_deg.round(), args.step_deg).map_err(|r| anyhow!(r))?;
+    if args.orders {
+        if !(args.max_order.is_finite() && args.max_order >= 0.0) {
+            bail!("--max-order {}: must be a finite order ≥ 0", args.max_order);
+        }
+        let table = train.torque_table(args.step_deg.to_radians(), omega, alpha)?;
+        let n = train.engine().cylinder_count();
+        let revolutions = train.engine().strokes().count() / 2;
+        return with_output(&args.common, |out| {
+            writeln!(out, "series,order,amplitude_nm,phase_deg")?;
+            for c in 0..=n {
+                let samples: Vec<f64> = table.iter().map(|row| row[c]).collect();
+                let name = if c == n {
+                    "total".to_string()
+                } else {
+                    format!("cyl{}", c + 1)
+                };
+                for o in vengine::analytic::harmonic_orders(&samples, revolutions, args.max_order) {
+                    write!(out, "{name},")?;
+                    tables::write_row(out, &[o.order, o.amplitude, o.phase.to_degrees()])?;
+                }
+            }
+            Ok(())
+        });
+    }
+    if args.map {
+        if args.rpm_list.is_empty() {
+            bail!("--map needs --rpm-list");
+        }
+        let speeds: Vec<f64> = args
+            .rpm_list
+            .iter()
+            .map(|&n| check_rpm(n))
+            .collect::<anyhow::Result<_>>()?;
+        let alphas: Vec<f64> = if args.alpha_list.is_empty() {
+            vec![0.0]
+        } else {
+            args.alpha_list
+                .iter()
+                .map(|&a| check_alpha(a))
+                .collect::<anyhow::Result<_>>()?
+        };
+        if speeds.len() * alphas.len() * rows > tables::MAX_ROWS {
+            bail!(
+                "--rpm-list × --alpha-list × the cycle: more than {} rows",
+                tables::MAX_ROWS
+            );
+        }
+        return with_output(&args.common, |out| {
+            let total = |theta: f64, w: f64, a: f64| train.inertia_torque(theta, w, a);
+            if args.wide {
+                let mut header = vec!["theta_deg".to_string()];
+                for n in &args.rpm_list {
+                    for a in &alphas {
+                        header.push(if alphas.len() == 1 {
+                            format!("total_nm_{n}rpm")
+                        } else {
+                            format!("total_nm_{n}rpm_{a}rad_s2")
+                        });
+                    }
+                }
+                writeln!(out, "{}", header.join(","))?;
+                let mut row = Vec::with_capacity(header.len());
+                for k in 0..rows {
+                    let deg = k as f64 * args.step_deg;
+                    row.clear();
+                    row.push(deg);
+                    for &w in &speeds {
+                        for &a in &alphas {
+                            row.push(total(deg.to_radians(), w, a));
+                        }
+                    }
+                    tables::write_row(out, &row)?;
+                }
+            } else {
+                writeln!(out, "theta_deg,rpm,alpha_rad_s2,total_nm")?;
+                for (n, &w) in args.rpm_list.iter().zip(&speeds) {
+                    for &a in &alphas {
+                        for k in 0..rows {
+                            let deg = k as f64 * args.step_deg;
+                            tables::write_row(out, &[deg, *n, a, total(deg.to_radians(), w, a)])?;
+                        }
+                    }
+                }
+            }
+            Ok(())
+        });
+    }
     with_output(&args.common, |out| {
         tables::write_torque(out, &train, omega, alpha, args.step_deg, rows)
     })

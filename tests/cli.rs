@@ -1189,3 +1189,71 @@ fn measured_profile_smoothing_reports_the_nose_change() {
         &["--resample"],
     );
 }
+
+#[test]
+fn torque_orders_and_maps() {
+    let o = vengine(&["torque", "--rpm", "6000", "--orders", "--max-order", "6"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = stdout(&o);
+    assert_eq!(
+        csv.lines().next().unwrap(),
+        "series,order,amplitude_nm,phase_deg"
+    );
+    let totals: Vec<(f64, f64)> = csv
+        .lines()
+        .filter(|l| l.starts_with("total,"))
+        .map(|l| {
+            let f: Vec<f64> = l.split(',').skip(1).map(|x| x.parse().unwrap()).collect();
+            (f[0], f[1])
+        })
+        .collect();
+    assert_eq!(totals.len(), 13, "orders 0, 0.5, … 6");
+    let second = totals.iter().find(|(o, _)| *o == 2.0).unwrap().1;
+    assert!(totals
+        .iter()
+        .filter(|(o, _)| *o == 1.0 || *o == 3.0)
+        .all(|(_, a)| *a < 1e-9 * second));
+    let o = vengine(&[
+        "torque",
+        "--map",
+        "--rpm-list",
+        "1000,2000",
+        "--alpha-list",
+        "0,100",
+        "--step-deg",
+        "10",
+    ]);
+    let csv = stdout(&o);
+    assert_eq!(
+        csv.lines().next().unwrap(),
+        "theta_deg,rpm,alpha_rad_s2,total_nm"
+    );
+    assert_eq!(csv.lines().count(), 1 + 2 * 2 * 72);
+    let o = vengine(&[
+        "torque",
+        "--map",
+        "--wide",
+        "--rpm-list",
+        "1000,2000",
+        "--step-deg",
+        "10",
+    ]);
+    let csv = stdout(&o);
+    assert_eq!(
+        csv.lines().next().unwrap(),
+        "theta_deg,total_nm_1000rpm,total_nm_2000rpm"
+    );
+    // inertia torque scales with ω² at α = 0: the 2000 rpm column is 4 × the 1000 rpm one
+    for l in csv.lines().skip(1) {
+        let f: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+        assert!((f[2] - 4.0 * f[1]).abs() < 1e-9 * f[2].abs().max(1.0));
+    }
+    rejected(
+        &vengine(&["torque", "--rpm", "1", "--map"]),
+        &["--rpm-list"],
+    );
+    rejected(
+        &vengine(&["torque", "--rpm", "1", "--map", "--rpm-list", "1000,-5"]),
+        &["--rpm"],
+    );
+}

@@ -38,6 +38,7 @@ mod flow;
 mod inertia;
 mod masses;
 mod mechanism;
+mod orders;
 mod profile;
 pub mod sies;
 mod thermo;
@@ -63,6 +64,7 @@ pub use mechanism::{
     compression_ratio_equivalence, compression_ratio_equivalence_from_rate, CrankGeometry,
     CylinderState, Mechanism,
 };
+pub use orders::{harmonic_orders, Order};
 pub use profile::{resample_periodic, smooth_periodic};
 pub use thermo::{
     isentropic_step, otto_cycle, GasModel, NasaMixture, NasaSpecies, OttoCycle, State, ARGON,
