@@ -49,6 +49,45 @@ enum Command {
     Cam(CamCommand),
     /// Every cylinder's intake and exhaust valve lift and flow area over the cycle (Ch. 5, 9.4).
     Valvetrain(ValvetrainArgs),
+    /// Free inertial forces and moments on the block, by order (inline engines).
+    Balance(BalanceArgs),
+}
+
+#[derive(Debug, Args)]
+struct BalanceArgs {
+    #[command(flatten)]
+    common: Common,
+    /// Engine speed (rev/min).
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = 6000.0,
+        allow_negative_numbers = true
+    )]
+    rpm: f64,
+    /// Counterweight: the fraction of each cylinder's reciprocating mass the crank balances
+    /// (the rod's rotating share is always balanced).
+    #[arg(
+        long,
+        value_name = "F",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
+    counterweight: f64,
+    /// Cylinder pitch along the crankshaft (m); default 1.2 bores.
+    #[arg(long, value_name = "P", allow_negative_numbers = true)]
+    pitch_m: Option<f64>,
+    /// Highest order listed.
+    #[arg(
+        long,
+        value_name = "K",
+        default_value_t = 8.0,
+        allow_negative_numbers = true
+    )]
+    max_order: f64,
+    /// The forces and moments over one revolution instead of their orders.
+    #[arg(long)]
+    time_series: bool,
 }
 
 #[derive(Debug, Args)]
@@ -691,6 +730,7 @@ fn run() -> anyhow::Result<ExitCode> {
         Command::Cam(CamCommand::Build(args)) => cam_build(args),
         Command::Cam(CamCommand::Solve(args)) => cam_solve(args),
         Command::Valvetrain(args) => valvetrain(args),
+        Command::Balance(args) => balance(args),
     }
 }
 
@@ -1880,4 +1920,83 @@ fn valvetrain(args: ValvetrainArgs) -> anyhow::Result<ExitCode> {
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+fn balance(args: BalanceArgs) -> anyhow::Result<ExitCode> {
+    use std::f64::consts::PI;
+    let omega = check_rpm(args.rpm)?;
+    if !(args.counterweight.is_finite() && (0.0..=2.0).contains(&args.counterweight)) {
+        bail!(
+            "--counterweight {}: must be a fraction in [0, 2]",
+            args.counterweight
+        );
+    }
+    if !(args.max_order.is_finite() && args.max_order >= 0.0) {
+        bail!("--max-order {}: must be a finite order ≥ 0", args.max_order);
+    }
+    let file = load_engine(&args.common)?;
+    let train = file.cranktrain("balance")?;
+    let pitch = args
+        .pitch_m
+        .unwrap_or(vengine::urdf::CYLINDER_PITCH_BORES * file.crank.bore);
+    if !(pitch.is_finite() && pitch > 0.0 && pitch <= 10.0) {
+        bail!("--pitch-m {pitch}: must be in (0, 10] m");
+    }
+    let n = 1440;
+    let series: Vec<vengine::analytic::ShakingForces> = (0..n)
+        .map(|k| {
+            train.shaking(
+                2.0 * PI * k as f64 / n as f64,
+                omega,
+                0.0,
+                args.counterweight,
+                pitch,
+            )
+        })
+        .collect();
+    with_output(&args.common, |out| {
+        if args.time_series {
+            writeln!(out, "theta_deg,force_x_n,force_y_n,moment_x_nm,moment_y_nm")?;
+            for (k, s) in series.iter().enumerate().step_by(4) {
+                tables::write_row(
+                    out,
+                    &[
+                        k as f64 * 360.0 / n as f64,
+                        s.force_x,
+                        s.force_y,
+                        s.moment_x,
+                        s.moment_y,
+                    ],
+                )?;
+            }
+            return Ok(());
+        }
+        let take = |f: fn(&vengine::analytic::ShakingForces) -> f64| {
+            vengine::analytic::harmonic_orders(
+                &series.iter().map(f).collect::<Vec<_>>(),
+                1,
+                args.max_order,
+            )
+        };
+        let (fx, fy, mx, my) = (
+            take(|s| s.force_x),
+            take(|s| s.force_y),
+            take(|s| s.moment_x),
+            take(|s| s.moment_y),
+        );
+        writeln!(out, "order,force_x_n,force_y_n,moment_x_nm,moment_y_nm")?;
+        for i in 1..fx.len() {
+            tables::write_row(
+                out,
+                &[
+                    fx[i].order,
+                    fx[i].amplitude,
+                    fy[i].amplitude,
+                    mx[i].amplitude,
+                    my[i].amplitude,
+                ],
+            )?;
+        }
+        Ok(())
+    })
 }

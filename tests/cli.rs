@@ -1257,3 +1257,59 @@ fn torque_orders_and_maps() {
         &["--rpm"],
     );
 }
+
+#[test]
+fn balance_of_the_example_engines() {
+    let amp = |engine: &str, args: &[&str]| {
+        let mut a = vec!["balance", "--engine", engine];
+        a.extend_from_slice(args);
+        let o = vengine(&a);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let csv = stdout(&o);
+        if !args.contains(&"--time-series") {
+            assert_eq!(
+                csv.lines().next().unwrap(),
+                "order,force_x_n,force_y_n,moment_x_nm,moment_y_nm"
+            );
+        }
+        csv
+    };
+    let four = amp("examples/engines/appendix-a.toml", &[]);
+    let fy = column(&four, "force_y_n");
+    assert!(
+        fy[0] < 1e-9 * fy[1],
+        "inline four: primary balanced, secondary not"
+    );
+    let three = amp("examples/engines/inline-3.toml", &[]);
+    let (f3, m3) = (column(&three, "force_y_n"), column(&three, "moment_x_nm"));
+    assert!(
+        f3[0] < 1e-9 * m3[0] && m3[0] > 100.0,
+        "inline three: a primary rocking moment"
+    );
+    let six = amp("examples/engines/inline-6.toml", &[]);
+    for c in ["force_x_n", "force_y_n", "moment_x_nm", "moment_y_nm"] {
+        assert!(
+            column(&six, c)[..4].iter().all(|v| *v < 1e-6),
+            "inline six {c}"
+        );
+    }
+    let single = amp(
+        "examples/engines/table-4-1.toml",
+        &["--counterweight", "0.5"],
+    );
+    let (x, y) = (
+        column(&single, "force_x_n")[0],
+        column(&single, "force_y_n")[0],
+    );
+    assert!(
+        (x / y - 1.0).abs() < 0.05,
+        "half counterweight: primary shared between x ({x}) and y ({y})"
+    );
+    let ts = amp("examples/engines/appendix-a.toml", &["--time-series"]);
+    assert!(ts.starts_with("theta_deg,force_x_n,force_y_n,moment_x_nm,moment_y_nm"));
+    rejected(
+        &vengine(&["balance", "--counterweight", "nan"]),
+        &["--counterweight"],
+    );
+    rejected(&vengine(&["balance", "--pitch-m", "0"]), &["--pitch-m"]);
+}

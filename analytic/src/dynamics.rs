@@ -298,3 +298,76 @@ impl Cranktrain {
             .collect())
     }
 }
+
+/// The free inertial force and moments the moving parts put on the engine block.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ShakingForces {
+    /// Force across the cylinders, x (N).
+    pub force_x: f64,
+    /// Force along the cylinders, y (N).
+    pub force_y: f64,
+    /// Moment about the x axis (N·m), about the middle of the cylinder bank.
+    pub moment_x: f64,
+    /// Moment about the y axis (N·m).
+    pub moment_y: f64,
+}
+
+impl Cranktrain {
+    /// The free forces and moments on the block at (θ, ω, α): F = −Σ (m_p·a_p + m_r·a_G +
+    /// m_cw·a_cw) over the cylinders, and M = Σ r_i × F_i with cylinder i at
+    /// z_i = (i − (n+1)/2)·`pitch` (m) along the crankshaft.
+    ///
+    /// The crank's counterweight for each throw is a point mass at radius K opposite the pin,
+    /// m_cw = m_r·(1 − L_c/L) + `counterweight`·m_rec with m_rec = m_p + m_r·L_c/L: it always
+    /// balances the rod's rotating share, and balances the fraction `counterweight` of the
+    /// reciprocating mass (0: none, 0.5: the classic single-cylinder half). The crank throws are
+    /// otherwise balanced on their own.
+    ///
+    /// ```
+    /// use vengine_analytic::*;
+    /// let g = CrankGeometry { crank_radius: 0.05, rod_length: 0.2, crank_offset: 0.0,
+    ///     pin_offset: 0.0, bore: 0.08, compression_ratio: 10.0, rod_cg_from_big_end: 0.05 };
+    /// let e = Engine::from_firing_order(Mechanism::new(g).unwrap(), Strokes::Four, &[1]).unwrap();
+    /// let t = Cranktrain::new(e, MassProperties { piston_mass: 1.0, rod_mass: 1.0,
+    ///     rod_inertia: 0.003, crankshaft_inertia: 0.1 }).unwrap();
+    /// // at TDC, 100 rad/s, no counterweight: only the reciprocating mass m_p + m_r·L_c/L = 1.25 kg
+    /// // shakes, F_y = −1.25·a_pin = 1.25·K·ω²·(1 + K/L) = 1.25·0.05·1e4·1.25 = 781.25 N
+    /// let f = t.shaking(0.0, 100.0, 0.0, 0.0, 0.1);
+    /// assert!((f.force_y - 781.25).abs() < 1e-9 && f.force_x.abs() < 1e-9);
+    /// ```
+    pub fn shaking(
+        &self,
+        engine_angle: f64,
+        omega: f64,
+        alpha: f64,
+        counterweight: f64,
+        pitch: f64,
+    ) -> ShakingForces {
+        let m = self.cylinder.masses();
+        let g = self.engine.mechanism().geometry();
+        let lambda = g.rod_cg_from_big_end / g.rod_length;
+        let reciprocating = m.piston_mass + m.rod_mass * lambda;
+        let cw = m.rod_mass * (1.0 - lambda) + counterweight * reciprocating;
+        let k = g.crank_radius;
+        let n = self.engine.cylinder_count();
+        let mut out = ShakingForces::default();
+        for i in 0..n {
+            let s = self.engine.evaluate_cylinder(i, engine_angle, omega, alpha);
+            let (sn, cs) = s.crank_angle.sin_cos();
+            // counterweight at −K·(sin ψ, cos ψ): its acceleration is minus the crank pin's
+            let (pin_ax, pin_ay) = (
+                k * (alpha * cs - omega * omega * sn),
+                k * (-alpha * sn - omega * omega * cs),
+            );
+            let fx = -(m.rod_mass * s.rod_cg_ax - cw * pin_ax);
+            let fy = -(m.piston_mass * s.pin_acceleration + m.rod_mass * s.rod_cg_ay - cw * pin_ay);
+            let z = (i as f64 - 0.5 * (n as f64 - 1.0)) * pitch;
+            out.force_x += fx;
+            out.force_y += fy;
+            // r × F with r = z·ẑ: M = (−z·F_y, z·F_x, 0)
+            out.moment_x -= z * fy;
+            out.moment_y += z * fx;
+        }
+        out
+    }
+}

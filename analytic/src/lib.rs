@@ -47,7 +47,7 @@ mod valves;
 mod valvetrain;
 
 pub use cam::{sine_step, CamLobe};
-pub use dynamics::{Cranktrain, CylinderDynamics, CylinderLoads, ReducedInertia};
+pub use dynamics::{Cranktrain, CylinderDynamics, CylinderLoads, ReducedInertia, ShakingForces};
 pub use engine::{
     cycle_angle, firing_interval, phases_from_firing_order, CycleTable, Engine, Strokes,
 };
