@@ -2,7 +2,7 @@
 //! geometry on a hand-written file, and every rejection path.
 
 use vengine_analytic::{CrankGeometry, Cranktrain, Engine, MassProperties, Mechanism, Strokes};
-use vengine_multibody::na::{Matrix3, Vector3};
+use vengine_multibody::na::Vector3;
 use vengine_urdf::*;
 
 fn appendix_a() -> Cranktrain {
@@ -111,7 +111,6 @@ fn inertial_rpy_rotates_the_tensor() {
     );
     assert!((about_z - 3.5).abs() < 1e-12);
     assert!((model.center_of_mass(bar) - Vector3::new(0.1, 0.0, 0.0)).norm() < 1e-15);
-    let _ = Matrix3::<f64>::identity();
 }
 
 #[test]
