@@ -217,3 +217,112 @@ pub fn read_cam_profile(path: &Path) -> Result<Vec<(f64, f64)>, String> {
         .map(|(_, a, r)| (a.to_radians(), r * 1e-3))
         .collect())
 }
+
+/// A follower lift curve over the 720° cycle: crank angles (deg, evenly stepped from 0), lifts
+/// (m) and effective radii (m).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LiftFile {
+    /// Crank angles (deg).
+    pub crank_deg: Vec<f64>,
+    /// Lifts (m).
+    pub lift: Vec<f64>,
+    /// Effective radii (m).
+    pub radius: Vec<f64>,
+}
+
+/// Reads a lift file: the thesis' contact-solver output (tab-delimited, no header: crank angle in
+/// degrees, lift in mm, effective radius in mm) or `vengine cam solve`'s CSV (`crank_deg, lift_m,
+/// …, effective_radius_m`). Angles must start at 0 and step evenly to cover 720°.
+pub fn read_lift_file(path: &Path) -> Result<LiftFile, String> {
+    let shown = path.display();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("{shown}: cannot read the lift file: {e}"))?;
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
+        .peekable();
+    let first = lines
+        .peek()
+        .map(|(_, l)| l.to_string())
+        .ok_or_else(|| format!("{shown}: the file is empty"))?;
+    let csv = first.chars().any(|c| c.is_alphabetic());
+    let (columns, scale) = if csv {
+        let names: Vec<String> = first.split(',').map(|s| s.trim().to_string()).collect();
+        let find = |n: &str| {
+            names
+                .iter()
+                .position(|x| x == n)
+                .ok_or_else(|| format!("{shown}: line 1: no {n} column"))
+        };
+        let cols = (
+            find("crank_deg")?,
+            find("lift_m")?,
+            find("effective_radius_m")?,
+        );
+        lines.next();
+        ((cols.0, cols.1, cols.2, names.len()), 1.0)
+    } else {
+        ((0, 1, 2, 3), 1e-3)
+    };
+    let mut out = LiftFile {
+        crank_deg: Vec::new(),
+        lift: Vec::new(),
+        radius: Vec::new(),
+    };
+    for (index, line) in lines {
+        let fields: Vec<&str> = line
+            .split([',', '\t', ' '])
+            .filter(|s| !s.is_empty())
+            .collect();
+        if fields.len() != columns.3 {
+            return Err(format!(
+                "{shown}: line {}: {} columns, expected {}",
+                index + 1,
+                fields.len(),
+                columns.3
+            ));
+        }
+        let num = |i: usize| {
+            fields[i]
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| {
+                    format!(
+                        "{shown}: line {}: {:?} is not a finite number",
+                        index + 1,
+                        fields[i]
+                    )
+                })
+        };
+        out.crank_deg.push(num(columns.0)?);
+        out.lift.push(num(columns.1)? * scale);
+        out.radius.push(num(columns.2)? * scale);
+    }
+    let n = out.crank_deg.len();
+    if n < 8 {
+        return Err(format!("{shown}: {n} points do not describe a lift curve"));
+    }
+    let step = out.crank_deg[1] - out.crank_deg[0];
+    if out.crank_deg[0] != 0.0
+        || step <= 0.0
+        || out
+            .crank_deg
+            .windows(2)
+            .any(|w| ((w[1] - w[0]) - step).abs() > 1e-6)
+    {
+        return Err(format!(
+            "{shown}: the crank angles must start at 0 and step evenly"
+        ));
+    }
+    if ((n as f64) * step - 720.0).abs() > 1e-6 {
+        return Err(format!(
+            "{shown}: {n} points of {step}° do not cover the 720° cycle"
+        ));
+    }
+    if out.lift.iter().any(|l| *l < 0.0) {
+        return Err(format!("{shown}: a lift is negative"));
+    }
+    Ok(out)
+}

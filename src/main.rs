@@ -113,6 +113,54 @@ enum CamCommand {
     Build(CamBuildArgs),
     /// A profile's flat-follower lift and effective radius over one cycle (parry contact).
     Solve(CamSolveArgs),
+    /// Time an intake and an exhaust lift curve and export them together (Ch. 5.3).
+    Time(CamTimeArgs),
+}
+
+#[derive(Debug, Args)]
+struct CamTimeArgs {
+    /// Intake lift file (the thesis' solver output or `cam solve` CSV).
+    #[arg(long, value_name = "FILE")]
+    intake: PathBuf,
+    /// Exhaust lift file.
+    #[arg(long, value_name = "FILE")]
+    exhaust: PathBuf,
+    /// Shift the intake curve by this many crank degrees.
+    #[arg(
+        long,
+        value_name = "DEG",
+        allow_negative_numbers = true,
+        conflicts_with = "ivo_deg"
+    )]
+    intake_shift_deg: Option<f64>,
+    /// Or: shift it so the intake opens (at the check lift) at this crank angle.
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
+    ivo_deg: Option<f64>,
+    /// Shift the exhaust curve by this many crank degrees.
+    #[arg(
+        long,
+        value_name = "DEG",
+        allow_negative_numbers = true,
+        conflicts_with = "evo_deg"
+    )]
+    exhaust_shift_deg: Option<f64>,
+    /// Or: shift it so the exhaust opens (at the check lift) at this crank angle.
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
+    evo_deg: Option<f64>,
+    /// Lift at which opening and closing are read (m); 0 reads them where the lift leaves zero (1 nm).
+    #[arg(
+        long,
+        value_name = "L",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
+    check_lift_m: f64,
+    /// Output format: CSV, or the thesis' five tab-delimited columns in mm.
+    #[arg(long, value_enum, default_value = "csv")]
+    format: ProfileFormat,
+    /// Write to FILE instead of stdout.
+    #[arg(long, short = 'o', value_name = "FILE")]
+    output: Option<PathBuf>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -729,6 +777,7 @@ fn run() -> anyhow::Result<ExitCode> {
         Command::ValveArea(args) => valve_area(args),
         Command::Cam(CamCommand::Build(args)) => cam_build(args),
         Command::Cam(CamCommand::Solve(args)) => cam_solve(args),
+        Command::Cam(CamCommand::Time(args)) => cam_time(args),
         Command::Valvetrain(args) => valvetrain(args),
         Command::Balance(args) => balance(args),
     }
@@ -1999,4 +2048,122 @@ fn balance(args: BalanceArgs) -> anyhow::Result<ExitCode> {
         }
         Ok(())
     })
+}
+
+/// (opening, closing) crank angles (deg) where `lift` rises above / falls to `check` (periodic).
+/// Lifts within 1 nm of zero count as closed: a solved profile carries round-off (~1e-18 m) on
+/// the base circle.
+fn events(lift: &[f64], step: f64, check: f64) -> Option<(f64, f64)> {
+    let n = lift.len();
+    let check = check.max(1e-9);
+    let (mut open, mut close) = (None, None);
+    for k in 0..n {
+        let (a, b) = (lift[k] > check, lift[(k + 1) % n] > check);
+        if !a && b {
+            open = Some(((k + 1) % n) as f64 * step);
+        }
+        if a && !b {
+            close = Some(((k + 1) % n) as f64 * step);
+        }
+    }
+    open.zip(close)
+}
+
+fn cam_time(args: CamTimeArgs) -> anyhow::Result<ExitCode> {
+    let intake = vengine::logs::read_lift_file(&args.intake).map_err(|e| anyhow!(e))?;
+    let exhaust = vengine::logs::read_lift_file(&args.exhaust).map_err(|e| anyhow!(e))?;
+    if intake.crank_deg.len() != exhaust.crank_deg.len() {
+        bail!("the intake and exhaust files must have the same crank-angle steps");
+    }
+    if !(args.check_lift_m.is_finite() && args.check_lift_m >= 0.0) {
+        bail!(
+            "--check-lift-m {}: must be a finite lift ≥ 0",
+            args.check_lift_m
+        );
+    }
+    let n = intake.crank_deg.len();
+    let step = intake.crank_deg[1];
+    // periodic shift by linear interpolation
+    let shifted = |v: &[f64], shift: f64| -> Vec<f64> {
+        (0..n)
+            .map(|k| {
+                let x = (k as f64 - shift / step).rem_euclid(n as f64);
+                let i = x.floor() as usize % n;
+                let t = x - x.floor();
+                v[i] + t * (v[(i + 1) % n] - v[i])
+            })
+            .collect()
+    };
+    let shift_for = |file: &vengine::logs::LiftFile,
+                     shift: Option<f64>,
+                     target: Option<f64>,
+                     flag: &str|
+     -> anyhow::Result<f64> {
+        match (shift, target) {
+            (Some(s), _) if s.is_finite() => Ok(s),
+            (Some(s), _) => bail!("{flag} {s}: must be finite"),
+            (None, Some(a)) if a.is_finite() => {
+                let (open, _) = events(&file.lift, step, args.check_lift_m).ok_or_else(|| {
+                    anyhow!(
+                        "{flag}: the lift never exceeds the check lift {} m",
+                        args.check_lift_m
+                    )
+                })?;
+                Ok(a - open)
+            }
+            (None, Some(a)) => bail!("{flag} {a}: must be finite"),
+            (None, None) => Ok(0.0),
+        }
+    };
+    let si = shift_for(&intake, args.intake_shift_deg, args.ivo_deg, "--ivo-deg")?;
+    let se = shift_for(&exhaust, args.exhaust_shift_deg, args.evo_deg, "--evo-deg")?;
+    let (il, ir) = (shifted(&intake.lift, si), shifted(&intake.radius, si));
+    let (el, er) = (shifted(&exhaust.lift, se), shifted(&exhaust.radius, se));
+    with_output(&output_of(&args.output), |out| {
+        if args.format == ProfileFormat::Csv {
+            writeln!(
+                out,
+                "crank_deg,intake_lift_m,exhaust_lift_m,intake_radius_m,exhaust_radius_m"
+            )?;
+        }
+        for k in 0..n {
+            let deg = k as f64 * step;
+            match args.format {
+                ProfileFormat::Csv => tables::write_row(out, &[deg, il[k], el[k], ir[k], er[k]])?,
+                ProfileFormat::Thesis => writeln!(
+                    out,
+                    "{deg}\t{:.6}\t{:.6}\t{:.6}\t{:.6}",
+                    il[k] * 1e3,
+                    el[k] * 1e3,
+                    ir[k] * 1e3,
+                    er[k] * 1e3
+                )?,
+            }
+        }
+        Ok(())
+    })?;
+    let (i, e) = (
+        events(&il, step, args.check_lift_m),
+        events(&el, step, args.check_lift_m),
+    );
+    let fmt = |t: Option<(f64, f64)>, a: &str, b: &str| match t {
+        Some((o, c)) => format!("{a} {o:.1}°, {b} {c:.1}°"),
+        None => format!("{a}/{b}: never above the check lift"),
+    };
+    let lap = match (i, e) {
+        (Some(i), Some(e)) => vengine::analytic::overlap(
+            (i.0.to_radians(), i.1.to_radians()),
+            (e.0.to_radians(), e.1.to_radians()),
+            4.0 * std::f64::consts::PI,
+        )
+        .to_degrees(),
+        _ => 0.0,
+    };
+    eprintln!(
+        "vengine cam time: at {} m: {}; {}; overlap {lap:.1}° (intake shifted {si:.2}°, exhaust {se:.2}°)",
+        args.check_lift_m,
+        fmt(i, "IVO", "IVC"),
+        fmt(e, "EVO", "EVC")
+    );
+    Ok(ExitCode::SUCCESS)
 }

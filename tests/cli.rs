@@ -1313,3 +1313,131 @@ fn balance_of_the_example_engines() {
     );
     rejected(&vengine(&["balance", "--pitch-m", "0"]), &["--pitch-m"]);
 }
+
+#[test]
+fn cam_time_places_the_events_and_reports_the_overlap() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-cam-time");
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv_lift = dir.join("lobe.csv");
+    let thesis_lift = dir.join("lobe.txt");
+    for (path, format) in [(&csv_lift, "csv"), (&thesis_lift, "thesis")] {
+        let o = vengine(&[
+            "cam",
+            "solve",
+            "--profile",
+            "examples/cams/designed-lobe.txt",
+            "--format",
+            format,
+            "-o",
+            path.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    // the solved lobe: nose at crank 0, open for 288° (see cam_build_and_solve), so it opens
+    // at 576° and closes at 144°; both file formats are read alike
+    let o = vengine(&[
+        "cam",
+        "time",
+        "--intake",
+        csv_lift.to_str().unwrap(),
+        "--exhaust",
+        thesis_lift.to_str().unwrap(),
+        "--ivo-deg",
+        "340",
+        "--evo-deg",
+        "130",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = stdout(&o);
+    assert_eq!(
+        csv.lines().next().unwrap(),
+        "crank_deg,intake_lift_m,exhaust_lift_m,intake_radius_m,exhaust_radius_m"
+    );
+    let intake = column(&csv, "intake_lift_m");
+    let exhaust = column(&csv, "exhaust_lift_m");
+    assert_eq!(intake.len(), 720);
+    let open = intake.iter().position(|l| *l > 1e-9).unwrap();
+    // the first open sample of the shifted intake is at the IVO asked for
+    assert!(
+        intake[339] <= 1e-9 && open == 340,
+        "intake opens at {open}°"
+    );
+    // the lobe is symmetric: its nose (8.5 mm) sits mid-event, half the open samples after
+    // the opening, and the exhaust's sits as far after its own opening
+    let open_samples: Vec<usize> = (0..720).filter(|k| intake[*k] > 1e-9).collect();
+    let half = open_samples.len() / 2;
+    assert!((open_samples.len() as i64 - 288).abs() <= 2);
+    assert!((intake[340 + half] - 0.0085).abs() < 1e-6);
+    assert!((exhaust[130 + half] - 0.0085).abs() < 1e-6);
+    assert!(exhaust[129] <= 1e-9 && exhaust[130] > 1e-9);
+    let err = stderr(&o);
+    assert!(
+        err.contains("IVO 340.0°") && err.contains("EVO 130.0°"),
+        "{err}"
+    );
+    // the exhaust closes about 288° after it opened (418°), some 78° after the intake opened
+    let lap: f64 = err
+        .split("overlap ")
+        .nth(1)
+        .unwrap()
+        .split('°')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!((lap - 78.0).abs() <= 2.0, "overlap {lap}°");
+
+    // a plain shift moves the curve by whole samples exactly
+    let o = vengine(&[
+        "cam",
+        "time",
+        "--intake",
+        csv_lift.to_str().unwrap(),
+        "--exhaust",
+        csv_lift.to_str().unwrap(),
+        "--intake-shift-deg",
+        "10",
+    ]);
+    let moved = column(&stdout(&o), "intake_lift_m");
+    let fixed = column(&stdout(&o), "exhaust_lift_m");
+    for k in 0..720 {
+        assert!((moved[(k + 10) % 720] - fixed[k]).abs() < 1e-12);
+    }
+
+    // rejections
+    let short = dir.join("short.txt");
+    std::fs::write(&short, "0\t1\t17\n90\t1\t17\n180\t1\t17\n").unwrap();
+    let o = vengine(&[
+        "cam",
+        "time",
+        "--intake",
+        short.to_str().unwrap(),
+        "--exhaust",
+        thesis_lift.to_str().unwrap(),
+    ]);
+    rejected(&o, &["short.txt", "points"]);
+    let o = vengine(&[
+        "cam",
+        "time",
+        "--intake",
+        csv_lift.to_str().unwrap(),
+        "--exhaust",
+        csv_lift.to_str().unwrap(),
+        "--check-lift-m",
+        "-1",
+    ]);
+    rejected(&o, &["--check-lift-m"]);
+    let o = vengine(&[
+        "cam",
+        "time",
+        "--intake",
+        csv_lift.to_str().unwrap(),
+        "--exhaust",
+        csv_lift.to_str().unwrap(),
+        "--ivo-deg",
+        "10",
+        "--check-lift-m",
+        "1",
+    ]);
+    rejected(&o, &["--ivo-deg", "never exceeds"]);
+}
