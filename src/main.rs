@@ -164,6 +164,14 @@ struct CamTimeArgs {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum Follower {
+    /// A flat-faced follower (bucket tappet): touches the lobe's convex hull.
+    Flat,
+    /// An in-line roller of `--roller-radius-m`: rides concave flanks it fits into.
+    Roller,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 enum ProfileFormat {
     /// CSV with a header row.
     Csv,
@@ -228,6 +236,18 @@ struct CamSolveArgs {
     /// Cam rotation seen from the follower's side.
     #[arg(long, value_enum, default_value = "ccw")]
     direction: Direction,
+    /// Follower: a flat face (the thesis) or an in-line roller.
+    #[arg(long, value_enum, default_value = "flat")]
+    follower: Follower,
+    /// Roller radius (m), with `--follower roller`.
+    #[arg(long, value_name = "R", allow_negative_numbers = true)]
+    roller_radius_m: Option<f64>,
+    /// Valve-spring preload (N) at zero lift: adds `spring_force_n, cam_torque_nm` columns.
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
+    spring_preload_n: Option<f64>,
+    /// Valve-spring rate (N/m) at the follower: adds the torque columns too.
+    #[arg(long, value_name = "K", allow_negative_numbers = true)]
+    spring_rate_n_m: Option<f64>,
     /// Crank-angle step (degrees) over 0–720.
     #[arg(
         long,
@@ -1874,21 +1894,61 @@ fn cam_solve(args: CamSolveArgs) -> anyhow::Result<ExitCode> {
     }
     let rows = tables::row_count(720.0, args.step_deg).map_err(|r| anyhow!(r))?;
     let base = profile.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
-    let solver = vengine::multibody::cam::FlatFollowerSolver::new(
-        &profile,
-        base,
-        args.direction == Direction::Ccw,
-    )
-    .map_err(|e| anyhow!("{}: {e}", args.profile.display()))?;
+    let ccw = args.direction == Direction::Ccw;
+    let shown = args.profile.display();
     // cam angle = crank angle / 2 (Eq. 5.8)
     let step = args.step_deg.to_radians();
-    let contacts: Vec<_> = (0..rows)
-        .map(|i| solver.contact(0.5 * i as f64 * step))
-        .collect();
+    let cam_angles = (0..rows).map(|i| 0.5 * i as f64 * step);
+    let contacts: Vec<_> = match (args.follower, args.roller_radius_m) {
+        (Follower::Flat, None) => {
+            let solver = vengine::multibody::cam::FlatFollowerSolver::new(&profile, base, ccw)
+                .map_err(|e| anyhow!("{shown}: {e}"))?;
+            cam_angles.map(|a| solver.contact(a)).collect()
+        }
+        (Follower::Flat, Some(_)) => bail!("--roller-radius-m needs --follower roller"),
+        (Follower::Roller, None) => bail!("--follower roller needs --roller-radius-m"),
+        (Follower::Roller, Some(r)) => {
+            if !(r.is_finite() && r > 0.0) {
+                bail!("--roller-radius-m {r}: must be a positive radius");
+            }
+            let solver = vengine::multibody::cam::RollerFollowerSolver::new(&profile, r, base, ccw)
+                .map_err(|e| anyhow!("{shown}: {e}"))?;
+            cam_angles.map(|a| solver.contact(a)).collect()
+        }
+    };
+    if contacts
+        .iter()
+        .any(|c| !(c.lift.is_finite() && c.effective_radius.is_finite()))
+    {
+        bail!("{shown}: the follower found no contact at some cam angle (the profile must surround the cam centre)");
+    }
     let lift = |i: usize| (contacts[i % rows].lift - args.clearance_m).max(0.0);
+    let spring = match (args.spring_preload_n, args.spring_rate_n_m) {
+        (None, None) => None,
+        (p, k) => {
+            let (p, k) = (p.unwrap_or(0.0), k.unwrap_or(0.0));
+            if !(p.is_finite() && p >= 0.0) {
+                bail!("--spring-preload-n {p}: must be a finite force ≥ 0");
+            }
+            if !(k.is_finite() && k >= 0.0) {
+                bail!("--spring-rate-n-m {k}: must be a finite rate ≥ 0");
+            }
+            Some((p, k))
+        }
+    };
+    if spring.is_some() && args.format == ProfileFormat::Thesis {
+        bail!("the spring torque columns need --format csv");
+    }
+    // the follower's torque on the camshaft in its sense of rotation: s_r·(−R_eff·F)
+    // (Eq. 5.9), F = preload + rate·lift while the valve is off its seat, 0 on it
+    let sense = if ccw { 1.0 } else { -1.0 };
     with_output(&output_of(&args.output), |out| {
         if args.format == ProfileFormat::Csv {
-            writeln!(out, "crank_deg,lift_m,velocity_m_rad,effective_radius_m")?;
+            write!(out, "crank_deg,lift_m,velocity_m_rad,effective_radius_m")?;
+            if spring.is_some() {
+                write!(out, ",spring_force_n,cam_torque_nm")?;
+            }
+            writeln!(out)?;
         }
         for (i, c) in contacts.iter().enumerate() {
             let crank = i as f64 * args.step_deg;
@@ -1896,7 +1956,23 @@ fn cam_solve(args: CamSolveArgs) -> anyhow::Result<ExitCode> {
                 ProfileFormat::Csv => {
                     // d(lift)/d(crank angle), central difference over the periodic cycle
                     let velocity = (lift(i + 1) - lift(i + rows - 1)) / (2.0 * step);
-                    tables::write_row(out, &[crank, lift(i), velocity, c.effective_radius])?
+                    match spring {
+                        None => {
+                            tables::write_row(out, &[crank, lift(i), velocity, c.effective_radius])?
+                        }
+                        Some((preload, rate)) => {
+                            let force = if lift(i) > 0.0 {
+                                preload + rate * lift(i)
+                            } else {
+                                0.0
+                            };
+                            let torque = -sense * c.effective_radius * force;
+                            tables::write_row(
+                                out,
+                                &[crank, lift(i), velocity, c.effective_radius, force, torque],
+                            )?
+                        }
+                    }
                 }
                 ProfileFormat::Thesis => writeln!(
                     out,

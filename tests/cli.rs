@@ -1441,3 +1441,110 @@ fn cam_time_places_the_events_and_reports_the_overlap() {
     ]);
     rejected(&o, &["--ivo-deg", "never exceeds"]);
 }
+
+#[test]
+fn roller_follower_and_spring_torque() {
+    let solve = |extra: &[&str]| {
+        let mut args = vec![
+            "cam",
+            "solve",
+            "--profile",
+            "examples/cams/designed-lobe.txt",
+            "--step-deg",
+            "0.25",
+        ];
+        args.extend_from_slice(extra);
+        let o = vengine(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        stdout(&o)
+    };
+    let flat = solve(&[]);
+    let roller = solve(&["--follower", "roller", "--roller-radius-m", "0.012"]);
+    let (hf, hr) = (column(&flat, "lift_m"), column(&roller, "lift_m"));
+    // both reach the nose and rest on the base circle; they differ on the flanks
+    assert!((hr[0] - 0.0085).abs() < 1e-6 && (hf[0] - 0.0085).abs() < 1e-9);
+    assert!(hr[1440] < 1e-9);
+    assert!(hf.iter().zip(&hr).any(|(f, r)| (f - r).abs() > 1e-4));
+    // virtual work: d(lift)/d(crank) = R_eff/2 (cam at half speed), for either follower:
+    // the lift's fall equals the integrated effective radius. On the profile resampled to 0.1°
+    // of cam, R_eff is a sawtooth within r·h/2 of the smooth one (r ≤ 40 mm, nose + roller),
+    // whose trapezoid sum at 0.125° steps, out of phase with the vertices, stays small:
+    // within 5 µm (0.06% of the lift) with the trapezoid rule's own error.
+    let fine = ["--resample", "3600"];
+    for extra in [
+        vec![],
+        vec!["--follower", "roller", "--roller-radius-m", "0.012"],
+    ] {
+        let csv = solve(&[&fine[..], &extra[..]].concat());
+        let h = column(&csv, "lift_m");
+        let r = column(&csv, "effective_radius_m");
+        let v = column(&csv, "velocity_m_rad");
+        let dcrank = 0.25f64.to_radians();
+        let mut integral = 0.0;
+        // from the nose (crank 0) down the closing flank to the base circle (closes at 144°)
+        for k in 1..=600 {
+            integral += 0.25 * (r[k - 1] + r[k]) * dcrank;
+            assert!(
+                (h[k] - h[0] - integral).abs() < 5e-6,
+                "{extra:?} row {k}: lift {} vs ∫R_eff/2 {integral}",
+                h[k] - h[0]
+            );
+            // pointwise too, within the sawtooth and the difference quotient's error
+            assert!((v[k] - 0.5 * r[k]).abs() < 5e-5, "{extra:?} row {k}");
+        }
+    }
+    // the spring's torque over the opening flank takes exactly the spring's work,
+    // P·h + k·h²/2, out of the camshaft: ∫ T dφ_cam from opening to the nose
+    let (preload, rate) = (250.0, 30000.0);
+    for extra in [
+        vec![],
+        vec!["--follower", "roller", "--roller-radius-m", "0.012"],
+    ] {
+        let mut args = extra.clone();
+        args.extend(["--spring-preload-n", "250", "--spring-rate-n-m", "30000"]);
+        let csv = solve(&args);
+        assert!(csv.starts_with(
+            "crank_deg,lift_m,velocity_m_rad,effective_radius_m,spring_force_n,cam_torque_nm\n"
+        ));
+        let torque = column(&csv, "cam_torque_nm");
+        let lift = column(&csv, "lift_m");
+        let dcam = (0.25f64 / 2.0).to_radians();
+        // the opening flank: rows from where the lift leaves zero up to the nose (row 2880 = 720°)
+        let open = (1440..2880).find(|k| lift[*k] > 0.0).unwrap();
+        let work: f64 = (open - 1..2880)
+            .map(|k| 0.5 * (torque[k] + torque[(k + 1) % 2880]) * dcam)
+            .sum();
+        let h = 0.0085;
+        let expected = -(preload * h + 0.5 * rate * h * h);
+        assert!(
+            (work / expected - 1.0).abs() < 2e-3,
+            "{extra:?}: ∫T dφ {work} vs {expected}"
+        );
+        // and the whole cycle gives it back
+        let cycle: f64 = torque.iter().sum::<f64>() * dcam;
+        assert!(cycle.abs() < 1e-3 * expected.abs(), "{cycle}");
+    }
+    for (args, needle) in [
+        (vec!["--follower", "roller"], "--roller-radius-m"),
+        (vec!["--roller-radius-m", "0.01"], "--follower roller"),
+        (
+            vec!["--follower", "roller", "--roller-radius-m", "-0.01"],
+            "--roller-radius-m -0.01",
+        ),
+        (vec!["--spring-preload-n", "-5"], "--spring-preload-n -5"),
+        (vec!["--spring-rate-n-m", "nan"], "--spring-rate-n-m"),
+        (
+            vec!["--spring-rate-n-m", "1000", "--format", "thesis"],
+            "--format csv",
+        ),
+    ] {
+        let mut all = vec![
+            "cam",
+            "solve",
+            "--profile",
+            "examples/cams/designed-lobe.txt",
+        ];
+        all.extend(args);
+        rejected(&vengine(&all), &[needle]);
+    }
+}

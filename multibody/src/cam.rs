@@ -7,12 +7,20 @@
 //! direction turned into the lobe's frame, instead of the thesis' rotation of every profile
 //! point (Eq. 5.7).
 //!
+//! A roller follower (beyond the thesis) of radius r_f rides the lobe itself, concave flanks
+//! included where the roller fits into them: its centre's height at a cam angle is where a
+//! ball of radius r_f, cast down the follower axis with parry, first touches the lobe outline
+//! (a parry `Polyline`, so every segment counts, not only the vertices), refined on parry's
+//! exact ball–segment contact.
+//!
 //! Frame: cam centre at the origin, the follower above it along +y, its face normal −y. A cam
 //! angle φ (rad) turns the lobe by s_r·φ, s_r = +1 counter-clockwise, −1 clockwise (Eq. 5.8
 //! takes φ = crank angle / 2).
 
 use crate::error::MultibodyError;
-use rapier3d_f64::parry::shape::{ConvexPolyhedron, SupportMap};
+use rapier3d_f64::parry::math::Pose;
+use rapier3d_f64::parry::query::{cast_shapes, contact, ShapeCastOptions};
+use rapier3d_f64::parry::shape::{Ball, ConvexPolyhedron, Polyline, SupportMap};
 use rapier3d_f64::prelude::Vector;
 
 /// The flat follower's contact at one cam angle.
@@ -53,29 +61,8 @@ impl FlatFollowerSolver {
             setting: "cam profile",
             reason,
         };
-        if profile.len() < 3 {
-            return Err(bad(format!(
-                "{} points cannot outline a lobe",
-                profile.len()
-            )));
-        }
-        if let Some((a, r)) = profile
-            .iter()
-            .find(|(a, r)| !a.is_finite() || !r.is_finite() || *r <= 0.0)
-        {
-            return Err(bad(format!(
-                "point ({a}, {r}) is not a finite angle with a positive radius"
-            )));
-        }
+        let outline = outline(profile)?;
         let width = profile.iter().map(|p| p.1).fold(0.0, f64::max);
-        // the lobe's own frame: angle measured from +y towards +x
-        let outline: Vec<(f64, f64)> = profile
-            .iter()
-            .map(|&(a, r)| {
-                let (s, c) = a.sin_cos();
-                (r * s, r * c)
-            })
-            .collect();
         // A flat face touches only the convex hull; build it in the plane (monotone chain) and
         // extrude it into a prism mesh for parry (its 3-D hull builder is slow on the prism's
         // thousands of coplanar cap points).
@@ -124,6 +111,152 @@ impl FlatFollowerSolver {
         FlatContact {
             lift: world_y - self.base_radius,
             effective_radius: world_x,
+        }
+    }
+}
+
+/// The lobe outline in its own frame (angle measured from +y towards +x), after checking the
+/// profile.
+fn outline(profile: &[(f64, f64)]) -> Result<Vec<(f64, f64)>, MultibodyError> {
+    let bad = |reason: String| MultibodyError::Setting {
+        setting: "cam profile",
+        reason,
+    };
+    if profile.len() < 3 {
+        return Err(bad(format!(
+            "{} points cannot outline a lobe",
+            profile.len()
+        )));
+    }
+    if let Some((a, r)) = profile
+        .iter()
+        .find(|(a, r)| !a.is_finite() || !r.is_finite() || *r <= 0.0)
+    {
+        return Err(bad(format!(
+            "point ({a}, {r}) is not a finite angle with a positive radius"
+        )));
+    }
+    Ok(profile
+        .iter()
+        .map(|&(a, r)| {
+            let (s, c) = a.sin_cos();
+            (r * s, r * c)
+        })
+        .collect())
+}
+
+/// A lobe ready for roller-follower contact queries: an in-line roller of radius r_f whose
+/// centre moves along the follower axis (+y through the cam centre).
+pub struct RollerFollowerSolver {
+    outline: Polyline,
+    roller: Ball,
+    roller_radius: f64,
+    max_radius: f64,
+    base_radius: f64,
+    direction: f64,
+}
+
+impl std::fmt::Debug for RollerFollowerSolver {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RollerFollowerSolver")
+            .field("roller_radius", &self.roller_radius)
+            .field("base_radius", &self.base_radius)
+            .field("direction", &self.direction)
+            .finish()
+    }
+}
+
+impl RollerFollowerSolver {
+    /// From a profile of (cam angle (rad), radius (m)) points around the lobe (closed into a
+    /// loop), the roller radius r_f (m), the base radius lift is measured from (m) and the
+    /// rotation direction. Lift is the roller centre's rise above r_b + r_f.
+    pub fn new(
+        profile: &[(f64, f64)],
+        roller_radius: f64,
+        base_radius: f64,
+        counter_clockwise: bool,
+    ) -> Result<Self, MultibodyError> {
+        if !(roller_radius.is_finite() && roller_radius > 0.0) {
+            return Err(MultibodyError::Setting {
+                setting: "roller radius",
+                reason: format!("{roller_radius} m is not a positive length"),
+            });
+        }
+        let outline = outline(profile)?;
+        let max_radius = profile.iter().map(|p| p.1).fold(0.0, f64::max);
+        let vertices: Vec<Vector> = outline
+            .iter()
+            .map(|&(x, y)| Vector::new(x, y, 0.0))
+            .collect();
+        let n = vertices.len() as u32;
+        let indices: Vec<[u32; 2]> = (0..n).map(|i| [i, (i + 1) % n]).collect();
+        Ok(Self {
+            outline: Polyline::new(vertices, Some(indices)),
+            roller: Ball::new(roller_radius),
+            roller_radius,
+            max_radius,
+            base_radius,
+            direction: if counter_clockwise { 1.0 } else { -1.0 },
+        })
+    }
+
+    /// The contact at cam angle φ (rad). The effective radius is the moment arm of the
+    /// follower force about the cam centre: the contact normal n passes through the roller
+    /// centre (0, y_c), so with the guide taking the side load R_eff = −y_c·n_x/n_y (for a flat
+    /// follower, n = (0, 1) and R_eff is the contact offset). Virtual work makes it the lift's
+    /// derivative with respect to the lobe's turn, dh/d(s_r·φ) = R_eff, for both followers.
+    /// NaN if the profile does not surround the cam centre (a profile read by
+    /// `vengine::logs::read_cam_profile` always does: it covers the revolution).
+    pub fn contact(&self, cam_angle: f64) -> FlatContact {
+        let beta = self.direction * cam_angle;
+        let lobe = Pose::new(Vector::ZERO, Vector::new(0.0, 0.0, beta));
+        // start the roller clear of the lobe and cast it down the follower axis
+        let start = self.max_radius + self.roller_radius * 1.5 + 1e-3;
+        let roller = Pose::translation(0.0, start, 0.0);
+        let hit = cast_shapes(
+            &lobe,
+            Vector::ZERO,
+            &self.outline,
+            &roller,
+            Vector::new(0.0, -1.0, 0.0),
+            &self.roller,
+            ShapeCastOptions::with_max_time_of_impact(2.0 * start),
+        )
+        .ok()
+        .flatten();
+        let Some(hit) = hit else {
+            // unreachable for a valid lobe: the cast starts above it and spans it
+            return FlatContact {
+                lift: f64::NAN,
+                effective_radius: f64::NAN,
+            };
+        };
+        // The cast (GJK) lands within about a micrometre; refine on the exact ball–segment
+        // contact, moving the roller along the axis until its deepest or nearest segment is
+        // just touched (one step for a flank contact, a few when the contact is at a vertex).
+        let mut centre = start - hit.time_of_impact;
+        let mut normal = Vector::new(0.0, 1.0, 0.0);
+        for _ in 0..16 {
+            let at = Pose::translation(0.0, centre, 0.0);
+            let Some(c) = contact(&lobe, &self.outline, &at, &self.roller, self.roller_radius)
+                .ok()
+                .flatten()
+            else {
+                break;
+            };
+            normal = c.normal1;
+            if normal.y <= 0.0 {
+                break;
+            }
+            let step = -c.dist / normal.y;
+            centre += step;
+            if step.abs() <= 1e-15 {
+                break;
+            }
+        }
+        FlatContact {
+            lift: centre - self.base_radius - self.roller_radius,
+            effective_radius: -centre * normal.x / normal.y,
         }
     }
 }

@@ -1,8 +1,9 @@
-//! The flat-follower contact on parry against closed forms and a brute-force envelope.
+//! The flat- and roller-follower contacts on parry against closed forms and brute-force
+//! envelopes.
 
 use std::f64::consts::PI;
 use vengine_analytic::CamLobe;
-use vengine_multibody::cam::FlatFollowerSolver;
+use vengine_multibody::cam::{FlatFollowerSolver, RollerFollowerSolver};
 
 /// Brute force: the largest projection of every rotated profile point on the follower axis.
 fn envelope(profile: &[(f64, f64)], cam_angle: f64, counter_clockwise: bool) -> (f64, f64) {
@@ -140,4 +141,140 @@ fn bad_profiles_are_refused() {
     }
     .validated()
     .is_err());
+}
+
+/// An eccentric circular cam (circle radius r_c, centre e off the cam axis) under an in-line
+/// roller of radius r_f: the roller centre sits r_c + r_f from the circle's centre, so
+/// y_c = −e·cos β + √((r_c + r_f)² − e²·sin²β), and R_eff = dy_c/dβ = e·sin β − e²·sin β·cos β /
+/// √((r_c + r_f)² − e²·sin²β).
+#[test]
+fn roller_on_an_eccentric_circle_meets_the_closed_form() {
+    let (rc, e, n) = (0.02, 0.004, 3600);
+    let profile: Vec<(f64, f64)> = (0..n)
+        .map(|i| {
+            let t = 2.0 * PI * i as f64 / n as f64;
+            let (x, y) = (rc * t.sin(), -e + rc * t.cos());
+            (x.atan2(y), x.hypot(y))
+        })
+        .collect();
+    // the inscribed polygon lies inside the circle by at most r_c·(1 − cos(h/2))
+    let sag = rc * (1.0 - (PI / n as f64).cos());
+    for (rf, ccw) in [(0.005, true), (0.015, false)] {
+        let solver = RollerFollowerSolver::new(&profile, rf, rc - e, ccw).unwrap();
+        for i in 0..720 {
+            let phi = (i as f64 * 0.5).to_radians();
+            let beta = if ccw { phi } else { -phi };
+            let (s, c) = beta.sin_cos();
+            let root = ((rc + rf).powi(2) - (e * s).powi(2)).sqrt();
+            let lift = -e * c + root - (rc - e) - rf;
+            let contact = solver.contact(phi);
+            assert!(
+                (contact.lift - lift).abs() <= sag + 1e-10,
+                "r_f {rf}, φ {phi}: {} vs {lift}",
+                contact.lift
+            );
+            let arm = e * s - e * e * s * c / root;
+            // a chord's normal is the circle's at the chord's middle, so the polygon's contact
+            // normal is within h/2 of the true one: |ΔR_eff| ≲ y_c·(h/2)/n_y², n_y > 0.98 here
+            let h = 2.0 * PI / n as f64;
+            assert!(
+                (contact.effective_radius - arm).abs() <= (rc + rf + e) * h,
+                "r_f {rf}, φ {phi}: R_eff {} vs {arm}",
+                contact.effective_radius
+            );
+        }
+    }
+}
+
+/// Brute force for a roller: the highest roller centre over every point of the outline,
+/// each segment subdivided finely, y + √(r_f² − x²) for points within r_f of the axis.
+fn roller_envelope(profile: &[(f64, f64)], rf: f64, cam_angle: f64, ccw: bool) -> f64 {
+    let beta = if ccw { cam_angle } else { -cam_angle };
+    let (s, c) = beta.sin_cos();
+    let world: Vec<(f64, f64)> = profile
+        .iter()
+        .map(|&(a, r)| {
+            let (x, y) = (r * a.sin(), r * a.cos());
+            (x * c - y * s, x * s + y * c)
+        })
+        .collect();
+    let mut best = f64::NEG_INFINITY;
+    for k in 0..world.len() {
+        let (p, q) = (world[k], world[(k + 1) % world.len()]);
+        for j in 0..64 {
+            let t = j as f64 / 64.0;
+            let (x, y) = (p.0 + t * (q.0 - p.0), p.1 + t * (q.1 - p.1));
+            if x.abs() < rf {
+                best = best.max(y + (rf * rf - x * x).sqrt());
+            }
+        }
+    }
+    best
+}
+
+/// A roller rides the designed lobe and, where it fits, into a concave dip, matching the
+/// brute-force envelope; its lift's slope against the lobe's turn is the effective radius
+/// (virtual work), checked by a central difference.
+#[test]
+fn roller_on_convex_and_concave_lobes_matches_the_brute_force_envelope() {
+    let lobe = CamLobe {
+        base_diameter: 0.035,
+        max_lift: 0.009,
+        opening_duration: 1.3,
+        closing_duration: 1.1,
+        nose_dwell: 0.1,
+        smoothing: 4.0,
+    }
+    .validated()
+    .unwrap();
+    let designed = lobe.profile(720);
+    let mut notched = designed.clone();
+    for p in notched.iter_mut() {
+        let d = (p.0 - 2.0 * PI + 0.7).abs();
+        if d < 0.15 {
+            p.1 -= 0.0004 * (1.0 - d / 0.15);
+        }
+    }
+    let flat = FlatFollowerSolver::new(&notched, 0.0175, true).unwrap();
+    let mut below_hull = 0;
+    for (profile, rf, ccw) in [
+        (&designed, 0.008, true),
+        (&notched, 0.002, true),
+        (&notched, 0.010, false),
+    ] {
+        let solver = RollerFollowerSolver::new(profile, rf, 0.0175, ccw).unwrap();
+        for i in 0..360 {
+            let phi = 2.0 * PI * i as f64 / 360.0;
+            let c = solver.contact(phi);
+            let brute = roller_envelope(profile, rf, phi, ccw) - 0.0175 - rf;
+            // the subdivided brute force is a lower bound within its sampling sag
+            assert!(
+                c.lift >= brute - 1e-10 && c.lift - brute < 1e-8,
+                "r_f {rf}, φ {phi}: {} vs {brute}",
+                c.lift
+            );
+            let d = 1e-5;
+            let slope = (solver.contact(phi + d).lift - solver.contact(phi - d).lift) / (2.0 * d);
+            let slope = if ccw { slope } else { -slope };
+            assert!(
+                (slope - c.effective_radius).abs() < 2e-4 * 0.009 + 1e-3 * c.effective_radius.abs(),
+                "r_f {rf}, φ {phi}: dh/dβ {slope} vs R_eff {}",
+                c.effective_radius
+            );
+            if rf == 0.002 && flat.contact(phi).lift > c.lift + 1e-5 {
+                below_hull += 1;
+            }
+        }
+    }
+    // the small roller drops into the dip that a flat face bridges
+    assert!(below_hull > 0);
+}
+
+#[test]
+fn bad_rollers_are_refused() {
+    let circle: Vec<(f64, f64)> = (0..36).map(|i| (i as f64 * 0.1745, 0.02)).collect();
+    for rf in [0.0, -0.01, f64::NAN, f64::INFINITY] {
+        assert!(RollerFollowerSolver::new(&circle, rf, 0.02, true).is_err());
+    }
+    assert!(RollerFollowerSolver::new(&circle[..2], 0.01, 0.02, true).is_err());
 }
