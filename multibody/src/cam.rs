@@ -238,7 +238,8 @@ impl RollerFollowerSolver {
         let mut normal = Vector::new(0.0, 1.0, 0.0);
         for _ in 0..16 {
             let at = Pose::translation(0.0, centre, 0.0);
-            let Some(c) = contact(&lobe, &self.outline, &at, &self.roller, self.roller_radius)
+            // the cast is within micrometres: only segments that near need testing
+            let Some(c) = contact(&lobe, &self.outline, &at, &self.roller, 1e-4)
                 .ok()
                 .flatten()
             else {
