@@ -105,6 +105,10 @@ struct ValvetrainArgs {
         allow_negative_numbers = true
     )]
     step_deg: f64,
+    /// Add the flow-model inputs: the engine's total intake and exhaust valve areas (Fig. 9.22)
+    /// and each cylinder's volume rate split into intake and exhaust shares (Eq. 11.1–11.2).
+    #[arg(long)]
+    flow_inputs: bool,
 }
 
 #[derive(Debug, Subcommand)]
@@ -2006,6 +2010,19 @@ fn valvetrain(args: ValvetrainArgs) -> anyhow::Result<ExitCode> {
                 header.push(format!("cyl{i}_{c}"));
             }
         }
+        if args.flow_inputs {
+            header.push("total_intake_area_m2".into());
+            header.push("total_exhaust_area_m2".into());
+            for i in 1..=n {
+                for c in [
+                    "volume_rate_m3_s",
+                    "intake_volume_rate_m3_s",
+                    "exhaust_volume_rate_m3_s",
+                ] {
+                    header.push(format!("cyl{i}_{c}"));
+                }
+            }
+        }
         writeln!(out, "{}", header.join(","))?;
         let mut row = Vec::with_capacity(header.len());
         for k in 0..rows {
@@ -2021,6 +2038,18 @@ fn valvetrain(args: ValvetrainArgs) -> anyhow::Result<ExitCode> {
                     train.exhaust.lift(c, omega),
                     train.exhaust.area(c, omega),
                 ]);
+            }
+            if args.flow_inputs {
+                let areas: Vec<(f64, f64)> =
+                    (0..n).map(|i| (row[2 + 4 * i], row[4 + 4 * i])).collect();
+                row.push(areas.iter().map(|a| a.0).sum());
+                row.push(areas.iter().map(|a| a.1).sum());
+                for (i, &(intake, exhaust)) in areas.iter().enumerate() {
+                    let rate = engine.evaluate_cylinder(i, theta, omega, 0.0).volume_rate;
+                    let (int, exh) =
+                        vengine::analytic::effective_volume_rates(rate, intake, exhaust);
+                    row.extend([rate, int, exh]);
+                }
             }
             tables::write_row(out, &row)?;
         }

@@ -1548,3 +1548,68 @@ fn roller_follower_and_spring_torque() {
         rejected(&vengine(&all), &[needle]);
     }
 }
+
+#[test]
+fn valvetrain_flow_inputs() {
+    let o = vengine(&["valvetrain", "--rpm", "3000", "--flow-inputs"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = stdout(&o);
+    let header = csv.lines().next().unwrap();
+    assert!(header.contains(",total_intake_area_m2,total_exhaust_area_m2,cyl1_volume_rate_m3_s,cyl1_intake_volume_rate_m3_s,cyl1_exhaust_volume_rate_m3_s,"));
+    let col = |n: &str| column(&csv, n);
+    let (ti, te) = (col("total_intake_area_m2"), col("total_exhaust_area_m2"));
+    // the volume rate is the time derivative of the volume `kinematics` prints: a central
+    // difference of it at 1° steps, times ω
+    let kin = stdout(&vengine(&["kinematics", "--rpm", "3000"]));
+    let volume = column(&kin, "volume_m3");
+    let omega = 3000.0 * 2.0 * std::f64::consts::PI / 60.0;
+    let rate = col("cyl1_volume_rate_m3_s");
+    let d = 1f64.to_radians();
+    for k in 0..720 {
+        let fd = (volume[(k + 1) % 720] - volume[(k + 719) % 720]) / (2.0 * d) * omega;
+        assert!(
+            (rate[k] - fd).abs() < 1e-4 * 0.06,
+            "{k}: {} vs {fd}",
+            rate[k]
+        );
+    }
+    let mut overlap_rows = 0;
+    for i in 1..=4 {
+        let (ai, ae) = (
+            col(&format!("cyl{i}_intake_area_m2")),
+            col(&format!("cyl{i}_exhaust_area_m2")),
+        );
+        let rate = col(&format!("cyl{i}_volume_rate_m3_s"));
+        let (ri, re) = (
+            col(&format!("cyl{i}_intake_volume_rate_m3_s")),
+            col(&format!("cyl{i}_exhaust_volume_rate_m3_s")),
+        );
+        for k in 0..720 {
+            if ai[k] + ae[k] > 0.0 {
+                assert!((ri[k] + re[k] - rate[k]).abs() <= 1e-12);
+                // a valve that is shut takes no share
+                assert!(ai[k] > 0.0 || ri[k] == 0.0);
+                assert!(ae[k] > 0.0 || re[k] == 0.0);
+                if ai[k] > 0.0 && ae[k] > 0.0 {
+                    overlap_rows += 1;
+                    assert!((ri[k] * ae[k] - re[k] * ai[k]).abs() <= 1e-12 * rate[k].abs());
+                }
+            } else {
+                assert_eq!((ri[k], re[k]), (0.0, 0.0));
+            }
+        }
+    }
+    // the overlap (about 38° at zero lift per cylinder) splits the rate between the ports
+    assert!(overlap_rows >= 4 * 30, "{overlap_rows}");
+    for k in 0..720 {
+        let si: f64 = (1..=4)
+            .map(|i| col(&format!("cyl{i}_intake_area_m2"))[k])
+            .sum();
+        let se: f64 = (1..=4)
+            .map(|i| col(&format!("cyl{i}_exhaust_area_m2"))[k])
+            .sum();
+        assert!((ti[k] - si).abs() <= 1e-15 && (te[k] - se).abs() <= 1e-15);
+    }
+    // four cylinders, each intake open more than 180° of 720°: some intake is always open
+    assert!(ti.iter().all(|a| *a > 0.0));
+}

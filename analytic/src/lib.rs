@@ -75,7 +75,7 @@ pub use throttle::{
     TpsCalibration,
 };
 pub use valves::{Valve, ValveAreaModel, ValveGeometry};
-pub use valvetrain::{overlap, CamValvetrain, LiftCurve, RpmMap, ValveSet};
+pub use valvetrain::{effective_volume_rates, overlap, CamValvetrain, LiftCurve, RpmMap, ValveSet};
 
 /// Converts engine speed from rev/min to rad/s: ω = N·π/30.
 ///

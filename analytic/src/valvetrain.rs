@@ -188,3 +188,64 @@ pub fn overlap(first: (f64, f64), second: (f64, f64), cycle: f64) -> f64 {
         * cycle
         / n as f64
 }
+
+/// Intake and exhaust effective cylinder volume rates of change (m³/s): the cylinder's volume
+/// rate shared between the ports in proportion to their open valve areas.
+///
+/// `volume_rate`: dV_cyl/dt (m³/s); `intake_area`, `exhaust_area`: the open flow areas A_int,
+/// A_exh (m², ≥ 0). Returns (dV_int/dt, dV_exh/dt) with
+///
+/// dV_int/dt = dV_cyl/dt · A_int / (A_int + A_exh) (Eq. 11.1),
+/// dV_exh/dt = dV_cyl/dt · A_exh / (A_int + A_exh) (Eq. 11.2),
+///
+/// and (0, 0) while both valves are shut (the equations' 0/0: no port sees the piston).
+/// The two always add up to dV_cyl/dt while a valve is open.
+///
+/// ```
+/// use vengine_analytic::effective_volume_rates;
+/// // overlap with the intake three times as open as the exhaust: ¾ and ¼ of the rate
+/// let (i, e) = effective_volume_rates(-0.004, 3e-4, 1e-4);
+/// assert!((i + 0.003).abs() < 1e-15 && (e + 0.001).abs() < 1e-15);
+/// assert_eq!(effective_volume_rates(0.004, 0.0, 0.0), (0.0, 0.0));
+/// ```
+pub fn effective_volume_rates(volume_rate: f64, intake_area: f64, exhaust_area: f64) -> (f64, f64) {
+    let total = intake_area + exhaust_area;
+    if total > 0.0 {
+        let share = intake_area / total;
+        (volume_rate * share, volume_rate * (1.0 - share))
+    } else {
+        (0.0, 0.0)
+    }
+}
+
+#[cfg(test)]
+mod flow_input_tests {
+    use super::effective_volume_rates;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The shares add to the cylinder's rate, each has its sign, and the ratio of the
+        /// shares is the ratio of the areas.
+        #[test]
+        fn shares_add_up_and_follow_the_areas(
+            rate in -0.05f64..0.05,
+            a in 0.0f64..1e-3,
+            b in 0.0f64..1e-3,
+        ) {
+            let (i, e) = effective_volume_rates(rate, a, b);
+            if a + b > 0.0 {
+                prop_assert!((i + e - rate).abs() <= 1e-15 * (1.0 + rate.abs()));
+                prop_assert!((i * b - e * a).abs() <= 1e-12 * rate.abs() * (a + b));
+                prop_assert!(i * rate >= 0.0 && e * rate >= 0.0);
+            } else {
+                prop_assert_eq!((i, e), (0.0, 0.0));
+            }
+        }
+    }
+
+    #[test]
+    fn one_valve_open_takes_all_of_it() {
+        assert_eq!(effective_volume_rates(0.01, 2e-4, 0.0), (0.01, 0.0));
+        assert_eq!(effective_volume_rates(0.01, 0.0, 2e-4), (0.0, 0.01));
+    }
+}
