@@ -75,7 +75,9 @@ pub use throttle::{
     TpsCalibration,
 };
 pub use valves::{Valve, ValveAreaModel, ValveGeometry};
-pub use valvetrain::{effective_volume_rates, overlap, CamValvetrain, LiftCurve, RpmMap, ValveSet};
+pub use valvetrain::{
+    effective_volume_rates, overlap, CamValvetrain, LiftCurve, LiftSignal, RpmMap, ValveSet,
+};
 
 /// Converts engine speed from rev/min to rad/s: ω = N·π/30.
 ///

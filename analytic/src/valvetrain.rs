@@ -249,3 +249,150 @@ mod flow_input_tests {
         assert_eq!(effective_volume_rates(0.01, 0.0, 2e-4), (0.0, 0.01));
     }
 }
+
+/// The EngMap "valve lift signal" model (thesis Ch. 10.4.2): one valve's measured lift,
+/// streamed in as it is sampled, stands for every cylinder's valve of that kind — all valves
+/// are assumed to follow the same motion, so cylinder i's lift at its own cycle angle c is the
+/// measured valve's lift when *its* cycle angle was c (the phase shift of the signal).
+///
+/// The stream is resampled onto `resolution` evenly spaced bins over one cycle by linear
+/// interpolation between consecutive samples, so samples need not fall on the bins; a bin holds
+/// the latest cycle's value. A jump backwards or of more than half a cycle between samples
+/// (a gap in the log) is not bridged.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LiftSignal {
+    bins: Vec<f64>,
+    seen: Vec<bool>,
+    cycle: f64,
+    last: Option<(f64, f64)>,
+}
+
+impl LiftSignal {
+    /// An empty signal over a cycle of `cycle` rad (4π four-stroke), `resolution` bins (≥ 16).
+    pub fn new(resolution: usize, cycle: f64) -> Result<Self, AnalyticError> {
+        if resolution < 16 || !(cycle.is_finite() && cycle > 0.0) {
+            return Err(AnalyticError::OutOfRange {
+                parameter: "lift_signal",
+                value: resolution as f64,
+                reason: "needs at least 16 bins over a positive cycle".into(),
+            });
+        }
+        Ok(Self {
+            bins: vec![0.0; resolution],
+            seen: vec![false; resolution],
+            cycle,
+            last: None,
+        })
+    }
+
+    fn step(&self) -> f64 {
+        self.cycle / self.bins.len() as f64
+    }
+
+    /// Records the measured valve's lift (m) at its unbounded engine angle (rad, increasing
+    /// as the engine turns; the cycle angle is taken modulo the cycle).
+    pub fn record(&mut self, engine_angle: f64, lift: f64) {
+        if !(engine_angle.is_finite() && lift.is_finite()) {
+            self.last = None;
+            return;
+        }
+        let step = self.step();
+        let n = self.bins.len() as f64;
+        if let Some((a0, l0)) = self.last {
+            let span = engine_angle - a0;
+            if span > 0.0 && span <= 0.5 * self.cycle {
+                // every bin angle in (a0, a1]
+                let mut k = (a0 / step).floor() + 1.0;
+                while k * step <= engine_angle {
+                    let t = (k * step - a0) / span;
+                    let index = k.rem_euclid(n) as usize;
+                    self.bins[index] = l0 + t * (lift - l0);
+                    self.seen[index] = true;
+                    k += 1.0;
+                }
+            }
+        }
+        self.last = Some((engine_angle, lift));
+    }
+
+    /// The fraction of the cycle's bins recorded so far (1 once a whole cycle has streamed in).
+    pub fn coverage(&self) -> f64 {
+        self.seen.iter().filter(|s| **s).count() as f64 / self.bins.len() as f64
+    }
+
+    /// The lift (m) at cycle angle `cycle_angle` (rad) of the measured valve — hence of any
+    /// cylinder's valve at its own cycle angle — linearly interpolated between bins; `None`
+    /// where the signal has not covered it yet.
+    ///
+    /// ```
+    /// use vengine_analytic::LiftSignal;
+    /// let cycle = 4.0 * std::f64::consts::PI;
+    /// let mut s = LiftSignal::new(720, cycle).unwrap();
+    /// // a lift ramp sampled every 0.7° over a cycle and a bit: 1 mm per radian of cycle angle
+    /// for k in 0..1100 {
+    ///     let a = (k as f64 * 0.7).to_radians();
+    ///     s.record(a, 1e-3 * a.rem_euclid(cycle));
+    /// }
+    /// assert_eq!(s.coverage(), 1.0);
+    /// // 1 rad into the cycle: 1 mm (between bins, the ramp is linear)
+    /// assert!((s.lift(1.0).unwrap() - 1e-3).abs() < 1e-12);
+    /// ```
+    pub fn lift(&self, cycle_angle: f64) -> Option<f64> {
+        let n = self.bins.len();
+        let x = cycle_angle.rem_euclid(self.cycle) / self.step();
+        let i = (x.floor() as usize).min(n - 1);
+        let j = (i + 1) % n;
+        if !(self.seen[i] && self.seen[j]) {
+            return None;
+        }
+        let t = x - i as f64;
+        Some(self.bins[i] + t * (self.bins[j] - self.bins[i]))
+    }
+}
+
+#[cfg(test)]
+mod lift_signal_tests {
+    use super::LiftSignal;
+    use std::f64::consts::PI;
+
+    /// A smooth periodic lift sampled at an angle step unrelated to the bins is recovered at
+    /// any cycle angle to the interpolation's accuracy, h²/8·max|l''|.
+    #[test]
+    fn resampled_signal_matches_the_source() {
+        let cycle = 4.0 * PI;
+        let source = |a: f64| 4e-3 * (1.0 - (a * 2.0 * PI / cycle).cos());
+        let mut s = LiftSignal::new(1440, cycle).unwrap();
+        let start = 100.0; // an unbounded engine angle well into the run
+        let mut a = start;
+        while a < start + 1.2 * cycle {
+            s.record(a, source(a));
+            a += 0.0031;
+        }
+        assert_eq!(s.coverage(), 1.0);
+        let h = cycle / 1440.0;
+        // l'' ≤ 4 mm·(2π/cycle)² = 4 mm·0.25; linear interpolation twice (samples, bins)
+        let bound = 2.0 * (0.0031f64.max(h)).powi(2) / 8.0 * 4e-3 * 0.25 + 1e-15;
+        for k in 0..1000 {
+            let c = cycle * k as f64 / 1000.0 + 0.001;
+            assert!((s.lift(c).unwrap() - source(c)).abs() <= bound, "{c}");
+        }
+    }
+
+    #[test]
+    fn gaps_and_partial_cycles_are_not_invented() {
+        let cycle = 4.0 * PI;
+        let mut s = LiftSignal::new(720, cycle).unwrap();
+        s.record(0.0, 1e-3);
+        s.record(1.0, 1e-3);
+        // a jump of more than half a cycle is a gap: nothing filled beyond 1 rad
+        s.record(8.0, 2e-3);
+        assert!(s.lift(0.5).is_some());
+        assert!(s.lift(4.0).is_none());
+        assert!(s.coverage() < 0.1);
+        // backwards is not bridged either
+        s.record(7.0, 5e-3);
+        assert!(s.lift(7.5).is_none());
+        assert!(LiftSignal::new(8, cycle).is_err());
+        assert!(LiftSignal::new(720, 0.0).is_err());
+    }
+}
