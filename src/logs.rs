@@ -326,3 +326,60 @@ pub fn read_lift_file(path: &Path) -> Result<LiftFile, String> {
     }
     Ok(out)
 }
+
+/// Reads named columns of a CSV log (header line naming them, other columns ignored, `#`
+/// lines skipped) as finite numbers. Errors name the file, the line and the reason.
+pub fn read_csv_columns(path: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>, String> {
+    let shown = path.display();
+    let text =
+        std::fs::read_to_string(path).map_err(|e| format!("{shown}: cannot read the log: {e}"))?;
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+    let (_, header) = lines
+        .next()
+        .ok_or_else(|| format!("{shown}: the log is empty"))?;
+    let header: Vec<&str> = header.split(',').map(|s| s.trim()).collect();
+    let indices = names
+        .iter()
+        .map(|name| {
+            header.iter().position(|n| n == name).ok_or_else(|| {
+                format!(
+                    "{shown}: line 1: the header has no {name} column (it has {})",
+                    header.join(", ")
+                )
+            })
+        })
+        .collect::<Result<Vec<usize>, String>>()?;
+    let mut columns = vec![Vec::new(); names.len()];
+    for (index, line) in lines {
+        let fields: Vec<&str> = line.split(',').map(|s| s.trim()).collect();
+        if fields.len() != header.len() {
+            return Err(format!(
+                "{shown}: line {}: {} fields, the header has {}",
+                index + 1,
+                fields.len(),
+                header.len()
+            ));
+        }
+        for (column, (&i, name)) in columns.iter_mut().zip(indices.iter().zip(names)) {
+            let value = fields[i]
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| {
+                    format!(
+                        "{shown}: line {}: {name} {:?} is not a finite number",
+                        index + 1,
+                        fields[i]
+                    )
+                })?;
+            column.push(value);
+        }
+    }
+    if columns[0].is_empty() {
+        return Err(format!("{shown}: the log has a header but no rows"));
+    }
+    Ok(columns)
+}

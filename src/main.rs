@@ -49,6 +49,9 @@ enum Command {
     Cam(CamCommand),
     /// Every cylinder's intake and exhaust valve lift and flow area over the cycle (Ch. 5, 9.4).
     Valvetrain(ValvetrainArgs),
+    /// Every cylinder's valve lift and flow area from one measured intake and one exhaust valve
+    /// lift signal, phase-shifted to the other cylinders (EngMap "valve lift signal", Ch. 10.4.2).
+    ValveSignal(ValveSignalArgs),
     /// Free inertial forces and moments on the block, by order (inline engines).
     Balance(BalanceArgs),
 }
@@ -88,6 +91,44 @@ struct BalanceArgs {
     /// The forces and moments over one revolution instead of their orders.
     #[arg(long)]
     time_series: bool,
+}
+
+#[derive(Debug, Args)]
+struct ValveSignalArgs {
+    #[command(flatten)]
+    common: Common,
+    /// The intake valve's sensor log: CSV with `theta_deg` (engine angle, increasing, over at
+    /// least one cycle) and `volts` columns.
+    #[arg(long, value_name = "FILE")]
+    intake: PathBuf,
+    /// The exhaust valve's sensor log, same columns.
+    #[arg(long, value_name = "FILE")]
+    exhaust: PathBuf,
+    /// The cylinder (1-based) whose intake valve carries the sensor.
+    #[arg(long, value_name = "K", default_value_t = 1)]
+    intake_cylinder: usize,
+    /// The cylinder (1-based) whose exhaust valve carries the sensor.
+    #[arg(long, value_name = "K", default_value_t = 1)]
+    exhaust_cylinder: usize,
+    /// Sensor gain (m of lift per volt): lift = gain × (volts − offset), seated below 0.
+    #[arg(long, value_name = "G", allow_negative_numbers = true)]
+    gain_m_per_v: f64,
+    /// Sensor output (V) with the valve seated.
+    #[arg(
+        long,
+        value_name = "V",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
+    offset_v: f64,
+    /// Engine-angle step (degrees) of the output cycle.
+    #[arg(
+        long,
+        value_name = "D",
+        default_value_t = 1.0,
+        allow_negative_numbers = true
+    )]
+    step_deg: f64,
 }
 
 #[derive(Debug, Args)]
@@ -803,6 +844,7 @@ fn run() -> anyhow::Result<ExitCode> {
         Command::Cam(CamCommand::Solve(args)) => cam_solve(args),
         Command::Cam(CamCommand::Time(args)) => cam_time(args),
         Command::Valvetrain(args) => valvetrain(args),
+        Command::ValveSignal(args) => valve_signal(args),
         Command::Balance(args) => balance(args),
     }
 }
@@ -2271,4 +2313,112 @@ fn cam_time(args: CamTimeArgs) -> anyhow::Result<ExitCode> {
         fmt(e, "EVO", "EVC")
     );
     Ok(ExitCode::SUCCESS)
+}
+
+fn valve_signal(args: ValveSignalArgs) -> anyhow::Result<ExitCode> {
+    let file = load_engine(&args.common)?;
+    let engine = file.engine("valve-signal")?;
+    let n = engine.cylinder_count();
+    if !(args.gain_m_per_v.is_finite() && args.gain_m_per_v != 0.0) {
+        bail!(
+            "--gain-m-per-v {}: must be a finite, non-zero gain",
+            args.gain_m_per_v
+        );
+    }
+    if !args.offset_v.is_finite() {
+        bail!("--offset-v {}: must be finite", args.offset_v);
+    }
+    for (flag, k) in [
+        ("--intake-cylinder", args.intake_cylinder),
+        ("--exhaust-cylinder", args.exhaust_cylinder),
+    ] {
+        if k == 0 || k > n {
+            bail!("{flag} {k}: the engine has cylinders 1 to {n}");
+        }
+    }
+    let section = |s: &Option<vengine::engine_file::ValveSection>, name: &str| {
+        (*s).ok_or_else(|| {
+            anyhow!(
+                "{}: valve-signal needs the [valves.{name}] section, which the file does not have",
+                file.source
+            )
+        })
+    };
+    let (intake_valves, exhaust_valves) = (
+        section(&file.intake_valves, "intake")?,
+        section(&file.exhaust_valves, "exhaust")?,
+    );
+    let cycle = engine.strokes().cycle_angle();
+    let signal = |path: &PathBuf,
+                  cylinder: usize|
+     -> anyhow::Result<vengine::analytic::LiftSignal> {
+        let columns = vengine::logs::read_csv_columns(path, &["theta_deg", "volts"])
+            .map_err(|e| anyhow!(e))?;
+        let mut s = vengine::analytic::LiftSignal::new(7200, cycle).expect("a valid resolution");
+        for w in columns[0].windows(2) {
+            if w[1] <= w[0] {
+                bail!(
+                    "{}: theta_deg must increase ({} then {})",
+                    path.display(),
+                    w[0],
+                    w[1]
+                );
+            }
+        }
+        // the sensor cylinder's own (unbounded) engine angle indexes the signal
+        let phase = engine.phases()[cylinder - 1];
+        for (&deg, &volts) in columns[0].iter().zip(&columns[1]) {
+            let lift = (args.gain_m_per_v * (volts - args.offset_v)).max(0.0);
+            s.record(deg.to_radians() - phase, lift);
+        }
+        if s.coverage() < 1.0 {
+            bail!(
+                "{}: the log covers {:.1}% of the {}° cycle; it needs a whole cycle without gaps",
+                path.display(),
+                100.0 * s.coverage(),
+                cycle.to_degrees().round()
+            );
+        }
+        Ok(s)
+    };
+    let intake = signal(&args.intake, args.intake_cylinder)?;
+    let exhaust = signal(&args.exhaust, args.exhaust_cylinder)?;
+    let valve_i = vengine::valvetrain::valve(&intake_valves, "intake").map_err(|e| anyhow!(e))?;
+    let valve_e = vengine::valvetrain::valve(&exhaust_valves, "exhaust").map_err(|e| anyhow!(e))?;
+    let model = vengine::analytic::ValveAreaModel::Restriction;
+    let rows =
+        tables::row_count(cycle.to_degrees().round(), args.step_deg).map_err(|r| anyhow!(r))?;
+    with_output(&args.common, |out| {
+        let mut header = vec!["theta_deg".to_string()];
+        for i in 1..=n {
+            for c in [
+                "intake_lift_m",
+                "intake_area_m2",
+                "exhaust_lift_m",
+                "exhaust_area_m2",
+            ] {
+                header.push(format!("cyl{i}_{c}"));
+            }
+        }
+        writeln!(out, "{}", header.join(","))?;
+        let mut row = Vec::with_capacity(header.len());
+        for k in 0..rows {
+            let deg = k as f64 * args.step_deg;
+            row.clear();
+            row.push(deg);
+            for i in 0..n {
+                let c = engine.cylinder_cycle_angle(i, deg.to_radians());
+                let li = intake.lift(c).expect("covered");
+                let le = exhaust.lift(c).expect("covered");
+                row.extend([
+                    li,
+                    intake_valves.count_per_cylinder as f64 * valve_i.area(model, li),
+                    le,
+                    exhaust_valves.count_per_cylinder as f64 * valve_e.area(model, le),
+                ]);
+            }
+            tables::write_row(out, &row)?;
+        }
+        Ok(())
+    })
 }

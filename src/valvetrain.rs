@@ -8,6 +8,17 @@ use vengine_multibody::cam::FlatFollowerSolver;
 /// Crank-angle samples of each follower lift curve over the 720° cycle (0.1°).
 pub const LIFT_SAMPLES: usize = 7200;
 
+/// The valve of a `[valves.*]` section; `what` names it in errors.
+pub fn valve(valves: &ValveSection, what: &str) -> Result<Valve, String> {
+    Valve::new(ValveGeometry {
+        head_diameter: valves.head_diameter,
+        inner_seat_diameter: valves.inner_seat_diameter,
+        stem_diameter: valves.stem_diameter,
+        seat_angle: valves.seat_angle,
+    })
+    .map_err(|e| format!("{what}: {e}"))
+}
+
 fn valve_set(cam: &CamSection, valves: &ValveSection, what: &str) -> Result<ValveSet, String> {
     let base = 0.5 * cam.lobe.base_diameter;
     let solver = FlatFollowerSolver::new(&cam.lobe.profile(3600), base, true)
@@ -23,13 +34,7 @@ fn valve_set(cam: &CamSection, valves: &ValveSection, what: &str) -> Result<Valv
         .collect();
     let curve =
         LiftCurve::new(lift, 4.0 * std::f64::consts::PI).map_err(|e| format!("{what}: {e}"))?;
-    let valve = Valve::new(ValveGeometry {
-        head_diameter: valves.head_diameter,
-        inner_seat_diameter: valves.inner_seat_diameter,
-        stem_diameter: valves.stem_diameter,
-        seat_angle: valves.seat_angle,
-    })
-    .map_err(|e| format!("{what}: {e}"))?;
+    let valve = valve(valves, what)?;
     Ok(ValveSet {
         curve,
         peak_angle: cam.peak_angle,

@@ -1613,3 +1613,96 @@ fn valvetrain_flow_inputs() {
     // four cylinders, each intake open more than 180° of 720°: some intake is always open
     assert!(ti.iter().all(|a| *a > 0.0));
 }
+
+#[test]
+fn valve_lift_signal_replicates_one_valve_to_every_cylinder() {
+    // the "measured" signals: cylinder 2's valves as `valvetrain` computes them, sampled every
+    // 0.5° of engine angle from 100° for a cycle and a half, through a 2 mm/V sensor at 0.5 V
+    let o = vengine(&["valvetrain", "--rpm", "3000", "--step-deg", "0.5"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let truth = stdout(&o);
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-valve-signal");
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut paths = Vec::new();
+    for valve in ["intake", "exhaust"] {
+        let lift = column(&truth, &format!("cyl2_{valve}_lift_m"));
+        let mut log = String::from("# a valve-lift sensor\ntheta_deg,volts,spare\n");
+        for k in 200..200 + 2160 {
+            let theta = k as f64 * 0.5;
+            log.push_str(&format!("{theta},{},0\n", 0.5 + lift[k % 1440] / 0.002));
+        }
+        let path = dir.join(format!("{valve}.csv"));
+        std::fs::write(&path, log).unwrap();
+        paths.push(path);
+    }
+    let (intake, exhaust) = (paths[0].to_str().unwrap(), paths[1].to_str().unwrap());
+    let base = [
+        "valve-signal",
+        "--intake",
+        intake,
+        "--exhaust",
+        exhaust,
+        "--intake-cylinder",
+        "2",
+        "--exhaust-cylinder",
+        "2",
+        "--gain-m-per-v",
+        "0.002",
+        "--offset-v",
+        "0.5",
+        "--step-deg",
+        "0.5",
+    ];
+    let o = vengine(&base);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let replicated = stdout(&o);
+    assert_eq!(
+        replicated.lines().next().unwrap(),
+        truth.lines().next().unwrap(),
+        "the same columns as valvetrain"
+    );
+    // every cylinder, phase-shifted from cylinder 2, matches its own valvetrain within the
+    // two linear interpolations of a 0.5° signal (h²/8·|l''| ≈ 0.5 µm; 5 µm at the seat kinks)
+    for i in 1..=4 {
+        for c in [
+            "intake_lift_m",
+            "exhaust_lift_m",
+            "intake_area_m2",
+            "exhaust_area_m2",
+        ] {
+            let name = format!("cyl{i}_{c}");
+            let (a, b) = (column(&replicated, &name), column(&truth, &name));
+            let tol = if c.ends_with("lift_m") { 5e-6 } else { 1e-6 };
+            for k in 0..1440 {
+                assert!(
+                    (a[k] - b[k]).abs() < tol,
+                    "{name} at {}°: {} vs {}",
+                    k as f64 * 0.5,
+                    a[k],
+                    b[k]
+                );
+            }
+        }
+    }
+    // rejections: a log short of a cycle, a bad gain, a cylinder the engine lacks
+    let short = dir.join("short.csv");
+    std::fs::write(&short, "theta_deg,volts\n0,0.5\n100,0.6\n200,0.7\n").unwrap();
+    let mut args = base.to_vec();
+    args[2] = short.to_str().unwrap();
+    rejected(&vengine(&args), &["short.csv", "covers", "whole cycle"]);
+    let mut args = base.to_vec();
+    args[10] = "0";
+    rejected(&vengine(&args), &["--gain-m-per-v 0"]);
+    let mut args = base.to_vec();
+    args[6] = "5";
+    rejected(&vengine(&args), &["--intake-cylinder 5", "1 to 4"]);
+    let backwards = dir.join("backwards.csv");
+    std::fs::write(&backwards, "theta_deg,volts\n0,0.5\n10,0.6\n5,0.7\n").unwrap();
+    let mut args = base.to_vec();
+    args[4] = backwards.to_str().unwrap();
+    rejected(&vengine(&args), &["backwards.csv", "must increase"]);
+    let mut args = base.to_vec();
+    let missing = dir.join("nope.csv");
+    args[2] = missing.to_str().unwrap();
+    rejected(&vengine(&args), &["nope.csv", "cannot read"]);
+}

@@ -301,14 +301,15 @@ impl LiftSignal {
         if let Some((a0, l0)) = self.last {
             let span = engine_angle - a0;
             if span > 0.0 && span <= 0.5 * self.cycle {
-                // every bin angle in (a0, a1]
-                let mut k = (a0 / step).floor() + 1.0;
-                while k * step <= engine_angle {
-                    let t = (k * step - a0) / span;
-                    let index = k.rem_euclid(n) as usize;
+                // every bin angle in (a0, a1], by one criterion (the floor of angle/step) so
+                // that consecutive spans neither skip nor repeat a bin
+                let first = (a0 / step).floor() as i64 + 1;
+                let last = (engine_angle / step).floor() as i64;
+                for k in first..=last {
+                    let t = ((k as f64 * step - a0) / span).clamp(0.0, 1.0);
+                    let index = (k as f64).rem_euclid(n) as usize % self.bins.len();
                     self.bins[index] = l0 + t * (lift - l0);
                     self.seen[index] = true;
-                    k += 1.0;
                 }
             }
         }
@@ -376,6 +377,19 @@ mod lift_signal_tests {
             let c = cycle * k as f64 / 1000.0 + 0.001;
             assert!((s.lift(c).unwrap() - source(c)).abs() <= bound, "{c}");
         }
+    }
+
+    /// Regression: deciding "bin angle ≤ sample angle" by a multiplication in one span and by a
+    /// floor of a division in the next skipped a bin now and then (99.9% coverage after a
+    /// cycle and a half of 0.5° samples from −440°).
+    #[test]
+    fn no_bin_is_skipped_by_rounding() {
+        let cycle = 4.0 * PI;
+        let mut s = LiftSignal::new(7200, cycle).unwrap();
+        for k in 200..2360 {
+            s.record((k as f64 * 0.5 - 540.0).to_radians(), 1e-3);
+        }
+        assert_eq!(s.coverage(), 1.0);
     }
 
     #[test]
