@@ -9,8 +9,15 @@ use crate::error::AnalyticError;
 ///
 /// ```
 /// use vengine_analytic::smooth_periodic;
+/// // a constant passes unchanged (the weights sum to 1, to rounding)
 /// let flat = vec![2.0; 12];
-/// assert_eq!(smooth_periodic(&flat, 2, 2, 3).unwrap(), flat);
+/// let smoothed = smooth_periodic(&flat, 2, 2, 3).unwrap();
+/// assert!(smoothed.iter().all(|v| (v - 2.0).abs() < 1e-12));
+/// // a one-sample spike of 35 under the 5-point quadratic filter: its centre weight,
+/// // (3·(3m² + 3m − 1) − 5·0)/((2m + 3)(2m + 1)(2m − 1)) at m = 2, is 17/35
+/// let mut spike = vec![0.0; 12];
+/// spike[6] = 35.0;
+/// assert!((smooth_periodic(&spike, 2, 2, 1).unwrap()[6] - 17.0).abs() < 1e-12);
 /// ```
 pub fn smooth_periodic(
     values: &[f64],
