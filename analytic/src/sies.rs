@@ -405,8 +405,35 @@ impl Simulation {
         let mechanism = *engine.mechanism();
         let parts = *self.cranktrain.cylinder();
         let crank_inertia = parts.masses().crankshaft_inertia + connection_inertia;
-        let mut unit = vec![CylinderState::default(); n];
-        let mut trig = vec![(0.0f64, 1.0f64); n];
+        // Cylinders whose phases differ by whole crank revolutions (1 and 4, 2 and 3 of an
+        // inline four) share one crank throw position, hence one mechanism state: evaluate
+        // each distinct position once.
+        let full_turn = 2.0 * std::f64::consts::PI;
+        let mut throw_phases: Vec<f64> = Vec::new();
+        let throw_of: Vec<usize> = engine
+            .phases()
+            .iter()
+            .map(|&phase| {
+                let same = |p: &f64| {
+                    let d = (phase - p).rem_euclid(full_turn);
+                    d < 1e-12 || full_turn - d < 1e-12
+                };
+                match throw_phases.iter().position(same) {
+                    Some(t) => t,
+                    None => {
+                        throw_phases.push(phase);
+                        throw_phases.len() - 1
+                    }
+                }
+            })
+            .collect();
+        let throws = throw_phases.len();
+        let multiplicity: Vec<f64> = (0..throws)
+            .map(|t| throw_of.iter().filter(|&&x| x == t).count() as f64)
+            .collect();
+        let mut unit = vec![CylinderState::default(); throws];
+        let mut at_speed = vec![CylinderState::default(); throws];
+        let mut trig = vec![(0.0f64, 1.0f64); throws];
         let mut last_theta = theta;
         let piston_area = mechanism.piston_area();
         let pistons_at_zero = engine.total_piston_position(0.0);
@@ -415,7 +442,7 @@ impl Simulation {
                 inertia: 0.0,
                 derivative: 0.0
             };
-            n
+            throws
         ];
         let total_inertia = |theta: f64| {
             let j = self.cranktrain.reduced_inertia(theta);
@@ -434,7 +461,7 @@ impl Simulation {
             // sin ψ and cos ψ of every cylinder advance together by the step's Δθ (one sin_cos
             // for all of them), re-anchored exactly every 64 steps so the drift stays a few ulps
             if k % 64 == 0 {
-                for (i, phase) in engine.phases().iter().enumerate() {
+                for (i, phase) in throw_phases.iter().enumerate() {
                     let psi = mechanism.crank_angle(theta - phase);
                     trig[i] = psi.sin_cos();
                 }
@@ -447,12 +474,12 @@ impl Simulation {
                 }
             }
             last_theta = theta;
-            for (i, phase) in engine.phases().iter().enumerate() {
+            for (i, phase) in throw_phases.iter().enumerate() {
                 let psi = mechanism.crank_angle(theta - phase);
                 unit[i] = mechanism.evaluate_sin_cos(psi, trig[i].0, trig[i].1, 1.0, 0.0);
                 cylinder_inertia[i] = parts.reduced_inertia_of(&unit[i]);
-                j += cylinder_inertia[i].inertia;
-                dj += cylinder_inertia[i].derivative;
+                j += multiplicity[i] * cylinder_inertia[i].inertia;
+                dj += multiplicity[i] * cylinder_inertia[i].derivative;
             }
             alpha = match &self.crankshaft {
                 Crankshaft::VirtualEngine { torque, .. } => {
@@ -469,10 +496,14 @@ impl Simulation {
                 rec.acceleration = alpha;
                 rec.connection_torque = connection_torque;
                 rec.inertia_torque = 0.0;
-                for i in 0..n {
-                    let s = unit[i].at_speed(omega, alpha);
-                    let ji = cylinder_inertia[i];
-                    rec.inertia_torque -= ji.inertia * alpha + 0.5 * ji.derivative * omega * omega;
+                for t in 0..throws {
+                    at_speed[t] = unit[t].at_speed(omega, alpha);
+                    let ji = cylinder_inertia[t];
+                    rec.inertia_torque -= multiplicity[t]
+                        * (ji.inertia * alpha + 0.5 * ji.derivative * omega * omega);
+                }
+                for (i, &t) in throw_of.iter().enumerate() {
+                    let s = at_speed[t];
                     // Eq. 8.5, the rate form over one step
                     rec.compression_ratio_equivalence[i] =
                         crate::mechanism::compression_ratio_equivalence_from_rate(

@@ -195,8 +195,19 @@ fn recorded_states_are_the_engine_kinematics() {
         1e-4,
         Integrator::SemiImplicitEuler,
     );
-    let engine = appendix_a().engine().clone();
+    let train = appendix_a();
+    let engine = train.engine().clone();
     sim.run(0.05, 7, |r| {
+        // the reciprocating inertia torque of all four cylinders (1 and 4, 2 and 3 share a throw
+        // and are evaluated once): −(J_recip·α + ½·J′·ω²), J_recip without the crankshaft's 1.0
+        let j = train.reduced_inertia(r.engine_angle);
+        let expected =
+            -((j.inertia - 1.0) * r.acceleration + 0.5 * j.derivative * r.speed * r.speed);
+        assert!(
+            (r.inertia_torque - expected).abs() < 1e-9 * expected.abs().max(1.0),
+            "{} vs {expected}",
+            r.inertia_torque
+        );
         for (i, s) in r.cylinders.iter().enumerate() {
             let direct = engine.evaluate_cylinder(i, r.engine_angle, r.speed, r.acceleration);
             assert!(
