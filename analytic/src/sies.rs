@@ -466,7 +466,7 @@ impl Simulation {
                     trig[i] = psi.sin_cos();
                 }
             } else {
-                let (sd, cd) = (theta - last_theta).sin_cos();
+                let (sd, cd) = step_sin_cos(theta - last_theta);
                 for (s, c) in trig.iter_mut() {
                     let next = *s * cd + *c * sd;
                     *c = *c * cd - *s * sd;
@@ -569,5 +569,39 @@ impl Simulation {
             }
         }
         Ok(())
+    }
+}
+
+/// sin and cos of a crank-angle step Δθ: their Taylor series through Δθ⁹ and Δθ¹⁰ for
+/// |Δθ| < 0.1 rad (the first omitted terms, Δθ¹¹/11! and Δθ¹²/12!, are below 3e-18 of the
+/// result: exact to the last bit or one ulp), `sin_cos` beyond.
+fn step_sin_cos(d: f64) -> (f64, f64) {
+    if d.abs() >= 0.1 {
+        return d.sin_cos();
+    }
+    let d2 = d * d;
+    let sin = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0 * (1.0 - d2 / 72.0))));
+    let cos = 1.0
+        - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0 * (1.0 - d2 / 90.0))));
+    (sin, cos)
+}
+
+#[cfg(test)]
+mod step_trig_tests {
+    use super::step_sin_cos;
+
+    #[test]
+    fn the_series_is_sin_cos_to_rounding() {
+        for k in -2000..=2000 {
+            let d = k as f64 * 0.1 / 2000.0 * 0.999_999;
+            let (s, c) = step_sin_cos(d);
+            let (rs, rc) = d.sin_cos();
+            assert!(
+                (s - rs).abs() <= 2.0 * f64::EPSILON * rs.abs(),
+                "{d}: {s} vs {rs}"
+            );
+            assert!((c - rc).abs() <= 2.0 * f64::EPSILON, "{d}: {c} vs {rc}");
+        }
+        assert_eq!(step_sin_cos(0.3), 0.3f64.sin_cos());
     }
 }

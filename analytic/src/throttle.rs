@@ -134,8 +134,10 @@ impl Throttle {
         if h <= shaft {
             return 0.0;
         }
-        let theta = (shaft / h).acos();
-        h * bore / 4.0 * 2.0 * theta - 0.5 * bore * shaft * theta.sin()
+        // sin θ_p = √(1 − cos²θ_p): one square root instead of a sine
+        let cos_theta = shaft / h;
+        let theta = cos_theta.acos();
+        h * bore / 4.0 * 2.0 * theta - 0.5 * bore * shaft * (1.0 - cos_theta * cos_theta).sqrt()
     }
 
     /// Effective flow area A_th = A_max − A_plate (m²) (Eq. 6.9), α (rad) from closed, clamped
@@ -163,11 +165,13 @@ impl Throttle {
         if h <= shaft {
             return 0.0;
         }
-        let theta = (shaft / h).acos();
+        let cos_theta = shaft / h;
+        let theta = cos_theta.acos();
+        let sin_theta = (1.0 - cos_theta * cos_theta).sqrt();
         0.5 * bore
             * self.plate_diameter
             * (self.geometry.closed_angle + a).sin()
-            * (theta + theta.sin() * theta.cos())
+            * (theta + sin_theta * cos_theta)
     }
 
     /// C_th(α) exactly as the thesis prints Eq. 6.11 (m²/rad); undefined (`None`) once the plate
