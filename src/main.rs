@@ -171,27 +171,33 @@ struct CamTimeArgs {
     #[arg(long, value_name = "FILE")]
     exhaust: PathBuf,
     /// Shift the intake curve by this many crank degrees.
-    #[arg(
-        long,
-        value_name = "DEG",
-        allow_negative_numbers = true,
-        conflicts_with = "ivo_deg"
-    )]
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true, conflicts_with_all = ["ivo_deg", "ivc_deg"])]
     intake_shift_deg: Option<f64>,
     /// Or: shift it so the intake opens (at the check lift) at this crank angle.
-    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
-    ivo_deg: Option<f64>,
-    /// Shift the exhaust curve by this many crank degrees.
     #[arg(
         long,
         value_name = "DEG",
         allow_negative_numbers = true,
-        conflicts_with = "evo_deg"
+        conflicts_with = "ivc_deg"
     )]
+    ivo_deg: Option<f64>,
+    /// Or: shift it so the intake closes (at the check lift) at this crank angle.
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
+    ivc_deg: Option<f64>,
+    /// Shift the exhaust curve by this many crank degrees.
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true, conflicts_with_all = ["evo_deg", "evc_deg"])]
     exhaust_shift_deg: Option<f64>,
     /// Or: shift it so the exhaust opens (at the check lift) at this crank angle.
-    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "DEG",
+        allow_negative_numbers = true,
+        conflicts_with = "evc_deg"
+    )]
     evo_deg: Option<f64>,
+    /// Or: shift it so the exhaust closes (at the check lift) at this crank angle.
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
+    evc_deg: Option<f64>,
     /// Lift at which opening and closing are read (m); 0 reads them where the lift leaves zero (1 nm).
     #[arg(
         long,
@@ -1990,7 +1996,10 @@ fn cam_solve(args: CamSolveArgs) -> anyhow::Result<ExitCode> {
     let sense = if ccw { 1.0 } else { -1.0 };
     with_output(&output_of(&args.output), |out| {
         if args.format == ProfileFormat::Csv {
-            write!(out, "crank_deg,lift_m,velocity_m_rad,effective_radius_m")?;
+            write!(
+                out,
+                "crank_deg,lift_m,velocity_m_rad,effective_radius_m,acceleration_m_rad2"
+            )?;
             if spring.is_some() {
                 write!(out, ",spring_force_n,cam_torque_nm")?;
             }
@@ -2002,10 +2011,12 @@ fn cam_solve(args: CamSolveArgs) -> anyhow::Result<ExitCode> {
                 ProfileFormat::Csv => {
                     // d(lift)/d(crank angle), central difference over the periodic cycle
                     let velocity = (lift(i + 1) - lift(i + rows - 1)) / (2.0 * step);
+                    // d²(lift)/d(crank angle)², the central second difference
+                    let acceleration =
+                        (lift(i + 1) - 2.0 * lift(i) + lift(i + rows - 1)) / (step * step);
+                    let row = [crank, lift(i), velocity, c.effective_radius, acceleration];
                     match spring {
-                        None => {
-                            tables::write_row(out, &[crank, lift(i), velocity, c.effective_radius])?
-                        }
+                        None => tables::write_row(out, &row)?,
                         Some((preload, rate)) => {
                             let force = if lift(i) > 0.0 {
                                 preload + rate * lift(i)
@@ -2013,10 +2024,9 @@ fn cam_solve(args: CamSolveArgs) -> anyhow::Result<ExitCode> {
                                 0.0
                             };
                             let torque = -sense * c.effective_radius * force;
-                            tables::write_row(
-                                out,
-                                &[crank, lift(i), velocity, c.effective_radius, force, torque],
-                            )?
+                            let mut with_spring = row.to_vec();
+                            with_spring.extend([force, torque]);
+                            tables::write_row(out, &with_spring)?
                         }
                     }
                 }
@@ -2241,29 +2251,47 @@ fn cam_time(args: CamTimeArgs) -> anyhow::Result<ExitCode> {
             })
             .collect()
     };
+    // the shift (deg) from a plain shift, or from a requested opening or closing angle
     let shift_for = |file: &vengine::logs::LiftFile,
-                     shift: Option<f64>,
-                     target: Option<f64>,
-                     flag: &str|
+                     requests: [(Option<f64>, &str); 3]|
      -> anyhow::Result<f64> {
-        match (shift, target) {
-            (Some(s), _) if s.is_finite() => Ok(s),
-            (Some(s), _) => bail!("{flag} {s}: must be finite"),
-            (None, Some(a)) if a.is_finite() => {
-                let (open, _) = events(&file.lift, step, args.check_lift_m).ok_or_else(|| {
-                    anyhow!(
-                        "{flag}: the lift never exceeds the check lift {} m",
-                        args.check_lift_m
-                    )
-                })?;
-                Ok(a - open)
-            }
-            (None, Some(a)) => bail!("{flag} {a}: must be finite"),
-            (None, None) => Ok(0.0),
+        let Some((index, value, flag)) = requests
+            .iter()
+            .enumerate()
+            .find_map(|(i, (v, flag))| v.map(|v| (i, v, *flag)))
+        else {
+            return Ok(0.0);
+        };
+        if !value.is_finite() {
+            bail!("{flag} {value}: must be finite");
         }
+        if index == 0 {
+            return Ok(value);
+        }
+        let (open, close) = events(&file.lift, step, args.check_lift_m).ok_or_else(|| {
+            anyhow!(
+                "{flag}: the lift never exceeds the check lift {} m",
+                args.check_lift_m
+            )
+        })?;
+        Ok(value - if index == 1 { open } else { close })
     };
-    let si = shift_for(&intake, args.intake_shift_deg, args.ivo_deg, "--ivo-deg")?;
-    let se = shift_for(&exhaust, args.exhaust_shift_deg, args.evo_deg, "--evo-deg")?;
+    let si = shift_for(
+        &intake,
+        [
+            (args.intake_shift_deg, "--intake-shift-deg"),
+            (args.ivo_deg, "--ivo-deg"),
+            (args.ivc_deg, "--ivc-deg"),
+        ],
+    )?;
+    let se = shift_for(
+        &exhaust,
+        [
+            (args.exhaust_shift_deg, "--exhaust-shift-deg"),
+            (args.evo_deg, "--evo-deg"),
+            (args.evc_deg, "--evc-deg"),
+        ],
+    )?;
     let (il, ir) = (shifted(&intake.lift, si), shifted(&intake.radius, si));
     let (el, er) = (shifted(&exhaust.lift, se), shifted(&exhaust.radius, se));
     with_output(&output_of(&args.output), |out| {

@@ -987,7 +987,7 @@ fn cam_build_and_solve() {
     let csv = stdout(&o);
     assert_eq!(
         csv.lines().next().unwrap(),
-        "crank_deg,lift_m,velocity_m_rad,effective_radius_m"
+        "crank_deg,lift_m,velocity_m_rad,effective_radius_m,acceleration_m_rad2"
     );
     let lift = column(&csv, "lift_m");
     assert_eq!(lift.len(), 720);
@@ -1404,6 +1404,56 @@ fn cam_time_places_the_events_and_reports_the_overlap() {
         assert!((moved[(k + 10) % 720] - fixed[k]).abs() < 1e-12);
     }
 
+    // or by the closing angles
+    let o = vengine(&[
+        "cam",
+        "time",
+        "--intake",
+        csv_lift.to_str().unwrap(),
+        "--exhaust",
+        csv_lift.to_str().unwrap(),
+        "--ivc-deg",
+        "600",
+        "--evc-deg",
+        "380",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("IVC 600.0°") && err.contains("EVC 380.0°"),
+        "{err}"
+    );
+    let intake = column(&stdout(&o), "intake_lift_m");
+    assert!(intake[599] > 1e-9 && intake[600] <= 1e-9);
+    for (flags, needle) in [
+        (["--intake-shift-deg", "nan"], "--intake-shift-deg NaN"),
+        (["--evc-deg", "inf"], "--evc-deg inf"),
+    ] {
+        let mut args = vec![
+            "cam",
+            "time",
+            "--intake",
+            csv_lift.to_str().unwrap(),
+            "--exhaust",
+            csv_lift.to_str().unwrap(),
+        ];
+        args.extend(flags);
+        rejected(&vengine(&args), &[needle]);
+    }
+    let o = vengine(&[
+        "cam",
+        "time",
+        "--intake",
+        csv_lift.to_str().unwrap(),
+        "--exhaust",
+        csv_lift.to_str().unwrap(),
+        "--ivo-deg",
+        "340",
+        "--ivc-deg",
+        "600",
+    ]);
+    rejected(&o, &["--ivc-deg"]);
+
     // rejections
     let short = dir.join("short.txt");
     std::fs::write(&short, "0\t1\t17\n90\t1\t17\n180\t1\t17\n").unwrap();
@@ -1504,7 +1554,7 @@ fn roller_follower_and_spring_torque() {
         args.extend(["--spring-preload-n", "250", "--spring-rate-n-m", "30000"]);
         let csv = solve(&args);
         assert!(csv.starts_with(
-            "crank_deg,lift_m,velocity_m_rad,effective_radius_m,spring_force_n,cam_torque_nm\n"
+            "crank_deg,lift_m,velocity_m_rad,effective_radius_m,acceleration_m_rad2,spring_force_n,cam_torque_nm\n"
         ));
         let torque = column(&csv, "cam_torque_nm");
         let lift = column(&csv, "lift_m");
@@ -1705,4 +1755,39 @@ fn valve_lift_signal_replicates_one_valve_to_every_cylinder() {
     let missing = dir.join("nope.csv");
     args[2] = missing.to_str().unwrap();
     rejected(&vengine(&args), &["nope.csv", "cannot read"]);
+}
+
+/// An eccentric circular cam (r_c = 20 mm, e = 4 mm, nose at cam 0) under the flat follower:
+/// lift e·(1 + cos(θ/2)) against crank angle θ, so velocity −(e/2)·sin(θ/2) and acceleration
+/// −(e/4)·cos(θ/2) per crank radian — the columns' difference quotients against the calculus.
+#[test]
+fn follower_velocity_and_acceleration_of_an_eccentric_cam() {
+    let (rc, e) = (20.0f64, 4.0f64); // mm
+    let mut text = String::new();
+    for k in 0..36000 {
+        let a = (k as f64 * 0.01).to_radians();
+        let r = e * a.cos() + (rc * rc - (e * a.sin()).powi(2)).sqrt();
+        text.push_str(&format!("{}\t{r:.9}\n", k as f64 * 0.01));
+    }
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-eccentric");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("eccentric.txt");
+    std::fs::write(&path, text).unwrap();
+    let o = vengine(&["cam", "solve", "--profile", path.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = stdout(&o);
+    let (lift, v, a) = (
+        column(&csv, "lift_m"),
+        column(&csv, "velocity_m_rad"),
+        column(&csv, "acceleration_m_rad2"),
+    );
+    let e = e * 1e-3;
+    for k in 0..720 {
+        let half = (k as f64).to_radians() / 2.0;
+        // 0.01° cam steps: the polygon lies within 8e-11 m of the circle
+        assert!((lift[k] - e * (1.0 + half.cos())).abs() < 1e-9, "{k}");
+        assert!((v[k] + e / 2.0 * half.sin()).abs() < 1e-7, "{k}: {}", v[k]);
+        // the second difference amplifies that 8e-11 m by 4/Δθ²: 1% of the e/4 peak
+        assert!((a[k] + e / 4.0 * half.cos()).abs() < 1e-5, "{k}: {}", a[k]);
+    }
 }
