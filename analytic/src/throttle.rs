@@ -269,6 +269,8 @@ impl Throttle {
     /// Literature model 2 (thesis ref. [13]), with r = D_sh·cos θ_thC / (D_th·cos(θ_thC + α)):
     /// A = (dD/2)√(1 − r²) − (dD/2)√(1 − (d/D)²) + (D²/2)·asin√(1 − (d/D)²)
     /// − D²·cos(θ_thC + α)/(2 cos θ_thC)·asin√(1 − r²) (m²). `None` once r > 1 (the plate hidden).
+    /// Evaluated with asin√(1 − x²) = acos x, which stays accurate for a thin shaft (a
+    /// regression: the arcsine form lost 1e-11 of the area at d/D ≈ 1e-6).
     pub fn literature_area_2(&self, alpha: f64) -> Option<f64> {
         let (dd, d, c) = (
             self.geometry.bore,
@@ -282,9 +284,11 @@ impl Throttle {
         }
         let q = (1.0 - (d / dd).powi(2)).sqrt();
         let s = (1.0 - r * r).sqrt();
+        // asin √(1 − x²) written as acos x (x ≥ 0): the same formula, but well conditioned when
+        // the shaft is thin and the arcsine's argument nears 1
         Some(
-            d * dd / 2.0 * s - d * dd / 2.0 * q + dd * dd / 2.0 * q.asin()
-                - dd * dd * k / (2.0 * c.cos()) * s.asin(),
+            d * dd / 2.0 * s - d * dd / 2.0 * q + dd * dd / 2.0 * (d / dd).acos()
+                - dd * dd * k / (2.0 * c.cos()) * r.abs().acos(),
         )
     }
 
