@@ -168,8 +168,10 @@ fn roller_on_an_eccentric_circle_meets_the_closed_form() {
             let root = ((rc + rf).powi(2) - (e * s).powi(2)).sqrt();
             let lift = -e * c + root - (rc - e) - rf;
             let contact = solver.contact(phi);
+            // the radial sag, seen along the follower axis at the pressure angle
+            let axial_sag = sag / (1.0 - (e / (rc + rf)).powi(2)).sqrt();
             assert!(
-                (contact.lift - lift).abs() <= sag + 1e-10,
+                (contact.lift - lift).abs() <= axial_sag + 1e-12,
                 "r_f {rf}, φ {phi}: {} vs {lift}",
                 contact.lift
             );
@@ -277,4 +279,74 @@ fn bad_rollers_are_refused() {
         assert!(RollerFollowerSolver::new(&circle, rf, 0.02, true).is_err());
     }
     assert!(RollerFollowerSolver::new(&circle[..2], 0.01, 0.02, true).is_err());
+}
+
+mod random_eccentric_cams {
+    use super::*;
+    use proptest::prelude::*;
+    use proptest::test_runner::{Config, FileFailurePersistence};
+
+    fn config() -> Config {
+        let scale = std::env::var("VENGINE_PROPTEST_SCALE")
+            .ok()
+            .and_then(|s| s.parse::<f64>().ok())
+            .filter(|s| s.is_finite() && *s > 0.0)
+            .unwrap_or(1.0);
+        Config {
+            cases: ((24.0 * scale).ceil() as u32).max(1),
+            failure_persistence: Some(Box::new(FileFailurePersistence::Direct(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/../proptest-regressions/multibody-cam.txt"
+            )))),
+            ..Config::default()
+        }
+    }
+
+    proptest! {
+        #![proptest_config(config())]
+
+        /// Over the space of eccentric cams and rollers, both followers meet the closed forms
+        /// to the polygon's resolution: flat e·(1 − cos β), roller
+        /// −e·cos β + √((r_c + r_f)² − e²·sin²β) − (r_c − e) − r_f.
+        #[test]
+        fn both_followers_meet_the_closed_forms(
+            rc in 0.010f64..0.030,
+            e_frac in 0.02f64..0.4,
+            rf in 0.002f64..0.020,
+            ccw in any::<bool>(),
+            angles in proptest::collection::vec(0.0f64..(2.0 * PI), 8),
+        ) {
+            let e = e_frac * rc;
+            let n = 3600;
+            let profile: Vec<(f64, f64)> = (0..n)
+                .map(|i| {
+                    let t = 2.0 * PI * i as f64 / n as f64;
+                    let (x, y) = (rc * t.sin(), -e + rc * t.cos());
+                    (x.atan2(y), x.hypot(y))
+                })
+                .collect();
+            let sag = rc * (1.0 - (PI / n as f64).cos());
+            let h = 2.0 * PI / n as f64;
+            let flat = FlatFollowerSolver::new(&profile, rc - e, ccw).unwrap();
+            let roller = RollerFollowerSolver::new(&profile, rf, rc - e, ccw).unwrap();
+            for phi in angles {
+                let beta = if ccw { phi } else { -phi };
+                let (s, c) = beta.sin_cos();
+                let f = flat.contact(phi);
+                prop_assert!((f.lift - e * (1.0 - c)).abs() <= sag + 1e-15);
+                let root = ((rc + rf).powi(2) - (e * s).powi(2)).sqrt();
+                let r = roller.contact(phi);
+                // the polygon's radial sag moves the roller centre along the follower axis by
+                // sag / cos(pressure angle), sin(pressure angle) ≤ e/(r_c + r_f)
+                let axial_sag = sag / (1.0 - (e / (rc + rf)).powi(2)).sqrt();
+                prop_assert!(
+                    (r.lift - (-e * c + root - (rc - e) - rf)).abs() <= axial_sag + 1e-10,
+                    "roller lift {}", r.lift
+                );
+                let arm = e * s - e * e * s * c / root;
+                // the pressure angle stays under asin(0.4·r_c/(r_c + r_f)) < 24°: n_y > 0.9
+                prop_assert!((r.effective_radius - arm).abs() <= 1.3 * (rc + rf + e) * h);
+            }
+        }
+    }
 }
