@@ -23,13 +23,15 @@ use rapier3d_f64::parry::query::{cast_shapes, contact, ShapeCastOptions};
 use rapier3d_f64::parry::shape::{Ball, ConvexPolyhedron, Polyline, SupportMap};
 use rapier3d_f64::prelude::Vector;
 
-/// The flat follower's contact at one cam angle.
+/// A follower's contact at one cam angle (the flat follower's, and the roller's too).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FlatContact {
-    /// Follower lift above the base circle (m), before any valve clearance.
+    /// Follower lift above the base circle (m), before any valve clearance; for a roller, the
+    /// rise of its centre above r_b + r_f.
     pub lift: f64,
-    /// Effective radius of the cam torque: the contact point's offset across the follower axis
-    /// (m), signed (Fig. 5.10); the cam torque is T = −R_eff·F (Eq. 5.9).
+    /// Effective radius of the cam torque (m), signed (Fig. 5.10): for a flat follower the
+    /// contact point's offset across the follower axis, for a roller the moment arm
+    /// −y_c·n_x/n_y of the contact force; the cam torque is T = −R_eff·F (Eq. 5.9).
     pub effective_radius: f64,
 }
 
