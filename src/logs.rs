@@ -8,52 +8,14 @@ use vengine_analytic::{DrivenComponent, RunUp};
 /// ignored, `#` lines skipped). Errors name the file, the line and the reason.
 pub fn read_run_up(path: &Path) -> Result<RunUp, String> {
     let shown = path.display();
-    let text =
-        std::fs::read_to_string(path).map_err(|e| format!("{shown}: cannot read the log: {e}"))?;
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-    let (_, header) = lines
-        .next()
-        .ok_or_else(|| format!("{shown}: the log is empty"))?;
-    let names: Vec<&str> = header.split(',').map(|s| s.trim()).collect();
-    let column = |name: &str| {
-        names.iter().position(|n| *n == name).ok_or_else(|| {
-            format!(
-                "{shown}: line 1: the header has no {name} column (it has {})",
-                names.join(", ")
-            )
-        })
-    };
-    let (ti, si) = (column("time_s")?, column("speed_rpm")?);
-    let (mut time, mut speed) = (Vec::new(), Vec::new());
-    for (index, line) in lines {
-        let fields: Vec<&str> = line.split(',').map(|s| s.trim()).collect();
-        if fields.len() != names.len() {
-            return Err(format!(
-                "{shown}: line {}: {} fields, the header has {}",
-                index + 1,
-                fields.len(),
-                names.len()
-            ));
-        }
-        let number = |i: usize, name: &str| {
-            fields[i]
-                .parse::<f64>()
-                .ok()
-                .filter(|v| v.is_finite())
-                .ok_or_else(|| {
-                    format!(
-                        "{shown}: line {}: {name} {:?} is not a finite number",
-                        index + 1,
-                        fields[i]
-                    )
-                })
-        };
-        time.push(number(ti, "time_s")?);
-        speed.push(number(si, "speed_rpm")? * std::f64::consts::PI / 30.0);
-    }
+    let mut columns = read_csv_columns(path, &["time_s", "speed_rpm"])?;
+    let speed: Vec<f64> = columns
+        .pop()
+        .expect("two columns")
+        .into_iter()
+        .map(|rpm| rpm * std::f64::consts::PI / 30.0)
+        .collect();
+    let time = columns.pop().expect("two columns");
     RunUp::new(time, speed).map_err(|e| {
         format!(
             "{shown}: {}",

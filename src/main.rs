@@ -2042,6 +2042,23 @@ fn cam_solve(args: CamSolveArgs) -> anyhow::Result<ExitCode> {
     })
 }
 
+/// The columns `valvetrain` and `valve-signal` share: `theta_deg`, then each cylinder's intake
+/// and exhaust lift and flow area.
+fn valve_columns(cylinders: usize) -> Vec<String> {
+    let mut header = vec!["theta_deg".to_string()];
+    for i in 1..=cylinders {
+        for c in [
+            "intake_lift_m",
+            "intake_area_m2",
+            "exhaust_lift_m",
+            "exhaust_area_m2",
+        ] {
+            header.push(format!("cyl{i}_{c}"));
+        }
+    }
+    header
+}
+
 fn valvetrain(args: ValvetrainArgs) -> anyhow::Result<ExitCode> {
     let omega = check_rpm(args.rpm)?;
     let file = load_engine(&args.common)?;
@@ -2050,18 +2067,9 @@ fn valvetrain(args: ValvetrainArgs) -> anyhow::Result<ExitCode> {
     let cycle_deg = engine.strokes().cycle_angle().to_degrees();
     let rows = tables::row_count(cycle_deg.round(), args.step_deg).map_err(|r| anyhow!(r))?;
     let n = engine.cylinder_count();
+    let mechanism = *engine.mechanism();
     with_output(&args.common, |out| {
-        let mut header = vec!["theta_deg".to_string()];
-        for i in 1..=n {
-            for c in [
-                "intake_lift_m",
-                "intake_area_m2",
-                "exhaust_lift_m",
-                "exhaust_area_m2",
-            ] {
-                header.push(format!("cyl{i}_{c}"));
-            }
-        }
+        let mut header = valve_columns(n);
         if args.flow_inputs {
             header.push("total_intake_area_m2".into());
             header.push("total_exhaust_area_m2".into());
@@ -2097,7 +2105,8 @@ fn valvetrain(args: ValvetrainArgs) -> anyhow::Result<ExitCode> {
                 row.push(areas.iter().map(|a| a.0).sum());
                 row.push(areas.iter().map(|a| a.1).sum());
                 for (i, &(intake, exhaust)) in areas.iter().enumerate() {
-                    let rate = engine.evaluate_cylinder(i, theta, omega, 0.0).volume_rate;
+                    let psi = mechanism.crank_angle(engine.cylinder_engine_angle(i, theta));
+                    let rate = mechanism.cylinder_volume_rate(psi, omega);
                     let (int, exh) =
                         vengine::analytic::effective_volume_rates(rate, intake, exhaust);
                     row.extend([rate, int, exh]);
@@ -2211,19 +2220,8 @@ fn balance(args: BalanceArgs) -> anyhow::Result<ExitCode> {
 /// Lifts within 1 nm of zero count as closed: a solved profile carries round-off (~1e-18 m) on
 /// the base circle.
 fn events(lift: &[f64], step: f64, check: f64) -> Option<(f64, f64)> {
-    let n = lift.len();
-    let check = check.max(1e-9);
-    let (mut open, mut close) = (None, None);
-    for k in 0..n {
-        let (a, b) = (lift[k] > check, lift[(k + 1) % n] > check);
-        if !a && b {
-            open = Some(((k + 1) % n) as f64 * step);
-        }
-        if a && !b {
-            close = Some(((k + 1) % n) as f64 * step);
-        }
-    }
-    open.zip(close)
+    vengine::analytic::lift_events(lift, check.max(1e-9))
+        .map(|(open, close)| (open as f64 * step, close as f64 * step))
 }
 
 fn cam_time(args: CamTimeArgs) -> anyhow::Result<ExitCode> {
@@ -2240,16 +2238,10 @@ fn cam_time(args: CamTimeArgs) -> anyhow::Result<ExitCode> {
     }
     let n = intake.crank_deg.len();
     let step = intake.crank_deg[1];
-    // periodic shift by linear interpolation
-    let shifted = |v: &[f64], shift: f64| -> Vec<f64> {
-        (0..n)
-            .map(|k| {
-                let x = (k as f64 - shift / step).rem_euclid(n as f64);
-                let i = x.floor() as usize % n;
-                let t = x - x.floor();
-                v[i] + t * (v[(i + 1) % n] - v[i])
-            })
-            .collect()
+    // periodic shift by linear interpolation, the lift curves' own
+    let shifted = |v: &[f64], shift: f64| -> anyhow::Result<Vec<f64>> {
+        let curve = vengine::analytic::LiftCurve::new(v.to_vec(), 720.0)?;
+        Ok((0..n).map(|k| curve.at(k as f64 * step - shift)).collect())
     };
     // the shift (deg) from a plain shift, or from a requested opening or closing angle
     let shift_for = |file: &vengine::logs::LiftFile,
@@ -2292,8 +2284,8 @@ fn cam_time(args: CamTimeArgs) -> anyhow::Result<ExitCode> {
             (args.evc_deg, "--evc-deg"),
         ],
     )?;
-    let (il, ir) = (shifted(&intake.lift, si), shifted(&intake.radius, si));
-    let (el, er) = (shifted(&exhaust.lift, se), shifted(&exhaust.radius, se));
+    let (il, ir) = (shifted(&intake.lift, si)?, shifted(&intake.radius, si)?);
+    let (el, er) = (shifted(&exhaust.lift, se)?, shifted(&exhaust.radius, se)?);
     with_output(&output_of(&args.output), |out| {
         if args.format == ProfileFormat::Csv {
             writeln!(
@@ -2417,17 +2409,7 @@ fn valve_signal(args: ValveSignalArgs) -> anyhow::Result<ExitCode> {
     let rows =
         tables::row_count(cycle.to_degrees().round(), args.step_deg).map_err(|r| anyhow!(r))?;
     with_output(&args.common, |out| {
-        let mut header = vec!["theta_deg".to_string()];
-        for i in 1..=n {
-            for c in [
-                "intake_lift_m",
-                "intake_area_m2",
-                "exhaust_lift_m",
-                "exhaust_area_m2",
-            ] {
-                header.push(format!("cyl{i}_{c}"));
-            }
-        }
+        let header = valve_columns(n);
         writeln!(out, "{}", header.join(","))?;
         let mut row = Vec::with_capacity(header.len());
         for k in 0..rows {

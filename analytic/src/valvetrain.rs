@@ -135,19 +135,39 @@ impl ValveSet {
     pub fn timing(&self, check_lift: f64, speed: f64, resolution: usize) -> Option<(f64, f64)> {
         let cycle = self.curve.cycle;
         let n = resolution.max(16);
-        let at = |k: usize| self.lift(cycle * k as f64 / n as f64, speed) > check_lift;
-        let (mut open, mut close) = (None, None);
-        for k in 0..n {
-            let (now, next) = (at(k), at((k + 1) % n));
-            if !now && next {
-                open = Some(cycle * (k + 1) as f64 / n as f64);
-            }
-            if now && !next {
-                close = Some(cycle * (k + 1) as f64 / n as f64);
-            }
-        }
-        open.zip(close).map(|(o, c)| (o % cycle, c % cycle))
+        let lifts: Vec<f64> = (0..n)
+            .map(|k| self.lift(cycle * k as f64 / n as f64, speed))
+            .collect();
+        lift_events(&lifts, check_lift)
+            .map(|(o, c)| (cycle * o as f64 / n as f64, cycle * c as f64 / n as f64))
     }
+}
+
+/// Opening and closing of a periodic, evenly sampled lift curve at `check_lift` (m): the
+/// sample indices of the first sample above it after one at or below it, and of the first at
+/// or below it after one above it (the last such of each over the cycle). `None` if the lift
+/// never crosses it.
+///
+/// ```
+/// use vengine_analytic::lift_events;
+/// let lift = [0.0, 0.0, 1e-3, 2e-3, 1e-3, 0.0];
+/// assert_eq!(lift_events(&lift, 0.0), Some((2, 5)));
+/// assert_eq!(lift_events(&lift, 1.5e-3), Some((3, 4)));
+/// assert_eq!(lift_events(&lift, 5e-3), None);
+/// ```
+pub fn lift_events(lifts: &[f64], check_lift: f64) -> Option<(usize, usize)> {
+    let n = lifts.len();
+    let (mut open, mut close) = (None, None);
+    for k in 0..n {
+        let (now, next) = (lifts[k] > check_lift, lifts[(k + 1) % n] > check_lift);
+        if !now && next {
+            open = Some((k + 1) % n);
+        }
+        if now && !next {
+            close = Some((k + 1) % n);
+        }
+    }
+    open.zip(close)
 }
 
 /// The engine's valvetrain: an intake and an exhaust set, phased per cylinder by the engine.
@@ -297,7 +317,6 @@ impl LiftSignal {
             return;
         }
         let step = self.step();
-        let n = self.bins.len() as f64;
         if let Some((a0, l0)) = self.last {
             let span = engine_angle - a0;
             if span > 0.0 && span <= 0.5 * self.cycle {
@@ -307,7 +326,7 @@ impl LiftSignal {
                 let last = (engine_angle / step).floor() as i64;
                 for k in first..=last {
                     let t = ((k as f64 * step - a0) / span).clamp(0.0, 1.0);
-                    let index = (k as f64).rem_euclid(n) as usize % self.bins.len();
+                    let index = k.rem_euclid(self.bins.len() as i64) as usize;
                     self.bins[index] = l0 + t * (lift - l0);
                     self.seen[index] = true;
                 }
