@@ -1375,7 +1375,8 @@ fn cam_time_places_the_events_and_reports_the_overlap() {
         err.contains("IVO 340.0°") && err.contains("EVO 130.0°"),
         "{err}"
     );
-    // the exhaust closes about 288° after it opened (418°), some 78° after the intake opened
+    // the exhaust's first closed sample is 130° + its open samples, so the overlap with an
+    // intake opening at 340° is 130 + open − 340 degrees (about 78°), to the 0.1° print
     let lap: f64 = err
         .split("overlap ")
         .nth(1)
@@ -1385,7 +1386,11 @@ fn cam_time_places_the_events_and_reports_the_overlap() {
         .unwrap()
         .parse()
         .unwrap();
-    assert!((lap - 78.0).abs() <= 2.0, "overlap {lap}°");
+    let expected = 130.0 + open_samples.len() as f64 - 340.0;
+    assert!(
+        (lap - expected).abs() <= 0.11,
+        "overlap {lap}° vs {expected}°"
+    );
 
     // a plain shift moves the curve by whole samples exactly
     let o = vengine(&[
@@ -1519,7 +1524,7 @@ fn roller_follower_and_spring_torque() {
     // the lift's fall equals the integrated effective radius. On the profile resampled to 0.1°
     // of cam, R_eff is a sawtooth within r·h/2 of the smooth one (r ≤ 40 mm, nose + roller),
     // whose trapezoid sum at 0.125° steps, out of phase with the vertices, stays small:
-    // within 5 µm (0.06% of the lift) with the trapezoid rule's own error.
+    // within 2 µm (0.02% of the lift; 0.9 µm measured) with the trapezoid rule's own error.
     let fine = ["--resample", "3600"];
     for extra in [
         vec![],
@@ -1535,7 +1540,7 @@ fn roller_follower_and_spring_torque() {
         for k in 1..=600 {
             integral += 0.25 * (r[k - 1] + r[k]) * dcrank;
             assert!(
-                (h[k] - h[0] - integral).abs() < 5e-6,
+                (h[k] - h[0] - integral).abs() < 2e-6,
                 "{extra:?} row {k}: lift {} vs ∫R_eff/2 {integral}",
                 h[k] - h[0]
             );
@@ -1544,7 +1549,8 @@ fn roller_follower_and_spring_torque() {
         }
     }
     // the spring's torque over the opening flank takes exactly the spring's work,
-    // P·h + k·h²/2, out of the camshaft: ∫ T dφ_cam from opening to the nose
+    // P·h + k·h²/2, out of the camshaft: ∫ T dφ_cam from opening to the nose (trapezoid at
+    // 0.125° of cam; 1.2e-4 relative measured)
     let (preload, rate) = (250.0, 30000.0);
     for extra in [
         vec![],
@@ -1567,7 +1573,7 @@ fn roller_follower_and_spring_torque() {
         let h = 0.0085;
         let expected = -(preload * h + 0.5 * rate * h * h);
         assert!(
-            (work / expected - 1.0).abs() < 2e-3,
+            (work / expected - 1.0).abs() < 5e-4,
             "{extra:?}: ∫T dφ {work} vs {expected}"
         );
         // and the whole cycle gives it back
@@ -1711,8 +1717,8 @@ fn valve_lift_signal_replicates_one_valve_to_every_cylinder() {
         truth.lines().next().unwrap(),
         "the same columns as valvetrain"
     );
-    // every cylinder, phase-shifted from cylinder 2, matches its own valvetrain within the
-    // two linear interpolations of a 0.5° signal (h²/8·|l''| ≈ 0.5 µm; 5 µm at the seat kinks)
+    // every cylinder, phase-shifted from cylinder 2, matches its own valvetrain: the output
+    // angles and the firing phases fall on the 0.5° samples, so replication is exact to rounding
     for i in 1..=4 {
         for c in [
             "intake_lift_m",
@@ -1722,7 +1728,7 @@ fn valve_lift_signal_replicates_one_valve_to_every_cylinder() {
         ] {
             let name = format!("cyl{i}_{c}");
             let (a, b) = (column(&replicated, &name), column(&truth, &name));
-            let tol = if c.ends_with("lift_m") { 5e-6 } else { 1e-6 };
+            let tol = if c.ends_with("lift_m") { 1e-15 } else { 1e-16 };
             for k in 0..1440 {
                 assert!(
                     (a[k] - b[k]).abs() < tol,

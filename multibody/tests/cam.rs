@@ -28,18 +28,23 @@ fn envelope(profile: &[(f64, f64)], cam_angle: f64, counter_clockwise: bool) -> 
         })
 }
 
-/// An eccentric circular cam: flat-follower lift e·(1 − cos φ), effective radius e·sin φ.
-#[test]
-fn eccentric_circle_meets_the_closed_form() {
-    let (rc, e, n) = (0.02, 0.004, 3600);
-    // the circle centred at (0, −e) in the lobe frame, sampled by angle about the cam centre
-    let profile: Vec<(f64, f64)> = (0..n)
+/// An eccentric circular cam of radius `rc` (m): the circle centred at (0, −e) in the lobe
+/// frame, `n` points evenly around it, as (angle about the cam centre, radius).
+fn eccentric(rc: f64, e: f64, n: usize) -> Vec<(f64, f64)> {
+    (0..n)
         .map(|i| {
             let t = 2.0 * PI * i as f64 / n as f64;
             let (x, y) = (rc * t.sin(), -e + rc * t.cos());
             (x.atan2(y), x.hypot(y))
         })
-        .collect();
+        .collect()
+}
+
+/// An eccentric circular cam: flat-follower lift e·(1 − cos φ), effective radius e·sin φ.
+#[test]
+fn eccentric_circle_meets_the_closed_form() {
+    let (rc, e, n) = (0.02, 0.004, 3600);
+    let profile = eccentric(rc, e, n);
     let solver = FlatFollowerSolver::new(&profile, rc - e, true).unwrap();
     // the polygon's resolution: a support point is a vertex, 2π/n apart on the circle
     let h = 2.0 * PI / n as f64;
@@ -59,10 +64,9 @@ fn eccentric_circle_meets_the_closed_form() {
     }
 }
 
-/// The designed lobe and a lobe with a concave flank: parry's hull support equals the brute
-/// force over every profile point (a flat face touches only the hull).
-#[test]
-fn lobes_convex_or_not_match_the_brute_force_envelope() {
+/// A designed lobe of `points` profile points, and the same lobe with a 0.4 mm deep concave
+/// dip on its opening flank.
+fn lobes(points: usize) -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
     let lobe = CamLobe {
         base_diameter: 0.035,
         max_lift: 0.009,
@@ -73,15 +77,22 @@ fn lobes_convex_or_not_match_the_brute_force_envelope() {
     }
     .validated()
     .unwrap();
-    let designed = lobe.profile(1440);
+    let designed = lobe.profile(points);
     let mut notched = designed.clone();
     for p in notched.iter_mut() {
-        // a 0.4 mm deep concave dip on the opening flank
         let d = (p.0 - 2.0 * PI + 0.7).abs();
         if d < 0.15 {
             p.1 -= 0.0004 * (1.0 - d / 0.15);
         }
     }
+    (designed, notched)
+}
+
+/// The designed lobe and a lobe with a concave flank: parry's hull support equals the brute
+/// force over every profile point (a flat face touches only the hull).
+#[test]
+fn lobes_convex_or_not_match_the_brute_force_envelope() {
+    let (designed, notched) = lobes(1440);
     for (profile, ccw) in [(&designed, true), (&designed, false), (&notched, true)] {
         let solver = FlatFollowerSolver::new(profile, 0.0175, ccw).unwrap();
         for i in 0..1440 {
@@ -150,13 +161,7 @@ fn bad_profiles_are_refused() {
 #[test]
 fn roller_on_an_eccentric_circle_meets_the_closed_form() {
     let (rc, e, n) = (0.02, 0.004, 3600);
-    let profile: Vec<(f64, f64)> = (0..n)
-        .map(|i| {
-            let t = 2.0 * PI * i as f64 / n as f64;
-            let (x, y) = (rc * t.sin(), -e + rc * t.cos());
-            (x.atan2(y), x.hypot(y))
-        })
-        .collect();
+    let profile = eccentric(rc, e, n);
     // the inscribed polygon lies inside the circle by at most r_c·(1 − cos(h/2))
     let sag = rc * (1.0 - (PI / n as f64).cos());
     for (rf, ccw) in [(0.005, true), (0.015, false)] {
@@ -219,24 +224,7 @@ fn roller_envelope(profile: &[(f64, f64)], rf: f64, cam_angle: f64, ccw: bool) -
 /// (virtual work), checked by a central difference.
 #[test]
 fn roller_on_convex_and_concave_lobes_matches_the_brute_force_envelope() {
-    let lobe = CamLobe {
-        base_diameter: 0.035,
-        max_lift: 0.009,
-        opening_duration: 1.3,
-        closing_duration: 1.1,
-        nose_dwell: 0.1,
-        smoothing: 4.0,
-    }
-    .validated()
-    .unwrap();
-    let designed = lobe.profile(720);
-    let mut notched = designed.clone();
-    for p in notched.iter_mut() {
-        let d = (p.0 - 2.0 * PI + 0.7).abs();
-        if d < 0.15 {
-            p.1 -= 0.0004 * (1.0 - d / 0.15);
-        }
-    }
+    let (designed, notched) = lobes(720);
     let flat = FlatFollowerSolver::new(&notched, 0.0175, true).unwrap();
     let mut below_hull = 0;
     for (profile, rf, ccw) in [
@@ -318,13 +306,7 @@ mod random_eccentric_cams {
         ) {
             let e = e_frac * rc;
             let n = 3600;
-            let profile: Vec<(f64, f64)> = (0..n)
-                .map(|i| {
-                    let t = 2.0 * PI * i as f64 / n as f64;
-                    let (x, y) = (rc * t.sin(), -e + rc * t.cos());
-                    (x.atan2(y), x.hypot(y))
-                })
-                .collect();
+            let profile = eccentric(rc, e, n);
             let sag = rc * (1.0 - (PI / n as f64).cos());
             let h = 2.0 * PI / n as f64;
             let flat = FlatFollowerSolver::new(&profile, rc - e, ccw).unwrap();
