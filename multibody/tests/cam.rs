@@ -64,9 +64,12 @@ fn eccentric_circle_meets_the_closed_form() {
     }
 }
 
+/// A lobe profile: (cam angle (rad), radius (m)) points.
+type Profile = Vec<(f64, f64)>;
+
 /// A designed lobe of `points` profile points, and the same lobe with a 0.4 mm deep concave
 /// dip on its opening flank.
-fn lobes(points: usize) -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
+fn lobes(points: usize) -> (Profile, Profile) {
     let lobe = CamLobe {
         base_diameter: 0.035,
         max_lift: 0.009,
