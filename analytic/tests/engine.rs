@@ -8,16 +8,7 @@ use std::f64::consts::PI;
 use vengine_analytic::*;
 
 fn appendix_a() -> Mechanism {
-    Mechanism::new(CrankGeometry {
-        crank_radius: 0.027,
-        rod_length: 0.13,
-        crank_offset: 0.0,
-        pin_offset: -0.005,
-        bore: 0.072,
-        compression_ratio: 10.0,
-        rod_cg_from_big_end: 0.04,
-    })
-    .unwrap()
+    Mechanism::new(appendix_a_geometry()).unwrap()
 }
 
 fn degrees(phases: &[f64]) -> Vec<f64> {

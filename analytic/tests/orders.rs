@@ -1,31 +1,14 @@
 //! Torque orders against a direct evaluation of the Fourier integral, and the inline four's
 //! cancellation of every odd order.
 
+mod common;
+
+use common::appendix_a_train;
 use std::f64::consts::PI;
 use vengine_analytic::*;
 
 fn train(order: &[i64]) -> Cranktrain {
-    let m = Mechanism::new(CrankGeometry {
-        crank_radius: 0.027,
-        rod_length: 0.13,
-        crank_offset: 0.0,
-        pin_offset: -0.005,
-        bore: 0.072,
-        compression_ratio: 10.0,
-        rod_cg_from_big_end: 0.04,
-    })
-    .unwrap();
-    let e = Engine::from_firing_order(m, Strokes::Four, order).unwrap();
-    Cranktrain::new(
-        e,
-        MassProperties {
-            piston_mass: 0.3,
-            rod_mass: 0.4,
-            rod_inertia: 1.5e-3,
-            crankshaft_inertia: 1.0,
-        },
-    )
-    .unwrap()
+    appendix_a_train(order)
 }
 
 #[test]

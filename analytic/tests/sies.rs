@@ -1,32 +1,15 @@
 //! The SIES simulator: the energy balance of the virtual engine (the test that the dynamics
 //! are right), integrator orders, the two crankshaft structures agreeing, the inputs.
 
+mod common;
+
+use common::appendix_a_train;
 use std::f64::consts::PI;
 use vengine_analytic::sies::*;
 use vengine_analytic::*;
 
 fn appendix_a() -> Cranktrain {
-    let m = Mechanism::new(CrankGeometry {
-        crank_radius: 0.027,
-        rod_length: 0.13,
-        crank_offset: 0.0,
-        pin_offset: -0.005,
-        bore: 0.072,
-        compression_ratio: 10.0,
-        rod_cg_from_big_end: 0.04,
-    })
-    .unwrap();
-    let e = Engine::from_firing_order(m, Strokes::Four, &[1, 3, 4, 2]).unwrap();
-    Cranktrain::new(
-        e,
-        MassProperties {
-            piston_mass: 0.3,
-            rod_mass: 0.4,
-            rod_inertia: 1.5e-3,
-            crankshaft_inertia: 1.0,
-        },
-    )
-    .unwrap()
+    appendix_a_train(&[1, 3, 4, 2])
 }
 
 fn simulation(crankshaft: Crankshaft, step: f64, integrator: Integrator) -> Simulation {

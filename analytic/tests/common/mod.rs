@@ -3,7 +3,7 @@
 
 use proptest::prelude::*;
 use proptest::test_runner::FileFailurePersistence;
-use vengine_analytic::{CrankGeometry, Mechanism};
+use vengine_analytic::{CrankGeometry, Cranktrain, Engine, MassProperties, Mechanism, Strokes};
 
 /// Random valid geometry over the whole space the project claims: L/K 2.5–6, |O_t| ≤ 0.3 K,
 /// any bore, r 6–16, L_c anywhere on the rod.
@@ -222,4 +222,34 @@ pub fn config(cases: u32, file: &'static str) -> ProptestConfig {
         failure_persistence: Some(Box::new(FileFailurePersistence::Direct(file))),
         ..ProptestConfig::default()
     }
+}
+
+/// The thesis' Appendix A engine geometry (the built-in engine's crank mechanism).
+pub fn appendix_a_geometry() -> CrankGeometry {
+    CrankGeometry {
+        crank_radius: 0.027,
+        rod_length: 0.13,
+        crank_offset: 0.0,
+        pin_offset: -0.005,
+        bore: 0.072,
+        compression_ratio: 10.0,
+        rod_cg_from_big_end: 0.04,
+    }
+}
+
+/// The Appendix A mechanism as a four-stroke cranktrain with the given firing order and the
+/// test masses (piston 0.3 kg, rod 0.4 kg and 1.5e-3 kg·m², crankshaft 1.0 kg·m²).
+pub fn appendix_a_train(firing_order: &[i64]) -> Cranktrain {
+    let m = Mechanism::new(appendix_a_geometry()).unwrap();
+    let e = Engine::from_firing_order(m, Strokes::Four, firing_order).unwrap();
+    Cranktrain::new(
+        e,
+        MassProperties {
+            piston_mass: 0.3,
+            rod_mass: 0.4,
+            rod_inertia: 1.5e-3,
+            crankshaft_inertia: 1.0,
+        },
+    )
+    .unwrap()
 }
