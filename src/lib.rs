@@ -10,6 +10,8 @@
 //! - [`verify`]: analytic against multibody cross-checks;
 //! - [`engine_file`]: the engine file (TOML) and its validation;
 //! - [`tables`]: the CSV tables the command line writes;
+//! - [`review`]: the Rerun recordings (`animate`, `verify --rrd`, `simulate --rrd`);
+//! - [`plot`]: `--plot FILE.svg|png`, the curves of a table;
 //! - [`logs`]: the run-up logs and component files the inertia commands read;
 //! - [`scenario`]: the simulation scenarios `vengine simulate` reads;
 //! - [`valvetrain`]: the engine's valvetrain from its `[cams.*]` and `[valves.*]`.
@@ -17,11 +19,14 @@
 
 pub use vengine_analytic as analytic;
 pub use vengine_multibody as multibody;
+pub use vengine_record as record;
 pub use vengine_urdf as urdf;
 pub use vengine_verify as verify;
 
 pub mod engine_file;
 pub mod logs;
+pub mod plot;
+pub mod review;
 pub mod scenario;
 pub mod tables;
 pub mod valvetrain;

@@ -4,10 +4,12 @@ use anyhow::{anyhow, bail, Context};
 use clap::{Args, Parser, Subcommand};
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use vengine::analytic::rpm_to_rad_s;
 use vengine::engine_file::EngineFile;
+use vengine::plot::{Panel, PlotSpec};
+use vengine::record::Sink;
 use vengine::tables;
 
 /// A physics-based cycle-by-cycle virtual spark-ignition engine.
@@ -54,6 +56,8 @@ enum Command {
     ValveSignal(ValveSignalArgs),
     /// Free inertial forces and moments on the block, by order (inline engines).
     Balance(BalanceArgs),
+    /// A Rerun recording of the cranktrain turning, beside its curves.
+    Animate(AnimateArgs),
 }
 
 #[derive(Debug, Args)]
@@ -273,6 +277,8 @@ struct CamBuildArgs {
 
 #[derive(Debug, Args)]
 struct CamSolveArgs {
+    #[command(flatten)]
+    plot: PlotArg,
     /// The lobe profile: cam angle (deg, evenly stepped from 0), radius (mm); tab, comma or space separated.
     #[arg(long, value_name = "FILE")]
     profile: PathBuf,
@@ -355,6 +361,8 @@ enum ValveModelChoice {
 
 #[derive(Debug, Args)]
 struct ValveAreaArgs {
+    #[command(flatten)]
+    plot: PlotArg,
     #[command(flatten)]
     common: Common,
     /// Which valve set of the engine file.
@@ -443,6 +451,10 @@ struct SimulateArgs {
     /// Extra channels, comma separated.
     #[arg(long, value_enum, value_delimiter = ',')]
     channels: Vec<Channel>,
+    /// Also record the run for review in Rerun: the engine moving at the simulated angle, its
+    /// curves, ω and α (FILE.rrd; about one frame per degree of crank angle).
+    #[arg(long, value_name = "FILE")]
+    rrd: Option<PathBuf>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -457,6 +469,8 @@ enum Properties {
 
 #[derive(Debug, Args)]
 struct OttoArgs {
+    #[command(flatten)]
+    plot: PlotArg,
     /// Compression ratio r = V1/V2 (> 1).
     #[arg(
         long,
@@ -535,6 +549,8 @@ enum ThrottleModel {
 
 #[derive(Debug, Args)]
 struct ThrottleArgs {
+    #[command(flatten)]
+    plot: PlotArg,
     #[command(flatten)]
     common: Common,
     #[command(flatten)]
@@ -677,6 +693,62 @@ struct VerifyArgs {
     /// Write the report as JSON instead of CSV.
     #[arg(long)]
     json: bool,
+    /// Also record the run for review in Rerun: the rapier bodies, the analytic mechanism as
+    /// a ghost, and each quantity's error over time (FILE.rrd).
+    #[arg(long, value_name = "FILE")]
+    rrd: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+#[group(required = true, multiple = false)]
+struct SinkArgs {
+    /// Write the recording to FILE (.rrd; open it with `rerun FILE`).
+    #[arg(long, value_name = "FILE")]
+    rrd: Option<PathBuf>,
+    /// Start a Rerun viewer (the `rerun` executable on the PATH) and stream to it.
+    #[arg(long)]
+    spawn: bool,
+    /// Stream to a running viewer, e.g. rerun+http://127.0.0.1:9876/proxy.
+    #[arg(long, value_name = "ADDR")]
+    connect: Option<String>,
+}
+
+#[derive(Debug, Args)]
+struct AnimateArgs {
+    /// Engine file (TOML); the built-in Appendix A engine when omitted.
+    #[arg(long, value_name = "FILE")]
+    engine: Option<PathBuf>,
+    /// Engine speed (rev/min), > 0.
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = 3000.0,
+        allow_negative_numbers = true
+    )]
+    rpm: f64,
+    /// Crankshaft revolutions recorded.
+    #[arg(
+        long,
+        value_name = "R",
+        default_value_t = 2.0,
+        allow_negative_numbers = true
+    )]
+    revolutions: f64,
+    /// Engine-angle step between frames (whole degrees, 1 to 90).
+    #[arg(long, value_name = "D", default_value_t = 1)]
+    step_deg: u32,
+    /// Cylinder pitch along the crankshaft (m); default 1.2 bores.
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    pitch_m: Option<f64>,
+    #[command(flatten)]
+    sink: SinkArgs,
+}
+
+#[derive(Debug, Args)]
+struct PlotArg {
+    /// Also draw the table's curves, with labelled axes, into FILE (.svg or .png).
+    #[arg(long, value_name = "FILE.svg|png")]
+    plot: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]
@@ -691,6 +763,8 @@ struct Common {
 
 #[derive(Debug, Args)]
 struct KinematicsArgs {
+    #[command(flatten)]
+    plot: PlotArg,
     #[command(flatten)]
     common: Common,
     /// Engine speed (rev/min), ≥ 0.
@@ -724,6 +798,8 @@ struct KinematicsArgs {
 
 #[derive(Debug, Args)]
 struct TorqueArgs {
+    #[command(flatten)]
+    plot: PlotArg,
     #[command(flatten)]
     common: Common,
     /// Engine speed (rev/min), ≥ 0.
@@ -852,6 +928,7 @@ fn run() -> anyhow::Result<ExitCode> {
         Command::Valvetrain(args) => valvetrain(args),
         Command::ValveSignal(args) => valve_signal(args),
         Command::Balance(args) => balance(args),
+        Command::Animate(args) => animate(args),
     }
 }
 
@@ -888,6 +965,100 @@ fn with_output(
     result.map(|()| ExitCode::SUCCESS)
 }
 
+/// [`with_output`], and with `--plot` the same table drawn as `spec()` says.
+fn with_output_plotted(
+    common: &Common,
+    plot: &PlotArg,
+    spec: impl FnOnce() -> PlotSpec,
+    write: impl FnOnce(&mut dyn Write) -> io::Result<()>,
+) -> anyhow::Result<ExitCode> {
+    let Some(path) = &plot.plot else {
+        return with_output(common, write);
+    };
+    vengine::plot::check_path(path)?;
+    let mut table = Vec::new();
+    write(&mut table).context("cannot build the table")?;
+    let code = with_output(common, |out| out.write_all(&table))?;
+    vengine::plot::plot_csv(&String::from_utf8_lossy(&table), &spec(), path)?;
+    Ok(code)
+}
+
+/// A recording's file sink, checked before any work: the name must end in `.rrd` and the file
+/// must be creatable.
+fn rrd_sink(path: &Path) -> anyhow::Result<Sink> {
+    if path.extension().and_then(|e| e.to_str()) != Some("rrd") {
+        bail!("--rrd {}: the file name must end in .rrd", path.display());
+    }
+    File::create(path)
+        .with_context(|| format!("--rrd {}: cannot create the file", path.display()))?;
+    Ok(Sink::File(path.to_path_buf()))
+}
+
+fn animate(args: AnimateArgs) -> anyhow::Result<ExitCode> {
+    if !(args.rpm.is_finite() && args.rpm > 0.0) {
+        bail!("--rpm {}: must be a finite speed > 0 rev/min", args.rpm);
+    }
+    if !(args.revolutions.is_finite() && args.revolutions > 0.0 && args.revolutions <= 1000.0) {
+        bail!("--revolutions {}: must be in (0, 1000]", args.revolutions);
+    }
+    if !(1..=90).contains(&args.step_deg) {
+        bail!(
+            "--step-deg {}: must be a whole number of degrees from 1 to 90",
+            args.step_deg
+        );
+    }
+    if let Some(p) = args.pitch_m {
+        if !(p.is_finite() && p > 0.0 && p <= 10.0) {
+            bail!("--pitch-m {p}: must be in (0, 10] m");
+        }
+    }
+    let file = load_engine(&Common {
+        engine: args.engine.clone(),
+        output: None,
+    })?;
+    let scene = vengine::review::scene(&file, args.pitch_m, "animate").map_err(|e| anyhow!(e))?;
+    let sink = match (&args.sink.rrd, args.sink.spawn, &args.sink.connect) {
+        (Some(path), _, _) => rrd_sink(path)?,
+        (None, true, _) => Sink::Spawn,
+        (None, false, Some(address)) => Sink::Connect(address.clone()),
+        (None, false, None) => bail!("animate needs one of --rrd FILE, --spawn or --connect ADDR"),
+    };
+    let has_valves = scene.valves().0.is_some();
+    let rec = vengine::record::open(
+        "vengine",
+        &format!("{} animate at {} rev/min", file.name, args.rpm),
+        &sink,
+        vengine::record::blueprint(has_valves, &[]),
+    )?;
+    let summary = vengine::record::animate(
+        &rec,
+        &scene,
+        &vengine::record::AnimationOptions {
+            rpm: args.rpm,
+            revolutions: args.revolutions,
+            step_deg: args.step_deg,
+        },
+    )?;
+    eprintln!(
+        "vengine animate: {}: {} frames over {:.4} s ({} revolutions at {} rev/min){}",
+        file.name,
+        summary.frames,
+        summary.duration_s,
+        args.revolutions,
+        args.rpm,
+        match &sink {
+            Sink::File(path) => format!(
+                ", written to {} (open it with `rerun {}`)",
+                path.display(),
+                path.display()
+            ),
+            Sink::Spawn => ", streamed to the spawned viewer".into(),
+            Sink::Connect(a) => format!(", streamed to {a}"),
+        }
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
 fn check_rpm(rpm: f64) -> anyhow::Result<f64> {
     if !rpm.is_finite() || rpm < 0.0 {
         bail!("--rpm {rpm}: must be a finite engine speed ≥ 0 rev/min");
@@ -919,6 +1090,9 @@ fn torque(args: TorqueArgs) -> anyhow::Result<ExitCode> {
         let table = train.torque_table(args.step_deg.to_radians(), omega, alpha)?;
         let n = train.engine().cylinder_count();
         let revolutions = train.engine().strokes().count() / 2;
+        if args.plot.plot.is_some() {
+            bail!("--plot draws the crank-angle tables; --orders writes a list of orders");
+        }
         return with_output(&args.common, |out| {
             writeln!(out, "series,order,amplitude_nm,phase_deg")?;
             for c in 0..=n {
@@ -959,7 +1133,16 @@ fn torque(args: TorqueArgs) -> anyhow::Result<ExitCode> {
                 tables::MAX_ROWS
             );
         }
-        return with_output(&args.common, |out| {
+        if args.plot.plot.is_some() && !args.wide {
+            bail!("--plot with --map needs --wide (one curve per speed and acceleration)");
+        }
+        let spec = || PlotSpec {
+            title: format!("{}: total inertia torque", file.name),
+            x_column: "theta_deg".into(),
+            x_label: "engine angle θ (°)".into(),
+            panels: vec![Panel::new("inertia torque (N·m)", &["total_nm_*"])],
+        };
+        return with_output_plotted(&args.common, &args.plot, spec, |out| {
             let total = |theta: f64, w: f64, a: f64| train.inertia_torque(theta, w, a);
             if args.wide {
                 let mut header = vec!["theta_deg".to_string()];
@@ -999,7 +1182,18 @@ fn torque(args: TorqueArgs) -> anyhow::Result<ExitCode> {
             Ok(())
         });
     }
-    with_output(&args.common, |out| {
+    let spec = || PlotSpec {
+        title: format!(
+            "{}: inertia torque at {} rev/min, {} rad/s²",
+            file.name,
+            args.rpm.unwrap_or(0.0),
+            alpha
+        ),
+        x_column: "theta_deg".into(),
+        x_label: "engine angle θ (°)".into(),
+        panels: vec![Panel::new("inertia torque (N·m)", &["cyl*_nm", "total_nm"])],
+    };
+    with_output_plotted(&args.common, &args.plot, spec, |out| {
         tables::write_torque(out, &train, omega, alpha, args.step_deg, rows)
     })
 }
@@ -1019,7 +1213,22 @@ fn kinematics(args: KinematicsArgs) -> anyhow::Result<ExitCode> {
     }
     let cycle_deg = engine.strokes().cycle_angle().to_degrees();
     let rows = tables::row_count(cycle_deg.round(), args.step_deg).map_err(|r| anyhow!(r))?;
-    with_output(&args.common, |out| {
+    let spec = || PlotSpec {
+        title: format!(
+            "{}: cylinder {} at {} rev/min",
+            file.name, args.cylinder, args.rpm
+        ),
+        x_column: "theta_deg".into(),
+        x_label: "engine angle θ (°)".into(),
+        panels: vec![
+            Panel::new("piston from TDC x_cyl (mm)", &["x_m"]).scaled(1e3),
+            Panel::new("piston velocity (m/s)", &["v_m_s"]),
+            Panel::new("piston acceleration (m/s²)", &["a_m_s2"]),
+            Panel::new("cylinder volume (cm³)", &["volume_m3"]).scaled(1e6),
+            Panel::new("rod angle τ (°)", &["rod_angle_rad"]).scaled(180.0 / std::f64::consts::PI),
+        ],
+    };
+    with_output_plotted(&args.common, &args.plot, spec, |out| {
         tables::write_kinematics(
             out,
             &engine,
@@ -1041,6 +1250,9 @@ fn urdf(args: UrdfArgs) -> anyhow::Result<ExitCode> {
     });
     with_output(&args.common, |out| out.write_all(text.as_bytes()))
 }
+
+/// Frames a revolution in a `verify --rrd` recording (one a degree).
+const VERIFY_FRAMES_PER_REV: usize = 360;
 
 /// Exit code of a verification that ran and failed.
 const VERIFY_FAILED: u8 = 3;
@@ -1074,7 +1286,28 @@ fn verify(args: VerifyArgs) -> anyhow::Result<ExitCode> {
         steps_per_revolution: args.steps_per_rev,
         free_torque: args.free_torque,
     };
-    let report = vengine::verify::verify(&train, &mut model, &settings)?;
+    let sink = args.rrd.as_deref().map(rrd_sink).transpose()?;
+    let mut recorder = vengine::review::VerifyRecorder::new(train.clone(), VERIFY_FRAMES_PER_REV);
+    let report = if sink.is_some() {
+        vengine::verify::verify_observed(&train, &mut model, &settings, &mut |o| {
+            recorder.observe(o)
+        })?
+    } else {
+        vengine::verify::verify(&train, &mut model, &settings)?
+    };
+    if let Some(sink) = &sink {
+        let scene = vengine::review::scene(&file, None, "verify --rrd").map_err(|e| anyhow!(e))?;
+        let rec = vengine::record::open(
+            "vengine",
+            &format!("{} verify at {} rev/min", file.name, args.rpm),
+            sink,
+            vengine::record::blueprint(
+                scene.valves().0.is_some(),
+                &vengine::review::VERIFY_ERROR_VIEWS,
+            ),
+        )?;
+        recorder.log(&rec, &scene, &report)?;
+    }
     let passed = report.passed();
     with_output(&args.common, |out| {
         if args.json {
@@ -1158,7 +1391,16 @@ fn throttle(args: ThrottleArgs) -> anyhow::Result<ExitCode> {
     let t = throttle_from(&args.common, &args.geometry)?;
     let wot = t.wide_open_angle().to_degrees();
     let rows = tables::row_count(wot, args.step_deg).map_err(|r| anyhow!(r))?;
-    with_output(&args.common, |out| {
+    let spec = || PlotSpec {
+        title: format!("Throttle flow area ({:?} model)", args.model),
+        x_column: "alpha_deg".into(),
+        x_label: "throttle angle α (°)".into(),
+        panels: vec![
+            Panel::new("flow area (mm²)", &["area_m2"]).scaled(1e6),
+            Panel::new("dA/dα (mm²/rad)", &["darea_dalpha_m2_rad"]).scaled(1e6),
+        ],
+    };
+    with_output_plotted(&args.common, &args.plot, spec, |out| {
         writeln!(out, "alpha_deg,area_m2,darea_dalpha_m2_rad")?;
         let mut angles: Vec<f64> = (0..rows).map(|i| i as f64 * args.step_deg).collect();
         angles.push(wot);
@@ -1359,7 +1601,30 @@ fn otto(args: OttoArgs) -> anyhow::Result<ExitCode> {
         );
     }
     let common = output_of(&args.output);
-    with_output(&common, |out| {
+    if args.plot.plot.is_some() && !(args.sweep || args.pv) {
+        bail!("--plot needs --sweep (efficiency against r) or --pv (the P–v diagram)");
+    }
+    let spec = || {
+        if args.sweep {
+            PlotSpec {
+                title: format!("Ideal Otto cycle, {:?} specific heats", args.properties),
+                x_column: "compression_ratio".into(),
+                x_label: "compression ratio r".into(),
+                panels: vec![Panel::new("thermal efficiency (%)", &["efficiency"]).scaled(100.0)],
+            }
+        } else {
+            PlotSpec {
+                title: format!(
+                    "Ideal Otto cycle, r = {}, {:?} specific heats",
+                    args.compression_ratio, args.properties
+                ),
+                x_column: "v_m3_kg".into(),
+                x_label: "specific volume v (m³/kg)".into(),
+                panels: vec![Panel::new("pressure (bar)", &["p_pa"]).scaled(1e-5)],
+            }
+        }
+    };
+    with_output_plotted(&common, &args.plot, spec, |out| {
         if args.sweep {
             writeln!(out, "compression_ratio,efficiency")?;
             for i in 0..=36 {
@@ -1670,6 +1935,14 @@ fn simulate(args: SimulateArgs) -> anyhow::Result<ExitCode> {
     if !(duration.is_finite() && duration >= 0.0 && duration / step <= 1e9) {
         bail!("--duration-s {duration}: must be finite, ≥ 0 and at most 1e9 steps");
     }
+    let sink = args.rrd.as_deref().map(rrd_sink).transpose()?;
+    let scene = match sink {
+        Some(_) => {
+            Some(vengine::review::scene(&file, None, "simulate --rrd").map_err(|e| anyhow!(e))?)
+        }
+        None => None,
+    };
+    let mut frames: Vec<vengine::review::SimulatedStep> = Vec::new();
     let total_steps = duration / step;
     let progress = std::io::IsTerminal::is_terminal(&std::io::stderr()) && total_steps >= 2e6;
     let mut result = Ok(());
@@ -1754,6 +2027,20 @@ fn simulate(args: SimulateArgs) -> anyhow::Result<ExitCode> {
             if let Err(e) = tables::write_row(out, &row) {
                 io_error = Some(e);
             }
+            // about one frame a degree for the recording
+            if scene.is_some()
+                && frames.last().is_none_or(|f| {
+                    (r.engine_angle - f.engine_angle).abs() >= 1f64.to_radians()
+                        || r.time >= duration
+                })
+            {
+                frames.push(vengine::review::SimulatedStep {
+                    time: r.time,
+                    engine_angle: r.engine_angle,
+                    omega: r.speed,
+                    alpha: r.acceleration,
+                });
+            }
             if progress {
                 let percent = (100.0 * r.time / duration) as u32;
                 if percent > last_percent {
@@ -1787,6 +2074,18 @@ fn simulate(args: SimulateArgs) -> anyhow::Result<ExitCode> {
         }
         other => anyhow!("{other}"),
     })?;
+    if let (Some(sink), Some(scene)) = (&sink, &scene) {
+        let rec = vengine::record::open(
+            "vengine",
+            &format!("{} simulate", file.name),
+            sink,
+            vengine::record::blueprint(
+                scene.valves().0.is_some(),
+                &vengine::review::SIMULATION_VIEWS,
+            ),
+        )?;
+        vengine::review::log_simulation(&rec, scene, &frames)?;
+    }
     Ok(code)
 }
 
@@ -1829,7 +2128,13 @@ fn valve_area(args: ValveAreaArgs) -> anyhow::Result<ExitCode> {
     } else {
         1.0
     };
-    with_output(&args.common, |out| {
+    let spec = || PlotSpec {
+        title: format!("{name}: valve flow area ({:?} model)", args.model),
+        x_column: "lift_m".into(),
+        x_label: "valve lift (mm)".into(),
+        panels: vec![Panel::new("flow area (mm²)", &["area_m2"]).scaled(1e6)],
+    };
+    with_output_plotted(&args.common, &args.plot, spec, |out| {
         writeln!(out, "lift_m,area_m2")?;
         for i in 0..args.points {
             let lift = max * i as f64 / (args.points - 1) as f64;
@@ -1994,7 +2299,30 @@ fn cam_solve(args: CamSolveArgs) -> anyhow::Result<ExitCode> {
     // the follower's torque on the camshaft in its sense of rotation: s_r·(−R_eff·F)
     // (Eq. 5.9), F = preload + rate·lift while the valve is off its seat, 0 on it
     let sense = if ccw { 1.0 } else { -1.0 };
-    with_output(&output_of(&args.output), |out| {
+    if args.plot.plot.is_some() && args.format != ProfileFormat::Csv {
+        bail!("--plot needs --format csv");
+    }
+    let spec = || {
+        let mut panels = vec![
+            Panel::new("follower lift (mm)", &["lift_m"]).scaled(1e3),
+            Panel::new("effective radius (mm)", &["effective_radius_m"]).scaled(1e3),
+            Panel::new("lift acceleration (mm/rad²)", &["acceleration_m_rad2"]).scaled(1e3),
+        ];
+        if spring.is_some() {
+            panels.push(Panel::new("cam torque (N·m)", &["cam_torque_nm"]));
+        }
+        PlotSpec {
+            title: format!(
+                "Cam {}: {:?} follower",
+                args.profile.display(),
+                args.follower
+            ),
+            x_column: "crank_deg".into(),
+            x_label: "crank angle (°)".into(),
+            panels,
+        }
+    };
+    with_output_plotted(&output_of(&args.output), &args.plot, spec, |out| {
         if args.format == ProfileFormat::Csv {
             write!(
                 out,

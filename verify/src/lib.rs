@@ -161,11 +161,14 @@ impl Report {
 struct Tracker {
     max_error: f64,
     peak: f64,
+    /// Largest error since the last [`Tracker::take_step`].
+    step_error: f64,
 }
 
 impl Tracker {
     fn add(&mut self, rapier: f64, analytic: f64) {
         let e = (rapier - analytic).abs();
+        self.step_error = self.step_error.max(e);
         // NaN poisons the maximum on purpose.
         self.max_error = if e.is_nan() || self.max_error.is_nan() {
             f64::NAN
@@ -178,12 +181,18 @@ impl Tracker {
     /// A vector quantity: the error is the norm of the difference, the peak the largest norm.
     fn add_vector(&mut self, rapier: (f64, f64), analytic: (f64, f64)) {
         let e = (rapier.0 - analytic.0).hypot(rapier.1 - analytic.1);
+        self.step_error = self.step_error.max(e);
         self.max_error = if e.is_nan() || self.max_error.is_nan() {
             f64::NAN
         } else {
             self.max_error.max(e)
         };
         self.peak = self.peak.max(analytic.0.hypot(analytic.1));
+    }
+
+    /// The largest error added since the previous call, and a fresh start.
+    fn take_step(&mut self) -> f64 {
+        std::mem::take(&mut self.step_error)
     }
 
     fn finish(&self, name: &str, scale: Option<f64>, tolerance: f64) -> Quantity {
@@ -295,11 +304,53 @@ fn check_match(train: &Cranktrain, model: &mut CranktrainModel) -> Result<(), Ve
     Ok(())
 }
 
+/// The two runs of a verification.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phase {
+    /// The crank at a prescribed speed ω(t) = ω₀ + α·t.
+    Driven,
+    /// The crank free under a constant torque.
+    Free,
+}
+
+/// One compared step, as [`verify_observed`] reports it.
+#[derive(Debug, Clone, Copy)]
+pub struct Observation<'a> {
+    /// Which run.
+    pub phase: Phase,
+    /// Steps per revolution of the attempt this step belongs to (an automatic refinement
+    /// starts a new attempt; only the last attempt is the reported one).
+    pub per_revolution: usize,
+    /// Time since the start of the compared run, after the lead-in (s).
+    pub time: f64,
+    /// Rapier's engine angle θ at the end of the step (rad).
+    pub engine_angle: f64,
+    /// The engine angle the analytic side is at: θ itself when driven, the reference
+    /// integration of the equation of motion when free (rad).
+    pub analytic_engine_angle: f64,
+    /// Rapier's bodies after the step.
+    pub sample: &'a Sample,
+    /// This step's absolute error of each compared quantity (the largest over the cylinders),
+    /// named as in [`Report::quantities`], in the quantity's own unit.
+    pub errors: &'a [(&'static str, f64)],
+}
+
 /// Runs both modes and compares. `model` must have the engine's geometry and masses.
 pub fn verify(
     train: &Cranktrain,
     model: &mut CranktrainModel,
     settings: &Settings,
+) -> Result<Report, VerifyError> {
+    verify_observed(train, model, settings, &mut |_| {})
+}
+
+/// [`verify`], calling `observer` after every compared step of every attempt: for reviewing a
+/// run (the `vengine verify --rrd` recording).
+pub fn verify_observed(
+    train: &Cranktrain,
+    model: &mut CranktrainModel,
+    settings: &Settings,
+    observer: &mut dyn FnMut(&Observation<'_>),
 ) -> Result<Report, VerifyError> {
     let bad = |setting: &'static str, reason: String| VerifyError::Setting { setting, reason };
     if !(settings.rpm.is_finite() && settings.rpm > 0.0) {
@@ -342,7 +393,7 @@ pub fn verify(
         .unwrap_or(STEPS_PER_REVOLUTION);
     loop {
         attempts.push(per_revolution);
-        let mut report = run_once(train, model, settings, per_revolution)?;
+        let mut report = run_once(train, model, settings, per_revolution, observer)?;
         let again = settings.steps_per_revolution.is_none()
             && !report.passed()
             && attempts.len() <= MAX_REFINEMENTS;
@@ -361,6 +412,7 @@ fn run_once(
     model: &mut CranktrainModel,
     settings: &Settings,
     per_revolution: usize,
+    observer: &mut dyn FnMut(&Observation<'_>),
 ) -> Result<Report, VerifyError> {
     let omega0 = settings.rpm * PI / 30.0;
     let dt = 2.0 * PI / omega0 / per_revolution as f64;
@@ -433,6 +485,29 @@ fn run_once(
         residual = residual.max(s.closure_residual);
         prev_v = Some(s.pistons.iter().map(|p| p.velocity).collect());
         prev_theta = theta1;
+        let errors = [
+            ("piston_x", piston_x.take_step()),
+            ("piston_v", piston_v.take_step()),
+            ("piston_a", piston_a.take_step()),
+            ("rod_cg_x", cg_x.take_step()),
+            ("rod_cg_y", cg_y.take_step()),
+            ("rod_cg_vx", cg_vx.take_step()),
+            ("rod_cg_vy", cg_vy.take_step()),
+            ("rod_angle", rod_angle.take_step()),
+            ("rod_omega", rod_omega.take_step()),
+            ("drive_torque", torque.take_step()),
+            ("pin_force", pin_force.take_step()),
+            ("driven_crank_angle", crank_angle.take_step()),
+        ];
+        observer(&Observation {
+            phase: Phase::Driven,
+            per_revolution,
+            time: t1,
+            engine_angle: theta1,
+            analytic_engine_angle: theta1,
+            sample: s,
+            errors: &errors,
+        });
     })?;
 
     // ---- Free mode ----
@@ -484,6 +559,20 @@ fn run_once(
         let j = train.reduced_inertia(mid_theta).inertia;
         energy.add(s.kinetic_energy, 0.5 * j * s.crank_speed * s.crank_speed);
         residual = residual.max(s.closure_residual);
+        let errors = [
+            ("free_crank_angle", free_theta.take_step()),
+            ("free_crank_speed", free_omega.take_step()),
+            ("kinetic_energy", energy.take_step()),
+        ];
+        observer(&Observation {
+            phase: Phase::Free,
+            per_revolution,
+            time: s.time - lead,
+            engine_angle: theta,
+            analytic_engine_angle: y.0,
+            sample: s,
+            errors: &errors,
+        });
     })?;
 
     let tol = RELATIVE_TOLERANCE;

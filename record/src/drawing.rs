@@ -1,0 +1,609 @@
+//! The cranktrain drawn to the engine's dimensions: static bodies logged once, a transform per
+//! body per step.
+//!
+//! Frame (as the analytic crate's): origin at the crank centre of each cylinder, y along the
+//! cylinder axis towards the head, x across it, z along the crankshaft. The crank pin is at
+//! (K·sin ψ, K·cos ψ), the piston pin on the line x = −O_t, the bore centred on x = −O_c. A
+//! rotation by a clockwise-positive angle a (as ψ and the rod angle τ are) is a rotation about
+//! +z by −a; the viewer looks down −z, so the crank turns clockwise as in the thesis' figures.
+
+use crate::error::RecordError;
+use rerun::{
+    Boxes3D, Capsules3D, Color, Cylinders3D, FillMode, LineStrips3D, RecordingStream,
+    RotationAxisAngle, Transform3D,
+};
+use vengine_analytic::{Cranktrain, CylinderState, ValveSet};
+
+/// Where one cylinder's moving bodies are: enough to place the crank, the rod and the piston.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CylinderPose {
+    /// Crank arm angle ψ from the cylinder axis, clockwise positive (rad).
+    pub crank_angle: f64,
+    /// Piston-pin distance from the crank centre along the cylinder axis, x_pin (m).
+    pub pin_position: f64,
+    /// Rod centre of mass (x, y) in the cylinder's frame (m).
+    pub rod_cg: (f64, f64),
+    /// Rod angle τ from the cylinder axis, clockwise positive (rad).
+    pub rod_angle: f64,
+}
+
+impl From<&CylinderState> for CylinderPose {
+    fn from(s: &CylinderState) -> Self {
+        CylinderPose {
+            crank_angle: s.crank_angle,
+            pin_position: s.pin_position,
+            rod_cg: (s.rod_cg_x, s.rod_cg_y),
+            rod_angle: s.rod_angle,
+        }
+    }
+}
+
+/// The frames of one cylinder's moving bodies in the cylinder's frame: each body's static
+/// geometry (logged once by [`Scene::log_static`]) is drawn in its frame.
+///
+/// - crank: rotated clockwise by `crank_rotation` about the crank centre; its pin is at local
+///   (0, K);
+/// - rod: origin at `rod_origin`, rotated clockwise by `rod_rotation`; the big end is at local
+///   (0, −L_c), the small end at (0, L − L_c);
+/// - piston: origin at `piston_origin` (on the cylinder axis, at the pin's height); its pin is
+///   at local (−O_p, 0).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodyFrames {
+    /// Crank rotation, clockwise (rad).
+    pub crank_rotation: f64,
+    /// Rod frame origin (m).
+    pub rod_origin: (f64, f64),
+    /// Rod rotation, clockwise (rad).
+    pub rod_rotation: f64,
+    /// Piston frame origin (m).
+    pub piston_origin: (f64, f64),
+}
+
+impl BodyFrames {
+    /// Maps local point `p` of a body rotated clockwise by `rotation` with origin `origin`
+    /// into the cylinder's frame.
+    pub fn place(origin: (f64, f64), rotation: f64, p: (f64, f64)) -> (f64, f64) {
+        let (s, c) = rotation.sin_cos();
+        // clockwise rotation: (x, y) → (x·cos a + y·sin a, −x·sin a + y·cos a)
+        (origin.0 + p.0 * c + p.1 * s, origin.1 - p.0 * s + p.1 * c)
+    }
+}
+
+/// How a drawing of the mechanism looks: its entity root and its colours.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Style {
+    /// Entity path the drawing lives under ("engine", "engine/analytic", …).
+    pub root: &'static str,
+    /// Colour of the moving bodies, `None` for each body's own colour.
+    pub tint: Option<[u8; 4]>,
+    /// Whether to draw the bore, axis and offset line (only once when two drawings overlay).
+    pub frame: bool,
+}
+
+/// The rapier bodies of a verification run, in their own colours.
+pub const RAPIER: Style = Style {
+    root: "engine/rapier",
+    tint: None,
+    frame: true,
+};
+
+/// The analytic mechanism overlaid on the rapier bodies, as a translucent green ghost.
+pub const ANALYTIC_GHOST: Style = Style {
+    root: "engine/analytic",
+    tint: Some([40, 220, 120, 90]),
+    frame: false,
+};
+
+/// The engine on its own (`vengine animate`, `vengine simulate --rrd`).
+pub const ENGINE: Style = Style {
+    root: "engine",
+    tint: None,
+    frame: true,
+};
+
+/// One valve set to draw: its lift law and its lobe's profile.
+#[derive(Debug, Clone)]
+pub struct ValveDrawing {
+    /// The valve set (lift against cycle angle, rocker ratio, phasing, valve).
+    pub set: ValveSet,
+    /// The lobe's polar profile: (cam angle (rad), radius (m)), the nose at angle 0.
+    pub lobe_profile: Vec<(f64, f64)>,
+}
+
+/// Everything needed to draw an engine's cranktrain.
+#[derive(Debug, Clone)]
+pub struct Scene {
+    train: Cranktrain,
+    pitch: f64,
+    intake: Option<ValveDrawing>,
+    exhaust: Option<ValveDrawing>,
+    dims: Dimensions,
+}
+
+/// Drawing sizes derived from the geometry (m). The piston's crown height and skirt, the pin
+/// and journal radii and the web thickness are not engine data; they are proportions of the
+/// bore and crank radius, chosen to look like an engine, and do not enter any computation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Dimensions {
+    crank_pin_radius: f64,
+    web_thickness: f64,
+    rod_radius: f64,
+    piston_crown: f64,
+    piston_skirt: f64,
+    piston_radius: f64,
+    wrist_pin_radius: f64,
+    head: f64,
+    liner_bottom: f64,
+}
+
+fn rgba(c: [u8; 4]) -> Color {
+    Color::from_unmultiplied_rgba(c[0], c[1], c[2], c[3])
+}
+
+fn p3(x: f64, y: f64, z: f64) -> [f32; 3] {
+    [x as f32, y as f32, z as f32]
+}
+
+/// Rotation about +z by the clockwise-positive angle `clockwise` (rad).
+fn clockwise(clockwise: f64) -> RotationAxisAngle {
+    RotationAxisAngle::new(
+        [0.0, 0.0, 1.0],
+        rerun::Angle::from_radians(-clockwise as f32),
+    )
+}
+
+/// A body's rotation taking its local +z (where Rerun puts a capsule's and a cylinder's axis)
+/// onto +y.
+fn z_to_y() -> RotationAxisAngle {
+    RotationAxisAngle::new(
+        [1.0, 0.0, 0.0],
+        rerun::Angle::from_radians(-std::f32::consts::FRAC_PI_2),
+    )
+}
+
+const CRANK: [u8; 4] = [150, 150, 165, 255];
+const ROD: [u8; 4] = [70, 110, 200, 255];
+const PISTON: [u8; 4] = [205, 125, 60, 255];
+const BORE: [u8; 4] = [110, 110, 110, 255];
+const AXIS: [u8; 4] = [170, 170, 170, 160];
+const OFFSET: [u8; 4] = [235, 160, 0, 255];
+const INTAKE: [u8; 4] = [60, 160, 230, 255];
+const EXHAUST: [u8; 4] = [220, 70, 60, 255];
+
+impl Scene {
+    /// A scene of `train` with its cylinders `pitch` (m) apart along the crankshaft, cylinder 1
+    /// at the front (z = 0, cylinder n at z = −(n − 1)·pitch), and the valve sets to draw, if any.
+    pub fn new(
+        train: Cranktrain,
+        pitch: f64,
+        intake: Option<ValveDrawing>,
+        exhaust: Option<ValveDrawing>,
+    ) -> Result<Self, RecordError> {
+        if !(pitch.is_finite() && pitch > 0.0) {
+            return Err(RecordError::Setting {
+                setting: "pitch",
+                reason: format!("{pitch} m must be a positive length"),
+            });
+        }
+        for (name, v) in [("intake", &intake), ("exhaust", &exhaust)] {
+            if let Some(v) = v {
+                if v.lobe_profile.len() < 3
+                    || v.lobe_profile
+                        .iter()
+                        .any(|&(a, r)| !(a.is_finite() && r.is_finite() && r > 0.0))
+                {
+                    return Err(RecordError::Scene {
+                        reason: format!(
+                            "the {name} lobe profile needs at least 3 points of positive radius"
+                        ),
+                    });
+                }
+            }
+        }
+        let m = train.engine().mechanism();
+        let g = *m.geometry();
+        let bore = g.bore;
+        let k = g.crank_radius;
+        let piston_crown = 0.3 * bore;
+        let piston_skirt = 0.35 * bore;
+        let head = m.pin_position_tdc() + piston_crown + m.chamber_height();
+        let dims = Dimensions {
+            crank_pin_radius: (0.3 * k).min(0.12 * bore),
+            web_thickness: 0.12 * bore,
+            rod_radius: 0.05 * bore,
+            piston_crown,
+            piston_skirt,
+            piston_radius: 0.49 * bore,
+            wrist_pin_radius: 0.1 * bore,
+            head,
+            liner_bottom: m.pin_position_bdc() - piston_skirt - 0.05 * bore,
+        };
+        Ok(Scene {
+            train,
+            pitch,
+            intake,
+            exhaust,
+            dims,
+        })
+    }
+
+    /// The cranktrain drawn.
+    pub fn train(&self) -> &Cranktrain {
+        &self.train
+    }
+
+    /// The valve sets drawn, intake and exhaust.
+    pub fn valves(&self) -> (Option<&ValveDrawing>, Option<&ValveDrawing>) {
+        (self.intake.as_ref(), self.exhaust.as_ref())
+    }
+
+    /// Position of cylinder `index` (0-based) along the crankshaft (m).
+    pub fn cylinder_z(&self, index: usize) -> f64 {
+        -(index as f64) * self.pitch
+    }
+
+    /// The analytic pose of cylinder `index` at engine angle θ (rad).
+    pub fn analytic_pose(&self, index: usize, engine_angle: f64) -> CylinderPose {
+        let s = self
+            .train
+            .engine()
+            .evaluate_cylinder(index, engine_angle, 1.0, 0.0);
+        CylinderPose::from(&s)
+    }
+
+    fn cylinder_path(style: &Style, index: usize) -> String {
+        format!("{}/cylinder_{}", style.root, index + 1)
+    }
+
+    /// Logs the static parts (bodies in their own frames, bore, axis, offset line, each
+    /// cylinder's place on the crankshaft) under `style.root`.
+    pub fn log_static(&self, rec: &RecordingStream, style: &Style) -> Result<(), RecordError> {
+        let g = *self.train.engine().mechanism().geometry();
+        let m = self.train.engine().mechanism();
+        let d = &self.dims;
+        let tint = |own: [u8; 4]| rgba(style.tint.unwrap_or(own));
+        let fill = FillMode::Solid;
+        for i in 0..self.train.engine().cylinder_count() {
+            let path = Self::cylinder_path(style, i);
+            let log = |sub: &str, what: &dyn rerun::AsComponents| {
+                rec.log_static(format!("{path}/{sub}"), what)
+                    .map_err(|e| RecordError::rerun(format!("log {path}/{sub}"), e))
+            };
+            rec.log_static(
+                path.clone(),
+                &Transform3D::from_translation(p3(0.0, 0.0, self.cylinder_z(i))),
+            )
+            .map_err(|e| RecordError::rerun(format!("log {path}"), e))?;
+            if style.frame {
+                let wall = -g.crank_offset;
+                let r = 0.5 * g.bore;
+                log(
+                    "bore",
+                    &LineStrips3D::new([
+                        vec![
+                            p3(wall - r, d.liner_bottom, 0.0),
+                            p3(wall - r, d.head, 0.0),
+                            p3(wall + r, d.head, 0.0),
+                            p3(wall + r, d.liner_bottom, 0.0),
+                        ],
+                        vec![
+                            p3(0.0, -g.crank_radius - 0.05 * g.bore, 0.0),
+                            p3(0.0, g.crank_radius + 0.05 * g.bore, 0.0),
+                        ],
+                    ])
+                    .with_colors([rgba(BORE)])
+                    .with_radii([(0.004 * g.bore) as f32]),
+                )?;
+                log(
+                    "axis",
+                    &LineStrips3D::new([vec![
+                        p3(wall, -g.crank_radius, 0.0),
+                        p3(wall, d.head, 0.0),
+                    ]])
+                    .with_colors([rgba(AXIS)])
+                    .with_radii([(0.002 * g.bore) as f32]),
+                )?;
+                let pin_line = -m.total_offset();
+                log(
+                    "offset_line",
+                    &LineStrips3D::new([vec![
+                        p3(pin_line, m.pin_position_bdc() - 0.1 * g.bore, 0.0),
+                        p3(pin_line, m.pin_position_tdc() + 0.1 * g.bore, 0.0),
+                    ]])
+                    .with_colors([rgba(OFFSET)])
+                    .with_radii([(0.003 * g.bore) as f32]),
+                )?;
+            }
+            // crank: journal, web to the pin, and the pin, in the crank's frame (pin on +y)
+            let k = g.crank_radius;
+            let w = 2.4 * d.crank_pin_radius;
+            log(
+                "crank/web",
+                &Boxes3D::from_centers_and_half_sizes(
+                    [p3(0.0, 0.5 * k, -0.5 * d.web_thickness - 0.2 * g.bore)],
+                    [p3(0.5 * w, 0.5 * k + 0.5 * w, 0.5 * d.web_thickness)],
+                )
+                .with_colors([tint(CRANK)])
+                .with_fill_mode(fill),
+            )?;
+            log(
+                "crank/pin",
+                &Cylinders3D::from_lengths_and_radii(
+                    [(0.4 * g.bore) as f32],
+                    [d.crank_pin_radius as f32],
+                )
+                .with_centers([p3(0.0, k, 0.0)])
+                .with_colors([tint(CRANK)]),
+            )?;
+            log(
+                "crank/journal",
+                &Cylinders3D::from_lengths_and_radii(
+                    [(0.25 * g.bore) as f32],
+                    [(1.1 * d.crank_pin_radius) as f32],
+                )
+                .with_centers([p3(0.0, 0.0, -0.2 * g.bore - d.web_thickness)])
+                .with_colors([tint(CRANK)]),
+            )?;
+            // rod: in its own frame, the centre of mass at the origin, +y towards the small end
+            let lc = g.rod_cg_from_big_end;
+            log(
+                "rod/body",
+                &Capsules3D::from_lengths_and_radii([g.rod_length as f32], [d.rod_radius as f32])
+                    .with_translations([p3(0.0, -lc, 0.0)])
+                    .with_rotation_axis_angles([z_to_y()])
+                    .with_colors([tint(ROD)]),
+            )?;
+            // piston: in its own frame, on the cylinder axis at the pin's height
+            log(
+                "piston/body",
+                &Cylinders3D::from_lengths_and_radii(
+                    [(d.piston_crown + d.piston_skirt) as f32],
+                    [d.piston_radius as f32],
+                )
+                .with_centers([p3(0.0, 0.5 * (d.piston_crown - d.piston_skirt), 0.0)])
+                .with_rotation_axis_angles([z_to_y()])
+                .with_colors([tint(PISTON)]),
+            )?;
+            log(
+                "piston/pin",
+                &Cylinders3D::from_lengths_and_radii(
+                    [(0.8 * g.bore) as f32],
+                    [d.wrist_pin_radius as f32],
+                )
+                .with_centers([p3(-g.pin_offset, 0.0, 0.0)])
+                .with_colors([tint(CRANK)]),
+            )?;
+            for (name, valve, colour) in [
+                ("intake", &self.intake, INTAKE),
+                ("exhaust", &self.exhaust, EXHAUST),
+            ] {
+                let Some(v) = valve else { continue };
+                let gv = v.set.valve.geometry();
+                let stem = 2.5 * gv.head_diameter;
+                log(
+                    &format!("{name}_valve/head"),
+                    &Cylinders3D::from_lengths_and_radii(
+                        [(0.08 * gv.head_diameter) as f32],
+                        [(0.5 * gv.head_diameter) as f32],
+                    )
+                    .with_rotation_axis_angles([z_to_y()])
+                    .with_colors([tint(colour)]),
+                )?;
+                log(
+                    &format!("{name}_valve/stem"),
+                    &Cylinders3D::from_lengths_and_radii(
+                        [stem as f32],
+                        [(0.5 * gv.stem_diameter) as f32],
+                    )
+                    .with_centers([p3(0.0, 0.5 * stem, 0.0)])
+                    .with_rotation_axis_angles([z_to_y()])
+                    .with_colors([tint(colour)]),
+                )?;
+                // lobe outline, nose at cam angle 0 pointing down at the follower
+                let outline: Vec<[f32; 3]> = v
+                    .lobe_profile
+                    .iter()
+                    .chain(v.lobe_profile.first())
+                    .map(|&(a, r)| p3(r * a.sin(), -r * a.cos(), 0.0))
+                    .collect();
+                log(
+                    &format!("{name}_cam/lobe"),
+                    &LineStrips3D::new([outline])
+                        .with_colors([tint(colour)])
+                        .with_radii([(0.004 * g.bore) as f32]),
+                )?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Where a valve set's valve sits across the bore (x, m) and the height of its cam's
+    /// centre above its seat (m).
+    fn valve_station(&self, exhaust: bool, v: &ValveDrawing) -> (f64, f64) {
+        let g = self.train.engine().mechanism().geometry();
+        let side = if exhaust { 1.0 } else { -1.0 };
+        let gv = v.set.valve.geometry();
+        let base = v
+            .lobe_profile
+            .iter()
+            .map(|&(_, r)| r)
+            .fold(f64::INFINITY, f64::min);
+        (
+            -g.crank_offset + side * 0.25 * g.bore,
+            2.5 * gv.head_diameter + base,
+        )
+    }
+
+    /// Where the moving bodies' frames are for `pose`, in the cylinder's frame (m, rad).
+    pub fn body_frames(&self, pose: &CylinderPose) -> BodyFrames {
+        let g = self.train.engine().mechanism().geometry();
+        BodyFrames {
+            crank_rotation: pose.crank_angle,
+            rod_origin: pose.rod_cg,
+            rod_rotation: pose.rod_angle,
+            piston_origin: (-g.crank_offset, pose.pin_position),
+        }
+    }
+
+    /// Logs cylinder `index`'s moving bodies at `pose`, under `style.root`, at the recording's
+    /// current time. With valves drawn, also their lift and the cams' rotation at engine angle
+    /// θ (rad) and speed ω (rad/s).
+    pub fn log_pose(
+        &self,
+        rec: &RecordingStream,
+        style: &Style,
+        index: usize,
+        pose: &CylinderPose,
+        engine_angle: f64,
+        omega: f64,
+    ) -> Result<(), RecordError> {
+        let f = self.body_frames(pose);
+        let path = Self::cylinder_path(style, index);
+        let log = |sub: &str, t: Transform3D| {
+            rec.log(format!("{path}/{sub}"), &t)
+                .map_err(|e| RecordError::rerun(format!("log {path}/{sub}"), e))
+        };
+        log(
+            "crank",
+            Transform3D::from_rotation(clockwise(f.crank_rotation)),
+        )?;
+        log(
+            "rod",
+            Transform3D::from_translation_rotation(
+                p3(f.rod_origin.0, f.rod_origin.1, 0.0),
+                clockwise(f.rod_rotation),
+            ),
+        )?;
+        log(
+            "piston",
+            Transform3D::from_translation(p3(f.piston_origin.0, f.piston_origin.1, 0.0)),
+        )?;
+        let cycle = self
+            .train
+            .engine()
+            .cylinder_cycle_angle(index, engine_angle);
+        for (name, valve, exhaust) in [
+            ("intake", &self.intake, false),
+            ("exhaust", &self.exhaust, true),
+        ] {
+            let Some(v) = valve else { continue };
+            let lift = v.set.lift(cycle, omega);
+            let (x, cam_height) = self.valve_station(exhaust, v);
+            log(
+                &format!("{name}_valve"),
+                Transform3D::from_translation(p3(x, self.dims.head - lift, 0.0)),
+            )?;
+            // cam angle = (cycle angle − peak angle + phasing)/2: the nose on the follower at
+            // peak lift (Eq. 5.8); the cam turns clockwise with the crank
+            let cam = 0.5 * (cycle - v.set.peak_angle + v.set.phasing.at(omega));
+            log(
+                &format!("{name}_cam"),
+                Transform3D::from_translation_rotation(
+                    p3(x, self.dims.head + cam_height, 0.0),
+                    clockwise(cam),
+                ),
+            )?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use vengine_analytic::{CrankGeometry, Engine, MassProperties, Mechanism, Strokes};
+
+    fn scene(crank_offset: f64, pin_offset: f64, rod_length: f64) -> Scene {
+        let g = CrankGeometry {
+            crank_radius: 0.027,
+            rod_length,
+            crank_offset,
+            pin_offset,
+            bore: 0.072,
+            compression_ratio: 10.0,
+            rod_cg_from_big_end: 0.04,
+        };
+        let engine =
+            Engine::from_firing_order(Mechanism::new(g).unwrap(), Strokes::Four, &[1, 3, 4, 2])
+                .unwrap();
+        let masses = MassProperties {
+            piston_mass: 0.3,
+            rod_mass: 0.4,
+            rod_inertia: 1.5e-3,
+            crankshaft_inertia: 0.08,
+        };
+        Scene::new(Cranktrain::new(engine, masses).unwrap(), 0.0864, None, None).unwrap()
+    }
+
+    fn close(a: (f64, f64), b: (f64, f64)) -> f64 {
+        (a.0 - b.0).hypot(a.1 - b.1)
+    }
+
+    /// The drawn bodies join where the mechanism's joints are: the rod's big end on the crank
+    /// pin, its small end on the piston pin, the piston pin on the offset line x = −O_t, the
+    /// crank pin on the circle of radius K. A sign slip in any frame (rod angle, centre of
+    /// mass, offsets, rotation sense) pulls a joint apart by millimetres.
+    #[test]
+    fn drawn_bodies_meet_at_the_joints_for_every_offset_and_angle() {
+        for (oc, op, l) in [
+            (0.0, 0.0, 0.13),
+            (0.0, -0.005, 0.13),
+            (0.008, 0.004, 0.09),
+            (-0.012, 0.0, 0.06),
+        ] {
+            let s = scene(oc, op, l);
+            let g = *s.train().engine().mechanism().geometry();
+            let lc = g.rod_cg_from_big_end;
+            for cyl in 0..4 {
+                for k in 0..720 {
+                    let theta = (k as f64).to_radians();
+                    let pose = s.analytic_pose(cyl, theta);
+                    let f = s.body_frames(&pose);
+                    let crank_pin =
+                        BodyFrames::place((0.0, 0.0), f.crank_rotation, (0.0, g.crank_radius));
+                    let psi = pose.crank_angle;
+                    assert!(
+                        close(
+                            crank_pin,
+                            (g.crank_radius * psi.sin(), g.crank_radius * psi.cos())
+                        ) < 1e-15
+                    );
+                    let big_end = BodyFrames::place(f.rod_origin, f.rod_rotation, (0.0, -lc));
+                    let small_end = BodyFrames::place(f.rod_origin, f.rod_rotation, (0.0, l - lc));
+                    let piston_pin = (f.piston_origin.0 - g.pin_offset, f.piston_origin.1);
+                    assert!(
+                        close(big_end, crank_pin) < 1e-12,
+                        "big end off the crank pin: {oc} {op} {l} θ={k}°"
+                    );
+                    assert!(
+                        close(small_end, piston_pin) < 1e-12,
+                        "small end off the piston pin: {oc} {op} {l} θ={k}°"
+                    );
+                    assert!((piston_pin.0 + oc + op).abs() < 1e-15);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_quarter_turn_clockwise_takes_the_pin_from_top_to_the_right() {
+        let p = BodyFrames::place((0.0, 0.0), std::f64::consts::FRAC_PI_2, (0.0, 1.0));
+        assert!(close(p, (1.0, 0.0)) < 1e-15);
+        let q = BodyFrames::place((1.0, 2.0), 0.0, (0.5, -0.5));
+        assert_eq!(q, (1.5, 1.5));
+    }
+
+    #[test]
+    fn bad_pitch_and_lobes_are_refused() {
+        let s = scene(0.0, 0.0, 0.13);
+        let train = s.train().clone();
+        assert!(matches!(
+            Scene::new(train.clone(), 0.0, None, None),
+            Err(RecordError::Setting {
+                setting: "pitch",
+                ..
+            })
+        ));
+        assert!(Scene::new(train, f64::NAN, None, None).is_err());
+    }
+}

@@ -1,0 +1,275 @@
+//! The Rerun recordings of the command line: `vengine animate`, `vengine verify --rrd` and
+//! `vengine simulate --rrd`, drawn by `vengine-record` from an engine file.
+
+use crate::engine_file::EngineFile;
+use std::collections::BTreeMap;
+use vengine_analytic::Cranktrain;
+use vengine_record::rerun::{self, RecordingStream};
+use vengine_record::{
+    log_mechanism_series, log_scene_static, set_step, CylinderPose, RecordError, Scene,
+    ValveDrawing, ANALYTIC_GHOST, ENGINE, RAPIER,
+};
+use vengine_verify::{Observation, Phase, Report};
+
+/// The error views of a verification recording, as (origin, title): each quantity's error as
+/// a fraction of its tolerance, one view per run. Above 1 the quantity fails.
+pub const VERIFY_ERROR_VIEWS: [(&str, &str); 2] = [
+    ("errors/driven", "Driven run: error / tolerance"),
+    ("errors/free", "Free run: error / tolerance"),
+];
+
+/// Points on each drawn cam lobe's outline.
+const LOBE_OUTLINE_POINTS: usize = 360;
+
+/// Default cylinder pitch along the crankshaft, in bores (as `vengine balance`).
+pub const DEFAULT_PITCH_BORES: f64 = 1.2;
+
+/// The scene of an engine file: its cranktrain (needs `[masses]`), the cylinders `pitch` (m;
+/// default 1.2 bores) apart, and its valves and cam lobes when the file has all of
+/// `[cams.intake]`, `[cams.exhaust]`, `[valves.intake]` and `[valves.exhaust]`. `needed_by`
+/// names the command in errors.
+pub fn scene(file: &EngineFile, pitch: Option<f64>, needed_by: &str) -> Result<Scene, String> {
+    let train = file.cranktrain(needed_by).map_err(|e| e.to_string())?;
+    let pitch = pitch.unwrap_or(DEFAULT_PITCH_BORES * file.crank.bore);
+    let has_valvetrain = file.intake_cam.is_some()
+        && file.exhaust_cam.is_some()
+        && file.intake_valves.is_some()
+        && file.exhaust_valves.is_some();
+    let (intake, exhaust) = if has_valvetrain {
+        let valvetrain = crate::valvetrain::valvetrain(file, needed_by)?;
+        let lobe = |cam: &Option<crate::engine_file::CamSection>| {
+            cam.as_ref()
+                .map(|c| c.lobe.profile(LOBE_OUTLINE_POINTS))
+                .unwrap_or_default()
+        };
+        (
+            Some(ValveDrawing {
+                set: valvetrain.intake,
+                lobe_profile: lobe(&file.intake_cam),
+            }),
+            Some(ValveDrawing {
+                set: valvetrain.exhaust,
+                lobe_profile: lobe(&file.exhaust_cam),
+            }),
+        )
+    } else {
+        (None, None)
+    };
+    Scene::new(train, pitch, intake, exhaust).map_err(|e| e.to_string())
+}
+
+/// The analytic poses of every cylinder at engine angle θ (rad).
+fn analytic_poses(scene: &Scene, engine_angle: f64) -> Vec<CylinderPose> {
+    (0..scene.train().engine().cylinder_count())
+        .map(|i| scene.analytic_pose(i, engine_angle))
+        .collect()
+}
+
+/// One recorded frame of a verification run.
+#[derive(Debug, Clone)]
+struct VerifyFrame {
+    phase: Phase,
+    time: f64,
+    engine_angle: f64,
+    analytic_engine_angle: f64,
+    omega: f64,
+    rapier: Vec<CylinderPose>,
+    /// Largest error of each quantity since the previous frame.
+    errors: Vec<(&'static str, f64)>,
+}
+
+/// Collects a verification run's frames for its recording: about `frames_per_revolution`
+/// frames a revolution of each phase, each with the largest error of every quantity over the
+/// steps since the previous frame (so a spike between frames is not lost). Only the last
+/// attempt is kept, the one the report is of.
+#[derive(Debug, Clone)]
+pub struct VerifyRecorder {
+    train: Cranktrain,
+    frames_per_revolution: usize,
+    per_revolution: usize,
+    step: usize,
+    pending: BTreeMap<&'static str, f64>,
+    frames: Vec<VerifyFrame>,
+}
+
+impl VerifyRecorder {
+    /// A recorder for `train`'s verification, `frames_per_revolution` frames a revolution.
+    pub fn new(train: Cranktrain, frames_per_revolution: usize) -> Self {
+        VerifyRecorder {
+            train,
+            frames_per_revolution: frames_per_revolution.max(1),
+            per_revolution: 0,
+            step: 0,
+            pending: BTreeMap::new(),
+            frames: Vec::new(),
+        }
+    }
+
+    /// Frames kept so far (of the current attempt).
+    pub fn frame_count(&self) -> usize {
+        self.frames.len()
+    }
+
+    /// Takes one compared step (pass it as `verify_observed`'s observer).
+    pub fn observe(&mut self, o: &Observation<'_>) {
+        if o.per_revolution != self.per_revolution {
+            // a refinement: a new attempt replaces the last
+            self.per_revolution = o.per_revolution;
+            self.frames.clear();
+            self.pending.clear();
+            self.step = 0;
+        }
+        for &(name, e) in o.errors {
+            let slot = self.pending.entry(name).or_insert(0.0);
+            if e.is_finite() {
+                *slot = slot.max(e);
+            } else {
+                *slot = f64::NAN;
+            }
+        }
+        let stride = (o.per_revolution / self.frames_per_revolution).max(1);
+        let keep = self.step % stride == 0;
+        self.step += 1;
+        if !keep {
+            return;
+        }
+        let engine = self.train.engine();
+        let m = engine.mechanism();
+        let rapier = (0..engine.cylinder_count())
+            .map(|i| CylinderPose {
+                crank_angle: m.crank_angle(engine.cylinder_engine_angle(i, o.engine_angle)),
+                pin_position: o.sample.pistons[i].position,
+                rod_cg: (o.sample.rods[i].cg_x, o.sample.rods[i].cg_y),
+                rod_angle: o.sample.rods[i].angle,
+            })
+            .collect();
+        self.frames.push(VerifyFrame {
+            phase: o.phase,
+            time: o.time,
+            engine_angle: o.engine_angle,
+            analytic_engine_angle: o.analytic_engine_angle,
+            omega: o.sample.crank_speed,
+            rapier,
+            errors: std::mem::take(&mut self.pending).into_iter().collect(),
+        });
+    }
+
+    /// Logs the kept frames: the rapier bodies (`engine/rapier`), the analytic mechanism as a
+    /// ghost at the same instant (`engine/analytic`), and the error of each quantity as a
+    /// fraction of its tolerance, error / (scale · tolerance) from `report`
+    /// (`errors/<phase>/<quantity>`, 1 is the limit). The free run follows the driven run on every timeline:
+    /// `time`, `crank_angle` (rapier's engine angle in whole degrees, the free run's added to
+    /// the driven run's last) and `frame` (the frame's number).
+    pub fn log(
+        &self,
+        rec: &RecordingStream,
+        scene: &Scene,
+        report: &Report,
+    ) -> Result<(), RecordError> {
+        let limits: BTreeMap<&str, f64> = report
+            .quantities
+            .iter()
+            .map(|q| (q.name.as_str(), q.scale * q.tolerance))
+            .collect();
+        log_scene_static(rec, scene, &RAPIER)?;
+        scene.log_static(rec, &ANALYTIC_GHOST)?;
+        let driven_end = self
+            .frames
+            .iter()
+            .filter(|f| f.phase == Phase::Driven)
+            .map(|f| f.time)
+            .fold(0.0, f64::max);
+        let driven_angle = self
+            .frames
+            .iter()
+            .filter(|f| f.phase == Phase::Driven)
+            .map(|f| f.engine_angle)
+            .fold(0.0, f64::max);
+        for (k, f) in self.frames.iter().enumerate() {
+            let (time, angle) = match f.phase {
+                Phase::Driven => (f.time, f.engine_angle),
+                Phase::Free => (driven_end + f.time, driven_angle + f.engine_angle),
+            };
+            set_step(rec, angle.to_degrees().round() as i64, time);
+            rec.set_time_sequence("frame", k as i64);
+            let ghost = analytic_poses(scene, f.analytic_engine_angle);
+            for (i, (rapier, ghost)) in f.rapier.iter().zip(&ghost).enumerate() {
+                scene.log_pose(rec, &RAPIER, i, rapier, f.engine_angle, f.omega)?;
+                let ghost_angle = f.analytic_engine_angle;
+                scene.log_pose(rec, &ANALYTIC_GHOST, i, ghost, ghost_angle, f.omega)?;
+            }
+            let phase = match f.phase {
+                Phase::Driven => "driven",
+                Phase::Free => "free",
+            };
+            for (name, e) in &f.errors {
+                let Some(limit) = limits.get(name) else {
+                    continue;
+                };
+                let path = format!("errors/{phase}/{name}");
+                rec.log(path.as_str(), &rerun::Scalars::single(*e / limit))
+                    .map_err(|e| RecordError::Rerun {
+                        action: format!("log {path}"),
+                        reason: e.to_string(),
+                    })?;
+            }
+            log_mechanism_series(rec, scene, f.engine_angle, f.omega, 0.0)?;
+        }
+        rec.flush_blocking().map_err(|e| RecordError::Rerun {
+            action: "flush the recording".into(),
+            reason: e.to_string(),
+        })
+    }
+}
+
+/// The extra views of a simulation recording, as (origin, title).
+pub const SIMULATION_VIEWS: [(&str, &str); 1] =
+    [("plots/crankshaft", "Crankshaft ω (rad/s), α (rad/s²)")];
+
+/// One step of a simulated run to record.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimulatedStep {
+    /// Time (s).
+    pub time: f64,
+    /// Engine angle θ (rad), counting on over revolutions.
+    pub engine_angle: f64,
+    /// Crank speed ω (rad/s).
+    pub omega: f64,
+    /// Crank acceleration α (rad/s²).
+    pub alpha: f64,
+}
+
+/// Logs a simulated run: the engine drawn at every step's angle, the mechanism's curves at the
+/// step's ω and α, and the run's `plots/crankshaft/{omega_rad_s,alpha_rad_s2}`. The
+/// `crank_angle` timeline is the step's engine angle rounded to whole degrees (steps closer
+/// than a degree share a value, the later one shown), `time` the simulated time.
+pub fn log_simulation(
+    rec: &RecordingStream,
+    scene: &Scene,
+    steps: &[SimulatedStep],
+) -> Result<(), RecordError> {
+    log_scene_static(rec, scene, &ENGINE)?;
+    let n = scene.train().engine().cylinder_count();
+    for s in steps {
+        set_step(rec, s.engine_angle.to_degrees().round() as i64, s.time);
+        for i in 0..n {
+            let pose = scene.analytic_pose(i, s.engine_angle);
+            scene.log_pose(rec, &ENGINE, i, &pose, s.engine_angle, s.omega)?;
+        }
+        log_mechanism_series(rec, scene, s.engine_angle, s.omega, s.alpha)?;
+        for (path, v) in [
+            ("plots/crankshaft/omega_rad_s", s.omega),
+            ("plots/crankshaft/alpha_rad_s2", s.alpha),
+        ] {
+            rec.log(path, &rerun::Scalars::single(v))
+                .map_err(|e| RecordError::Rerun {
+                    action: format!("log {path}"),
+                    reason: e.to_string(),
+                })?;
+        }
+    }
+    rec.flush_blocking().map_err(|e| RecordError::Rerun {
+        action: "flush the recording".into(),
+        reason: e.to_string(),
+    })
+}
