@@ -467,6 +467,17 @@ enum Properties {
     Nasa,
 }
 
+impl Properties {
+    /// The name a plot title shows.
+    fn title(self) -> &'static str {
+        match self {
+            Properties::Constant => "constant",
+            Properties::Thesis => "thesis-polynomial",
+            Properties::Nasa => "NASA-polynomial",
+        }
+    }
+}
+
 #[derive(Debug, Args)]
 struct OttoArgs {
     #[command(flatten)]
@@ -1607,7 +1618,10 @@ fn otto(args: OttoArgs) -> anyhow::Result<ExitCode> {
     let spec = || {
         if args.sweep {
             PlotSpec {
-                title: format!("Ideal Otto cycle, {:?} specific heats", args.properties),
+                title: format!(
+                    "Ideal Otto cycle, {} specific heats",
+                    args.properties.title()
+                ),
                 x_column: "compression_ratio".into(),
                 x_label: "compression ratio r".into(),
                 panels: vec![Panel::new("thermal efficiency (%)", &["efficiency"]).scaled(100.0)],
@@ -1615,8 +1629,9 @@ fn otto(args: OttoArgs) -> anyhow::Result<ExitCode> {
         } else {
             PlotSpec {
                 title: format!(
-                    "Ideal Otto cycle, r = {}, {:?} specific heats",
-                    args.compression_ratio, args.properties
+                    "Ideal Otto cycle, r = {}, {} specific heats",
+                    args.compression_ratio,
+                    args.properties.title()
                 ),
                 x_column: "v_m3_kg".into(),
                 x_label: "specific volume v (m³/kg)".into(),
