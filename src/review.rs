@@ -128,7 +128,7 @@ impl VerifyRecorder {
             }
         }
         let stride = (o.per_revolution / self.frames_per_revolution).max(1);
-        let keep = self.step % stride == 0;
+        let keep = self.step.is_multiple_of(stride);
         self.step += 1;
         if !keep {
             return;

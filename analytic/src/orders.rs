@@ -40,7 +40,7 @@ pub fn harmonic_orders(samples: &[f64], revolutions_per_cycle: u32, max_order: f
         .map(|j| {
             let c = buffer[j] / n as f64;
             // a real signal's bins j and n − j pair up (except 0 and n/2)
-            let scale = if j == 0 || (n % 2 == 0 && j == n / 2) {
+            let scale = if j == 0 || (n.is_multiple_of(2) && j == n / 2) {
                 1.0
             } else {
                 2.0
