@@ -8,8 +8,8 @@ use std::f64::consts::PI;
 use std::path::Path;
 use thiserror::Error;
 use vengine_analytic::{
-    phases_from_firing_order, AnalyticError, CrankGeometry, Cranktrain, Engine, MassProperties,
-    Mechanism, Strokes,
+    phases_from_firing_order, phases_from_layout, tdc_engine_angles, AnalyticError, CrankGeometry,
+    Cranktrain, Engine, MassProperties, Mechanism, Placement, Strokes,
 };
 
 /// The thesis' Appendix A engine with documented assumed masses: the engine used when no
@@ -73,10 +73,21 @@ struct RawEngine {
     firing_order: Option<Vec<i64>>,
     phases_deg: Option<Vec<f64>>,
     crank: RawCrank,
+    cylinder: Option<Vec<RawCylinder>>,
     masses: Option<RawMasses>,
     throttle: Option<RawThrottle>,
     valves: Option<RawValves>,
     cams: Option<RawCams>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCylinder {
+    #[serde(default)]
+    bank_deg: f64,
+    pin_deg: Option<f64>,
+    z_m: f64,
+    phase_deg: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -241,6 +252,9 @@ pub struct EngineFile {
     pub firing_order: Option<Vec<i64>>,
     /// Phase of every cylinder (rad), by cylinder number − 1.
     pub phases: Vec<f64>,
+    /// Where every cylinder sits, from the `[[cylinder]]` table; `None` for an inline engine
+    /// described by `firing_order` or `phases_deg` alone (upright, 1.2 bores apart).
+    pub placements: Option<Vec<Placement>>,
     /// `[crank]`.
     pub crank: CrankSection,
     /// `[masses]`, if present.
@@ -333,43 +347,31 @@ impl EngineFile {
         let geometry = geometry_of(&crank, masses.map_or(0.0, |m| m.rod_cg_from_big_end));
         let mechanism = Mechanism::new(geometry).map_err(|e| analytic_to_file(source, e))?;
 
-        let (firing_order, phases) = match (&raw.firing_order, &raw.phases_deg) {
-            (Some(_), Some(_)) => {
-                return Err(invalid(
-                    "firing_order",
-                    "give either firing_order or phases_deg, not both".into(),
-                ))
+        let (firing_order, phases, placements) = match &raw.cylinder {
+            None => {
+                let (order, phases) =
+                    phases_of(strokes, &raw.firing_order, &raw.phases_deg, source)?;
+                (order, phases, None)
             }
-            (None, None) => {
-                return Err(invalid(
-                    "firing_order",
-                    "missing: give firing_order (e.g. [1, 3, 4, 2]) or phases_deg".into(),
-                ))
-            }
-            (Some(order), None) => {
-                let phases = phases_from_firing_order(strokes, order)
-                    .map_err(|e| analytic_to_file(source, e))?;
-                (Some(order.clone()), phases)
-            }
-            (None, Some(degrees)) => {
-                if let Some(bad) = degrees.iter().find(|d| !d.is_finite()) {
-                    return Err(invalid(
-                        "phases_deg",
-                        format!("{bad} is not a finite angle"),
-                    ));
-                }
-                (None, degrees.iter().map(|d| d.to_radians()).collect())
+            Some(table) => {
+                let (order, phases, placements) = layout_of(strokes, &raw, table, source)?;
+                (order, phases, Some(placements))
             }
         };
         // Phase rules (cylinder 1 at 0, all within one cycle) live in Engine::new.
-        let engine = Engine::new(mechanism, strokes, phases.clone()).map_err(|e| {
-            let key = if firing_order.is_some() {
-                "firing_order"
-            } else {
-                "phases_deg"
+        let mut engine = Engine::new(mechanism, strokes, phases.clone()).map_err(|e| {
+            let key = match (&raw.cylinder, &firing_order) {
+                (Some(_), None) => "cylinder.phase_deg",
+                (_, Some(_)) => "firing_order",
+                (None, None) => "phases_deg",
             };
             invalid(key, strip_analytic_prefix(&e))
         })?;
+        if let Some(p) = &placements {
+            engine = engine
+                .with_placements(p)
+                .map_err(|e| invalid("cylinder", strip_analytic_prefix(&e)))?;
+        }
 
         if let Some(v) = crank.crankcase_volume_tdc {
             check_crankcase(&engine, v).map_err(|r| invalid("crank.crankcase_volume_tdc_m3", r))?;
@@ -432,6 +434,7 @@ impl EngineFile {
             strokes,
             firing_order,
             phases,
+            placements,
             crank,
             masses,
             throttle,
@@ -464,8 +467,14 @@ impl EngineFile {
     pub fn engine(&self, needed_by: &str) -> Result<Engine, EngineFileError> {
         let geometry = self.geometry(needed_by)?;
         let mechanism = Mechanism::new(geometry).map_err(|e| analytic_to_file(&self.source, e))?;
-        Engine::new(mechanism, self.strokes, self.phases.clone())
-            .map_err(|e| analytic_to_file(&self.source, e))
+        let engine = Engine::new(mechanism, self.strokes, self.phases.clone())
+            .map_err(|e| analytic_to_file(&self.source, e))?;
+        match &self.placements {
+            None => Ok(engine),
+            Some(p) => engine
+                .with_placements(p)
+                .map_err(|e| analytic_to_file(&self.source, e)),
+        }
     }
 
     /// The engine with its moving parts' masses (needs `[masses]`).
@@ -475,10 +484,234 @@ impl EngineFile {
         Cranktrain::new(engine, masses.properties).map_err(|e| analytic_to_file(&self.source, e))
     }
 
+    /// [`EngineFile::cranktrain`] with an inline engine's cylinders `pitch` (m) apart along
+    /// the crankshaft instead of 1.2 bores, when `pitch` is given (`--pitch-m`). Refused for an
+    /// engine whose `[[cylinder]]` table places its cylinders, and for a pitch outside
+    /// (0, 10] m.
+    pub fn cranktrain_with_pitch(
+        &self,
+        needed_by: &str,
+        pitch: Option<f64>,
+    ) -> Result<Cranktrain, String> {
+        let train = self.cranktrain(needed_by).map_err(|e| e.to_string())?;
+        let Some(pitch) = pitch else {
+            return Ok(train);
+        };
+        if self.placements.is_some() {
+            return Err(format!(
+                "--pitch-m: {} places its cylinders in a [[cylinder]] table (z_m); the pitch \
+                 applies only to an inline engine without one",
+                self.source
+            ));
+        }
+        if !(pitch.is_finite() && pitch > 0.0 && pitch <= 10.0) {
+            return Err(format!("--pitch-m {pitch}: must be in (0, 10] m"));
+        }
+        let n = train.engine().cylinder_count();
+        let engine = train
+            .engine()
+            .clone()
+            .with_placements(&vengine_analytic::inline_placements(n, pitch))
+            .map_err(|e| e.to_string())?;
+        Cranktrain::new(engine, *train.cylinder().masses()).map_err(|e| e.to_string())
+    }
+
     /// Number of cylinders.
     pub fn cylinder_count(&self) -> usize {
         self.phases.len()
     }
+}
+
+/// The phases of an inline engine from `firing_order` or `phases_deg` (one of them).
+fn phases_of(
+    strokes: Strokes,
+    firing_order: &Option<Vec<i64>>,
+    phases_deg: &Option<Vec<f64>>,
+    source: &str,
+) -> Result<(Option<Vec<i64>>, Vec<f64>), EngineFileError> {
+    let invalid = |key: &str, reason: String| EngineFileError::Invalid {
+        path: source.to_string(),
+        key: key.to_string(),
+        reason,
+    };
+    match (firing_order, phases_deg) {
+        (Some(_), Some(_)) => Err(invalid(
+            "firing_order",
+            "give either firing_order or phases_deg, not both".into(),
+        )),
+        (None, None) => Err(invalid(
+            "firing_order",
+            "missing: give firing_order (e.g. [1, 3, 4, 2]) or phases_deg".into(),
+        )),
+        (Some(order), None) => {
+            let phases = phases_from_firing_order(strokes, order)
+                .map_err(|e| analytic_to_file(source, e))?;
+            Ok((Some(order.clone()), phases))
+        }
+        (None, Some(degrees)) => {
+            if let Some(bad) = degrees.iter().find(|d| !d.is_finite()) {
+                return Err(invalid(
+                    "phases_deg",
+                    format!("{bad} is not a finite angle"),
+                ));
+            }
+            Ok((None, degrees.iter().map(|d| d.to_radians()).collect()))
+        }
+    }
+}
+
+/// What a `[[cylinder]]` table gives: the firing order (when the file has one), the phases and
+/// the placements.
+type Layout = (Option<Vec<i64>>, Vec<f64>, Vec<Placement>);
+
+/// The phases and placements of an engine described by a `[[cylinder]]` table.
+///
+/// Each entry places one cylinder (bank angle, axial position) and gives its crank-pin angle,
+/// its firing phase, or both. Phases come from the entries' `phase_deg`, else from the pins,
+/// the banks and `firing_order` ([`phases_from_layout`]); when both pins and phases are given
+/// they must agree.
+fn layout_of(
+    strokes: Strokes,
+    raw: &RawEngine,
+    table: &[RawCylinder],
+    source: &str,
+) -> Result<Layout, EngineFileError> {
+    let invalid = |key: String, reason: String| EngineFileError::Invalid {
+        path: source.to_string(),
+        key,
+        reason,
+    };
+    let n = table.len();
+    if n == 0 {
+        return Err(invalid(
+            "cylinder".into(),
+            "the [[cylinder]] table is empty; list every cylinder, or leave it out".into(),
+        ));
+    }
+    if raw.phases_deg.is_some() {
+        return Err(invalid(
+            "phases_deg".into(),
+            "with a [[cylinder]] table give each cylinder's phase_deg instead".into(),
+        ));
+    }
+    if let Some(order) = &raw.firing_order {
+        if order.len() != n {
+            return Err(invalid(
+                "firing_order".into(),
+                format!(
+                    "lists {} cylinders; the [[cylinder]] table has {n}",
+                    order.len()
+                ),
+            ));
+        }
+    }
+    let mut placements = Vec::with_capacity(n);
+    for (i, c) in table.iter().enumerate() {
+        let key = |k: &str| format!("cylinder[{}].{k}", i + 1);
+        for (k, v) in [
+            ("bank_deg", Some(c.bank_deg)),
+            ("pin_deg", c.pin_deg),
+            ("z_m", Some(c.z_m)),
+            ("phase_deg", c.phase_deg),
+        ] {
+            if let Some(v) = v {
+                if !v.is_finite() {
+                    return Err(invalid(key(k), format!("{v} is not a finite number")));
+                }
+            }
+        }
+        if !(-360.0..=360.0).contains(&c.bank_deg) {
+            return Err(invalid(
+                key("bank_deg"),
+                format!("{}° is outside [−360°, 360°]", c.bank_deg),
+            ));
+        }
+        if c.z_m.abs() > 10.0 {
+            return Err(invalid(
+                key("z_m"),
+                format!("{} m is more than 10 m from the origin", c.z_m),
+            ));
+        }
+        placements.push(Placement {
+            bank_angle: c.bank_deg.to_radians(),
+            axial_position: c.z_m,
+        });
+    }
+    let all_or_none = |name: &str, given: &dyn Fn(&RawCylinder) -> bool| {
+        let count = table.iter().filter(|c| given(c)).count();
+        if count != 0 && count != n {
+            let missing = table.iter().position(|c| !given(c)).expect("some lack it") + 1;
+            return Err(invalid(
+                format!("cylinder[{missing}].{name}"),
+                format!("missing: give {name} for every cylinder or for none"),
+            ));
+        }
+        Ok(count == n)
+    };
+    let pins_given = all_or_none("pin_deg", &|c| c.pin_deg.is_some())?;
+    let phases_given = all_or_none("phase_deg", &|c| c.phase_deg.is_some())?;
+    let banks: Vec<f64> = placements.iter().map(|p| p.bank_angle).collect();
+    let tdc = pins_given.then(|| {
+        let pins: Vec<f64> = table
+            .iter()
+            .map(|c| c.pin_deg.unwrap_or(0.0).to_radians())
+            .collect();
+        tdc_engine_angles(&banks, &pins)
+    });
+    let phases: Vec<f64> = match (phases_given, &tdc, &raw.firing_order) {
+        (true, _, Some(_)) => {
+            return Err(invalid(
+                "firing_order".into(),
+                "give either firing_order or each cylinder's phase_deg, not both".into(),
+            ))
+        }
+        (true, _, None) => table
+            .iter()
+            .map(|c| c.phase_deg.unwrap_or(0.0).to_radians())
+            .collect(),
+        (false, None, _) => {
+            return Err(invalid(
+                "cylinder[1].pin_deg".into(),
+                "missing: give each cylinder's pin_deg (with firing_order) or phase_deg".into(),
+            ))
+        }
+        (false, Some(tdc), Some(order)) => phases_from_layout(strokes, tdc, order)
+            .map_err(|e| invalid("firing_order".into(), strip_analytic_prefix(&e)))?,
+        (false, Some(tdc), None) => match strokes {
+            Strokes::Two => tdc.clone(),
+            Strokes::Four => {
+                return Err(invalid(
+                    "firing_order".into(),
+                    "missing: a four-stroke cylinder fires at one of its two TDCs; give \
+                     firing_order (or each cylinder's phase_deg) to say which"
+                        .into(),
+                ))
+            }
+        },
+    };
+    if let (true, Some(tdc)) = (phases_given, &tdc) {
+        let turn = 2.0 * PI;
+        for (i, (&phase, &k)) in phases.iter().zip(tdc).enumerate() {
+            let d = (phase - k).rem_euclid(turn);
+            if d.min(turn - d) > 1e-9 {
+                return Err(invalid(
+                    format!("cylinder[{}].phase_deg", i + 1),
+                    format!(
+                        "{}° disagrees with the bank and pin angles, which put this \
+                         cylinder's TDC at {}° (mod 360°)",
+                        phase.to_degrees(),
+                        round_deg(k.to_degrees())
+                    ),
+                ));
+            }
+        }
+    }
+    Ok((raw.firing_order.clone(), phases, placements))
+}
+
+/// An angle in degrees rounded to 1e-9° for messages.
+fn round_deg(d: f64) -> f64 {
+    (d * 1e9).round() / 1e9
 }
 
 fn geometry_of(crank: &CrankSection, rod_cg_from_big_end: f64) -> CrankGeometry {
@@ -515,6 +748,7 @@ fn strip_analytic_prefix(e: &AnalyticError) -> String {
     match e {
         AnalyticError::InvalidFiringOrder { order, reason } => format!("{order:?} {reason}"),
         AnalyticError::InvalidPhases { reason, .. } => reason.clone(),
+        AnalyticError::InvalidPlacement { reason } => reason.clone(),
         other => other.to_string(),
     }
 }
@@ -534,6 +768,7 @@ fn analytic_to_file(source: &str, e: AnalyticError) -> EngineFileError {
             ("firing_order".into(), strip_analytic_prefix(&e))
         }
         AnalyticError::InvalidPhases { .. } => ("phases_deg".into(), strip_analytic_prefix(&e)),
+        AnalyticError::InvalidPlacement { reason } => ("cylinder".into(), reason.clone()),
         AnalyticError::InvalidStrokes { strokes } => {
             ("strokes".into(), format!("is {strokes}; it must be 2 or 4"))
         }

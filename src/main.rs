@@ -81,7 +81,8 @@ struct BalanceArgs {
         allow_negative_numbers = true
     )]
     counterweight: f64,
-    /// Cylinder pitch along the crankshaft (m); default 1.2 bores.
+    /// Cylinder pitch along the crankshaft (m) of an inline engine without a [[cylinder]]
+    /// table; default 1.2 bores.
     #[arg(long, value_name = "P", allow_negative_numbers = true)]
     pitch_m: Option<f64>,
     /// Highest order listed.
@@ -2493,13 +2494,9 @@ fn balance(args: BalanceArgs) -> anyhow::Result<ExitCode> {
         bail!("--max-order {}: must be a finite order ≥ 0", args.max_order);
     }
     let file = load_engine(&args.common)?;
-    let train = file.cranktrain("balance")?;
-    let pitch = args
-        .pitch_m
-        .unwrap_or(vengine::urdf::CYLINDER_PITCH_BORES * file.crank.bore);
-    if !(pitch.is_finite() && pitch > 0.0 && pitch <= 10.0) {
-        bail!("--pitch-m {pitch}: must be in (0, 10] m");
-    }
+    let train = file
+        .cranktrain_with_pitch("balance", args.pitch_m)
+        .map_err(|e| anyhow!(e))?;
     let n = 1440;
     let series: Vec<vengine::analytic::ShakingForces> = (0..n)
         .map(|k| {
@@ -2508,7 +2505,6 @@ fn balance(args: BalanceArgs) -> anyhow::Result<ExitCode> {
                 omega,
                 0.0,
                 args.counterweight,
-                pitch,
             )
         })
         .collect();

@@ -21,16 +21,12 @@ pub const VERIFY_ERROR_VIEWS: [(&str, &str); 2] = [
 /// Points on each drawn cam lobe's outline.
 const LOBE_OUTLINE_POINTS: usize = 360;
 
-/// Default cylinder pitch along the crankshaft, in bores (as `vengine balance`).
-pub const DEFAULT_PITCH_BORES: f64 = 1.2;
-
-/// The scene of an engine file: its cranktrain (needs `[masses]`), the cylinders `pitch` (m;
-/// default 1.2 bores) apart, and its valves and cam lobes when the file has all of
+/// The scene of an engine file: its cranktrain (needs `[masses]`), placed by its `[[cylinder]]`
+/// table or, for an inline engine, `pitch` (m; default 1.2 bores) apart, and its valves and cam lobes when the file has all of
 /// `[cams.intake]`, `[cams.exhaust]`, `[valves.intake]` and `[valves.exhaust]`. `needed_by`
 /// names the command in errors.
 pub fn scene(file: &EngineFile, pitch: Option<f64>, needed_by: &str) -> Result<Scene, String> {
-    let train = file.cranktrain(needed_by).map_err(|e| e.to_string())?;
-    let pitch = pitch.unwrap_or(DEFAULT_PITCH_BORES * file.crank.bore);
+    let train = file.cranktrain_with_pitch(needed_by, pitch)?;
     let has_valvetrain = file.intake_cam.is_some()
         && file.exhaust_cam.is_some()
         && file.intake_valves.is_some()
@@ -55,7 +51,7 @@ pub fn scene(file: &EngineFile, pitch: Option<f64>, needed_by: &str) -> Result<S
     } else {
         (None, None)
     };
-    Scene::new(train, pitch, intake, exhaust).map_err(|e| e.to_string())
+    Scene::new(train, intake, exhaust).map_err(|e| e.to_string())
 }
 
 /// The analytic poses of every cylinder at engine angle θ (rad).

@@ -1312,6 +1312,70 @@ fn balance_of_the_example_engines() {
         &["--counterweight"],
     );
     rejected(&vengine(&["balance", "--pitch-m", "0"]), &["--pitch-m"]);
+    // layouts: a counterweighted 90° V-twin's primary force is gone, its secondary horizontal
+    let v2 = amp(
+        "examples/engines/v-twin-90.toml",
+        &["--counterweight", "0.5"],
+    );
+    let (x, y) = (column(&v2, "force_x_n"), column(&v2, "force_y_n"));
+    assert!(
+        x[0] < 1e-6 && y[0] < 1e-6,
+        "V-twin primary {} {}",
+        x[0],
+        y[0]
+    );
+    assert!(
+        x[1] > 1000.0 && y[1] < 1e-6,
+        "V-twin secondary {} {}",
+        x[1],
+        y[1]
+    );
+    let boxer = amp("examples/engines/flat-four.toml", &[]);
+    for c in ["force_x_n", "force_y_n"] {
+        assert!(column(&boxer, c).iter().all(|v| *v < 1e-6), "flat-four {c}");
+    }
+    assert!(
+        column(&boxer, "moment_y_nm")[1] > 100.0,
+        "flat-four rocking couple"
+    );
+    rejected(
+        &vengine(&[
+            "balance",
+            "--engine",
+            "examples/engines/v8-crossplane.toml",
+            "--pitch-m",
+            "0.1",
+        ]),
+        &["--pitch-m", "[[cylinder]]"],
+    );
+}
+
+/// The banked examples through URDF into rapier: each verifies, the main-bearing force with it.
+#[test]
+fn banked_example_engines_verify() {
+    for engine in ["v-twin-90", "flat-four"] {
+        let file = format!("examples/engines/{engine}.toml");
+        let o = vengine(&[
+            "verify",
+            "--engine",
+            &file,
+            "--rpm",
+            "3000",
+            "--revolutions",
+            "0.5",
+            "--json",
+        ]);
+        assert!(o.status.success(), "{engine}: {}", stderr(&o));
+        let json: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+        assert_eq!(json["passed"], true, "{engine}");
+        let names: Vec<&str> = json["quantities"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|q| q["name"].as_str().unwrap())
+            .collect();
+        assert!(names.contains(&"main_bearing_force"), "{names:?}");
+    }
 }
 
 #[test]

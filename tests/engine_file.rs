@@ -176,3 +176,221 @@ proptest! {
         }
     }
 }
+
+// ---- The [[cylinder]] layout table ----
+
+fn phases_deg(file: &EngineFile) -> Vec<f64> {
+    file.phases
+        .iter()
+        .map(|p| (p.to_degrees() * 1e9).round() / 1e9)
+        .collect()
+}
+
+#[test]
+fn layout_examples_fire_as_their_sources_say() {
+    let load = |name: &str| EngineFile::load(std::path::Path::new(name)).unwrap();
+    // 90° V-twin: 450° then 270°
+    let v2 = load("examples/engines/v-twin-90.toml");
+    assert_eq!(phases_deg(&v2), [0.0, 450.0]);
+    let p = v2.placements.as_ref().unwrap();
+    assert!((p[1].bank_angle - p[0].bank_angle - PI / 2.0).abs() < 1e-12);
+    // flat-four 1-3-2-4 at 180° each
+    assert_eq!(
+        phases_deg(&load("examples/engines/flat-four.toml")),
+        [0.0, 360.0, 180.0, 540.0]
+    );
+    // crossplane V8 1-8-4-3-6-5-7-2 at 90° each
+    let v8 = load("examples/engines/v8-crossplane.toml");
+    let order = v8.firing_order.clone().unwrap();
+    let p = phases_deg(&v8);
+    for (k, cylinder) in order.iter().enumerate() {
+        assert_eq!(p[(*cylinder - 1) as usize], 90.0 * k as f64, "{p:?}");
+    }
+    // the engine built from the file keeps the placements and reproduces the pins
+    let e = v8.engine("test").unwrap();
+    let pins: Vec<f64> = (0..8)
+        .map(|i| (e.pin_angle(i).to_degrees() * 1e9).round() / 1e9)
+        .collect();
+    assert_eq!(pins, [0.0, 0.0, 90.0, 90.0, 270.0, 270.0, 180.0, 180.0]);
+    assert_eq!(e.placements()[3].axial_position, -0.13526);
+}
+
+const V_TWIN: &str = r#"
+strokes = 4
+firing_order = [1, 2]
+[crank]
+crank_radius_m = 0.036
+rod_length_m = 0.124
+crank_offset_m = 0.0
+pin_offset_m = 0.0
+bore_m = 0.094
+compression_ratio = 11.0
+[[cylinder]]
+bank_deg = -45.0
+pin_deg = 0.0
+z_m = 0.0
+[[cylinder]]
+bank_deg = 45.0
+pin_deg = 0.0
+z_m = -0.022
+"#;
+
+#[test]
+fn explicit_layout_phases_equal_the_derived_ones() {
+    let derived = EngineFile::parse(V_TWIN, "v2.toml").unwrap();
+    let given = V_TWIN
+        .replace("firing_order = [1, 2]\n", "")
+        .replace("z_m = 0.0\n", "z_m = 0.0\nphase_deg = 0.0\n")
+        .replace("z_m = -0.022\n", "z_m = -0.022\nphase_deg = 450.0\n");
+    let given = EngineFile::parse(&given, "v2.toml").unwrap();
+    assert_eq!(given.phases, derived.phases);
+    // phases alone fix the pins
+    let no_pins = V_TWIN
+        .replace("firing_order = [1, 2]\n", "")
+        .replace("pin_deg = 0.0\nz_m = 0.0\n", "z_m = 0.0\nphase_deg = 0.0\n")
+        .replace(
+            "pin_deg = 0.0\nz_m = -0.022\n",
+            "z_m = -0.022\nphase_deg = 450.0\n",
+        );
+    let no_pins = EngineFile::parse(&no_pins, "v2.toml").unwrap();
+    assert!(no_pins.engine("t").is_err(), "no [masses]");
+    assert_eq!(no_pins.phases, derived.phases);
+}
+
+#[test]
+fn bad_layouts_are_refused_with_the_key_and_the_reason() {
+    let cases: Vec<(String, &str)> = vec![
+        (V_TWIN.replace("z_m = -0.022\n", ""), "missing field `z_m`"),
+        (
+            V_TWIN.replace("pin_deg = 0.0\nz_m = -0.022", "z_m = -0.022"),
+            "cylinder[2].pin_deg: missing: give pin_deg for every cylinder or for none",
+        ),
+        (
+            V_TWIN.replace("firing_order = [1, 2]", "firing_order = [1, 2, 3]"),
+            "firing_order: lists 3 cylinders; the [[cylinder]] table has 2",
+        ),
+        (
+            V_TWIN.replace("firing_order = [1, 2]", "phases_deg = [0, 450]"),
+            "phases_deg: with a [[cylinder]] table give each cylinder's phase_deg instead",
+        ),
+        (
+            V_TWIN.replace("firing_order = [1, 2]\n", ""),
+            "firing_order: missing: a four-stroke cylinder fires at one of its two TDCs",
+        ),
+        (
+            V_TWIN.replace("z_m = -0.022\n", "z_m = -0.022\nphase_deg = 400.0\n"),
+            "cylinder[1].phase_deg: missing: give phase_deg for every cylinder or for none",
+        ),
+        (
+            V_TWIN
+                .replace("z_m = 0.0\n", "z_m = 0.0\nphase_deg = 0.0\n")
+                .replace("z_m = -0.022\n", "z_m = -0.022\nphase_deg = 450.0\n"),
+            "firing_order: give either firing_order or each cylinder's phase_deg, not both",
+        ),
+        (
+            V_TWIN
+                .replace("firing_order = [1, 2]\n", "")
+                .replace("z_m = 0.0\n", "z_m = 0.0\nphase_deg = 0.0\n")
+                .replace("z_m = -0.022\n", "z_m = -0.022\nphase_deg = 400.0\n"),
+            "cylinder[2].phase_deg: 400° disagrees with the bank and pin angles, which put this cylinder's TDC at 90° (mod 360°)",
+        ),
+        (
+            V_TWIN.replace("bank_deg = 45.0", "bank_deg = nan"),
+            "cylinder[2].bank_deg: NaN is not a finite number",
+        ),
+        (
+            V_TWIN.replace("bank_deg = 45.0", "bank_deg = 400.0"),
+            "cylinder[2].bank_deg: 400° is outside [−360°, 360°]",
+        ),
+        (
+            V_TWIN.replace("z_m = -0.022", "z_m = 11.0"),
+            "cylinder[2].z_m: 11 m is more than 10 m from the origin",
+        ),
+        (
+            V_TWIN.replace("pin_deg = 0.0\nz_m = 0.0\n", "pin_deg = 0.0\nz_m = 0.0\nbore_m = 1.0\n"),
+            "unknown field `bore_m`",
+        ),
+        (
+            V_TWIN.replace("firing_order = [1, 2]", "firing_order = [2, 1]"),
+            "firing_order: [2, 1] must begin with cylinder 1",
+        ),
+    ];
+    for (text, expected) in cases {
+        let e = EngineFile::parse(&text, "layout.toml")
+            .expect_err(expected)
+            .to_string();
+        assert!(e.contains(expected), "{e}\n  expected: {expected}");
+        assert!(e.starts_with("layout.toml"), "{e}");
+        assert!(!e.contains('\n'), "{e}");
+    }
+    // four upright cylinders whose TDCs fall at 0, 300, 200, 100°: no choice of TDCs fires
+    // them 1-2-3-4 within one cycle
+    let mut four = String::from(
+        "strokes = 4\nfiring_order = [1, 2, 3, 4]\n[crank]\ncrank_radius_m = 0.036\n\
+         rod_length_m = 0.124\ncrank_offset_m = 0.0\npin_offset_m = 0.0\nbore_m = 0.094\n\
+         compression_ratio = 11.0\n",
+    );
+    for (i, pin) in [0.0, 60.0, 160.0, 260.0].iter().enumerate() {
+        four += &format!("[[cylinder]]\npin_deg = {pin}\nz_m = {}\n", -0.1 * i as f64);
+    }
+    let e = EngineFile::parse(&four, "four.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("firing_order: [1, 2, 3, 4] cannot be fired by this layout"),
+        "{e}"
+    );
+    // a two-stroke fires at every TDC: 1-3-2 cannot follow TDCs at 0, 120, 240°
+    let two = four
+        .replace("strokes = 4", "strokes = 2")
+        .replace("firing_order = [1, 2, 3, 4]", "firing_order = [1, 3, 2, 4]")
+        .replace("pin_deg = 60", "pin_deg = 240")
+        .replace("pin_deg = 160", "pin_deg = 120")
+        .replace("pin_deg = 260", "pin_deg = 0.5");
+    let e = EngineFile::parse(&two, "two.toml").unwrap_err().to_string();
+    assert!(e.contains("a two-stroke fires at every TDC"), "{e}");
+}
+
+proptest! {
+    #![proptest_config(config(256))]
+
+    /// Any layout table either parses, with phases that fire in the given order at the
+    /// cylinders' own TDCs, or is refused with one line; never a panic.
+    #[test]
+    fn any_layout_parses_to_a_consistent_engine_or_is_refused(
+        cylinders in proptest::collection::vec((-400.0f64..400.0, -400.0f64..400.0), 1..9),
+        shuffle in proptest::collection::vec(0usize..100, 8),
+        two_stroke in any::<bool>(),
+    ) {
+        let n = cylinders.len();
+        let mut order: Vec<i64> = (2..=n as i64).collect();
+        let len = order.len();
+        for (i, s) in shuffle.iter().enumerate().take(len) {
+            order.swap(i % len, s % len);
+        }
+        order.insert(0, 1);
+        let mut text = format!(
+            "strokes = {}\nfiring_order = {order:?}\n[crank]\ncrank_radius_m = 0.036\n\
+             rod_length_m = 0.124\ncrank_offset_m = 0.0\npin_offset_m = 0.0\nbore_m = 0.094\n\
+             compression_ratio = 11.0\n",
+            if two_stroke { 2 } else { 4 }
+        );
+        for (i, (bank, pin)) in cylinders.iter().enumerate() {
+            text += &format!("[[cylinder]]\nbank_deg = {bank}\npin_deg = {pin}\nz_m = {}\n", -0.1 * i as f64);
+        }
+        match EngineFile::parse(&text, "random.toml") {
+            Err(e) => prop_assert!(!e.to_string().contains('\n')),
+            Ok(file) => {
+                let p = &file.phases;
+                for w in order.windows(2) {
+                    prop_assert!(p[(w[1] - 1) as usize] >= p[(w[0] - 1) as usize]);
+                }
+                for (i, (bank, pin)) in cylinders.iter().enumerate() {
+                    let tdc = ((bank - cylinders[0].0) - (pin - cylinders[0].1)).to_radians();
+                    let d = (p[i] - tdc).rem_euclid(2.0 * PI);
+                    prop_assert!(d.min(2.0 * PI - d) < 1e-9, "cylinder {}: {} vs {}", i + 1, p[i], tdc);
+                }
+            }
+        }
+    }
+}

@@ -53,7 +53,15 @@ fn animate_records_the_builtin_engine_and_every_example() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stderr(&o).contains("361 frames"), "{}", stderr(&o));
     check_rrd(&path, 50_000);
-    for engine in ["appendix-a", "table-4-1", "inline-3", "inline-6"] {
+    for engine in [
+        "appendix-a",
+        "table-4-1",
+        "inline-3",
+        "inline-6",
+        "v-twin-90",
+        "flat-four",
+        "v8-crossplane",
+    ] {
         let path = scratch(&format!("{engine}.rrd"));
         let file = format!("examples/engines/{engine}.toml");
         let o = vengine(&[

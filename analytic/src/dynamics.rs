@@ -299,29 +299,34 @@ impl Cranktrain {
     }
 }
 
-/// The free inertial force and moments the moving parts put on the engine block.
+/// The free inertial force and moments the moving parts put on the engine block, in the engine
+/// frame (see [`crate::Placement`]: `y` up along a bank-0 cylinder, `x` across, `z` along the
+/// crankshaft).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ShakingForces {
-    /// Force across the cylinders, x (N).
+    /// Force across the engine, x (N).
     pub force_x: f64,
-    /// Force along the cylinders, y (N).
+    /// Force up the engine, y (N).
     pub force_y: f64,
-    /// Moment about the x axis (N·m), about the middle of the cylinder bank.
+    /// Moment about the x axis (N·m), about the middle of the crankshaft (the mean of the
+    /// cylinders' axial positions): the pitching couple.
     pub moment_x: f64,
-    /// Moment about the y axis (N·m).
+    /// Moment about the y axis (N·m), about the same point: the yawing couple.
     pub moment_y: f64,
 }
 
 impl Cranktrain {
     /// The free forces and moments on the block at (θ, ω, α): F = −Σ (m_p·a_p + m_r·a_G +
-    /// m_cw·a_cw) over the cylinders, and M = Σ r_i × F_i with cylinder i at
-    /// z_i = (i − (n+1)/2)·`pitch` (m) along the crankshaft.
+    /// m_cw·a_cw) over the cylinders, each cylinder's turned from its own frame into the engine
+    /// frame by its bank angle β (x′ = (cos β, −sin β), y′ = (sin β, cos β)), and
+    /// M = Σ r_i × F_i with r_i = (z_i − z̄)·ẑ, z_i the cylinder's axial position and z̄ their
+    /// mean.
     ///
-    /// The crank's counterweight for each throw is a point mass at radius K opposite the pin,
-    /// m_cw = m_r·(1 − L_c/L) + `counterweight`·m_rec with m_rec = m_p + m_r·L_c/L: it always
-    /// balances the rod's rotating share, and balances the fraction `counterweight` of the
-    /// reciprocating mass (0: none, 0.5: the classic single-cylinder half). The crank throws are
-    /// otherwise balanced on their own.
+    /// The crank's counterweight for each cylinder is a point mass at radius K opposite its
+    /// pin, m_cw = m_r·(1 − L_c/L) + `counterweight`·m_rec with m_rec = m_p + m_r·L_c/L: it
+    /// always balances the rod's rotating share, and balances the fraction `counterweight` of
+    /// the reciprocating mass (0: none, 0.5: the classic single-cylinder half). The crank throws
+    /// are otherwise balanced on their own.
     ///
     /// ```
     /// use vengine_analytic::*;
@@ -332,7 +337,7 @@ impl Cranktrain {
     ///     rod_inertia: 0.003, crankshaft_inertia: 0.1 }).unwrap();
     /// // at TDC, 100 rad/s, no counterweight: only the reciprocating mass m_p + m_r·L_c/L = 1.25 kg
     /// // shakes, F_y = −1.25·a_pin = 1.25·K·ω²·(1 + K/L) = 1.25·0.05·1e4·1.25 = 781.25 N
-    /// let f = t.shaking(0.0, 100.0, 0.0, 0.0, 0.1);
+    /// let f = t.shaking(0.0, 100.0, 0.0, 0.0);
     /// assert!((f.force_y - 781.25).abs() < 1e-9 && f.force_x.abs() < 1e-9);
     /// ```
     pub fn shaking(
@@ -341,7 +346,6 @@ impl Cranktrain {
         omega: f64,
         alpha: f64,
         counterweight: f64,
-        pitch: f64,
     ) -> ShakingForces {
         let m = self.cylinder.masses();
         let g = self.engine.mechanism().geometry();
@@ -349,9 +353,11 @@ impl Cranktrain {
         let reciprocating = m.piston_mass + m.rod_mass * lambda;
         let cw = m.rod_mass * (1.0 - lambda) + counterweight * reciprocating;
         let k = g.crank_radius;
-        let n = self.engine.cylinder_count();
+        let placements = self.engine.placements();
+        let middle =
+            placements.iter().map(|p| p.axial_position).sum::<f64>() / placements.len() as f64;
         let mut out = ShakingForces::default();
-        for i in 0..n {
+        for (i, placement) in placements.iter().enumerate() {
             let s = self.engine.evaluate_cylinder(i, engine_angle, omega, alpha);
             let (sn, cs) = s.crank_angle.sin_cos();
             // counterweight at −K·(sin ψ, cos ψ): its acceleration is minus the crank pin's
@@ -359,9 +365,12 @@ impl Cranktrain {
                 k * (alpha * cs - omega * omega * sn),
                 k * (-alpha * sn - omega * omega * cs),
             );
+            // in the cylinder's own frame
             let fx = -(m.rod_mass * s.rod_cg_ax - cw * pin_ax);
             let fy = -(m.piston_mass * s.pin_acceleration + m.rod_mass * s.rod_cg_ay - cw * pin_ay);
-            let z = (i as f64 - 0.5 * (n as f64 - 1.0)) * pitch;
+            let (sb, cb) = placement.bank_angle.sin_cos();
+            let (fx, fy) = (fx * cb + fy * sb, -fx * sb + fy * cb);
+            let z = placement.axial_position - middle;
             out.force_x += fx;
             out.force_y += fy;
             // r × F with r = z·ẑ: M = (−z·F_y, z·F_x, 0)

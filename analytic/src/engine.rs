@@ -1,5 +1,6 @@
-//! A multi-cylinder inline engine: phasing, cycle angle, crankcase volume (thesis Ch. 4.8–4.9,
-//! 9.2).
+//! A multi-cylinder engine: phasing, cycle angle, crankcase volume (thesis Ch. 4.8–4.9, 9.2),
+//! and the layout of its cylinders (banks and positions along the crankshaft), which the thesis
+//! (inline only) does not cover.
 //!
 //! The engine angle θ is zero at TDC of cylinder 1 before its expansion stroke. A cylinder
 //! whose phase is ζ reaches that TDC at θ = ζ, so its own engine angle is θ − ζ and its crank
@@ -9,6 +10,246 @@
 use crate::error::{finite, positive, AnalyticError};
 use crate::mechanism::{CylinderState, Mechanism};
 use std::f64::consts::PI;
+
+/// Spacing of the cylinders along the crankshaft, in bores, of an engine that does not place
+/// them (an inline engine from a firing order or a phase list): 1.2·B.
+pub const DEFAULT_CYLINDER_PITCH_BORES: f64 = 1.2;
+
+/// Where one cylinder sits on the engine: its bank and its position along the crankshaft.
+///
+/// The engine frame is the thesis' frame of a cylinder at bank angle 0: origin at the crank
+/// centre, `y` up (towards that cylinder's head), `x` across, `z` along the crankshaft, with the
+/// crank turning clockwise seen from +z (the thesis' positive direction). Seen from +z a bank
+/// turned by a positive angle leans the way the top of the crank moves; when +z points out of
+/// the engine's front and the crank turns clockwise seen from the front (most car engines),
+/// +z is the front.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Placement {
+    /// Bank angle β (rad): the cylinder axis's angle from the engine's `y`, positive in the
+    /// direction of rotation (clockwise seen from +z, like ψ). The cylinder's own frame (where
+    /// its kinematics run) is the engine frame turned by β: its axis along (sin β, cos β), its
+    /// `x` along (cos β, −sin β).
+    pub bank_angle: f64,
+    /// Position of the cylinder's axis along the crankshaft, z (m), from any fixed origin.
+    pub axial_position: f64,
+}
+
+/// Placements of an inline engine: every cylinder upright (bank 0), cylinder 1 at the front
+/// (z = 0, +z pointing out of the front) and cylinder i at z = −(i − 1)·`pitch` (m).
+///
+/// ```
+/// let p = vengine_analytic::inline_placements(3, 0.1);
+/// assert_eq!(p[2].axial_position, -0.2);
+/// assert!(p.iter().all(|c| c.bank_angle == 0.0));
+/// ```
+pub fn inline_placements(cylinders: usize, pitch: f64) -> Vec<Placement> {
+    (0..cylinders)
+        .map(|i| Placement {
+            bank_angle: 0.0,
+            axial_position: -(i as f64) * pitch,
+        })
+        .collect()
+}
+
+/// The engine angle (rad, in [0, 2π)) at which each cylinder's piston is at TDC, from the
+/// cylinders' bank angles β and crank-pin angles γ (rad, by cylinder number): κ_i = (β_i − β_1)
+/// − (γ_i − γ_1) mod 2π.
+///
+/// A crank-pin angle is the pin's angular position on the crankshaft, positive in the direction
+/// of rotation: a pin that leads cylinder 1's by γ reaches a cylinder in cylinder 1's bank γ
+/// earlier; a cylinder in a bank turned by β in the direction of rotation is reached β later.
+/// (Derivation: pin i is at the engine-frame angle Φ_i = Φ_1 + γ_i − γ_1 with
+/// Φ_1 = β_1 + φ_TDC + θ; cylinder i's crank angle is ψ_i = Φ_i − β_i, which is φ_TDC at TDC.)
+/// Angles within 1e-9 rad of a full turn are taken as 0.
+///
+/// ```
+/// use vengine_analytic::tdc_engine_angles;
+/// let deg = |d: f64| d.to_radians();
+/// // a 90° V-twin on one pin: the second bank's piston reaches TDC 90° later
+/// let k = tdc_engine_angles(&[deg(-45.0), deg(45.0)], &[0.0, 0.0]);
+/// assert!((k[1] - deg(90.0)).abs() < 1e-12);
+/// // an inline-4 crank with pins at 0, 180, 180, 0°
+/// let k = tdc_engine_angles(&[0.0; 4], &[0.0, deg(180.0), deg(180.0), 0.0]);
+/// assert!((k[1] - deg(180.0)).abs() < 1e-12 && k[3] == 0.0);
+/// ```
+///
+/// # Panics
+/// If the two slices differ in length or are empty.
+pub fn tdc_engine_angles(bank_angles: &[f64], pin_angles: &[f64]) -> Vec<f64> {
+    assert_eq!(
+        bank_angles.len(),
+        pin_angles.len(),
+        "one bank angle and one pin angle per cylinder"
+    );
+    let turn = 2.0 * PI;
+    bank_angles
+        .iter()
+        .zip(pin_angles)
+        .map(|(&bank, &pin)| {
+            let k = ((bank - bank_angles[0]) - (pin - pin_angles[0])).rem_euclid(turn);
+            if k > turn - 1e-9 || k < 1e-9 {
+                0.0
+            } else {
+                k
+            }
+        })
+        .collect()
+}
+
+/// Position in the firing order of every cylinder (by cylinder number − 1), checking that the
+/// order is a permutation of 1..=n beginning with cylinder 1.
+fn firing_positions(firing_order: &[i64]) -> Result<Vec<usize>, AnalyticError> {
+    let n = firing_order.len();
+    let invalid = |reason: String| AnalyticError::InvalidFiringOrder {
+        order: firing_order.to_vec(),
+        reason,
+    };
+    if n == 0 {
+        return Err(invalid("names no cylinder".into()));
+    }
+    let mut position = vec![usize::MAX; n];
+    for (index, &cylinder) in firing_order.iter().enumerate() {
+        if cylinder < 1 || cylinder as u64 > n as u64 {
+            return Err(invalid(format!(
+                "cylinder {cylinder} is outside 1..={n} (the order lists {n} cylinders)"
+            )));
+        }
+        let slot = &mut position[(cylinder - 1) as usize];
+        if *slot != usize::MAX {
+            return Err(invalid(format!("cylinder {cylinder} appears twice")));
+        }
+        *slot = index;
+    }
+    if firing_order[0] != 1 {
+        return Err(invalid(
+            "must begin with cylinder 1 (engine angle 0 is cylinder 1's TDC)".into(),
+        ));
+    }
+    Ok(position)
+}
+
+/// Tolerance (rad) within which two firing phases count as simultaneous.
+const SIMULTANEOUS: f64 = 1e-9;
+
+/// Firing phase ζ of every cylinder (rad, by cylinder number − 1) of an engine whose layout puts
+/// cylinder i's TDC at engine angle κ_i (from [`tdc_engine_angles`]) and which fires in
+/// `firing_order`.
+///
+/// A two-stroke fires at every TDC: ζ_i = κ_i, and the firing order must list the cylinders by
+/// increasing κ. A four-stroke cylinder fires at one of its two TDCs, ζ_i = κ_i or κ_i + 2π;
+/// of the choices that fire the cylinders in `firing_order` (phases non-decreasing along it,
+/// all below 4π), the one with the most even firing — the smallest longest interval between
+/// successive firings, the wrap-around to cylinder 1's next firing included — is taken (ties:
+/// the earliest phases). That is the designer's choice for the layouts in use (an even-firing
+/// V8 or flat-four; a 90° V-twin's 270°–450°, a 45° V-twin's 315°–405°).
+///
+/// ```
+/// use vengine_analytic::{phases_from_layout, tdc_engine_angles, Strokes};
+/// let deg = |d: f64| d.to_radians();
+/// // 90° V-twin on one pin: fires 450° after cylinder 1 (intervals 450° and 270°)
+/// let k = tdc_engine_angles(&[deg(-45.0), deg(45.0)], &[0.0, 0.0]);
+/// let z = phases_from_layout(Strokes::Four, &k, &[1, 2]).unwrap();
+/// assert!((z[1] - deg(450.0)).abs() < 1e-12);
+/// // an inline-4 crank firing 1-3-4-2: the equal phasing of Eq. 4.33
+/// let k = tdc_engine_angles(&[0.0; 4], &[0.0, deg(180.0), deg(180.0), 0.0]);
+/// let z = phases_from_layout(Strokes::Four, &k, &[1, 3, 4, 2]).unwrap();
+/// let z: Vec<f64> = z.iter().map(|p| p.to_degrees().round()).collect();
+/// assert_eq!(z, [0.0, 540.0, 180.0, 360.0]);
+/// ```
+pub fn phases_from_layout(
+    strokes: Strokes,
+    tdc_angles: &[f64],
+    firing_order: &[i64],
+) -> Result<Vec<f64>, AnalyticError> {
+    firing_positions(firing_order)?;
+    let n = firing_order.len();
+    let invalid = |reason: String| AnalyticError::InvalidFiringOrder {
+        order: firing_order.to_vec(),
+        reason,
+    };
+    if tdc_angles.len() != n {
+        return Err(invalid(format!(
+            "lists {n} cylinders; the layout has {}",
+            tdc_angles.len()
+        )));
+    }
+    let tdc = |cylinder: i64| tdc_angles[(cylinder - 1) as usize];
+    let cycle = strokes.cycle_angle();
+    match strokes {
+        Strokes::Two => {
+            for pair in firing_order.windows(2) {
+                if tdc(pair[1]) < tdc(pair[0]) - SIMULTANEOUS {
+                    return Err(invalid(format!(
+                        "a two-stroke fires at every TDC, so cylinder {} (TDC at {:.3}°) cannot \
+                         fire after cylinder {} (TDC at {:.3}°) within one revolution",
+                        pair[1],
+                        tdc(pair[1]).to_degrees(),
+                        pair[0],
+                        tdc(pair[0]).to_degrees()
+                    )));
+                }
+            }
+            Ok(tdc_angles.to_vec())
+        }
+        Strokes::Four => {
+            // Depth-first over the two TDCs of each cylinder in firing order, earliest first.
+            struct Search<'a> {
+                order: &'a [i64],
+                tdc: &'a [f64],
+                cycle: f64,
+                current: Vec<f64>,
+                best: Option<(f64, Vec<f64>)>,
+            }
+            fn visit(s: &mut Search<'_>, depth: usize, longest: f64) {
+                if let Some((best, _)) = &s.best {
+                    if longest >= *best - SIMULTANEOUS {
+                        return; // cannot beat (or tie earlier than) the best found
+                    }
+                }
+                let previous = *s.current.last().expect("cylinder 1 is placed first");
+                if depth == s.order.len() {
+                    let longest = longest.max(s.cycle - previous);
+                    if s.best
+                        .as_ref()
+                        .is_none_or(|(best, _)| longest < *best - SIMULTANEOUS)
+                    {
+                        s.best = Some((longest, s.current.clone()));
+                    }
+                    return;
+                }
+                let k = s.tdc[(s.order[depth] - 1) as usize];
+                for candidate in [k, k + 0.5 * s.cycle] {
+                    if candidate >= previous - SIMULTANEOUS && candidate < s.cycle - SIMULTANEOUS {
+                        let candidate = candidate.max(previous);
+                        s.current.push(candidate);
+                        visit(s, depth + 1, longest.max(candidate - previous));
+                        s.current.pop();
+                    }
+                }
+            }
+            let mut search = Search {
+                order: firing_order,
+                tdc: tdc_angles,
+                cycle,
+                current: vec![0.0],
+                best: None,
+            };
+            visit(&mut search, 1, 0.0);
+            let Some((_, in_order)) = search.best else {
+                return Err(invalid(
+                    "cannot be fired by this layout: no choice of each cylinder's TDC (of its \
+                     two per cycle) fires the cylinders in this order within one cycle"
+                        .into(),
+                ));
+            };
+            let mut phases = vec![0.0; n];
+            for (&cylinder, &phase) in firing_order.iter().zip(&in_order) {
+                phases[(cylinder - 1) as usize] = phase;
+            }
+            Ok(phases)
+        }
+    }
+}
 
 /// Strokes per engine cycle.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -83,32 +324,8 @@ pub fn phases_from_firing_order(
     strokes: Strokes,
     firing_order: &[i64],
 ) -> Result<Vec<f64>, AnalyticError> {
+    let position = firing_positions(firing_order)?;
     let n = firing_order.len();
-    let invalid = |reason: String| AnalyticError::InvalidFiringOrder {
-        order: firing_order.to_vec(),
-        reason,
-    };
-    if n == 0 {
-        return Err(invalid("names no cylinder".into()));
-    }
-    let mut position = vec![usize::MAX; n];
-    for (index, &cylinder) in firing_order.iter().enumerate() {
-        if cylinder < 1 || cylinder as u64 > n as u64 {
-            return Err(invalid(format!(
-                "cylinder {cylinder} is outside 1..={n} (the order lists {n} cylinders)"
-            )));
-        }
-        let slot = &mut position[(cylinder - 1) as usize];
-        if *slot != usize::MAX {
-            return Err(invalid(format!("cylinder {cylinder} appears twice")));
-        }
-        *slot = index;
-    }
-    if firing_order[0] != 1 {
-        return Err(invalid(
-            "must begin with cylinder 1 (engine angle 0 is cylinder 1's TDC)".into(),
-        ));
-    }
     let interval = firing_interval(strokes, n);
     Ok(position.iter().map(|&p| interval * p as f64).collect())
 }
@@ -134,16 +351,20 @@ pub fn cycle_angle(engine_angle: f64, strokes: Strokes) -> f64 {
     }
 }
 
-/// An inline engine: one crank mechanism repeated over phased cylinders.
+/// An engine: one crank mechanism repeated over phased cylinders, each placed in a bank and
+/// along the crankshaft.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Engine {
     mechanism: Mechanism,
     strokes: Strokes,
     phases: Vec<f64>,
+    placements: Vec<Placement>,
 }
 
 impl Engine {
-    /// An engine of `phases.len()` cylinders with the given phases ζ (rad, by cylinder number).
+    /// An inline engine of `phases.len()` cylinders with the given phases ζ (rad, by cylinder
+    /// number), placed by [`inline_placements`] at a pitch of
+    /// [`DEFAULT_CYLINDER_PITCH_BORES`] bores; [`Engine::with_placements`] places them otherwise.
     ///
     /// Every phase must be finite and in [0, cycle angle); cylinder 1's phase must be 0.
     pub fn new(
@@ -180,11 +401,83 @@ impl Engine {
                 "cylinder 1 must have phase 0 (engine angle 0 is its TDC)".into(),
             ));
         }
+        let placements = inline_placements(
+            phases.len(),
+            DEFAULT_CYLINDER_PITCH_BORES * mechanism.geometry().bore,
+        );
         Ok(Self {
             mechanism,
             strokes,
             phases,
+            placements,
         })
+    }
+
+    /// The same engine with its cylinders placed in banks and along the crankshaft (one
+    /// placement per cylinder, by cylinder number); bank angles and positions must be finite.
+    ///
+    /// The phases stay as they are, and with the bank angles they fix where each crank pin is
+    /// ([`Engine::pin_angle`]); [`tdc_engine_angles`] and [`phases_from_layout`] go the other
+    /// way, from pins and banks to phases.
+    ///
+    /// ```
+    /// use vengine_analytic::*;
+    /// let g = CrankGeometry { crank_radius: 0.04, rod_length: 0.14, crank_offset: 0.0,
+    ///     pin_offset: 0.0, bore: 0.09, compression_ratio: 10.0, rod_cg_from_big_end: 0.04 };
+    /// let deg = |d: f64| d.to_radians();
+    /// // 90° V-twin, cylinder 2 firing 450° after cylinder 1
+    /// let e = Engine::new(Mechanism::new(g).unwrap(), Strokes::Four, vec![0.0, deg(450.0)])
+    ///     .unwrap()
+    ///     .with_placements(&[Placement { bank_angle: deg(-45.0), axial_position: 0.0 },
+    ///                        Placement { bank_angle: deg(45.0), axial_position: 0.02 }])
+    ///     .unwrap();
+    /// // ... which makes it a single-pin crank: both rods on one pin
+    /// assert!(e.pin_angle(1).abs() < 1e-12);
+    /// ```
+    pub fn with_placements(mut self, placements: &[Placement]) -> Result<Self, AnalyticError> {
+        let n = self.phases.len();
+        let invalid = |reason: String| AnalyticError::InvalidPlacement { reason };
+        if placements.len() != n {
+            return Err(invalid(format!(
+                "the engine has {n} cylinders; {} placements were given",
+                placements.len()
+            )));
+        }
+        for (i, p) in placements.iter().enumerate() {
+            if !(p.bank_angle.is_finite() && p.axial_position.is_finite()) {
+                return Err(invalid(format!(
+                    "cylinder {} has a non-finite bank angle or position",
+                    i + 1
+                )));
+            }
+        }
+        self.placements = placements.to_vec();
+        Ok(self)
+    }
+
+    /// Crank-pin angle γ of cylinder `index` (0-based) relative to cylinder 1's pin, positive in
+    /// the direction of rotation (rad, in [0, 2π)): γ_i = (β_i − β_1) − ζ_i mod 2π, the
+    /// inverse of [`tdc_engine_angles`].
+    pub fn pin_angle(&self, index: usize) -> f64 {
+        let turn = 2.0 * PI;
+        let g = ((self.placements[index].bank_angle - self.placements[0].bank_angle)
+            - self.phases[index])
+            .rem_euclid(turn);
+        if g > turn - 1e-9 || g < 1e-9 {
+            0.0
+        } else {
+            g
+        }
+    }
+
+    /// Where each cylinder sits (by cylinder number − 1).
+    pub fn placements(&self) -> &[Placement] {
+        &self.placements
+    }
+
+    /// True when every cylinder is in one bank at angle 0 (the thesis' inline engine).
+    pub fn is_upright_inline(&self) -> bool {
+        self.placements.iter().all(|p| p.bank_angle == 0.0)
     }
 
     /// An equally phased engine from a firing order (Eq. 4.31–4.33).

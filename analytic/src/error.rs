@@ -42,6 +42,12 @@ pub enum AnalyticError {
         /// Why they were rejected.
         reason: String,
     },
+    /// The cylinders' placements (banks, pins, positions) are unusable.
+    #[error("cylinder layout: {reason}")]
+    InvalidPlacement {
+        /// Why they were rejected.
+        reason: String,
+    },
     /// The number of strokes per cycle is neither 2 nor 4.
     #[error("strokes = {strokes}: an engine cycle has 2 or 4 strokes")]
     InvalidStrokes {

@@ -49,7 +49,8 @@ mod valvetrain;
 pub use cam::{sine_step, CamLobe};
 pub use dynamics::{Cranktrain, CylinderDynamics, CylinderLoads, ReducedInertia, ShakingForces};
 pub use engine::{
-    cycle_angle, firing_interval, phases_from_firing_order, CycleTable, Engine, Strokes,
+    cycle_angle, firing_interval, inline_placements, phases_from_firing_order, phases_from_layout,
+    tdc_engine_angles, CycleTable, Engine, Placement, Strokes, DEFAULT_CYLINDER_PITCH_BORES,
 };
 pub use error::AnalyticError;
 pub use flow::{

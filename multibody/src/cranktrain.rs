@@ -6,11 +6,14 @@
 //! prismatic joints `slider_<i>` to the root; loop closures `small_end_<i>` joining `rod_<i>`
 //! (first frame, the small-end centre) to `piston_<i>` (second frame, the pin centre).
 //!
-//! World frame (the thesis' frame): origin at the crank centre, y along the cylinders towards
-//! the heads, x across, z along the crankshaft. Crank and big-end axes must be parallel to z, the
-//! sliders parallel to y. The crank arm angle ψ of cylinder 1 is measured from +y towards +x
-//! (clockwise seen from +z, the thesis' positive direction), whatever the joints' own zero
-//! and sign.
+//! World frame (the engine frame): origin at the crank centre, z along the crankshaft. Crank
+//! and big-end axes must be parallel to z, the sliders normal to it. Each cylinder's bank is the
+//! direction of its slider that points from the crank centre towards its piston (its head), at
+//! the clockwise angle β from the world's +y; everything recorded for a cylinder is in its own
+//! frame (the thesis' frame turned by β: y along the bank, x across), so a V or flat engine's
+//! cylinders each compare with the one-cylinder equations. The crank arm angle ψ of cylinder 1
+//! is measured in its frame from its axis, clockwise seen from +z (the thesis' positive
+//! direction), whatever the joints' own zero and sign.
 //!
 //! ## How rapier is used, and why
 //! The step is rapier's soft-constraint solver reduced to one substep, one biased
@@ -56,21 +59,21 @@ pub enum Drive {
     },
 }
 
-/// One piston after a step.
+/// One piston after a step, in its cylinder's frame.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct PistonSample {
     /// Piston-pin distance from the crank centre along the cylinder, x_pin (m), at t_{n+1}.
     pub position: f64,
     /// Its velocity (m/s), at t_{n+½}.
     pub velocity: f64,
-    /// Force of the rod on the piston at the pin, world x (N), at t_n: the loop closure's
-    /// impulse over the step divided by Δt.
+    /// Force of the rod on the piston at the pin, across the cylinder (its x) (N), at t_n: the
+    /// loop closure's impulse over the step divided by Δt.
     pub pin_force_x: f64,
-    /// The same, world y (N).
+    /// The same, along the cylinder (its y) (N).
     pub pin_force_y: f64,
 }
 
-/// One rod after a step.
+/// One rod after a step, in its cylinder's frame.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct RodSample {
     /// Centre of mass, x (m), at t_{n+1}.
@@ -108,6 +111,12 @@ pub struct Sample {
     /// Kinetic energy of every moving link (J), from each link's motion over the step
     /// (planar: its centre of mass's translation and its rotation about z), at t_{n+½}.
     pub kinetic_energy: f64,
+    /// Force of the crankshaft on the block through its main bearings, world (x, y) (N), at
+    /// the step's start t_n: Σ −(m_r·a_G + F_pin) over the cylinders, each rod's
+    /// centre-of-mass acceleration a_G from its velocities over this step and the previous
+    /// one (central, at t_n) and F_pin the loop closure's force on the piston (the crankshaft's
+    /// own centre of mass is on its axis). `None` for a run's first step (no previous one).
+    pub main_bearing_force: Option<(f64, f64)>,
 }
 
 /// The state of one cylinder to start a run from (positions and velocities in the world frame).
@@ -140,6 +149,20 @@ struct Cylinder {
     /// x_pin = pin_zero + slider_sign·q
     pin_zero: f64,
     slider_sign: f64,
+    /// bank angle β (clockwise from world +y) and its sine and cosine
+    bank: f64,
+    bank_sin: f64,
+    bank_cos: f64,
+}
+
+impl Cylinder {
+    /// A world (x, y) vector in this cylinder's frame.
+    fn to_bank(&self, v: Vector3<f64>) -> (f64, f64) {
+        (
+            v.x * self.bank_cos - v.y * self.bank_sin,
+            v.x * self.bank_sin + v.y * self.bank_cos,
+        )
+    }
 }
 
 /// A rapier cranktrain ready to run.
@@ -213,11 +236,11 @@ impl CranktrainModel {
             return Err(not("joint crank must turn link crankshaft".into()));
         }
         let z = Vector3::z();
-        let y = Vector3::y();
         // ψ grows clockwise seen from +z, i.e. about −z.
         let crank_sign = -sign_along(world_axis(&model, "crank")?, z, "crank")?;
 
         let mut cylinders = Vec::new();
+        let mut slider_axes = Vec::new();
         for i in 1.. {
             let rod_name = format!("rod_{i}");
             if model.link(&rod_name).is_none() {
@@ -264,7 +287,13 @@ impl CranktrainModel {
                 )));
             }
             let big_end_sign = -sign_along(world_axis(&model, &big_end)?, z, &big_end)?;
-            let slider_sign = sign_along(world_axis(&model, &slider)?, y, &slider)?;
+            let slider_axis = world_axis(&model, &slider)?;
+            if slider_axis.dot(&z).abs() > 1e-9 {
+                return Err(not(format!(
+                    "joint {slider} axis ({:.4}, {:.4}, {:.4}) must be normal to the crank axis z",
+                    slider_axis.x, slider_axis.y, slider_axis.z
+                )));
+            }
             // The big-end centre is the joint frame's origin on the rod.
             let f2 = b.frame2.translation;
             let big_end_local = Vector3::new(f2.x, f2.y, f2.z);
@@ -282,20 +311,45 @@ impl CranktrainModel {
                 rod_angle_zero: 0.0,
                 big_end_sign,
                 pin_zero: 0.0,
-                slider_sign,
+                slider_sign: 1.0,
+                bank: 0.0,
+                bank_sin: 0.0,
+                bank_cos: 1.0,
             });
+            slider_axes.push(slider_axis);
         }
         if cylinders.is_empty() {
             return Err(not("it has no rod_1".into()));
         }
-        // Measure the zero configuration (all joints at 0, as built).
+        // Measure the zero configuration (all joints at 0, as built): each bank points along
+        // its slider from the crank centre towards the piston pin, or, when the zero
+        // configuration leaves the pin level with the crank centre (a slider whose coordinate
+        // is the pin's distance from it), towards the rod's small end.
+        for (c, axis) in cylinders.iter_mut().zip(&slider_axes) {
+            let planar = |p: Vector3<f64>| axis.dot(&Vector3::new(p.x, p.y, 0.0));
+            let pin = planar(point_world(&model, c.piston, &c.pin_local));
+            let small_end = planar(point_world(&model, c.rod, &c.small_end_local));
+            let along = if pin.abs() > 1e-9 { pin } else { small_end };
+            if along.abs() <= 1e-9 {
+                return Err(not(format!(
+                    "{}: at zero joint positions neither the piston pin nor the rod's small end \
+                     is off the crank centre along the slider, so the cylinder's head side is \
+                     unknown",
+                    c.slider
+                )));
+            }
+            let head = axis * along.signum();
+            c.slider_sign = along.signum();
+            c.bank = clockwise_from_y(head);
+            (c.bank_sin, c.bank_cos) = c.bank.sin_cos();
+        }
         let pin1 = point_world(&model, cylinders[0].rod, &cylinders[0].big_end_local);
-        let crank_angle_zero = clockwise_from_y(pin1);
+        let crank_angle_zero = clockwise_from_y(pin1) - cylinders[0].bank;
         for c in &mut cylinders {
             let a = point_world(&model, c.rod, &c.big_end_local);
             let b = point_world(&model, c.rod, &c.small_end_local);
-            c.rod_angle_zero = clockwise_from_y(b - a);
-            c.pin_zero = point_world(&model, c.piston, &c.pin_local).y;
+            c.rod_angle_zero = clockwise_from_y(b - a) - c.bank;
+            c.pin_zero = c.to_bank(point_world(&model, c.piston, &c.pin_local)).1;
         }
 
         model.world.integration_parameters.dt = 1e-6;
@@ -315,6 +369,12 @@ impl CranktrainModel {
     /// Number of cylinders.
     pub fn cylinder_count(&self) -> usize {
         self.cylinders.len()
+    }
+
+    /// Bank angle β of every cylinder (rad, clockwise from the world's +y), as the model's
+    /// sliders place them.
+    pub fn bank_angles(&self) -> Vec<f64> {
+        self.cylinders.iter().map(|c| c.bank).collect()
     }
 
     /// The underlying model.
@@ -460,6 +520,7 @@ impl CranktrainModel {
         self.model.step();
         self.model.world.integration_parameters.dt = time_step;
         let mut previous = self.snapshot()?;
+        let mut previous_velocities: Option<Vec<Vector3<f64>>> = None;
         // Mass and moment of inertia about z of every moving link: constant, since every link
         // turns about z only.
         let link_inertias: Vec<(f64, f64)> = (0..self.model.link_count())
@@ -536,22 +597,33 @@ impl CranktrainModel {
                 let w = wrap_angle(l.angle - p.angle) / time_step;
                 energy += 0.5 * mass * v.norm_squared() + 0.5 * inertia_z * w * w;
             }
+            let mut bearing = (0.0, 0.0);
+            let mut velocities = Vec::with_capacity(self.cylinders.len());
             for (i, c) in self.cylinders.iter().enumerate() {
                 let (p0, p1) = (&previous.cylinders[i], &now.cylinders[i]);
                 let piston = &mut sample.pistons[i];
                 piston.position = p1.pin;
-                let (fx, fy) = self.pin_force(c, time_step);
-                piston.pin_force_x = fx;
-                piston.pin_force_y = fy;
+                let world_force = self.pin_force(c, time_step);
+                (piston.pin_force_x, piston.pin_force_y) =
+                    c.to_bank(Vector3::new(world_force.0, world_force.1, 0.0));
                 piston.velocity = self.model.joint_velocity(&c.slider)? * c.slider_sign;
+                let velocity = (p1.cg - p0.cg) / time_step;
+                if let Some(before) = &previous_velocities {
+                    let before: &Vector3<f64> = &before[i];
+                    let a = (velocity - before) / time_step;
+                    let m = self.model.mass(c.rod);
+                    bearing.0 -= m * a.x + world_force.0;
+                    bearing.1 -= m * a.y + world_force.1;
+                }
+                velocities.push(velocity);
                 let rod = &mut sample.rods[i];
-                rod.cg_x = p1.cg.x;
-                rod.cg_y = p1.cg.y;
-                rod.cg_vx = rate(p0.cg.x, p1.cg.x);
-                rod.cg_vy = rate(p0.cg.y, p1.cg.y);
+                (rod.cg_x, rod.cg_y) = c.to_bank(p1.cg);
+                (rod.cg_vx, rod.cg_vy) = c.to_bank(velocity);
                 rod.angle = p1.rod_angle;
                 rod.angular_velocity = rate(p0.rod_angle, p1.rod_angle);
             }
+            sample.main_bearing_force = previous_velocities.as_ref().map(|_| bearing);
+            previous_velocities = Some(velocities);
             sample.kinetic_energy = energy;
             sample.closure_residual = self.model.closure_residual();
             previous = now;
@@ -598,10 +670,11 @@ impl CranktrainModel {
                     let a = point_world(&self.model, c.rod, &c.big_end_local);
                     let b = point_world(&self.model, c.rod, &c.small_end_local);
                     CylinderSnapshot {
-                        pin: point_world(&self.model, c.piston, &c.pin_local).y,
+                        pin: c
+                            .to_bank(point_world(&self.model, c.piston, &c.pin_local))
+                            .1,
                         cg: self.model.center_of_mass(c.rod),
-
-                        rod_angle: clockwise_from_y(b - a),
+                        rod_angle: clockwise_from_y(b - a) - c.bank,
                     }
                 })
                 .collect(),

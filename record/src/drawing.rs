@@ -114,7 +114,6 @@ pub struct ValveDrawing {
 #[derive(Debug, Clone)]
 pub struct Scene {
     train: Cranktrain,
-    pitch: f64,
     intake: Option<ValveDrawing>,
     exhaust: Option<ValveDrawing>,
     dims: Dimensions,
@@ -171,20 +170,14 @@ const INTAKE: [u8; 4] = [60, 160, 230, 255];
 const EXHAUST: [u8; 4] = [220, 70, 60, 255];
 
 impl Scene {
-    /// A scene of `train` with its cylinders `pitch` (m) apart along the crankshaft, cylinder 1
-    /// at the front (z = 0, cylinder n at z = −(n − 1)·pitch), and the valve sets to draw, if any.
+    /// A scene of `train`, each cylinder drawn where the engine places it (its bank angle and
+    /// its position along the crankshaft, [`vengine_analytic::Placement`]), and the valve sets
+    /// to draw, if any.
     pub fn new(
         train: Cranktrain,
-        pitch: f64,
         intake: Option<ValveDrawing>,
         exhaust: Option<ValveDrawing>,
     ) -> Result<Self, RecordError> {
-        if !(pitch.is_finite() && pitch > 0.0) {
-            return Err(RecordError::Setting {
-                setting: "pitch",
-                reason: format!("{pitch} m must be a positive length"),
-            });
-        }
         for (name, v) in [("intake", &intake), ("exhaust", &exhaust)] {
             if let Some(v) = v {
                 if v.lobe_profile.len() < 3
@@ -220,7 +213,6 @@ impl Scene {
         };
         Ok(Scene {
             train,
-            pitch,
             intake,
             exhaust,
             dims,
@@ -239,7 +231,12 @@ impl Scene {
 
     /// Position of cylinder `index` (0-based) along the crankshaft (m).
     pub fn cylinder_z(&self, index: usize) -> f64 {
-        -(index as f64) * self.pitch
+        self.train.engine().placements()[index].axial_position
+    }
+
+    /// Bank angle of cylinder `index` (0-based) (rad, clockwise from the engine's +y).
+    pub fn cylinder_bank(&self, index: usize) -> f64 {
+        self.train.engine().placements()[index].bank_angle
     }
 
     /// The analytic pose of cylinder `index` at engine angle θ (rad).
@@ -269,9 +266,13 @@ impl Scene {
                 rec.log_static(format!("{path}/{sub}"), what)
                     .map_err(|e| RecordError::rerun(format!("log {path}/{sub}"), e))
             };
+            // the cylinder's own frame: along the crankshaft, turned by its bank angle
             rec.log_static(
                 path.clone(),
-                &Transform3D::from_translation(p3(0.0, 0.0, self.cylinder_z(i))),
+                &Transform3D::from_translation_rotation(
+                    p3(0.0, 0.0, self.cylinder_z(i)),
+                    clockwise(self.cylinder_bank(i)),
+                ),
             )
             .map_err(|e| RecordError::rerun(format!("log {path}"), e))?;
             if style.frame {
@@ -532,7 +533,7 @@ mod tests {
             rod_inertia: 1.5e-3,
             crankshaft_inertia: 0.08,
         };
-        Scene::new(Cranktrain::new(engine, masses).unwrap(), 0.0864, None, None).unwrap()
+        Scene::new(Cranktrain::new(engine, masses).unwrap(), None, None).unwrap()
     }
 
     fn close(a: (f64, f64), b: (f64, f64)) -> f64 {
@@ -593,17 +594,55 @@ mod tests {
         assert_eq!(q, (1.5, 1.5));
     }
 
+    /// A 90° V-twin with both rods on one pin: each cylinder's drawn crank pin, turned from its
+    /// bank's frame into the engine's, lands on the same point, at every angle.
     #[test]
-    fn bad_pitch_and_lobes_are_refused() {
-        let s = scene(0.0, 0.0, 0.13);
-        let train = s.train().clone();
-        assert!(matches!(
-            Scene::new(train.clone(), 0.0, None, None),
-            Err(RecordError::Setting {
-                setting: "pitch",
-                ..
-            })
-        ));
-        assert!(Scene::new(train, f64::NAN, None, None).is_err());
+    fn banked_cylinders_on_one_pin_draw_one_pin() {
+        use vengine_analytic::Placement;
+        let g = CrankGeometry {
+            crank_radius: 0.04,
+            rod_length: 0.14,
+            crank_offset: 0.0,
+            pin_offset: 0.002,
+            bore: 0.09,
+            compression_ratio: 10.0,
+            rod_cg_from_big_end: 0.04,
+        };
+        let engine = Engine::new(
+            Mechanism::new(g).unwrap(),
+            Strokes::Four,
+            vec![0.0, 450f64.to_radians()],
+        )
+        .unwrap()
+        .with_placements(&[
+            Placement {
+                bank_angle: (-45f64).to_radians(),
+                axial_position: 0.0,
+            },
+            Placement {
+                bank_angle: 45f64.to_radians(),
+                axial_position: -0.03,
+            },
+        ])
+        .unwrap();
+        let masses = MassProperties {
+            piston_mass: 0.3,
+            rod_mass: 0.4,
+            rod_inertia: 1.5e-3,
+            crankshaft_inertia: 0.08,
+        };
+        let s = Scene::new(Cranktrain::new(engine, masses).unwrap(), None, None).unwrap();
+        for k in 0..360 {
+            let theta = (k as f64).to_radians();
+            let pins: Vec<(f64, f64)> = (0..2)
+                .map(|i| {
+                    let f = s.body_frames(&s.analytic_pose(i, theta));
+                    let own = BodyFrames::place((0.0, 0.0), f.crank_rotation, (0.0, 0.04));
+                    BodyFrames::place((0.0, 0.0), s.cylinder_bank(i), own)
+                })
+                .collect();
+            assert!(close(pins[0], pins[1]) < 1e-15, "θ = {k}°: {pins:?}");
+        }
+        assert_eq!(s.cylinder_z(1), -0.03);
     }
 }

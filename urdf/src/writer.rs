@@ -4,9 +4,9 @@ use std::f64::consts::PI;
 use std::fmt::Write;
 use vengine_analytic::Cranktrain;
 
-/// Cylinder pitch along the crankshaft, in bores (the engine file has no spacing yet; the
-/// spacing does not enter the planar dynamics).
-pub const CYLINDER_PITCH_BORES: f64 = 1.2;
+/// Cylinder pitch along the crankshaft of an engine that does not place its cylinders, in
+/// bores (the spacing does not enter the planar dynamics).
+pub const CYLINDER_PITCH_BORES: f64 = vengine_analytic::DEFAULT_CYLINDER_PITCH_BORES;
 
 /// The inputs of [`write_cranktrain`].
 #[derive(Debug, Clone, Copy)]
@@ -73,13 +73,16 @@ fn visual_box(out: &mut String, center: [f64; 3], yaw: f64, size: [f64; 3], rgba
 
 /// The engine's cranktrain as URDF text.
 ///
-/// Frames (the thesis' frame): origin at the crank centre, y along the cylinders towards the
-/// heads, x across, z along the crankshaft; rotations in the thesis' positive (clockwise)
-/// direction are about −z, so every revolute axis is `0 0 -1`. Links `world`, `crankshaft`,
-/// and per cylinder `rod_<i>`, `piston_<i>`; joints `crank`, `big_end_<i>`, `slider_<i>`; loop
-/// joints `small_end_<i>`. At all-zero joint positions the train is assembled at engine angle
-/// 0 (cylinder 1 at TDC): the crank joint's coordinate is the engine angle θ, each slider's the
-/// pin's travel from its θ = 0 position towards the head.
+/// Frames (the engine frame of [`vengine_analytic::Placement`]): origin at the crank centre, y
+/// up along a bank-0 cylinder towards its head, x across, z along the crankshaft; rotations in
+/// the thesis' positive (clockwise) direction are about −z, so every revolute axis is
+/// `0 0 -1`. Each cylinder sits at its axial position, its slider turned by its bank angle
+/// (yaw −β). Links `world`, `crankshaft`, and per cylinder `rod_<i>`, `piston_<i>`; joints
+/// `crank`, `big_end_<i>`, `slider_<i>`; loop joints `small_end_<i>`. At all-zero joint
+/// positions the train is assembled at engine angle 0 (cylinder 1 at TDC): the crank joint's
+/// coordinate is the engine angle θ, each slider's the pin's travel from its θ = 0 position
+/// towards the head. Each crank pin sits at its pin angle ([`vengine_analytic::Engine::pin_angle`])
+/// from cylinder 1's.
 ///
 /// Masses: the rod's centre of mass at L_c on its axis, I_zz = rod inertia; I_xx = I_zz and
 /// I_yy = I_zz/20 are assumptions (a slender rod; they do not enter the planar motion). The
@@ -95,7 +98,9 @@ pub fn write_cranktrain(input: &CranktrainUrdf<'_>) -> String {
     let (k, l, lc) = (g.crank_radius, g.rod_length, g.rod_cg_from_big_end);
     let offset = m.total_offset();
     let phi_tdc = m.obliquity_tdc();
-    let pitch = CYLINDER_PITCH_BORES * g.bore;
+    let placements = engine.placements();
+    // the crank frame at θ = 0: turned clockwise so that cylinder 1's pin is on its +y
+    let crank_zero = placements[0].bank_angle + phi_tdc;
 
     let mut out = String::new();
     let _ = writeln!(out, "<?xml version=\"1.0\"?>");
@@ -105,7 +110,7 @@ pub fn write_cranktrain(input: &CranktrainUrdf<'_>) -> String {
         escape(input.name),
         env!("CARGO_PKG_VERSION")
     );
-    let _ = writeln!(out, "     Frame: origin at the crank centre, y along the cylinders, x across, z along the crankshaft.");
+    let _ = writeln!(out, "     Frame: origin at the crank centre, y up a bank-0 cylinder, x across, z along the crankshaft.");
     let _ = writeln!(out, "     Positive rotation (the thesis' clockwise) is about -z. All joints at zero: engine angle 0,");
     let _ = writeln!(
         out,
@@ -132,13 +137,14 @@ pub fn write_cranktrain(input: &CranktrainUrdf<'_>) -> String {
     let _ = writeln!(out, "  <link name=\"crankshaft\">");
     let j = parts.crankshaft_inertia;
     inertial(&mut out, [0.0; 3], 1.0, [j, j, j]);
-    for (i, &phase) in engine.phases().iter().enumerate() {
+    for (i, placement) in placements.iter().enumerate() {
         // crank web from the axis to the pin, at the pin's angle in the crank frame
-        let (s, c) = (-phase).sin_cos();
+        let pin = engine.pin_angle(i);
+        let (s, c) = pin.sin_cos();
         visual_box(
             &mut out,
-            [0.5 * k * s, 0.5 * k * c, i as f64 * pitch],
-            phase,
+            [0.5 * k * s, 0.5 * k * c, placement.axial_position],
+            -pin,
             [0.3 * g.bore, k, 0.1 * g.bore],
             "0.6 0.6 0.65 1",
         );
@@ -148,7 +154,7 @@ pub fn write_cranktrain(input: &CranktrainUrdf<'_>) -> String {
     let _ = writeln!(
         out,
         "    <origin xyz=\"0 0 0\" rpy=\"0 0 {}\"/>",
-        num(-phi_tdc)
+        num(-crank_zero)
     );
     let _ = writeln!(out, "    <parent link=\"world\"/>");
     let _ = writeln!(out, "    <child link=\"crankshaft\"/>");
@@ -156,9 +162,10 @@ pub fn write_cranktrain(input: &CranktrainUrdf<'_>) -> String {
     let _ = writeln!(out, "  </joint>");
 
     let mut closures = String::new();
-    for (i, &phase) in engine.phases().iter().enumerate() {
+    for (i, placement) in placements.iter().enumerate() {
         let n = i + 1;
-        let z = i as f64 * pitch;
+        let z = placement.axial_position;
+        let bank = placement.bank_angle;
         let start = engine.evaluate_cylinder(i, 0.0, 0.0, 0.0);
         let tau0 = start.rod_angle;
         // Rod.
@@ -178,17 +185,18 @@ pub fn write_cranktrain(input: &CranktrainUrdf<'_>) -> String {
             "0.35 0.45 0.8 1",
         );
         let _ = writeln!(out, "  </link>");
-        // At θ = 0 the crank frame is turned clockwise by φ_TDC and cylinder i's pin is at
-        // ψ_i = φ_TDC − ζ_i, i.e. clockwise by −ζ_i from the crank frame's +y; the rod, at
-        // τ_i(0), is turned clockwise by τ_i(0) − φ_TDC from the crank frame (yaw is
-        // counter-clockwise, hence the sign).
-        let (s, c) = (-phase).sin_cos();
+        // At θ = 0 the crank frame is turned clockwise by β_1 + φ_TDC and cylinder i's pin is
+        // clockwise by its pin angle γ_i from the crank frame's +y; the rod, at τ_i(0) in its
+        // bank, points clockwise by β_i + τ_i(0) in the engine frame, i.e. by
+        // β_i + τ_i(0) − β_1 − φ_TDC from the crank frame (yaw is counter-clockwise, hence the
+        // sign).
+        let (s, c) = engine.pin_angle(i).sin_cos();
         let _ = writeln!(out, "  <joint name=\"big_end_{n}\" type=\"continuous\">");
         let _ = writeln!(
             out,
             "    <origin xyz=\"{}\" rpy=\"0 0 {}\"/>",
             xyz([k * s, k * c, z]),
-            num(phi_tdc - tau0)
+            num(crank_zero - bank - tau0)
         );
         let _ = writeln!(out, "    <parent link=\"crankshaft\"/>");
         let _ = writeln!(out, "    <child link=\"rod_{n}\"/>");
@@ -224,10 +232,14 @@ pub fn write_cranktrain(input: &CranktrainUrdf<'_>) -> String {
         let _ = writeln!(out, "    </visual>");
         let _ = writeln!(out, "  </link>");
         let _ = writeln!(out, "  <joint name=\"slider_{n}\" type=\"prismatic\">");
+        // the pin's θ = 0 position (−O_t, x_pin) in the bank's frame, turned into the engine's
+        let (sb, cb) = bank.sin_cos();
+        let (px, py) = (-offset, start.pin_position);
         let _ = writeln!(
             out,
-            "    <origin xyz=\"{}\" rpy=\"0 0 0\"/>",
-            xyz([-offset, start.pin_position, z])
+            "    <origin xyz=\"{}\" rpy=\"0 0 {}\"/>",
+            xyz([px * cb + py * sb, -px * sb + py * cb, z]),
+            num(-bank)
         );
         let _ = writeln!(out, "    <parent link=\"world\"/>");
         let _ = writeln!(out, "    <child link=\"piston_{n}\"/>");

@@ -12,7 +12,13 @@
 //! - driven mode (crank at a prescribed ω(t) = ω₀ + α·t): piston position, velocity and
 //!   acceleration (the central difference of rapier's midpoint velocities, at the step's
 //!   start); rod centre-of-mass position and velocity; rod angle and angular velocity; the drive
-//!   torque against J_crank·α − (inertia torque of every cylinder);
+//!   torque against J_crank·α − (inertia torque of every cylinder); the rod's force on the
+//!   piston pin; and the force of the crankshaft on the block through its main bearings
+//!   (rapier: −Σ (m_r·a_G + F_pin), the rods' accelerations from their velocities and the
+//!   loop-closure forces, in the engine frame; analytic: the Newton–Euler crank-pin forces
+//!   turned from each cylinder's bank into the engine frame and summed), relative to the largest
+//!   sum of the cylinders' crank-pin force magnitudes, since a balanced layout's bearing force
+//!   is near zero. Every cylinder is compared in its own bank's frame;
 //! - free mode (crank under a constant torque T): rapier's θ(t) and ω(t) against the equation
 //!   of motion J(θ)·θ″ + ½·J′(θ)·θ′² = T integrated by classical Runge–Kutta with a step far
 //!   below rapier's; and the work–energy balance E(t) − E(0) = T·(θ(t) − θ(0)).
@@ -288,6 +294,24 @@ fn check_match(train: &Cranktrain, model: &mut CranktrainModel) -> Result<(), Ve
             ),
         });
     }
+    for (i, (model_bank, placement)) in model
+        .bank_angles()
+        .iter()
+        .zip(train.engine().placements())
+        .enumerate()
+    {
+        let d = (model_bank - placement.bank_angle).rem_euclid(2.0 * PI);
+        if d.min(2.0 * PI - d) > 1e-9 {
+            return Err(VerifyError::Mismatch {
+                reason: format!(
+                    "cylinder {}'s slider is at bank angle {:.6}°, the engine's at {:.6}°",
+                    i + 1,
+                    model_bank.to_degrees(),
+                    placement.bank_angle.to_degrees()
+                ),
+            });
+        }
+    }
     let m = train.engine().mechanism();
     for angle in [0.0, 1.0, 2.5] {
         let psi = m.crank_angle(angle);
@@ -439,6 +463,10 @@ fn run_once(
     let mut rod_omega = Tracker::default();
     let mut torque = Tracker::default();
     let mut pin_force = Tracker::default();
+    let mut bearing_force = Tracker::default();
+    // its scale: the largest sum of the cylinders' crank-pin force magnitudes (a balanced
+    // layout's bearing force is near zero, its own peak no scale at all)
+    let mut bearing_scale: f64 = 0.0;
     let mut crank_angle = Tracker::default();
     let mut residual: f64 = 0.0;
     let mut prev_theta = 0.0; // engine angle at the start of the step
@@ -457,6 +485,8 @@ fn run_once(
         engine.evaluate_all(0.5 * (prev_theta + theta1), omega_mid, alpha, &mut mid);
         engine.evaluate_all(prev_theta, omega_start, alpha, &mut start);
         crank_angle.add(theta1, omega0 * t1 + 0.5 * alpha * t1 * t1);
+        let mut bearing = (0.0, 0.0);
+        let mut bearing_sum = 0.0;
         for c in 0..n {
             let (p, r) = (&s.pistons[c], &s.rods[c]);
             piston_x.add(p.position, states[c].pin_position);
@@ -476,6 +506,17 @@ fn run_once(
                 (p.pin_force_x, p.pin_force_y),
                 (loads.rod_on_piston_x, loads.rod_on_piston_y),
             );
+            // the rod's force on the crank pin, turned from the cylinder's bank into the
+            // engine frame: what the main bearings pass to the block
+            let (sb, cb) = engine.placements()[c].bank_angle.sin_cos();
+            let (fx, fy) = (loads.rod_on_crank_pin_x, loads.rod_on_crank_pin_y);
+            bearing_sum += fx.hypot(fy);
+            bearing.0 += fx * cb + fy * sb;
+            bearing.1 += -fx * sb + fy * cb;
+        }
+        if let Some(rapier) = s.main_bearing_force {
+            bearing_force.add_vector(rapier, bearing);
+            bearing_scale = bearing_scale.max(bearing_sum);
         }
         if let Some(t) = s.drive_torque {
             let needed = masses.crankshaft_inertia * alpha
@@ -497,6 +538,7 @@ fn run_once(
             ("rod_omega", rod_omega.take_step()),
             ("drive_torque", torque.take_step()),
             ("pin_force", pin_force.take_step()),
+            ("main_bearing_force", bearing_force.take_step()),
             ("driven_crank_angle", crank_angle.take_step()),
         ];
         observer(&Observation {
@@ -590,6 +632,7 @@ fn run_once(
         rod_omega.finish("rod_omega", None, tol),
         torque.finish("drive_torque", None, tol),
         pin_force.finish("pin_force", None, tol),
+        bearing_force.finish("main_bearing_force", Some(bearing_scale), tol),
         crank_angle.finish("driven_crank_angle", None, tol),
         free_theta.finish("free_crank_angle", None, tol),
         free_omega.finish("free_crank_speed", None, tol),

@@ -303,3 +303,86 @@ fn a_model_verifies_twice_in_a_row() {
         assert!(report.passed(), "{}", show(&report));
     }
 }
+
+/// An engine of the Table 4.1 mechanism laid out in banks: phases from the pins, banks and
+/// firing order, as the engine file does.
+fn layout_train(banks_deg: &[f64], pins_deg: &[f64], z: &[f64], order: &[i64]) -> Cranktrain {
+    use vengine_analytic::{phases_from_layout, tdc_engine_angles, Placement};
+    let banks: Vec<f64> = banks_deg.iter().map(|d| d.to_radians()).collect();
+    let pins: Vec<f64> = pins_deg.iter().map(|d| d.to_radians()).collect();
+    let phases =
+        phases_from_layout(Strokes::Four, &tdc_engine_angles(&banks, &pins), order).unwrap();
+    let placements: Vec<Placement> = banks
+        .iter()
+        .zip(z)
+        .map(|(&bank_angle, &axial_position)| Placement {
+            bank_angle,
+            axial_position,
+        })
+        .collect();
+    let e = Engine::new(
+        Mechanism::new(table_4_1_geometry()).unwrap(),
+        Strokes::Four,
+        phases,
+    )
+    .unwrap()
+    .with_placements(&placements)
+    .unwrap();
+    Cranktrain::new(e, table_4_1_masses()).unwrap()
+}
+
+/// V, boxer and crossplane layouts through URDF into rapier: every cylinder in its own bank's
+/// frame, and the force the crankshaft puts on the block through its main bearings (rapier:
+/// its rods' accelerations and loop-closure forces, turned into the engine frame) against the
+/// analytic Newton–Euler crank-pin forces summed over the banks.
+#[test]
+fn banked_layouts_verify_with_their_main_bearing_forces() {
+    let settings = Settings {
+        rpm: 6000.0,
+        revolutions: 1.0,
+        ..Settings::default()
+    };
+    let layouts: [(&str, Cranktrain); 3] = [
+        (
+            "90° V-twin, one pin",
+            layout_train(&[-45.0, 45.0], &[0.0, 0.0], &[0.0, -0.02], &[1, 2]),
+        ),
+        (
+            "boxer twin",
+            layout_train(&[90.0, -90.0], &[0.0, 180.0], &[0.0, -0.07], &[1, 2]),
+        ),
+        (
+            "60° V6, six pins, even firing",
+            layout_train(
+                &[30.0, -30.0, 30.0, -30.0, 30.0, -30.0],
+                &[0.0, 180.0, 120.0, 300.0, 240.0, 60.0],
+                &[0.0, -0.03, -0.09, -0.12, -0.18, -0.21],
+                &[1, 2, 3, 4, 5, 6],
+            ),
+        ),
+    ];
+    for (name, t) in &layouts {
+        let report = run(t, None, &settings).unwrap();
+        assert!(report.passed(), "{name}: {}", show(&report));
+        let bearing = quantity(&report, "main_bearing_force");
+        assert!(bearing.max_rel_error < 1e-4, "{name}: {}", show(&report));
+        assert!(
+            bearing.scale > 100.0,
+            "{name}: the bearing force is not trivial"
+        );
+    }
+}
+
+/// A model whose sliders lean the wrong way is refused: the rapier bodies must sit in the
+/// engine's banks.
+#[test]
+fn a_model_in_the_wrong_banks_is_refused() {
+    let v = layout_train(&[-45.0, 45.0], &[0.0, 0.0], &[0.0, -0.02], &[1, 2]);
+    let upright = layout_train(&[0.0, 0.0], &[0.0, -90.0], &[0.0, -0.02], &[1, 2]);
+    let urdf = write_cranktrain(&CranktrainUrdf {
+        name: "upright",
+        cranktrain: &upright,
+    });
+    let err = run(&v, Some(&urdf), &Settings::default()).unwrap_err();
+    assert!(err.to_string().contains("bank angle"), "{err}");
+}
