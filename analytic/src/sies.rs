@@ -261,6 +261,7 @@ impl std::fmt::Debug for ThrottleInput {
 }
 
 impl ThrottleInput {
+    #[inline]
     fn angle(&mut self, t: f64, speed: f64) -> f64 {
         match self {
             Self::Constant(a) => *a,
@@ -432,7 +433,6 @@ impl Simulation {
             .map(|t| throw_of.iter().filter(|&&x| x == t).count() as f64)
             .collect();
         let mut unit = vec![CylinderState::default(); throws];
-        let mut at_speed = vec![CylinderState::default(); throws];
         let mut trig = vec![(0.0f64, 1.0f64); throws];
         let mut last_theta = theta;
         let piston_area = mechanism.piston_area();
@@ -449,6 +449,13 @@ impl Simulation {
             (j.inertia + connection_inertia, j.derivative)
         };
         let mut alpha;
+        // the throttle's last (input angle, area) and (plate angle, sin, cos)
+        let mut throttle_memo: Option<(f64, f64)> = None;
+        let mut plate_trig: Option<(f64, f64, f64)> = None;
+        let mut throttle_changes: u64 = 0;
+        // the compression-ratio equivalence of each throw
+        let mut throw_equivalence = vec![1.0; throws];
+        let mut until_record: usize = 0;
         for k in 0..=steps {
             let t = k as f64 * self.step;
             // the connection's torque over this step
@@ -488,7 +495,10 @@ impl Simulation {
                 Crankshaft::SubModel(profile) => profile.at(t).2,
             };
             // record the state at t
-            if k % every == 0 || k == steps {
+            // every `every`-th step, counted down (a run-time `%` is an integer division)
+            let due = until_record == 0;
+            until_record = if due { every - 1 } else { until_record - 1 };
+            if due || k == steps {
                 rec.time = t;
                 rec.engine_angle = theta;
                 rec.cycle_angle = cycle_angle(theta, engine.strokes());
@@ -497,21 +507,26 @@ impl Simulation {
                 rec.connection_torque = connection_torque;
                 rec.inertia_torque = 0.0;
                 for t in 0..throws {
-                    at_speed[t] = unit[t].at_speed(omega, alpha);
                     let ji = cylinder_inertia[t];
                     rec.inertia_torque -= multiplicity[t]
                         * (ji.inertia * alpha + 0.5 * ji.derivative * omega * omega);
-                }
-                for (i, &t) in throw_of.iter().enumerate() {
-                    let s = at_speed[t];
-                    // Eq. 8.5, the rate form over one step
-                    rec.compression_ratio_equivalence[i] =
+                    // Eq. 8.5, the rate form over one step (alike for a throw's cylinders)
+                    throw_equivalence[t] =
                         crate::mechanism::compression_ratio_equivalence_from_rate(
-                            s.volume,
-                            s.volume_rate,
+                            unit[t].volume,
+                            omega * unit[t].volume_rate,
                             self.step,
                         );
-                    rec.cylinders[i] = s;
+                }
+                // each cylinder's state built in place from its throw's
+                for ((state, equivalence), &t) in rec
+                    .cylinders
+                    .iter_mut()
+                    .zip(rec.compression_ratio_equivalence.iter_mut())
+                    .zip(&throw_of)
+                {
+                    *state = unit[t].at_speed(omega, alpha);
+                    *equivalence = throw_equivalence[t];
                 }
                 rec.kinetic_energy = 0.5 * j * omega * omega;
                 // Eq. 4.36 from the pistons just evaluated (the sum engine.crankcase_volume
@@ -522,7 +537,26 @@ impl Simulation {
                     .map(|v| v - piston_area * (swept - pistons_at_zero));
                 rec.throttle = self.throttle.as_mut().map(|(throttle, input)| {
                     let a = input.angle(t, omega);
-                    (a, throttle.area(a))
+                    if let Some((last, area)) = throttle_memo {
+                        if last == a {
+                            return (a, area); // a held input: the same area
+                        }
+                    }
+                    // cos(θ_thC + α) by rotating the last one through the change (one
+                    // Taylor series instead of a cosine), re-anchored every 64 changes
+                    let plate = throttle.plate_angle(a);
+                    let (s, c) = match plate_trig {
+                        Some((p0, s0, c0)) if !throttle_changes.is_multiple_of(64) => {
+                            let (sd, cd) = step_sin_cos(plate - p0);
+                            (s0 * cd + c0 * sd, c0 * cd - s0 * sd)
+                        }
+                        _ => plate.sin_cos(),
+                    };
+                    throttle_changes += 1;
+                    plate_trig = Some((plate, s, c));
+                    let area = throttle.area_from_plate_cos(c);
+                    throttle_memo = Some((a, area));
+                    (a, area)
                 });
                 rec.valves.clear();
                 if let Some(v) = &self.valvetrain {
@@ -579,10 +613,21 @@ fn step_sin_cos(d: f64) -> (f64, f64) {
     if d.abs() >= 0.1 {
         return d.sin_cos();
     }
+    // Horner in d² with the reciprocal factorials as constants: multiplications only (a
+    // division by a constant is not turned into a multiplication, and nine of them cost more
+    // than the sine and cosine they replace)
+    const S3: f64 = 1.0 / 6.0;
+    const S5: f64 = 1.0 / 120.0;
+    const S7: f64 = 1.0 / 5040.0;
+    const S9: f64 = 1.0 / 362_880.0;
+    const C2: f64 = 0.5;
+    const C4: f64 = 1.0 / 24.0;
+    const C6: f64 = 1.0 / 720.0;
+    const C8: f64 = 1.0 / 40_320.0;
+    const C10: f64 = 1.0 / 3_628_800.0;
     let d2 = d * d;
-    let sin = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0 * (1.0 - d2 / 72.0))));
-    let cos = 1.0
-        - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0 * (1.0 - d2 / 90.0))));
+    let sin = d - d * d2 * (S3 - d2 * (S5 - d2 * (S7 - d2 * S9)));
+    let cos = 1.0 - d2 * (C2 - d2 * (C4 - d2 * (C6 - d2 * (C8 - d2 * C10))));
     (sin, cos)
 }
 

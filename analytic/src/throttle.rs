@@ -140,6 +140,29 @@ impl Throttle {
         h * bore / 4.0 * 2.0 * theta - 0.5 * bore * shaft * (1.0 - cos_theta * cos_theta).sqrt()
     }
 
+    /// The plate's angle from the bore's cross-section, θ_thC + α (rad), for α clamped to
+    /// [0, wide open]: the angle whose cosine [`Throttle::area_from_plate_cos`] takes.
+    #[inline]
+    pub fn plate_angle(&self, alpha: f64) -> f64 {
+        self.geometry.closed_angle + self.clamp(alpha)
+    }
+
+    /// [`Throttle::area`] from cos(θ_thC + α) of a clamped α (for callers that track the plate
+    /// angle's cosine incrementally, as the SIES simulator does).
+    #[inline]
+    pub fn area_from_plate_cos(&self, plate_cos: f64) -> f64 {
+        let h = self.plate_diameter * plate_cos;
+        let (bore, shaft) = (self.geometry.bore, self.geometry.shaft_diameter);
+        if h <= shaft {
+            return self.max_area;
+        }
+        let cos_theta = shaft / h;
+        let theta = cos_theta.acos();
+        let plate = h * bore / 4.0 * 2.0 * theta
+            - 0.5 * bore * shaft * (1.0 - cos_theta * cos_theta).sqrt();
+        (self.max_area - plate).max(0.0)
+    }
+
     /// Effective flow area A_th = A_max − A_plate (m²) (Eq. 6.9), α (rad) from closed, clamped
     /// to [0, wide open].
     ///

@@ -318,3 +318,49 @@ fn throttle_inputs_and_bad_settings() {
     );
     assert!(bad.run(f64::NAN, 1, |_| {}).is_err());
 }
+
+/// The simulator tracks the plate angle's cosine by rotation (and holds the area while the
+/// input holds): every recorded area equals the throttle's own Eq. 6.9 at the recorded angle,
+/// through ramps (small changes), a table with a steep segment (large ones), a step and holds,
+/// past the wide-open stop, and over many re-anchorings.
+#[test]
+fn recorded_throttle_areas_are_eq_6_9_at_the_recorded_angle() {
+    let t = Throttle::new(ThrottleGeometry {
+        bore: 0.05,
+        shaft_diameter: 0.006,
+        closed_angle: 4f64.to_radians(),
+    })
+    .unwrap();
+    let inputs = [
+        ThrottleInput::Ramp {
+            from: 0.0,
+            to: 2.0,
+            start: 0.05,
+            duration: 0.3,
+        },
+        ThrottleInput::Table(vec![(0.0, 0.1), (0.1, 0.1), (0.1001, 1.2), (0.3, 0.4)]),
+        ThrottleInput::Step {
+            before: 0.2,
+            after: 0.9,
+            at: 0.15,
+        },
+    ];
+    for input in inputs {
+        let mut sim = simulation(
+            Crankshaft::SubModel(SpeedProfile::Constant(300.0)),
+            1e-4,
+            Integrator::SemiImplicitEuler,
+        );
+        sim.throttle = Some((t, input));
+        let mut worst: f64 = 0.0;
+        let mut count = 0;
+        sim.run(0.4, 1, |r| {
+            let (angle, area) = r.throttle.unwrap();
+            worst = worst.max((area - t.area(angle)).abs() / t.max_area());
+            count += 1;
+        })
+        .unwrap();
+        assert_eq!(count, 4001);
+        assert!(worst < 1e-14, "{worst:e}");
+    }
+}
