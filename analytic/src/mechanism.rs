@@ -143,6 +143,8 @@ pub struct Mechanism {
     l: f64,
     /// L²
     l2: f64,
+    /// 1/L
+    inverse_l: f64,
     /// O_t
     offset: f64,
     /// L_c / L
@@ -248,6 +250,7 @@ impl Mechanism {
             k,
             l,
             l2: l * l,
+            inverse_l: 1.0 / l,
             offset,
             cg_ratio: lc / l,
             k2: k * k,
@@ -843,7 +846,7 @@ impl Mechanism {
             rod_cg_vy: -omega * a_g,
             rod_cg_ax: one_minus * (alpha * kc - omega2 * ks),
             rod_cg_ay: -alpha * a_g - omega2 * bc_g,
-            rod_angle: -(u / self.l).asin(),
+            rod_angle: -(u * self.inverse_l).asin(),
             rod_angular_velocity: -omega * rod_velocity_ratio,
             rod_angular_acceleration: -alpha * rod_velocity_ratio - omega2 * rod_acceleration_ratio,
         }

@@ -456,6 +456,9 @@ impl Simulation {
         // the compression-ratio equivalence of each throw
         let mut throw_equivalence = vec![1.0; throws];
         let mut until_record: usize = 0;
+        let strokes = engine.strokes();
+        let period = strokes.cycle_angle();
+        let mut cycle = 0.0;
         for k in 0..=steps {
             let t = k as f64 * self.step;
             // the connection's torque over this step
@@ -467,12 +470,24 @@ impl Simulation {
             let (mut j, mut dj) = (crank_inertia, 0.0);
             // sin ψ and cos ψ of every cylinder advance together by the step's Δθ (one sin_cos
             // for all of them), re-anchored exactly every 64 steps so the drift stays a few ulps
+            // the cycle angle likewise: advanced by Δθ and wrapped, re-anchored every 64 steps
+            // (a floating-point remainder each step is a library call)
             if k % 64 == 0 {
                 for (i, phase) in throw_phases.iter().enumerate() {
                     let psi = mechanism.crank_angle(theta - phase);
                     trig[i] = psi.sin_cos();
                 }
+                cycle = cycle_angle(theta, strokes);
             } else {
+                cycle += theta - last_theta;
+                if cycle >= period {
+                    cycle -= period;
+                } else if cycle < 0.0 {
+                    cycle += period;
+                }
+                if !(0.0..period).contains(&cycle) {
+                    cycle = cycle_angle(theta, strokes); // a step of more than a cycle
+                }
                 let (sd, cd) = step_sin_cos(theta - last_theta);
                 for (s, c) in trig.iter_mut() {
                     let next = *s * cd + *c * sd;
@@ -501,7 +516,7 @@ impl Simulation {
             if due || k == steps {
                 rec.time = t;
                 rec.engine_angle = theta;
-                rec.cycle_angle = cycle_angle(theta, engine.strokes());
+                rec.cycle_angle = cycle;
                 rec.speed = omega;
                 rec.acceleration = alpha;
                 rec.connection_torque = connection_torque;

@@ -116,8 +116,16 @@ impl Throttle {
         self.max_area
     }
 
+    #[inline]
     fn clamp(&self, alpha: f64) -> f64 {
-        alpha.clamp(0.0, self.wide_open_angle)
+        // as f64::clamp (a NaN passes through), without its bounds assertion
+        if alpha < 0.0 {
+            0.0
+        } else if alpha > self.wide_open_angle {
+            self.wide_open_angle
+        } else {
+            alpha
+        }
     }
 
     /// Plate height seen along the bore, h_p = D_p·cos(θ_thC + α) (m) (Eq. 6.4), for α clamped

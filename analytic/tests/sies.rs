@@ -364,3 +364,32 @@ fn recorded_throttle_areas_are_eq_6_9_at_the_recorded_angle() {
         assert!(worst < 1e-14, "{worst:e}");
     }
 }
+
+/// The recorded cycle angle (advanced with the crank and re-anchored every 64 steps) is the
+/// engine angle reduced to one cycle, to rounding, when accelerating from rest and when the
+/// prescribed speed runs backwards.
+#[test]
+fn recorded_cycle_angles_are_the_engine_angle_reduced() {
+    for crankshaft in [
+        Crankshaft::VirtualEngine {
+            torque: 400.0,
+            initial_speed: 0.0,
+        },
+        Crankshaft::SubModel(SpeedProfile::Constant(-500.0)),
+    ] {
+        let mut sim = simulation(crankshaft, 1e-4, Integrator::SemiImplicitEuler);
+        let mut worst: f64 = 0.0;
+        sim.run(0.5, 1, |r| {
+            let direct = cycle_angle(r.engine_angle, Strokes::Four);
+            let d = (r.cycle_angle - direct).abs();
+            worst = worst.max(d.min(4.0 * PI - d));
+            assert!(
+                (0.0..4.0 * PI).contains(&r.cycle_angle),
+                "{}",
+                r.cycle_angle
+            );
+        })
+        .unwrap();
+        assert!(worst < 1e-12, "{worst:e}");
+    }
+}
