@@ -276,13 +276,75 @@ fn convex_hull(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
     let cross = |o: (f64, f64), a: (f64, f64), b: (f64, f64)| {
         (a.0 - o.0) * (b.1 - o.1) - (a.1 - o.1) * (b.0 - o.0)
     };
+    // Andrew's monotone chain: the lower hull left to right, then the upper hull right to
+    // left, which must not pop into the lower one (without that floor the upper pass, starting
+    // from the rightmost point's predecessor, removed the rightmost point itself: a regression
+    // found by the eccentric-cam property test, the flat follower's lift 1.5% of a sag low
+    // where the follower faces that point)
     let mut hull: Vec<(f64, f64)> = Vec::with_capacity(2 * p.len());
-    for &q in p.iter().chain(p.iter().rev().skip(1)) {
+    for &q in &p {
         while hull.len() >= 2 && cross(hull[hull.len() - 2], hull[hull.len() - 1], q) <= 0.0 {
             hull.pop();
         }
         hull.push(q);
     }
-    hull.pop();
+    let floor = hull.len() + 1;
+    for &q in p.iter().rev().skip(1) {
+        while hull.len() >= floor && cross(hull[hull.len() - 2], hull[hull.len() - 1], q) <= 0.0 {
+            hull.pop();
+        }
+        hull.push(q);
+    }
+    hull.pop(); // the first point again
     hull
+}
+
+#[cfg(test)]
+mod hull_tests {
+    use super::convex_hull;
+    use std::f64::consts::PI;
+
+    /// Points on a circle (any centre, any count, through the polar round trip a cam profile
+    /// takes) are all vertices of their hull, the extreme ones included; points inside are
+    /// not. Regression: the upper pass used to pop the rightmost point of the eccentric cam the
+    /// property test found (r_c = 24.25 mm, e = 0.103·r_c, 3600 points).
+    #[test]
+    fn every_point_on_a_circle_is_a_hull_vertex() {
+        let rc = 0.02424868646219868;
+        for (n, cx, cy) in [
+            (3600, 0.0, -0.10306242038392448 * rc),
+            (3600, 0.0, -0.0025),
+            (3600, 0.0, 0.0),
+            (7, 0.003, 0.001),
+            (1000, -0.001, 0.002),
+        ] {
+            let mut points: Vec<(f64, f64)> = (0..n)
+                .map(|i| {
+                    let t = 2.0 * PI * i as f64 / n as f64;
+                    let (x, y) = (cx + rc * t.sin(), cy + rc * t.cos());
+                    // as a profile: (angle, radius), then back, as the solvers read it
+                    let (a, r) = (x.atan2(y), x.hypot(y));
+                    (r * a.sin(), r * a.cos())
+                })
+                .collect();
+            points.push((cx, cy)); // the centre: inside
+            points.push((cx + 0.001, cy - 0.002));
+            let hull = convex_hull(&points);
+            for p in &points[..n] {
+                assert!(
+                    hull.contains(p),
+                    "{p:?} dropped (n = {n}, centre {cx}, {cy})"
+                );
+            }
+            assert_eq!(hull.len(), n, "n = {n}");
+            // counter-clockwise, every point on or left of every edge
+            for k in 0..hull.len() {
+                let (a, b) = (hull[k], hull[(k + 1) % hull.len()]);
+                for p in &points {
+                    let cross = (b.0 - a.0) * (p.1 - a.1) - (b.1 - a.1) * (p.0 - a.0);
+                    assert!(cross >= -1e-18, "{p:?} right of edge {k}");
+                }
+            }
+        }
+    }
 }

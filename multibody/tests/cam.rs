@@ -318,7 +318,10 @@ mod random_eccentric_cams {
                 let beta = if ccw { phi } else { -phi };
                 let (s, c) = beta.sin_cos();
                 let f = flat.contact(phi);
-                prop_assert!((f.lift - e * (1.0 - c)).abs() <= sag + 1e-15);
+                prop_assert!(
+                    (f.lift - e * (1.0 - c)).abs() <= sag + 1e-15,
+                    "flat lift {} against {}, sag {sag:e}", f.lift, e * (1.0 - c)
+                );
                 let root = ((rc + rf).powi(2) - (e * s).powi(2)).sqrt();
                 let r = roller.contact(phi);
                 // the polygon's radial sag moves the roller centre along the follower axis by
