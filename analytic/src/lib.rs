@@ -35,6 +35,7 @@ mod dynamics;
 mod engine;
 mod error;
 mod flow;
+mod gas_exchange;
 mod inertia;
 mod masses;
 mod mechanism;
@@ -56,6 +57,7 @@ pub use error::AnalyticError;
 pub use flow::{
     critical_pressure_ratio, flow_function, orifice_mass_flow, DischargeCoefficient, OrificeGas,
 };
+pub use gas_exchange::{gas_exchange_rates, gas_exchange_step, GasState, Port, Rates, Reservoir};
 pub use inertia::{
     effective_inertia, estimate_inertia, example_wot_torque, savitzky_golay, simulate_run_up,
     BinEstimate, DrivenComponent, InertiaEstimate, RunUp, MIN_HALF_WINDOW,

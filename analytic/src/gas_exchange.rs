@@ -1,0 +1,267 @@
+//! Zero-dimensional gas exchange: a control volume of uniform gas (a cylinder, a manifold)
+//! obeying the first law with variable specific heats, filled and emptied through compressible
+//! orifice flows (thesis Eq. 2.2–2.4, corrected, in both directions) — the base of the
+//! cycle-by-cycle engine of the thesis' Ch. 2 and 11.
+//!
+//! ## The model
+//! State: the gas's mass m (kg) and temperature T (K) in a volume V(t) (m³) with rate V̇; the
+//! pressure is p = m·R·T/V. Each [`Port`] joins the volume to a [`Reservoir`] (a fixed
+//! stagnation state) through an effective area C_D·A; the flow runs from the higher pressure to
+//! the lower one, choked or not, with the upstream side's γ and temperature. Mass and energy:
+//!
+//! - dm/dt = Σ ṁ_i (ṁ_i > 0 into the volume);
+//! - d(m·u)/dt = Σ ṁ_i·h_i − p·V̇ + Q̇, with h_i the reservoir's stagnation enthalpy for an
+//!   inflow and the volume's own h(T) for an outflow; so
+//!   m·c_v(T)·dT/dt = Σ ṁ_i·(h_i − u(T)) − p·V̇ + Q̇ (an outflow's h − u is R·T).
+//!
+//! u, h and c_v come from a [`GasModel`] (constant, the thesis' polynomial, NASA air); the
+//! equations hold for any of them. [`gas_exchange_step`] integrates them with the classical fourth-order
+//! Runge–Kutta method.
+
+use crate::error::AnalyticError;
+use crate::flow::{orifice_mass_flow, OrificeGas};
+use crate::thermo::GasModel;
+
+/// A fixed stagnation state on the far side of a port: an intake manifold held at its pressure,
+/// an exhaust at its back pressure, the atmosphere.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Reservoir {
+    /// Stagnation pressure (Pa), > 0.
+    pub pressure: f64,
+    /// Stagnation temperature (K), > 0.
+    pub temperature: f64,
+}
+
+/// A restriction between the control volume and a reservoir: a valve at its lift, a throttle
+/// at its angle, a leak.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Port {
+    /// Effective flow area C_D·A (m²), ≥ 0; zero for a closed valve.
+    pub effective_area: f64,
+    /// What is on the other side.
+    pub reservoir: Reservoir,
+}
+
+/// The gas in the control volume.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GasState {
+    /// Mass (kg), > 0.
+    pub mass: f64,
+    /// Temperature (K), > 0.
+    pub temperature: f64,
+}
+
+impl GasState {
+    /// The gas that fills `volume` (m³) at `pressure` (Pa) and `temperature` (K): m = p·V/(R·T).
+    ///
+    /// ```
+    /// use vengine_analytic::{GasModel, GasState};
+    /// // 1 L of cold-standard air at 1 bar, 300 K: 1e5·1e-3/(287.05·300) = 1.1612379e-3 kg
+    /// let s = GasState::at_pressure(&GasModel::constant_air(), 1e-3, 1e5, 300.0);
+    /// assert!((s.mass - 1.1612379e-3).abs() < 1e-10);
+    /// ```
+    pub fn at_pressure(gas: &GasModel, volume: f64, pressure: f64, temperature: f64) -> Self {
+        Self {
+            mass: pressure * volume / (gas.gas_constant() * temperature),
+            temperature,
+        }
+    }
+
+    /// Pressure p = m·R·T/V (Pa) in `volume` (m³).
+    pub fn pressure(&self, gas: &GasModel, volume: f64) -> f64 {
+        self.mass * gas.gas_constant() * self.temperature / volume
+    }
+}
+
+/// The rates of change of a control volume and the energy flows behind them.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Rates {
+    /// dm/dt (kg/s).
+    pub mass: f64,
+    /// dT/dt (K/s).
+    pub temperature: f64,
+    /// Σ ṁ_i·h_i, the enthalpy carried in (out, negative) by the flows (W).
+    pub enthalpy_flow: f64,
+    /// p·V̇, the work the gas does on the piston (W).
+    pub work: f64,
+}
+
+fn check(parameter: &'static str, value: f64, ok: bool, reason: &str) -> Result<(), AnalyticError> {
+    if !value.is_finite() {
+        return Err(AnalyticError::NotFinite { parameter, value });
+    }
+    if !ok {
+        return Err(AnalyticError::OutOfRange {
+            parameter,
+            value,
+            reason: reason.to_string(),
+        });
+    }
+    Ok(())
+}
+
+/// The first law of an open control volume of variable volume: dm/dt and dT/dt of `state` in
+/// `volume` V (m³, > 0) changing at `volume_rate` V̇ (m³/s), with the flows through `ports` and
+/// the heat `heat` Q̇ (W, into the gas).
+///
+/// dm/dt = Σ ṁ_i, m·c_v·dT/dt = Σ ṁ_i·(h_i − u) − p·V̇ + Q̇ (the module's equations; the
+/// orifice flows of Eq. 2.2–2.4, corrected, with γ of the upstream gas at its temperature).
+///
+/// ```
+/// use vengine_analytic::{gas_exchange_rates, GasModel, GasState};
+/// let air = GasModel::constant_air();
+/// // 1 g of air at 300 K in a closed, rigid litre heated by 100 W:
+/// // dT/dt = Q̇/(m·c_v) = 100/(1e-3·2.5·287.05) = 139.3485 K/s
+/// let s = GasState { mass: 1e-3, temperature: 300.0 };
+/// let r = gas_exchange_rates(&air, &s, 1e-3, 0.0, &[], 100.0).unwrap();
+/// assert!((r.temperature - 139.3485).abs() < 1e-4);
+/// assert_eq!(r.mass, 0.0);
+/// ```
+pub fn gas_exchange_rates(
+    gas: &GasModel,
+    state: &GasState,
+    volume: f64,
+    volume_rate: f64,
+    ports: &[Port],
+    heat: f64,
+) -> Result<Rates, AnalyticError> {
+    check("mass", state.mass, state.mass > 0.0, "must be positive")?;
+    check(
+        "temperature",
+        state.temperature,
+        state.temperature > 0.0,
+        "must be positive",
+    )?;
+    check("volume", volume, volume > 0.0, "must be positive")?;
+    check("volume_rate", volume_rate, true, "")?;
+    check("heat", heat, true, "")?;
+    let r = gas.gas_constant();
+    let t = state.temperature;
+    let p = state.pressure(gas, volume);
+    let u = gas.internal_energy(t);
+    let h = u + r * t;
+    let mut mass = 0.0;
+    let mut enthalpy_flow = 0.0;
+    let mut energy = 0.0; // Σ ṁ_i·(h_i − u)
+    for port in ports {
+        let res = port.reservoir;
+        check(
+            "reservoir_pressure",
+            res.pressure,
+            res.pressure > 0.0,
+            "must be positive",
+        )?;
+        check(
+            "reservoir_temperature",
+            res.temperature,
+            res.temperature > 0.0,
+            "must be positive",
+        )?;
+        check(
+            "effective_area",
+            port.effective_area,
+            port.effective_area >= 0.0,
+            "must not be negative",
+        )?;
+        if port.effective_area == 0.0 {
+            continue;
+        }
+        // the upstream gas's γ: the reservoir's for an inflow, the volume's for an outflow
+        let upstream = if res.pressure >= p {
+            res.temperature
+        } else {
+            t
+        };
+        let orifice = OrificeGas {
+            gamma: gas.gamma(upstream),
+            gas_constant: r,
+        };
+        let flow = orifice_mass_flow(
+            1.0,
+            port.effective_area,
+            res.pressure,
+            res.temperature,
+            p,
+            t,
+            orifice,
+        )?;
+        let h_in = if flow > 0.0 {
+            gas.enthalpy(res.temperature)
+        } else {
+            h
+        };
+        mass += flow;
+        enthalpy_flow += flow * h_in;
+        energy += flow * (h_in - u);
+    }
+    let work = p * volume_rate;
+    Ok(Rates {
+        mass,
+        temperature: (energy - work + heat) / (state.mass * gas.cv(t)),
+        enthalpy_flow,
+        work,
+    })
+}
+
+/// One classical Runge–Kutta step of the control volume over `step` (s) from time `time` (s):
+/// `volume(t)` gives (V (m³), V̇ (m³/s)), `ports(t, state)` the ports open at t (valves at their
+/// lift, in a buffer it fills), `heat(t, state)` Q̇ (W). Returns the state at `time + step`.
+///
+/// ```
+/// use vengine_analytic::{gas_exchange_step, GasModel, GasState};
+/// let air = GasModel::constant_air();
+/// // a closed litre heated by 100 W for 10 ms: ΔT = 100·0.01/(1e-3·2.5·287.05) = 1.393485 K
+/// let s = GasState { mass: 1e-3, temperature: 300.0 };
+/// let next = gas_exchange_step(&air, &s, 0.0, 0.01, |_| (1e-3, 0.0), |_, _, _| {}, |_, _| 100.0).unwrap();
+/// assert!((next.temperature - 300.0 - 1.393485).abs() < 1e-6);
+/// ```
+pub fn gas_exchange_step(
+    gas: &GasModel,
+    state: &GasState,
+    time: f64,
+    step: f64,
+    volume: impl Fn(f64) -> (f64, f64),
+    mut ports: impl FnMut(f64, &GasState, &mut Vec<Port>),
+    heat: impl Fn(f64, &GasState) -> f64,
+) -> Result<GasState, AnalyticError> {
+    check("step", step, step > 0.0, "must be positive")?;
+    let mut buffer = Vec::new();
+    let too_long = |parameter: &'static str, value: f64| AnalyticError::OutOfRange {
+        parameter,
+        value,
+        reason: "fell to zero or below within the step: the step is too long for the flow".into(),
+    };
+    let mut rate = |t: f64, s: &GasState| -> Result<(f64, f64), AnalyticError> {
+        // a Runge–Kutta stage past an empty vessel: the step, not the state, is wrong
+        if t > time && (s.mass.is_nan() || s.mass <= 0.0) {
+            return Err(too_long("mass", s.mass));
+        }
+        if t > time && (s.temperature.is_nan() || s.temperature <= 0.0) {
+            return Err(too_long("temperature", s.temperature));
+        }
+        let (v, dv) = volume(t);
+        buffer.clear();
+        ports(t, s, &mut buffer);
+        let r = gas_exchange_rates(gas, s, v, dv, &buffer, heat(t, s))?;
+        Ok((r.mass, r.temperature))
+    };
+    let at = |s: &GasState, k: (f64, f64), h: f64| GasState {
+        mass: s.mass + h * k.0,
+        temperature: s.temperature + h * k.1,
+    };
+    let k1 = rate(time, state)?;
+    let k2 = rate(time + 0.5 * step, &at(state, k1, 0.5 * step))?;
+    let k3 = rate(time + 0.5 * step, &at(state, k2, 0.5 * step))?;
+    let k4 = rate(time + step, &at(state, k3, step))?;
+    let next = GasState {
+        mass: state.mass + step / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0),
+        temperature: state.temperature + step / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1),
+    };
+    if next.mass.is_nan() || next.mass <= 0.0 {
+        return Err(too_long("mass", next.mass));
+    }
+    if next.temperature.is_nan() || next.temperature <= 0.0 {
+        return Err(too_long("temperature", next.temperature));
+    }
+    Ok(next)
+}
