@@ -144,49 +144,9 @@ pub fn gas_exchange_rates(
     let mut enthalpy_flow = 0.0;
     let mut energy = 0.0; // Σ ṁ_i·(h_i − u)
     for port in ports {
-        let res = port.reservoir;
-        check(
-            "reservoir_pressure",
-            res.pressure,
-            res.pressure > 0.0,
-            "must be positive",
-        )?;
-        check(
-            "reservoir_temperature",
-            res.temperature,
-            res.temperature > 0.0,
-            "must be positive",
-        )?;
-        check(
-            "effective_area",
-            port.effective_area,
-            port.effective_area >= 0.0,
-            "must not be negative",
-        )?;
-        if port.effective_area == 0.0 {
-            continue;
-        }
-        // the upstream gas's γ: the reservoir's for an inflow, the volume's for an outflow
-        let upstream = if res.pressure >= p {
-            res.temperature
-        } else {
-            t
-        };
-        let orifice = OrificeGas {
-            gamma: gas.gamma(upstream),
-            gas_constant: r,
-        };
-        let flow = orifice_mass_flow(
-            1.0,
-            port.effective_area,
-            res.pressure,
-            res.temperature,
-            p,
-            t,
-            orifice,
-        )?;
+        let flow = port_flow(gas, t, p, port)?;
         let h_in = if flow > 0.0 {
-            gas.enthalpy(res.temperature)
+            gas.enthalpy(port.reservoir.temperature)
         } else {
             h
         };
@@ -201,6 +161,68 @@ pub fn gas_exchange_rates(
         enthalpy_flow,
         work,
     })
+}
+
+/// Mass flow through one port into a control volume of gas at `temperature` (K) and
+/// `pressure` (Pa) (kg/s, negative out): the orifice flow of Eq. 2.2–2.4 (corrected) with
+/// C_D·A the port's effective area, from the higher pressure to the lower, with γ of the
+/// upstream gas at its temperature.
+///
+/// ```
+/// use vengine_analytic::{port_flow, GasModel, Port, Reservoir};
+/// let air = GasModel::constant_air();
+/// let port = Port { effective_area: 1e-4, reservoir: Reservoir { pressure: 1e5, temperature: 300.0 } };
+/// // into 0.3 bar: choked, as `orifice_mass_flow`'s example, 0.0233335 kg/s
+/// assert!((port_flow(&air, 300.0, 0.3e5, &port).unwrap() - 0.0233335).abs() < 1e-7);
+/// // out of 3 bar at 300 K into the 1 bar reservoir: negative
+/// assert!(port_flow(&air, 300.0, 3e5, &port).unwrap() < 0.0);
+/// ```
+pub fn port_flow(
+    gas: &GasModel,
+    temperature: f64,
+    pressure: f64,
+    port: &Port,
+) -> Result<f64, AnalyticError> {
+    let res = port.reservoir;
+    check(
+        "reservoir_pressure",
+        res.pressure,
+        res.pressure > 0.0,
+        "must be positive",
+    )?;
+    check(
+        "reservoir_temperature",
+        res.temperature,
+        res.temperature > 0.0,
+        "must be positive",
+    )?;
+    check(
+        "effective_area",
+        port.effective_area,
+        port.effective_area >= 0.0,
+        "must not be negative",
+    )?;
+    if port.effective_area == 0.0 {
+        return Ok(0.0);
+    }
+    let upstream = if res.pressure >= pressure {
+        res.temperature
+    } else {
+        temperature
+    };
+    let orifice = OrificeGas {
+        gamma: gas.gamma(upstream),
+        gas_constant: gas.gas_constant(),
+    };
+    orifice_mass_flow(
+        1.0,
+        port.effective_area,
+        res.pressure,
+        res.temperature,
+        pressure,
+        temperature,
+        orifice,
+    )
 }
 
 /// One classical Runge–Kutta step of the control volume over `step` (s) from time `time` (s):

@@ -39,6 +39,7 @@ mod gas_exchange;
 mod inertia;
 mod masses;
 mod mechanism;
+mod motored;
 mod orders;
 mod profile;
 pub mod sies;
@@ -57,7 +58,9 @@ pub use error::AnalyticError;
 pub use flow::{
     critical_pressure_ratio, flow_function, orifice_mass_flow, DischargeCoefficient, OrificeGas,
 };
-pub use gas_exchange::{gas_exchange_rates, gas_exchange_step, GasState, Port, Rates, Reservoir};
+pub use gas_exchange::{
+    gas_exchange_rates, gas_exchange_step, port_flow, GasState, Port, Rates, Reservoir,
+};
 pub use inertia::{
     effective_inertia, estimate_inertia, example_wot_torque, savitzky_golay, simulate_run_up,
     BinEstimate, DrivenComponent, InertiaEstimate, RunUp, MIN_HALF_WINDOW,
@@ -67,6 +70,7 @@ pub use mechanism::{
     compression_ratio_equivalence, compression_ratio_equivalence_from_rate, CrankGeometry,
     CylinderState, Mechanism,
 };
+pub use motored::{motored_cycles, CycleSummary, MotoredSettings, MotoredStep};
 pub use orders::{harmonic_orders, Order};
 pub use profile::{resample_periodic, smooth_periodic};
 pub use thermo::{

@@ -1,0 +1,225 @@
+//! The motored cylinder breathing through its valves, against its limits: a periodic state
+//! whose cycles balance mass and energy; the quasi-static engine (pumping work (p_i − p_e)·V_s,
+//! volumetric efficiency 1, no gross work); closed valves giving the exact isentrope and a
+//! cycle that returns to its start.
+
+mod common;
+
+use std::f64::consts::PI;
+use vengine_analytic::sies::Valvetrain;
+use vengine_analytic::*;
+
+/// Valve areas between opening and closing (rad): A·sin²(π·(φ − open)/(close − open)), or
+/// the whole A at once (`square`, an idealised valve).
+struct SineValves {
+    intake: (f64, f64),
+    exhaust: (f64, f64),
+    area: f64,
+    square: bool,
+}
+
+impl SineValves {
+    fn shape(&self, angle: f64, (open, close): (f64, f64)) -> f64 {
+        if angle > open && angle < close {
+            if self.square {
+                self.area
+            } else {
+                self.area * (PI * (angle - open) / (close - open)).sin().powi(2)
+            }
+        } else {
+            0.0
+        }
+    }
+}
+
+impl Valvetrain for SineValves {
+    fn areas(&self, cycle_angle: f64, _speed: f64) -> (f64, f64) {
+        (
+            self.shape(cycle_angle, self.intake),
+            self.shape(cycle_angle, self.exhaust),
+        )
+    }
+}
+
+/// Intake from TDC to BDC (360°–540°), exhaust from BDC to TDC (180°–360°).
+fn valves(area: f64) -> SineValves {
+    SineValves {
+        intake: (2.0 * PI, 3.0 * PI),
+        exhaust: (PI, 2.0 * PI),
+        area,
+        square: false,
+    }
+}
+
+/// The same events, the valves opening and closing at once.
+fn square_valves(area: f64) -> SineValves {
+    SineValves {
+        square: true,
+        ..valves(area)
+    }
+}
+
+fn settings(rpm: f64, manifold_pa: f64, exhaust_pa: f64) -> MotoredSettings {
+    MotoredSettings {
+        speed: rpm_to_rad_s(rpm),
+        manifold: Reservoir {
+            pressure: manifold_pa,
+            temperature: 300.0,
+        },
+        exhaust: Reservoir {
+            pressure: exhaust_pa,
+            temperature: 300.0,
+        },
+        discharge_coefficient: 0.7,
+        steps_per_cycle: 1440,
+    }
+}
+
+fn mechanism() -> Mechanism {
+    Mechanism::new(common::appendix_a_geometry()).unwrap()
+}
+
+fn run(
+    valves: &SineValves,
+    settings: &MotoredSettings,
+    cycles: usize,
+) -> (Vec<CycleSummary>, Vec<MotoredStep>) {
+    let mut steps = Vec::new();
+    let summaries = motored_cycles(
+        &GasModel::nasa_air(),
+        &mechanism(),
+        valves,
+        settings,
+        cycles,
+        |s| steps.push(*s),
+    )
+    .unwrap();
+    (summaries, steps)
+}
+
+/// A throttled engine at 3000 rpm settles to a periodic state: what comes in goes out, and
+/// every cycle closes its mass balance (to rounding) and its energy balance ΔU = H_in − W
+/// (to the integrator's error, fourth order in the step).
+#[test]
+fn a_throttled_engine_settles_with_balanced_cycles() {
+    let v = valves(4e-4);
+    let (cycles, _) = run(&v, &settings(3000.0, 0.5e5, 1.05e5), 8);
+    let last = cycles.last().unwrap();
+    assert!(
+        ((last.inducted_mass - last.exhausted_mass) / last.inducted_mass).abs() < 1e-5,
+        "{last:?}"
+    );
+    for c in &cycles {
+        assert!(c.mass_balance < 1e-13, "{c:?}");
+        assert!(c.energy_balance < 1e-7, "{c:?}");
+    }
+    // throttled: it pumps (a loss), trapped mass less than a manifold-density cylinder
+    assert!(last.pmep > 0.3e5, "{last:?}");
+    assert!(last.volumetric_efficiency > 0.3 && last.volumetric_efficiency < 1.0);
+    assert!(last.trapped_mass > 0.0);
+    // the energy balance converges at fourth order
+    let mut coarse = settings(3000.0, 0.5e5, 1.05e5);
+    coarse.steps_per_cycle = 720;
+    let (c, _) = run(&v, &coarse, 2);
+    let (f, _) = run(&v, &settings(3000.0, 0.5e5, 1.05e5), 2);
+    let ratio = c[1].energy_balance / f[1].energy_balance;
+    assert!(ratio > 10.0 && ratio < 24.0, "{ratio}");
+}
+
+/// Turned slowly, the cylinder's pressure follows the manifold's while the intake is open and
+/// the exhaust's while the exhaust is: the pumping loop's work is (p_i − p_e)·V_s, compression
+/// and expansion cancel, and the cylinder fills with manifold-density gas (η_v = 1).
+#[test]
+fn the_quasi_static_engine_pumps_the_pressure_difference() {
+    let (p_i, p_e) = (0.4e5, 1.0e5);
+    // small valves and short steps keep the flow's time constant (V/(C_D·A·c), 1 ms at TDC)
+    // above the step (0.35 ms at 60 rpm); the mean intake velocity is ~6 m/s, a pressure drop
+    // far below Δp
+    let slow = |p_i: f64, p_e: f64| MotoredSettings {
+        steps_per_cycle: 5760,
+        ..settings(60.0, p_i, p_e)
+    };
+    let (cycles, _) = run(&square_valves(1e-4), &slow(p_i, p_e), 4);
+    let last = cycles.last().unwrap();
+    let dp = p_e - p_i;
+    assert!((last.imep_net / (p_i - p_e) - 1.0).abs() < 0.01, "{last:?}");
+    assert!(last.imep_gross.abs() < 1e-3 * dp, "{last:?}");
+    assert!((last.pmep / dp - 1.0).abs() < 0.01, "{last:?}");
+    let (cycles, _) = run(&square_valves(1e-4), &slow(1e5, 1e5), 4);
+    let wot = cycles.last().unwrap();
+    assert!((wot.volumetric_efficiency - 1.0).abs() < 0.01, "{wot:?}");
+}
+
+/// With the valves shut the cylinder compresses and expands its gas reversibly: the exact
+/// variable-cp isentrope at every step, and the state at the end of a cycle is the start's.
+#[test]
+fn with_the_valves_shut_the_cycle_is_reversible() {
+    let shut = valves(0.0);
+    let s = settings(3000.0, 1e5, 1e5);
+    let (cycles, steps) = run(&shut, &s, 2);
+    let gas = GasModel::nasa_air();
+    let m = mechanism();
+    let v0 = m.evaluate(0.0, 1.0, 0.0).volume;
+    let mut worst: f64 = 0.0;
+    for st in &steps {
+        let exact = gas.isentropic_temperature(300.0, v0 / st.volume);
+        worst = worst.max((st.temperature / exact - 1.0).abs());
+    }
+    assert!(worst < 1e-9, "{worst:e}");
+    let end = steps.last().unwrap();
+    assert!(
+        (end.temperature / 300.0 - 1.0).abs() < 1e-9 && (end.pressure / 1e5 - 1.0).abs() < 1e-9
+    );
+    for c in &cycles {
+        assert_eq!(c.inducted_mass, 0.0);
+        assert!(c.imep_net.abs() < 1e-6 * c.peak_pressure, "{c:?}");
+        assert!(c.trapped_mass.is_nan());
+    }
+    // the peak is at TDC (cycle angle 0 or 360°), at the isentropic pressure of the full
+    // compression from BDC
+    let peak = cycles[1].peak_pressure_angle.to_degrees();
+    assert!(
+        peak.abs() < 0.6 || (peak - 360.0).abs() < 0.6 || (peak - 720.0).abs() < 0.6,
+        "{peak}"
+    );
+}
+
+#[test]
+fn bad_settings_are_refused() {
+    let v = valves(4e-4);
+    let gas = GasModel::nasa_air();
+    let m = mechanism();
+    let try_run = |s: MotoredSettings| motored_cycles(&gas, &m, &v, &s, 1, |_| {});
+    let base = settings(3000.0, 0.5e5, 1e5);
+    let param = |e: AnalyticError| match e {
+        AnalyticError::OutOfRange { parameter, .. } => parameter,
+        other => panic!("{other}"),
+    };
+    assert_eq!(
+        param(try_run(MotoredSettings { speed: 0.0, ..base }).unwrap_err()),
+        "speed"
+    );
+    assert_eq!(
+        param(
+            try_run(MotoredSettings {
+                discharge_coefficient: 1.5,
+                ..base
+            })
+            .unwrap_err()
+        ),
+        "discharge_coefficient"
+    );
+    assert_eq!(
+        param(
+            try_run(MotoredSettings {
+                steps_per_cycle: 1001,
+                ..base
+            })
+            .unwrap_err()
+        ),
+        "steps_per_cycle"
+    );
+    let mut bad = base;
+    bad.manifold.pressure = -1.0;
+    assert_eq!(param(try_run(bad).unwrap_err()), "manifold");
+}
