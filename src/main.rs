@@ -54,10 +54,83 @@ enum Command {
     /// Every cylinder's valve lift and flow area from one measured intake and one exhaust valve
     /// lift signal, phase-shifted to the other cylinders (EngMap "valve lift signal", Ch. 10.4.2).
     ValveSignal(ValveSignalArgs),
-    /// Free inertial forces and moments on the block, by order (inline engines).
+    /// Free inertial forces and moments on the block, by order (any layout).
     Balance(BalanceArgs),
     /// A Rerun recording of the cranktrain turning, beside its curves.
     Animate(AnimateArgs),
+    /// One cylinder turned by a dynamometer, breathing through its valves between a manifold
+    /// and an exhaust at fixed states: pressure, temperature and flows over the cycle, or the
+    /// per-cycle volumetric efficiency, IMEP and pumping loss.
+    Motored(MotoredArgs),
+}
+
+#[derive(Debug, Args)]
+struct MotoredArgs {
+    #[command(flatten)]
+    common: Common,
+    #[command(flatten)]
+    plot: PlotArg,
+    /// Engine speed (rev/min).
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = 3000.0,
+        allow_negative_numbers = true
+    )]
+    rpm: f64,
+    /// Intake manifold pressure, MAP (Pa).
+    #[arg(
+        long = "map-pa",
+        value_name = "P",
+        default_value_t = 1.0e5,
+        allow_negative_numbers = true
+    )]
+    map: f64,
+    /// Intake manifold temperature (K).
+    #[arg(
+        long = "manifold-k",
+        value_name = "T",
+        default_value_t = 300.0,
+        allow_negative_numbers = true
+    )]
+    manifold_temperature: f64,
+    /// Exhaust back pressure (Pa).
+    #[arg(
+        long = "exhaust-pa",
+        value_name = "P",
+        default_value_t = 1.05e5,
+        allow_negative_numbers = true
+    )]
+    exhaust: f64,
+    /// Exhaust temperature (K), of the gas that flows back in.
+    #[arg(
+        long = "exhaust-k",
+        value_name = "T",
+        default_value_t = 300.0,
+        allow_negative_numbers = true
+    )]
+    exhaust_temperature: f64,
+    /// Discharge coefficient of the valves, (0, 1].
+    #[arg(
+        long,
+        value_name = "C",
+        default_value_t = 0.7,
+        allow_negative_numbers = true
+    )]
+    discharge_coefficient: f64,
+    /// Cycles to run (the last one is written; its start is the previous ones' end).
+    #[arg(long, value_name = "K", default_value_t = 8)]
+    cycles: usize,
+    /// Runge–Kutta steps per 720° cycle (a multiple of 4, 360 to 1 440 000).
+    #[arg(long, value_name = "S", default_value_t = 1440)]
+    steps_per_cycle: usize,
+    /// Working-gas properties.
+    #[arg(long, value_enum, default_value = "nasa")]
+    properties: Properties,
+    /// One row per cycle (masses, volumetric efficiency, IMEP, PMEP, peak, balances) instead of
+    /// the last cycle step by step.
+    #[arg(long)]
+    summary: bool,
 }
 
 #[derive(Debug, Args)]
@@ -932,6 +1005,7 @@ fn run() -> anyhow::Result<ExitCode> {
         Command::Inertia(InertiaCommand::Effective(args)) => inertia_effective(args),
         Command::Inertia(InertiaCommand::Estimate(args)) => inertia_estimate(args),
         Command::Otto(args) => otto(args),
+        Command::Motored(args) => motored(args),
         Command::Simulate(args) => simulate(args),
         Command::ValveArea(args) => valve_area(args),
         Command::Cam(CamCommand::Build(args)) => cam_build(args),
@@ -1575,6 +1649,176 @@ fn inertia_estimate(args: EstimateArgs) -> anyhow::Result<ExitCode> {
         args.bin_rpm
     );
     Ok(ExitCode::SUCCESS)
+}
+
+fn motored(args: MotoredArgs) -> anyhow::Result<ExitCode> {
+    use vengine::analytic::{motored_cycles, GasModel, MotoredSettings, Reservoir};
+    let omega = check_rpm(args.rpm)?;
+    if !(args.rpm > 0.0 && args.rpm <= 30_000.0) {
+        bail!("--rpm {}: must be in (0, 30000] rev/min", args.rpm);
+    }
+    for (flag, v, lo, hi) in [
+        ("--map-pa", args.map, 0.0, 1e7),
+        ("--exhaust-pa", args.exhaust, 0.0, 1e7),
+        ("--manifold-k", args.manifold_temperature, 0.0, 3000.0),
+        ("--exhaust-k", args.exhaust_temperature, 0.0, 3000.0),
+    ] {
+        if !(v.is_finite() && v > lo && v <= hi) {
+            bail!("{flag} {v}: must be in ({lo}, {hi}]");
+        }
+    }
+    if !(args.discharge_coefficient > 0.0 && args.discharge_coefficient <= 1.0) {
+        bail!(
+            "--discharge-coefficient {}: must be in (0, 1]",
+            args.discharge_coefficient
+        );
+    }
+    if !(1..=10_000).contains(&args.cycles) {
+        bail!("--cycles {}: must be from 1 to 10000", args.cycles);
+    }
+    if !(360..=1_440_000).contains(&args.steps_per_cycle) || !args.steps_per_cycle.is_multiple_of(4)
+    {
+        bail!(
+            "--steps-per-cycle {}: must be a multiple of 4 from 360 to 1440000",
+            args.steps_per_cycle
+        );
+    }
+    let file = load_engine(&args.common)?;
+    if file.strokes != vengine::analytic::Strokes::Four {
+        bail!(
+            "{}: motored needs a four-stroke engine (its valves open once per 720° cycle)",
+            file.source
+        );
+    }
+    let mechanism = vengine::analytic::Mechanism::new(file.geometry("motored")?)?;
+    let valves = vengine::valvetrain::valvetrain(&file, "motored").map_err(|e| anyhow!(e))?;
+    let gas = match args.properties {
+        Properties::Constant => GasModel::constant_air(),
+        Properties::Thesis => GasModel::Thesis,
+        Properties::Nasa => GasModel::nasa_air(),
+    };
+    let settings = MotoredSettings {
+        speed: omega,
+        manifold: Reservoir {
+            pressure: args.map,
+            temperature: args.manifold_temperature,
+        },
+        exhaust: Reservoir {
+            pressure: args.exhaust,
+            temperature: args.exhaust_temperature,
+        },
+        discharge_coefficient: args.discharge_coefficient,
+        steps_per_cycle: args.steps_per_cycle,
+    };
+    let last = args.cycles - 1;
+    let mut steps = Vec::new();
+    let summaries = motored_cycles(&gas, &mechanism, &valves, &settings, args.cycles, |s| {
+        if s.cycle == last {
+            steps.push(*s);
+        }
+    })?;
+    let (lo, hi) = gas.valid_range();
+    let hottest = steps.iter().map(|s| s.temperature).fold(0.0, f64::max);
+    if !gas.in_range(hottest) {
+        eprintln!(
+            "vengine motored: warning: the gas reaches {hottest:.0} K, outside the {:?} properties' valid range {lo:.0}–{hi:.0} K",
+            args.properties
+        );
+    }
+    if let Some(c) = summaries.last() {
+        eprintln!(
+            "vengine motored: {}: cycle {} of {}: volumetric efficiency {:.4}, IMEP net {:.0} Pa, gross {:.0} Pa, PMEP {:.0} Pa, peak {:.0} Pa at {:.1}°; cycle-to-cycle inducted-mass change {:.2e}",
+            file.name,
+            c.cycle + 1,
+            args.cycles,
+            c.volumetric_efficiency,
+            c.imep_net,
+            c.imep_gross,
+            c.pmep,
+            c.peak_pressure,
+            c.peak_pressure_angle.to_degrees(),
+            if summaries.len() > 1 {
+                let before = summaries[summaries.len() - 2].inducted_mass;
+                ((c.inducted_mass - before) / c.inducted_mass).abs()
+            } else {
+                f64::NAN
+            }
+        );
+    }
+    let spec = || {
+        if args.summary {
+            PlotSpec {
+                title: format!("Motored {}: cycle to cycle", file.name),
+                x_column: "cycle".into(),
+                x_label: "cycle".into(),
+                panels: vec![
+                    Panel::new("volumetric efficiency", &["volumetric_efficiency"]),
+                    Panel::new("mean effective pressure (bar)", &["imep_*", "pmep_pa"])
+                        .scaled(1e-5),
+                ],
+            }
+        } else {
+            PlotSpec {
+                title: format!(
+                    "Motored {} at {} rpm, MAP {:.2} bar",
+                    file.name,
+                    args.rpm,
+                    args.map * 1e-5
+                ),
+                x_column: "cycle_deg".into(),
+                x_label: "cycle angle (°, 0 = firing TDC)".into(),
+                panels: vec![
+                    Panel::new("cylinder pressure (bar)", &["pressure_pa"]).scaled(1e-5),
+                    Panel::new("gas temperature (K)", &["temperature_k"]),
+                    Panel::new("flow in (g/s)", &["intake_flow_kg_s", "exhaust_flow_kg_s"])
+                        .scaled(1e3),
+                ],
+            }
+        }
+    };
+    with_output_plotted(&args.common, &args.plot, spec, |out| {
+        if args.summary {
+            writeln!(out, "cycle,inducted_mass_kg,exhausted_mass_kg,trapped_mass_kg,volumetric_efficiency,imep_net_pa,imep_gross_pa,pmep_pa,peak_pressure_pa,peak_pressure_deg,mass_balance,energy_balance")?;
+            for c in &summaries {
+                tables::write_row(
+                    out,
+                    &[
+                        (c.cycle + 1) as f64,
+                        c.inducted_mass,
+                        c.exhausted_mass,
+                        c.trapped_mass,
+                        c.volumetric_efficiency,
+                        c.imep_net,
+                        c.imep_gross,
+                        c.pmep,
+                        c.peak_pressure,
+                        c.peak_pressure_angle.to_degrees(),
+                        c.mass_balance,
+                        c.energy_balance,
+                    ],
+                )?;
+            }
+        } else {
+            writeln!(out, "cycle_deg,volume_m3,pressure_pa,temperature_k,mass_kg,intake_flow_kg_s,exhaust_flow_kg_s")?;
+            let per_step = 720.0 / args.steps_per_cycle as f64;
+            for (k, s) in steps.iter().enumerate() {
+                tables::write_row(
+                    out,
+                    &[
+                        // the step's end, 720° for the last rather than its reduced 0°
+                        (k + 1) as f64 * per_step,
+                        s.volume,
+                        s.pressure,
+                        s.temperature,
+                        s.mass,
+                        s.intake_flow,
+                        s.exhaust_flow,
+                    ],
+                )?;
+            }
+        }
+        Ok(())
+    })
 }
 
 fn otto(args: OttoArgs) -> anyhow::Result<ExitCode> {

@@ -1861,3 +1861,63 @@ fn follower_velocity_and_acceleration_of_an_eccentric_cam() {
         assert!((a[k] + e / 4.0 * half.cos()).abs() < 1e-5, "{k}: {}", a[k]);
     }
 }
+
+/// The built-in engine motored through its own valvetrain: a periodic state within a few
+/// cycles, the cycle's balances, a throttled engine pumping more and breathing less than an
+/// open one, and the last cycle step by step over 720°.
+#[test]
+fn motored_built_in_engine() {
+    let run = |args: &[&str]| {
+        let mut a = vec!["motored"];
+        a.extend_from_slice(args);
+        let o = vengine(&a);
+        assert!(o.status.success(), "{}", stderr(&o));
+        stdout(&o)
+    };
+    let open = run(&["--summary", "--rpm", "3000", "--map-pa", "100000"]);
+    assert!(open.starts_with("cycle,inducted_mass_kg,exhausted_mass_kg,trapped_mass_kg,volumetric_efficiency,imep_net_pa,imep_gross_pa,pmep_pa,peak_pressure_pa,peak_pressure_deg,mass_balance,energy_balance"));
+    let throttled = run(&["--summary", "--rpm", "3000", "--map-pa", "40000"]);
+    let last = |csv: &str, c: &str| *column(csv, c).last().unwrap();
+    for csv in [&open, &throttled] {
+        let inducted = column(csv, "inducted_mass_kg");
+        let n = inducted.len();
+        assert_eq!(n, 8);
+        assert!(((inducted[n - 1] - inducted[n - 2]) / inducted[n - 1]).abs() < 1e-6);
+        assert!(
+            ((last(csv, "exhausted_mass_kg") - inducted[n - 1]) / inducted[n - 1]).abs() < 1e-6
+        );
+        assert!(column(csv, "mass_balance").iter().all(|b| *b < 1e-13));
+        assert!(column(csv, "energy_balance").iter().all(|b| *b < 1e-4));
+    }
+    assert!(last(&throttled, "volumetric_efficiency") < last(&open, "volumetric_efficiency"));
+    assert!(last(&throttled, "pmep_pa") > last(&open, "pmep_pa") + 40_000.0);
+    assert!(last(&throttled, "peak_pressure_pa") < last(&open, "peak_pressure_pa"));
+    // the energy balance is the integrator's error: 16× smaller for half the step
+    let fine = run(&["--summary", "--cycles", "2", "--steps-per-cycle", "2880"]);
+    let coarse = run(&["--summary", "--cycles", "2", "--steps-per-cycle", "1440"]);
+    let ratio = last(&coarse, "energy_balance") / last(&fine, "energy_balance");
+    assert!(ratio > 10.0 && ratio < 24.0, "{ratio}");
+    // step by step: 720° in 1440 steps, ending at 720
+    let steps = run(&["--cycles", "3"]);
+    assert!(steps.starts_with(
+        "cycle_deg,volume_m3,pressure_pa,temperature_k,mass_kg,intake_flow_kg_s,exhaust_flow_kg_s"
+    ));
+    let angle = column(&steps, "cycle_deg");
+    assert_eq!(angle.len(), 1440);
+    assert_eq!((angle[0], angle[1439]), (0.5, 720.0));
+    // bad requests
+    rejected(&vengine(&["motored", "--map-pa", "0"]), &["--map-pa"]);
+    rejected(&vengine(&["motored", "--rpm", "0"]), &["--rpm"]);
+    rejected(
+        &vengine(&["motored", "--steps-per-cycle", "1001"]),
+        &["--steps-per-cycle"],
+    );
+    rejected(
+        &vengine(&["motored", "--discharge-coefficient", "1.2"]),
+        &["--discharge-coefficient"],
+    );
+    rejected(
+        &vengine(&["motored", "--engine", "examples/engines/inline-3.toml"]),
+        &["[cams.intake]"],
+    );
+}
