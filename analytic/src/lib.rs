@@ -37,6 +37,7 @@ mod error;
 mod flow;
 mod gas_exchange;
 mod inertia;
+mod manifold;
 mod masses;
 mod mechanism;
 mod motored;
@@ -65,6 +66,7 @@ pub use inertia::{
     effective_inertia, estimate_inertia, example_wot_torque, savitzky_golay, simulate_run_up,
     BinEstimate, DrivenComponent, InertiaEstimate, RunUp, MIN_HALF_WINDOW,
 };
+pub use manifold::{breathe, BreathingCycle, BreathingSettings};
 pub use masses::MassProperties;
 pub use mechanism::{
     compression_ratio_equivalence, compression_ratio_equivalence_from_rate, CrankGeometry,

@@ -5,59 +5,8 @@
 
 mod common;
 
-use std::f64::consts::PI;
-use vengine_analytic::sies::Valvetrain;
+use common::{square_valves, valves, SineValves};
 use vengine_analytic::*;
-
-/// Valve areas between opening and closing (rad): A·sin²(π·(φ − open)/(close − open)), or
-/// the whole A at once (`square`, an idealised valve).
-struct SineValves {
-    intake: (f64, f64),
-    exhaust: (f64, f64),
-    area: f64,
-    square: bool,
-}
-
-impl SineValves {
-    fn shape(&self, angle: f64, (open, close): (f64, f64)) -> f64 {
-        if angle > open && angle < close {
-            if self.square {
-                self.area
-            } else {
-                self.area * (PI * (angle - open) / (close - open)).sin().powi(2)
-            }
-        } else {
-            0.0
-        }
-    }
-}
-
-impl Valvetrain for SineValves {
-    fn areas(&self, cycle_angle: f64, _speed: f64) -> (f64, f64) {
-        (
-            self.shape(cycle_angle, self.intake),
-            self.shape(cycle_angle, self.exhaust),
-        )
-    }
-}
-
-/// Intake from TDC to BDC (360°–540°), exhaust from BDC to TDC (180°–360°).
-fn valves(area: f64) -> SineValves {
-    SineValves {
-        intake: (2.0 * PI, 3.0 * PI),
-        exhaust: (PI, 2.0 * PI),
-        area,
-        square: false,
-    }
-}
-
-/// The same events, the valves opening and closing at once.
-fn square_valves(area: f64) -> SineValves {
-    SineValves {
-        square: true,
-        ..valves(area)
-    }
-}
 
 fn settings(rpm: f64, manifold_pa: f64, exhaust_pa: f64) -> MotoredSettings {
     MotoredSettings {

@@ -3,6 +3,7 @@
 
 use proptest::prelude::*;
 use proptest::test_runner::FileFailurePersistence;
+use std::f64::consts::PI;
 use vengine_analytic::{CrankGeometry, Cranktrain, Engine, MassProperties, Mechanism, Strokes};
 
 /// Random valid geometry over the whole space the project claims: L/K 2.5–6, |O_t| ≤ 0.3 K,
@@ -252,4 +253,54 @@ pub fn appendix_a_train(firing_order: &[i64]) -> Cranktrain {
         },
     )
     .unwrap()
+}
+
+/// Valve areas between opening and closing (rad): A·sin²(π·(φ − open)/(close − open)), or
+/// the whole A at once (`square`, an idealised valve).
+pub struct SineValves {
+    pub intake: (f64, f64),
+    pub exhaust: (f64, f64),
+    pub area: f64,
+    pub square: bool,
+}
+
+impl SineValves {
+    fn shape(&self, angle: f64, (open, close): (f64, f64)) -> f64 {
+        if angle > open && angle < close {
+            if self.square {
+                self.area
+            } else {
+                self.area * (PI * (angle - open) / (close - open)).sin().powi(2)
+            }
+        } else {
+            0.0
+        }
+    }
+}
+
+impl vengine_analytic::sies::Valvetrain for SineValves {
+    fn areas(&self, cycle_angle: f64, _speed: f64) -> (f64, f64) {
+        (
+            self.shape(cycle_angle, self.intake),
+            self.shape(cycle_angle, self.exhaust),
+        )
+    }
+}
+
+/// Intake from TDC to BDC (360°–540°), exhaust from BDC to TDC (180°–360°).
+pub fn valves(area: f64) -> SineValves {
+    SineValves {
+        intake: (2.0 * PI, 3.0 * PI),
+        exhaust: (PI, 2.0 * PI),
+        area,
+        square: false,
+    }
+}
+
+/// The same events, the valves opening and closing at once.
+pub fn square_valves(area: f64) -> SineValves {
+    SineValves {
+        square: true,
+        ..valves(area)
+    }
 }

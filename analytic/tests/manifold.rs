@@ -1,0 +1,133 @@
+//! The four-cylinder engine breathing through a throttle into its manifold: the manifold
+//! settles where the throttle's flow equals the cylinders' draw — with a choked throttle, the
+//! closed-form choked flow whatever the engine does — it conserves mass exactly, and with the
+//! throttle wide open and a large manifold each cylinder breathes as from a fixed reservoir.
+
+mod common;
+
+use common::valves;
+use vengine_analytic::*;
+
+fn engine() -> Engine {
+    let m = Mechanism::new(common::appendix_a_geometry()).unwrap();
+    Engine::from_firing_order(m, Strokes::Four, &[1, 3, 4, 2]).unwrap()
+}
+
+fn settings(throttle_area: f64, manifold_volume: f64) -> BreathingSettings {
+    BreathingSettings {
+        speed: rpm_to_rad_s(3000.0),
+        ambient: Reservoir {
+            pressure: 1e5,
+            temperature: 300.0,
+        },
+        throttle_area,
+        manifold_volume,
+        exhaust: Reservoir {
+            pressure: 1.05e5,
+            temperature: 300.0,
+        },
+        discharge_coefficient: 0.7,
+        steps_per_cycle: 1440,
+    }
+}
+
+/// A small throttle chokes: the air it passes is C_D·A·p₀/√(R·T₀)·√γ·(2/(γ+1))^((γ+1)/(2(γ−1)))
+/// per second, independent of the manifold; in the periodic state the cylinders draw exactly
+/// that, and the MAP settles low enough to keep it choked.
+#[test]
+fn a_choked_throttle_sets_the_engine_air_flow() {
+    let gas = GasModel::nasa_air();
+    let s = settings(1.5e-5, 0.5e-3);
+    let cycles = breathe(&gas, &engine(), &valves(4e-4), &s, 40, |_, _, _| {}).unwrap();
+    let last = cycles.last().unwrap();
+    let g = gas.gamma(300.0);
+    let choked = 1.5e-5 * 1e5 / (gas.gas_constant() * 300.0).sqrt()
+        * g.sqrt()
+        * (2.0 / (g + 1.0)).powf((g + 1.0) / (2.0 * (g - 1.0)));
+    let cycle_time = 4.0 * std::f64::consts::PI / s.speed;
+    let critical = (2.0 / (g + 1.0)).powf(g / (g - 1.0));
+    assert!(
+        last.manifold_pressure_range.1 < critical * 1e5,
+        "the throttle unchokes: {:?}",
+        last.manifold_pressure_range
+    );
+    assert!(
+        (last.throttle_mass / (choked * cycle_time) - 1.0).abs() < 1e-9,
+        "{} vs {}",
+        last.throttle_mass,
+        choked * cycle_time
+    );
+    let drawn: f64 = last.inducted_mass.iter().sum();
+    assert!(
+        (drawn / last.throttle_mass - 1.0).abs() < 1e-6,
+        "{drawn} vs {}",
+        last.throttle_mass
+    );
+    // the four cylinders, alike and evenly phased, draw alike
+    for m in &last.inducted_mass {
+        assert!(
+            (m / (drawn / 4.0) - 1.0).abs() < 1e-6,
+            "{:?}",
+            last.inducted_mass
+        );
+    }
+    for c in &cycles {
+        assert!(c.manifold_mass_balance < 1e-12, "{c:?}");
+    }
+}
+
+/// With the throttle wide open into a manifold large enough not to pulse, each cylinder
+/// breathes as the motored cylinder does from a fixed reservoir at the manifold's pressure.
+#[test]
+fn a_wide_open_throttle_and_a_large_manifold_are_a_fixed_reservoir() {
+    let gas = GasModel::nasa_air();
+    let s = settings(5e-3, 0.05);
+    let v = valves(4e-4);
+    let cycles = breathe(&gas, &engine(), &v, &s, 6, |_, _, _| {}).unwrap();
+    let last = cycles.last().unwrap();
+    let (lo, hi) = last.manifold_pressure_range;
+    assert!(hi - lo < 0.005 * last.manifold_pressure, "{lo} … {hi}");
+    let fixed = motored_cycles(
+        &gas,
+        &Mechanism::new(common::appendix_a_geometry()).unwrap(),
+        &v,
+        &MotoredSettings {
+            speed: s.speed,
+            manifold: Reservoir {
+                pressure: last.manifold_pressure,
+                temperature: 300.0,
+            },
+            exhaust: s.exhaust,
+            discharge_coefficient: 0.7,
+            steps_per_cycle: 1440,
+        },
+        6,
+        |_| {},
+    )
+    .unwrap();
+    let reference = fixed.last().unwrap().inducted_mass;
+    for m in &last.inducted_mass {
+        assert!((m / reference - 1.0).abs() < 0.01, "{m} vs {reference}");
+    }
+}
+
+#[test]
+fn bad_settings_are_refused() {
+    let gas = GasModel::nasa_air();
+    let e = engine();
+    let v = valves(4e-4);
+    let run = |s: BreathingSettings| breathe(&gas, &e, &v, &s, 1, |_, _, _| {});
+    let param = |r: Result<Vec<BreathingCycle>, AnalyticError>| match r.unwrap_err() {
+        AnalyticError::OutOfRange { parameter, .. } => parameter,
+        other => panic!("{other}"),
+    };
+    assert_eq!(param(run(settings(0.0, 1e-3))), "throttle_area");
+    assert_eq!(param(run(settings(1e-5, -1.0))), "manifold_volume");
+    assert_eq!(
+        param(run(BreathingSettings {
+            steps_per_cycle: 100,
+            ..settings(1e-5, 1e-3)
+        })),
+        "steps_per_cycle"
+    );
+}
