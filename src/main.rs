@@ -1709,6 +1709,7 @@ fn motored(args: MotoredArgs) -> anyhow::Result<ExitCode> {
         },
         discharge_coefficient: args.discharge_coefficient,
         steps_per_cycle: args.steps_per_cycle,
+        combustion: None,
     };
     let last = args.cycles - 1;
     let mut steps = Vec::new();

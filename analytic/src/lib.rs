@@ -72,7 +72,10 @@ pub use mechanism::{
     compression_ratio_equivalence, compression_ratio_equivalence_from_rate, CrankGeometry,
     CylinderState, Mechanism,
 };
-pub use motored::{motored_cycles, CycleSummary, MotoredSettings, MotoredStep};
+pub use motored::{
+    motored_cycles, wiebe_fraction, wiebe_rate, Combustion, CycleSummary, Fuel, MotoredSettings,
+    MotoredStep,
+};
 pub use orders::{harmonic_orders, Order};
 pub use profile::{resample_periodic, smooth_periodic};
 pub use thermo::{

@@ -3,7 +3,9 @@
 //! between an intake manifold and an exhaust held at fixed states, cycle after cycle, with the
 //! per-cycle quantities a calibration engineer reads (inducted and trapped mass, volumetric
 //! efficiency, IMEP gross and net, pumping loss, peak pressure) and the cycle's mass and energy
-//! balances. No fuel, no combustion, no wall heat yet: the engine turned by a dynamometer.
+//! balances. Motored by default; with a [`Combustion`] the charge burns by a Wiebe heat
+//! release (Eq. 2.9, corrected), released into the same gas (burned-gas properties and wall
+//! heat are not modelled yet).
 
 use crate::error::AnalyticError;
 use crate::gas_exchange::{gas_exchange_rates, port_flow, GasState, Port, Reservoir};
@@ -11,6 +13,67 @@ use crate::mechanism::Mechanism;
 use crate::sies::Valvetrain;
 use crate::thermo::GasModel;
 use std::f64::consts::PI;
+
+/// The fraction of the charge burned a crank angle φ (rad) after the start of combustion, by
+/// the Wiebe function x_b = 1 − exp(−a·(φ/Δθ)^(m+1)) for 0 ≤ φ ≤ Δθ (thesis Eq. 2.9,
+/// corrected: the printed exponent lacks its "+ 1"); 0 before, and its value at Δθ after (the
+/// burn ends there).
+///
+/// ```
+/// use vengine_analytic::wiebe_fraction;
+/// let d = 50f64.to_radians();
+/// assert_eq!(wiebe_fraction(0.0, d, 5.0, 2.0), 0.0);
+/// // at the end: 1 − e^−5 = 0.993262
+/// assert!((wiebe_fraction(d, d, 5.0, 2.0) - 0.993262).abs() < 1e-6);
+/// // halfway with m = 2: 1 − exp(−5/8) = 0.464739
+/// assert!((wiebe_fraction(0.5 * d, d, 5.0, 2.0) - 0.464739).abs() < 1e-6);
+/// ```
+pub fn wiebe_fraction(angle: f64, duration: f64, a: f64, m: f64) -> f64 {
+    let x = (angle / duration).clamp(0.0, 1.0);
+    1.0 - (-a * x.powf(m + 1.0)).exp()
+}
+
+/// dx_b/dφ of [`wiebe_fraction`] (1/rad): a·(m+1)/Δθ·(φ/Δθ)^m·exp(−a·(φ/Δθ)^(m+1)) while
+/// burning, 0 outside [0, Δθ].
+pub fn wiebe_rate(angle: f64, duration: f64, a: f64, m: f64) -> f64 {
+    if !(0.0..=duration).contains(&angle) {
+        return 0.0;
+    }
+    let x = angle / duration;
+    a * (m + 1.0) / duration * x.powf(m) * (-a * x.powf(m + 1.0)).exp()
+}
+
+/// What each combustion event releases.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Fuel {
+    /// A fixed heat released per event (J), > 0: the Wiebe release scaled so that its
+    /// fraction burned at Δθ releases exactly this.
+    Heat(f64),
+    /// Fuel for the air inducted since the previous event at an air–fuel mass ratio, releasing
+    /// its lower heating value (J/kg) times the fraction burned by Δθ (the combustion
+    /// efficiency, 1 − e^−a).
+    AirFuelRatio {
+        /// Air–fuel mass ratio (14.7 stoichiometric for gasoline), > 0.
+        ratio: f64,
+        /// Lower heating value (J/kg; 43.4e6 for gasoline), > 0.
+        lower_heating_value: f64,
+    },
+}
+
+/// The charge's combustion: a Wiebe heat release once per cycle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Combustion {
+    /// Cycle angle at which burning starts (rad, [0, 4π)): 700° is 20° before firing TDC.
+    pub start: f64,
+    /// Burn duration Δθ (rad), in (0, 2π].
+    pub duration: f64,
+    /// Wiebe efficiency parameter a, > 0 (5: 99.3% burned at Δθ).
+    pub wiebe_a: f64,
+    /// Wiebe form factor m, ≥ 0 (2 is typical).
+    pub wiebe_m: f64,
+    /// What burns.
+    pub fuel: Fuel,
+}
 
 /// How the motored cylinder runs.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -25,6 +88,8 @@ pub struct MotoredSettings {
     pub discharge_coefficient: f64,
     /// Runge–Kutta steps per 720° cycle, a multiple of 4 and at least 360.
     pub steps_per_cycle: usize,
+    /// Combustion, if the engine is fired; `None`: motored.
+    pub combustion: Option<Combustion>,
 }
 
 /// The cylinder after one step.
@@ -46,6 +111,10 @@ pub struct MotoredStep {
     pub intake_flow: f64,
     /// Flow in through the exhaust valves (kg/s; negative: out to the exhaust, as usual).
     pub exhaust_flow: f64,
+    /// Work done by the gas on the piston since the cycle began, ∫p·dV (J).
+    pub work: f64,
+    /// Heat released into the gas since the cycle began (J).
+    pub heat: f64,
 }
 
 /// One cycle's results.
@@ -73,14 +142,19 @@ pub struct CycleSummary {
     pub peak_pressure_angle: f64,
     /// Cylinder mass change minus the net inflow, over the largest mass (a check; rounding).
     pub mass_balance: f64,
-    /// Internal-energy change minus (enthalpy in − work), over the largest m·c_v·T (a check;
-    /// the integrator's error).
+    /// Internal-energy change minus (enthalpy in + heat − work), over the largest m·c_v·T (a
+    /// check; the integrator's error).
     pub energy_balance: f64,
+    /// Heat released in this cycle's steps (J).
+    pub heat_released: f64,
+    /// Fuel of the combustion event that started in this cycle (kg; 0 for a fixed heat or
+    /// motored).
+    pub fuel_mass: f64,
 }
 
 /// The integrated quantities: gas mass and temperature, then the cumulative intake and exhaust
-/// inflows, the enthalpy carried in and the work done.
-type Vector = [f64; 6];
+/// inflows, the enthalpy carried in, the work done and the heat released.
+type Vector = [f64; 7];
 
 fn axpy(y: &Vector, h: f64, k: &Vector) -> Vector {
     let mut out = *y;
@@ -128,6 +202,44 @@ pub fn motored_cycles(
             "must be a multiple of 4, at least 360",
         ));
     }
+    if let Some(c) = &s.combustion {
+        if !(c.start.is_finite() && (0.0..4.0 * PI).contains(&c.start)) {
+            return Err(bad("combustion_start", c.start, "must be in [0, 4π) rad"));
+        }
+        if !(c.duration > 0.0 && c.duration <= 2.0 * PI) {
+            return Err(bad(
+                "combustion_duration",
+                c.duration,
+                "must be in (0, 2π] rad",
+            ));
+        }
+        if !(c.wiebe_a > 0.0 && c.wiebe_a.is_finite()) {
+            return Err(bad("wiebe_a", c.wiebe_a, "must be positive"));
+        }
+        if !(c.wiebe_m >= 0.0 && c.wiebe_m.is_finite()) {
+            return Err(bad("wiebe_m", c.wiebe_m, "must be at least 0"));
+        }
+        match c.fuel {
+            Fuel::Heat(q) if !(q > 0.0 && q.is_finite()) => {
+                return Err(bad("fuel_heat", q, "must be positive"));
+            }
+            Fuel::AirFuelRatio {
+                ratio,
+                lower_heating_value,
+            } if !(ratio > 0.0
+                && ratio.is_finite()
+                && lower_heating_value > 0.0
+                && lower_heating_value.is_finite()) =>
+            {
+                return Err(bad(
+                    "air_fuel_ratio",
+                    ratio,
+                    "needs a positive ratio and heating value",
+                ));
+            }
+            _ => {}
+        }
+    }
     for (parameter, r) in [("manifold", s.manifold), ("exhaust", s.exhaust)] {
         if !(r.pressure.is_finite()
             && r.pressure > 0.0
@@ -166,14 +278,23 @@ pub fn motored_cycles(
             },
         ]
     };
-    let rates = |t: f64, y: &Vector| -> Result<Vector, AnalyticError> {
+    // heat release rate (W) at t of an event releasing `energy` (J)
+    let heat_at = |t: f64, energy: f64| match &s.combustion {
+        None => 0.0,
+        Some(c) => {
+            let since = (omega * t - c.start).rem_euclid(cycle_length);
+            energy * omega * wiebe_rate(since, c.duration, c.wiebe_a, c.wiebe_m)
+        }
+    };
+    let rates = |t: f64, y: &Vector, energy: f64| -> Result<Vector, AnalyticError> {
         let state = GasState {
             mass: y[0],
             temperature: y[1],
         };
         let (v, dv) = volume_at(t);
         let ports = ports_at(t);
-        let r = gas_exchange_rates(gas, &state, v, dv, &ports, 0.0)?;
+        let heat = heat_at(t, energy);
+        let r = gas_exchange_rates(gas, &state, v, dv, &ports, heat)?;
         let p = state.pressure(gas, v);
         let inflow = port_flow(gas, state.temperature, p, &ports[0])?;
         let exhaust = port_flow(gas, state.temperature, p, &ports[1])?;
@@ -184,12 +305,16 @@ pub fn motored_cycles(
             exhaust,
             r.enthalpy_flow,
             r.work,
+            heat,
         ])
     };
     let (v0, _) = volume_at(0.0);
     let start = GasState::at_pressure(gas, v0, s.exhaust.pressure, s.exhaust.temperature);
-    let mut y: Vector = [start.mass, start.temperature, 0.0, 0.0, 0.0, 0.0];
+    let mut y: Vector = [start.mass, start.temperature, 0.0, 0.0, 0.0, 0.0, 0.0];
     let mut t = 0.0;
+    // the energy of the event burning now, and the intake counter at the previous event
+    let mut event_energy = 0.0;
+    let mut inducted_at_event = 0.0;
     let mut summaries = Vec::with_capacity(cycles);
     for cycle in 0..cycles {
         let y_start = y;
@@ -200,11 +325,35 @@ pub fn motored_cycles(
         let mut largest_mass: f64 = y[0];
         let mut largest_energy: f64 = y[0] * gas.cv(y[1]) * y[1];
         let mut intake_was_open = ports_at(t)[0].effective_area > 0.0;
+        let mut fuel_mass = 0.0;
         for k in 0..n {
-            let k1 = rates(t, &y)?;
-            let k2 = rates(t + 0.5 * dt, &axpy(&y, 0.5 * dt, &k1))?;
-            let k3 = rates(t + 0.5 * dt, &axpy(&y, 0.5 * dt, &k2))?;
-            let k4 = rates(t + dt, &axpy(&y, dt, &k3))?;
+            // an event starting within this step gets its energy before the step
+            if let Some(c) = &s.combustion {
+                let before = (omega * t - c.start).rem_euclid(cycle_length);
+                let after = (omega * (t + dt) - c.start).rem_euclid(cycle_length);
+                // (a step ending exactly at the start leaves it to the next, which begins there)
+                if before == 0.0 || (after < before && after > 0.0) {
+                    event_energy = match c.fuel {
+                        // released in all: the burn stops at Δθ, at x_b(Δθ)
+                        Fuel::Heat(q) => {
+                            q / wiebe_fraction(c.duration, c.duration, c.wiebe_a, c.wiebe_m)
+                        }
+                        Fuel::AirFuelRatio {
+                            ratio,
+                            lower_heating_value,
+                        } => {
+                            let fuel = (y[2] - inducted_at_event).max(0.0) / ratio;
+                            fuel_mass = fuel;
+                            fuel * lower_heating_value
+                        }
+                    };
+                    inducted_at_event = y[2];
+                }
+            }
+            let k1 = rates(t, &y, event_energy)?;
+            let k2 = rates(t + 0.5 * dt, &axpy(&y, 0.5 * dt, &k1), event_energy)?;
+            let k3 = rates(t + 0.5 * dt, &axpy(&y, 0.5 * dt, &k2), event_energy)?;
+            let k4 = rates(t + dt, &axpy(&y, dt, &k3), event_energy)?;
             let mut next = y;
             for (i, value) in next.iter_mut().enumerate() {
                 *value += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
@@ -250,12 +399,15 @@ pub fn motored_cycles(
                 mass: y[0],
                 intake_flow: port_flow(gas, y[1], p, &ports[0])?,
                 exhaust_flow: port_flow(gas, y[1], p, &ports[1])?,
+                work: y[5] - y_start[5],
+                heat: y[6] - y_start[6],
             });
         }
         let inducted = y[2] - y_start[2];
         let exhausted = -(y[3] - y_start[3]);
         let work = y[5] - y_start[5];
         let enthalpy = y[4] - y_start[4];
+        let heat = y[6] - y_start[6];
         let u_end = y[0] * gas.internal_energy(y[1]);
         summaries.push(CycleSummary {
             cycle,
@@ -269,7 +421,9 @@ pub fn motored_cycles(
             peak_pressure: peak.0,
             peak_pressure_angle: peak.1,
             mass_balance: ((y[0] - y_start[0]) - (inducted - exhausted)).abs() / largest_mass,
-            energy_balance: ((u_end - u_start) - (enthalpy - work)).abs() / largest_energy,
+            energy_balance: ((u_end - u_start) - (enthalpy + heat - work)).abs() / largest_energy,
+            heat_released: heat,
+            fuel_mass,
         });
     }
     Ok(summaries)

@@ -100,6 +100,7 @@ fn a_wide_open_throttle_and_a_large_manifold_are_a_fixed_reservoir() {
             exhaust: s.exhaust,
             discharge_coefficient: 0.7,
             steps_per_cycle: 1440,
+            combustion: None,
         },
         6,
         |_| {},

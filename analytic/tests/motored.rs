@@ -6,6 +6,7 @@
 mod common;
 
 use common::{square_valves, valves, SineValves};
+use std::f64::consts::PI;
 use vengine_analytic::*;
 
 fn settings(rpm: f64, manifold_pa: f64, exhaust_pa: f64) -> MotoredSettings {
@@ -21,6 +22,7 @@ fn settings(rpm: f64, manifold_pa: f64, exhaust_pa: f64) -> MotoredSettings {
         },
         discharge_coefficient: 0.7,
         steps_per_cycle: 1440,
+        combustion: None,
     }
 }
 
@@ -171,4 +173,147 @@ fn bad_settings_are_refused() {
     let mut bad = base;
     bad.manifold.pressure = -1.0;
     assert_eq!(param(try_run(bad).unwrap_err()), "manifold");
+}
+
+// ---- Combustion ----
+
+/// The Wiebe rate is the derivative of the fraction: Simpson's rule over the burn gives the
+/// fraction burned, for several shapes; m = 0 is the plain exponential.
+#[test]
+fn the_wiebe_rate_integrates_to_the_fraction() {
+    let d = 40f64.to_radians();
+    for (a, m) in [(5.0, 2.0), (6.9, 3.0), (3.0, 0.0)] {
+        let n = 2000;
+        let h = d / n as f64;
+        let mut sum = 0.0;
+        for k in 0..=n {
+            let w = if k == 0 || k == n {
+                1.0
+            } else if k % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
+            sum += w * wiebe_rate(k as f64 * h, d, a, m);
+        }
+        let integral = sum * h / 3.0;
+        assert!(
+            (integral - wiebe_fraction(d, d, a, m)).abs() < 1e-9,
+            "{a} {m}"
+        );
+    }
+    // a fractional form factor (m = 1.5: the rate's derivative is singular at the start)
+    // still converges, at Simpson's reduced order h^2.5
+    let simpson = |n: usize| {
+        let h = d / n as f64;
+        let sum: f64 = (0..=n)
+            .map(|k| {
+                let w = if k == 0 || k == n {
+                    1.0
+                } else if k % 2 == 1 {
+                    4.0
+                } else {
+                    2.0
+                };
+                w * wiebe_rate(k as f64 * h, d, 6.9, 1.5)
+            })
+            .sum();
+        (sum * h / 3.0 - wiebe_fraction(d, d, 6.9, 1.5)).abs()
+    };
+    assert!(simpson(8000) < simpson(2000) / 20.0 && simpson(8000) < 1e-8);
+    let x = wiebe_fraction(0.3 * d, d, 3.0, 0.0);
+    assert!((x - (1.0 - (-0.9f64).exp())).abs() < 1e-15);
+    assert_eq!(wiebe_rate(-0.1, d, 5.0, 2.0), 0.0);
+    assert_eq!(wiebe_rate(d + 0.1, d, 5.0, 2.0), 0.0);
+}
+
+/// Heat released in a closed cylinder over a short burn centred on TDC: the gross work over the
+/// heat is the ideal Otto cycle's efficiency at the mechanism's own compression ratio, as
+/// `otto_cycle` solves it from states (isentropes through the entropy function, heat at
+/// constant volume through u(T)) — for constant and for NASA properties — and a longer burn
+/// falls short of it.
+#[test]
+fn a_short_burn_at_tdc_is_the_ideal_otto_cycle() {
+    let m = mechanism();
+    for (gas, exhaust_k) in [
+        (GasModel::constant_air(), 300.0),
+        (GasModel::nasa_air(), 800.0),
+    ] {
+        let deficit = |burn_deg: f64| {
+            let duration = burn_deg.to_radians();
+            let mut s = settings(3000.0, 1e5, 1e5);
+            s.exhaust.temperature = exhaust_k;
+            s.steps_per_cycle = 14400;
+            // about 1 MJ per kilogram of the trapped gas
+            let trapped =
+                GasState::at_pressure(&gas, m.evaluate(0.0, 1.0, 0.0).volume, 1e5, exhaust_k).mass;
+            let q = 1.0e6 * trapped;
+            s.combustion = Some(Combustion {
+                start: 4.0 * PI - 0.5 * duration,
+                duration,
+                wiebe_a: 6.9,
+                wiebe_m: 2.0,
+                fuel: Fuel::Heat(q),
+            });
+            let mut steps = Vec::new();
+            motored_cycles(&gas, &m, &valves(0.0), &s, 2, |st| steps.push(*st)).unwrap();
+            let n = s.steps_per_cycle;
+            // from BDC before firing TDC (540° of cycle 0) to BDC after it (180° of cycle 1)
+            let bdc = steps[3 * n / 4 - 1];
+            let end0 = steps[n - 1];
+            let after = steps[n + n / 4 - 1];
+            let work = (end0.work - bdc.work) + after.work;
+            let released = (end0.heat - bdc.heat) + after.heat;
+            // RK4 integrates the release like Simpson's rule, 20 steps over the 1° burn, which
+            // ends with a jump (the release is cut at Δθ, at 0.1% of its peak rate)
+            assert!((released / q - 1.0).abs() < 1e-3, "{released} vs {q}");
+            let r = bdc.volume / m.evaluate(0.0, 1.0, 0.0).volume;
+            let ideal = otto_cycle(&gas, r, bdc.temperature, bdc.pressure, q / trapped);
+            ideal.efficiency - work / released
+        };
+        let short = deficit(1.0);
+        let long = deficit(8.0);
+        assert!(short.abs() < 1e-4, "{gas:?}: {short:e}");
+        assert!(long > 10.0 * short.abs(), "{gas:?}: {short:e} {long:e}");
+    }
+}
+
+/// A fired engine at full load: the fuel of each event is the air inducted before it over the
+/// air–fuel ratio, the heat it releases is that fuel's heating value times the fraction burned
+/// (1 − e^−a), the cycle closes its energy balance with the heat in it, and it makes work.
+#[test]
+fn a_fired_engine_burns_its_inducted_air() {
+    let v = valves(4e-4);
+    let mut s = settings(3000.0, 1e5, 1.05e5);
+    s.exhaust.temperature = 900.0;
+    s.combustion = Some(Combustion {
+        start: 700f64.to_radians(),
+        duration: 50f64.to_radians(),
+        wiebe_a: 5.0,
+        wiebe_m: 2.0,
+        fuel: Fuel::AirFuelRatio {
+            ratio: 14.7,
+            lower_heating_value: 43.4e6,
+        },
+    });
+    let (fired, steps) = run(&v, &s, 8);
+    let (motored, _) = run(&v, &settings(3000.0, 1e5, 1.05e5), 8);
+    let (c, prev) = (fired[7], fired[6]);
+    assert!(
+        (c.fuel_mass * 14.7 / c.inducted_mass - 1.0).abs() < 1e-9,
+        "{c:?}"
+    );
+    // in the periodic state a cycle holds the end of one event and the start of the next
+    let released = prev.fuel_mass * 43.4e6 * (1.0 - (-5.0f64).exp());
+    assert!(
+        (c.heat_released / released - 1.0).abs() < 1e-3,
+        "{} vs {released}",
+        c.heat_released
+    );
+    assert!(c.energy_balance < 1e-6, "{c:?}");
+    assert!(c.imep_gross > 5e5, "{c:?}");
+    assert!(c.peak_pressure > 2.0 * motored[7].peak_pressure, "{c:?}");
+    let peak_deg = c.peak_pressure_angle.to_degrees();
+    assert!(peak_deg > 0.0 && peak_deg < 40.0, "peak at {peak_deg}°");
+    assert!(steps.iter().all(|s| s.temperature < 4000.0));
 }
