@@ -62,6 +62,63 @@ enum Command {
     /// and an exhaust at fixed states: pressure, temperature and flows over the cycle, or the
     /// per-cycle volumetric efficiency, IMEP and pumping loss.
     Motored(MotoredArgs),
+    /// The same cylinder fired: its inducted air burned with fuel at an air–fuel ratio by a
+    /// Wiebe heat release from the spark (no wall heat, burned gas with the air's properties).
+    Cycle(CycleArgs),
+}
+
+#[derive(Debug, Args)]
+struct CycleArgs {
+    #[command(flatten)]
+    breathing: MotoredArgs,
+    /// Start of combustion, crank degrees before firing TDC.
+    #[arg(
+        long = "spark-deg",
+        value_name = "A",
+        default_value_t = 20.0,
+        allow_negative_numbers = true
+    )]
+    spark: f64,
+    /// Burn duration (crank degrees).
+    #[arg(
+        long = "burn-deg",
+        value_name = "D",
+        default_value_t = 50.0,
+        allow_negative_numbers = true
+    )]
+    burn: f64,
+    /// Wiebe efficiency parameter a (5: 99.3% burned at the end of the burn).
+    #[arg(
+        long,
+        value_name = "a",
+        default_value_t = 5.0,
+        allow_negative_numbers = true
+    )]
+    wiebe_a: f64,
+    /// Wiebe form factor m.
+    #[arg(
+        long,
+        value_name = "m",
+        default_value_t = 2.0,
+        allow_negative_numbers = true
+    )]
+    wiebe_m: f64,
+    /// Air–fuel mass ratio.
+    #[arg(
+        long,
+        value_name = "R",
+        default_value_t = 14.7,
+        allow_negative_numbers = true
+    )]
+    afr: f64,
+    /// Fuel's lower heating value (MJ/kg).
+    #[arg(
+        long = "lhv-mj-kg",
+        value_name = "H",
+        default_value_t = 43.4,
+        allow_negative_numbers = true
+    )]
+    lhv: f64,
 }
 
 #[derive(Debug, Args)]
@@ -1005,7 +1062,11 @@ fn run() -> anyhow::Result<ExitCode> {
         Command::Inertia(InertiaCommand::Effective(args)) => inertia_effective(args),
         Command::Inertia(InertiaCommand::Estimate(args)) => inertia_estimate(args),
         Command::Otto(args) => otto(args),
-        Command::Motored(args) => motored(args),
+        Command::Motored(args) => motored(args, None),
+        Command::Cycle(args) => {
+            let combustion = combustion_of(&args)?;
+            motored(args.breathing, Some(combustion))
+        }
         Command::Simulate(args) => simulate(args),
         Command::ValveArea(args) => valve_area(args),
         Command::Cam(CamCommand::Build(args)) => cam_build(args),
@@ -1651,8 +1712,54 @@ fn inertia_estimate(args: EstimateArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-fn motored(args: MotoredArgs) -> anyhow::Result<ExitCode> {
+fn combustion_of(args: &CycleArgs) -> anyhow::Result<vengine::analytic::Combustion> {
+    use vengine::analytic::{Combustion, Fuel};
+    if !(args.spark.is_finite() && (-90.0..=180.0).contains(&args.spark)) {
+        bail!(
+            "--spark-deg {}: must be from -90 (after TDC) to 180 degrees before TDC",
+            args.spark
+        );
+    }
+    if !(args.burn.is_finite() && args.burn > 0.0 && args.burn <= 360.0) {
+        bail!("--burn-deg {}: must be in (0, 360] degrees", args.burn);
+    }
+    if !(args.wiebe_a.is_finite() && args.wiebe_a > 0.0 && args.wiebe_a <= 50.0) {
+        bail!("--wiebe-a {}: must be in (0, 50]", args.wiebe_a);
+    }
+    if !(args.wiebe_m.is_finite() && (0.0..=10.0).contains(&args.wiebe_m)) {
+        bail!("--wiebe-m {}: must be in [0, 10]", args.wiebe_m);
+    }
+    if !(args.afr.is_finite() && args.afr >= 1.0 && args.afr <= 100.0) {
+        bail!(
+            "--afr {}: must be an air-fuel mass ratio in [1, 100]",
+            args.afr
+        );
+    }
+    if !(args.lhv.is_finite() && args.lhv > 0.0 && args.lhv <= 200.0) {
+        bail!("--lhv-mj-kg {}: must be in (0, 200] MJ/kg", args.lhv);
+    }
+    Ok(Combustion {
+        start: (720.0 - args.spark).rem_euclid(720.0).to_radians(),
+        duration: args.burn.to_radians(),
+        wiebe_a: args.wiebe_a,
+        wiebe_m: args.wiebe_m,
+        fuel: Fuel::AirFuelRatio {
+            ratio: args.afr,
+            lower_heating_value: args.lhv * 1e6,
+        },
+    })
+}
+
+fn motored(
+    args: MotoredArgs,
+    combustion: Option<vengine::analytic::Combustion>,
+) -> anyhow::Result<ExitCode> {
     use vengine::analytic::{motored_cycles, GasModel, MotoredSettings, Reservoir};
+    let command = if combustion.is_some() {
+        "cycle"
+    } else {
+        "motored"
+    };
     let omega = check_rpm(args.rpm)?;
     if !(args.rpm > 0.0 && args.rpm <= 30_000.0) {
         bail!("--rpm {}: must be in (0, 30000] rev/min", args.rpm);
@@ -1686,12 +1793,12 @@ fn motored(args: MotoredArgs) -> anyhow::Result<ExitCode> {
     let file = load_engine(&args.common)?;
     if file.strokes != vengine::analytic::Strokes::Four {
         bail!(
-            "{}: motored needs a four-stroke engine (its valves open once per 720° cycle)",
+            "{}: {command} needs a four-stroke engine (its valves open once per 720° cycle)",
             file.source
         );
     }
-    let mechanism = vengine::analytic::Mechanism::new(file.geometry("motored")?)?;
-    let valves = vengine::valvetrain::valvetrain(&file, "motored").map_err(|e| anyhow!(e))?;
+    let mechanism = vengine::analytic::Mechanism::new(file.geometry(command)?)?;
+    let valves = vengine::valvetrain::valvetrain(&file, command).map_err(|e| anyhow!(e))?;
     let gas = match args.properties {
         Properties::Constant => GasModel::constant_air(),
         Properties::Thesis => GasModel::Thesis,
@@ -1709,7 +1816,7 @@ fn motored(args: MotoredArgs) -> anyhow::Result<ExitCode> {
         },
         discharge_coefficient: args.discharge_coefficient,
         steps_per_cycle: args.steps_per_cycle,
-        combustion: None,
+        combustion,
     };
     let last = args.cycles - 1;
     let mut steps = Vec::new();
@@ -1722,13 +1829,13 @@ fn motored(args: MotoredArgs) -> anyhow::Result<ExitCode> {
     let hottest = steps.iter().map(|s| s.temperature).fold(0.0, f64::max);
     if !gas.in_range(hottest) {
         eprintln!(
-            "vengine motored: warning: the gas reaches {hottest:.0} K, outside the {:?} properties' valid range {lo:.0}–{hi:.0} K",
+            "vengine {command}: warning: the gas reaches {hottest:.0} K, outside the {:?} properties' valid range {lo:.0}–{hi:.0} K",
             args.properties
         );
     }
     if let Some(c) = summaries.last() {
         eprintln!(
-            "vengine motored: {}: cycle {} of {}: volumetric efficiency {:.4}, IMEP net {:.0} Pa, gross {:.0} Pa, PMEP {:.0} Pa, peak {:.0} Pa at {:.1}°; cycle-to-cycle inducted-mass change {:.2e}",
+            "vengine {command}: {}: cycle {} of {}: volumetric efficiency {:.4}, IMEP net {:.0} Pa, gross {:.0} Pa, PMEP {:.0} Pa, peak {:.0} Pa at {:.1}°; cycle-to-cycle inducted-mass change {:.2e}",
             file.name,
             c.cycle + 1,
             args.cycles,
@@ -1746,10 +1853,15 @@ fn motored(args: MotoredArgs) -> anyhow::Result<ExitCode> {
             }
         );
     }
+    let title_word = if combustion.is_some() {
+        "Fired"
+    } else {
+        "Motored"
+    };
     let spec = || {
         if args.summary {
             PlotSpec {
-                title: format!("Motored {}: cycle to cycle", file.name),
+                title: format!("{} {}: cycle to cycle", title_word, file.name),
                 x_column: "cycle".into(),
                 x_label: "cycle".into(),
                 panels: vec![
@@ -1761,7 +1873,8 @@ fn motored(args: MotoredArgs) -> anyhow::Result<ExitCode> {
         } else {
             PlotSpec {
                 title: format!(
-                    "Motored {} at {} rpm, MAP {:.2} bar",
+                    "{} {} at {} rpm, MAP {:.2} bar",
+                    title_word,
                     file.name,
                     args.rpm,
                     args.map * 1e-5
@@ -1779,7 +1892,7 @@ fn motored(args: MotoredArgs) -> anyhow::Result<ExitCode> {
     };
     with_output_plotted(&args.common, &args.plot, spec, |out| {
         if args.summary {
-            writeln!(out, "cycle,inducted_mass_kg,exhausted_mass_kg,trapped_mass_kg,volumetric_efficiency,imep_net_pa,imep_gross_pa,pmep_pa,peak_pressure_pa,peak_pressure_deg,mass_balance,energy_balance")?;
+            writeln!(out, "cycle,inducted_mass_kg,exhausted_mass_kg,trapped_mass_kg,volumetric_efficiency,imep_net_pa,imep_gross_pa,pmep_pa,peak_pressure_pa,peak_pressure_deg,mass_balance,energy_balance,fuel_mass_kg,heat_released_j")?;
             for c in &summaries {
                 tables::write_row(
                     out,
@@ -1796,6 +1909,8 @@ fn motored(args: MotoredArgs) -> anyhow::Result<ExitCode> {
                         c.peak_pressure_angle.to_degrees(),
                         c.mass_balance,
                         c.energy_balance,
+                        c.fuel_mass,
+                        c.heat_released,
                     ],
                 )?;
             }

@@ -1921,3 +1921,31 @@ fn motored_built_in_engine() {
         &["[cams.intake]"],
     );
 }
+
+/// The built-in engine fired: fuel for the inducted air, its heat released, positive work, and
+/// clear refusals of impossible combustion settings.
+#[test]
+fn fired_cycle_of_the_built_in_engine() {
+    let o = vengine(&["cycle", "--summary", "--exhaust-k", "900", "--cycles", "5"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = stdout(&o);
+    assert!(csv
+        .lines()
+        .next()
+        .unwrap()
+        .ends_with("mass_balance,energy_balance,fuel_mass_kg,heat_released_j"));
+    let fuel = column(&csv, "fuel_mass_kg");
+    let air = column(&csv, "inducted_mass_kg");
+    for (f, a) in fuel.iter().zip(&air) {
+        assert!((f * 14.7 / a - 1.0).abs() < 1e-9, "{f} {a}");
+    }
+    let heat = *column(&csv, "heat_released_j").last().unwrap();
+    let released = fuel[3] * 43.4e6 * (1.0 - (-5.0f64).exp());
+    assert!((heat / released - 1.0).abs() < 1e-3, "{heat} vs {released}");
+    assert!(*column(&csv, "imep_gross_pa").last().unwrap() > 5e5);
+    assert!(stderr(&o).starts_with("vengine cycle: thesis-appendix-a: cycle 5 of 5"));
+    rejected(&vengine(&["cycle", "--spark-deg", "500"]), &["--spark-deg"]);
+    rejected(&vengine(&["cycle", "--burn-deg", "0"]), &["--burn-deg"]);
+    rejected(&vengine(&["cycle", "--afr", "nan"]), &["--afr"]);
+    rejected(&vengine(&["cycle", "--wiebe-a", "-1"]), &["--wiebe-a"]);
+}

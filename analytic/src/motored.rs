@@ -315,6 +315,10 @@ pub fn motored_cycles(
     // the energy of the event burning now, and the intake counter at the previous event
     let mut event_energy = 0.0;
     let mut inducted_at_event = 0.0;
+    let event_step = s
+        .combustion
+        .as_ref()
+        .map(|c| ((c.start / (cycle_length / n as f64)).floor() as usize).min(n - 1));
     let mut summaries = Vec::with_capacity(cycles);
     for cycle in 0..cycles {
         let y_start = y;
@@ -327,12 +331,10 @@ pub fn motored_cycles(
         let mut intake_was_open = ports_at(t)[0].effective_area > 0.0;
         let mut fuel_mass = 0.0;
         for k in 0..n {
-            // an event starting within this step gets its energy before the step
-            if let Some(c) = &s.combustion {
-                let before = (omega * t - c.start).rem_euclid(cycle_length);
-                let after = (omega * (t + dt) - c.start).rem_euclid(cycle_length);
-                // (a step ending exactly at the start leaves it to the next, which begins there)
-                if before == 0.0 || (after < before && after > 0.0) {
+            // an event starting within this step gets its energy before the step (found by the
+            // step's index: the cycle angle at step k's start is k·720°/n exactly)
+            if let (Some(c), Some(step)) = (&s.combustion, event_step) {
+                if k == step {
                     event_energy = match c.fuel {
                         // released in all: the burn stops at Δθ, at x_b(Δθ)
                         Fuel::Heat(q) => {

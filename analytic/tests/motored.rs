@@ -317,3 +317,34 @@ fn a_fired_engine_burns_its_inducted_air() {
     assert!(peak_deg > 0.0 && peak_deg < 40.0, "peak at {peak_deg}°");
     assert!(steps.iter().all(|s| s.temperature < 4000.0));
 }
+
+/// Every cycle fires once, wherever the spark falls against the steps: on a step boundary or
+/// between two. Regression: the start was detected by comparing angles reduced from two
+/// differently rounded times, and for some sparks (10° and 30° before TDC at 1440 steps) whole
+/// cycles went unfired while the next burned two cycles' fuel.
+#[test]
+fn every_cycle_fires_once_wherever_the_spark_falls() {
+    let v = valves(4e-4);
+    for spark_deg in [680.0, 690.0, 695.3, 700.0, 710.0, 719.75] {
+        let mut s = settings(3000.0, 1e5, 1.05e5);
+        s.exhaust.temperature = 900.0;
+        s.combustion = Some(Combustion {
+            start: f64::to_radians(spark_deg),
+            duration: 50f64.to_radians(),
+            wiebe_a: 5.0,
+            wiebe_m: 2.0,
+            fuel: Fuel::AirFuelRatio {
+                ratio: 14.7,
+                lower_heating_value: 43.4e6,
+            },
+        });
+        let (cycles, _) = run(&v, &s, 5);
+        for c in &cycles {
+            assert!(
+                (c.fuel_mass * 14.7 / c.inducted_mass - 1.0).abs() < 1e-9,
+                "spark {spark_deg}°, cycle {}: {c:?}",
+                c.cycle
+            );
+        }
+    }
+}
