@@ -188,6 +188,10 @@ struct MotoredArgs {
     /// the last cycle step by step.
     #[arg(long)]
     summary: bool,
+    /// Walls at this temperature (K) exchange heat with the gas by Woschni's correlation;
+    /// without it the cylinder is adiabatic.
+    #[arg(long = "wall-k", value_name = "T", allow_negative_numbers = true)]
+    wall_temperature: Option<f64>,
 }
 
 #[derive(Debug, Args)]
@@ -1780,6 +1784,11 @@ fn motored(
             args.discharge_coefficient
         );
     }
+    if let Some(t) = args.wall_temperature {
+        if !(t.is_finite() && t > 0.0 && t <= 3000.0) {
+            bail!("--wall-k {t}: must be a wall temperature in (0, 3000] K");
+        }
+    }
     if !(1..=10_000).contains(&args.cycles) {
         bail!("--cycles {}: must be from 1 to 10000", args.cycles);
     }
@@ -1817,6 +1826,9 @@ fn motored(
         discharge_coefficient: args.discharge_coefficient,
         steps_per_cycle: args.steps_per_cycle,
         combustion,
+        wall_heat: args
+            .wall_temperature
+            .map(|wall_temperature| vengine::analytic::WallHeat { wall_temperature }),
     };
     let last = args.cycles - 1;
     let mut steps = Vec::new();
@@ -1892,7 +1904,7 @@ fn motored(
     };
     with_output_plotted(&args.common, &args.plot, spec, |out| {
         if args.summary {
-            writeln!(out, "cycle,inducted_mass_kg,exhausted_mass_kg,trapped_mass_kg,volumetric_efficiency,imep_net_pa,imep_gross_pa,pmep_pa,peak_pressure_pa,peak_pressure_deg,mass_balance,energy_balance,fuel_mass_kg,heat_released_j")?;
+            writeln!(out, "cycle,inducted_mass_kg,exhausted_mass_kg,trapped_mass_kg,volumetric_efficiency,imep_net_pa,imep_gross_pa,pmep_pa,peak_pressure_pa,peak_pressure_deg,mass_balance,energy_balance,fuel_mass_kg,heat_released_j,wall_heat_j")?;
             for c in &summaries {
                 tables::write_row(
                     out,
@@ -1911,6 +1923,7 @@ fn motored(
                         c.energy_balance,
                         c.fuel_mass,
                         c.heat_released,
+                        c.wall_heat,
                     ],
                 )?;
             }

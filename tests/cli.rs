@@ -1933,7 +1933,7 @@ fn fired_cycle_of_the_built_in_engine() {
         .lines()
         .next()
         .unwrap()
-        .ends_with("mass_balance,energy_balance,fuel_mass_kg,heat_released_j"));
+        .ends_with("mass_balance,energy_balance,fuel_mass_kg,heat_released_j,wall_heat_j"));
     let fuel = column(&csv, "fuel_mass_kg");
     let air = column(&csv, "inducted_mass_kg");
     for (f, a) in fuel.iter().zip(&air) {
@@ -1944,6 +1944,31 @@ fn fired_cycle_of_the_built_in_engine() {
     assert!((heat / released - 1.0).abs() < 1e-3, "{heat} vs {released}");
     assert!(*column(&csv, "imep_gross_pa").last().unwrap() > 5e5);
     assert!(stderr(&o).starts_with("vengine cycle: thesis-appendix-a: cycle 5 of 5"));
+    assert!(column(&csv, "wall_heat_j").iter().all(|q| *q == 0.0));
+    // walls at 450 K take a fifth of the heat, and some of the work
+    let cooled = vengine(&[
+        "cycle",
+        "--summary",
+        "--exhaust-k",
+        "900",
+        "--cycles",
+        "5",
+        "--wall-k",
+        "450",
+    ]);
+    assert!(cooled.status.success(), "{}", stderr(&cooled));
+    let cooled = stdout(&cooled);
+    let lost = -*column(&cooled, "wall_heat_j").last().unwrap();
+    let burned = *column(&cooled, "heat_released_j").last().unwrap();
+    assert!(
+        lost > 0.1 * burned && lost < 0.4 * burned,
+        "{lost} of {burned}"
+    );
+    assert!(
+        column(&cooled, "imep_net_pa").last().unwrap()
+            < column(&csv, "imep_net_pa").last().unwrap()
+    );
+    rejected(&vengine(&["cycle", "--wall-k", "0"]), &["--wall-k"]);
     rejected(&vengine(&["cycle", "--spark-deg", "500"]), &["--spark-deg"]);
     rejected(&vengine(&["cycle", "--burn-deg", "0"]), &["--burn-deg"]);
     rejected(&vengine(&["cycle", "--afr", "nan"]), &["--afr"]);

@@ -43,6 +43,37 @@ pub fn wiebe_rate(angle: f64, duration: f64, a: f64, m: f64) -> f64 {
     a * (m + 1.0) / duration * x.powf(m) * (-a * x.powf(m + 1.0)).exp()
 }
 
+/// Woschni's heat-transfer coefficient h = 3.26·B^−0.2·p^0.8·T^−0.55·w^0.8 (W/(m²·K)), with
+/// the bore B (m), the cylinder pressure p (here in Pa, converted to the correlation's kPa),
+/// the gas temperature T (K) and the characteristic gas velocity w (m/s) (Woschni 1967, as in
+/// Heywood, Internal Combustion Engine Fundamentals, Eq. 12.19).
+///
+/// ```
+/// use vengine_analytic::woschni_coefficient;
+/// // B = 72 mm, 20 bar, 700 K, 10 m/s: 3.26·0.072^−0.2·2000^0.8·700^−0.55·10^0.8 = 414.735
+/// let h = woschni_coefficient(0.072, 20e5, 700.0, 10.0);
+/// assert!((h - 414.735).abs() < 1e-3);
+/// ```
+pub fn woschni_coefficient(bore: f64, pressure: f64, temperature: f64, velocity: f64) -> f64 {
+    3.26 * bore.powf(-0.2)
+        * (pressure * 1e-3).powf(0.8)
+        * temperature.powf(-0.55)
+        * velocity.powf(0.8)
+}
+
+/// Heat transfer between the gas and the cylinder walls by Woschni's correlation
+/// ([`woschni_coefficient`]) over the cylinder's exposed area (Ch. 4.6: head, piston crown and
+/// the liner the piston uncovers): Q̇ = h·A·(T_wall − T). The characteristic velocity is
+/// w = C₁·S̄_p + C₂·(V_s·T_r/(p_r·V_r))·max(p − p_mot, 0), with S̄_p the mean piston speed,
+/// C₁ = 6.18 while a valve is open and 2.28 while both are shut, C₂ = 3.24e-3 m/(s·K) while
+/// both are shut, (p_r, V_r, T_r) the state at intake closing and p_mot = p_r·(V_r/V)^γ(T_r)
+/// the motored pressure from it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WallHeat {
+    /// The walls' temperature (K), one for head, piston and liner, > 0.
+    pub wall_temperature: f64,
+}
+
 /// What each combustion event releases.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Fuel {
@@ -90,6 +121,8 @@ pub struct MotoredSettings {
     pub steps_per_cycle: usize,
     /// Combustion, if the engine is fired; `None`: motored.
     pub combustion: Option<Combustion>,
+    /// Heat transfer to the walls; `None`: adiabatic.
+    pub wall_heat: Option<WallHeat>,
 }
 
 /// The cylinder after one step.
@@ -113,7 +146,8 @@ pub struct MotoredStep {
     pub exhaust_flow: f64,
     /// Work done by the gas on the piston since the cycle began, ∫p·dV (J).
     pub work: f64,
-    /// Heat released into the gas since the cycle began (J).
+    /// Heat released into the gas since the cycle began (J): combustion plus the walls'
+    /// (negative when the walls take more).
     pub heat: f64,
 }
 
@@ -145,16 +179,19 @@ pub struct CycleSummary {
     /// Internal-energy change minus (enthalpy in + heat − work), over the largest m·c_v·T (a
     /// check; the integrator's error).
     pub energy_balance: f64,
-    /// Heat released in this cycle's steps (J).
+    /// Heat released by combustion in this cycle's steps (J).
     pub heat_released: f64,
+    /// Heat from the walls into the gas in this cycle's steps (J; negative: lost to them).
+    pub wall_heat: f64,
     /// Fuel of the combustion event that started in this cycle (kg; 0 for a fixed heat or
     /// motored).
     pub fuel_mass: f64,
 }
 
 /// The integrated quantities: gas mass and temperature, then the cumulative intake and exhaust
-/// inflows, the enthalpy carried in, the work done and the heat released.
-type Vector = [f64; 7];
+/// inflows, the enthalpy carried in, the work done, the heat released by combustion and the
+/// heat from the walls.
+type Vector = [f64; 8];
 
 fn axpy(y: &Vector, h: f64, k: &Vector) -> Vector {
     let mut out = *y;
@@ -240,6 +277,15 @@ pub fn motored_cycles(
             _ => {}
         }
     }
+    if let Some(w) = &s.wall_heat {
+        if !(w.wall_temperature.is_finite() && w.wall_temperature > 0.0) {
+            return Err(bad(
+                "wall_temperature",
+                w.wall_temperature,
+                "must be positive",
+            ));
+        }
+    }
     for (parameter, r) in [("manifold", s.manifold), ("exhaust", s.exhaust)] {
         if !(r.pressure.is_finite()
             && r.pressure > 0.0
@@ -286,7 +332,38 @@ pub fn motored_cycles(
             energy * omega * wiebe_rate(since, c.duration, c.wiebe_a, c.wiebe_m)
         }
     };
-    let rates = |t: f64, y: &Vector, energy: f64| -> Result<Vector, AnalyticError> {
+    let bore = mechanism.geometry().bore;
+    let mean_piston_speed = mechanism.stroke() * omega / PI;
+    // Woschni's wall heat (W, into the gas) with the intake-closing reference (p, V, T)
+    let wall_at = |t: f64, state: &GasState, reference: Option<(f64, f64, f64)>| -> f64 {
+        let Some(w) = &s.wall_heat else {
+            return 0.0;
+        };
+        let st = mechanism.evaluate(omega * t, omega, 0.0);
+        let p = state.pressure(gas, st.volume);
+        let ports = ports_at(t);
+        let open = ports[0].effective_area > 0.0 || ports[1].effective_area > 0.0;
+        let velocity = if open {
+            6.18 * mean_piston_speed
+        } else {
+            let combustion = match reference {
+                Some((p_r, v_r, t_r)) => {
+                    let motored = p_r * (v_r / st.volume).powf(gas.gamma(t_r));
+                    3.24e-3 * swept * t_r / (p_r * v_r) * (p - motored).max(0.0)
+                }
+                None => 0.0,
+            };
+            2.28 * mean_piston_speed + combustion
+        };
+        woschni_coefficient(bore, p, state.temperature, velocity)
+            * st.area
+            * (w.wall_temperature - state.temperature)
+    };
+    let rates = |t: f64,
+                 y: &Vector,
+                 energy: f64,
+                 reference: Option<(f64, f64, f64)>|
+     -> Result<Vector, AnalyticError> {
         let state = GasState {
             mass: y[0],
             temperature: y[1],
@@ -294,7 +371,8 @@ pub fn motored_cycles(
         let (v, dv) = volume_at(t);
         let ports = ports_at(t);
         let heat = heat_at(t, energy);
-        let r = gas_exchange_rates(gas, &state, v, dv, &ports, heat)?;
+        let wall = wall_at(t, &state, reference);
+        let r = gas_exchange_rates(gas, &state, v, dv, &ports, heat + wall)?;
         let p = state.pressure(gas, v);
         let inflow = port_flow(gas, state.temperature, p, &ports[0])?;
         let exhaust = port_flow(gas, state.temperature, p, &ports[1])?;
@@ -306,15 +384,18 @@ pub fn motored_cycles(
             r.enthalpy_flow,
             r.work,
             heat,
+            wall,
         ])
     };
     let (v0, _) = volume_at(0.0);
     let start = GasState::at_pressure(gas, v0, s.exhaust.pressure, s.exhaust.temperature);
-    let mut y: Vector = [start.mass, start.temperature, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let mut y: Vector = [start.mass, start.temperature, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
     let mut t = 0.0;
     // the energy of the event burning now, and the intake counter at the previous event
     let mut event_energy = 0.0;
     let mut inducted_at_event = 0.0;
+    // the state at the last intake closing, Woschni's reference
+    let mut reference: Option<(f64, f64, f64)> = None;
     let event_step = s
         .combustion
         .as_ref()
@@ -352,10 +433,11 @@ pub fn motored_cycles(
                     inducted_at_event = y[2];
                 }
             }
-            let k1 = rates(t, &y, event_energy)?;
-            let k2 = rates(t + 0.5 * dt, &axpy(&y, 0.5 * dt, &k1), event_energy)?;
-            let k3 = rates(t + 0.5 * dt, &axpy(&y, 0.5 * dt, &k2), event_energy)?;
-            let k4 = rates(t + dt, &axpy(&y, dt, &k3), event_energy)?;
+            let (e, r) = (event_energy, reference);
+            let k1 = rates(t, &y, e, r)?;
+            let k2 = rates(t + 0.5 * dt, &axpy(&y, 0.5 * dt, &k1), e, r)?;
+            let k3 = rates(t + 0.5 * dt, &axpy(&y, 0.5 * dt, &k2), e, r)?;
+            let k4 = rates(t + dt, &axpy(&y, dt, &k3), e, r)?;
             let mut next = y;
             for (i, value) in next.iter_mut().enumerate() {
                 *value += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
@@ -385,6 +467,7 @@ pub fn motored_cycles(
             let intake_open = ports[0].effective_area > 0.0;
             if intake_was_open && !intake_open {
                 trapped = y[0];
+                reference = Some((p, v, y[1]));
             }
             intake_was_open = intake_open;
             if p > peak.0 {
@@ -402,7 +485,7 @@ pub fn motored_cycles(
                 intake_flow: port_flow(gas, y[1], p, &ports[0])?,
                 exhaust_flow: port_flow(gas, y[1], p, &ports[1])?,
                 work: y[5] - y_start[5],
-                heat: y[6] - y_start[6],
+                heat: (y[6] - y_start[6]) + (y[7] - y_start[7]),
             });
         }
         let inducted = y[2] - y_start[2];
@@ -410,6 +493,7 @@ pub fn motored_cycles(
         let work = y[5] - y_start[5];
         let enthalpy = y[4] - y_start[4];
         let heat = y[6] - y_start[6];
+        let wall = y[7] - y_start[7];
         let u_end = y[0] * gas.internal_energy(y[1]);
         summaries.push(CycleSummary {
             cycle,
@@ -423,8 +507,10 @@ pub fn motored_cycles(
             peak_pressure: peak.0,
             peak_pressure_angle: peak.1,
             mass_balance: ((y[0] - y_start[0]) - (inducted - exhausted)).abs() / largest_mass,
-            energy_balance: ((u_end - u_start) - (enthalpy + heat - work)).abs() / largest_energy,
+            energy_balance: ((u_end - u_start) - (enthalpy + heat + wall - work)).abs()
+                / largest_energy,
             heat_released: heat,
+            wall_heat: wall,
             fuel_mass,
         });
     }

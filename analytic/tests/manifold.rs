@@ -101,6 +101,7 @@ fn a_wide_open_throttle_and_a_large_manifold_are_a_fixed_reservoir() {
             discharge_coefficient: 0.7,
             steps_per_cycle: 1440,
             combustion: None,
+            wall_heat: None,
         },
         6,
         |_| {},

@@ -23,6 +23,7 @@ fn settings(rpm: f64, manifold_pa: f64, exhaust_pa: f64) -> MotoredSettings {
         discharge_coefficient: 0.7,
         steps_per_cycle: 1440,
         combustion: None,
+        wall_heat: None,
     }
 }
 
@@ -347,4 +348,69 @@ fn every_cycle_fires_once_wherever_the_spark_falls() {
             );
         }
     }
+}
+
+/// A closed cylinder exchanging heat with walls at one temperature cannot make work in a
+/// cycle (Kelvin–Planck): turned to its periodic state, its loop work is negative whatever the
+/// walls' temperature, and equals the heat it exchanges (ΔU = 0 over a periodic cycle).
+#[test]
+fn a_closed_cylinder_with_walls_cannot_make_work() {
+    let shut = valves(0.0);
+    for wall in [300.0, 600.0, 1200.0] {
+        let mut s = settings(3000.0, 1e5, 1e5);
+        s.wall_heat = Some(WallHeat {
+            wall_temperature: wall,
+        });
+        let (cycles, steps) = run(&shut, &s, 60);
+        let last = cycles.last().unwrap();
+        let n = s.steps_per_cycle;
+        let (start, end) = (steps[steps.len() - n - 1], steps[steps.len() - 1]);
+        assert!(
+            (end.temperature - start.temperature).abs() < 1e-3,
+            "{wall} K: not periodic ({} → {} K)",
+            start.temperature,
+            end.temperature
+        );
+        let work = last.imep_net * mechanism().swept_volume();
+        assert!(work < -1e-3, "{wall} K: {work} J");
+        assert!(
+            ((last.wall_heat - work) / work).abs() < 1e-3,
+            "{wall} K: {last:?}"
+        );
+        assert!(last.energy_balance < 1e-6);
+    }
+}
+
+/// Fired with walls at 450 K the cylinder loses a typical share of its fuel's heat (Heywood:
+/// 15–35% at full load) and makes correspondingly less work than adiabatic.
+#[test]
+fn walls_take_heat_from_the_fired_cylinder() {
+    let v = valves(4e-4);
+    let fired = |wall: Option<WallHeat>| {
+        let mut s = settings(3000.0, 1e5, 1.05e5);
+        s.exhaust.temperature = 900.0;
+        s.wall_heat = wall;
+        s.combustion = Some(Combustion {
+            start: 700f64.to_radians(),
+            duration: 50f64.to_radians(),
+            wiebe_a: 5.0,
+            wiebe_m: 2.0,
+            fuel: Fuel::AirFuelRatio {
+                ratio: 14.7,
+                lower_heating_value: 43.4e6,
+            },
+        });
+        *run(&v, &s, 6).0.last().unwrap()
+    };
+    let adiabatic = fired(None);
+    let cooled = fired(Some(WallHeat {
+        wall_temperature: 450.0,
+    }));
+    assert_eq!(adiabatic.wall_heat, 0.0);
+    let share = -cooled.wall_heat / cooled.heat_released;
+    assert!(share > 0.15 && share < 0.35, "{share}");
+    assert!(
+        cooled.imep_gross < adiabatic.imep_gross && cooled.peak_pressure < adiabatic.peak_pressure
+    );
+    assert!(cooled.energy_balance < 1e-5, "{cooled:?}");
 }
