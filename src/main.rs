@@ -119,6 +119,10 @@ struct CycleArgs {
         allow_negative_numbers = true
     )]
     lhv: f64,
+    /// Search the spark of maximum net IMEP (MBT) from 0 to 60° before TDC and run at it
+    /// (--spark-deg is then ignored).
+    #[arg(long)]
+    mbt: bool,
 }
 
 #[derive(Debug, Args)]
@@ -1066,10 +1070,10 @@ fn run() -> anyhow::Result<ExitCode> {
         Command::Inertia(InertiaCommand::Effective(args)) => inertia_effective(args),
         Command::Inertia(InertiaCommand::Estimate(args)) => inertia_estimate(args),
         Command::Otto(args) => otto(args),
-        Command::Motored(args) => motored(args, None),
+        Command::Motored(args) => motored(args, None, false),
         Command::Cycle(args) => {
             let combustion = combustion_of(&args)?;
-            motored(args.breathing, Some(combustion))
+            motored(args.breathing, Some(combustion), args.mbt)
         }
         Command::Simulate(args) => simulate(args),
         Command::ValveArea(args) => valve_area(args),
@@ -1757,6 +1761,7 @@ fn combustion_of(args: &CycleArgs) -> anyhow::Result<vengine::analytic::Combusti
 fn motored(
     args: MotoredArgs,
     combustion: Option<vengine::analytic::Combustion>,
+    mbt: bool,
 ) -> anyhow::Result<ExitCode> {
     use vengine::analytic::{motored_cycles, GasModel, MotoredSettings, Reservoir};
     let command = if combustion.is_some() {
@@ -1830,6 +1835,25 @@ fn motored(
             .wall_temperature
             .map(|wall_temperature| vengine::analytic::WallHeat { wall_temperature }),
     };
+    let mut settings = settings;
+    if mbt {
+        let (spark, imep) = vengine::analytic::mbt_spark(
+            &gas,
+            &mechanism,
+            &valves,
+            &settings,
+            args.cycles,
+            (0.0, 60f64.to_radians()),
+        )?;
+        eprintln!(
+            "vengine {command}: MBT spark {:.1}° before TDC (net IMEP {:.0} Pa)",
+            spark.to_degrees(),
+            imep
+        );
+        if let Some(c) = settings.combustion.as_mut() {
+            c.start = (4.0 * std::f64::consts::PI - spark).rem_euclid(4.0 * std::f64::consts::PI);
+        }
+    }
     let last = args.cycles - 1;
     let mut steps = Vec::new();
     let summaries = motored_cycles(&gas, &mechanism, &valves, &settings, args.cycles, |s| {

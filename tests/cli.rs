@@ -1968,6 +1968,37 @@ fn fired_cycle_of_the_built_in_engine() {
         column(&cooled, "imep_net_pa").last().unwrap()
             < column(&csv, "imep_net_pa").last().unwrap()
     );
+    // MBT: the search's spark gives more work than 5° either side of it
+    let imep_at = |extra: &[&str]| {
+        let mut a = vec![
+            "cycle",
+            "--summary",
+            "--exhaust-k",
+            "900",
+            "--wall-k",
+            "450",
+            "--cycles",
+            "4",
+        ];
+        a.extend_from_slice(extra);
+        let o = vengine(&a);
+        assert!(o.status.success(), "{}", stderr(&o));
+        (
+            *column(&stdout(&o), "imep_net_pa").last().unwrap(),
+            stderr(&o),
+        )
+    };
+    let (best, log) = imep_at(&["--mbt"]);
+    let spark: f64 = log
+        .split("MBT spark ")
+        .nth(1)
+        .and_then(|r| r.split('°').next())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no MBT line: {log}"));
+    for other in [spark - 5.0, spark + 5.0] {
+        let (imep, _) = imep_at(&["--spark-deg", &other.to_string()]);
+        assert!(imep < best, "{other}°: {imep} ≥ {best}");
+    }
     rejected(&vengine(&["cycle", "--wall-k", "0"]), &["--wall-k"]);
     rejected(&vengine(&["cycle", "--spark-deg", "500"]), &["--spark-deg"]);
     rejected(&vengine(&["cycle", "--burn-deg", "0"]), &["--burn-deg"]);

@@ -516,3 +516,65 @@ pub fn motored_cycles(
     }
     Ok(summaries)
 }
+
+/// The spark timing of maximum brake torque (MBT): the start of combustion, in crank angle
+/// before firing TDC (rad), within `range` (rad before TDC, low to high), that maximises the
+/// net IMEP of the last of `cycles` cycles run with `settings` (which must have a
+/// [`Combustion`]; its start is replaced), found by golden-section search to 0.1° (IMEP
+/// against spark is unimodal for a Wiebe burn). Returns (spark before TDC (rad), that IMEP (Pa)).
+pub fn mbt_spark(
+    gas: &GasModel,
+    mechanism: &Mechanism,
+    valves: &dyn Valvetrain,
+    settings: &MotoredSettings,
+    cycles: usize,
+    range: (f64, f64),
+) -> Result<(f64, f64), AnalyticError> {
+    let Some(combustion) = settings.combustion else {
+        return Err(AnalyticError::OutOfRange {
+            parameter: "combustion",
+            value: f64::NAN,
+            reason: "MBT needs a fired engine".into(),
+        });
+    };
+    let (lo, hi) = range;
+    if !(lo.is_finite() && hi.is_finite() && lo < hi && hi - lo <= 2.0 * PI) {
+        return Err(AnalyticError::OutOfRange {
+            parameter: "spark_range",
+            value: hi - lo,
+            reason: "needs finite bounds, low below high, at most 360° apart".into(),
+        });
+    }
+    let imep = |before_tdc: f64| -> Result<f64, AnalyticError> {
+        let mut s = *settings;
+        s.combustion = Some(Combustion {
+            start: (4.0 * PI - before_tdc).rem_euclid(4.0 * PI),
+            ..combustion
+        });
+        let last = *motored_cycles(gas, mechanism, valves, &s, cycles.max(1), |_| {})?
+            .last()
+            .expect("at least one cycle");
+        Ok(last.imep_net)
+    };
+    let ratio = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut a, mut b) = (lo, hi);
+    let (mut c, mut d) = (b - ratio * (b - a), a + ratio * (b - a));
+    let (mut fc, mut fd) = (imep(c)?, imep(d)?);
+    while b - a > 0.1f64.to_radians() {
+        if fc > fd {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - ratio * (b - a);
+            fc = imep(c)?;
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + ratio * (b - a);
+            fd = imep(d)?;
+        }
+    }
+    let best = 0.5 * (a + b);
+    Ok((best, imep(best)?))
+}

@@ -414,3 +414,59 @@ fn walls_take_heat_from_the_fired_cylinder() {
     );
     assert!(cooled.energy_balance < 1e-5, "{cooled:?}");
 }
+
+/// MBT is a maximum of IMEP against spark — 3° either side gives less — and a longer burn
+/// needs more advance (the textbook trend).
+#[test]
+fn mbt_spark_is_the_imep_maximum_and_advances_with_burn_duration() {
+    let v = valves(4e-4);
+    let base = |burn_deg: f64| {
+        let mut s = settings(3000.0, 1e5, 1.05e5);
+        s.exhaust.temperature = 900.0;
+        s.steps_per_cycle = 720;
+        s.wall_heat = Some(WallHeat {
+            wall_temperature: 450.0,
+        });
+        s.combustion = Some(Combustion {
+            start: 700f64.to_radians(),
+            duration: burn_deg.to_radians(),
+            wiebe_a: 5.0,
+            wiebe_m: 2.0,
+            fuel: Fuel::AirFuelRatio {
+                ratio: 14.7,
+                lower_heating_value: 43.4e6,
+            },
+        });
+        s
+    };
+    let gas = GasModel::nasa_air();
+    let m = mechanism();
+    let range = (0.0, 60f64.to_radians());
+    let (spark, best) = mbt_spark(&gas, &m, &v, &base(40.0), 4, range).unwrap();
+    let at = |before_tdc: f64| {
+        let mut s = base(40.0);
+        if let Some(c) = s.combustion.as_mut() {
+            c.start = 4.0 * PI - before_tdc;
+        }
+        motored_cycles(&gas, &m, &v, &s, 4, |_| {})
+            .unwrap()
+            .last()
+            .unwrap()
+            .imep_net
+    };
+    let step = 3f64.to_radians();
+    assert!(
+        at(spark - step) < best && at(spark + step) < best,
+        "MBT {}°",
+        spark.to_degrees()
+    );
+    assert!(spark > 0.0 && spark < range.1, "{}", spark.to_degrees());
+    let (longer, _) = mbt_spark(&gas, &m, &v, &base(70.0), 4, range).unwrap();
+    assert!(
+        longer > spark + 3f64.to_radians(),
+        "{} → {}",
+        spark.to_degrees(),
+        longer.to_degrees()
+    );
+    assert!(mbt_spark(&gas, &m, &v, &settings(3000.0, 1e5, 1e5), 2, range).is_err());
+}
