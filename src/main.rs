@@ -196,6 +196,19 @@ struct MotoredArgs {
     /// without it the cylinder is adiabatic.
     #[arg(long = "wall-k", value_name = "T", allow_negative_numbers = true)]
     wall_temperature: Option<f64>,
+    /// Hold the valves shut: a closed cylinder compressing and expanding the exhaust-state gas
+    /// it starts with at firing TDC (needs no [cams] or [valves]).
+    #[arg(long)]
+    valves_shut: bool,
+}
+
+/// Valves held shut.
+struct ShutValves;
+
+impl vengine::analytic::sies::Valvetrain for ShutValves {
+    fn areas(&self, _cycle_angle: f64, _speed: f64) -> (f64, f64) {
+        (0.0, 0.0)
+    }
 }
 
 #[derive(Debug, Args)]
@@ -1812,7 +1825,12 @@ fn motored(
         );
     }
     let mechanism = vengine::analytic::Mechanism::new(file.geometry(command)?)?;
-    let valves = vengine::valvetrain::valvetrain(&file, command).map_err(|e| anyhow!(e))?;
+    let valves: Box<dyn vengine::analytic::sies::Valvetrain> = if args.valves_shut {
+        Box::new(ShutValves)
+    } else {
+        Box::new(vengine::valvetrain::valvetrain(&file, command).map_err(|e| anyhow!(e))?)
+    };
+    let valves = valves.as_ref();
     let gas = match args.properties {
         Properties::Constant => GasModel::constant_air(),
         Properties::Thesis => GasModel::Thesis,
@@ -1840,7 +1858,7 @@ fn motored(
         let (spark, imep) = vengine::analytic::mbt_spark(
             &gas,
             &mechanism,
-            &valves,
+            valves,
             &settings,
             args.cycles,
             (0.0, 60f64.to_radians()),
@@ -1856,7 +1874,7 @@ fn motored(
     }
     let last = args.cycles - 1;
     let mut steps = Vec::new();
-    let summaries = motored_cycles(&gas, &mechanism, &valves, &settings, args.cycles, |s| {
+    let summaries = motored_cycles(&gas, &mechanism, valves, &settings, args.cycles, |s| {
         if s.cycle == last {
             steps.push(*s);
         }

@@ -1920,6 +1920,17 @@ fn motored_built_in_engine() {
         &vengine(&["motored", "--engine", "examples/engines/inline-3.toml"]),
         &["[cams.intake]"],
     );
+    // with the valves shut no valvetrain is needed, and nothing flows
+    let shut = run(&[
+        "--summary",
+        "--valves-shut",
+        "--engine",
+        "examples/engines/inline-3.toml",
+        "--cycles",
+        "2",
+    ]);
+    assert!(column(&shut, "inducted_mass_kg").iter().all(|m| *m == 0.0));
+    assert!(column(&shut, "imep_net_pa").iter().all(|p| p.abs() < 1.0));
 }
 
 /// The built-in engine fired: fuel for the inducted air, its heat released, positive work, and
