@@ -1,0 +1,79 @@
+//! The cycle-by-cycle cylinder: one fired cycle (breathing through its valves, Wiebe burn,
+//! Woschni walls) of the Appendix A cylinder at 3000 rpm, 1440 Runge–Kutta steps per cycle
+//! (0.5°, the step its tests converge at). `cargo bench -p vengine-analytic --bench cycle`
+
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use std::f64::consts::PI;
+use std::hint::black_box;
+use vengine_analytic::sies::Valvetrain;
+use vengine_analytic::*;
+
+/// sin² valve areas: intake 350°–590°, exhaust 130°–370° (an overlap of 20°).
+struct Valves;
+
+impl Valvetrain for Valves {
+    fn areas(&self, angle: f64, _speed: f64) -> (f64, f64) {
+        let shape = |open: f64, close: f64| {
+            let (o, c) = (open.to_radians(), close.to_radians());
+            if angle > o && angle < c {
+                4e-4 * (PI * (angle - o) / (c - o)).sin().powi(2)
+            } else {
+                0.0
+            }
+        };
+        (shape(350.0, 590.0), shape(130.0, 370.0))
+    }
+}
+
+fn cycle(c: &mut Criterion) {
+    let m = Mechanism::new(CrankGeometry {
+        crank_radius: 0.027,
+        rod_length: 0.13,
+        crank_offset: 0.0,
+        pin_offset: -0.005,
+        bore: 0.072,
+        compression_ratio: 10.0,
+        rod_cg_from_big_end: 0.04,
+    })
+    .unwrap();
+    let gas = GasModel::nasa_air();
+    let settings = MotoredSettings {
+        speed: rpm_to_rad_s(3000.0),
+        manifold: Reservoir {
+            pressure: 1e5,
+            temperature: 300.0,
+        },
+        exhaust: Reservoir {
+            pressure: 1.05e5,
+            temperature: 900.0,
+        },
+        discharge_coefficient: 0.7,
+        steps_per_cycle: 1440,
+        combustion: Some(Combustion {
+            start: 700f64.to_radians(),
+            duration: 50f64.to_radians(),
+            wiebe_a: 5.0,
+            wiebe_m: 2.0,
+            fuel: Fuel::AirFuelRatio {
+                ratio: 14.7,
+                lower_heating_value: 43.4e6,
+            },
+        }),
+        wall_heat: Some(WallHeat {
+            wall_temperature: 450.0,
+        }),
+    };
+    let mut g = c.benchmark_group("fired_cylinder");
+    const CYCLES: usize = 10;
+    g.throughput(Throughput::Elements(CYCLES as u64));
+    g.bench_function("ten_cycles_1440_steps", |b| {
+        b.iter(|| {
+            let s = motored_cycles(&gas, &m, &Valves, &settings, CYCLES, |_| {}).unwrap();
+            black_box(s.last().unwrap().imep_net)
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, cycle);
+criterion_main!(benches);
