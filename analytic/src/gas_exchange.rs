@@ -125,6 +125,21 @@ pub fn gas_exchange_rates(
     ports: &[Port],
     heat: f64,
 ) -> Result<Rates, AnalyticError> {
+    gas_exchange_rates_with_flows(gas, state, volume, volume_rate, ports, heat, &mut |_, _| {})
+}
+
+/// [`gas_exchange_rates`], also handing each port's mass flow (kg/s, positive into the
+/// volume) to `flow(index, ṁ)` as it is computed (so a caller that accounts for the flows
+/// port by port need not compute them again).
+pub fn gas_exchange_rates_with_flows(
+    gas: &GasModel,
+    state: &GasState,
+    volume: f64,
+    volume_rate: f64,
+    ports: &[Port],
+    heat: f64,
+    flow_of: &mut dyn FnMut(usize, f64),
+) -> Result<Rates, AnalyticError> {
     check("mass", state.mass, state.mass > 0.0, "must be positive")?;
     check(
         "temperature",
@@ -143,8 +158,9 @@ pub fn gas_exchange_rates(
     let mut mass = 0.0;
     let mut enthalpy_flow = 0.0;
     let mut energy = 0.0; // Σ ṁ_i·(h_i − u)
-    for port in ports {
+    for (index, port) in ports.iter().enumerate() {
         let flow = port_flow(gas, t, p, port)?;
+        flow_of(index, flow);
         let h_in = if flow > 0.0 {
             gas.enthalpy(port.reservoir.temperature)
         } else {

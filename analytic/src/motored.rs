@@ -8,7 +8,7 @@
 //! heat are not modelled yet).
 
 use crate::error::AnalyticError;
-use crate::gas_exchange::{gas_exchange_rates, port_flow, GasState, Port, Reservoir};
+use crate::gas_exchange::{gas_exchange_rates_with_flows, port_flow, GasState, Port, Reservoir};
 use crate::mechanism::Mechanism;
 use crate::sies::Valvetrain;
 use crate::thermo::GasModel;
@@ -55,10 +55,8 @@ pub fn wiebe_rate(angle: f64, duration: f64, a: f64, m: f64) -> f64 {
 /// assert!((h - 414.735).abs() < 1e-3);
 /// ```
 pub fn woschni_coefficient(bore: f64, pressure: f64, temperature: f64, velocity: f64) -> f64 {
-    3.26 * bore.powf(-0.2)
-        * (pressure * 1e-3).powf(0.8)
-        * temperature.powf(-0.55)
-        * velocity.powf(0.8)
+    // p^0.8·w^0.8 as one power
+    3.26 * bore.powf(-0.2) * (pressure * 1e-3 * velocity).powf(0.8) * temperature.powf(-0.55)
 }
 
 /// Heat transfer between the gas and the cylinder walls by Woschni's correlation
@@ -335,13 +333,15 @@ pub fn motored_cycles(
     let bore = mechanism.geometry().bore;
     let mean_piston_speed = mechanism.stroke() * omega / PI;
     // Woschni's wall heat (W, into the gas) with the intake-closing reference (p, V, T)
-    let wall_at = |t: f64, state: &GasState, reference: Option<(f64, f64, f64)>| -> f64 {
+    let wall_at = |st: &crate::mechanism::CylinderState,
+                   ports: &[Port; 2],
+                   state: &GasState,
+                   reference: Option<(f64, f64, f64)>|
+     -> f64 {
         let Some(w) = &s.wall_heat else {
             return 0.0;
         };
-        let st = mechanism.evaluate(omega * t, omega, 0.0);
         let p = state.pressure(gas, st.volume);
-        let ports = ports_at(t);
         let open = ports[0].effective_area > 0.0 || ports[1].effective_area > 0.0;
         let velocity = if open {
             6.18 * mean_piston_speed
@@ -368,14 +368,17 @@ pub fn motored_cycles(
             mass: y[0],
             temperature: y[1],
         };
-        let (v, dv) = volume_at(t);
+        let st = mechanism.evaluate(omega * t, omega, 0.0);
+        let (v, dv) = (st.volume, st.volume_rate);
         let ports = ports_at(t);
         let heat = heat_at(t, energy);
-        let wall = wall_at(t, &state, reference);
-        let r = gas_exchange_rates(gas, &state, v, dv, &ports, heat + wall)?;
-        let p = state.pressure(gas, v);
-        let inflow = port_flow(gas, state.temperature, p, &ports[0])?;
-        let exhaust = port_flow(gas, state.temperature, p, &ports[1])?;
+        let wall = wall_at(&st, &ports, &state, reference);
+        let mut flows = [0.0; 2];
+        let r =
+            gas_exchange_rates_with_flows(gas, &state, v, dv, &ports, heat + wall, &mut |i, f| {
+                flows[i] = f
+            })?;
+        let [inflow, exhaust] = flows;
         Ok([
             r.mass,
             r.temperature,
