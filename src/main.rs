@@ -196,6 +196,16 @@ struct MotoredArgs {
     /// without it the cylinder is adiabatic.
     #[arg(long = "wall-k", value_name = "T", allow_negative_numbers = true)]
     wall_temperature: Option<f64>,
+    /// Chen–Flynn friction coefficients A (Pa), B (–), C (Pa·s/m), D (Pa·s²/m²), comma-separated:
+    /// adds FMEP = A + B·p_max + C·S̄p + D·S̄p², BMEP = IMEP net − FMEP and the engine's brake
+    /// torque BMEP·V_d/(4π) (all its cylinders alike) to the summary.
+    #[arg(
+        long,
+        value_name = "A,B,C,D",
+        value_delimiter = ',',
+        allow_negative_numbers = true
+    )]
+    chen_flynn: Option<Vec<f64>>,
     /// Hold the valves shut: a closed cylinder compressing and expanding the exhaust-state gas
     /// it starts with at firing TDC (needs no [cams] or [valves]).
     #[arg(long)]
@@ -1807,6 +1817,11 @@ fn motored(
             bail!("--wall-k {t}: must be a wall temperature in (0, 3000] K");
         }
     }
+    if let Some(c) = &args.chen_flynn {
+        if c.len() != 4 || c.iter().any(|v| !v.is_finite() || *v < 0.0) {
+            bail!("--chen-flynn {c:?}: needs four finite coefficients A,B,C,D, none negative");
+        }
+    }
     if !(1..=10_000).contains(&args.cycles) {
         bail!("--cycles {}: must be from 1 to 10000", args.cycles);
     }
@@ -1907,6 +1922,9 @@ fn motored(
             }
         );
     }
+    let friction: Option<[f64; 4]> = args.chen_flynn.as_ref().map(|c| [c[0], c[1], c[2], c[3]]);
+    let mean_piston_speed = mechanism.stroke() * omega / std::f64::consts::PI;
+    let displacement = mechanism.swept_volume() * file.cylinder_count() as f64;
     let title_word = if combustion.is_some() {
         "Fired"
     } else {
@@ -1946,28 +1964,43 @@ fn motored(
     };
     with_output_plotted(&args.common, &args.plot, spec, |out| {
         if args.summary {
-            writeln!(out, "cycle,inducted_mass_kg,exhausted_mass_kg,trapped_mass_kg,volumetric_efficiency,imep_net_pa,imep_gross_pa,pmep_pa,peak_pressure_pa,peak_pressure_deg,mass_balance,energy_balance,fuel_mass_kg,heat_released_j,wall_heat_j")?;
+            write!(out, "cycle,inducted_mass_kg,exhausted_mass_kg,trapped_mass_kg,volumetric_efficiency,imep_net_pa,imep_gross_pa,pmep_pa,peak_pressure_pa,peak_pressure_deg,mass_balance,energy_balance,fuel_mass_kg,heat_released_j,wall_heat_j")?;
+            if friction.is_some() {
+                write!(out, ",fmep_pa,bmep_pa,brake_torque_nm")?;
+            }
+            writeln!(out)?;
             for c in &summaries {
-                tables::write_row(
-                    out,
-                    &[
-                        (c.cycle + 1) as f64,
-                        c.inducted_mass,
-                        c.exhausted_mass,
-                        c.trapped_mass,
-                        c.volumetric_efficiency,
-                        c.imep_net,
-                        c.imep_gross,
-                        c.pmep,
+                let mut row = vec![
+                    (c.cycle + 1) as f64,
+                    c.inducted_mass,
+                    c.exhausted_mass,
+                    c.trapped_mass,
+                    c.volumetric_efficiency,
+                    c.imep_net,
+                    c.imep_gross,
+                    c.pmep,
+                    c.peak_pressure,
+                    c.peak_pressure_angle.to_degrees(),
+                    c.mass_balance,
+                    c.energy_balance,
+                    c.fuel_mass,
+                    c.heat_released,
+                    c.wall_heat,
+                ];
+                if let Some(coefficients) = friction {
+                    let fmep = vengine::analytic::chen_flynn_fmep(
+                        coefficients,
                         c.peak_pressure,
-                        c.peak_pressure_angle.to_degrees(),
-                        c.mass_balance,
-                        c.energy_balance,
-                        c.fuel_mass,
-                        c.heat_released,
-                        c.wall_heat,
-                    ],
-                )?;
+                        mean_piston_speed,
+                    );
+                    let bmep = c.imep_net - fmep;
+                    row.extend([
+                        fmep,
+                        bmep,
+                        bmep * displacement / (4.0 * std::f64::consts::PI),
+                    ]);
+                }
+                tables::write_row(out, &row)?;
             }
         } else {
             writeln!(out, "cycle_deg,volume_m3,pressure_pa,temperature_k,mass_kg,intake_flow_kg_s,exhaust_flow_kg_s")?;

@@ -2016,3 +2016,60 @@ fn fired_cycle_of_the_built_in_engine() {
     rejected(&vengine(&["cycle", "--afr", "nan"]), &["--afr"]);
     rejected(&vengine(&["cycle", "--wiebe-a", "-1"]), &["--wiebe-a"]);
 }
+
+/// Chen–Flynn friction and brake torque, against a hand evaluation from the run's own peak
+/// pressure and the stroke read off its volume trace.
+#[test]
+fn brake_torque_from_chen_flynn_friction() {
+    let args = [
+        "cycle",
+        "--exhaust-k",
+        "900",
+        "--wall-k",
+        "450",
+        "--cycles",
+        "3",
+    ];
+    let o = vengine(
+        &[
+            &args[..],
+            &["--summary", "--chen-flynn", "40000,0.005,9000,90"],
+        ]
+        .concat(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = stdout(&o);
+    let last = |c: &str| *column(&csv, c).last().unwrap();
+    let trace = stdout(&vengine(&args));
+    let volume = column(&trace, "volume_m3");
+    let (vmax, vmin) = volume
+        .iter()
+        .fold((0.0f64, f64::INFINITY), |(a, b), v| (a.max(*v), b.min(*v)));
+    let swept = vmax - vmin; // to the 0.5° sampling of the volume's extremes
+    let area = std::f64::consts::PI * 0.072f64.powi(2) / 4.0;
+    let piston_speed = 2.0 * (swept / area) * 3000.0 / 60.0;
+    let fmep = 40000.0
+        + 0.005 * last("peak_pressure_pa")
+        + 9000.0 * piston_speed
+        + 90.0 * piston_speed.powi(2);
+    assert!(
+        (last("fmep_pa") / fmep - 1.0).abs() < 1e-6,
+        "{} vs {fmep}",
+        last("fmep_pa")
+    );
+    assert_eq!(last("bmep_pa"), last("imep_net_pa") - last("fmep_pa"));
+    let torque = last("bmep_pa") * 4.0 * swept / (4.0 * std::f64::consts::PI);
+    assert!(
+        (last("brake_torque_nm") / torque - 1.0).abs() < 1e-6,
+        "{} vs {torque}",
+        last("brake_torque_nm")
+    );
+    rejected(
+        &vengine(&["cycle", "--chen-flynn", "1,2"]),
+        &["--chen-flynn"],
+    );
+    rejected(
+        &vengine(&["cycle", "--chen-flynn", "1,2,-3,4"]),
+        &["--chen-flynn"],
+    );
+}

@@ -581,3 +581,20 @@ pub fn mbt_spark(
     let best = 0.5 * (a + b);
     Ok((best, imep(best)?))
 }
+
+/// Chen–Flynn friction mean effective pressure, FMEP = A + B·p_max + C·S̄_p + D·S̄_p² (Pa), from
+/// the cycle's peak pressure p_max (Pa) and the mean piston speed S̄_p (m/s) (Chen and Flynn,
+/// SAE 650733). The coefficients are the engine's, fitted to its motoring or strip tests:
+/// A (Pa), B (–), C (Pa·s/m), D (Pa·s²/m²).
+///
+/// ```
+/// use vengine_analytic::chen_flynn_fmep;
+/// // A = 0.4 bar, B = 0.005, C = 0.09 bar·s/m, D = 0.0009 bar·s²/m², 60 bar peak, 10 m/s:
+/// // 0.4 + 0.3 + 0.9 + 0.09 = 1.69 bar
+/// let f = chen_flynn_fmep([0.4e5, 0.005, 0.09e5, 0.0009e5], 60e5, 10.0);
+/// assert!((f - 1.69e5).abs() < 1e-6);
+/// ```
+pub fn chen_flynn_fmep(coefficients: [f64; 4], peak_pressure: f64, mean_piston_speed: f64) -> f64 {
+    let [a, b, c, d] = coefficients;
+    a + b * peak_pressure + c * mean_piston_speed + d * mean_piston_speed * mean_piston_speed
+}
