@@ -74,8 +74,9 @@ pub use mechanism::{
     CylinderState, Mechanism,
 };
 pub use motored::{
-    chen_flynn_fmep, mbt_spark, motored_cycles, wiebe_fraction, wiebe_rate, woschni_coefficient,
-    Combustion, CycleSummary, Fuel, MotoredSettings, MotoredStep, WallHeat,
+    chen_flynn_fmep, mbt_spark, motored_cycles, steady_operating_point, wiebe_fraction, wiebe_rate,
+    woschni_coefficient, Combustion, CycleSummary, Fuel, MotoredSettings, MotoredStep,
+    OperatingPoint, WallHeat,
 };
 pub use orders::{harmonic_orders, Order};
 pub use profile::{resample_periodic, smooth_periodic};

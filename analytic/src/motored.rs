@@ -598,3 +598,111 @@ pub fn chen_flynn_fmep(coefficients: [f64; 4], peak_pressure: f64, mean_piston_s
     let [a, b, c, d] = coefficients;
     a + b * peak_pressure + c * mean_piston_speed + d * mean_piston_speed * mean_piston_speed
 }
+
+/// One steady operating point of an engine of identical cylinders behind a throttle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OperatingPoint {
+    /// The manifold pressure at which the throttle passes what the cylinders draw (Pa).
+    pub manifold_pressure: f64,
+    /// The spark used, before TDC (rad): MBT when searched.
+    pub spark_before_tdc: f64,
+    /// Relative change of the inducted mass from the second-last cycle to the last at the
+    /// solved point: the cycle-to-cycle convergence.
+    pub convergence: f64,
+    /// The last cycle at the solved point (one cylinder).
+    pub cycle: CycleSummary,
+}
+
+/// The steady state of `cylinders` identical cylinders breathing through a throttle of
+/// effective area `throttle_area` (C_D·A_th, m²) from `ambient`, at the speed and with the
+/// combustion of `settings` (its manifold is replaced by the solved one at the ambient
+/// temperature): the manifold pressure p_m where the steady orifice flow through the throttle
+/// equals the cylinders' mean draw, cylinders × inducted mass per cycle / cycle time, found by
+/// bisection to 1 Pa (the throttle's flow falls and the cylinders' draw rises with p_m, so the
+/// root is unique). Each evaluation runs `cycles` cycles of the one-cylinder model from its
+/// start. With `mbt_range` the spark is then set to MBT at the solved pressure
+/// ([`mbt_spark`]) and the pressure solved again at that spark (one pass of each).
+///
+/// A quasi-steady map point: the manifold is taken as steady over the cycle (its pulsation is
+/// what [`crate::breathe`] models).
+#[allow(clippy::too_many_arguments)]
+pub fn steady_operating_point(
+    gas: &GasModel,
+    mechanism: &Mechanism,
+    valves: &dyn Valvetrain,
+    settings: &MotoredSettings,
+    throttle_area: f64,
+    ambient: Reservoir,
+    cylinders: usize,
+    cycles: usize,
+    mbt_range: Option<(f64, f64)>,
+) -> Result<OperatingPoint, AnalyticError> {
+    if !(throttle_area.is_finite() && throttle_area > 0.0) {
+        return Err(AnalyticError::OutOfRange {
+            parameter: "throttle_area",
+            value: throttle_area,
+            reason: "must be positive".into(),
+        });
+    }
+    let cycles = cycles.max(2);
+    let cycle_time = 4.0 * PI / settings.speed;
+    let at = |pressure: f64, s: &MotoredSettings| -> Result<Vec<CycleSummary>, AnalyticError> {
+        let mut s = *s;
+        s.manifold = Reservoir {
+            pressure,
+            temperature: ambient.temperature,
+        };
+        motored_cycles(gas, mechanism, valves, &s, cycles, |_| {})
+    };
+    let throttle = Port {
+        effective_area: throttle_area,
+        reservoir: ambient,
+    };
+    let solve = |s: &MotoredSettings| -> Result<f64, AnalyticError> {
+        // excess(p) = throttle flow − cylinders' draw, falling in p
+        let excess = |p: f64| -> Result<f64, AnalyticError> {
+            let flow = port_flow(gas, ambient.temperature, p, &throttle)?;
+            let last = *at(p, s)?.last().expect("cycles");
+            Ok(flow - cylinders as f64 * last.inducted_mass / cycle_time)
+        };
+        let (mut lo, mut hi) = (1e-3 * ambient.pressure, ambient.pressure);
+        if excess(hi)? >= 0.0 {
+            return Ok(hi); // the cylinders draw nothing (valves shut): no pressure drop
+        }
+        while hi - lo > 1.0 {
+            let mid = 0.5 * (lo + hi);
+            if excess(mid)? > 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        Ok(0.5 * (lo + hi))
+    };
+    let mut s = *settings;
+    let mut pressure = solve(&s)?;
+    if let (Some(range), Some(c)) = (mbt_range, s.combustion) {
+        let mut at_map = s;
+        at_map.manifold = Reservoir {
+            pressure,
+            temperature: ambient.temperature,
+        };
+        let (spark, _) = mbt_spark(gas, mechanism, valves, &at_map, cycles, range)?;
+        s.combustion = Some(Combustion {
+            start: (4.0 * PI - spark).rem_euclid(4.0 * PI),
+            ..c
+        });
+        pressure = solve(&s)?;
+    }
+    let run = at(pressure, &s)?;
+    let (last, before) = (run[run.len() - 1], run[run.len() - 2]);
+    let spark_before_tdc = s
+        .combustion
+        .map_or(f64::NAN, |c| (4.0 * PI - c.start).rem_euclid(4.0 * PI));
+    Ok(OperatingPoint {
+        manifold_pressure: pressure,
+        spark_before_tdc,
+        convergence: ((last.inducted_mass - before.inducted_mass) / last.inducted_mass).abs(),
+        cycle: last,
+    })
+}

@@ -470,3 +470,59 @@ fn mbt_spark_is_the_imep_maximum_and_advances_with_burn_duration() {
     );
     assert!(mbt_spark(&gas, &m, &v, &settings(3000.0, 1e5, 1e5), 2, range).is_err());
 }
+
+/// A steady operating point behind a throttle: at the solved manifold pressure the throttle's
+/// flow is what the four cylinders draw; opening the throttle raises the pressure and the air,
+/// and a throttle far wider than the engine needs leaves only a small drop below ambient.
+#[test]
+fn a_steady_point_balances_the_throttle_and_the_cylinders() {
+    let v = valves(4e-4);
+    let gas = GasModel::nasa_air();
+    let m = mechanism();
+    let mut s = settings(3000.0, 1e5, 1.05e5);
+    s.steps_per_cycle = 720;
+    s.exhaust.temperature = 900.0;
+    s.combustion = Some(Combustion {
+        start: 700f64.to_radians(),
+        duration: 50f64.to_radians(),
+        wiebe_a: 5.0,
+        wiebe_m: 2.0,
+        fuel: Fuel::AirFuelRatio {
+            ratio: 14.7,
+            lower_heating_value: 43.4e6,
+        },
+    });
+    let ambient = Reservoir {
+        pressure: 1e5,
+        temperature: 300.0,
+    };
+    let point =
+        |area: f64| steady_operating_point(&gas, &m, &v, &s, area, ambient, 4, 5, None).unwrap();
+    let (small, large) = (point(5e-5), point(1.5e-4));
+    let cycle_time = 4.0 * PI / s.speed;
+    for p in [&small, &large] {
+        let area = if std::ptr::eq(p, &small) {
+            5e-5
+        } else {
+            1.5e-4
+        };
+        let flow = port_flow(
+            &gas,
+            300.0,
+            p.manifold_pressure,
+            &Port {
+                effective_area: area,
+                reservoir: ambient,
+            },
+        )
+        .unwrap();
+        let drawn = 4.0 * p.cycle.inducted_mass / cycle_time;
+        assert!((flow / drawn - 1.0).abs() < 1e-3, "{flow} vs {drawn}");
+        assert!(p.manifold_pressure < 1e5 && p.convergence < 1e-3, "{p:?}");
+    }
+    assert!(large.manifold_pressure > small.manifold_pressure);
+    assert!(large.cycle.inducted_mass > small.cycle.inducted_mass);
+    assert!(large.cycle.imep_net > small.cycle.imep_net);
+    let open = point(1e-2);
+    assert!(open.manifold_pressure < 1e5 && open.manifold_pressure > 0.999e5, "{open:?}");
+}
