@@ -65,13 +65,119 @@ enum Command {
     /// The same cylinder fired: its inducted air burned with fuel at an air–fuel ratio by a
     /// Wiebe heat release from the spark (no wall heat, burned gas with the air's properties).
     Cycle(CycleArgs),
+    /// Virtual mapping: the fired engine's steady operating points over speed × throttle
+    /// angle (MBT spark unless --fixed-spark), in parallel, resuming an interrupted --output.
+    Map(MapArgs),
 }
 
 #[derive(Debug, Args)]
-struct CycleArgs {
+struct MapArgs {
     #[command(flatten)]
-    breathing: MotoredArgs,
-    /// Start of combustion, crank degrees before firing TDC.
+    common: Common,
+    /// Engine speeds (rev/min).
+    #[arg(
+        long,
+        value_name = "N,…",
+        value_delimiter = ',',
+        default_value = "1000,2000,3000,4000,5000,6000",
+        allow_negative_numbers = true
+    )]
+    rpm_list: Vec<f64>,
+    /// Throttle angles from closed (degrees), each > 0.
+    #[arg(
+        long,
+        value_name = "A,…",
+        value_delimiter = ',',
+        default_value = "5,10,20,30,45,60,80",
+        allow_negative_numbers = true
+    )]
+    throttle_list: Vec<f64>,
+    /// Throttle discharge coefficient: effective area C_D·A_th, (0, 1].
+    #[arg(
+        long,
+        value_name = "C",
+        default_value_t = 0.8,
+        allow_negative_numbers = true
+    )]
+    throttle_cd: f64,
+    /// Ambient pressure upstream of the throttle (Pa).
+    #[arg(
+        long = "ambient-pa",
+        value_name = "P",
+        default_value_t = 1.0e5,
+        allow_negative_numbers = true
+    )]
+    ambient: f64,
+    /// Ambient temperature (K); also the manifold's.
+    #[arg(
+        long = "ambient-k",
+        value_name = "T",
+        default_value_t = 300.0,
+        allow_negative_numbers = true
+    )]
+    ambient_temperature: f64,
+    /// Exhaust back pressure (Pa).
+    #[arg(
+        long = "exhaust-pa",
+        value_name = "P",
+        default_value_t = 1.05e5,
+        allow_negative_numbers = true
+    )]
+    exhaust: f64,
+    /// Exhaust gas temperature (K), of what flows back in.
+    #[arg(
+        long = "exhaust-k",
+        value_name = "T",
+        default_value_t = 900.0,
+        allow_negative_numbers = true
+    )]
+    exhaust_temperature: f64,
+    /// Wall temperature for Woschni's heat transfer (K).
+    #[arg(
+        long = "wall-k",
+        value_name = "T",
+        default_value_t = 450.0,
+        allow_negative_numbers = true
+    )]
+    wall_temperature: f64,
+    /// Valve discharge coefficient, (0, 1].
+    #[arg(
+        long,
+        value_name = "C",
+        default_value_t = 0.7,
+        allow_negative_numbers = true
+    )]
+    valve_cd: f64,
+    /// Keep --spark-deg instead of searching MBT at each point.
+    #[arg(long)]
+    fixed_spark: bool,
+    #[command(flatten)]
+    burn: BurnArgs,
+    /// Chen–Flynn friction coefficients A,B,C,D (Pa, –, Pa·s/m, Pa·s²/m²): torque_nm is then
+    /// the brake torque; without them it is the indicated torque.
+    #[arg(
+        long,
+        value_name = "A,B,C,D",
+        value_delimiter = ',',
+        allow_negative_numbers = true
+    )]
+    chen_flynn: Option<Vec<f64>>,
+    /// Cycles per evaluation (the one-cylinder model from its start; convergence is reported).
+    #[arg(long, value_name = "K", default_value_t = 5)]
+    cycles: usize,
+    /// Runge–Kutta steps per cycle (a multiple of 4, at least 360).
+    #[arg(long, value_name = "S", default_value_t = 720)]
+    steps_per_cycle: usize,
+    /// Worker threads (default: every core).
+    #[arg(long, value_name = "J")]
+    jobs: Option<usize>,
+}
+
+/// The combustion flags shared by `cycle` and `map`.
+#[derive(Debug, Args)]
+struct BurnArgs {
+    /// Start of combustion, crank degrees before firing TDC (map: the fixed spark, and MBT's
+    /// first guess otherwise).
     #[arg(
         long = "spark-deg",
         value_name = "A",
@@ -87,7 +193,7 @@ struct CycleArgs {
         allow_negative_numbers = true
     )]
     burn: f64,
-    /// Wiebe efficiency parameter a (5: 99.3% burned at the end of the burn).
+    /// Wiebe efficiency parameter a.
     #[arg(
         long,
         value_name = "a",
@@ -119,6 +225,14 @@ struct CycleArgs {
         allow_negative_numbers = true
     )]
     lhv: f64,
+}
+
+#[derive(Debug, Args)]
+struct CycleArgs {
+    #[command(flatten)]
+    breathing: MotoredArgs,
+    #[command(flatten)]
+    burn: BurnArgs,
     /// Search the spark of maximum net IMEP (MBT) from 0 to 60° before TDC and run at it
     /// (--spark-deg is then ignored).
     #[arg(long)]
@@ -1094,8 +1208,9 @@ fn run() -> anyhow::Result<ExitCode> {
         Command::Inertia(InertiaCommand::Estimate(args)) => inertia_estimate(args),
         Command::Otto(args) => otto(args),
         Command::Motored(args) => motored(args, None, false),
+        Command::Map(args) => map(args),
         Command::Cycle(args) => {
-            let combustion = combustion_of(&args)?;
+            let combustion = burn_of(&args.burn)?;
             motored(args.breathing, Some(combustion), args.mbt)
         }
         Command::Simulate(args) => simulate(args),
@@ -1743,7 +1858,271 @@ fn inertia_estimate(args: EstimateArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-fn combustion_of(args: &CycleArgs) -> anyhow::Result<vengine::analytic::Combustion> {
+/// The map's header (the resume check compares it).
+const MAP_HEADER: &str = "rpm,throttle_deg,torque_nm,map_pa,volumetric_efficiency,air_mass_kg_per_cycle,imep_pa,mbt_spark_deg,peak_pressure_pa,fmep_pa,bmep_pa,convergence";
+
+fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
+    use rayon::prelude::*;
+    use std::sync::Mutex;
+    use vengine::analytic::{GasModel, MotoredSettings, Reservoir, WallHeat};
+    if args.rpm_list.is_empty() || args.throttle_list.is_empty() {
+        bail!("--rpm-list and --throttle-list need at least one value each");
+    }
+    for &n in &args.rpm_list {
+        if !(n.is_finite() && n > 0.0 && n <= 30_000.0) {
+            bail!("--rpm-list {n}: every speed must be in (0, 30000] rev/min");
+        }
+    }
+    let file = load_engine(&args.common)?;
+    let throttle_section = file.throttle.ok_or_else(|| {
+        anyhow!(
+            "{}: map needs the [throttle] section, which the file does not have",
+            file.source
+        )
+    })?;
+    let throttle = vengine::analytic::Throttle::new(vengine::analytic::ThrottleGeometry {
+        bore: throttle_section.bore,
+        shaft_diameter: throttle_section.shaft_diameter,
+        closed_angle: throttle_section.closed_angle,
+    })?;
+    let wide_open = throttle.wide_open_angle().to_degrees();
+    for &a in &args.throttle_list {
+        if !(a.is_finite() && a > 0.0 && a <= wide_open + 1e-9) {
+            bail!("--throttle-list {a}: every angle must be in (0, {wide_open:.2}] degrees (wide open)");
+        }
+    }
+    for (flag, v, ok) in [
+        (
+            "--throttle-cd",
+            args.throttle_cd,
+            args.throttle_cd > 0.0 && args.throttle_cd <= 1.0,
+        ),
+        (
+            "--valve-cd",
+            args.valve_cd,
+            args.valve_cd > 0.0 && args.valve_cd <= 1.0,
+        ),
+        (
+            "--ambient-pa",
+            args.ambient,
+            args.ambient > 0.0 && args.ambient <= 1e7,
+        ),
+        (
+            "--exhaust-pa",
+            args.exhaust,
+            args.exhaust > 0.0 && args.exhaust <= 1e7,
+        ),
+        (
+            "--ambient-k",
+            args.ambient_temperature,
+            args.ambient_temperature > 0.0 && args.ambient_temperature <= 3000.0,
+        ),
+        (
+            "--exhaust-k",
+            args.exhaust_temperature,
+            args.exhaust_temperature > 0.0 && args.exhaust_temperature <= 3000.0,
+        ),
+        (
+            "--wall-k",
+            args.wall_temperature,
+            args.wall_temperature > 0.0 && args.wall_temperature <= 3000.0,
+        ),
+    ] {
+        if !(v.is_finite() && ok) {
+            bail!("{flag} {v}: out of range");
+        }
+    }
+    if !(2..=1000).contains(&args.cycles) {
+        bail!("--cycles {}: must be from 2 to 1000", args.cycles);
+    }
+    if !(360..=1_440_000).contains(&args.steps_per_cycle) || !args.steps_per_cycle.is_multiple_of(4)
+    {
+        bail!(
+            "--steps-per-cycle {}: must be a multiple of 4 from 360 to 1440000",
+            args.steps_per_cycle
+        );
+    }
+    let friction = match &args.chen_flynn {
+        None => None,
+        Some(c) if c.len() == 4 && c.iter().all(|v| v.is_finite() && *v >= 0.0) => {
+            Some([c[0], c[1], c[2], c[3]])
+        }
+        Some(c) => {
+            bail!("--chen-flynn {c:?}: needs four finite coefficients A,B,C,D, none negative")
+        }
+    };
+    let combustion = burn_of(&args.burn)?;
+    if file.strokes != vengine::analytic::Strokes::Four {
+        bail!("{}: map needs a four-stroke engine", file.source);
+    }
+    let mechanism = vengine::analytic::Mechanism::new(file.geometry("map")?)?;
+    let valves = vengine::valvetrain::valvetrain(&file, "map").map_err(|e| anyhow!(e))?;
+    let cylinders = file.cylinder_count();
+    let gas = GasModel::nasa_air();
+    let ambient = Reservoir {
+        pressure: args.ambient,
+        temperature: args.ambient_temperature,
+    };
+    let mut points: Vec<(f64, f64)> = Vec::new();
+    for &n in &args.rpm_list {
+        for &a in &args.throttle_list {
+            points.push((n, a));
+        }
+    }
+    // resume: the points an earlier run already wrote to --output
+    let mut done: Vec<(f64, f64)> = Vec::new();
+    if let Some(path) = &args.common.output {
+        if path.exists() {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("cannot read {} to resume it", path.display()))?;
+            let mut lines = text.lines();
+            if lines.next() != Some(MAP_HEADER) {
+                bail!(
+                    "{}: exists and is not a map with these columns; remove it or choose another --output",
+                    path.display()
+                );
+            }
+            for line in lines.filter(|l| !l.trim().is_empty()) {
+                let mut f = line.split(',').map(|v| v.parse::<f64>());
+                match (f.next(), f.next()) {
+                    (Some(Ok(n)), Some(Ok(a))) => done.push((n, a)),
+                    _ => bail!("{}: cannot resume from the row {line:?}", path.display()),
+                }
+            }
+        }
+    }
+    let same = |x: (f64, f64), y: (f64, f64)| (x.0 - y.0).abs() < 1e-9 && (x.1 - y.1).abs() < 1e-9;
+    let todo: Vec<(f64, f64)> = points
+        .iter()
+        .copied()
+        .filter(|p| !done.iter().any(|d| same(*d, *p)))
+        .collect();
+    eprintln!(
+        "vengine map: {}: {} points, {} already in the output, {} to compute",
+        file.name,
+        points.len(),
+        points.len() - todo.len(),
+        todo.len()
+    );
+    let displacement = mechanism.swept_volume() * cylinders as f64;
+    let ambient_density = args.ambient / (gas.gas_constant() * args.ambient_temperature);
+    let evaluate = |(rpm, angle): (f64, f64)| -> anyhow::Result<Vec<f64>> {
+        let settings = MotoredSettings {
+            speed: rpm_to_rad_s(rpm),
+            manifold: ambient,
+            exhaust: Reservoir {
+                pressure: args.exhaust,
+                temperature: args.exhaust_temperature,
+            },
+            discharge_coefficient: args.valve_cd,
+            steps_per_cycle: args.steps_per_cycle,
+            combustion: Some(combustion),
+            wall_heat: Some(WallHeat {
+                wall_temperature: args.wall_temperature,
+            }),
+        };
+        let area = args.throttle_cd * throttle.area(angle.to_radians());
+        let point = vengine::analytic::steady_operating_point(
+            &gas,
+            &mechanism,
+            &valves,
+            &settings,
+            area,
+            ambient,
+            cylinders,
+            args.cycles,
+            (!args.fixed_spark).then_some((0.0, 60f64.to_radians())),
+        )
+        .with_context(|| format!("the point at {rpm} rev/min, {angle}°"))?;
+        let c = point.cycle;
+        let mean_piston_speed = mechanism.stroke() * rpm_to_rad_s(rpm) / std::f64::consts::PI;
+        let fmep = friction.map_or(f64::NAN, |k| {
+            vengine::analytic::chen_flynn_fmep(k, c.peak_pressure, mean_piston_speed)
+        });
+        let bmep = c.imep_net - fmep;
+        let torque_mep = if friction.is_some() { bmep } else { c.imep_net };
+        Ok(vec![
+            rpm,
+            angle,
+            torque_mep * displacement / (4.0 * std::f64::consts::PI),
+            point.manifold_pressure,
+            c.inducted_mass / (ambient_density * mechanism.swept_volume()),
+            c.inducted_mass,
+            c.imep_net,
+            point.spark_before_tdc.to_degrees(),
+            c.peak_pressure,
+            fmep,
+            bmep,
+            point.convergence,
+        ])
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.jobs.unwrap_or(0))
+        .build()
+        .context("cannot start the worker threads")?;
+    let progress = std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let finished = std::sync::atomic::AtomicUsize::new(0);
+    let total = todo.len();
+    let tick = || {
+        let k = finished.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+        if progress {
+            eprint!("\rvengine map: {k}/{total} points");
+            if k == total {
+                eprintln!();
+            }
+        }
+    };
+    match &args.common.output {
+        Some(path) => {
+            // each finished point is appended at once, so an interrupted run resumes
+            let fresh = !path.exists();
+            let mut out = std::fs::OpenOptions::new()
+                .create(true)
+                .append(true)
+                .open(path)
+                .with_context(|| format!("cannot open {}", path.display()))?;
+            if fresh {
+                writeln!(out, "{MAP_HEADER}")?;
+            }
+            let out = Mutex::new(out);
+            pool.install(|| {
+                todo.par_iter().try_for_each(|&p| -> anyhow::Result<()> {
+                    let row = evaluate(p)?;
+                    let mut line = Vec::new();
+                    tables::write_row(&mut line, &row)?;
+                    let mut f = out.lock().expect("no writer panics");
+                    f.write_all(&line)
+                        .and_then(|()| f.flush())
+                        .with_context(|| format!("cannot write {}", path.display()))?;
+                    drop(f);
+                    tick();
+                    Ok(())
+                })
+            })?;
+            Ok(ExitCode::SUCCESS)
+        }
+        None => {
+            let rows: Vec<Vec<f64>> = pool.install(|| {
+                todo.par_iter()
+                    .map(|&p| {
+                        let r = evaluate(p);
+                        tick();
+                        r
+                    })
+                    .collect::<anyhow::Result<Vec<_>>>()
+            })?;
+            with_output(&args.common, |out| {
+                writeln!(out, "{MAP_HEADER}")?;
+                for row in &rows {
+                    tables::write_row(out, row)?;
+                }
+                Ok(())
+            })
+        }
+    }
+}
+
+fn burn_of(args: &BurnArgs) -> anyhow::Result<vengine::analytic::Combustion> {
     use vengine::analytic::{Combustion, Fuel};
     if !(args.spark.is_finite() && (-90.0..=180.0).contains(&args.spark)) {
         bail!(

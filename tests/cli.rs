@@ -2073,3 +2073,84 @@ fn brake_torque_from_chen_flynn_friction() {
         &["--chen-flynn"],
     );
 }
+
+/// Virtual mapping of the built-in engine: the trends a calibration engineer expects, and a
+/// run that resumes from its output without recomputing finished points.
+#[test]
+fn map_of_the_built_in_engine_and_its_resume() {
+    let base = [
+        "map",
+        "--rpm-list",
+        "2000,4000",
+        "--throttle-list",
+        "10,40",
+        "--cycles",
+        "3",
+        "--steps-per-cycle",
+        "360",
+    ];
+    let o = vengine(&base);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = stdout(&o);
+    assert!(csv.starts_with("rpm,throttle_deg,torque_nm,map_pa,volumetric_efficiency,air_mass_kg_per_cycle,imep_pa,mbt_spark_deg"));
+    let (map, torque, air) = (
+        column(&csv, "map_pa"),
+        column(&csv, "torque_nm"),
+        column(&csv, "air_mass_kg_per_cycle"),
+    );
+    assert_eq!(map.len(), 4);
+    for k in [0, 2] {
+        // rows: (2000, 10), (2000, 40), (4000, 10), (4000, 40)
+        assert!(map[k] < map[k + 1] && map[k + 1] < 1e5, "{map:?}");
+        assert!(
+            torque[k] < torque[k + 1] && air[k] < air[k + 1],
+            "{torque:?} {air:?}"
+        );
+    }
+    // part load at the higher speed draws the manifold down further
+    assert!(map[2] < map[0], "{map:?}");
+    for s in column(&csv, "mbt_spark_deg") {
+        assert!(s > 0.0 && s < 60.0, "{s}");
+    }
+    // resume: a second run finds every point done; a removed row is recomputed alone
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-map");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("map.csv");
+    let _ = std::fs::remove_file(&path);
+    let with_output = |extra: &[&str]| {
+        let mut a = base.to_vec();
+        a.extend_from_slice(&["--output", path.to_str().unwrap()]);
+        a.extend_from_slice(extra);
+        let o = vengine(&a);
+        assert!(o.status.success(), "{}", stderr(&o));
+        stderr(&o)
+    };
+    assert!(with_output(&[]).contains("4 to compute"));
+    let full = std::fs::read_to_string(&path).unwrap();
+    assert!(with_output(&[]).contains("0 to compute"));
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), full);
+    let mut lines: Vec<&str> = full.lines().collect();
+    let removed = lines.remove(2);
+    std::fs::write(&path, lines.join("\n") + "\n").unwrap();
+    assert!(with_output(&[]).contains("1 to compute"));
+    let again = std::fs::read_to_string(&path).unwrap();
+    assert_eq!(again.lines().count(), 5);
+    assert!(
+        again.lines().any(|l| l == removed),
+        "the recomputed row differs:\n{removed}\n{again}"
+    );
+    // a file that is not a map is not appended to
+    std::fs::write(&path, "something else\n").unwrap();
+    let mut a = base.to_vec();
+    a.extend_from_slice(&["--output", path.to_str().unwrap()]);
+    rejected(&vengine(&a), &["not a map"]);
+    rejected(
+        &vengine(&["map", "--throttle-list", "0"]),
+        &["--throttle-list"],
+    );
+    rejected(&vengine(&["map", "--rpm-list", "-5"]), &["--rpm-list"]);
+    rejected(
+        &vengine(&["map", "--engine", "examples/engines/inline-3.toml"]),
+        &["[throttle]"],
+    );
+}

@@ -524,5 +524,8 @@ fn a_steady_point_balances_the_throttle_and_the_cylinders() {
     assert!(large.cycle.inducted_mass > small.cycle.inducted_mass);
     assert!(large.cycle.imep_net > small.cycle.imep_net);
     let open = point(1e-2);
-    assert!(open.manifold_pressure < 1e5 && open.manifold_pressure > 0.999e5, "{open:?}");
+    assert!(
+        open.manifold_pressure < 1e5 && open.manifold_pressure > 0.999e5,
+        "{open:?}"
+    );
 }
