@@ -73,6 +73,33 @@ fn cycle(c: &mut Criterion) {
         })
     });
     g.finish();
+    // one map point: the manifold pressure solved by bisection, MBT searched, solved again
+    let mut g = c.benchmark_group("map_point");
+    g.sample_size(10);
+    let mut coarse = settings;
+    coarse.steps_per_cycle = 720;
+    let ambient = Reservoir {
+        pressure: 1e5,
+        temperature: 300.0,
+    };
+    g.bench_function("mbt_5_cycles_720_steps", |b| {
+        b.iter(|| {
+            let p = steady_operating_point(
+                &gas,
+                &m,
+                &Valves,
+                &coarse,
+                8e-5,
+                ambient,
+                4,
+                5,
+                Some((0.0, 60f64.to_radians())),
+            )
+            .unwrap();
+            black_box(p.manifold_pressure)
+        })
+    });
+    g.finish();
 }
 
 criterion_group!(benches, cycle);
