@@ -100,6 +100,38 @@ fn check(parameter: &'static str, value: f64, ok: bool, reason: &str) -> Result<
     Ok(())
 }
 
+/// Checks that every named reservoir has a positive, finite pressure and temperature.
+pub(crate) fn check_reservoirs(
+    reservoirs: &[(&'static str, Reservoir)],
+) -> Result<(), AnalyticError> {
+    for &(parameter, r) in reservoirs {
+        if !(r.pressure.is_finite()
+            && r.pressure > 0.0
+            && r.temperature.is_finite()
+            && r.temperature > 0.0)
+        {
+            return Err(AnalyticError::OutOfRange {
+                parameter,
+                value: r.pressure,
+                reason: "needs a positive, finite pressure and temperature".into(),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Checks a cycle's step count: a multiple of 4 (the strokes start on steps), at least 360.
+pub(crate) fn check_steps_per_cycle(steps: usize) -> Result<(), AnalyticError> {
+    if steps < 360 || !steps.is_multiple_of(4) {
+        return Err(AnalyticError::OutOfRange {
+            parameter: "steps_per_cycle",
+            value: steps as f64,
+            reason: "must be a multiple of 4, at least 360".into(),
+        });
+    }
+    Ok(())
+}
+
 /// The first law of an open control volume of variable volume: dm/dt and dT/dt of `state` in
 /// `volume` V (m³, > 0) changing at `volume_rate` V̇ (m³/s), with the flows through `ports` and
 /// the heat `heat` Q̇ (W, into the gas).

@@ -10,7 +10,10 @@
 
 use crate::engine::Engine;
 use crate::error::AnalyticError;
-use crate::gas_exchange::{gas_exchange_rates, port_flow, GasState, Port, Reservoir};
+use crate::gas_exchange::{
+    check_reservoirs, check_steps_per_cycle, gas_exchange_rates, port_flow, GasState, Port,
+    Reservoir,
+};
 use crate::sies::Valvetrain;
 use crate::thermo::GasModel;
 use std::f64::consts::PI;
@@ -95,26 +98,8 @@ pub fn breathe(
             "must be in (0, 1]",
         ));
     }
-    if s.steps_per_cycle < 360 || !s.steps_per_cycle.is_multiple_of(4) {
-        return Err(bad(
-            "steps_per_cycle",
-            s.steps_per_cycle as f64,
-            "must be a multiple of 4, at least 360",
-        ));
-    }
-    for (parameter, r) in [("ambient", s.ambient), ("exhaust", s.exhaust)] {
-        if !(r.pressure.is_finite()
-            && r.pressure > 0.0
-            && r.temperature.is_finite()
-            && r.temperature > 0.0)
-        {
-            return Err(bad(
-                parameter,
-                r.pressure,
-                "needs a positive, finite pressure and temperature",
-            ));
-        }
-    }
+    check_steps_per_cycle(s.steps_per_cycle)?;
+    check_reservoirs(&[("ambient", s.ambient), ("exhaust", s.exhaust)])?;
     let n = engine.cylinder_count();
     let mechanism = engine.mechanism();
     let omega = s.speed;

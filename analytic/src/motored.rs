@@ -8,7 +8,10 @@
 //! heat are not modelled yet).
 
 use crate::error::AnalyticError;
-use crate::gas_exchange::{gas_exchange_rates_with_flows, port_flow, GasState, Port, Reservoir};
+use crate::gas_exchange::{
+    check_reservoirs, check_steps_per_cycle, gas_exchange_rates_with_flows, port_flow, GasState,
+    Port, Reservoir,
+};
 use crate::mechanism::Mechanism;
 use crate::sies::Valvetrain;
 use crate::thermo::GasModel;
@@ -230,13 +233,7 @@ pub fn motored_cycles(
             "must be in (0, 1]",
         ));
     }
-    if s.steps_per_cycle < 360 || !s.steps_per_cycle.is_multiple_of(4) {
-        return Err(bad(
-            "steps_per_cycle",
-            s.steps_per_cycle as f64,
-            "must be a multiple of 4, at least 360",
-        ));
-    }
+    check_steps_per_cycle(s.steps_per_cycle)?;
     if let Some(c) = &s.combustion {
         if !(c.start.is_finite() && (0.0..4.0 * PI).contains(&c.start)) {
             return Err(bad("combustion_start", c.start, "must be in [0, 4π) rad"));
@@ -284,19 +281,7 @@ pub fn motored_cycles(
             ));
         }
     }
-    for (parameter, r) in [("manifold", s.manifold), ("exhaust", s.exhaust)] {
-        if !(r.pressure.is_finite()
-            && r.pressure > 0.0
-            && r.temperature.is_finite()
-            && r.temperature > 0.0)
-        {
-            return Err(bad(
-                parameter,
-                r.pressure,
-                "needs a positive, finite pressure and temperature",
-            ));
-        }
-    }
+    check_reservoirs(&[("manifold", s.manifold), ("exhaust", s.exhaust)])?;
     let cycle_length = 4.0 * PI;
     let n = s.steps_per_cycle;
     let dt = cycle_length / s.speed / n as f64;

@@ -27,6 +27,21 @@ fn settings(rpm: f64, manifold_pa: f64, exhaust_pa: f64) -> MotoredSettings {
     }
 }
 
+/// Gasoline at 14.7, 43.4 MJ/kg, a Wiebe burn with a = 5, m = 2 from `start` (cycle angle, rad)
+/// over `duration` (rad).
+fn gasoline(start: f64, duration: f64) -> Combustion {
+    Combustion {
+        start,
+        duration,
+        wiebe_a: 5.0,
+        wiebe_m: 2.0,
+        fuel: Fuel::AirFuelRatio {
+            ratio: 14.7,
+            lower_heating_value: 43.4e6,
+        },
+    }
+}
+
 fn mechanism() -> Mechanism {
     Mechanism::new(common::appendix_a_geometry()).unwrap()
 }
@@ -287,16 +302,7 @@ fn a_fired_engine_burns_its_inducted_air() {
     let v = valves(4e-4);
     let mut s = settings(3000.0, 1e5, 1.05e5);
     s.exhaust.temperature = 900.0;
-    s.combustion = Some(Combustion {
-        start: 700f64.to_radians(),
-        duration: 50f64.to_radians(),
-        wiebe_a: 5.0,
-        wiebe_m: 2.0,
-        fuel: Fuel::AirFuelRatio {
-            ratio: 14.7,
-            lower_heating_value: 43.4e6,
-        },
-    });
+    s.combustion = Some(gasoline(700f64.to_radians(), 50f64.to_radians()));
     let (fired, steps) = run(&v, &s, 8);
     let (motored, _) = run(&v, &settings(3000.0, 1e5, 1.05e5), 8);
     let (c, prev) = (fired[7], fired[6]);
@@ -329,16 +335,7 @@ fn every_cycle_fires_once_wherever_the_spark_falls() {
     for spark_deg in [680.0, 690.0, 695.3, 700.0, 710.0, 719.75] {
         let mut s = settings(3000.0, 1e5, 1.05e5);
         s.exhaust.temperature = 900.0;
-        s.combustion = Some(Combustion {
-            start: f64::to_radians(spark_deg),
-            duration: 50f64.to_radians(),
-            wiebe_a: 5.0,
-            wiebe_m: 2.0,
-            fuel: Fuel::AirFuelRatio {
-                ratio: 14.7,
-                lower_heating_value: 43.4e6,
-            },
-        });
+        s.combustion = Some(gasoline(f64::to_radians(spark_deg), 50f64.to_radians()));
         let (cycles, _) = run(&v, &s, 5);
         for c in &cycles {
             assert!(
@@ -390,16 +387,7 @@ fn walls_take_heat_from_the_fired_cylinder() {
         let mut s = settings(3000.0, 1e5, 1.05e5);
         s.exhaust.temperature = 900.0;
         s.wall_heat = wall;
-        s.combustion = Some(Combustion {
-            start: 700f64.to_radians(),
-            duration: 50f64.to_radians(),
-            wiebe_a: 5.0,
-            wiebe_m: 2.0,
-            fuel: Fuel::AirFuelRatio {
-                ratio: 14.7,
-                lower_heating_value: 43.4e6,
-            },
-        });
+        s.combustion = Some(gasoline(700f64.to_radians(), 50f64.to_radians()));
         *run(&v, &s, 6).0.last().unwrap()
     };
     let adiabatic = fired(None);
@@ -427,16 +415,7 @@ fn mbt_spark_is_the_imep_maximum_and_advances_with_burn_duration() {
         s.wall_heat = Some(WallHeat {
             wall_temperature: 450.0,
         });
-        s.combustion = Some(Combustion {
-            start: 700f64.to_radians(),
-            duration: burn_deg.to_radians(),
-            wiebe_a: 5.0,
-            wiebe_m: 2.0,
-            fuel: Fuel::AirFuelRatio {
-                ratio: 14.7,
-                lower_heating_value: 43.4e6,
-            },
-        });
+        s.combustion = Some(gasoline(700f64.to_radians(), burn_deg.to_radians()));
         s
     };
     let gas = GasModel::nasa_air();
@@ -482,16 +461,7 @@ fn a_steady_point_balances_the_throttle_and_the_cylinders() {
     let mut s = settings(3000.0, 1e5, 1.05e5);
     s.steps_per_cycle = 720;
     s.exhaust.temperature = 900.0;
-    s.combustion = Some(Combustion {
-        start: 700f64.to_radians(),
-        duration: 50f64.to_radians(),
-        wiebe_a: 5.0,
-        wiebe_m: 2.0,
-        fuel: Fuel::AirFuelRatio {
-            ratio: 14.7,
-            lower_heating_value: 43.4e6,
-        },
-    });
+    s.combustion = Some(gasoline(700f64.to_radians(), 50f64.to_radians()));
     let ambient = Reservoir {
         pressure: 1e5,
         temperature: 300.0,
