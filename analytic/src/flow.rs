@@ -28,11 +28,13 @@ pub fn critical_pressure_ratio(gamma: f64) -> f64 {
 /// ```
 pub fn flow_function(pressure_ratio: f64, gamma: f64) -> f64 {
     let r = pressure_ratio.clamp(0.0, 1.0);
-    if r <= critical_pressure_ratio(gamma) {
+    // one power: with x = r^(1/γ), r^((γ−1)/γ) = r/x, and r ≤ r* ⟺ r/x ≤ 2/(γ+1)
+    let x = r.powf(1.0 / gamma);
+    let choked = r == 0.0 || r / x <= 2.0 / (gamma + 1.0);
+    if choked {
         gamma.sqrt() * (2.0 / (gamma + 1.0)).powf((gamma + 1.0) / (2.0 * (gamma - 1.0)))
     } else {
-        r.powf(1.0 / gamma)
-            * (2.0 * gamma / (gamma - 1.0) * (1.0 - r.powf((gamma - 1.0) / gamma))).sqrt()
+        x * (2.0 * gamma / (gamma - 1.0) * (1.0 - r / x)).sqrt()
     }
 }
 
