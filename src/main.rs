@@ -320,6 +320,14 @@ struct MotoredArgs {
         allow_negative_numbers = true
     )]
     chen_flynn: Option<Vec<f64>>,
+    /// Crankcase pressure (Pa) under the piston, for the step table's gas torque.
+    #[arg(
+        long = "crankcase-pa",
+        value_name = "P",
+        default_value_t = 1.0e5,
+        allow_negative_numbers = true
+    )]
+    crankcase: f64,
     /// Hold the valves shut: a closed cylinder compressing and expanding the exhaust-state gas
     /// it starts with at firing TDC (needs no [cams] or [valves]).
     #[arg(long)]
@@ -2196,6 +2204,9 @@ fn motored(
             bail!("--wall-k {t}: must be a wall temperature in (0, 3000] K");
         }
     }
+    if !(args.crankcase.is_finite() && args.crankcase >= 0.0 && args.crankcase <= 1e7) {
+        bail!("--crankcase-pa {}: must be in [0, 1e7] Pa", args.crankcase);
+    }
     if let Some(c) = &args.chen_flynn {
         if c.len() != 4 || c.iter().any(|v| !v.is_finite() || *v < 0.0) {
             bail!("--chen-flynn {c:?}: needs four finite coefficients A,B,C,D, none negative");
@@ -2382,20 +2393,29 @@ fn motored(
                 tables::write_row(out, &row)?;
             }
         } else {
-            writeln!(out, "cycle_deg,volume_m3,pressure_pa,temperature_k,mass_kg,intake_flow_kg_s,exhaust_flow_kg_s")?;
+            writeln!(out, "cycle_deg,volume_m3,pressure_pa,temperature_k,mass_kg,intake_flow_kg_s,exhaust_flow_kg_s,gas_torque_nm")?;
             let per_step = 720.0 / args.steps_per_cycle as f64;
+            let piston_area = mechanism.piston_area();
             for (k, s) in steps.iter().enumerate() {
+                // the step's end, 720° for the last rather than its reduced 0°
+                let angle = (k + 1) as f64 * per_step;
+                // the gas force on the piston (against the crankcase pressure, Eq. 4.35) times
+                // the piston's travel per radian of crank: the cylinder's gas torque
+                let ratio = mechanism
+                    .evaluate(angle.to_radians(), 1.0, 0.0)
+                    .piston_velocity;
+                let torque = (s.pressure - args.crankcase) * piston_area * ratio;
                 tables::write_row(
                     out,
                     &[
-                        // the step's end, 720° for the last rather than its reduced 0°
-                        (k + 1) as f64 * per_step,
+                        angle,
                         s.volume,
                         s.pressure,
                         s.temperature,
                         s.mass,
                         s.intake_flow,
                         s.exhaust_flow,
+                        torque,
                     ],
                 )?;
             }

@@ -2154,3 +2154,42 @@ fn map_of_the_built_in_engine_and_its_resume() {
         &["[throttle]"],
     );
 }
+
+/// The step table's gas torque is the gas force on the piston through the exact kinematics:
+/// over a cycle its work ∮T·dθ is the cycle's indicated work IMEP·V_s (virtual work; the
+/// constant crankcase pressure does none), for the fired and the motored engine.
+#[test]
+fn the_gas_torque_does_the_indicated_work() {
+    for command in ["cycle", "motored"] {
+        let args = [
+            command,
+            "--exhaust-k",
+            "900",
+            "--wall-k",
+            "450",
+            "--cycles",
+            "3",
+        ];
+        let trace = vengine(&args);
+        assert!(trace.status.success(), "{}", stderr(&trace));
+        let trace = stdout(&trace);
+        let torque = column(&trace, "gas_torque_nm");
+        let volume = column(&trace, "volume_m3");
+        let step = (720.0f64 / torque.len() as f64).to_radians();
+        // periodic samples: the trapezoid rule is the plain sum
+        let work: f64 = torque.iter().sum::<f64>() * step;
+        let summary = stdout(&vengine(&[&args[..], &["--summary"]].concat()));
+        let imep = *column(&summary, "imep_net_pa").last().unwrap();
+        let swept = volume.iter().cloned().fold(0.0, f64::max)
+            - volume.iter().cloned().fold(f64::INFINITY, f64::min);
+        let indicated = imep * swept;
+        assert!(
+            (work - indicated).abs() < 1e-4 * indicated.abs().max(1.0) + 1e-3,
+            "{command}: ∮T dθ = {work} J, IMEP·V_s = {indicated} J"
+        );
+    }
+    rejected(
+        &vengine(&["cycle", "--crankcase-pa", "-1"]),
+        &["--crankcase-pa"],
+    );
+}
