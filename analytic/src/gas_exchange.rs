@@ -172,6 +172,64 @@ pub fn gas_exchange_rates_with_flows(
     heat: f64,
     flow_of: &mut dyn FnMut(usize, f64),
 ) -> Result<Rates, AnalyticError> {
+    balance(
+        gas,
+        state,
+        volume,
+        volume_rate,
+        heat,
+        ports.len(),
+        |i, t, p| {
+            let flow = port_flow(gas, t, p, &ports[i])?;
+            flow_of(i, flow);
+            Ok((flow, ports[i].reservoir.temperature))
+        },
+    )
+}
+
+/// [`gas_exchange_rates`] with the flows already known, for volumes whose neighbours are other
+/// volumes: each element of `flows` is (ṁ into the volume (kg/s), the temperature (K) of the
+/// gas it brings when ṁ > 0); an outflow carries the volume's own enthalpy.
+///
+/// ```
+/// use vengine_analytic::{first_law, GasModel, GasState};
+/// let air = GasModel::constant_air();
+/// // 1 g at 300 K in a rigid litre, 1 g/s flowing in at 300 K: dT/dt = ṁ·(h − u)/(m·c_v)
+/// // = 1e-3·287.05·300/(1e-3·717.625) = 120 K/s (= (γ − 1)·T per second)
+/// let s = GasState { mass: 1e-3, temperature: 300.0 };
+/// let r = first_law(&air, &s, 1e-3, 0.0, &[(1e-3, 300.0)], 0.0).unwrap();
+/// assert!((r.temperature - 120.0).abs() < 1e-9 && r.mass == 1e-3);
+/// ```
+pub fn first_law(
+    gas: &GasModel,
+    state: &GasState,
+    volume: f64,
+    volume_rate: f64,
+    flows: &[(f64, f64)],
+    heat: f64,
+) -> Result<Rates, AnalyticError> {
+    balance(
+        gas,
+        state,
+        volume,
+        volume_rate,
+        heat,
+        flows.len(),
+        |i, _, _| Ok(flows[i]),
+    )
+}
+
+/// The module's first law over `count` flows, `flow(i, T, p)` giving the i-th (ṁ in, the
+/// temperature it brings when inflowing) for the volume's temperature T and pressure p.
+fn balance(
+    gas: &GasModel,
+    state: &GasState,
+    volume: f64,
+    volume_rate: f64,
+    heat: f64,
+    count: usize,
+    mut flow: impl FnMut(usize, f64, f64) -> Result<(f64, f64), AnalyticError>,
+) -> Result<Rates, AnalyticError> {
     check("mass", state.mass, state.mass > 0.0, "must be positive")?;
     check(
         "temperature",
@@ -190,17 +248,12 @@ pub fn gas_exchange_rates_with_flows(
     let mut mass = 0.0;
     let mut enthalpy_flow = 0.0;
     let mut energy = 0.0; // Σ ṁ_i·(h_i − u)
-    for (index, port) in ports.iter().enumerate() {
-        let flow = port_flow(gas, t, p, port)?;
-        flow_of(index, flow);
-        let h_in = if flow > 0.0 {
-            gas.enthalpy(port.reservoir.temperature)
-        } else {
-            h
-        };
-        mass += flow;
-        enthalpy_flow += flow * h_in;
-        energy += flow * (h_in - u);
+    for index in 0..count {
+        let (m, t_in) = flow(index, t, p)?;
+        let h_in = if m > 0.0 { gas.enthalpy(t_in) } else { h };
+        mass += m;
+        enthalpy_flow += m * h_in;
+        energy += m * (h_in - u);
     }
     let work = p * volume_rate;
     Ok(Rates {

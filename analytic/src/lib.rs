@@ -60,8 +60,8 @@ pub use flow::{
     critical_pressure_ratio, flow_function, orifice_mass_flow, DischargeCoefficient, OrificeGas,
 };
 pub use gas_exchange::{
-    gas_exchange_rates, gas_exchange_rates_with_flows, gas_exchange_step, port_flow, GasState,
-    Port, Rates, Reservoir,
+    first_law, gas_exchange_rates, gas_exchange_rates_with_flows, gas_exchange_step, port_flow,
+    GasState, Port, Rates, Reservoir,
 };
 pub use inertia::{
     effective_inertia, estimate_inertia, example_wot_torque, savitzky_golay, simulate_run_up,

@@ -11,8 +11,7 @@
 use crate::engine::Engine;
 use crate::error::AnalyticError;
 use crate::gas_exchange::{
-    check_reservoirs, check_steps_per_cycle, gas_exchange_rates, port_flow, GasState, Port,
-    Reservoir,
+    check_reservoirs, check_steps_per_cycle, first_law, port_flow, GasState, Port, Reservoir,
 };
 use crate::sies::Valvetrain;
 use crate::thermo::GasModel;
@@ -115,7 +114,15 @@ pub fn breathe(
         effective_area: s.throttle_area,
         reservoir: s.ambient,
     };
-    let rates = |t: f64, y: &[f64], out: &mut [f64]| -> Result<(), AnalyticError> {
+    // one stage: each valve's flow computed once, from the cylinder's side, and used for the
+    // cylinder, for the manifold (negated; the gas carries the enthalpy of the side it leaves)
+    // and for the intake counter; `into_manifold` is the stage's reused buffer of the
+    // manifold's (ṁ in, temperature it brings)
+    let rates = |t: f64,
+                 y: &[f64],
+                 out: &mut [f64],
+                 into_manifold: &mut Vec<(f64, f64)>|
+     -> Result<(), AnalyticError> {
         let manifold = GasState {
             mass: y[0],
             temperature: y[1],
@@ -125,9 +132,10 @@ pub fn breathe(
             pressure: p_m,
             temperature: manifold.temperature,
         };
-        let mut manifold_ports: Vec<Port> = Vec::with_capacity(n + 1);
-        manifold_ports.push(throttle);
-        out[throttle_index] = port_flow(gas, manifold.temperature, p_m, &throttle)?;
+        into_manifold.clear();
+        let throttle_flow = port_flow(gas, manifold.temperature, p_m, &throttle)?;
+        out[throttle_index] = throttle_flow;
+        into_manifold.push((throttle_flow, s.ambient.temperature));
         for i in 0..n {
             let cylinder = GasState {
                 mass: y[2 + 2 * i],
@@ -137,33 +145,42 @@ pub fn breathe(
             let state = mechanism.evaluate(theta, omega, 0.0);
             let angle = theta.rem_euclid(cycle_length);
             let (a_in, a_ex) = valves.areas(angle, omega);
-            let intake = Port {
-                effective_area: cd * a_in,
-                reservoir: manifold_as_reservoir,
-            };
-            let ports = [
-                intake,
-                Port {
+            let p_c = cylinder.pressure(gas, state.volume);
+            let intake = port_flow(
+                gas,
+                cylinder.temperature,
+                p_c,
+                &Port {
+                    effective_area: cd * a_in,
+                    reservoir: manifold_as_reservoir,
+                },
+            )?;
+            let exhaust = port_flow(
+                gas,
+                cylinder.temperature,
+                p_c,
+                &Port {
                     effective_area: cd * a_ex,
                     reservoir: s.exhaust,
                 },
-            ];
-            let r =
-                gas_exchange_rates(gas, &cylinder, state.volume, state.volume_rate, &ports, 0.0)?;
+            )?;
+            let r = first_law(
+                gas,
+                &cylinder,
+                state.volume,
+                state.volume_rate,
+                &[
+                    (intake, manifold.temperature),
+                    (exhaust, s.exhaust.temperature),
+                ],
+                0.0,
+            )?;
             out[2 + 2 * i] = r.mass;
             out[3 + 2 * i] = r.temperature;
-            let p_c = cylinder.pressure(gas, state.volume);
-            out[intake_index + i] = port_flow(gas, cylinder.temperature, p_c, &intake)?;
-            // the same valve seen from the manifold: the cylinder as its far side
-            manifold_ports.push(Port {
-                effective_area: cd * a_in,
-                reservoir: Reservoir {
-                    pressure: p_c,
-                    temperature: cylinder.temperature,
-                },
-            });
+            out[intake_index + i] = intake;
+            into_manifold.push((-intake, cylinder.temperature));
         }
-        let r = gas_exchange_rates(gas, &manifold, s.manifold_volume, 0.0, &manifold_ports, 0.0)?;
+        let r = first_law(gas, &manifold, s.manifold_volume, 0.0, into_manifold, 0.0)?;
         out[0] = r.mass;
         out[1] = r.temperature;
         Ok(())
@@ -194,6 +211,7 @@ pub fn breathe(
         vec![0.0; size],
     );
     let mut stage = vec![0.0; size];
+    let mut into_manifold: Vec<(f64, f64)> = Vec::with_capacity(n + 1);
     let mut results = Vec::with_capacity(cycles);
     let mut t = 0.0;
     for cycle in 0..cycles {
@@ -205,13 +223,13 @@ pub fn breathe(
         let mut pressure_sum = 0.0;
         let mut range = (f64::INFINITY, 0.0f64);
         for step in 0..s.steps_per_cycle {
-            rates(t, &y, &mut k1)?;
+            rates(t, &y, &mut k1, &mut into_manifold)?;
             along(&mut stage, &y, 0.5 * dt, &k1);
-            rates(t + 0.5 * dt, &stage, &mut k2)?;
+            rates(t + 0.5 * dt, &stage, &mut k2, &mut into_manifold)?;
             along(&mut stage, &y, 0.5 * dt, &k2);
-            rates(t + 0.5 * dt, &stage, &mut k3)?;
+            rates(t + 0.5 * dt, &stage, &mut k3, &mut into_manifold)?;
             along(&mut stage, &y, dt, &k3);
-            rates(t + dt, &stage, &mut k4)?;
+            rates(t + dt, &stage, &mut k4, &mut into_manifold)?;
             for (j, v) in y.iter_mut().enumerate() {
                 *v += dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
             }

@@ -19,8 +19,8 @@ use std::f64::consts::PI;
 
 /// The fraction of the charge burned a crank angle φ (rad) after the start of combustion, by
 /// the Wiebe function x_b = 1 − exp(−a·(φ/Δθ)^(m+1)) for 0 ≤ φ ≤ Δθ (thesis Eq. 2.9,
-/// corrected: the printed exponent lacks its "+ 1"); 0 before, and its value at Δθ after (the
-/// burn ends there).
+/// corrected: it prints f_b = e^(α(…)^n), without the "1 −", the minus sign and the m + 1);
+/// 0 before, and its value at Δθ after (the burn ends there).
 ///
 /// ```
 /// use vengine_analytic::wiebe_fraction;
@@ -48,8 +48,8 @@ pub fn wiebe_rate(angle: f64, duration: f64, a: f64, m: f64) -> f64 {
 
 /// Woschni's heat-transfer coefficient h = 3.26·B^−0.2·p^0.8·T^−0.55·w^0.8 (W/(m²·K)), with
 /// the bore B (m), the cylinder pressure p (here in Pa, converted to the correlation's kPa),
-/// the gas temperature T (K) and the characteristic gas velocity w (m/s) (Woschni 1967, as in
-/// Heywood, Internal Combustion Engine Fundamentals, Eq. 12.19).
+/// the gas temperature T (K) and the characteristic gas velocity w (m/s) (Woschni 1967, SAE
+/// 670931; also in Heywood, Internal Combustion Engine Fundamentals, ch. 12).
 ///
 /// ```
 /// use vengine_analytic::woschni_coefficient;

@@ -137,7 +137,12 @@ impl Throttle {
     /// Plate area outside the shaft's strip, h_p·D_th/4·2θ_p − ½·D_th·D_sh·sin θ_p with
     /// θ_p = acos(D_sh/h_p), zero once h_p ≤ D_sh (m²) (Eq. 6.5–6.8).
     pub fn plate_area(&self, alpha: f64) -> f64 {
-        let h = self.plate_height(alpha);
+        self.plate_area_at_height(self.plate_height(alpha))
+    }
+
+    /// [`Throttle::plate_area`] at a plate height h_p (m).
+    #[inline]
+    fn plate_area_at_height(&self, h: f64) -> f64 {
         let (bore, shaft) = (self.geometry.bore, self.geometry.shaft_diameter);
         if h <= shaft {
             return 0.0;
@@ -159,16 +164,7 @@ impl Throttle {
     /// angle's cosine incrementally, as the SIES simulator does).
     #[inline]
     pub fn area_from_plate_cos(&self, plate_cos: f64) -> f64 {
-        let h = self.plate_diameter * plate_cos;
-        let (bore, shaft) = (self.geometry.bore, self.geometry.shaft_diameter);
-        if h <= shaft {
-            return self.max_area;
-        }
-        let cos_theta = shaft / h;
-        let theta = cos_theta.acos();
-        let plate = h * bore / 4.0 * 2.0 * theta
-            - 0.5 * bore * shaft * (1.0 - cos_theta * cos_theta).sqrt();
-        (self.max_area - plate).max(0.0)
+        (self.max_area - self.plate_area_at_height(self.plate_diameter * plate_cos)).max(0.0)
     }
 
     /// Effective flow area A_th = A_max − A_plate (m²) (Eq. 6.9), α (rad) from closed, clamped
