@@ -194,6 +194,9 @@ pub struct CycleSummary {
 /// heat from the walls.
 type Vector = [f64; 8];
 
+/// Woschni's reference state at intake closing, (p (Pa), V (m³), T (K)), once there is one.
+type Reference = Option<(f64, f64, f64)>;
+
 fn axpy(y: &Vector, h: f64, k: &Vector) -> Vector {
     let mut out = *y;
     for (o, k) in out.iter_mut().zip(k) {
@@ -321,7 +324,7 @@ pub fn motored_cycles(
     let wall_at = |st: &crate::mechanism::CylinderState,
                    ports: &[Port; 2],
                    state: &GasState,
-                   reference: Option<(f64, f64, f64)>|
+                   reference: Reference|
      -> f64 {
         let Some(w) = &s.wall_heat else {
             return 0.0;
@@ -347,7 +350,7 @@ pub fn motored_cycles(
     let rates = |t: f64,
                  y: &Vector,
                  energy: f64,
-                 reference: Option<(f64, f64, f64)>|
+                 reference: Reference|
      -> Result<Vector, AnalyticError> {
         let state = GasState {
             mass: y[0],
@@ -383,7 +386,9 @@ pub fn motored_cycles(
     let mut event_energy = 0.0;
     let mut inducted_at_event = 0.0;
     // the state at the last intake closing, Woschni's reference
-    let mut reference: Option<(f64, f64, f64)> = None;
+    let mut reference: Reference = None;
+    // the rates at the last step's end, with the event energy and reference they used
+    let mut end_rates: Option<(Vector, f64, Reference)> = None;
     let event_step = s
         .combustion
         .as_ref()
@@ -422,7 +427,12 @@ pub fn motored_cycles(
                 }
             }
             let (e, r) = (event_energy, reference);
-            let k1 = rates(t, &y, e, r)?;
+            // the rates at the step's start were evaluated at the end of the previous step
+            // (for its record), unless the event or the reference changed since
+            let k1 = match end_rates {
+                Some((k, e0, r0)) if e0 == e && r0 == r => k,
+                _ => rates(t, &y, e, r)?,
+            };
             let k2 = rates(t + 0.5 * dt, &axpy(&y, 0.5 * dt, &k1), e, r)?;
             let k3 = rates(t + 0.5 * dt, &axpy(&y, 0.5 * dt, &k2), e, r)?;
             let k4 = rates(t + dt, &axpy(&y, dt, &k3), e, r)?;
@@ -458,6 +468,8 @@ pub fn motored_cycles(
                 reference = Some((p, v, y[1]));
             }
             intake_was_open = intake_open;
+            let k_end = rates(t, &y, event_energy, reference)?;
+            end_rates = Some((k_end, event_energy, reference));
             if p > peak.0 {
                 peak = (p, angle);
             }
@@ -470,8 +482,8 @@ pub fn motored_cycles(
                 pressure: p,
                 temperature: y[1],
                 mass: y[0],
-                intake_flow: port_flow(gas, y[1], p, &ports[0])?,
-                exhaust_flow: port_flow(gas, y[1], p, &ports[1])?,
+                intake_flow: k_end[2],
+                exhaust_flow: k_end[3],
                 work: y[5] - y_start[5],
                 heat: (y[6] - y_start[6]) + (y[7] - y_start[7]),
             });
