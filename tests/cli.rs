@@ -1887,7 +1887,8 @@ fn motored_built_in_engine() {
             ((last(csv, "exhausted_mass_kg") - inducted[n - 1]) / inducted[n - 1]).abs() < 1e-6
         );
         assert!(column(csv, "mass_balance").iter().all(|b| *b < 1e-13));
-        assert!(column(csv, "energy_balance").iter().all(|b| *b < 1e-4));
+        // RK4 at 1440 steps: 2.6e-6 to 3.6e-6 measured
+        assert!(column(csv, "energy_balance").iter().all(|b| *b < 1e-5));
     }
     assert!(last(&throttled, "volumetric_efficiency") < last(&open, "volumetric_efficiency"));
     assert!(last(&throttled, "pmep_pa") > last(&open, "pmep_pa") + 40_000.0);

@@ -3,39 +3,22 @@
 //! (0.5°, the step its tests converge at). `cargo bench -p vengine-analytic --bench cycle`
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use std::f64::consts::PI;
 use std::hint::black_box;
-use vengine_analytic::sies::Valvetrain;
 use vengine_analytic::*;
 
-/// sin² valve areas: intake 350°–590°, exhaust 130°–370° (an overlap of 20°).
-struct Valves;
-
-impl Valvetrain for Valves {
-    fn areas(&self, angle: f64, _speed: f64) -> (f64, f64) {
-        let shape = |open: f64, close: f64| {
-            let (o, c) = (open.to_radians(), close.to_radians());
-            if angle > o && angle < c {
-                4e-4 * (PI * (angle - o) / (c - o)).sin().powi(2)
-            } else {
-                0.0
-            }
-        };
-        (shape(350.0, 590.0), shape(130.0, 370.0))
-    }
-}
+// the tests' fixtures: the Appendix A geometry and the sine-shaped valves
+#[path = "../tests/common/mod.rs"]
+mod common;
 
 fn cycle(c: &mut Criterion) {
-    let m = Mechanism::new(CrankGeometry {
-        crank_radius: 0.027,
-        rod_length: 0.13,
-        crank_offset: 0.0,
-        pin_offset: -0.005,
-        bore: 0.072,
-        compression_ratio: 10.0,
-        rod_cg_from_big_end: 0.04,
-    })
-    .unwrap();
+    let m = Mechanism::new(common::appendix_a_geometry()).unwrap();
+    // sin² valve areas: intake 350°–590°, exhaust 130°–370° (an overlap of 20°)
+    let valves = common::SineValves {
+        intake: (350f64.to_radians(), 590f64.to_radians()),
+        exhaust: (130f64.to_radians(), 370f64.to_radians()),
+        area: 4e-4,
+        square: false,
+    };
     let gas = GasModel::nasa_air();
     let settings = MotoredSettings {
         speed: rpm_to_rad_s(3000.0),
@@ -68,7 +51,7 @@ fn cycle(c: &mut Criterion) {
     g.throughput(Throughput::Elements(CYCLES as u64));
     g.bench_function("ten_cycles_1440_steps", |b| {
         b.iter(|| {
-            let s = motored_cycles(&gas, &m, &Valves, &settings, CYCLES, |_| {}).unwrap();
+            let s = motored_cycles(&gas, &m, &valves, &settings, CYCLES, |_| {}).unwrap();
             black_box(s.last().unwrap().imep_net)
         })
     });
@@ -87,7 +70,7 @@ fn cycle(c: &mut Criterion) {
             let p = steady_operating_point(
                 &gas,
                 &m,
-                &Valves,
+                &valves,
                 &coarse,
                 8e-5,
                 ambient,

@@ -95,7 +95,7 @@ fn inline_six_forces_and_moments_balanced() {
     for r in &o {
         if r[0] > 0.0 && (r[0] % 6.0) != 0.0 {
             assert!(
-                r[1..].iter().all(|a| *a < 1e-8 * scale),
+                r[1..].iter().all(|a| *a < 1e-10 * scale),
                 "order {}: {r:?}",
                 r[0]
             );
@@ -262,6 +262,17 @@ fn ninety_degree_v_twin() {
     assert!((second[1] / (2f64.sqrt() * single) - 1.0).abs() < 1e-9);
 }
 
+/// A 90° V8, odd cylinders in the bank at +45°, cylinders 2k−1 and 2k side by side on throw
+/// k (at `throws`, degrees), throws 0.11 m apart.
+fn v8(throws: [f64; 4], order: &[i64]) -> Cranktrain {
+    let banks: Vec<f64> = (1..=8)
+        .map(|i| if i % 2 == 1 { 45.0 } else { -45.0 })
+        .collect();
+    let pins: Vec<f64> = (0..8).map(|i| throws[i / 2]).collect();
+    let z: Vec<f64> = (0..8).map(|i| -0.11 * (i / 2) as f64).collect();
+    layout(&banks, &pins, &z, order, 0.0)
+}
+
 /// Crossplane V8 (pins 0-90-270-180°, firing 1-8-4-3-6-5-7-2, odd cylinders in the bank turned
 /// with the rotation): even firing, no primary or secondary free force, no secondary moment;
 /// the primary couple is there without counterweights and gone with half a reciprocating mass
@@ -271,29 +282,23 @@ fn ninety_degree_v_twin() {
 #[test]
 fn crossplane_v8() {
     let order = [1, 8, 4, 3, 6, 5, 7, 2];
-    let banks: Vec<f64> = (1..=8)
-        .map(|i| if i % 2 == 1 { 45.0 } else { -45.0 })
-        .collect();
-    let throws = [0.0, 90.0, 270.0, 180.0];
-    let pins: Vec<f64> = (0..8).map(|i| throws[i / 2]).collect();
-    let z: Vec<f64> = (0..8).map(|i| -0.11 * (i / 2) as f64).collect();
-    let t = layout(&banks, &pins, &z, &order, 0.0);
+    let t = v8([0.0, 90.0, 270.0, 180.0], &order);
     assert!(intervals(&t, &order).iter().all(|&d| d == 90.0));
     let scale = primary_scale();
     for cw in [0.0, 0.5] {
         let o = orders(&t, cw);
         for order in [1.0, 2.0] {
             let r = at(&o, order);
-            assert!(r[1] < 1e-8 * scale && r[2] < 1e-8 * scale, "{cw}: {r:?}");
+            assert!(r[1] < 1e-10 * scale && r[2] < 1e-10 * scale, "{cw}: {r:?}");
         }
         let second = at(&o, 2.0);
         assert!(
-            second[3] < 1e-8 * scale && second[4] < 1e-8 * scale,
+            second[3] < 1e-10 * scale && second[4] < 1e-10 * scale,
             "{second:?}"
         );
         let fourth = at(&o, 4.0);
         let single = at(&orders(&train(&[1], 0.0), 0.0), 4.0)[2];
-        assert!(fourth[1] < 1e-8 * scale, "{fourth:?}");
+        assert!(fourth[1] < 1e-10 * scale, "{fourth:?}");
         assert!((fourth[2] / (8.0 * 0.5f64.sqrt() * single) - 1.0).abs() < 1e-9);
     }
     let bare = at(&orders(&t, 0.0), 1.0);
@@ -303,7 +308,7 @@ fn crossplane_v8() {
     );
     let balanced = at(&orders(&t, 0.5), 1.0);
     assert!(
-        balanced[3] < 1e-8 * scale && balanced[4] < 1e-8 * scale,
+        balanced[3] < 1e-10 * scale && balanced[4] < 1e-10 * scale,
         "{balanced:?}"
     );
 }
@@ -313,20 +318,14 @@ fn crossplane_v8() {
 #[test]
 fn flatplane_v8() {
     let order = [1, 4, 3, 2, 7, 6, 5, 8];
-    let banks: Vec<f64> = (1..=8)
-        .map(|i| if i % 2 == 1 { 45.0 } else { -45.0 })
-        .collect();
-    let throws = [0.0, 180.0, 180.0, 0.0];
-    let pins: Vec<f64> = (0..8).map(|i| throws[i / 2]).collect();
-    let z: Vec<f64> = (0..8).map(|i| -0.11 * (i / 2) as f64).collect();
-    let t = layout(&banks, &pins, &z, &order, 0.0);
+    let t = v8([0.0, 180.0, 180.0, 0.0], &order);
     assert!(intervals(&t, &order).iter().all(|&d| d == 90.0));
     let scale = primary_scale();
     let o = orders(&t, 0.0);
     let first = at(&o, 1.0);
-    assert!(first[1..].iter().all(|a| *a < 1e-8 * scale), "{first:?}");
+    assert!(first[1..].iter().all(|a| *a < 1e-10 * scale), "{first:?}");
     let second = at(&o, 2.0);
-    assert!(second[2] < 1e-8 * scale, "vertical secondary {second:?}");
+    assert!(second[2] < 1e-10 * scale, "vertical secondary {second:?}");
     // each bank's secondary is four cylinders' in phase, along its axis; the two banks' cancel
     // vertically and add horizontally: 4·√2 times one cylinder's
     let single = at(&orders(&train(&[1], 0.0), 0.0), 2.0)[2];
@@ -350,11 +349,11 @@ fn flat_four_boxer() {
     let scale = primary_scale();
     let o = orders(&t, 0.0);
     for r in o.iter().filter(|r| r[0] > 0.0) {
-        assert!(r[1] < 1e-8 * scale && r[2] < 1e-8 * scale, "{r:?}");
+        assert!(r[1] < 1e-10 * scale && r[2] < 1e-10 * scale, "{r:?}");
     }
     let first = at(&o, 1.0);
     assert!(
-        first[3] < 1e-8 * scale && first[4] < 1e-8 * scale,
+        first[3] < 1e-10 * scale && first[4] < 1e-10 * scale,
         "{first:?}"
     );
     // the couple of the pairs (1,2) and (3,4): each pair's secondary forces are equal and
@@ -362,7 +361,7 @@ fn flat_four_boxer() {
     // pairs' act in antiphase 0.11 m apart: |M_y| = 2·0.05·(one cylinder's secondary)
     let single = at(&orders(&train(&[1], 0.0), 0.0), 2.0)[2];
     let second = at(&o, 2.0);
-    assert!(second[3] < 1e-8 * scale, "{second:?}");
+    assert!(second[3] < 1e-10 * scale, "{second:?}");
     assert!(
         (second[4] / (2.0 * 0.05 * single) - 1.0).abs() < 1e-9,
         "{} vs {}",
@@ -381,7 +380,7 @@ fn boxer_twin() {
     let scale = primary_scale();
     let o = orders(&t, 0.0);
     for r in o.iter().filter(|r| r[0] > 0.0) {
-        assert!(r[1] < 1e-8 * scale && r[2] < 1e-8 * scale, "{r:?}");
+        assert!(r[1] < 1e-10 * scale && r[2] < 1e-10 * scale, "{r:?}");
     }
     let first = at(&o, 1.0);
     assert!((first[4] / (scale * 0.07) - 1.0).abs() < 1e-9, "{first:?}");

@@ -470,12 +470,7 @@ fn a_steady_point_balances_the_throttle_and_the_cylinders() {
         |area: f64| steady_operating_point(&gas, &m, &v, &s, area, ambient, 4, 5, None).unwrap();
     let (small, large) = (point(5e-5), point(1.5e-4));
     let cycle_time = 4.0 * PI / s.speed;
-    for p in [&small, &large] {
-        let area = if std::ptr::eq(p, &small) {
-            5e-5
-        } else {
-            1.5e-4
-        };
+    for (area, p) in [(5e-5, &small), (1.5e-4, &large)] {
         let flow = port_flow(
             &gas,
             300.0,
@@ -487,8 +482,10 @@ fn a_steady_point_balances_the_throttle_and_the_cylinders() {
         )
         .unwrap();
         let drawn = 4.0 * p.cycle.inducted_mass / cycle_time;
-        assert!((flow / drawn - 1.0).abs() < 1e-3, "{flow} vs {drawn}");
-        assert!(p.manifold_pressure < 1e5 && p.convergence < 1e-3, "{p:?}");
+        // the bisection stops within 1 Pa: a flow mismatch of at most ~1 Pa/(p or 2·(p₀ − p)),
+        // 2e-5 to 7e-5 here (measured 7e-6 and 1.5e-5); 5 cycles converge to ~1e-6
+        assert!((flow / drawn - 1.0).abs() < 1e-4, "{flow} vs {drawn}");
+        assert!(p.manifold_pressure < 1e5 && p.convergence < 1e-5, "{p:?}");
     }
     assert!(large.manifold_pressure > small.manifold_pressure);
     assert!(large.cycle.inducted_mass > small.cycle.inducted_mass);
