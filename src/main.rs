@@ -225,6 +225,15 @@ struct BurnArgs {
         allow_negative_numbers = true
     )]
     lhv: f64,
+    /// The fuel's hydrogen/carbon atom ratio y of CH_y (1.87 for a typical gasoline, 4 for
+    /// methane): with --afr it sets the burned gas's composition (NASA properties only).
+    #[arg(
+        long = "fuel-hc",
+        value_name = "Y",
+        default_value_t = 1.87,
+        allow_negative_numbers = true
+    )]
+    fuel_hc: f64,
 }
 
 #[derive(Debug, Args)]
@@ -1217,10 +1226,7 @@ fn run() -> anyhow::Result<ExitCode> {
         Command::Otto(args) => otto(args),
         Command::Motored(args) => motored(args, None, false),
         Command::Map(args) => map(args),
-        Command::Cycle(args) => {
-            let combustion = burn_of(&args.burn)?;
-            motored(args.breathing, Some(combustion), args.mbt)
-        }
+        Command::Cycle(args) => motored(args.breathing, Some(&args.burn), args.mbt),
         Command::Simulate(args) => simulate(args),
         Command::ValveArea(args) => valve_area(args),
         Command::Cam(CamCommand::Build(args)) => cam_build(args),
@@ -1867,7 +1873,7 @@ fn inertia_estimate(args: EstimateArgs) -> anyhow::Result<ExitCode> {
 }
 
 /// The map's header (the resume check compares it).
-const MAP_HEADER: &str = "rpm,throttle_deg,torque_nm,map_pa,volumetric_efficiency,air_mass_kg_per_cycle,imep_pa,mbt_spark_deg,peak_pressure_pa,fmep_pa,bmep_pa,convergence";
+const MAP_HEADER: &str = "rpm,throttle_deg,torque_nm,map_pa,volumetric_efficiency,air_mass_kg_per_cycle,imep_pa,mbt_spark_deg,peak_pressure_pa,peak_pressure_deg,residual_fraction,fmep_pa,bmep_pa,convergence";
 
 fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
     use rayon::prelude::*;
@@ -1959,14 +1965,14 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
             bail!("--chen-flynn {c:?}: needs four finite coefficients A,B,C,D, none negative")
         }
     };
-    let combustion = burn_of(&args.burn)?;
+    let gas = GasModel::nasa_air();
+    let combustion = burn_of(&args.burn, &gas)?;
     if file.strokes != vengine::analytic::Strokes::Four {
         bail!("{}: map needs a four-stroke engine", file.source);
     }
     let mechanism = vengine::analytic::Mechanism::new(file.geometry("map")?)?;
     let valves = vengine::valvetrain::valvetrain(&file, "map").map_err(|e| anyhow!(e))?;
     let cylinders = file.cylinder_count();
-    let gas = GasModel::nasa_air();
     let ambient = Reservoir {
         pressure: args.ambient,
         temperature: args.ambient_temperature,
@@ -2059,6 +2065,8 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
             c.imep_net,
             point.spark_before_tdc.to_degrees(),
             c.peak_pressure,
+            c.peak_pressure_angle.to_degrees(),
+            c.residual_fraction,
             fmep,
             bmep,
             point.convergence,
@@ -2130,8 +2138,14 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
     }
 }
 
-fn burn_of(args: &BurnArgs) -> anyhow::Result<vengine::analytic::Combustion> {
-    use vengine::analytic::{Combustion, Fuel};
+/// The combustion the flags describe, burning in `gas`: its burned gas is the fuel's products
+/// at the mixture's λ for NASA properties, the fresh gas itself for the constant and thesis
+/// models (which have no species).
+fn burn_of(
+    args: &BurnArgs,
+    gas: &vengine::analytic::GasModel,
+) -> anyhow::Result<vengine::analytic::Combustion> {
+    use vengine::analytic::{stoichiometric_air_fuel_ratio, Combustion, Fuel, GasModel};
     if !(args.spark.is_finite() && (-90.0..=180.0).contains(&args.spark)) {
         bail!(
             "--spark-deg {}: must be from -90 (after TDC) to 180 degrees before TDC",
@@ -2156,6 +2170,27 @@ fn burn_of(args: &BurnArgs) -> anyhow::Result<vengine::analytic::Combustion> {
     if !(args.lhv.is_finite() && args.lhv > 0.0 && args.lhv <= 200.0) {
         bail!("--lhv-mj-kg {}: must be in (0, 200] MJ/kg", args.lhv);
     }
+    if !(args.fuel_hc.is_finite() && args.fuel_hc > 0.0 && args.fuel_hc <= 4.0) {
+        bail!(
+            "--fuel-hc {}: must be a hydrogen/carbon ratio in (0, 4]",
+            args.fuel_hc
+        );
+    }
+    let products = match gas {
+        GasModel::Nasa(_) => {
+            let stoichiometric = stoichiometric_air_fuel_ratio(args.fuel_hc);
+            let lambda = args.afr / stoichiometric;
+            GasModel::burned_gas(args.fuel_hc, lambda).map_err(|_| {
+                anyhow!(
+                    "--afr {}: λ = {lambda:.3} (stoichiometric {stoichiometric:.2} for H/C {}); \
+                     the burned gas is modelled for λ in [0.5, 10]",
+                    args.afr,
+                    args.fuel_hc
+                )
+            })?
+        }
+        _ => *gas,
+    };
     Ok(Combustion {
         start: (720.0 - args.spark).rem_euclid(720.0).to_radians(),
         duration: args.burn.to_radians(),
@@ -2165,20 +2200,13 @@ fn burn_of(args: &BurnArgs) -> anyhow::Result<vengine::analytic::Combustion> {
             ratio: args.afr,
             lower_heating_value: args.lhv * 1e6,
         },
+        products,
     })
 }
 
-fn motored(
-    args: MotoredArgs,
-    combustion: Option<vengine::analytic::Combustion>,
-    mbt: bool,
-) -> anyhow::Result<ExitCode> {
+fn motored(args: MotoredArgs, burn: Option<&BurnArgs>, mbt: bool) -> anyhow::Result<ExitCode> {
     use vengine::analytic::{motored_cycles, GasModel, MotoredSettings, Reservoir};
-    let command = if combustion.is_some() {
-        "cycle"
-    } else {
-        "motored"
-    };
+    let command = if burn.is_some() { "cycle" } else { "motored" };
     let omega = check_rpm(args.rpm)?;
     if !(args.rpm > 0.0 && args.rpm <= 30_000.0) {
         bail!("--rpm {}: must be in (0, 30000] rev/min", args.rpm);
@@ -2241,6 +2269,7 @@ fn motored(
         Properties::Thesis => GasModel::Thesis,
         Properties::Nasa => GasModel::nasa_air(),
     };
+    let combustion = burn.map(|b| burn_of(b, &gas)).transpose()?;
     let settings = MotoredSettings {
         speed: omega,
         manifold: Reservoir {
@@ -2354,7 +2383,7 @@ fn motored(
     };
     with_output_plotted(&args.common, &args.plot, spec, |out| {
         if args.summary {
-            write!(out, "cycle,inducted_mass_kg,exhausted_mass_kg,trapped_mass_kg,volumetric_efficiency,imep_net_pa,imep_gross_pa,pmep_pa,peak_pressure_pa,peak_pressure_deg,mass_balance,energy_balance,fuel_mass_kg,heat_released_j,wall_heat_j")?;
+            write!(out, "cycle,inducted_mass_kg,exhausted_mass_kg,trapped_mass_kg,volumetric_efficiency,imep_net_pa,imep_gross_pa,pmep_pa,peak_pressure_pa,peak_pressure_deg,mass_balance,energy_balance,fuel_mass_kg,heat_released_j,wall_heat_j,residual_fraction")?;
             if friction.is_some() {
                 write!(out, ",fmep_pa,bmep_pa,brake_torque_nm")?;
             }
@@ -2376,6 +2405,7 @@ fn motored(
                     c.fuel_mass,
                     c.heat_released,
                     c.wall_heat,
+                    c.residual_fraction,
                 ];
                 if let Some(coefficients) = friction {
                     let fmep = vengine::analytic::chen_flynn_fmep(
@@ -2393,7 +2423,7 @@ fn motored(
                 tables::write_row(out, &row)?;
             }
         } else {
-            writeln!(out, "cycle_deg,volume_m3,pressure_pa,temperature_k,mass_kg,intake_flow_kg_s,exhaust_flow_kg_s,gas_torque_nm")?;
+            writeln!(out, "cycle_deg,volume_m3,pressure_pa,temperature_k,mass_kg,intake_flow_kg_s,exhaust_flow_kg_s,gas_torque_nm,burned_fraction")?;
             let per_step = 720.0 / args.steps_per_cycle as f64;
             let piston_area = mechanism.piston_area();
             for (k, s) in steps.iter().enumerate() {
@@ -2416,6 +2446,7 @@ fn motored(
                         s.intake_flow,
                         s.exhaust_flow,
                         torque,
+                        s.burned_fraction,
                     ],
                 )?;
             }

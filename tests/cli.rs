@@ -1941,11 +1941,9 @@ fn fired_cycle_of_the_built_in_engine() {
     let o = vengine(&["cycle", "--summary", "--exhaust-k", "900", "--cycles", "5"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let csv = stdout(&o);
-    assert!(csv
-        .lines()
-        .next()
-        .unwrap()
-        .ends_with("mass_balance,energy_balance,fuel_mass_kg,heat_released_j,wall_heat_j"));
+    assert!(csv.lines().next().unwrap().ends_with(
+        "mass_balance,energy_balance,fuel_mass_kg,heat_released_j,wall_heat_j,residual_fraction"
+    ));
     let fuel = column(&csv, "fuel_mass_kg");
     let air = column(&csv, "inducted_mass_kg");
     for (f, a) in fuel.iter().zip(&air) {
@@ -1953,7 +1951,10 @@ fn fired_cycle_of_the_built_in_engine() {
     }
     let heat = *column(&csv, "heat_released_j").last().unwrap();
     let released = fuel[3] * 43.4e6 * (1.0 - (-5.0f64).exp());
-    assert!((heat / released - 1.0).abs() < 1e-3, "{heat} vs {released}");
+    assert!((heat / released - 1.0).abs() < 1e-8, "{heat} vs {released}");
+    // burned gas left from the previous cycle: a few per cent at wide-open throttle
+    let residual = *column(&csv, "residual_fraction").last().unwrap();
+    assert!(residual > 0.01 && residual < 0.15, "{residual}");
     assert!(*column(&csv, "imep_gross_pa").last().unwrap() > 5e5);
     assert!(stderr(&o).starts_with("vengine cycle: thesis-appendix-a: cycle 5 of 5"));
     assert!(column(&csv, "wall_heat_j").iter().all(|q| *q == 0.0));
@@ -2015,6 +2016,12 @@ fn fired_cycle_of_the_built_in_engine() {
     rejected(&vengine(&["cycle", "--spark-deg", "500"]), &["--spark-deg"]);
     rejected(&vengine(&["cycle", "--burn-deg", "0"]), &["--burn-deg"]);
     rejected(&vengine(&["cycle", "--afr", "nan"]), &["--afr"]);
+    // λ = 6/14.6 = 0.41: richer than the products are modelled for
+    rejected(
+        &vengine(&["cycle", "--afr", "6"]),
+        &["--afr 6", "λ = 0.411"],
+    );
+    rejected(&vengine(&["cycle", "--fuel-hc", "0"]), &["--fuel-hc"]);
     rejected(&vengine(&["cycle", "--wiebe-a", "-1"]), &["--wiebe-a"]);
 }
 

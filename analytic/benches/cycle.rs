@@ -41,6 +41,8 @@ fn cycle(c: &mut Criterion) {
                 ratio: 14.7,
                 lower_heating_value: 43.4e6,
             },
+            products: GasModel::burned_gas(1.87, 14.7 / stoichiometric_air_fuel_ratio(1.87))
+                .expect("gasoline's products"),
         }),
         wall_heat: Some(WallHeat {
             wall_temperature: 450.0,

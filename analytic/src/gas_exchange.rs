@@ -20,7 +20,7 @@
 
 use crate::error::AnalyticError;
 use crate::flow::{orifice_mass_flow, OrificeGas};
-use crate::thermo::GasModel;
+use crate::thermo::{Charge, GasModel};
 
 /// A fixed stagnation state on the far side of a port: an intake manifold held at its pressure,
 /// an exhaust at its back pressure, the atmosphere.
@@ -84,6 +84,19 @@ pub struct Rates {
     pub enthalpy_flow: f64,
     /// p·V̇, the work the gas does on the piston (W).
     pub work: f64,
+    /// dm_b/dt, the burned gas's mass rate (kg/s): carried by the flows plus the burning.
+    pub burned_mass: f64,
+}
+
+/// A known flow into a control volume of a two-component [`Charge`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ChargeFlow {
+    /// ṁ into the volume (kg/s; negative out, then carrying the volume's own gas).
+    pub mass_flow: f64,
+    /// The temperature of the gas it brings when ṁ > 0 (K).
+    pub temperature: f64,
+    /// The burned mass fraction of the gas it brings when ṁ > 0.
+    pub burned_fraction: f64,
 }
 
 fn check(parameter: &'static str, value: f64, ok: bool, reason: &str) -> Result<(), AnalyticError> {
@@ -172,17 +185,20 @@ pub fn gas_exchange_rates_with_flows(
     heat: f64,
     flow_of: &mut dyn FnMut(usize, f64),
 ) -> Result<Rates, AnalyticError> {
+    let charge = Charge::single(gas);
     balance(
-        gas,
+        &charge,
         state,
+        0.0,
         volume,
         volume_rate,
         heat,
+        0.0,
         ports.len(),
         |i, t, p| {
             let flow = port_flow(gas, t, p, &ports[i])?;
             flow_of(i, flow);
-            Ok((flow, ports[i].reservoir.temperature))
+            Ok((flow, ports[i].reservoir.temperature, 0.0))
         },
     )
 }
@@ -209,26 +225,85 @@ pub fn first_law(
     heat: f64,
 ) -> Result<Rates, AnalyticError> {
     balance(
-        gas,
+        &Charge::single(gas),
         state,
+        0.0,
         volume,
         volume_rate,
         heat,
+        0.0,
         flows.len(),
-        |i, _, _| Ok(flows[i]),
+        |i, _, _| Ok((flows[i].0, flows[i].1, 0.0)),
     )
 }
 
-/// The module's first law over `count` flows, `flow(i, T, p)` giving the i-th (ṁ in, the
-/// temperature it brings when inflowing) for the volume's temperature T and pressure p.
-fn balance(
-    gas: &GasModel,
+/// The first law of a control volume holding a two-component [`Charge`] — the module's
+/// equations with the composition: the gas is `charge.at(x_b)` with x_b = m_b/m the burned
+/// mass fraction of `burned_mass` m_b (kg) in `state`, and
+///
+/// - dm/dt = Σ ṁ_i, dm_b/dt = Σ ṁ_i·x_i + ṁ_burn (x_i the burned fraction of the gas each
+///   flow carries: its source's for an inflow, the volume's for an outflow; ṁ_burn =
+///   `burning` (kg/s), fresh charge turning into burned gas);
+/// - m·c_v·dT/dt = Σ ṁ_i·(h_i − u) − p·V̇ + Q̇ − m·(u_b − u_f)·dx_b/dt, with
+///   dx_b/dt = (dm_b/dt − x_b·dm/dt)/m: d(m·u)/dt of a mixture whose u depends on x_b.
+///
+/// `flows` are the known flows, `heat` Q̇ (W) includes any combustion heat.
+///
+/// ```
+/// use vengine_analytic::{charge_rates, Charge, ChargeFlow, GasModel, GasState};
+/// // constant properties, burned gas with R 10% higher at the same cp: a rigid closed litre
+/// // with 1 g half burned, burning 1 g/s. Its internal energy is conserved while
+/// // u_b(T) − u_f(T) = −ΔR·T, so T rises at ṁ_b·ΔR·T/(m·c_v) = 1e-3·28.7·1000/(1e-3·698.65)
+/// let fresh = GasModel::Constant { cp: 1000.0, gas_constant: 287.0 };
+/// let burned = GasModel::Constant { cp: 1000.0, gas_constant: 315.7 };
+/// let c = Charge::new(&fresh, &burned).unwrap();
+/// let s = GasState { mass: 1e-3, temperature: 1000.0 };
+/// let r = charge_rates(&c, &s, 0.5e-3, 1e-3, 0.0, &[], 0.0, 1e-3).unwrap();
+/// let cv = 1000.0 - 301.35;
+/// assert!((r.temperature - 28.7 / (1e-3 * cv)).abs() < 1e-9);
+/// assert_eq!(r.burned_mass, 1e-3);
+/// ```
+#[allow(clippy::too_many_arguments)]
+pub fn charge_rates(
+    charge: &Charge,
     state: &GasState,
+    burned_mass: f64,
+    volume: f64,
+    volume_rate: f64,
+    flows: &[ChargeFlow],
+    heat: f64,
+    burning: f64,
+) -> Result<Rates, AnalyticError> {
+    balance(
+        charge,
+        state,
+        burned_mass,
+        volume,
+        volume_rate,
+        heat,
+        burning,
+        flows.len(),
+        |i, _, _| {
+            let f = flows[i];
+            Ok((f.mass_flow, f.temperature, f.burned_fraction))
+        },
+    )
+}
+
+/// The module's first law over `count` flows of a two-component charge, `flow(i, T, p)`
+/// giving the i-th (ṁ in, the temperature and burned fraction it brings when inflowing) for
+/// the volume's temperature T and pressure p; see [`charge_rates`].
+#[allow(clippy::too_many_arguments)]
+fn balance(
+    charge: &Charge,
+    state: &GasState,
+    burned_mass: f64,
     volume: f64,
     volume_rate: f64,
     heat: f64,
+    burning: f64,
     count: usize,
-    mut flow: impl FnMut(usize, f64, f64) -> Result<(f64, f64), AnalyticError>,
+    mut flow: impl FnMut(usize, f64, f64) -> Result<(f64, f64, f64), AnalyticError>,
 ) -> Result<Rates, AnalyticError> {
     check("mass", state.mass, state.mass > 0.0, "must be positive")?;
     check(
@@ -240,20 +315,44 @@ fn balance(
     check("volume", volume, volume > 0.0, "must be positive")?;
     check("volume_rate", volume_rate, true, "")?;
     check("heat", heat, true, "")?;
+    check(
+        "burned_mass",
+        burned_mass,
+        burned_mass >= 0.0,
+        "must not be negative",
+    )?;
+    check("burning", burning, true, "")?;
+    let x = (burned_mass / state.mass).min(1.0);
+    let gas = charge.at(x);
     let r = gas.gas_constant();
     let t = state.temperature;
-    let p = state.pressure(gas, volume);
+    let p = state.pressure(&gas, volume);
     let u = gas.internal_energy(t);
     let h = u + r * t;
     let mut mass = 0.0;
+    let mut burned = burning;
     let mut enthalpy_flow = 0.0;
     let mut energy = 0.0; // Σ ṁ_i·(h_i − u)
     for index in 0..count {
-        let (m, t_in) = flow(index, t, p)?;
-        let h_in = if m > 0.0 { gas.enthalpy(t_in) } else { h };
+        let (m, t_in, x_in) = flow(index, t, p)?;
+        let (h_in, x_carried) = if m > 0.0 {
+            let h_in = if charge.is_uniform() {
+                gas.enthalpy(t_in)
+            } else {
+                charge.at(x_in).enthalpy(t_in)
+            };
+            (h_in, x_in)
+        } else {
+            (h, x)
+        };
         mass += m;
+        burned += m * x_carried;
         enthalpy_flow += m * h_in;
         energy += m * (h_in - u);
+    }
+    if !charge.is_uniform() {
+        // m·(u_b − u_f)·dx/dt with m·dx/dt = dm_b/dt − x·dm/dt
+        energy -= charge.conversion_energy(t) * (burned - x * mass);
     }
     let work = p * volume_rate;
     Ok(Rates {
@@ -261,6 +360,7 @@ fn balance(
         temperature: (energy - work + heat) / (state.mass * gas.cv(t)),
         enthalpy_flow,
         work,
+        burned_mass: burned,
     })
 }
 
@@ -324,6 +424,25 @@ pub fn port_flow(
         temperature,
         orifice,
     )
+}
+
+/// [`port_flow`] for a volume of a two-component [`Charge`] at burned fraction
+/// `burned_fraction`, whose port's reservoir holds gas of burned fraction
+/// `reservoir_burned_fraction`: the flow's γ is the upstream gas's, at its composition.
+pub fn charge_port_flow(
+    charge: &Charge,
+    burned_fraction: f64,
+    temperature: f64,
+    pressure: f64,
+    port: &Port,
+    reservoir_burned_fraction: f64,
+) -> Result<f64, AnalyticError> {
+    let upstream = if port.reservoir.pressure >= pressure {
+        reservoir_burned_fraction
+    } else {
+        burned_fraction
+    };
+    port_flow(&charge.at(upstream), temperature, pressure, port)
 }
 
 /// One classical Runge–Kutta step of the control volume over `step` (s) from time `time` (s):

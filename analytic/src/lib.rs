@@ -60,8 +60,8 @@ pub use flow::{
     critical_pressure_ratio, flow_function, orifice_mass_flow, DischargeCoefficient, OrificeGas,
 };
 pub use gas_exchange::{
-    first_law, gas_exchange_rates, gas_exchange_rates_with_flows, gas_exchange_step, port_flow,
-    GasState, Port, Rates, Reservoir,
+    charge_port_flow, charge_rates, first_law, gas_exchange_rates, gas_exchange_rates_with_flows,
+    gas_exchange_step, port_flow, ChargeFlow, GasState, Port, Rates, Reservoir,
 };
 pub use inertia::{
     effective_inertia, estimate_inertia, example_wot_torque, savitzky_golay, simulate_run_up,
@@ -81,8 +81,10 @@ pub use motored::{
 pub use orders::{harmonic_orders, Order};
 pub use profile::{resample_periodic, smooth_periodic};
 pub use thermo::{
-    isentropic_step, otto_cycle, GasModel, NasaMixture, NasaSpecies, OttoCycle, State, ARGON,
-    CARBON_DIOXIDE, NITROGEN, OXYGEN, THESIS_CP_COEFFICIENTS, UNIVERSAL_GAS_CONSTANT,
+    combustion_products, isentropic_step, otto_cycle, stoichiometric_air_fuel_ratio, Charge,
+    GasModel, NasaMixture, NasaSpecies, OttoCycle, State, ARGON, CARBON_DIOXIDE, CARBON_MONOXIDE,
+    DRY_AIR, HYDROGEN, NITROGEN, OXYGEN, PRODUCT_SPECIES, STANDARD_TEMPERATURE,
+    THESIS_CP_COEFFICIENTS, UNIVERSAL_GAS_CONSTANT, WATER,
 };
 pub use throttle::{
     closed_angle_from_plate, throttle_angle_from_tps, Throttle, ThrottleGeometry, ThrottleTable,

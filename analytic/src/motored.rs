@@ -4,17 +4,18 @@
 //! per-cycle quantities a calibration engineer reads (inducted and trapped mass, volumetric
 //! efficiency, IMEP gross and net, pumping loss, peak pressure) and the cycle's mass and energy
 //! balances. Motored by default; with a [`Combustion`] the charge burns by a Wiebe heat
-//! release (Eq. 2.9, corrected), released into the same gas (burned-gas properties and wall
-//! heat are not modelled yet).
+//! release (Eq. 2.9, corrected), turning fresh charge into burned gas of its own properties
+//! (a two-component [`Charge`]), whose share at intake closing is the residual fraction.
+//! Wall heat by Woschni's correlation, optional.
 
 use crate::error::AnalyticError;
 use crate::gas_exchange::{
-    check_reservoirs, check_steps_per_cycle, gas_exchange_rates_with_flows, port_flow, GasState,
-    Port, Reservoir,
+    charge_port_flow, charge_rates, check_reservoirs, check_steps_per_cycle, port_flow, ChargeFlow,
+    GasState, Port, Reservoir,
 };
 use crate::mechanism::Mechanism;
 use crate::sies::Valvetrain;
-use crate::thermo::GasModel;
+use crate::thermo::{Charge, GasModel};
 use std::f64::consts::PI;
 
 /// The fraction of the charge burned a crank angle φ (rad) after the start of combustion, by
@@ -105,6 +106,10 @@ pub struct Combustion {
     pub wiebe_m: f64,
     /// What burns.
     pub fuel: Fuel,
+    /// The burned gas's properties, of the working gas's kind: [`GasModel::burned_gas`] for a
+    /// hydrocarbon at the mixture's λ, or the working gas itself (the burned gas then keeps
+    /// the fresh charge's properties, as in the ideal Otto cycle).
+    pub products: GasModel,
 }
 
 /// How the motored cylinder runs.
@@ -150,6 +155,8 @@ pub struct MotoredStep {
     /// Heat released into the gas since the cycle began (J): combustion plus the walls'
     /// (negative when the walls take more).
     pub heat: f64,
+    /// Burned-gas mass fraction of the cylinder's gas.
+    pub burned_fraction: f64,
 }
 
 /// One cycle's results.
@@ -187,15 +194,26 @@ pub struct CycleSummary {
     /// Fuel of the combustion event that started in this cycle (kg; 0 for a fixed heat or
     /// motored).
     pub fuel_mass: f64,
+    /// Burned-gas mass fraction of the trapped charge when the intake valves close: the
+    /// residual gas fraction (what the exhaust stroke left and what flowed back; 0 motored,
+    /// NaN if the valves never close).
+    pub residual_fraction: f64,
 }
 
 /// The integrated quantities: gas mass and temperature, then the cumulative intake and exhaust
 /// inflows, the enthalpy carried in, the work done, the heat released by combustion and the
-/// heat from the walls.
-type Vector = [f64; 8];
+/// heat from the walls, and the burned gas's mass.
+type Vector = [f64; 9];
 
-/// Woschni's reference state at intake closing, (p (Pa), V (m³), T (K)), once there is one.
-type Reference = Option<(f64, f64, f64)>;
+/// A combustion event: the energy it releases (J), the fresh mass it burns (kg) and the time
+/// it starts (s).
+type Event = (f64, f64, f64);
+
+/// No event burning.
+const NO_EVENT: Event = (0.0, 0.0, 0.0);
+
+/// Woschni's reference state at intake closing, (p (Pa), V (m³), T (K), γ), once there is one.
+type Reference = Option<(f64, f64, f64, f64)>;
 
 fn axpy(y: &Vector, h: f64, k: &Vector) -> Vector {
     let mut out = *y;
@@ -285,6 +303,12 @@ pub fn motored_cycles(
         }
     }
     check_reservoirs(&[("manifold", s.manifold), ("exhaust", s.exhaust)])?;
+    let charge = match &s.combustion {
+        Some(c) => Charge::new(gas, &c.products)?,
+        None => Charge::single(gas),
+    };
+    // the exhaust holds burned gas when the engine fires; the manifold fresh charge
+    let exhaust_burned = if s.combustion.is_some() { 1.0 } else { 0.0 };
     let cycle_length = 4.0 * PI;
     let n = s.steps_per_cycle;
     let dt = cycle_length / s.speed / n as f64;
@@ -310,13 +334,18 @@ pub fn motored_cycles(
             },
         ]
     };
-    // heat release rate (W) at t of an event releasing `energy` (J)
-    let heat_at = |t: f64, energy: f64| match &s.combustion {
-        None => 0.0,
-        Some(c) => {
-            let since = (omega * t - c.start).rem_euclid(cycle_length);
-            energy * omega * wiebe_rate(since, c.duration, c.wiebe_a, c.wiebe_m)
+    // heat release rate (W) and burning rate (kg/s) at t of an event releasing `energy` (J)
+    // and burning `fresh` (kg) from `start` (s): the burn converts all of it by Δθ. The
+    // caller passes an event only where it burns, so the angle is clamped into the burn (a
+    // stage at its very end takes the release's last value, whatever the rounding)
+    let burn_at = |t: f64, (energy, fresh, start): Event| match &s.combustion {
+        Some(c) if energy != 0.0 || fresh != 0.0 => {
+            let since = (omega * (t - start)).clamp(0.0, c.duration);
+            let rate = omega * wiebe_rate(since, c.duration, c.wiebe_a, c.wiebe_m);
+            let whole = wiebe_fraction(c.duration, c.duration, c.wiebe_a, c.wiebe_m);
+            (energy * rate, fresh * rate / whole)
         }
+        _ => (0.0, 0.0),
     };
     let bore = mechanism.geometry().bore;
     let mean_piston_speed = mechanism.stroke() * omega / PI;
@@ -324,19 +353,19 @@ pub fn motored_cycles(
     let wall_at = |st: &crate::mechanism::CylinderState,
                    ports: &[Port; 2],
                    state: &GasState,
+                   p: f64,
                    reference: Reference|
      -> f64 {
         let Some(w) = &s.wall_heat else {
             return 0.0;
         };
-        let p = state.pressure(gas, st.volume);
         let open = ports[0].effective_area > 0.0 || ports[1].effective_area > 0.0;
         let velocity = if open {
             6.18 * mean_piston_speed
         } else {
             let combustion = match reference {
-                Some((p_r, v_r, t_r)) => {
-                    let motored = p_r * (v_r / st.volume).powf(gas.gamma(t_r));
+                Some((p_r, v_r, t_r, gamma)) => {
+                    let motored = p_r * (v_r / st.volume).powf(gamma);
                     3.24e-3 * swept * t_r / (p_r * v_r) * (p - motored).max(0.0)
                 }
                 None => 0.0,
@@ -347,48 +376,103 @@ pub fn motored_cycles(
             * st.area
             * (w.wall_temperature - state.temperature)
     };
-    let rates = |t: f64,
-                 y: &Vector,
-                 energy: f64,
-                 reference: Reference|
-     -> Result<Vector, AnalyticError> {
-        let state = GasState {
-            mass: y[0],
-            temperature: y[1],
+    let rates =
+        |t: f64, y: &Vector, event: Event, reference: Reference| -> Result<Vector, AnalyticError> {
+            let state = GasState {
+                mass: y[0],
+                temperature: y[1],
+            };
+            let x = (y[8] / y[0]).clamp(0.0, 1.0);
+            let st = mechanism.evaluate(omega * t, omega, 0.0);
+            let (v, dv) = (st.volume, st.volume_rate);
+            let p = state.pressure(&charge.at(x), v);
+            let ports = ports_at(t);
+            let (heat, burning) = burn_at(t, event);
+            let wall = wall_at(&st, &ports, &state, p, reference);
+            let flow = |port: &Port, source: f64| {
+                charge_port_flow(&charge, x, state.temperature, p, port, source)
+            };
+            let inflow = flow(&ports[0], 0.0)?;
+            let exhaust = flow(&ports[1], exhaust_burned)?;
+            let r = charge_rates(
+                &charge,
+                &state,
+                y[8],
+                v,
+                dv,
+                &[
+                    ChargeFlow {
+                        mass_flow: inflow,
+                        temperature: s.manifold.temperature,
+                        burned_fraction: 0.0,
+                    },
+                    ChargeFlow {
+                        mass_flow: exhaust,
+                        temperature: s.exhaust.temperature,
+                        burned_fraction: exhaust_burned,
+                    },
+                ],
+                heat + wall,
+                burning,
+            )?;
+            Ok([
+                r.mass,
+                r.temperature,
+                inflow,
+                exhaust,
+                r.enthalpy_flow,
+                r.work,
+                heat,
+                wall,
+                r.burned_mass,
+            ])
         };
-        let st = mechanism.evaluate(omega * t, omega, 0.0);
-        let (v, dv) = (st.volume, st.volume_rate);
-        let ports = ports_at(t);
-        let heat = heat_at(t, energy);
-        let wall = wall_at(&st, &ports, &state, reference);
-        let mut flows = [0.0; 2];
-        let r =
-            gas_exchange_rates_with_flows(gas, &state, v, dv, &ports, heat + wall, &mut |i, f| {
-                flows[i] = f
-            })?;
-        let [inflow, exhaust] = flows;
-        Ok([
-            r.mass,
-            r.temperature,
-            inflow,
-            exhaust,
-            r.enthalpy_flow,
-            r.work,
-            heat,
-            wall,
-        ])
+    let gas_at = |y: &Vector| charge.at(y[8] / y[0]);
+    // one classical Runge–Kutta step of length h from (t, y), k1 its first stage
+    let rk4 = |t: f64,
+               y: &Vector,
+               h: f64,
+               k1: &Vector,
+               e: Event,
+               r: Reference|
+     -> Result<Vector, AnalyticError> {
+        let k2 = rates(t + 0.5 * h, &axpy(y, 0.5 * h, k1), e, r)?;
+        let k3 = rates(t + 0.5 * h, &axpy(y, 0.5 * h, &k2), e, r)?;
+        let k4 = rates(t + h, &axpy(y, h, &k3), e, r)?;
+        let mut next = *y;
+        for (i, value) in next.iter_mut().enumerate() {
+            *value += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+        Ok(next)
     };
     let (v0, _) = volume_at(0.0);
-    let start = GasState::at_pressure(gas, v0, s.exhaust.pressure, s.exhaust.temperature);
-    let mut y: Vector = [start.mass, start.temperature, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let start = GasState::at_pressure(
+        &charge.at(exhaust_burned),
+        v0,
+        s.exhaust.pressure,
+        s.exhaust.temperature,
+    );
+    let mut y: Vector = [
+        start.mass,
+        start.temperature,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        start.mass * exhaust_burned,
+    ];
     let mut t = 0.0;
-    // the energy of the event burning now, and the intake counter at the previous event
-    let mut event_energy = 0.0;
+    // the energy and fresh mass of the event burning now, and the intake counter at the
+    // previous event
+    let mut event = NO_EVENT;
     let mut inducted_at_event = 0.0;
     // the state at the last intake closing, Woschni's reference
     let mut reference: Reference = None;
     // the rates at the last step's end, with the event energy and reference they used
-    let mut end_rates: Option<(Vector, f64, Reference)> = None;
+    let mut end_rates: Option<(Vector, Event, Reference)> = None;
+    let burn_time = s.combustion.map_or(0.0, |c| c.duration / omega);
     let event_step = s
         .combustion
         .as_ref()
@@ -396,12 +480,13 @@ pub fn motored_cycles(
     let mut summaries = Vec::with_capacity(cycles);
     for cycle in 0..cycles {
         let y_start = y;
-        let u_start = y[0] * gas.internal_energy(y[1]);
+        let u_start = y[0] * gas_at(&y).internal_energy(y[1]);
         let mut gross_work = 0.0;
         let mut peak = (0.0f64, 0.0f64);
         let mut trapped = f64::NAN;
+        let mut residual = f64::NAN;
         let mut largest_mass: f64 = y[0];
-        let mut largest_energy: f64 = y[0] * gas.cv(y[1]) * y[1];
+        let mut largest_energy: f64 = y[0] * gas_at(&y).cv(y[1]) * y[1];
         let mut intake_was_open = ports_at(t)[0].effective_area > 0.0;
         let mut fuel_mass = 0.0;
         for k in 0..n {
@@ -409,7 +494,7 @@ pub fn motored_cycles(
             // step's index: the cycle angle at step k's start is k·720°/n exactly)
             if let (Some(c), Some(step)) = (&s.combustion, event_step) {
                 if k == step {
-                    event_energy = match c.fuel {
+                    let energy = match c.fuel {
                         // released in all: the burn stops at Δθ, at x_b(Δθ)
                         Fuel::Heat(q) => {
                             q / wiebe_fraction(c.duration, c.duration, c.wiebe_a, c.wiebe_m)
@@ -423,22 +508,42 @@ pub fn motored_cycles(
                             fuel * lower_heating_value
                         }
                     };
+                    let since_step = (c.start - k as f64 * (cycle_length / n as f64)) / omega;
+                    event = (energy, (y[0] - y[8]).max(0.0), t + since_step);
                     inducted_at_event = y[2];
                 }
             }
-            let (e, r) = (event_energy, reference);
-            // the rates at the step's start were evaluated at the end of the previous step
-            // (for its record), unless the event or the reference changed since
-            let k1 = match end_rates {
-                Some((k, e0, r0)) if e0 == e && r0 == r => k,
-                _ => rates(t, &y, e, r)?,
-            };
-            let k2 = rates(t + 0.5 * dt, &axpy(&y, 0.5 * dt, &k1), e, r)?;
-            let k3 = rates(t + 0.5 * dt, &axpy(&y, 0.5 * dt, &k2), e, r)?;
-            let k4 = rates(t + dt, &axpy(&y, dt, &k3), e, r)?;
+            let r = reference;
+            // the step, split where a burn starts or ends within it: the release jumps there,
+            // and a Runge–Kutta stage across the jump would integrate it to first order only
+            let t_end = (cycle * n + k + 1) as f64 * dt;
+            let tolerance = 1e-9 * dt;
+            let live = event != NO_EVENT;
+            let (burn_from, burn_to) = (event.2, event.2 + burn_time);
+            let mut cuts = [t, t_end, t_end, t_end];
+            let mut count = 1;
+            for cut in [burn_from, burn_to] {
+                if live && cut > t + tolerance && cut < t_end - tolerance {
+                    cuts[count] = cut;
+                    count += 1;
+                }
+            }
+            cuts[count] = t_end;
             let mut next = y;
-            for (i, value) in next.iter_mut().enumerate() {
-                *value += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+            for (i, pair) in cuts[..=count].windows(2).enumerate() {
+                let (a, b) = (pair[0], pair[1]);
+                let burning = live && a >= burn_from - tolerance && b <= burn_to + tolerance;
+                let e = if burning { event } else { NO_EVENT };
+                // the rates at the step's start were evaluated at the end of the previous
+                // step (for its record), unless the event or the reference changed since
+                let k1 = match end_rates {
+                    Some((k, e0, r0)) if i == 0 && e0 == e && r0 == r => k,
+                    _ => rates(a, &next, e, r)?,
+                };
+                next = rk4(a, &next, b - a, &k1, e, r)?;
+            }
+            if live && t_end >= burn_to - tolerance {
+                event = NO_EVENT; // burned out: nothing more until the next event
             }
             if next[0].is_nan() || next[0] <= 0.0 || next[1].is_nan() || next[1] <= 0.0 {
                 return Err(bad(
@@ -459,22 +564,24 @@ pub fn motored_cycles(
                 mass: y[0],
                 temperature: y[1],
             };
-            let p = state.pressure(gas, v);
+            let gas_now = gas_at(&y);
+            let p = state.pressure(&gas_now, v);
             let angle = (omega * t).rem_euclid(cycle_length);
             let ports = ports_at(t);
             let intake_open = ports[0].effective_area > 0.0;
             if intake_was_open && !intake_open {
                 trapped = y[0];
-                reference = Some((p, v, y[1]));
+                residual = (y[8] / y[0]).clamp(0.0, 1.0);
+                reference = Some((p, v, y[1], gas_now.gamma(y[1])));
             }
             intake_was_open = intake_open;
-            let k_end = rates(t, &y, event_energy, reference)?;
-            end_rates = Some((k_end, event_energy, reference));
+            let k_end = rates(t, &y, event, reference)?;
+            end_rates = Some((k_end, event, reference));
             if p > peak.0 {
                 peak = (p, angle);
             }
             largest_mass = largest_mass.max(y[0]);
-            largest_energy = largest_energy.max(y[0] * gas.cv(y[1]) * y[1]);
+            largest_energy = largest_energy.max(y[0] * gas_now.cv(y[1]) * y[1]);
             record(&MotoredStep {
                 cycle,
                 cycle_angle: angle,
@@ -486,6 +593,7 @@ pub fn motored_cycles(
                 exhaust_flow: k_end[3],
                 work: y[5] - y_start[5],
                 heat: (y[6] - y_start[6]) + (y[7] - y_start[7]),
+                burned_fraction: (y[8] / y[0]).clamp(0.0, 1.0),
             });
         }
         let inducted = y[2] - y_start[2];
@@ -494,7 +602,7 @@ pub fn motored_cycles(
         let enthalpy = y[4] - y_start[4];
         let heat = y[6] - y_start[6];
         let wall = y[7] - y_start[7];
-        let u_end = y[0] * gas.internal_energy(y[1]);
+        let u_end = y[0] * gas_at(&y).internal_energy(y[1]);
         summaries.push(CycleSummary {
             cycle,
             inducted_mass: inducted,
@@ -512,6 +620,7 @@ pub fn motored_cycles(
             heat_released: heat,
             wall_heat: wall,
             fuel_mass,
+            residual_fraction: residual,
         });
     }
     Ok(summaries)

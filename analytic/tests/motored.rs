@@ -39,6 +39,7 @@ fn gasoline(start: f64, duration: f64) -> Combustion {
             ratio: 14.7,
             lower_heating_value: 43.4e6,
         },
+        products: GasModel::burned_gas(1.87, 14.7 / stoichiometric_air_fuel_ratio(1.87)).unwrap(),
     }
 }
 
@@ -270,6 +271,7 @@ fn a_short_burn_at_tdc_is_the_ideal_otto_cycle() {
                 wiebe_a: 6.9,
                 wiebe_m: 2.0,
                 fuel: Fuel::Heat(q),
+                products: gas,
             });
             let mut steps = Vec::new();
             motored_cycles(&gas, &m, &valves(0.0), &s, 2, |st| steps.push(*st)).unwrap();
@@ -280,9 +282,10 @@ fn a_short_burn_at_tdc_is_the_ideal_otto_cycle() {
             let after = steps[n + n / 4 - 1];
             let work = (end0.work - bdc.work) + after.work;
             let released = (end0.heat - bdc.heat) + after.heat;
-            // RK4 integrates the release like Simpson's rule, 20 steps over the 1° burn, which
-            // ends with a jump (the release is cut at Δθ, at 0.1% of its peak rate)
-            assert!((released / q - 1.0).abs() < 1e-3, "{released} vs {q}");
+            // RK4 integrates the release like Simpson's rule, 20 steps over the 1° burn; the
+            // jump where the release is cut at Δθ falls on a split step
+            // (measured 1.9e-7 for the 1° burn; it was 1e-3 before the split)
+            assert!((released / q - 1.0).abs() < 1e-6, "{released} vs {q}");
             let r = bdc.volume / m.evaluate(0.0, 1.0, 0.0).volume;
             let ideal = otto_cycle(&gas, r, bdc.temperature, bdc.pressure, q / trapped);
             ideal.efficiency - work / released
@@ -312,8 +315,9 @@ fn a_fired_engine_burns_its_inducted_air() {
     );
     // in the periodic state a cycle holds the end of one event and the start of the next
     let released = prev.fuel_mass * 43.4e6 * (1.0 - (-5.0f64).exp());
+    // (measured 3.4e-10)
     assert!(
-        (c.heat_released / released - 1.0).abs() < 1e-3,
+        (c.heat_released / released - 1.0).abs() < 1e-8,
         "{} vs {released}",
         c.heat_released
     );
@@ -495,4 +499,46 @@ fn a_steady_point_balances_the_throttle_and_the_cylinders() {
         open.manifold_pressure < 1e5 && open.manifold_pressure > 0.999e5,
         "{open:?}"
     );
+}
+
+/// The residual fraction by bookkeeping: with the valves not overlapping and a boosted
+/// manifold (no backflow through the intake), the cylinder holds only burned gas when the
+/// intake opens and takes in only fresh charge after, so the burned fraction at intake
+/// closing is the mass at intake opening over the trapped mass — from the masses alone, not
+/// from the composition the model integrates. A higher back pressure leaves more residual.
+#[test]
+fn the_residual_fraction_is_the_mass_left_when_the_intake_opens() {
+    let v = valves(4e-4);
+    let residual = |exhaust_pa: f64| {
+        let mut s = settings(3000.0, 2.0e5, exhaust_pa);
+        s.exhaust.temperature = 900.0;
+        s.combustion = Some(gasoline(700f64.to_radians(), 50f64.to_radians()));
+        let (cycles, steps) = run(&v, &s, 4);
+        let n = s.steps_per_cycle;
+        let last = cycles.last().unwrap();
+        let cycle = &steps[3 * n..];
+        // the step ending at 360°: exhaust just closed, intake about to open
+        let at_opening = cycle[n / 2 - 1];
+        assert!((at_opening.cycle_angle - 2.0 * PI).abs() < 1e-9);
+        // all burned, to the quadrature of the Wiebe release (3.4e-10 measured)
+        assert!(
+            (at_opening.burned_fraction - 1.0).abs() < 1e-8,
+            "{at_opening:?}"
+        );
+        let intake = &cycle[n / 2..3 * n / 4];
+        assert!(intake.iter().all(|st| st.intake_flow >= 0.0), "backflow");
+        let expected = at_opening.mass / last.trapped_mass;
+        assert!(
+            (last.residual_fraction / expected - 1.0).abs() < 1e-8,
+            "{} {expected}",
+            last.residual_fraction
+        );
+        last.residual_fraction
+    };
+    let (low, high) = (residual(1.0e5), residual(1.25e5));
+    assert!(low > 0.01 && low < 0.2, "{low}");
+    assert!(high > low * 1.1, "{low} {high}");
+    // a motored engine has none
+    let (cycles, _) = run(&v, &settings(3000.0, 1e5, 1e5), 2);
+    assert_eq!(cycles[1].residual_fraction, 0.0);
 }

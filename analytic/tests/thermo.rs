@@ -162,3 +162,163 @@ fn otto_cycle_closed_form_energy_balance_and_variable_cp_loss() {
         constant.efficiency
     );
 }
+
+mod common;
+
+/// Atoms per mole of products: (fuel carbon, H, O, N, Ar), with the air's own CO₂ carbon
+/// removed by its ratio to the N₂ (from `DRY_AIR`, not from the products' code).
+fn atoms(x: &[f64; 7]) -> (f64, f64, f64, f64, f64) {
+    let [co2, h2o, co, h2, o2, n2, ar] = *x;
+    let air_carbon = n2 * DRY_AIR[3].1 / DRY_AIR[0].1;
+    let fuel_carbon = co2 + co - air_carbon;
+    let oxygen = 2.0 * co2 + co + h2o + 2.0 * o2 - 2.0 * air_carbon;
+    (fuel_carbon, 2.0 * h2o + 2.0 * h2, oxygen, 2.0 * n2, ar)
+}
+
+mod products {
+    use super::*;
+    use proptest::prelude::*;
+
+    const REGRESSIONS: &str = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../proptest-regressions/analytic-products.txt"
+    );
+
+    proptest! {
+        #![proptest_config(common::config(256, REGRESSIONS))]
+
+        /// The products conserve every element of fuel and air: H/C is the fuel's, the oxygen
+        /// over what complete combustion needs is λ, N₂ and Ar keep the air's ratio; lean
+        /// products hold no CO or H₂, rich ones no O₂ and obey the water–gas shift K = 3.5.
+        #[test]
+        fn combustion_products_balance_the_atoms(y in 1.0f64..4.0, lambda in 0.6f64..3.0) {
+            let x = combustion_products(y, lambda).unwrap();
+            prop_assert!((x.iter().sum::<f64>() - 1.0).abs() < 1e-14);
+            prop_assert!(x.iter().all(|v| *v >= 0.0));
+            let (c, h, o, n, ar) = atoms(&x);
+            prop_assert!((h / c - y).abs() < 1e-9 * y, "H/C {}", h / c);
+            let needed = 2.0 * c * (1.0 + y / 4.0);
+            prop_assert!((o / needed - lambda).abs() < 1e-9, "λ {}", o / needed);
+            let air_n_per_ar = 2.0 * DRY_AIR[0].1 / DRY_AIR[2].1;
+            prop_assert!((n / ar / air_n_per_ar - 1.0).abs() < 1e-12);
+            let [co2, h2o, co, h2, o2, _, _] = x;
+            if lambda >= 1.0 {
+                prop_assert!(co == 0.0 && h2 == 0.0);
+            } else {
+                prop_assert!(o2 == 0.0);
+                let k = co * h2o / ((co2 - n * 0.5 * DRY_AIR[3].1 / DRY_AIR[0].1) * h2);
+                prop_assert!((k / 3.5 - 1.0).abs() < 1e-8, "K {k}");
+            }
+        }
+
+        /// The mixture held as one polynomial per unit mass is the mass-weighted sum of its
+        /// species, computed species by species: cp, h and s° at any temperature.
+        #[test]
+        fn a_mixture_is_the_sum_of_its_species(
+            y in 1.0f64..4.0, lambda in 0.6f64..3.0, t in 300.0f64..3000.0,
+        ) {
+            let x = combustion_products(y, lambda).unwrap();
+            let gas = GasModel::burned_gas(y, lambda).unwrap();
+            let molar: f64 = PRODUCT_SPECIES.iter().zip(x).map(|(s, x)| x * s.molar_mass).sum();
+            let per_mass = |f: &dyn Fn(&NasaSpecies) -> f64| -> f64 {
+                PRODUCT_SPECIES
+                    .iter()
+                    .zip(x)
+                    .map(|(s, x)| x * s.molar_mass / molar * UNIVERSAL_GAS_CONSTANT / s.molar_mass * f(s))
+                    .sum()
+            };
+            prop_assert!((gas.gas_constant() - UNIVERSAL_GAS_CONSTANT / molar).abs() < 1e-9);
+            let cp = per_mass(&|s| s.cp_over_r(t));
+            prop_assert!((gas.cp(t) / cp - 1.0).abs() < 1e-12);
+            let h = per_mass(&|s| s.h_over_r(t));
+            prop_assert!((gas.enthalpy(t) - h).abs() < 1e-9 * h.abs().max(1e6));
+            let s0 = per_mass(&|s| s.s_over_r(t));
+            prop_assert!((gas.entropy_function(t) - s0).abs() < 1e-9 * s0.abs());
+        }
+    }
+}
+
+/// A two-component charge: its properties are linear in the burned fraction, its enthalpies
+/// sensible, and turning fresh gas into burned gas in a closed rigid vessel without heat keeps
+/// the internal energy (the first law's composition term, integrated, against u_b(T) = u_f(T₀)
+/// solved directly).
+#[test]
+fn a_charge_blends_linearly_and_burns_at_constant_internal_energy() {
+    let fresh = GasModel::nasa_air();
+    let burned = GasModel::burned_gas(1.87, 1.0).unwrap();
+    let c = Charge::new(&fresh, &burned).unwrap();
+    // linear in the burned fraction, and sensible at 298.15 K
+    for t in [300.0, 900.0, 1800.0, 2600.0] {
+        let (f, b, m) = (c.at(0.0), c.at(1.0), c.at(0.3));
+        assert!((m.cp(t) - (0.7 * f.cp(t) + 0.3 * b.cp(t))).abs() < 1e-9);
+        assert!(
+            (m.gas_constant() - (0.7 * f.gas_constant() + 0.3 * b.gas_constant())).abs() < 1e-9
+        );
+        // differences of h are the data's own
+        assert!(
+            ((b.enthalpy(t) - b.enthalpy(400.0)) - (burned.enthalpy(t) - burned.enthalpy(400.0)))
+                .abs()
+                < 1e-6
+        );
+        assert!(
+            (c.conversion_energy(t) - (b.internal_energy(t) - f.internal_energy(t))).abs() < 1e-9
+        );
+    }
+    assert!(c.at(1.0).enthalpy(STANDARD_TEMPERATURE).abs() < 1e-9);
+    // a closed rigid litre of fresh gas at 2000 K turned wholly into burned gas over 1 ms
+    // without heat: u is conserved, so the end temperature solves u_b(T) = u_f(2000 K)
+    let mut s = GasState {
+        mass: 1e-3,
+        temperature: 2000.0,
+    };
+    let mut burned_mass = 0.0;
+    let (n, span) = (1000, 1e-3);
+    let dt = span / n as f64;
+    let rate = |s: &GasState, mb: f64| {
+        let r = charge_rates(&c, s, mb, 1e-3, 0.0, &[], 0.0, 1e-3 / span).unwrap();
+        (r.temperature, r.burned_mass)
+    };
+    for _ in 0..n {
+        let k1 = rate(&s, burned_mass);
+        let at = |k: (f64, f64), h: f64| {
+            (
+                GasState {
+                    temperature: s.temperature + h * k.0,
+                    ..s
+                },
+                burned_mass + h * k.1,
+            )
+        };
+        let (s2, b2) = at(k1, 0.5 * dt);
+        let k2 = rate(&s2, b2);
+        let (s3, b3) = at(k2, 0.5 * dt);
+        let k3 = rate(&s3, b3);
+        let (s4, b4) = at(k3, dt);
+        let k4 = rate(&s4, b4);
+        s.temperature += dt / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0);
+        burned_mass += dt / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1);
+    }
+    let target = c
+        .at(1.0)
+        .temperature_from_internal_energy(c.at(0.0).internal_energy(2000.0), 2000.0);
+    assert!((burned_mass - 1e-3).abs() < 1e-15);
+    assert!(
+        (s.temperature - target).abs() < 1e-6,
+        "{} {target}",
+        s.temperature
+    );
+    // products of a real fuel at these temperatures differ from air: the test is not empty
+    assert!((target - 2000.0).abs() > 10.0, "{target}");
+}
+
+#[test]
+fn charges_of_different_kinds_are_refused() {
+    let e = Charge::new(
+        &GasModel::constant_air(),
+        &GasModel::burned_gas(1.87, 1.0).unwrap(),
+    );
+    assert!(e.is_err());
+    assert!(combustion_products(1.87, 0.3).is_err());
+    assert!(combustion_products(-1.0, 1.0).is_err());
+    assert!(combustion_products(1.87, f64::NAN).is_err());
+}
