@@ -202,8 +202,9 @@ pub struct CycleSummary {
 
 /// The integrated quantities: gas mass and temperature, then the cumulative intake and exhaust
 /// inflows, the enthalpy carried in, the work done, the heat released by combustion and the
-/// heat from the walls, and the burned gas's mass.
-type Vector = [f64; 9];
+/// heat from the walls, the burned gas's mass, and the mass pushed back into the intake port
+/// with its burned part.
+type Vector = [f64; 11];
 
 /// A combustion event: the energy it releases (J), the fresh mass it burns (kg) and the time
 /// it starts (s).
@@ -227,9 +228,15 @@ fn axpy(y: &Vector, h: f64, k: &Vector) -> Vector {
 /// breathing through `valves` (geometric flow areas against cycle angle and speed) under
 /// `settings`, with `gas` as the working fluid throughout, calling `record` after every step.
 ///
-/// The cylinder starts at firing TDC full of exhaust-state gas. Per step: the module's first
-/// law, dm/dt = ṁ_in + ṁ_ex, m·c_v·dT/dt = Σ ṁ·(h − u) − p·V̇, by classical Runge–Kutta in
-/// time at constant speed, together with the cumulative flows, enthalpy and work.
+/// The cylinder starts at firing TDC full of exhaust-state gas (burned when fired). Per step:
+/// the first law of a two-component charge ([`charge_rates`]: dm/dt = ṁ_in + ṁ_ex,
+/// dm_b/dt from the flows and the burn, m·c_v·dT/dt = Σ ṁ·(h − u) − p·V̇ + Q̇ − m·(u_b −
+/// u_f)·dx_b/dt), by classical Runge–Kutta in time at constant speed, together with the
+/// cumulative flows, enthalpy and work. The intake gives fresh charge, except that gas the
+/// cylinder pushed back into the intake port returns first with its own burned fraction (plug
+/// flow; it comes back at the manifold's temperature); the exhaust gives burned gas. A step is
+/// split where a burn starts or ends and where the port's pushed-back gas runs out, the two
+/// jumps in what the equations are fed.
 pub fn motored_cycles(
     gas: &GasModel,
     mechanism: &Mechanism,
@@ -392,8 +399,22 @@ pub fn motored_cycles(
             let flow = |port: &Port, source: f64| {
                 charge_port_flow(&charge, x, state.temperature, p, port, source)
             };
-            let inflow = flow(&ports[0], 0.0)?;
+            // gas pushed back into the intake port returns first (plug flow), with the burned
+            // fraction it left with
+            let returning = if y[9] > 0.0 {
+                (y[10] / y[9]).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let inflow = flow(&ports[0], returning)?;
             let exhaust = flow(&ports[1], exhaust_burned)?;
+            let (port, port_burned) = if inflow < 0.0 {
+                (-inflow, -inflow * x)
+            } else if y[9] > 0.0 {
+                (-inflow, -inflow * returning)
+            } else {
+                (0.0, 0.0)
+            };
             let r = charge_rates(
                 &charge,
                 &state,
@@ -404,7 +425,7 @@ pub fn motored_cycles(
                     ChargeFlow {
                         mass_flow: inflow,
                         temperature: s.manifold.temperature,
-                        burned_fraction: 0.0,
+                        burned_fraction: returning,
                     },
                     ChargeFlow {
                         mass_flow: exhaust,
@@ -425,6 +446,8 @@ pub fn motored_cycles(
                 heat,
                 wall,
                 r.burned_mass,
+                port,
+                port_burned,
             ])
         };
     let gas_at = |y: &Vector| charge.at(y[8] / y[0]);
@@ -462,6 +485,8 @@ pub fn motored_cycles(
         0.0,
         0.0,
         start.mass * exhaust_burned,
+        0.0,
+        0.0,
     ];
     let mut t = 0.0;
     // the energy and fresh mass of the event burning now, and the intake counter at the
@@ -540,7 +565,48 @@ pub fn motored_cycles(
                     Some((k, e0, r0)) if i == 0 && e0 == e && r0 == r => k,
                     _ => rates(a, &next, e, r)?,
                 };
-                next = rk4(a, &next, b - a, &k1, e, r)?;
+                let stepped = rk4(a, &next, b - a, &k1, e, r)?;
+                next = if next[9] > 0.0 && stepped[9] < 0.0 {
+                    // the gas pushed back into the intake port is all drawn in within the
+                    // sub-step, after which fresh charge follows (a jump in what flows in):
+                    // step to where the port empties (regula falsi, Illinois), then on
+                    let (mut lo, mut hi) = (0.0, b - a);
+                    let (mut at_lo, mut at_hi) = (next[9], stepped[9]);
+                    let mut h = hi;
+                    let mut part = stepped;
+                    let mut side = 0;
+                    for _ in 0..30 {
+                        h = lo + (hi - lo) * at_lo / (at_lo - at_hi);
+                        part = rk4(a, &next, h, &k1, e, r)?;
+                        if part[9].abs() <= 1e-13 * next[0] {
+                            break;
+                        }
+                        if part[9] > 0.0 {
+                            (lo, at_lo) = (h, part[9]);
+                            if side == 1 {
+                                at_hi *= 0.5;
+                            }
+                            side = 1;
+                        } else {
+                            (hi, at_hi) = (h, part[9]);
+                            if side == -1 {
+                                at_lo *= 0.5;
+                            }
+                            side = -1;
+                        }
+                    }
+                    part[9] = 0.0;
+                    part[10] = 0.0;
+                    let k1 = rates(a + h, &part, e, r)?;
+                    rk4(a + h, &part, b - a - h, &k1, e, r)?
+                } else {
+                    stepped
+                };
+                // what rounding leaves of the port's content
+                if next[9] <= 0.0 {
+                    next[9] = 0.0;
+                    next[10] = 0.0;
+                }
             }
             if live && t_end >= burn_to - tolerance {
                 event = NO_EVENT; // burned out: nothing more until the next event

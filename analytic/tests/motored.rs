@@ -501,16 +501,18 @@ fn a_steady_point_balances_the_throttle_and_the_cylinders() {
     );
 }
 
-/// The residual fraction by bookkeeping: with the valves not overlapping and a boosted
-/// manifold (no backflow through the intake), the cylinder holds only burned gas when the
-/// intake opens and takes in only fresh charge after, so the burned fraction at intake
-/// closing is the mass at intake opening over the trapped mass — from the masses alone, not
-/// from the composition the model integrates. A higher back pressure leaves more residual.
+/// The residual fraction by bookkeeping: with the valves not overlapping, the cylinder holds
+/// only burned gas when the intake opens; what it then pushes back into the intake port
+/// returns first, and only fresh charge follows, so the burned fraction at intake closing is
+/// the mass at intake opening over the trapped mass — from the masses alone, not from the
+/// composition the model integrates. Boosted (no backflow) and throttled (backflow into the
+/// port at opening, all of it drawn back). A higher back pressure leaves more residual, and
+/// throttling more still.
 #[test]
 fn the_residual_fraction_is_the_mass_left_when_the_intake_opens() {
     let v = valves(4e-4);
-    let residual = |exhaust_pa: f64| {
-        let mut s = settings(3000.0, 2.0e5, exhaust_pa);
+    let residual = |manifold_pa: f64, exhaust_pa: f64, backflow: bool| {
+        let mut s = settings(3000.0, manifold_pa, exhaust_pa);
         s.exhaust.temperature = 900.0;
         s.combustion = Some(gasoline(700f64.to_radians(), 50f64.to_radians()));
         let (cycles, steps) = run(&v, &s, 4);
@@ -526,7 +528,10 @@ fn the_residual_fraction_is_the_mass_left_when_the_intake_opens() {
             "{at_opening:?}"
         );
         let intake = &cycle[n / 2..3 * n / 4];
-        assert!(intake.iter().all(|st| st.intake_flow >= 0.0), "backflow");
+        let reversed = intake.iter().take_while(|st| st.intake_flow < 0.0).count();
+        assert_eq!(reversed > 0, backflow, "{reversed}");
+        // after the push-back the flow runs one way only, to the valve's closing
+        assert!(intake[reversed..].iter().all(|st| st.intake_flow >= 0.0));
         let expected = at_opening.mass / last.trapped_mass;
         assert!(
             (last.residual_fraction / expected - 1.0).abs() < 1e-8,
@@ -535,9 +540,12 @@ fn the_residual_fraction_is_the_mass_left_when_the_intake_opens() {
         );
         last.residual_fraction
     };
-    let (low, high) = (residual(1.0e5), residual(1.25e5));
+    let low = residual(2.0e5, 1.0e5, false);
+    let high = residual(2.0e5, 1.25e5, false);
+    let throttled = residual(0.5e5, 1.0e5, true);
     assert!(low > 0.01 && low < 0.2, "{low}");
     assert!(high > low * 1.1, "{low} {high}");
+    assert!(throttled > 2.0 * low, "{low} {throttled}");
     // a motored engine has none
     let (cycles, _) = run(&v, &settings(3000.0, 1e5, 1e5), 2);
     assert_eq!(cycles[1].residual_fraction, 0.0);
