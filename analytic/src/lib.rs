@@ -33,6 +33,7 @@
 mod cam;
 mod dynamics;
 mod engine;
+mod engine_cycle;
 mod error;
 mod flow;
 mod gas_exchange;
@@ -55,6 +56,7 @@ pub use engine::{
     cycle_angle, firing_interval, inline_placements, phases_from_firing_order, phases_from_layout,
     tdc_engine_angles, CycleTable, Engine, Placement, Strokes, DEFAULT_CYLINDER_PITCH_BORES,
 };
+pub use engine_cycle::{run_engine, EngineCycle, EngineSettings, EngineStep, Intake};
 pub use error::AnalyticError;
 pub use flow::{
     critical_pressure_ratio, flow_function, orifice_mass_flow, DischargeCoefficient, OrificeGas,

@@ -1,0 +1,997 @@
+//! The cycle-by-cycle engine: every cylinder of the crank mechanism a control volume of a
+//! two-component charge ([`charge_rates`]), breathing through its valves from an intake — a
+//! fixed state, or a filling–emptying manifold behind a throttle (the thesis' Eq. 2.1 as a
+//! full first-law volume) — into an exhaust at a fixed state, fired by a Wiebe burn or
+//! motored, with Woschni's wall heat, all integrated together by classical Runge–Kutta in
+//! time at constant speed.
+//!
+//! [`crate::motored_cycles`] (one cylinder at a fixed manifold state) and [`crate::breathe`]
+//! (the motored engine behind its throttle) are this model with fewer parts.
+//!
+//! Every flow between two volumes is one orifice flow, computed once with the upstream gas's
+//! state: the manifold loses exactly what a cylinder gains, and the gas that crosses carries
+//! the enthalpy and burned fraction of the side it leaves. At a fixed intake state, gas a
+//! cylinder pushes back into its intake port returns first with its own burned fraction (plug
+//! flow; it comes back at the intake's temperature), so a residual is not lost to the
+//! reservoir.
+
+use crate::error::AnalyticError;
+use crate::gas_exchange::{
+    charge_port_flow, charge_rates, check_reservoirs, check_steps_per_cycle, ChargeFlow, GasState,
+    Port, Reservoir,
+};
+use crate::mechanism::{CylinderState, Mechanism};
+use crate::motored::{
+    wiebe_fraction, wiebe_rate, woschni_coefficient, Combustion, CycleSummary, Fuel, MotoredStep,
+    WallHeat,
+};
+use crate::sies::Valvetrain;
+use crate::thermo::{Charge, GasModel};
+use std::f64::consts::PI;
+
+/// What the cylinders draw from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Intake {
+    /// A manifold held at a fixed state (its pressure is the MAP): a test-bed supply, or the
+    /// quasi-steady map point.
+    Fixed(Reservoir),
+    /// A filling–emptying manifold volume fed from the ambient through the throttle (whose
+    /// effective area the run is given against time), starting at the ambient state.
+    Manifold {
+        /// Manifold volume (m³), > 0.
+        volume: f64,
+        /// The ambient state upstream of the throttle.
+        ambient: Reservoir,
+    },
+}
+
+/// How the engine runs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EngineSettings {
+    /// Crank speed ω (rad/s), > 0.
+    pub speed: f64,
+    /// What the cylinders draw from.
+    pub intake: Intake,
+    /// The exhaust's state (back pressure and temperature).
+    pub exhaust: Reservoir,
+    /// Discharge coefficient C_D of both valve sets, (0, 1]: effective area C_D·A.
+    pub discharge_coefficient: f64,
+    /// Runge–Kutta steps per 720° cycle, a multiple of 4 and at least 360.
+    pub steps_per_cycle: usize,
+    /// Combustion in every cylinder, if the engine is fired; `None`: motored.
+    pub combustion: Option<Combustion>,
+    /// Heat transfer to the walls; `None`: adiabatic.
+    pub wall_heat: Option<WallHeat>,
+}
+
+/// One engine cycle (720° of the crank from a firing TDC of cylinder 1's frame).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct EngineCycle {
+    /// Cycle number (0-based).
+    pub cycle: usize,
+    /// Each cylinder's cycle (over the engine's 720°, which for a periodic state is any of
+    /// its own).
+    pub cylinders: Vec<CycleSummary>,
+    /// Mean manifold pressure over the cycle, the MAP (Pa).
+    pub manifold_pressure: f64,
+    /// Lowest and highest manifold pressure in the cycle (Pa).
+    pub manifold_pressure_range: (f64, f64),
+    /// Mass in through the throttle over the cycle (kg; 0 at a fixed intake).
+    pub throttle_mass: f64,
+    /// The manifold's mass change minus (throttle in − cylinders' draw), over its mass: a
+    /// check, rounding (0 at a fixed intake).
+    pub manifold_mass_balance: f64,
+}
+
+/// The engine after one step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EngineStep<'a> {
+    /// Cycle number (0-based).
+    pub cycle: usize,
+    /// Step within the cycle (0-based).
+    pub step: usize,
+    /// Time at the step's end (s).
+    pub time: f64,
+    /// Manifold pressure (Pa).
+    pub manifold_pressure: f64,
+    /// Manifold temperature (K).
+    pub manifold_temperature: f64,
+    /// Burned fraction of the manifold's gas.
+    pub manifold_burned_fraction: f64,
+    /// The throttle's effective area at the step's end (m²; 0 at a fixed intake).
+    pub throttle_area: f64,
+    /// Every cylinder (cycle angle its own).
+    pub cylinders: &'a [MotoredStep],
+}
+
+/// A combustion event: the energy it releases (J), the fresh mass it burns (kg) and the time
+/// it starts (s).
+type Event = (f64, f64, f64);
+
+/// No event burning.
+const NO_EVENT: Event = (0.0, 0.0, 0.0);
+
+/// Woschni's reference state at intake closing, (p (Pa), V (m³), T (K), γ), once there is one.
+type Reference = Option<(f64, f64, f64, f64)>;
+
+/// A cylinder's integrated quantities: gas mass and temperature, the cumulative intake and
+/// exhaust inflows, the enthalpy carried in, the work done, the heat released by combustion
+/// and the heat from the walls, the burned gas's mass, and the mass pushed back into the
+/// intake port with its burned part.
+const CYLINDER: usize = 11;
+
+/// The manifold's: mass, temperature, burned mass and the cumulative throttle inflow.
+const MANIFOLD: usize = 4;
+
+fn bad(parameter: &'static str, value: f64, reason: &str) -> AnalyticError {
+    AnalyticError::OutOfRange {
+        parameter,
+        value,
+        reason: reason.to_string(),
+    }
+}
+
+/// Checks a combustion's and the walls' settings.
+pub(crate) fn check_combustion(
+    combustion: &Option<Combustion>,
+    wall_heat: &Option<WallHeat>,
+) -> Result<(), AnalyticError> {
+    if let Some(c) = combustion {
+        if !(c.start.is_finite() && (0.0..4.0 * PI).contains(&c.start)) {
+            return Err(bad("combustion_start", c.start, "must be in [0, 4π) rad"));
+        }
+        if !(c.duration > 0.0 && c.duration <= 2.0 * PI) {
+            return Err(bad(
+                "combustion_duration",
+                c.duration,
+                "must be in (0, 2π] rad",
+            ));
+        }
+        if !(c.wiebe_a > 0.0 && c.wiebe_a.is_finite()) {
+            return Err(bad("wiebe_a", c.wiebe_a, "must be positive"));
+        }
+        if !(c.wiebe_m >= 0.0 && c.wiebe_m.is_finite()) {
+            return Err(bad("wiebe_m", c.wiebe_m, "must be at least 0"));
+        }
+        match c.fuel {
+            Fuel::Heat(q) if !(q > 0.0 && q.is_finite()) => {
+                return Err(bad("fuel_heat", q, "must be positive"));
+            }
+            Fuel::AirFuelRatio {
+                ratio,
+                lower_heating_value,
+            } if !(ratio > 0.0
+                && ratio.is_finite()
+                && lower_heating_value > 0.0
+                && lower_heating_value.is_finite()) =>
+            {
+                return Err(bad(
+                    "air_fuel_ratio",
+                    ratio,
+                    "needs a positive ratio and heating value",
+                ));
+            }
+            _ => {}
+        }
+    }
+    if let Some(w) = wall_heat {
+        if !(w.wall_temperature.is_finite() && w.wall_temperature > 0.0) {
+            return Err(bad(
+                "wall_temperature",
+                w.wall_temperature,
+                "must be positive",
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The model's fixed parts, shared by every stage.
+struct Model<'a> {
+    charge: Charge,
+    mechanism: &'a Mechanism,
+    phases: &'a [f64],
+    valves: &'a dyn Valvetrain,
+    throttle: &'a dyn Fn(f64) -> f64,
+    s: &'a EngineSettings,
+    exhaust_burned: f64,
+    swept: f64,
+    bore: f64,
+    mean_piston_speed: f64,
+}
+
+const CYCLE: f64 = 4.0 * PI;
+
+impl Model<'_> {
+    fn cylinders(&self) -> usize {
+        self.phases.len()
+    }
+
+    /// Heat release rate (W) and burning rate (kg/s) at t of `event`; the caller passes an
+    /// event only where it burns, so the angle is clamped into the burn (a stage at its very
+    /// end takes the release's last value, whatever the rounding).
+    fn burn(&self, t: f64, (energy, fresh, start): Event) -> (f64, f64) {
+        match &self.s.combustion {
+            Some(c) if energy != 0.0 || fresh != 0.0 => {
+                let omega = self.s.speed;
+                let since = (omega * (t - start)).clamp(0.0, c.duration);
+                let rate = omega * wiebe_rate(since, c.duration, c.wiebe_a, c.wiebe_m);
+                let whole = wiebe_fraction(c.duration, c.duration, c.wiebe_a, c.wiebe_m);
+                (energy * rate, fresh * rate / whole)
+            }
+            _ => (0.0, 0.0),
+        }
+    }
+
+    /// Woschni's wall heat (W, into the gas) with the intake-closing reference.
+    fn wall(
+        &self,
+        st: &CylinderState,
+        open: bool,
+        temperature: f64,
+        p: f64,
+        reference: Reference,
+    ) -> f64 {
+        let Some(w) = &self.s.wall_heat else {
+            return 0.0;
+        };
+        let velocity = if open {
+            6.18 * self.mean_piston_speed
+        } else {
+            let combustion = match reference {
+                Some((p_r, v_r, t_r, gamma)) => {
+                    let motored = p_r * (v_r / st.volume).powf(gamma);
+                    3.24e-3 * self.swept * t_r / (p_r * v_r) * (p - motored).max(0.0)
+                }
+                None => 0.0,
+            };
+            2.28 * self.mean_piston_speed + combustion
+        };
+        woschni_coefficient(self.bore, p, temperature, velocity)
+            * st.area
+            * (w.wall_temperature - temperature)
+    }
+
+    /// The manifold's pressure, temperature and burned fraction as the cylinders see it.
+    fn intake_state(&self, y: &[f64]) -> (Reservoir, f64) {
+        match self.s.intake {
+            Intake::Fixed(r) => (r, 0.0),
+            Intake::Manifold { volume, .. } => {
+                let x = (y[2] / y[0]).clamp(0.0, 1.0);
+                let state = GasState {
+                    mass: y[0],
+                    temperature: y[1],
+                };
+                (
+                    Reservoir {
+                        pressure: state.pressure(&self.charge.at(x), volume),
+                        temperature: y[1],
+                    },
+                    x,
+                )
+            }
+        }
+    }
+
+    /// Every rate at time t: `out` gets dy/dt of the whole state `y`.
+    fn rates(
+        &self,
+        t: f64,
+        y: &[f64],
+        events: &[Event],
+        references: &[Reference],
+        out: &mut [f64],
+        into_manifold: &mut Vec<ChargeFlow>,
+    ) -> Result<(), AnalyticError> {
+        let omega = self.s.speed;
+        let cd = self.s.discharge_coefficient;
+        let fixed = matches!(self.s.intake, Intake::Fixed(_));
+        let (intake, intake_burned) = self.intake_state(y);
+        into_manifold.clear();
+        for i in 0..self.cylinders() {
+            let c = &y[MANIFOLD + CYLINDER * i..MANIFOLD + CYLINDER * (i + 1)];
+            let state = GasState {
+                mass: c[0],
+                temperature: c[1],
+            };
+            let x = (c[8] / c[0]).clamp(0.0, 1.0);
+            let theta = omega * t - self.phases[i];
+            let st = self.mechanism.evaluate(theta, omega, 0.0);
+            let p = state.pressure(&self.charge.at(x), st.volume);
+            let (a_in, a_ex) = self.valves.areas(theta.rem_euclid(CYCLE), omega);
+            let (heat, burning) = self.burn(t, events[i]);
+            let wall = self.wall(
+                &st,
+                a_in > 0.0 || a_ex > 0.0,
+                state.temperature,
+                p,
+                references[i],
+            );
+            // gas pushed back into a fixed intake's port returns first (plug flow), with the
+            // burned fraction it left with; a manifold volume mixes it in instead
+            let returning = if !fixed {
+                intake_burned
+            } else if c[9] > 0.0 {
+                (c[10] / c[9]).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let flow = |area: f64, reservoir: Reservoir, source: f64| {
+                let port = Port {
+                    effective_area: cd * area,
+                    reservoir,
+                };
+                charge_port_flow(&self.charge, x, state.temperature, p, &port, source)
+            };
+            let inflow = flow(a_in, intake, returning)?;
+            let exhaust = flow(a_ex, self.s.exhaust, self.exhaust_burned)?;
+            let (port, port_burned) = if !fixed {
+                (0.0, 0.0)
+            } else if inflow < 0.0 {
+                (-inflow, -inflow * x)
+            } else if c[9] > 0.0 {
+                (-inflow, -inflow * returning)
+            } else {
+                (0.0, 0.0)
+            };
+            let r = charge_rates(
+                &self.charge,
+                &state,
+                c[8],
+                st.volume,
+                st.volume_rate,
+                &[
+                    ChargeFlow {
+                        mass_flow: inflow,
+                        temperature: intake.temperature,
+                        burned_fraction: returning,
+                    },
+                    ChargeFlow {
+                        mass_flow: exhaust,
+                        temperature: self.s.exhaust.temperature,
+                        burned_fraction: self.exhaust_burned,
+                    },
+                ],
+                heat + wall,
+                burning,
+            )?;
+            out[MANIFOLD + CYLINDER * i..MANIFOLD + CYLINDER * (i + 1)].copy_from_slice(&[
+                r.mass,
+                r.temperature,
+                inflow,
+                exhaust,
+                r.enthalpy_flow,
+                r.work,
+                heat,
+                wall,
+                r.burned_mass,
+                port,
+                port_burned,
+            ]);
+            if !fixed {
+                into_manifold.push(ChargeFlow {
+                    mass_flow: -inflow,
+                    temperature: state.temperature,
+                    burned_fraction: x,
+                });
+            }
+        }
+        match self.s.intake {
+            Intake::Fixed(_) => out[..MANIFOLD].fill(0.0),
+            Intake::Manifold { volume, ambient } => {
+                let area = (self.throttle)(t);
+                if !(area.is_finite() && area >= 0.0) {
+                    return Err(bad(
+                        "throttle_area",
+                        area,
+                        "must be finite and not negative",
+                    ));
+                }
+                let throttle = charge_port_flow(
+                    &self.charge,
+                    intake_burned,
+                    intake.temperature,
+                    intake.pressure,
+                    &Port {
+                        effective_area: area,
+                        reservoir: ambient,
+                    },
+                    0.0,
+                )?;
+                into_manifold.push(ChargeFlow {
+                    mass_flow: throttle,
+                    temperature: ambient.temperature,
+                    burned_fraction: 0.0,
+                });
+                let state = GasState {
+                    mass: y[0],
+                    temperature: y[1],
+                };
+                let r = charge_rates(
+                    &self.charge,
+                    &state,
+                    y[2],
+                    volume,
+                    0.0,
+                    into_manifold,
+                    0.0,
+                    0.0,
+                )?;
+                out[..MANIFOLD].copy_from_slice(&[r.mass, r.temperature, r.burned_mass, throttle]);
+            }
+        }
+        Ok(())
+    }
+}
+
+/// out = y + h·k, element by element.
+fn along(out: &mut [f64], y: &[f64], h: f64, k: &[f64]) {
+    for ((o, y), k) in out.iter_mut().zip(y).zip(k) {
+        *o = y + h * k;
+    }
+}
+
+/// The buffers of one Runge–Kutta step.
+struct Stepper {
+    k2: Vec<f64>,
+    k3: Vec<f64>,
+    k4: Vec<f64>,
+    stage: Vec<f64>,
+    into_manifold: Vec<ChargeFlow>,
+}
+
+impl Stepper {
+    /// One classical Runge–Kutta step of length h from (t, y) with first stage k1, into `out`.
+    #[allow(clippy::too_many_arguments)]
+    fn step(
+        &mut self,
+        model: &Model,
+        t: f64,
+        y: &[f64],
+        h: f64,
+        k1: &[f64],
+        events: &[Event],
+        references: &[Reference],
+        out: &mut [f64],
+    ) -> Result<(), AnalyticError> {
+        let m = &mut self.into_manifold;
+        along(&mut self.stage, y, 0.5 * h, k1);
+        model.rates(
+            t + 0.5 * h,
+            &self.stage,
+            events,
+            references,
+            &mut self.k2,
+            m,
+        )?;
+        along(&mut self.stage, y, 0.5 * h, &self.k2);
+        model.rates(
+            t + 0.5 * h,
+            &self.stage,
+            events,
+            references,
+            &mut self.k3,
+            m,
+        )?;
+        along(&mut self.stage, y, h, &self.k3);
+        model.rates(t + h, &self.stage, events, references, &mut self.k4, m)?;
+        for (j, o) in out.iter_mut().enumerate() {
+            *o = y[j] + h / 6.0 * (k1[j] + 2.0 * self.k2[j] + 2.0 * self.k3[j] + self.k4[j]);
+        }
+        Ok(())
+    }
+}
+
+/// What a cylinder keeps over a cycle besides its state.
+#[derive(Clone)]
+struct Track {
+    start: [f64; CYLINDER],
+    u_start: f64,
+    gross_work: f64,
+    peak: (f64, f64),
+    trapped: f64,
+    residual: f64,
+    largest_mass: f64,
+    largest_energy: f64,
+    fuel_mass: f64,
+    intake_was_open: bool,
+    inducted_at_event: f64,
+}
+
+/// Runs `cycles` cycles of an engine of cylinders alike, each of `mechanism` at its phase ζ_i
+/// (`phases`, rad: cylinder i's angle is θ − ζ_i), breathing through `valves` under
+/// `settings`, with `gas` the fresh charge (and the burned gas the combustion's products);
+/// `throttle(t)` is the throttle's effective area C_D·A_th (m²) at time t (s) for a manifold
+/// volume. `record` is called after every step.
+///
+/// Every cylinder starts at its θ = 0 full of exhaust-state gas (burned when fired), the
+/// manifold at the ambient state. Per step, for the whole engine at once, classical
+/// Runge–Kutta in time: each cylinder's first law of a two-component charge
+/// ([`charge_rates`]: dm/dt = ṁ_in + ṁ_ex, dm_b/dt from the flows and the burn,
+/// m·c_v·dT/dt = Σ ṁ·(h − u) − p·V̇ + Q̇ − m·(u_b − u_f)·dx_b/dt) and the manifold's, with the
+/// cumulative flows, enthalpy and work. A step is split where a burn starts or ends and
+/// where a port's pushed-back gas runs out: the jumps in what the equations are fed.
+///
+/// A cylinder's gross work counts the steps that start in its compression and expansion
+/// (cycle angles 540°–180°), exact when its phase is a whole number of steps.
+#[allow(clippy::too_many_arguments)]
+pub fn run_engine(
+    gas: &GasModel,
+    mechanism: &Mechanism,
+    phases: &[f64],
+    valves: &dyn Valvetrain,
+    settings: &EngineSettings,
+    throttle: &dyn Fn(f64) -> f64,
+    cycles: usize,
+    mut record: impl FnMut(&EngineStep),
+) -> Result<Vec<EngineCycle>, AnalyticError> {
+    let s = settings;
+    if !(s.speed.is_finite() && s.speed > 0.0) {
+        return Err(bad("speed", s.speed, "must be a positive speed"));
+    }
+    if !(s.discharge_coefficient > 0.0 && s.discharge_coefficient <= 1.0) {
+        return Err(bad(
+            "discharge_coefficient",
+            s.discharge_coefficient,
+            "must be in (0, 1]",
+        ));
+    }
+    if phases.is_empty() || phases.iter().any(|z| !z.is_finite()) {
+        return Err(bad(
+            "phases",
+            phases.len() as f64,
+            "needs one finite phase per cylinder",
+        ));
+    }
+    check_steps_per_cycle(s.steps_per_cycle)?;
+    check_combustion(&s.combustion, &s.wall_heat)?;
+    match s.intake {
+        Intake::Fixed(r) => check_reservoirs(&[("manifold", r), ("exhaust", s.exhaust)])?,
+        Intake::Manifold { volume, ambient } => {
+            if !(volume.is_finite() && volume > 0.0) {
+                return Err(bad(
+                    "manifold_volume",
+                    volume,
+                    "must be positive and finite",
+                ));
+            }
+            check_reservoirs(&[("ambient", ambient), ("exhaust", s.exhaust)])?
+        }
+    }
+    let charge = match &s.combustion {
+        Some(c) => Charge::new(gas, &c.products)?,
+        None => Charge::single(gas),
+    };
+    let omega = s.speed;
+    let model = Model {
+        charge,
+        mechanism,
+        phases,
+        valves,
+        throttle,
+        s,
+        // the exhaust holds burned gas when the engine fires
+        exhaust_burned: if s.combustion.is_some() { 1.0 } else { 0.0 },
+        swept: mechanism.swept_volume(),
+        bore: mechanism.geometry().bore,
+        mean_piston_speed: mechanism.stroke() * omega / PI,
+    };
+    let cylinders = phases.len();
+    let n = s.steps_per_cycle;
+    let step_angle = CYCLE / n as f64;
+    let dt = step_angle / omega;
+    let size = MANIFOLD + CYLINDER * cylinders;
+    let fixed = matches!(s.intake, Intake::Fixed(_));
+    let density = match s.intake {
+        Intake::Fixed(r) | Intake::Manifold { ambient: r, .. } => {
+            r.pressure / (gas.gas_constant() * r.temperature)
+        }
+    };
+    let mut y = vec![0.0; size];
+    if let Intake::Manifold { volume, ambient } = s.intake {
+        let m = GasState::at_pressure(gas, volume, ambient.pressure, ambient.temperature);
+        y[..MANIFOLD].copy_from_slice(&[m.mass, m.temperature, 0.0, 0.0]);
+    }
+    for (i, phase) in phases.iter().enumerate() {
+        let v = mechanism.evaluate(-phase, omega, 0.0).volume;
+        let start = GasState::at_pressure(
+            &charge.at(model.exhaust_burned),
+            v,
+            s.exhaust.pressure,
+            s.exhaust.temperature,
+        );
+        let c = &mut y[MANIFOLD + CYLINDER * i..MANIFOLD + CYLINDER * (i + 1)];
+        c[0] = start.mass;
+        c[1] = start.temperature;
+        c[8] = start.mass * model.exhaust_burned;
+    }
+    let cylinder = |y: &[f64], i: usize| -> [f64; CYLINDER] {
+        let mut c = [0.0; CYLINDER];
+        c.copy_from_slice(&y[MANIFOLD + CYLINDER * i..MANIFOLD + CYLINDER * (i + 1)]);
+        c
+    };
+    let gas_of = |c: &[f64; CYLINDER]| charge.at(c[8] / c[0]);
+    // each cylinder's step of its burn's start, from its phase (the cycle angle at step k's
+    // start is k·720°/n − ζ_i)
+    let event_steps: Vec<Option<(usize, f64)>> = phases
+        .iter()
+        .map(|z| {
+            s.combustion.map(|c| {
+                let at = (c.start + z).rem_euclid(CYCLE);
+                (((at / step_angle).floor() as usize).min(n - 1), at)
+            })
+        })
+        .collect();
+    let burn_time = s.combustion.map_or(0.0, |c| c.duration / omega);
+    let mut events = vec![NO_EVENT; cylinders];
+    let mut references: Vec<Reference> = vec![None; cylinders];
+    let mut stepper = Stepper {
+        k2: vec![0.0; size],
+        k3: vec![0.0; size],
+        k4: vec![0.0; size],
+        stage: vec![0.0; size],
+        into_manifold: Vec::with_capacity(cylinders + 1),
+    };
+    let mut k1 = vec![0.0; size];
+    let mut next = vec![0.0; size];
+    let mut trial = vec![0.0; size];
+    let mut sub_events = vec![NO_EVENT; cylinders];
+    // the rates at the last step's end, with the events and references they used
+    let mut end_rates = vec![0.0; size];
+    let mut end_valid: Option<(Vec<Event>, Vec<Reference>)> = None;
+    let mut steps = vec![MotoredStep::default(); cylinders];
+    let angle_of = |i: usize, local_step: usize| {
+        (local_step as f64 * step_angle - phases[i]).rem_euclid(CYCLE)
+    };
+    let intake_open = |i: usize, t: f64| {
+        let theta = omega * t - phases[i];
+        valves.areas(theta.rem_euclid(CYCLE), omega).0 > 0.0
+    };
+    let mut tracks: Vec<Track> = (0..cylinders)
+        .map(|i| Track {
+            start: [0.0; CYLINDER],
+            u_start: 0.0,
+            gross_work: 0.0,
+            peak: (0.0, 0.0),
+            trapped: f64::NAN,
+            residual: f64::NAN,
+            largest_mass: 0.0,
+            largest_energy: 0.0,
+            fuel_mass: 0.0,
+            intake_was_open: intake_open(i, 0.0),
+            inducted_at_event: 0.0,
+        })
+        .collect();
+    let mut t = 0.0;
+    let mut results = Vec::with_capacity(cycles);
+    for cycle in 0..cycles {
+        let manifold_start = [y[0], y[3]];
+        let mut pressure_sum = 0.0;
+        let mut range = (f64::INFINITY, 0.0f64);
+        for (i, track) in tracks.iter_mut().enumerate() {
+            let c = cylinder(&y, i);
+            let g = gas_of(&c);
+            track.start = c;
+            track.u_start = c[0] * g.internal_energy(c[1]);
+            track.gross_work = 0.0;
+            track.peak = (0.0, 0.0);
+            track.trapped = f64::NAN;
+            track.residual = f64::NAN;
+            track.largest_mass = c[0];
+            track.largest_energy = c[0] * g.cv(c[1]) * c[1];
+            track.fuel_mass = 0.0;
+        }
+        for k in 0..n {
+            // events starting within this step get their energy before it
+            if let Some(c) = &s.combustion {
+                for i in 0..cylinders {
+                    let Some((step, at)) = event_steps[i] else {
+                        continue;
+                    };
+                    if k != step {
+                        continue;
+                    }
+                    let cyl = cylinder(&y, i);
+                    let energy = match c.fuel {
+                        // released in all: the burn stops at Δθ, at x_b(Δθ)
+                        Fuel::Heat(q) => {
+                            q / wiebe_fraction(c.duration, c.duration, c.wiebe_a, c.wiebe_m)
+                        }
+                        Fuel::AirFuelRatio {
+                            ratio,
+                            lower_heating_value,
+                        } => {
+                            let fuel = (cyl[2] - tracks[i].inducted_at_event).max(0.0) / ratio;
+                            tracks[i].fuel_mass = fuel;
+                            fuel * lower_heating_value
+                        }
+                    };
+                    let since_step = (at - k as f64 * step_angle) / omega;
+                    events[i] = (energy, (cyl[0] - cyl[8]).max(0.0), t + since_step);
+                    tracks[i].inducted_at_event = cyl[2];
+                }
+            }
+            // the step, split where a burn starts or ends within it
+            let t_end = (cycle * n + k + 1) as f64 * dt;
+            let tolerance = 1e-9 * dt;
+            let mut cuts = Vec::with_capacity(2 + 2 * cylinders);
+            cuts.push(t);
+            for e in &events {
+                if *e == NO_EVENT {
+                    continue;
+                }
+                for cut in [e.2, e.2 + burn_time] {
+                    if cut > t + tolerance && cut < t_end - tolerance {
+                        cuts.push(cut);
+                    }
+                }
+            }
+            cuts.push(t_end);
+            cuts.sort_by(f64::total_cmp);
+            next.copy_from_slice(&y);
+            for pair in cuts.windows(2) {
+                let (mut a, b) = (pair[0], pair[1]);
+                for (i, e) in events.iter().enumerate() {
+                    let live = *e != NO_EVENT;
+                    let burning = live && a >= e.2 - tolerance && b <= e.2 + burn_time + tolerance;
+                    sub_events[i] = if burning { *e } else { NO_EVENT };
+                }
+                // the rates at the step's start were evaluated at the end of the previous
+                // step (for its record), unless the events or references changed since
+                let cached = a == t
+                    && end_valid
+                        .as_ref()
+                        .is_some_and(|(e, r)| *e == sub_events && *r == references);
+                if cached {
+                    k1.copy_from_slice(&end_rates);
+                } else {
+                    model.rates(
+                        a,
+                        &next,
+                        &sub_events,
+                        &references,
+                        &mut k1,
+                        &mut stepper.into_manifold,
+                    )?;
+                }
+                while a < b {
+                    stepper.step(
+                        &model,
+                        a,
+                        &next,
+                        b - a,
+                        &k1,
+                        &sub_events,
+                        &references,
+                        &mut trial,
+                    )?;
+                    // a port whose pushed-back gas is all drawn in within the sub-step, after
+                    // which fresh charge follows (a jump in what flows in): step to where it
+                    // empties (regula falsi, Illinois), then on
+                    let emptied = (0..cylinders)
+                        .filter(|&i| fixed && next[MANIFOLD + CYLINDER * i + 9] > 0.0)
+                        .filter(|&i| trial[MANIFOLD + CYLINDER * i + 9] < 0.0)
+                        .map(|i| {
+                            let (before, after) = (
+                                next[MANIFOLD + CYLINDER * i + 9],
+                                trial[MANIFOLD + CYLINDER * i + 9],
+                            );
+                            (before / (before - after), i)
+                        })
+                        .min_by(|p, q| p.0.total_cmp(&q.0));
+                    let Some((_, j)) = emptied else {
+                        std::mem::swap(&mut next, &mut trial);
+                        break;
+                    };
+                    let port = MANIFOLD + CYLINDER * j + 9;
+                    let (mut lo, mut hi) = (0.0, b - a);
+                    let (mut at_lo, mut at_hi) = (next[port], trial[port]);
+                    let mut h = hi;
+                    let mut side = 0;
+                    let mut part = vec![0.0; size];
+                    for _ in 0..30 {
+                        h = lo + (hi - lo) * at_lo / (at_lo - at_hi);
+                        stepper.step(
+                            &model,
+                            a,
+                            &next,
+                            h,
+                            &k1,
+                            &sub_events,
+                            &references,
+                            &mut part,
+                        )?;
+                        if part[port].abs() <= 1e-13 * next[port - 9] {
+                            break;
+                        }
+                        if part[port] > 0.0 {
+                            (lo, at_lo) = (h, part[port]);
+                            if side == 1 {
+                                at_hi *= 0.5;
+                            }
+                            side = 1;
+                        } else {
+                            (hi, at_hi) = (h, part[port]);
+                            if side == -1 {
+                                at_lo *= 0.5;
+                            }
+                            side = -1;
+                        }
+                    }
+                    part[port] = 0.0;
+                    part[port + 1] = 0.0;
+                    next.copy_from_slice(&part);
+                    a += h;
+                    model.rates(
+                        a,
+                        &next,
+                        &sub_events,
+                        &references,
+                        &mut k1,
+                        &mut stepper.into_manifold,
+                    )?;
+                }
+                // what rounding leaves of a port's content
+                for i in 0..cylinders {
+                    let port = MANIFOLD + CYLINDER * i + 9;
+                    if next[port] <= 0.0 {
+                        next[port] = 0.0;
+                        next[port + 1] = 0.0;
+                    }
+                }
+            }
+            for e in events.iter_mut() {
+                if *e != NO_EVENT && t_end >= e.2 + burn_time - tolerance {
+                    *e = NO_EVENT; // burned out: nothing more until the next event
+                }
+            }
+            let volumes_ok = (0..=cylinders).all(|v| {
+                let (m, temp) = if v == 0 {
+                    (
+                        if fixed { 1.0 } else { next[0] },
+                        if fixed { 1.0 } else { next[1] },
+                    )
+                } else {
+                    let o = MANIFOLD + CYLINDER * (v - 1);
+                    (next[o], next[o + 1])
+                };
+                m > 0.0 && temp > 0.0
+            });
+            if !volumes_ok {
+                return Err(bad(
+                    "steps_per_cycle",
+                    n as f64,
+                    "too few: a volume's mass or temperature fell to zero within a step",
+                ));
+            }
+            // compression and expansion: the steps starting in [540°, 720°) or [0°, 180°)
+            for (i, track) in tracks.iter_mut().enumerate() {
+                let quarter = (angle_of(i, k) / PI + 1e-9).floor() as usize % 4;
+                if quarter == 0 || quarter == 3 {
+                    let o = MANIFOLD + CYLINDER * i + 5;
+                    track.gross_work += next[o] - y[o];
+                }
+            }
+            std::mem::swap(&mut y, &mut next);
+            t = t_end;
+            // the state at intake closing: trapped mass, residual, Woschni's reference
+            for (i, track) in tracks.iter_mut().enumerate() {
+                let open = intake_open(i, t);
+                if track.intake_was_open && !open {
+                    let c = cylinder(&y, i);
+                    let g = gas_of(&c);
+                    let v = mechanism.evaluate(omega * t - phases[i], omega, 0.0).volume;
+                    let p = GasState {
+                        mass: c[0],
+                        temperature: c[1],
+                    }
+                    .pressure(&g, v);
+                    track.trapped = c[0];
+                    track.residual = (c[8] / c[0]).clamp(0.0, 1.0);
+                    references[i] = Some((p, v, c[1], g.gamma(c[1])));
+                }
+                track.intake_was_open = open;
+            }
+            model.rates(
+                t,
+                &y,
+                &events,
+                &references,
+                &mut end_rates,
+                &mut stepper.into_manifold,
+            )?;
+            end_valid = Some((events.clone(), references.clone()));
+            for (i, track) in tracks.iter_mut().enumerate() {
+                let c = cylinder(&y, i);
+                let g = gas_of(&c);
+                let v = mechanism.evaluate(omega * t - phases[i], omega, 0.0).volume;
+                let p = GasState {
+                    mass: c[0],
+                    temperature: c[1],
+                }
+                .pressure(&g, v);
+                let angle = angle_of(i, k + 1);
+                if p > track.peak.0 {
+                    track.peak = (p, angle);
+                }
+                track.largest_mass = track.largest_mass.max(c[0]);
+                track.largest_energy = track.largest_energy.max(c[0] * g.cv(c[1]) * c[1]);
+                let o = MANIFOLD + CYLINDER * i;
+                steps[i] = MotoredStep {
+                    cycle,
+                    cycle_angle: angle,
+                    volume: v,
+                    pressure: p,
+                    temperature: c[1],
+                    mass: c[0],
+                    intake_flow: end_rates[o + 2],
+                    exhaust_flow: end_rates[o + 3],
+                    work: c[5] - track.start[5],
+                    heat: (c[6] - track.start[6]) + (c[7] - track.start[7]),
+                    burned_fraction: (c[8] / c[0]).clamp(0.0, 1.0),
+                };
+            }
+            let (intake, intake_burned) = model.intake_state(&y);
+            pressure_sum += intake.pressure;
+            range = (range.0.min(intake.pressure), range.1.max(intake.pressure));
+            record(&EngineStep {
+                cycle,
+                step: k,
+                time: t,
+                manifold_pressure: intake.pressure,
+                manifold_temperature: intake.temperature,
+                manifold_burned_fraction: intake_burned,
+                throttle_area: if fixed { 0.0 } else { throttle(t) },
+                cylinders: &steps,
+            });
+        }
+        let mut summaries = Vec::with_capacity(cylinders);
+        let mut drawn = 0.0;
+        for (i, track) in tracks.iter().enumerate() {
+            let c = cylinder(&y, i);
+            let st = &track.start;
+            let inducted = c[2] - st[2];
+            drawn += inducted;
+            let exhausted = -(c[3] - st[3]);
+            let work = c[5] - st[5];
+            let enthalpy = c[4] - st[4];
+            let heat = c[6] - st[6];
+            let wall = c[7] - st[7];
+            let u_end = c[0] * gas_of(&c).internal_energy(c[1]);
+            let swept = model.swept;
+            summaries.push(CycleSummary {
+                cycle,
+                inducted_mass: inducted,
+                exhausted_mass: exhausted,
+                trapped_mass: track.trapped,
+                volumetric_efficiency: inducted / (density * swept),
+                imep_net: work / swept,
+                imep_gross: track.gross_work / swept,
+                pmep: (track.gross_work - work) / swept,
+                peak_pressure: track.peak.0,
+                peak_pressure_angle: track.peak.1,
+                mass_balance: ((c[0] - st[0]) - (inducted - exhausted)).abs() / track.largest_mass,
+                energy_balance: ((u_end - track.u_start) - (enthalpy + heat + wall - work)).abs()
+                    / track.largest_energy,
+                heat_released: heat,
+                wall_heat: wall,
+                fuel_mass: track.fuel_mass,
+                residual_fraction: track.residual,
+            });
+        }
+        let throttle_mass = y[3] - manifold_start[1];
+        results.push(EngineCycle {
+            cycle,
+            cylinders: summaries,
+            manifold_pressure: pressure_sum / n as f64,
+            manifold_pressure_range: range,
+            throttle_mass,
+            manifold_mass_balance: if fixed {
+                0.0
+            } else {
+                ((y[0] - manifold_start[0]) - (throttle_mass - drawn)).abs() / y[0]
+            },
+        });
+    }
+    Ok(results)
+}
