@@ -638,7 +638,11 @@ pub fn run_engine(
     let mut sub_events = vec![NO_EVENT; cylinders];
     // the rates at the last step's end, with the events and references they used
     let mut end_rates = vec![0.0; size];
-    let mut end_valid: Option<(Vec<Event>, Vec<Reference>)> = None;
+    let mut end_valid = false;
+    let mut end_events = vec![NO_EVENT; cylinders];
+    let mut end_references: Vec<Reference> = vec![None; cylinders];
+    let mut cuts: Vec<f64> = Vec::with_capacity(2 + 2 * cylinders);
+    let mut part = vec![0.0; size];
     let mut steps = vec![MotoredStep::default(); cylinders];
     let angle_of = |i: usize, local_step: usize| {
         (local_step as f64 * step_angle - phases[i]).rem_euclid(CYCLE)
@@ -714,7 +718,7 @@ pub fn run_engine(
             // the step, split where a burn starts or ends within it
             let t_end = (cycle * n + k + 1) as f64 * dt;
             let tolerance = 1e-9 * dt;
-            let mut cuts = Vec::with_capacity(2 + 2 * cylinders);
+            cuts.clear();
             cuts.push(t);
             for e in &events {
                 if *e == NO_EVENT {
@@ -738,10 +742,8 @@ pub fn run_engine(
                 }
                 // the rates at the step's start were evaluated at the end of the previous
                 // step (for its record), unless the events or references changed since
-                let cached = a == t
-                    && end_valid
-                        .as_ref()
-                        .is_some_and(|(e, r)| *e == sub_events && *r == references);
+                let cached =
+                    a == t && end_valid && end_events == sub_events && end_references == references;
                 if cached {
                     k1.copy_from_slice(&end_rates);
                 } else {
@@ -788,7 +790,6 @@ pub fn run_engine(
                     let (mut at_lo, mut at_hi) = (next[port], trial[port]);
                     let mut h = hi;
                     let mut side = 0;
-                    let mut part = vec![0.0; size];
                     for _ in 0..30 {
                         h = lo + (hi - lo) * at_lo / (at_lo - at_hi);
                         stepper.step(
@@ -900,7 +901,9 @@ pub fn run_engine(
                 &mut end_rates,
                 &mut stepper.into_manifold,
             )?;
-            end_valid = Some((events.clone(), references.clone()));
+            end_valid = true;
+            end_events.copy_from_slice(&events);
+            end_references.copy_from_slice(&references);
             for (i, track) in tracks.iter_mut().enumerate() {
                 let c = cylinder(&y, i);
                 let g = gas_of(&c);

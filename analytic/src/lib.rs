@@ -40,6 +40,7 @@ mod gas_exchange;
 mod inertia;
 mod manifold;
 mod masses;
+mod mean_value;
 mod mechanism;
 mod motored;
 mod orders;
@@ -71,6 +72,7 @@ pub use inertia::{
 };
 pub use manifold::{breathe, BreathingCycle, BreathingSettings};
 pub use masses::MassProperties;
+pub use mean_value::{fit_surface, MeanValueEngine, MeanValueState, Surface};
 pub use mechanism::{
     compression_ratio_equivalence, compression_ratio_equivalence_from_rate, CrankGeometry,
     CylinderState, Mechanism,

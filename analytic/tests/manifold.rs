@@ -133,3 +133,95 @@ fn bad_settings_are_refused() {
         "steps_per_cycle"
     );
 }
+
+fn fired(manifold_volume: f64) -> EngineSettings {
+    EngineSettings {
+        speed: rpm_to_rad_s(3000.0),
+        intake: Intake::Manifold {
+            volume: manifold_volume,
+            ambient: Reservoir {
+                pressure: 1e5,
+                temperature: 300.0,
+            },
+        },
+        exhaust: Reservoir {
+            pressure: 1.05e5,
+            temperature: 900.0,
+        },
+        discharge_coefficient: 0.7,
+        steps_per_cycle: 720,
+        combustion: Some(Combustion {
+            start: 700f64.to_radians(),
+            duration: 50f64.to_radians(),
+            wiebe_a: 5.0,
+            wiebe_m: 2.0,
+            fuel: Fuel::AirFuelRatio {
+                ratio: 14.7,
+                lower_heating_value: 43.4e6,
+            },
+            products: GasModel::burned_gas(1.87, 14.7 / stoichiometric_air_fuel_ratio(1.87))
+                .unwrap(),
+        }),
+        wall_heat: Some(WallHeat {
+            wall_temperature: 450.0,
+        }),
+    }
+}
+
+/// The fired engine behind its throttle, the throttle opened in a step: every cycle closes the
+/// manifold's mass balance to rounding and each cylinder's energy balance to the integrator's
+/// error, each event burns its own cylinder's air at the ratio, the throttle passes what the
+/// cylinders draw once settled — and the state it settles to after the step is the one the
+/// engine reaches with the throttle at its new area from the start (the periodic state does
+/// not remember the path).
+#[test]
+fn the_fired_engine_settles_after_a_throttle_step_where_it_would_anyway() {
+    let gas = GasModel::nasa_air();
+    let e = engine();
+    let v = valves(4e-4);
+    let s = fired(1.5e-3);
+    let (small, large) = (4e-5, 1.2e-4);
+    let cycle_time = 4.0 * std::f64::consts::PI / s.speed;
+    let run = |area: &dyn Fn(f64) -> f64, cycles: usize| {
+        run_engine(
+            &gas,
+            e.mechanism(),
+            e.phases(),
+            &v,
+            &s,
+            area,
+            cycles,
+            |_| {},
+        )
+        .unwrap()
+    };
+    let stepped = run(&|t| if t < 4.0 * cycle_time { small } else { large }, 30);
+    let direct = run(&|_| large, 30);
+    for c in stepped.iter().chain(&direct) {
+        assert!(c.manifold_mass_balance < 1e-12, "{c:?}");
+        for cyl in &c.cylinders {
+            assert!(cyl.energy_balance < 1e-6, "{cyl:?}");
+            assert!(cyl.mass_balance < 1e-12, "{cyl:?}");
+        }
+    }
+    // the throttle step raises the MAP; each cylinder burns its own inducted air at 14.7
+    assert!(stepped[6].manifold_pressure > 1.2 * stepped[3].manifold_pressure);
+    for c in &stepped[1..] {
+        for cyl in &c.cylinders {
+            assert!(cyl.fuel_mass > 0.0);
+        }
+    }
+    let (a, b) = (stepped.last().unwrap(), direct.last().unwrap());
+    // settled geometrically (by about 1.6× a cycle): 26 cycles after the step the two agree
+    // to 1e-6 (measured 9.8e-7 in the inducted masses, 4e-8 in the MAP)
+    let drawn: f64 = a.cylinders.iter().map(|c| c.inducted_mass).sum();
+    assert!((a.throttle_mass / drawn - 1.0).abs() < 1e-5, "{a:?}");
+    for (x, y) in a.cylinders.iter().zip(&b.cylinders) {
+        assert!(
+            (x.inducted_mass / y.inducted_mass - 1.0).abs() < 3e-6,
+            "{x:?} {y:?}"
+        );
+        assert!((x.imep_net / y.imep_net - 1.0).abs() < 3e-6, "{x:?} {y:?}");
+    }
+    assert!((a.manifold_pressure / b.manifold_pressure - 1.0).abs() < 1e-6);
+}

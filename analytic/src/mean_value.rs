@@ -1,0 +1,261 @@
+//! The mean-value engine model of the thesis' Ch. 2.3, fitted to maps the cycle-by-cycle model
+//! made: the intake manifold as a filling–emptying volume (Eq. 2.1),
+//! dp_m/dt = (ṁ_th − ṁ_cyl)·R·T_m/V_m, the throttle an isentropic orifice (Eq. 2.2–2.4,
+//! corrected), the cylinders' draw the speed–density equation (Eq. 2.5),
+//! ṁ_cyl = η_v(p_m, N)·p_m·V_d/(R·T_m)·N/120, and the torque a map T(p_m, N). η_v and T are
+//! least-squares polynomial surfaces in (p_m, N) ([`Surface`]): what a calibration engineer
+//! would load into a mean-value model from a test bed.
+
+use crate::error::AnalyticError;
+use crate::flow::{orifice_mass_flow, OrificeGas};
+
+/// A polynomial in manifold pressure p (Pa) and speed N (rev/min) of degree up to 2 in each,
+/// z = Σ c_ij·P^i·S^j over its terms (i, j), with P = p/1e5 and S = N/1000 for conditioning.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Surface {
+    /// The terms' powers (i of P, j of S).
+    pub terms: Vec<(u32, u32)>,
+    /// Their coefficients.
+    pub coefficients: Vec<f64>,
+}
+
+impl Surface {
+    /// The value at p (Pa), N (rev/min).
+    ///
+    /// ```
+    /// use vengine_analytic::Surface;
+    /// // z = 0.5 + 0.2·P + 0.1·P·S at 0.5 bar, 2000 rpm: 0.5 + 0.1 + 0.1 = 0.7
+    /// let s = Surface { terms: vec![(0, 0), (1, 0), (1, 1)], coefficients: vec![0.5, 0.2, 0.1] };
+    /// assert!((s.at(0.5e5, 2000.0) - 0.7).abs() < 1e-15);
+    /// ```
+    pub fn at(&self, pressure: f64, speed_rpm: f64) -> f64 {
+        let (p, n) = (pressure * 1e-5, speed_rpm * 1e-3);
+        self.terms
+            .iter()
+            .zip(&self.coefficients)
+            .map(|(&(i, j), c)| c * p.powi(i as i32) * n.powi(j as i32))
+            .sum()
+    }
+}
+
+/// Fits a [`Surface`] to points (p (Pa), N (rev/min), z) by least squares: the full quadratic
+/// in (P, S) where the points span at least three pressures and three speeds, fewer terms
+/// where they span fewer (one speed: a quadratic in P alone, valid at that speed). Returns
+/// the surface and the root-mean-square residual.
+///
+/// ```
+/// use vengine_analytic::fit_surface;
+/// // points on z = 1 + 2·P − 0.5·S² are fitted exactly
+/// let mut pts = Vec::new();
+/// for p in [0.3e5, 0.6e5, 0.9e5] {
+///     for n in [1000.0, 3000.0, 5000.0] {
+///         pts.push((p, n, 1.0 + 2.0 * p * 1e-5 - 0.5 * (n * 1e-3f64).powi(2)));
+///     }
+/// }
+/// let (s, rms) = fit_surface(&pts).unwrap();
+/// assert!(rms < 1e-12 && (s.at(0.45e5, 2000.0) - (1.0 + 0.9 - 2.0)).abs() < 1e-10);
+/// ```
+pub fn fit_surface(points: &[(f64, f64, f64)]) -> Result<(Surface, f64), AnalyticError> {
+    if points
+        .iter()
+        .any(|(p, n, z)| !(p.is_finite() && n.is_finite() && z.is_finite()))
+    {
+        return Err(AnalyticError::OutOfRange {
+            parameter: "points",
+            value: f64::NAN,
+            reason: "every point must be finite".into(),
+        });
+    }
+    let distinct = |f: &dyn Fn(&(f64, f64, f64)) -> f64| {
+        let mut v: Vec<f64> = points.iter().map(f).collect();
+        v.sort_by(f64::total_cmp);
+        v.dedup_by(|a, b| (*a - *b).abs() <= 1e-9 * b.abs().max(1.0));
+        v.len()
+    };
+    let (np, nn) = (distinct(&|q| q.0), distinct(&|q| q.1));
+    let (dp, dn) = ((np.max(1) - 1).min(2) as u32, (nn.max(1) - 1).min(2) as u32);
+    let terms: Vec<(u32, u32)> = (0..=dp)
+        .flat_map(|i| (0..=dn).map(move |j| (i, j)))
+        .filter(|(i, j)| i + j <= 2)
+        .collect();
+    let k = terms.len();
+    if points.len() < k {
+        return Err(AnalyticError::OutOfRange {
+            parameter: "points",
+            value: points.len() as f64,
+            reason: format!("too few for the {k} terms of the surface"),
+        });
+    }
+    // normal equations AᵀA·c = Aᵀz, solved by Gaussian elimination with partial pivoting
+    let row = |&(p, n, _): &(f64, f64, f64)| -> Vec<f64> {
+        let (p, n) = (p * 1e-5, n * 1e-3);
+        terms
+            .iter()
+            .map(|&(i, j)| p.powi(i as i32) * n.powi(j as i32))
+            .collect()
+    };
+    let mut m = vec![vec![0.0; k + 1]; k];
+    for q in points {
+        let r = row(q);
+        for a in 0..k {
+            for b in 0..k {
+                m[a][b] += r[a] * r[b];
+            }
+            m[a][k] += r[a] * q.2;
+        }
+    }
+    for col in 0..k {
+        let pivot = (col..k)
+            .max_by(|&a, &b| m[a][col].abs().total_cmp(&m[b][col].abs()))
+            .expect("rows");
+        if m[pivot][col].abs() < 1e-12 * m[col][col].abs().max(1e-300) || m[pivot][col] == 0.0 {
+            return Err(AnalyticError::OutOfRange {
+                parameter: "points",
+                value: points.len() as f64,
+                reason: "do not determine the surface (singular fit)".into(),
+            });
+        }
+        m.swap(col, pivot);
+        for r in 0..k {
+            if r != col {
+                let f = m[r][col] / m[col][col];
+                for c in col..=k {
+                    m[r][c] -= f * m[col][c];
+                }
+            }
+        }
+    }
+    let coefficients: Vec<f64> = (0..k).map(|i| m[i][k] / m[i][i]).collect();
+    let surface = Surface {
+        terms,
+        coefficients,
+    };
+    let rms = (points
+        .iter()
+        .map(|&(p, n, z)| (surface.at(p, n) - z).powi(2))
+        .sum::<f64>()
+        / points.len() as f64)
+        .sqrt();
+    Ok((surface, rms))
+}
+
+/// A mean-value engine (Ch. 2.3) at its fitted maps.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MeanValueEngine {
+    /// Engine displacement V_d, all cylinders (m³), > 0.
+    pub displacement: f64,
+    /// Manifold volume V_m (m³), > 0.
+    pub manifold_volume: f64,
+    /// Manifold temperature T_m (K), held (the model is isothermal), > 0.
+    pub manifold_temperature: f64,
+    /// The charge's gas constant R (J/(kg·K)) and ratio of specific heats γ.
+    pub gas: OrificeGas,
+    /// η_v(p_m, N) against the manifold's density (Eq. 2.5).
+    pub volumetric_efficiency: Surface,
+    /// Torque T(p_m, N) (N·m).
+    pub torque: Surface,
+}
+
+/// One instant of a mean-value run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeanValueState {
+    /// Time (s).
+    pub time: f64,
+    /// Manifold pressure (Pa).
+    pub manifold_pressure: f64,
+    /// Throttle flow (kg/s).
+    pub throttle_flow: f64,
+    /// The cylinders' draw, Eq. 2.5 (kg/s).
+    pub cylinder_flow: f64,
+    /// Torque (N·m).
+    pub torque: f64,
+}
+
+impl MeanValueEngine {
+    /// The cylinders' draw ṁ_cyl = η_v·p_m·V_d/(R·T_m)·N/120 (kg/s) at p_m (Pa), N (rev/min)
+    /// (Eq. 2.5).
+    pub fn cylinder_flow(&self, pressure: f64, speed_rpm: f64) -> f64 {
+        self.volumetric_efficiency.at(pressure, speed_rpm) * pressure * self.displacement
+            / (self.gas.gas_constant * self.manifold_temperature)
+            * speed_rpm
+            / 120.0
+    }
+
+    /// dp_m/dt = (ṁ_th − ṁ_cyl)·R·T_m/V_m (Pa/s) (Eq. 2.1) with the throttle's effective
+    /// area `throttle_area` (m²) from `ambient` (p (Pa), T (K)); returns it with the flows.
+    pub fn pressure_rate(
+        &self,
+        pressure: f64,
+        speed_rpm: f64,
+        throttle_area: f64,
+        ambient: (f64, f64),
+    ) -> Result<(f64, f64, f64), AnalyticError> {
+        let throttle = if throttle_area == 0.0 {
+            0.0
+        } else {
+            orifice_mass_flow(
+                1.0,
+                throttle_area,
+                ambient.0,
+                ambient.1,
+                pressure,
+                self.manifold_temperature,
+                self.gas,
+            )?
+        };
+        let cylinders = self.cylinder_flow(pressure, speed_rpm);
+        Ok((
+            (throttle - cylinders) * self.gas.gas_constant * self.manifold_temperature
+                / self.manifold_volume,
+            throttle,
+            cylinders,
+        ))
+    }
+
+    /// Runs the model at constant speed N (rev/min) from manifold pressure `start` (Pa) for
+    /// `duration` (s) in steps of `step` (s) (classical Runge–Kutta), the throttle's effective
+    /// area `throttle(t)` (m²) and the ambient (p, T) upstream: one state per step, the first
+    /// at t = 0.
+    pub fn run(
+        &self,
+        speed_rpm: f64,
+        ambient: (f64, f64),
+        throttle: &dyn Fn(f64) -> f64,
+        start: f64,
+        duration: f64,
+        step: f64,
+    ) -> Result<Vec<MeanValueState>, AnalyticError> {
+        if !(step > 0.0 && duration >= 0.0 && step.is_finite() && duration.is_finite()) {
+            return Err(AnalyticError::OutOfRange {
+                parameter: "step",
+                value: step,
+                reason: "needs a positive step and a duration of at least 0".into(),
+            });
+        }
+        let rate = |t: f64, p: f64| self.pressure_rate(p, speed_rpm, throttle(t), ambient);
+        let state = |t: f64, p: f64| -> Result<MeanValueState, AnalyticError> {
+            let (_, th, cyl) = rate(t, p)?;
+            Ok(MeanValueState {
+                time: t,
+                manifold_pressure: p,
+                throttle_flow: th,
+                cylinder_flow: cyl,
+                torque: self.torque.at(p, speed_rpm),
+            })
+        };
+        let steps = (duration / step).round() as usize;
+        let mut out = Vec::with_capacity(steps + 1);
+        let mut p = start;
+        out.push(state(0.0, p)?);
+        for k in 0..steps {
+            let t = k as f64 * step;
+            let k1 = rate(t, p)?.0;
+            let k2 = rate(t + 0.5 * step, p + 0.5 * step * k1)?.0;
+            let k3 = rate(t + 0.5 * step, p + 0.5 * step * k2)?.0;
+            let k4 = rate(t + step, p + step * k3)?.0;
+            p += step / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+            out.push(state((k + 1) as f64 * step, p)?);
+        }
+        Ok(out)
+    }
+}

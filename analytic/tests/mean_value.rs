@@ -1,0 +1,89 @@
+//! The mean-value model against closed forms: its manifold, fed by a choked throttle at a
+//! constant η_v, fills along the exact exponential of a linear system, and the surface fit
+//! recovers polynomials and refuses what cannot determine one.
+
+use vengine_analytic::*;
+
+fn engine(eta: f64) -> MeanValueEngine {
+    MeanValueEngine {
+        displacement: 1.6e-3,
+        manifold_volume: 3e-3,
+        manifold_temperature: 300.0,
+        gas: OrificeGas::AIR,
+        volumetric_efficiency: Surface {
+            terms: vec![(0, 0)],
+            coefficients: vec![eta],
+        },
+        torque: Surface {
+            terms: vec![(1, 0)],
+            coefficients: vec![100.0],
+        },
+    }
+}
+
+/// With the throttle choked its flow is the constant closed form ṁ = C_D·A·p₀/√(R·T₀)·Ψ*, and
+/// the draw is k·p with k = η_v·V_d·N/(120·R·T_m): dp/dt = (ṁ − k·p)·R·T_m/V_m, whose solution
+/// is p_ss + (p₀ − p_ss)·e^(−t/τ), p_ss = ṁ/k, τ = V_m/(k·R·T_m) = 120·V_m/(η_v·V_d·N).
+#[test]
+fn a_choked_throttle_fills_the_manifold_exponentially() {
+    let e = engine(0.8);
+    let (rpm, area) = (3000.0, 2e-5);
+    let ambient = (1e5f64, 300.0f64);
+    let gamma: f64 = 1.4;
+    let psi = (2.0 / (gamma + 1.0)).powf((gamma + 1.0) / (2.0 * (gamma - 1.0))) * gamma.sqrt();
+    let choked = area * ambient.0 / (287.05 * ambient.1).sqrt() * psi;
+    let k = 0.8 * 1.6e-3 * rpm / (120.0 * 287.05 * 300.0);
+    let steady = choked / k;
+    let tau = 120.0 * 3e-3 / (0.8 * 1.6e-3 * rpm);
+    assert!(steady < 0.5 * ambient.0, "{steady}: must stay choked");
+    let start = 0.2e5;
+    let run = e.run(rpm, ambient, &|_| area, start, 1.0, 1e-4).unwrap();
+    for s in &run {
+        let exact = steady + (start - steady) * (-s.time / tau).exp();
+        assert!(
+            (s.manifold_pressure - exact).abs() < 1e-7 * exact,
+            "{s:?} {exact}"
+        );
+        assert!((s.throttle_flow / choked - 1.0).abs() < 1e-12);
+        assert!((s.torque - 100.0 * s.manifold_pressure * 1e-5).abs() < 1e-9);
+    }
+    // and the end is the steady state the flows balance at
+    let last = run.last().unwrap();
+    assert!((last.cylinder_flow / last.throttle_flow - 1.0).abs() < 1e-3);
+}
+
+#[test]
+fn the_fit_uses_the_terms_the_points_span() {
+    // one speed: a quadratic in pressure alone
+    let pts: Vec<(f64, f64, f64)> = [0.2e5, 0.5e5, 0.8e5, 1.0e5]
+        .iter()
+        .map(|&p| {
+            (
+                p,
+                3000.0,
+                0.3 + 0.5 * p * 1e-5 - 0.1 * (p * 1e-5f64).powi(2),
+            )
+        })
+        .collect();
+    let (s, rms) = fit_surface(&pts).unwrap();
+    assert_eq!(s.terms, vec![(0, 0), (1, 0), (2, 0)]);
+    assert!(rms < 1e-12);
+    // a noisy plane: the residual is the noise's
+    let mut noisy = Vec::new();
+    for (i, p) in [0.3e5, 0.6e5, 0.9e5].iter().enumerate() {
+        for (j, n) in [1000.0, 3000.0, 5000.0].iter().enumerate() {
+            let noise = if (i + j) % 2 == 0 { 1e-3 } else { -1e-3 };
+            noisy.push((*p, *n, 0.5 + 0.2 * p * 1e-5 + noise));
+        }
+    }
+    let (_, rms) = fit_surface(&noisy).unwrap();
+    assert!(rms > 1e-4 && rms < 1e-3, "{rms}");
+    // two pressures make a line
+    assert_eq!(
+        fit_surface(&pts[..2]).unwrap().0.terms,
+        vec![(0, 0), (1, 0)]
+    );
+    // refused: no points, a non-finite one
+    assert!(fit_surface(&[]).is_err());
+    assert!(fit_surface(&[(f64::NAN, 1.0, 1.0)]).is_err());
+}
