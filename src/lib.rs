@@ -13,6 +13,7 @@
 //! - [`review`]: the Rerun recordings (`animate`, `verify --rrd`, `simulate --rrd`);
 //! - [`plot`]: `--plot FILE.svg|png`, the curves of a table;
 //! - [`logs`]: the run-up logs and component files the inertia commands read;
+//! - [`mean_value_file`]: the mean-value engine fitted to a map (`map --fit`, `transient`);
 //! - [`scenario`]: the simulation scenarios `vengine simulate` reads;
 //! - [`valvetrain`]: the engine's valvetrain from its `[cams.*]` and `[valves.*]`.
 #![deny(missing_docs)]
@@ -25,6 +26,7 @@ pub use vengine_verify as verify;
 
 pub mod engine_file;
 pub mod logs;
+pub mod mean_value_file;
 pub mod plot;
 pub mod review;
 pub mod scenario;

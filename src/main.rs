@@ -63,11 +63,75 @@ enum Command {
     /// per-cycle volumetric efficiency, IMEP and pumping loss.
     Motored(MotoredArgs),
     /// The same cylinder fired: its inducted air burned with fuel at an air–fuel ratio by a
-    /// Wiebe heat release from the spark (no wall heat, burned gas with the air's properties).
+    /// Wiebe heat release from the spark, into burned gas of the fuel's products.
     Cycle(CycleArgs),
     /// Virtual mapping: the fired engine's steady operating points over speed × throttle
     /// angle (MBT spark unless --fixed-spark), in parallel, resuming an interrupted --output.
     Map(MapArgs),
+    /// A throttle step at constant speed: the cycle-by-cycle engine behind its manifold
+    /// beside the mean-value engine `map --fit` made, step by step or cycle by cycle.
+    Transient(TransientArgs),
+}
+
+#[derive(Debug, Args)]
+struct TransientArgs {
+    #[command(flatten)]
+    plot: PlotArg,
+    #[command(flatten)]
+    common: Common,
+    /// The mean-value fit `vengine map --fit` wrote for this engine.
+    #[arg(long, value_name = "FILE")]
+    fit: PathBuf,
+    /// Engine speed (rev/min), held by the dynamometer.
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = 3000.0,
+        allow_negative_numbers = true
+    )]
+    rpm: f64,
+    /// Throttle angle before the step (degrees from closed).
+    #[arg(
+        long = "from-deg",
+        value_name = "A",
+        default_value_t = 10.0,
+        allow_negative_numbers = true
+    )]
+    from: f64,
+    /// Throttle angle after the step (degrees from closed).
+    #[arg(
+        long = "to-deg",
+        value_name = "A",
+        default_value_t = 20.0,
+        allow_negative_numbers = true
+    )]
+    to: f64,
+    /// Time of the step after the window opens (s).
+    #[arg(
+        long = "step-at-s",
+        value_name = "T",
+        default_value_t = 0.05,
+        allow_negative_numbers = true
+    )]
+    step_at: f64,
+    /// Length of the recorded window (s).
+    #[arg(
+        long = "duration-s",
+        value_name = "T",
+        default_value_t = 0.4,
+        allow_negative_numbers = true
+    )]
+    duration: f64,
+    /// Manifold volume (litres; default twice the displacement, ASSUMED: plenums are
+    /// typically one to three times it).
+    #[arg(long = "manifold-l", value_name = "V", allow_negative_numbers = true)]
+    manifold: Option<f64>,
+    /// Cycles the cycle model runs at the first throttle angle before the window opens.
+    #[arg(long, value_name = "K", default_value_t = 30)]
+    settle_cycles: usize,
+    /// One row per engine cycle instead of per step.
+    #[arg(long)]
+    summary: bool,
 }
 
 #[derive(Debug, Args)]
@@ -171,6 +235,10 @@ struct MapArgs {
     /// Worker threads (default: every core).
     #[arg(long, value_name = "J")]
     jobs: Option<usize>,
+    /// Also fit the mean-value engine (Eq. 2.1, 2.5) to the map's points, and write it to
+    /// FILE (TOML) for `vengine transient`.
+    #[arg(long, value_name = "FILE")]
+    fit: Option<PathBuf>,
 }
 
 /// The combustion flags shared by `cycle` and `map`.
@@ -1226,6 +1294,7 @@ fn run() -> anyhow::Result<ExitCode> {
         Command::Otto(args) => otto(args),
         Command::Motored(args) => motored(args, None, false),
         Command::Map(args) => map(args),
+        Command::Transient(args) => transient(args),
         Command::Cycle(args) => motored(args.breathing, Some(&args.burn), args.mbt),
         Command::Simulate(args) => simulate(args),
         Command::ValveArea(args) => valve_area(args),
@@ -1888,17 +1957,7 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
         }
     }
     let file = load_engine(&args.common)?;
-    let throttle_section = file.throttle.ok_or_else(|| {
-        anyhow!(
-            "{}: map needs the [throttle] section, which the file does not have",
-            file.source
-        )
-    })?;
-    let throttle = vengine::analytic::Throttle::new(vengine::analytic::ThrottleGeometry {
-        bore: throttle_section.bore,
-        shaft_diameter: throttle_section.shaft_diameter,
-        closed_angle: throttle_section.closed_angle,
-    })?;
+    let throttle = throttle_of(&file, "map")?;
     let wide_open = throttle.wide_open_angle().to_degrees();
     for &a in &args.throttle_list {
         if !(a.is_finite() && a > 0.0 && a <= wide_open + 1e-9) {
@@ -1965,6 +2024,12 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
             bail!("--chen-flynn {c:?}: needs four finite coefficients A,B,C,D, none negative")
         }
     };
+    if let Some(path) = &args.fit {
+        // checked before the work: the fit is written after it
+        if path.extension().and_then(|e| e.to_str()) != Some("toml") {
+            bail!("--fit {}: must name a .toml file", path.display());
+        }
+    }
     let gas = GasModel::nasa_air();
     let combustion = burn_of(&args.burn, &gas)?;
     if file.strokes != vengine::analytic::Strokes::Four {
@@ -2088,7 +2153,7 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
             }
         }
     };
-    match &args.common.output {
+    let rows: Vec<Vec<f64>> = match &args.common.output {
         Some(path) => {
             // each finished point is appended at once, so an interrupted run resumes
             let fresh = !path.exists();
@@ -2115,7 +2180,22 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
                     Ok(())
                 })
             })?;
-            Ok(ExitCode::SUCCESS)
+            if args.fit.is_none() {
+                return Ok(ExitCode::SUCCESS);
+            }
+            // the fit takes every point of the file, resumed ones too
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("cannot read {} back", path.display()))?;
+            text.lines()
+                .skip(1)
+                .filter(|l| !l.trim().is_empty())
+                .map(|l| {
+                    l.split(',')
+                        .map(|v| v.parse::<f64>())
+                        .collect::<Result<Vec<f64>, _>>()
+                        .with_context(|| format!("{}: the row {l:?}", path.display()))
+                })
+                .collect::<anyhow::Result<_>>()?
         }
         None => {
             let rows: Vec<Vec<f64>> = pool.install(|| {
@@ -2133,9 +2213,332 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
                     tables::write_row(out, row)?;
                 }
                 Ok(())
+            })?;
+            rows
+        }
+    };
+    if let Some(path) = &args.fit {
+        use vengine::mean_value_file::{fit_map, Conditions, FitContext, MapPoint};
+        let points: Vec<MapPoint> = rows
+            .iter()
+            .map(|r| MapPoint {
+                rpm: r[0],
+                torque_nm: r[2],
+                map_pa: r[3],
+                air_mass_kg_per_cycle: r[5],
+                spark_deg: r[7],
             })
+            .collect();
+        let fit = fit_map(
+            &points,
+            &FitContext {
+                engine: file.name.clone(),
+                cylinders,
+                swept_volume: mechanism.swept_volume(),
+                gas_constant: gas.gas_constant(),
+                chen_flynn: friction,
+                conditions: Conditions {
+                    ambient_pa: args.ambient,
+                    ambient_k: args.ambient_temperature,
+                    exhaust_pa: args.exhaust,
+                    exhaust_k: args.exhaust_temperature,
+                    wall_k: args.wall_temperature,
+                    valve_cd: args.valve_cd,
+                    throttle_cd: args.throttle_cd,
+                    burn_deg: args.burn.burn,
+                    wiebe_a: args.burn.wiebe_a,
+                    wiebe_m: args.burn.wiebe_m,
+                    afr: args.burn.afr,
+                    lhv_mj_kg: args.burn.lhv,
+                    fuel_hc: args.burn.fuel_hc,
+                    steps_per_cycle: args.steps_per_cycle,
+                },
+            },
+        )?;
+        std::fs::write(path, fit.to_toml())
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        eprintln!(
+            "vengine map: mean-value fit of {} points to {}: η_v rms {:.2e}, torque rms {:.3} N·m",
+            fit.points,
+            path.display(),
+            fit.volumetric_efficiency.rms,
+            fit.torque_nm.rms
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The engine's throttle from its `[throttle]` section.
+fn throttle_of(file: &EngineFile, command: &str) -> anyhow::Result<vengine::analytic::Throttle> {
+    let section = file.throttle.as_ref().ok_or_else(|| {
+        anyhow!(
+            "{}: {command} needs the [throttle] section, which the file does not have",
+            file.source
+        )
+    })?;
+    Ok(vengine::analytic::Throttle::new(
+        vengine::analytic::ThrottleGeometry {
+            bore: section.bore,
+            shaft_diameter: section.shaft_diameter,
+            closed_angle: section.closed_angle,
+        },
+    )?)
+}
+
+fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
+    use std::f64::consts::PI;
+    use vengine::analytic::{
+        chen_flynn_fmep, run_engine, EngineSettings, GasModel, Intake, Reservoir, WallHeat,
+    };
+    let fit = vengine::mean_value_file::FitFile::read(&args.fit)?;
+    let file = load_engine(&args.common)?;
+    if fit.engine != file.name || fit.cylinders != file.cylinder_count() {
+        bail!(
+            "--fit {}: fitted to {:?} ({} cylinders), not to this engine {:?} ({}); run `vengine map --fit` on it",
+            args.fit.display(),
+            fit.engine,
+            fit.cylinders,
+            file.name,
+            file.cylinder_count()
+        );
+    }
+    let omega = check_rpm(args.rpm)?;
+    if !(args.rpm > 0.0 && args.rpm <= 30_000.0) {
+        bail!("--rpm {}: must be in (0, 30000] rev/min", args.rpm);
+    }
+    let throttle = throttle_of(&file, "transient")?;
+    let wide_open = throttle.wide_open_angle().to_degrees();
+    for (flag, a) in [("--from-deg", args.from), ("--to-deg", args.to)] {
+        if !(a.is_finite() && a > 0.0 && a <= wide_open + 1e-9) {
+            bail!("{flag} {a}: must be in (0, {wide_open:.2}] degrees (wide open)");
         }
     }
+    if !(args.duration.is_finite() && args.duration > 0.0 && args.duration <= 60.0) {
+        bail!("--duration-s {}: must be in (0, 60] s", args.duration);
+    }
+    if !(args.step_at.is_finite() && args.step_at >= 0.0 && args.step_at < args.duration) {
+        bail!(
+            "--step-at-s {}: must be in [0, {}) s (the window)",
+            args.step_at,
+            args.duration
+        );
+    }
+    if !(1..=1000).contains(&args.settle_cycles) {
+        bail!(
+            "--settle-cycles {}: must be from 1 to 1000",
+            args.settle_cycles
+        );
+    }
+    let manifold_volume = match args.manifold {
+        None => 2.0 * fit.displacement_m3,
+        Some(l) if l.is_finite() && l > 0.0 && l <= 1000.0 => l * 1e-3,
+        Some(l) => bail!("--manifold-l {l}: must be in (0, 1000] litres"),
+    };
+    let c = &fit.conditions;
+    let gas = GasModel::nasa_air();
+    let burn = BurnArgs {
+        spark: fit.spark_deg,
+        burn: c.burn_deg,
+        wiebe_a: c.wiebe_a,
+        wiebe_m: c.wiebe_m,
+        afr: c.afr,
+        lhv: c.lhv_mj_kg,
+        fuel_hc: c.fuel_hc,
+    };
+    let combustion =
+        burn_of(&burn, &gas).with_context(|| format!("--fit {}", args.fit.display()))?;
+    let engine = file.engine("transient")?;
+    let valves = vengine::valvetrain::valvetrain(&file, "transient").map_err(|e| anyhow!(e))?;
+    let mechanism = engine.mechanism();
+    let ambient = Reservoir {
+        pressure: c.ambient_pa,
+        temperature: c.ambient_k,
+    };
+    let steps_per_cycle = c.steps_per_cycle;
+    let cycle_time = 4.0 * PI / omega;
+    let dt = cycle_time / steps_per_cycle as f64;
+    let window_cycles = (args.duration / cycle_time).ceil() as usize;
+    let settle = args.settle_cycles as f64 * cycle_time;
+    let area_of = |deg: f64| c.throttle_cd * throttle.area(deg.to_radians());
+    let (before, after) = (area_of(args.from), area_of(args.to));
+    let area = |t: f64| {
+        if t < settle + args.step_at {
+            before
+        } else {
+            after
+        }
+    };
+    let settings = EngineSettings {
+        speed: omega,
+        intake: Intake::Manifold {
+            volume: manifold_volume,
+            ambient,
+            // isothermal at the ambient temperature, as the map's manifold and the mean-value
+            // model's are
+            temperature: Some(ambient.temperature),
+        },
+        exhaust: Reservoir {
+            pressure: c.exhaust_pa,
+            temperature: c.exhaust_k,
+        },
+        discharge_coefficient: c.valve_cd,
+        steps_per_cycle,
+        combustion: Some(combustion),
+        wall_heat: Some(WallHeat {
+            wall_temperature: c.wall_k,
+        }),
+    };
+    let piston_area = mechanism.piston_area();
+    let phases = engine.phases().to_vec();
+    // per recorded step: (time in the window, throttle area, MAP, the cylinders' gas torque)
+    let mut steps: Vec<(f64, f64, f64, f64)> = Vec::new();
+    eprintln!(
+        "vengine transient: {}: {} settling cycles at {}°, then {} cycles with the step to {}° at {} s",
+        file.name, args.settle_cycles, args.from, window_cycles, args.to, args.step_at
+    );
+    let run = run_engine(
+        &gas,
+        mechanism,
+        &phases,
+        &valves,
+        &settings,
+        &area,
+        args.settle_cycles + window_cycles,
+        |st| {
+            if st.cycle < args.settle_cycles {
+                return;
+            }
+            // each cylinder's gas force against the crankcase (at the ambient pressure) times
+            // its piston's travel per radian (Eq. 4.35 through the exact kinematics)
+            let torque: f64 = st
+                .cylinders
+                .iter()
+                .zip(&phases)
+                .map(|(cyl, phase)| {
+                    let theta = omega * st.time - phase;
+                    let ratio = mechanism.evaluate(theta, 1.0, 0.0).piston_velocity;
+                    (cyl.pressure - ambient.pressure) * piston_area * ratio
+                })
+                .sum();
+            steps.push((
+                st.time - settle,
+                st.throttle_area,
+                st.manifold_pressure,
+                torque,
+            ));
+        },
+    )?;
+    // the mean-value engine from its own steady state at the first angle
+    let mv = fit.engine(manifold_volume);
+    let rate =
+        |p: f64| mv.pressure_rate(p, args.rpm, before, (ambient.pressure, ambient.temperature));
+    let (mut lo, mut hi) = (1e-3 * ambient.pressure, ambient.pressure);
+    if rate(hi)?.0 >= 0.0 {
+        lo = hi;
+    }
+    while hi - lo > 1e-6 * ambient.pressure {
+        let mid = 0.5 * (lo + hi);
+        if rate(mid)?.0 > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let mean = mv.run(
+        args.rpm,
+        (ambient.pressure, ambient.temperature),
+        &|t| if t < args.step_at { before } else { after },
+        0.5 * (lo + hi),
+        window_cycles as f64 * cycle_time,
+        dt,
+    )?;
+    let angle_of = |a: f64| if a == before { args.from } else { args.to };
+    let spec = || PlotSpec {
+        title: format!(
+            "{}: throttle {}° → {}° at {} rev/min",
+            file.name, args.from, args.to, args.rpm
+        ),
+        x_column: "time_s".into(),
+        x_label: "time (s)".into(),
+        panels: if args.summary {
+            vec![
+                Panel::new("MAP (bar)", &["map_pa", "map_pa_mean_value"]).scaled(1e-5),
+                Panel::new(
+                    "air per cycle (mg)",
+                    &["air_mass_kg", "air_mass_kg_mean_value"],
+                )
+                .scaled(1e6),
+                Panel::new("torque (N·m)", &["torque_nm", "torque_nm_mean_value"]),
+            ]
+        } else {
+            vec![
+                Panel::new("MAP (bar)", &["map_pa", "map_pa_mean_value"]).scaled(1e-5),
+                Panel::new("torque (N·m)", &["gas_torque_nm", "torque_nm_mean_value"]),
+            ]
+        },
+    };
+    let mean_piston_speed = mechanism.stroke() * omega / PI;
+    let swept = mechanism.swept_volume();
+    with_output_plotted(&args.common, &args.plot, spec, |out| {
+        if args.summary {
+            writeln!(out, "cycle,time_s,throttle_deg,map_pa,map_pa_mean_value,air_mass_kg,air_mass_kg_mean_value,torque_nm,torque_nm_mean_value")?;
+            for (w, c) in run[args.settle_cycles..].iter().enumerate() {
+                let range = w * steps_per_cycle..(w + 1) * steps_per_cycle;
+                let mv_steps = &mean[range.start + 1..=range.end];
+                let n = steps_per_cycle as f64;
+                let mv_map = mv_steps.iter().map(|s| s.manifold_pressure).sum::<f64>() / n;
+                // ∫ṁ_cyl dt over the cycle, trapezoidal
+                let mv_air = (range.start..range.end)
+                    .map(|j| 0.5 * (mean[j].cylinder_flow + mean[j + 1].cylinder_flow) * dt)
+                    .sum::<f64>();
+                let mv_torque = mv_steps.iter().map(|s| s.torque).sum::<f64>() / n;
+                let air: f64 = c.cylinders.iter().map(|s| s.inducted_mass).sum();
+                let torque: f64 = c
+                    .cylinders
+                    .iter()
+                    .map(|s| {
+                        let fmep = fit.chen_flynn.map_or(0.0, |k| {
+                            chen_flynn_fmep(k, s.peak_pressure, mean_piston_speed)
+                        });
+                        (s.imep_net - fmep) * swept / (4.0 * PI)
+                    })
+                    .sum();
+                let last = steps[range.end - 1];
+                tables::write_row(
+                    out,
+                    &[
+                        (w + 1) as f64,
+                        last.0,
+                        angle_of(last.1),
+                        c.manifold_pressure,
+                        mv_map,
+                        air,
+                        mv_air,
+                        torque,
+                        mv_torque,
+                    ],
+                )?;
+            }
+        } else {
+            writeln!(out, "time_s,throttle_deg,map_pa,map_pa_mean_value,gas_torque_nm,air_flow_kg_s_mean_value,torque_nm_mean_value")?;
+            for (j, st) in steps.iter().enumerate() {
+                let m = &mean[j + 1];
+                tables::write_row(
+                    out,
+                    &[
+                        st.0,
+                        angle_of(st.1),
+                        st.2,
+                        m.manifold_pressure,
+                        st.3,
+                        m.cylinder_flow,
+                        m.torque,
+                    ],
+                )?;
+            }
+        }
+        Ok(())
+    })
 }
 
 /// The combustion the flags describe, burning in `gas`: its burned gas is the fuel's products

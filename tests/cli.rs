@@ -2201,3 +2201,176 @@ fn the_gas_torque_does_the_indicated_work() {
         &["--crankcase-pa"],
     );
 }
+
+/// `map --fit` writes the mean-value engine fitted to the map's points, and `transient` runs
+/// it beside the cycle-by-cycle engine through a throttle step between two of those points.
+/// Checked: the fit file's surface, evaluated here from its terms, has the residual it reports
+/// against η_v computed here from the map's rows (Eq. 2.5 by hand); both models start and end
+/// at the map's steady manifold pressures — the mean-value one within what its fit's residual
+/// allows, the cycle one within 2% (its manifold pulses where the map's is held; measured
+/// 0.9%); and in the cycles after the step the mean-value torque runs ahead of the cycle
+/// model's, which waits for the cylinders that had already closed their intakes (the
+/// induction-to-power delay a mean-value model does not have: the thesis' argument).
+#[test]
+fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-transient");
+    std::fs::create_dir_all(&dir).unwrap();
+    let (map, fit) = (dir.join("map.csv"), dir.join("fit.toml"));
+    let _ = std::fs::remove_file(&map);
+    let o = vengine(&[
+        "map",
+        "--rpm-list",
+        "2000,4000",
+        "--throttle-list",
+        "5,10,20,40",
+        "--cycles",
+        "3",
+        "--steps-per-cycle",
+        "360",
+        "--output",
+        map.to_str().unwrap(),
+        "--fit",
+        fit.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("mean-value fit of 8 points"),
+        "{}",
+        stderr(&o)
+    );
+    let csv = std::fs::read_to_string(&map).unwrap();
+    let file: toml::Value = toml::from_str(&std::fs::read_to_string(&fit).unwrap()).unwrap();
+    let number = |v: &toml::Value| {
+        v.as_float()
+            .unwrap_or_else(|| v.as_integer().unwrap() as f64)
+    };
+    let (r, t_m, v_d) = (
+        number(&file["gas_constant"]),
+        number(&file["manifold_temperature_k"]),
+        number(&file["displacement_m3"]),
+    );
+    let eta = &file["volumetric_efficiency"];
+    let surface = |p: f64, n: f64| -> f64 {
+        let terms = eta["terms"].as_array().unwrap();
+        let coefficients = eta["coefficients"].as_array().unwrap();
+        terms
+            .iter()
+            .zip(coefficients)
+            .map(|(t, c)| {
+                let t = t.as_array().unwrap();
+                let (i, j) = (t[0].as_integer().unwrap(), t[1].as_integer().unwrap());
+                number(c) * (p * 1e-5).powi(i as i32) * (n * 1e-3).powi(j as i32)
+            })
+            .sum()
+    };
+    let (rpm, map_pa, air) = (
+        column(&csv, "rpm"),
+        column(&csv, "map_pa"),
+        column(&csv, "air_mass_kg_per_cycle"),
+    );
+    let squares: f64 = (0..rpm.len())
+        .map(|k| {
+            let by_hand = air[k] / (map_pa[k] * v_d / 4.0 / (r * t_m));
+            (surface(map_pa[k], rpm[k]) - by_hand).powi(2)
+        })
+        .sum();
+    let rms = (squares / rpm.len() as f64).sqrt();
+    let reported = number(&eta["rms"]);
+    assert!((rms / reported - 1.0).abs() < 1e-9, "{rms} vs {reported}");
+    // the step from 10° to 20° at 2000 rpm, 0.1 s into a 0.6 s window (cycles of 60 ms)
+    let o = vengine(&[
+        "transient",
+        "--fit",
+        fit.to_str().unwrap(),
+        "--rpm",
+        "2000",
+        "--from-deg",
+        "10",
+        "--to-deg",
+        "20",
+        "--step-at-s",
+        "0.1",
+        "--duration-s",
+        "0.6",
+        "--summary",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let t = stdout(&o);
+    let (cycle_map, mean_map) = (column(&t, "map_pa"), column(&t, "map_pa_mean_value"));
+    let (torque, mean_torque) = (column(&t, "torque_nm"), column(&t, "torque_nm_mean_value"));
+    assert_eq!(cycle_map.len(), 10);
+    let at = |n: f64, a: f64| {
+        let throttle = column(&csv, "throttle_deg");
+        let k = (0..rpm.len())
+            .find(|&k| rpm[k] == n && throttle[k] == a)
+            .unwrap();
+        map_pa[k]
+    };
+    let (before, after) = (at(2000.0, 10.0), at(2000.0, 20.0));
+    // the fit's residual in η_v moves the mean-value balance by about as much relatively
+    let allowed = 3.0 * reported / 0.5;
+    for (p, map) in [(mean_map[0], before), (mean_map[9], after)] {
+        assert!((p / map - 1.0).abs() < allowed, "{p} vs {map} ({allowed})");
+    }
+    for (p, map) in [(cycle_map[0], before), (cycle_map[9], after)] {
+        assert!((p / map - 1.0).abs() < 0.02, "{p} vs {map}");
+    }
+    let rise = mean_torque[9] - mean_torque[0];
+    assert!(rise > 10.0, "{mean_torque:?}");
+    // the step falls in cycle 2 (0.06–0.12 s); in cycles 2 and 3 the cycle model lags
+    for k in [1, 2] {
+        assert!(
+            mean_torque[k] - torque[k] > 0.1 * rise,
+            "cycle {}: {} vs {}",
+            k + 1,
+            torque[k],
+            mean_torque[k]
+        );
+    }
+    rejected(
+        &vengine(&["transient", "--fit", fit.to_str().unwrap(), "--to-deg", "0"]),
+        &["--to-deg 0"],
+    );
+    rejected(
+        &vengine(&[
+            "transient",
+            "--fit",
+            fit.to_str().unwrap(),
+            "--step-at-s",
+            "1",
+            "--duration-s",
+            "0.5",
+        ]),
+        &["--step-at-s 1"],
+    );
+    rejected(
+        &vengine(&[
+            "transient",
+            "--fit",
+            fit.to_str().unwrap(),
+            "--manifold-l",
+            "-1",
+        ]),
+        &["--manifold-l -1"],
+    );
+    rejected(
+        &vengine(&[
+            "transient",
+            "--fit",
+            fit.to_str().unwrap(),
+            "--engine",
+            "examples/engines/inline-3.toml",
+        ]),
+        &["not to this engine"],
+    );
+    let garbage = dir.join("garbage.toml");
+    std::fs::write(&garbage, "engine = 3\n").unwrap();
+    rejected(
+        &vengine(&["transient", "--fit", garbage.to_str().unwrap()]),
+        &["not a vengine mean-value fit"],
+    );
+    rejected(
+        &vengine(&["map", "--fit", dir.join("fit.csv").to_str().unwrap()]),
+        &["--fit", ".toml"],
+    );
+}

@@ -36,12 +36,17 @@ pub enum Intake {
     /// quasi-steady map point.
     Fixed(Reservoir),
     /// A filling–emptying manifold volume fed from the ambient through the throttle (whose
-    /// effective area the run is given against time), starting at the ambient state.
+    /// effective area the run is given against time), starting at the ambient pressure.
     Manifold {
         /// Manifold volume (m³), > 0.
         volume: f64,
         /// The ambient state upstream of the throttle.
         ambient: Reservoir,
+        /// `Some(T)`: the manifold's gas held at T (K) — its walls exchanging whatever heat
+        /// that takes, the isothermal manifold of the mean-value model's Eq. 2.1 and of a map
+        /// at a fixed manifold state; `None`: adiabatic, the first law deciding its
+        /// temperature (hot gas pushed back from the cylinders then heats it).
+        temperature: Option<f64>,
     },
 }
 
@@ -378,7 +383,11 @@ impl Model<'_> {
         }
         match self.s.intake {
             Intake::Fixed(_) => out[..MANIFOLD].fill(0.0),
-            Intake::Manifold { volume, ambient } => {
+            Intake::Manifold {
+                volume,
+                ambient,
+                temperature,
+            } => {
                 let area = (self.throttle)(t);
                 if !(area.is_finite() && area >= 0.0) {
                     return Err(bad(
@@ -417,7 +426,13 @@ impl Model<'_> {
                     0.0,
                     0.0,
                 )?;
-                out[..MANIFOLD].copy_from_slice(&[r.mass, r.temperature, r.burned_mass, throttle]);
+                // an isothermal manifold's walls take what the first law would change
+                let warming = if temperature.is_some() {
+                    0.0
+                } else {
+                    r.temperature
+                };
+                out[..MANIFOLD].copy_from_slice(&[r.mass, warming, r.burned_mass, throttle]);
             }
         }
         Ok(())
@@ -547,7 +562,20 @@ pub fn run_engine(
     check_combustion(&s.combustion, &s.wall_heat)?;
     match s.intake {
         Intake::Fixed(r) => check_reservoirs(&[("manifold", r), ("exhaust", s.exhaust)])?,
-        Intake::Manifold { volume, ambient } => {
+        Intake::Manifold {
+            volume,
+            ambient,
+            temperature,
+        } => {
+            if let Some(t) = temperature {
+                if !(t.is_finite() && t > 0.0) {
+                    return Err(bad(
+                        "manifold_temperature",
+                        t,
+                        "must be positive and finite",
+                    ));
+                }
+            }
             if !(volume.is_finite() && volume > 0.0) {
                 return Err(bad(
                     "manifold_volume",
@@ -588,8 +616,14 @@ pub fn run_engine(
         }
     };
     let mut y = vec![0.0; size];
-    if let Intake::Manifold { volume, ambient } = s.intake {
-        let m = GasState::at_pressure(gas, volume, ambient.pressure, ambient.temperature);
+    if let Intake::Manifold {
+        volume,
+        ambient,
+        temperature,
+    } = s.intake
+    {
+        let t = temperature.unwrap_or(ambient.temperature);
+        let m = GasState::at_pressure(gas, volume, ambient.pressure, t);
         y[..MANIFOLD].copy_from_slice(&[m.mass, m.temperature, 0.0, 0.0]);
     }
     for (i, phase) in phases.iter().enumerate() {

@@ -99,6 +99,7 @@ pub fn breathe(
             intake: Intake::Manifold {
                 volume: s.manifold_volume,
                 ambient: s.ambient,
+                temperature: None,
             },
             exhaust: s.exhaust,
             discharge_coefficient: s.discharge_coefficient,

@@ -143,6 +143,7 @@ fn fired(manifold_volume: f64) -> EngineSettings {
                 pressure: 1e5,
                 temperature: 300.0,
             },
+            temperature: None,
         },
         exhaust: Reservoir {
             pressure: 1.05e5,

@@ -66,7 +66,7 @@ fn the_fit_uses_the_terms_the_points_span() {
         })
         .collect();
     let (s, rms) = fit_surface(&pts).unwrap();
-    assert_eq!(s.terms, vec![(0, 0), (1, 0), (2, 0)]);
+    assert_eq!(s.terms, vec![(0, 0), (1, 0), (2, 0), (-1, 0)]);
     assert!(rms < 1e-12);
     // a noisy plane: the residual is the noise's
     let mut noisy = Vec::new();

@@ -1,0 +1,338 @@
+//! The mean-value engine fitted to a map: what `vengine map --fit FILE` writes and
+//! `vengine transient --fit FILE` reads (TOML), with the conditions the map was made at, so
+//! that the transient runs the cycle-by-cycle model of the same engine beside it.
+//!
+//! ```toml
+//! engine = "thesis-appendix-a"
+//! cylinders = 4
+//! displacement_m3 = 0.0012
+//! manifold_temperature_k = 300.0
+//! gas_constant = 287.06
+//! gamma = 1.4
+//! points = 24
+//! torque = "indicated"            # or "brake", with chen_flynn = [A, B, C, D]
+//! spark_deg = 15.5                # the map's mean MBT (or its fixed spark)
+//! [conditions]                    # the map's own flags
+//! ambient_pa = 100000.0
+//! ...
+//! [volumetric_efficiency]         # η_v(p_m, N) of Eq. 2.5, against the manifold's density
+//! terms = [[0, 0], [0, 1], [0, 2], [1, 0], [1, 1], [2, 0], [-1, 0]]  # of p/1 bar, N/1000 rpm
+//! coefficients = [...]
+//! rms = 0.004
+//! [torque_nm]
+//! ...
+//! ```
+
+use crate::analytic::{fit_surface, MeanValueEngine, OrificeGas, Surface};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// The fit file's errors.
+#[derive(Debug, thiserror::Error)]
+pub enum FitError {
+    /// The file cannot be read.
+    #[error("{path}: cannot read: {source}")]
+    Read {
+        /// The file.
+        path: String,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The file is not a fit file.
+    #[error("{path}: not a vengine mean-value fit: {message}")]
+    Parse {
+        /// The file.
+        path: String,
+        /// What is wrong, as the TOML reader says it.
+        message: String,
+    },
+    /// A value is out of its range.
+    #[error("{path}: {key} = {value}: {reason}")]
+    Invalid {
+        /// The file.
+        path: String,
+        /// The key.
+        key: &'static str,
+        /// Its value.
+        value: f64,
+        /// Why it is refused.
+        reason: &'static str,
+    },
+    /// The map cannot determine a fit.
+    #[error("cannot fit the map's {what}: {reason}")]
+    Fit {
+        /// Which surface.
+        what: &'static str,
+        /// Why.
+        reason: String,
+    },
+}
+
+/// One fitted surface.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SurfaceFit {
+    /// Powers (i, j) of p/1 bar (from −1) and N/1000 rpm.
+    pub terms: Vec<[i32; 2]>,
+    /// Their coefficients.
+    pub coefficients: Vec<f64>,
+    /// Root-mean-square residual over the map's points.
+    pub rms: f64,
+}
+
+impl SurfaceFit {
+    /// The surface.
+    pub fn surface(&self) -> Surface {
+        Surface {
+            terms: self.terms.iter().map(|t| (t[0], t[1] as u32)).collect(),
+            coefficients: self.coefficients.clone(),
+        }
+    }
+}
+
+/// The conditions the map was made at (its flags), which the transient's cycle model repeats.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Conditions {
+    /// Ambient pressure (Pa).
+    pub ambient_pa: f64,
+    /// Ambient and manifold temperature (K).
+    pub ambient_k: f64,
+    /// Exhaust back pressure (Pa).
+    pub exhaust_pa: f64,
+    /// Exhaust temperature (K).
+    pub exhaust_k: f64,
+    /// Wall temperature (K).
+    pub wall_k: f64,
+    /// Valve discharge coefficient.
+    pub valve_cd: f64,
+    /// Throttle discharge coefficient.
+    pub throttle_cd: f64,
+    /// Burn duration (°).
+    pub burn_deg: f64,
+    /// Wiebe a.
+    pub wiebe_a: f64,
+    /// Wiebe m.
+    pub wiebe_m: f64,
+    /// Air–fuel ratio.
+    pub afr: f64,
+    /// Lower heating value (MJ/kg).
+    pub lhv_mj_kg: f64,
+    /// Fuel H/C.
+    pub fuel_hc: f64,
+    /// Runge–Kutta steps per cycle.
+    pub steps_per_cycle: usize,
+}
+
+/// The fit file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FitFile {
+    /// The engine's name (its file's `name`).
+    pub engine: String,
+    /// Number of cylinders.
+    pub cylinders: usize,
+    /// Displacement V_d, all cylinders (m³).
+    pub displacement_m3: f64,
+    /// Manifold temperature T_m (K).
+    pub manifold_temperature_k: f64,
+    /// The charge's gas constant (J/(kg·K)).
+    pub gas_constant: f64,
+    /// The charge's γ for the throttle's orifice flow.
+    pub gamma: f64,
+    /// Map points fitted.
+    pub points: usize,
+    /// "indicated" or "brake".
+    pub torque: String,
+    /// Chen–Flynn coefficients when the torque is brake torque.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub chen_flynn: Option<[f64; 4]>,
+    /// The spark the transient's cycle model runs at (° before TDC).
+    pub spark_deg: f64,
+    /// The map's conditions.
+    pub conditions: Conditions,
+    /// η_v(p_m, N) against the manifold's density (Eq. 2.5).
+    pub volumetric_efficiency: SurfaceFit,
+    /// Torque (N·m).
+    pub torque_nm: SurfaceFit,
+}
+
+/// One map row as the fit needs it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MapPoint {
+    /// Speed (rev/min).
+    pub rpm: f64,
+    /// Manifold pressure (Pa).
+    pub map_pa: f64,
+    /// Air per cylinder and cycle (kg).
+    pub air_mass_kg_per_cycle: f64,
+    /// Torque (N·m).
+    pub torque_nm: f64,
+    /// The spark used (° before TDC).
+    pub spark_deg: f64,
+}
+
+/// What the fit is made for, besides the points.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FitContext {
+    /// Engine name.
+    pub engine: String,
+    /// Cylinders.
+    pub cylinders: usize,
+    /// Displacement of one cylinder (m³).
+    pub swept_volume: f64,
+    /// The charge's gas constant (J/(kg·K)).
+    pub gas_constant: f64,
+    /// Chen–Flynn coefficients if the map's torque is brake torque.
+    pub chen_flynn: Option<[f64; 4]>,
+    /// The map's conditions.
+    pub conditions: Conditions,
+}
+
+/// Fits the mean-value engine to a map's points: η_v = m_air/(p_m·V_s/(R·T_m)) per point
+/// (Eq. 2.5 per cylinder and cycle, against the manifold's density) and the torque, each a
+/// least-squares surface in (p_m, N).
+pub fn fit_map(points: &[MapPoint], context: &FitContext) -> Result<FitFile, FitError> {
+    let c = &context.conditions;
+    let t_m = c.ambient_k;
+    let eta: Vec<(f64, f64, f64)> = points
+        .iter()
+        .map(|p| {
+            let density = p.map_pa / (context.gas_constant * t_m);
+            (
+                p.map_pa,
+                p.rpm,
+                p.air_mass_kg_per_cycle / (density * context.swept_volume),
+            )
+        })
+        .collect();
+    let torque: Vec<(f64, f64, f64)> = points
+        .iter()
+        .map(|p| (p.map_pa, p.rpm, p.torque_nm))
+        .collect();
+    let fit = |what: &'static str, pts: &[(f64, f64, f64)]| {
+        let (s, rms) = fit_surface(pts).map_err(|e| FitError::Fit {
+            what,
+            reason: e.to_string(),
+        })?;
+        Ok::<SurfaceFit, FitError>(SurfaceFit {
+            terms: s.terms.iter().map(|&(i, j)| [i, j as i32]).collect(),
+            coefficients: s.coefficients,
+            rms,
+        })
+    };
+    let spark = points.iter().map(|p| p.spark_deg).sum::<f64>() / points.len().max(1) as f64;
+    Ok(FitFile {
+        engine: context.engine.clone(),
+        cylinders: context.cylinders,
+        displacement_m3: context.swept_volume * context.cylinders as f64,
+        manifold_temperature_k: t_m,
+        gas_constant: context.gas_constant,
+        gamma: 1.4,
+        points: points.len(),
+        torque: if context.chen_flynn.is_some() {
+            "brake".into()
+        } else {
+            "indicated".into()
+        },
+        chen_flynn: context.chen_flynn,
+        spark_deg: (spark * 10.0).round() / 10.0,
+        conditions: c.clone(),
+        volumetric_efficiency: fit("volumetric efficiency", &eta)?,
+        torque_nm: fit("torque", &torque)?,
+    })
+}
+
+impl FitFile {
+    /// The file as TOML text, with a comment saying what it is.
+    pub fn to_toml(&self) -> String {
+        format!(
+            "# vengine mean-value engine (thesis Eq. 2.1, 2.2-2.4, 2.5) fitted to a map of {}\n{}",
+            self.engine,
+            toml::to_string(self).expect("a fit serialises")
+        )
+    }
+
+    /// Reads and checks a fit file.
+    pub fn read(path: &Path) -> Result<Self, FitError> {
+        let name = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| FitError::Read {
+            path: name.clone(),
+            source,
+        })?;
+        let file: FitFile = toml::from_str(&text).map_err(|e| FitError::Parse {
+            path: name.clone(),
+            message: e.message().to_string(),
+        })?;
+        let invalid = |key: &'static str, value: f64, reason: &'static str| FitError::Invalid {
+            path: name.clone(),
+            key,
+            value,
+            reason,
+        };
+        let c = &file.conditions;
+        for (key, value) in [
+            ("displacement_m3", file.displacement_m3),
+            ("manifold_temperature_k", file.manifold_temperature_k),
+            ("gas_constant", file.gas_constant),
+            ("conditions.ambient_pa", c.ambient_pa),
+            ("conditions.ambient_k", c.ambient_k),
+            ("conditions.exhaust_pa", c.exhaust_pa),
+            ("conditions.exhaust_k", c.exhaust_k),
+            ("conditions.wall_k", c.wall_k),
+            ("conditions.throttle_cd", c.throttle_cd),
+            ("conditions.valve_cd", c.valve_cd),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(invalid(key, value, "must be positive and finite"));
+            }
+        }
+        if !(file.gamma.is_finite() && file.gamma > 1.0 && file.gamma < 2.0) {
+            return Err(invalid("gamma", file.gamma, "must be in (1, 2)"));
+        }
+        if file.cylinders == 0 {
+            return Err(invalid("cylinders", 0.0, "must be at least 1"));
+        }
+        for (key, s) in [
+            ("volumetric_efficiency", &file.volumetric_efficiency),
+            ("torque_nm", &file.torque_nm),
+        ] {
+            if s.terms.is_empty()
+                || s.terms.len() != s.coefficients.len()
+                || s.coefficients.iter().any(|c| !c.is_finite())
+                || s.terms
+                    .iter()
+                    .any(|t| !(-1..=4).contains(&t[0]) || !(0..=4).contains(&t[1]))
+            {
+                return Err(invalid(
+                    key,
+                    s.terms.len() as f64,
+                    "needs as many finite coefficients as terms, powers from -1 (of p) or 0 to 4",
+                ));
+            }
+        }
+        match (file.torque.as_str(), file.chen_flynn) {
+            ("indicated", None) | ("brake", Some(_)) => {}
+            _ => {
+                return Err(invalid(
+                    "torque",
+                    f64::NAN,
+                    "must be \"indicated\", or \"brake\" with chen_flynn",
+                ))
+            }
+        }
+        Ok(file)
+    }
+
+    /// The mean-value engine of the fit with a manifold of `manifold_volume` (m³).
+    pub fn engine(&self, manifold_volume: f64) -> MeanValueEngine {
+        MeanValueEngine {
+            displacement: self.displacement_m3,
+            manifold_volume,
+            manifold_temperature: self.manifold_temperature_k,
+            gas: OrificeGas {
+                gamma: self.gamma,
+                gas_constant: self.gas_constant,
+            },
+            volumetric_efficiency: self.volumetric_efficiency.surface(),
+            torque: self.torque_nm.surface(),
+        }
+    }
+}
