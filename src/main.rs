@@ -132,6 +132,9 @@ struct TransientArgs {
     /// One row per engine cycle instead of per step.
     #[arg(long)]
     summary: bool,
+    /// Give the mean-value engine the fit's polynomial surfaces instead of the map's tables.
+    #[arg(long)]
+    polynomial: bool,
 }
 
 #[derive(Debug, Args)]
@@ -2236,6 +2239,7 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
                 cylinders,
                 swept_volume: mechanism.swept_volume(),
                 gas_constant: gas.gas_constant(),
+                gamma: gas.gamma(args.ambient_temperature),
                 chen_flynn: friction,
                 conditions: Conditions {
                     ambient_pa: args.ambient,
@@ -2258,11 +2262,11 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
         std::fs::write(path, fit.to_toml())
             .with_context(|| format!("cannot write {}", path.display()))?;
         eprintln!(
-            "vengine map: mean-value fit of {} points to {}: η_v rms {:.2e}, torque rms {:.3} N·m",
+            "vengine map: mean-value engine of {} points to {}: their tables, and polynomials with rms residuals {:.2e} in η_v, {:.3} N·m in torque",
             fit.points,
             path.display(),
-            fit.volumetric_efficiency.rms,
-            fit.torque_nm.rms
+            fit.volumetric_efficiency.polynomial.rms,
+            fit.torque_nm.polynomial.rms
         );
     }
     Ok(ExitCode::SUCCESS)
@@ -2429,7 +2433,7 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
         },
     )?;
     // the mean-value engine from its own steady state at the first angle
-    let mv = fit.engine(manifold_volume);
+    let mv = fit.engine(manifold_volume, args.polynomial);
     let rate =
         |p: f64| mv.pressure_rate(p, args.rpm, before, (ambient.pressure, ambient.temperature));
     let (mut lo, mut hi) = (1e-3 * ambient.pressure, ambient.pressure);

@@ -16,14 +16,16 @@
 //! ambient_pa = 100000.0
 //! ...
 //! [volumetric_efficiency]         # η_v(p_m, N) of Eq. 2.5, against the manifold's density
+//! points = [[1000.0, 67363.2, 0.6017], ...]   # the map's own: rpm, MAP (Pa), value
+//! [volumetric_efficiency.polynomial]          # and its least-squares surface
 //! terms = [[0, 0], [0, 1], [0, 2], [1, 0], [1, 1], [2, 0], [-1, 0]]  # of p/1 bar, N/1000 rpm
 //! coefficients = [...]
-//! rms = 0.004
+//! rms = 0.02
 //! [torque_nm]
 //! ...
 //! ```
 
-use crate::analytic::{fit_surface, MeanValueEngine, OrificeGas, Surface};
+use crate::analytic::{fit_surface, Calibration, MapTable, MeanValueEngine, OrificeGas, Surface};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -66,6 +68,24 @@ pub enum FitError {
         /// Why.
         reason: String,
     },
+}
+
+/// One map of the mean-value engine: the map's points (its table) and their least-squares
+/// surface.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MapFit {
+    /// The points, (rev/min, MAP (Pa), value).
+    pub points: Vec<[f64; 3]>,
+    /// Their surface.
+    pub polynomial: SurfaceFit,
+}
+
+impl MapFit {
+    /// The map as a table.
+    pub fn table(&self) -> Result<MapTable, crate::analytic::AnalyticError> {
+        let points: Vec<(f64, f64, f64)> = self.points.iter().map(|q| (q[1], q[0], q[2])).collect();
+        MapTable::new(&points)
+    }
 }
 
 /// One fitted surface.
@@ -149,9 +169,9 @@ pub struct FitFile {
     /// The map's conditions.
     pub conditions: Conditions,
     /// η_v(p_m, N) against the manifold's density (Eq. 2.5).
-    pub volumetric_efficiency: SurfaceFit,
+    pub volumetric_efficiency: MapFit,
     /// Torque (N·m).
-    pub torque_nm: SurfaceFit,
+    pub torque_nm: MapFit,
 }
 
 /// One map row as the fit needs it.
@@ -180,6 +200,8 @@ pub struct FitContext {
     pub swept_volume: f64,
     /// The charge's gas constant (J/(kg·K)).
     pub gas_constant: f64,
+    /// The charge's γ at the manifold temperature (the throttle's orifice flow).
+    pub gamma: f64,
     /// Chen–Flynn coefficients if the map's torque is brake torque.
     pub chen_flynn: Option<[f64; 4]>,
     /// The map's conditions.
@@ -208,14 +230,19 @@ pub fn fit_map(points: &[MapPoint], context: &FitContext) -> Result<FitFile, Fit
         .map(|p| (p.map_pa, p.rpm, p.torque_nm))
         .collect();
     let fit = |what: &'static str, pts: &[(f64, f64, f64)]| {
-        let (s, rms) = fit_surface(pts).map_err(|e| FitError::Fit {
+        let refuse = |e: crate::analytic::AnalyticError| FitError::Fit {
             what,
             reason: e.to_string(),
-        })?;
-        Ok::<SurfaceFit, FitError>(SurfaceFit {
-            terms: s.terms.iter().map(|&(i, j)| [i, j as i32]).collect(),
-            coefficients: s.coefficients,
-            rms,
+        };
+        MapTable::new(pts).map_err(refuse)?;
+        let (s, rms) = fit_surface(pts).map_err(refuse)?;
+        Ok::<MapFit, FitError>(MapFit {
+            points: pts.iter().map(|&(p, n, z)| [n, p, z]).collect(),
+            polynomial: SurfaceFit {
+                terms: s.terms.iter().map(|&(i, j)| [i, j as i32]).collect(),
+                coefficients: s.coefficients,
+                rms,
+            },
         })
     };
     let spark = points.iter().map(|p| p.spark_deg).sum::<f64>() / points.len().max(1) as f64;
@@ -225,7 +252,7 @@ pub fn fit_map(points: &[MapPoint], context: &FitContext) -> Result<FitFile, Fit
         displacement_m3: context.swept_volume * context.cylinders as f64,
         manifold_temperature_k: t_m,
         gas_constant: context.gas_constant,
-        gamma: 1.4,
+        gamma: context.gamma,
         points: points.len(),
         torque: if context.chen_flynn.is_some() {
             "brake".into()
@@ -290,10 +317,17 @@ impl FitFile {
         if file.cylinders == 0 {
             return Err(invalid("cylinders", 0.0, "must be at least 1"));
         }
-        for (key, s) in [
+        for (key, m) in [
             ("volumetric_efficiency", &file.volumetric_efficiency),
             ("torque_nm", &file.torque_nm),
         ] {
+            if let Err(e) = m.table() {
+                return Err(FitError::Fit {
+                    what: key,
+                    reason: format!("{}: {e}", name),
+                });
+            }
+            let s = &m.polynomial;
             if s.terms.is_empty()
                 || s.terms.len() != s.coefficients.len()
                 || s.coefficients.iter().any(|c| !c.is_finite())
@@ -321,8 +355,16 @@ impl FitFile {
         Ok(file)
     }
 
-    /// The mean-value engine of the fit with a manifold of `manifold_volume` (m³).
-    pub fn engine(&self, manifold_volume: f64) -> MeanValueEngine {
+    /// The mean-value engine of the fit with a manifold of `manifold_volume` (m³): with the
+    /// map's tables, or (`polynomial`) with their least-squares surfaces.
+    pub fn engine(&self, manifold_volume: f64, polynomial: bool) -> MeanValueEngine {
+        let calibration = |m: &MapFit| {
+            if polynomial {
+                Calibration::Polynomial(m.polynomial.surface())
+            } else {
+                Calibration::Table(m.table().expect("checked when read"))
+            }
+        };
         MeanValueEngine {
             displacement: self.displacement_m3,
             manifold_volume,
@@ -331,8 +373,8 @@ impl FitFile {
                 gamma: self.gamma,
                 gas_constant: self.gas_constant,
             },
-            volumetric_efficiency: self.volumetric_efficiency.surface(),
-            torque: self.torque_nm.surface(),
+            volumetric_efficiency: calibration(&self.volumetric_efficiency),
+            torque: calibration(&self.torque_nm),
         }
     }
 }

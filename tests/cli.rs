@@ -2234,7 +2234,7 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
-        stderr(&o).contains("mean-value fit of 8 points"),
+        stderr(&o).contains("mean-value engine of 8 points"),
         "{}",
         stderr(&o)
     );
@@ -2249,7 +2249,7 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
         number(&file["manifold_temperature_k"]),
         number(&file["displacement_m3"]),
     );
-    let eta = &file["volumetric_efficiency"];
+    let eta = &file["volumetric_efficiency"]["polynomial"];
     let surface = |p: f64, n: f64| -> f64 {
         let terms = eta["terms"].as_array().unwrap();
         let coefficients = eta["coefficients"].as_array().unwrap();
@@ -2373,4 +2373,49 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
         &vengine(&["map", "--fit", dir.join("fit.csv").to_str().unwrap()]),
         &["--fit", ".toml"],
     );
+}
+
+/// Regression: a cylinder held at the exhaust's pressure by a wide-open exhaust valve relaxes
+/// faster than a step (the orifice flow's slope in Δp is unbounded as Δp vanishes), and
+/// classical Runge–Kutta at 360 steps a cycle went unstable there on the built-in engine at
+/// 2000 rpm: the pressure oscillated from step to step in the exhaust stroke, the inducted
+/// mass came out 9% high (1.385e-4 against 1.265e-4 kg) and jumped by 0.5% between manifold
+/// pressures 5 Pa apart, and the map's bisection stopped on such a jump 0.2% out of balance.
+/// Stiff steps are now halved. Checked: 360 steps a cycle agree with 2880 to 1e-3, and the
+/// inducted mass rises smoothly with the manifold pressure through the pressures that jumped.
+#[test]
+fn the_cycle_stays_stable_with_the_exhaust_wide_open_near_its_back_pressure() {
+    let inducted = |map: f64, steps: usize| {
+        let o = vengine(&[
+            "cycle",
+            "--summary",
+            "--rpm",
+            "2000",
+            "--map-pa",
+            &map.to_string(),
+            "--exhaust-k",
+            "900",
+            "--wall-k",
+            "450",
+            "--spark-deg",
+            "14",
+            "--cycles",
+            "3",
+            "--steps-per-cycle",
+            &steps.to_string(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        *column(&stdout(&o), "inducted_mass_kg").last().unwrap()
+    };
+    let (coarse, fine) = (inducted(71209.375, 360), inducted(71209.375, 2880));
+    assert!((coarse / fine - 1.0).abs() < 1e-3, "{coarse} vs {fine}");
+    let masses: Vec<f64> = (0..8)
+        .map(|k| inducted(71199.375 + 5.0 * k as f64, 360))
+        .collect();
+    let steps: Vec<f64> = masses.windows(2).map(|w| w[1] - w[0]).collect();
+    let mean = steps.iter().sum::<f64>() / steps.len() as f64;
+    assert!(mean > 0.0, "{masses:?}");
+    for d in &steps {
+        assert!((d / mean - 1.0).abs() < 1.0, "{masses:?}");
+    }
 }

@@ -439,6 +439,49 @@ impl Model<'_> {
     }
 }
 
+/// The shortest sub-step, as a fraction of its step: 1/64 (six halvings). Where a flow reverses
+/// the stage rates disagree however short the step, and the halving stops there.
+const MAX_SUBSTEPS: usize = 64;
+
+impl Model<'_> {
+    /// Whether a step of length h (s) from `y` was stiff: for some flow (each cylinder's two
+    /// valves, the throttle) the four Runge–Kutta stages disagree by more than half their
+    /// largest value, while that flow moves more than 1e-7 of its volume's gas over the step.
+    /// An orifice flow's slope in the pressure difference is unbounded as the difference
+    /// vanishes (ṁ ∝ √Δp), so a cylinder held at the exhaust's pressure by a wide-open valve
+    /// relaxes faster than a step: classical Runge–Kutta is then unstable there (its pressure
+    /// oscillates from step to step and the cycle's flows become noisy in the operating point,
+    /// which a bisection on them cannot converge through). Halving the step where this
+    /// happens keeps the integration stable at the cost of a few short steps.
+    fn stiff(&self, y: &[f64], h: f64, k1: &[f64], stepper: &Stepper) -> bool {
+        let flows = (0..self.cylinders())
+            .flat_map(|i| {
+                let o = MANIFOLD + CYLINDER * i;
+                [(o + 2, o), (o + 3, o)]
+            })
+            .chain(match self.s.intake {
+                Intake::Fixed(_) => None,
+                Intake::Manifold { .. } => Some((3, 0)),
+            });
+        for (f, mass) in flows {
+            let k = [k1[f], stepper.k2[f], stepper.k3[f], stepper.k4[f]];
+            let largest = k.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            if largest * h <= 1e-7 * y[mass] {
+                continue;
+            }
+            let (lo, hi) = k
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                    (lo.min(*v), hi.max(*v))
+                });
+            if hi - lo > 0.5 * largest {
+                return true;
+            }
+        }
+        false
+    }
+}
+
 /// out = y + h·k, element by element.
 fn along(out: &mut [f64], y: &[f64], h: f64, k: &[f64]) {
     for ((o, y), k) in out.iter_mut().zip(y).zip(k) {
@@ -790,17 +833,28 @@ pub fn run_engine(
                         &mut stepper.into_manifold,
                     )?;
                 }
+                // the sub-step, halved while it is stiff (below), from where the last one left
+                let span = b - a;
+                let mut h = span;
                 while a < b {
-                    stepper.step(
-                        &model,
-                        a,
-                        &next,
-                        b - a,
-                        &k1,
-                        &sub_events,
-                        &references,
-                        &mut trial,
-                    )?;
+                    h = h.min(b - a);
+                    loop {
+                        stepper.step(
+                            &model,
+                            a,
+                            &next,
+                            h,
+                            &k1,
+                            &sub_events,
+                            &references,
+                            &mut trial,
+                        )?;
+                        if h <= span / MAX_SUBSTEPS as f64 || !model.stiff(&next, h, &k1, &stepper)
+                        {
+                            break;
+                        }
+                        h *= 0.5;
+                    }
                     // a port whose pushed-back gas is all drawn in within the sub-step, after
                     // which fresh charge follows (a jump in what flows in): step to where it
                     // empties (regula falsi, Illinois), then on
@@ -815,56 +869,69 @@ pub fn run_engine(
                             (before / (before - after), i)
                         })
                         .min_by(|p, q| p.0.total_cmp(&q.0));
-                    let Some((_, j)) = emptied else {
-                        std::mem::swap(&mut next, &mut trial);
-                        break;
+                    let taken = match emptied {
+                        None => {
+                            std::mem::swap(&mut next, &mut trial);
+                            h
+                        }
+                        Some((_, j)) => {
+                            let port = MANIFOLD + CYLINDER * j + 9;
+                            let (mut lo, mut hi) = (0.0, h);
+                            let (mut at_lo, mut at_hi) = (next[port], trial[port]);
+                            let mut cut = hi;
+                            let mut side = 0;
+                            for _ in 0..30 {
+                                cut = lo + (hi - lo) * at_lo / (at_lo - at_hi);
+                                stepper.step(
+                                    &model,
+                                    a,
+                                    &next,
+                                    cut,
+                                    &k1,
+                                    &sub_events,
+                                    &references,
+                                    &mut part,
+                                )?;
+                                if part[port].abs() <= 1e-13 * next[port - 9] {
+                                    break;
+                                }
+                                if part[port] > 0.0 {
+                                    (lo, at_lo) = (cut, part[port]);
+                                    if side == 1 {
+                                        at_hi *= 0.5;
+                                    }
+                                    side = 1;
+                                } else {
+                                    (hi, at_hi) = (cut, part[port]);
+                                    if side == -1 {
+                                        at_lo *= 0.5;
+                                    }
+                                    side = -1;
+                                }
+                            }
+                            part[port] = 0.0;
+                            part[port + 1] = 0.0;
+                            next.copy_from_slice(&part);
+                            cut
+                        }
                     };
-                    let port = MANIFOLD + CYLINDER * j + 9;
-                    let (mut lo, mut hi) = (0.0, b - a);
-                    let (mut at_lo, mut at_hi) = (next[port], trial[port]);
-                    let mut h = hi;
-                    let mut side = 0;
-                    for _ in 0..30 {
-                        h = lo + (hi - lo) * at_lo / (at_lo - at_hi);
-                        stepper.step(
-                            &model,
+                    a = if b - (a + taken) <= tolerance {
+                        b
+                    } else {
+                        a + taken
+                    };
+                    if a < b {
+                        model.rates(
                             a,
                             &next,
-                            h,
-                            &k1,
                             &sub_events,
                             &references,
-                            &mut part,
+                            &mut k1,
+                            &mut stepper.into_manifold,
                         )?;
-                        if part[port].abs() <= 1e-13 * next[port - 9] {
-                            break;
-                        }
-                        if part[port] > 0.0 {
-                            (lo, at_lo) = (h, part[port]);
-                            if side == 1 {
-                                at_hi *= 0.5;
-                            }
-                            side = 1;
-                        } else {
-                            (hi, at_hi) = (h, part[port]);
-                            if side == -1 {
-                                at_lo *= 0.5;
-                            }
-                            side = -1;
-                        }
+                        // grow back towards the whole sub-interval once past the stiffness
+                        h *= 2.0;
                     }
-                    part[port] = 0.0;
-                    part[port + 1] = 0.0;
-                    next.copy_from_slice(&part);
-                    a += h;
-                    model.rates(
-                        a,
-                        &next,
-                        &sub_events,
-                        &references,
-                        &mut k1,
-                        &mut stepper.into_manifold,
-                    )?;
                 }
                 // what rounding leaves of a port's content
                 for i in 0..cylinders {

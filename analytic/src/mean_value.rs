@@ -3,8 +3,9 @@
 //! dp_m/dt = (ṁ_th − ṁ_cyl)·R·T_m/V_m, the throttle an isentropic orifice (Eq. 2.2–2.4,
 //! corrected), the cylinders' draw the speed–density equation (Eq. 2.5),
 //! ṁ_cyl = η_v(p_m, N)·p_m·V_d/(R·T_m)·N/120, and the torque a map T(p_m, N). η_v and T are
-//! least-squares polynomial surfaces in (p_m, N) ([`Surface`]): what a calibration engineer
-//! would load into a mean-value model from a test bed.
+//! the map's own tables ([`MapTable`], as an ECU holds them) or least-squares polynomial
+//! surfaces in (p_m, N) ([`Surface`]): what a calibration engineer would load into a
+//! mean-value model from a test bed.
 
 use crate::error::AnalyticError;
 use crate::flow::{orifice_mass_flow, OrificeGas};
@@ -147,6 +148,112 @@ pub fn fit_surface(points: &[(f64, f64, f64)]) -> Result<(Surface, f64), Analyti
     Ok((surface, rms))
 }
 
+/// A map as the calibration tables of an ECU hold it: at each of its speeds a curve of z
+/// against manifold pressure, linear between its points (and along its end segments beyond
+/// them); between speeds linear in speed, beyond the first and last speed their curve.
+/// Exact at every mapped point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapTable {
+    /// The speeds (rev/min), rising.
+    pub speeds: Vec<f64>,
+    /// At each speed, (p (Pa), z) with p rising, at least two points.
+    pub curves: Vec<Vec<(f64, f64)>>,
+}
+
+impl MapTable {
+    /// The table of points (p (Pa), N (rev/min), z): grouped by speed, each curve sorted by
+    /// pressure. Refused: non-finite points, a speed with fewer than two distinct pressures.
+    ///
+    /// ```
+    /// use vengine_analytic::MapTable;
+    /// let t = MapTable::new(&[(0.4e5, 1000.0, 0.6), (0.8e5, 1000.0, 0.8),
+    ///                         (0.4e5, 3000.0, 0.7), (0.8e5, 3000.0, 0.9)]).unwrap();
+    /// // halfway in both: the mean of the four corners, 0.75
+    /// assert!((t.at(0.6e5, 2000.0) - 0.75).abs() < 1e-15);
+    /// assert_eq!(t.at(0.8e5, 3000.0), 0.9);
+    /// ```
+    pub fn new(points: &[(f64, f64, f64)]) -> Result<Self, AnalyticError> {
+        let refuse = |value: f64, reason: &str| AnalyticError::OutOfRange {
+            parameter: "points",
+            value,
+            reason: reason.into(),
+        };
+        if points
+            .iter()
+            .any(|(p, n, z)| !(p.is_finite() && n.is_finite() && z.is_finite()))
+        {
+            return Err(refuse(f64::NAN, "every point must be finite"));
+        }
+        let mut speeds: Vec<f64> = points.iter().map(|q| q.1).collect();
+        speeds.sort_by(f64::total_cmp);
+        speeds.dedup();
+        if speeds.is_empty() {
+            return Err(refuse(0.0, "a table needs points"));
+        }
+        let mut curves = Vec::with_capacity(speeds.len());
+        for &n in &speeds {
+            let mut curve: Vec<(f64, f64)> = points
+                .iter()
+                .filter(|q| q.1 == n)
+                .map(|q| (q.0, q.2))
+                .collect();
+            curve.sort_by(|a, b| a.0.total_cmp(&b.0));
+            curve.dedup_by(|a, b| a.0 == b.0);
+            if curve.len() < 2 {
+                return Err(refuse(
+                    n,
+                    "each speed needs at least two distinct pressures",
+                ));
+            }
+            curves.push(curve);
+        }
+        Ok(Self { speeds, curves })
+    }
+
+    fn curve_at(curve: &[(f64, f64)], p: f64) -> f64 {
+        let k = curve.partition_point(|q| q.0 < p).clamp(1, curve.len() - 1);
+        let ((p0, z0), (p1, z1)) = (curve[k - 1], curve[k]);
+        z0 + (z1 - z0) * (p - p0) / (p1 - p0)
+    }
+
+    /// The value at p (Pa), N (rev/min).
+    pub fn at(&self, pressure: f64, speed_rpm: f64) -> f64 {
+        let s = &self.speeds;
+        if s.len() == 1 || speed_rpm <= s[0] {
+            return Self::curve_at(&self.curves[0], pressure);
+        }
+        if speed_rpm >= s[s.len() - 1] {
+            return Self::curve_at(&self.curves[s.len() - 1], pressure);
+        }
+        let k = s.partition_point(|&n| n < speed_rpm).clamp(1, s.len() - 1);
+        let f = (speed_rpm - s[k - 1]) / (s[k] - s[k - 1]);
+        let (a, b) = (
+            Self::curve_at(&self.curves[k - 1], pressure),
+            Self::curve_at(&self.curves[k], pressure),
+        );
+        a + f * (b - a)
+    }
+}
+
+/// How a mean-value engine holds one of its maps.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Calibration {
+    /// A least-squares polynomial surface.
+    Polynomial(Surface),
+    /// The map's points themselves, interpolated.
+    Table(MapTable),
+}
+
+impl Calibration {
+    /// The value at p (Pa), N (rev/min).
+    pub fn at(&self, pressure: f64, speed_rpm: f64) -> f64 {
+        match self {
+            Self::Polynomial(s) => s.at(pressure, speed_rpm),
+            Self::Table(t) => t.at(pressure, speed_rpm),
+        }
+    }
+}
+
 /// A mean-value engine (Ch. 2.3) at its fitted maps.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MeanValueEngine {
@@ -159,9 +266,9 @@ pub struct MeanValueEngine {
     /// The charge's gas constant R (J/(kg·K)) and ratio of specific heats γ.
     pub gas: OrificeGas,
     /// η_v(p_m, N) against the manifold's density (Eq. 2.5).
-    pub volumetric_efficiency: Surface,
+    pub volumetric_efficiency: Calibration,
     /// Torque T(p_m, N) (N·m).
-    pub torque: Surface,
+    pub torque: Calibration,
 }
 
 /// One instant of a mean-value run.

@@ -10,14 +10,19 @@ fn engine(eta: f64) -> MeanValueEngine {
         manifold_volume: 3e-3,
         manifold_temperature: 300.0,
         gas: OrificeGas::AIR,
-        volumetric_efficiency: Surface {
+        volumetric_efficiency: Calibration::Polynomial(Surface {
             terms: vec![(0, 0)],
             coefficients: vec![eta],
-        },
-        torque: Surface {
-            terms: vec![(1, 0)],
-            coefficients: vec![100.0],
-        },
+        }),
+        torque: Calibration::Table(
+            MapTable::new(&[
+                (0.0, 1000.0, 0.0),
+                (1e5, 1000.0, 100.0),
+                (0.0, 5000.0, 0.0),
+                (1e5, 5000.0, 100.0),
+            ])
+            .unwrap(),
+        ),
     }
 }
 
@@ -86,4 +91,39 @@ fn the_fit_uses_the_terms_the_points_span() {
     // refused: no points, a non-finite one
     assert!(fit_surface(&[]).is_err());
     assert!(fit_surface(&[(f64::NAN, 1.0, 1.0)]).is_err());
+}
+
+/// A map table interpolates linearly in pressure along each speed's curve and linearly in
+/// speed between curves, and extends the end segments: so a bilinear z = a + b·p + c·N + d·p·N
+/// comes back exactly everywhere — inside, beyond the pressures and beyond the speeds (held at
+/// the end speeds' curves there) — from curves each with its own pressures.
+#[test]
+fn a_map_table_is_exact_for_bilinear_maps() {
+    let z = |p: f64, n: f64| 0.3 + 0.4 * p * 1e-5 + 2e-5 * n + 1e-10 * p * n;
+    let mut points = Vec::new();
+    for (n, pressures) in [
+        (1000.0, vec![0.2e5, 0.5e5, 1.0e5]),
+        (2500.0, vec![0.3e5, 0.9e5]),
+        (6000.0, vec![0.15e5, 0.4e5, 0.6e5, 0.95e5]),
+    ] {
+        for p in pressures {
+            points.push((p, n, z(p, n)));
+        }
+    }
+    let table = MapTable::new(&points).unwrap();
+    for &(p, n, v) in &points {
+        assert_eq!(table.at(p, n), v);
+    }
+    for p in [0.05e5, 0.33e5, 0.77e5, 1.2e5] {
+        for n in [1000.0, 1700.0, 4321.0, 6000.0] {
+            assert!((table.at(p, n) - z(p, n)).abs() < 1e-12, "{p} {n}");
+        }
+        // beyond the speeds: the end curves
+        assert!((table.at(p, 500.0) - z(p, 1000.0)).abs() < 1e-12);
+        assert!((table.at(p, 8000.0) - z(p, 6000.0)).abs() < 1e-12);
+    }
+    assert!(MapTable::new(&[(0.5e5, 1000.0, 1.0)]).is_err());
+    assert!(MapTable::new(&[(0.5e5, 1000.0, 1.0), (0.5e5, 1000.0, 2.0)]).is_err());
+    assert!(MapTable::new(&[(f64::NAN, 1000.0, 1.0), (0.6e5, 1000.0, 2.0)]).is_err());
+    assert!(MapTable::new(&[]).is_err());
 }
