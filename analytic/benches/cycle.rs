@@ -1,6 +1,7 @@
-//! The cycle-by-cycle cylinder: one fired cycle (breathing through its valves, Wiebe burn,
+//! The cycle-by-cycle engine: one fired cycle (breathing through its valves, Wiebe burn,
 //! Woschni walls) of the Appendix A cylinder at 3000 rpm, 1440 Runge–Kutta steps per cycle
-//! (0.5°, the step its tests converge at). `cargo bench -p vengine-analytic --bench cycle`
+//! (0.5°, the step its tests converge at); one map point; ten cycles of the whole
+//! four-cylinder engine behind its throttle. `cargo bench -p vengine-analytic --bench cycle`
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use std::hint::black_box;
@@ -82,6 +83,43 @@ fn cycle(c: &mut Criterion) {
             )
             .unwrap();
             black_box(p.manifold_pressure)
+        })
+    });
+    g.finish();
+    // the whole four-cylinder engine behind its throttle and manifold, every cylinder fired,
+    // at 720 steps a cycle (1°: the inducted mass within 5e-5 of 2880 steps, the cycle's
+    // energy balance 1e-6)
+    let mut g = c.benchmark_group("four_cylinder_engine");
+    g.sample_size(10);
+    let engine = Engine::from_firing_order(m.clone(), Strokes::Four, &[1, 3, 4, 2]).unwrap();
+    let four = EngineSettings {
+        speed: settings.speed,
+        intake: Intake::Manifold {
+            volume: 1.8e-3,
+            ambient,
+            temperature: Some(300.0),
+        },
+        exhaust: settings.exhaust,
+        discharge_coefficient: settings.discharge_coefficient,
+        steps_per_cycle: 720,
+        combustion: settings.combustion,
+        wall_heat: settings.wall_heat,
+    };
+    g.throughput(Throughput::Elements(CYCLES as u64));
+    g.bench_function("ten_cycles_720_steps", |b| {
+        b.iter(|| {
+            let r = run_engine(
+                &gas,
+                engine.mechanism(),
+                engine.phases(),
+                &valves,
+                &four,
+                &|_| 8e-5,
+                CYCLES,
+                |_| {},
+            )
+            .unwrap();
+            black_box(r.last().unwrap().manifold_pressure)
         })
     });
     g.finish();
