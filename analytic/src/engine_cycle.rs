@@ -23,7 +23,7 @@ use crate::gas_exchange::{
 use crate::mechanism::{CylinderState, Mechanism};
 use crate::motored::{
     wiebe_fraction, wiebe_rate, woschni_coefficient, Combustion, CycleSummary, Fuel, MotoredStep,
-    WallHeat,
+    WallHeat, WallWetting,
 };
 use crate::sies::Valvetrain;
 use crate::thermo::{Charge, GasModel};
@@ -175,6 +175,43 @@ pub(crate) fn check_combustion(
                     ratio,
                     "needs a positive ratio and heating value",
                 ));
+            }
+            Fuel::PortInjection {
+                lower_heating_value,
+                stoichiometric_ratio,
+                wall_wetting: w,
+            } => {
+                for (parameter, value, ok) in [
+                    (
+                        "lower_heating_value",
+                        lower_heating_value,
+                        lower_heating_value > 0.0,
+                    ),
+                    (
+                        "stoichiometric_ratio",
+                        stoichiometric_ratio,
+                        stoichiometric_ratio > 0.0,
+                    ),
+                    (
+                        "wall_fraction",
+                        w.fraction,
+                        (0.0..1.0).contains(&w.fraction),
+                    ),
+                    ("film_time_constant", w.time_constant, w.time_constant > 0.0),
+                    (
+                        "injection_angle",
+                        w.injection_angle,
+                        (0.0..4.0 * PI).contains(&w.injection_angle),
+                    ),
+                ] {
+                    if !(value.is_finite() && ok) {
+                        return Err(bad(
+                            parameter,
+                            value,
+                            "out of range (heating value and ratio > 0, X in [0, 1), τ > 0, angle in [0, 4π))",
+                        ));
+                    }
+                }
             }
             _ => {}
         }
@@ -556,6 +593,30 @@ struct Track {
     inducted_at_event: f64,
 }
 
+/// The engine's fuelling (its ECU) for port injection ([`Fuel::PortInjection`]).
+pub trait Fueling {
+    /// The fuel (kg, ≥ 0) injected into the port of cylinder `cylinder` (0-based) at time
+    /// `time` (s), the manifold then at `manifold_pressure` (Pa).
+    fn injected(&self, cylinder: usize, time: f64, manifold_pressure: f64) -> f64;
+}
+
+/// [`run_engine_fueled`] without an ECU: for every fuel but port injection.
+#[allow(clippy::too_many_arguments)]
+pub fn run_engine(
+    gas: &GasModel,
+    mechanism: &Mechanism,
+    phases: &[f64],
+    valves: &dyn Valvetrain,
+    settings: &EngineSettings,
+    throttle: &dyn Fn(f64) -> f64,
+    cycles: usize,
+    record: impl FnMut(&EngineStep),
+) -> Result<Vec<EngineCycle>, AnalyticError> {
+    run_engine_fueled(
+        gas, mechanism, phases, valves, settings, throttle, None, cycles, record,
+    )
+}
+
 /// Runs `cycles` cycles of an engine of cylinders alike, each of `mechanism` at its phase ζ_i
 /// (`phases`, rad: cylinder i's angle is θ − ζ_i), breathing through `valves` under
 /// `settings`, with `gas` the fresh charge (and the burned gas the combustion's products);
@@ -572,14 +633,20 @@ struct Track {
 ///
 /// A cylinder's gross work counts the steps that start in its compression and expansion
 /// (cycle angles 540°–180°), exact when its phase is a whole number of steps.
+///
+/// With port injection, `fueling` (required then) gives each injection at the step where the
+/// cylinder's cycle angle reaches the injection angle; the wall film decays exactly,
+/// m_ff·e^(−Δt/τ) over each step, into the port's vapour, which the cylinder takes in whole
+/// when its intake closes.
 #[allow(clippy::too_many_arguments)]
-pub fn run_engine(
+pub fn run_engine_fueled(
     gas: &GasModel,
     mechanism: &Mechanism,
     phases: &[f64],
     valves: &dyn Valvetrain,
     settings: &EngineSettings,
     throttle: &dyn Fn(f64) -> f64,
+    fueling: Option<&dyn Fueling>,
     cycles: usize,
     mut record: impl FnMut(&EngineStep),
 ) -> Result<Vec<EngineCycle>, AnalyticError> {
@@ -632,6 +699,25 @@ pub fn run_engine(
     let charge = match &s.combustion {
         Some(c) => Charge::new(gas, &c.products)?,
         None => Charge::single(gas),
+    };
+    // port injection: its wall film and stoichiometric ratio, and the ECU that fuels it
+    type Injection<'f> = Option<(WallWetting, f64, &'f dyn Fueling)>;
+    let injection: Injection = match s.combustion.map(|c| c.fuel) {
+        Some(Fuel::PortInjection {
+            wall_wetting,
+            stoichiometric_ratio,
+            ..
+        }) => match fueling {
+            Some(f) => Some((wall_wetting, stoichiometric_ratio, f)),
+            None => {
+                return Err(bad(
+                    "fueling",
+                    f64::NAN,
+                    "port injection needs the engine's fuelling (run_engine_fueled)",
+                ))
+            }
+        },
+        _ => None,
     };
     let omega = s.speed;
     let model = Model {
@@ -700,6 +786,22 @@ pub fn run_engine(
         })
         .collect();
     let burn_time = s.combustion.map_or(0.0, |c| c.duration / omega);
+    // each cylinder's step of injection, its port's film and vapour (kg), the fuel it took in
+    // at its last intake closing, and the λ of its last event
+    let injection_steps: Vec<Option<usize>> = phases
+        .iter()
+        .map(|z| {
+            injection.map(|(w, _, _)| {
+                let at = (w.injection_angle + z).rem_euclid(CYCLE);
+                ((at / step_angle).floor() as usize).min(n - 1)
+            })
+        })
+        .collect();
+    let mut film = vec![0.0; cylinders];
+    let mut vapour = vec![0.0; cylinders];
+    let mut inducted_fuel = vec![0.0; cylinders];
+    let mut lambdas = vec![f64::NAN; cylinders];
+    let film_decay = injection.map_or(1.0, |(w, _, _)| (-dt / w.time_constant).exp());
     let mut events = vec![NO_EVENT; cylinders];
     let mut references: Vec<Reference> = vec![None; cylinders];
     let mut stepper = Stepper {
@@ -786,10 +888,40 @@ pub fn run_engine(
                             tracks[i].fuel_mass = fuel;
                             fuel * lower_heating_value
                         }
+                        Fuel::PortInjection {
+                            lower_heating_value,
+                            stoichiometric_ratio,
+                            ..
+                        } => {
+                            // what the fresh charge's oxygen can burn of the fuel inducted
+                            let fuel = inducted_fuel[i];
+                            let fresh = (cyl[0] - cyl[8]).max(0.0);
+                            tracks[i].fuel_mass = fuel;
+                            lambdas[i] = fresh / (fuel * stoichiometric_ratio);
+                            fuel.min(fresh / stoichiometric_ratio) * lower_heating_value
+                        }
                     };
                     let since_step = (at - k as f64 * step_angle) / omega;
                     events[i] = (energy, (cyl[0] - cyl[8]).max(0.0), t + since_step);
                     tracks[i].inducted_at_event = cyl[2];
+                }
+            }
+            // injections at this step's start: X into the film, the rest vapour
+            if let Some((w, _, ecu)) = injection {
+                let (intake, _) = model.intake_state(&y);
+                for i in 0..cylinders {
+                    if injection_steps[i] == Some(k) {
+                        let m = ecu.injected(i, t, intake.pressure);
+                        if !(m.is_finite() && m >= 0.0) {
+                            return Err(bad(
+                                "injected_fuel",
+                                m,
+                                "the fuelling must inject a finite mass of at least 0",
+                            ));
+                        }
+                        film[i] += w.fraction * m;
+                        vapour[i] += (1.0 - w.fraction) * m;
+                    }
                 }
             }
             // the step, split where a burn starts or ends within it
@@ -976,6 +1108,14 @@ pub fn run_engine(
             }
             std::mem::swap(&mut y, &mut next);
             t = t_end;
+            // the films evaporate over the step, exactly: m_ff·(1 − e^(−Δt/τ)) into vapour
+            if injection.is_some() {
+                for (f, v) in film.iter_mut().zip(vapour.iter_mut()) {
+                    let evaporated = *f * (1.0 - film_decay);
+                    *f -= evaporated;
+                    *v += evaporated;
+                }
+            }
             // the state at intake closing: trapped mass, residual, Woschni's reference
             for (i, track) in tracks.iter_mut().enumerate() {
                 let open = intake_open(i, t);
@@ -990,6 +1130,9 @@ pub fn run_engine(
                     .pressure(&g, v);
                     track.trapped = c[0];
                     track.residual = (c[8] / c[0]).clamp(0.0, 1.0);
+                    // the port's vapour goes in with the charge
+                    inducted_fuel[i] = vapour[i];
+                    vapour[i] = 0.0;
                     references[i] = Some((p, v, c[1], g.gamma(c[1])));
                 }
                 track.intake_was_open = open;
@@ -1081,6 +1224,7 @@ pub fn run_engine(
                 wall_heat: wall,
                 fuel_mass: track.fuel_mass,
                 residual_fraction: track.residual,
+                lambda: lambdas[i],
             });
         }
         let throttle_mass = y[3] - manifold_start[1];

@@ -57,7 +57,9 @@ pub use engine::{
     cycle_angle, firing_interval, inline_placements, phases_from_firing_order, phases_from_layout,
     tdc_engine_angles, CycleTable, Engine, Placement, Strokes, DEFAULT_CYLINDER_PITCH_BORES,
 };
-pub use engine_cycle::{run_engine, EngineCycle, EngineSettings, EngineStep, Intake};
+pub use engine_cycle::{
+    run_engine, run_engine_fueled, EngineCycle, EngineSettings, EngineStep, Fueling, Intake,
+};
 pub use error::AnalyticError;
 pub use flow::{
     critical_pressure_ratio, flow_function, orifice_mass_flow, DischargeCoefficient, OrificeGas,
@@ -82,7 +84,7 @@ pub use mechanism::{
 pub use motored::{
     chen_flynn_fmep, mbt_spark, motored_cycles, steady_operating_point, wiebe_fraction, wiebe_rate,
     woschni_coefficient, Combustion, CycleSummary, Fuel, MotoredSettings, MotoredStep,
-    OperatingPoint, WallHeat,
+    OperatingPoint, WallHeat, WallWetting,
 };
 pub use orders::{harmonic_orders, Order};
 pub use profile::{resample_periodic, smooth_periodic};

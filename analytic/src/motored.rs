@@ -90,6 +90,35 @@ pub enum Fuel {
         /// Lower heating value (J/kg; 43.4e6 for gasoline), > 0.
         lower_heating_value: f64,
     },
+    /// Port injection through a wall film ([`WallWetting`]): each cylinder burns the fuel it
+    /// inducted (what reached its port as vapour since its previous intake closing), as much
+    /// of it as the air can burn (fresh mass / stoichiometric ratio), releasing the lower
+    /// heating value times the fraction burned by Δθ. The fuel injected is what the
+    /// run's [`crate::Fueling`] decides (the ECU). Only [`crate::run_engine_fueled`] runs it.
+    PortInjection {
+        /// Lower heating value (J/kg), > 0.
+        lower_heating_value: f64,
+        /// Stoichiometric air–fuel ratio of the fuel, > 0.
+        stoichiometric_ratio: f64,
+        /// The port's wall film and when the injector fires.
+        wall_wetting: WallWetting,
+    },
+}
+
+/// The x–τ wall-wetting model of port fuel injection (thesis Eq. 2.6–2.8, corrected as
+/// dm_ff/dt = X·ṁ_fi − m_ff/τ_f, ṁ_f = (1 − X)·ṁ_fi + m_ff/τ_f; Aquino, SAE 810494): a
+/// fraction X of each injection lands in the port's film, which evaporates with the time
+/// constant τ; the rest, and what evaporates, is vapour the cylinder inducts at its next
+/// intake.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WallWetting {
+    /// X, the fraction of the injected fuel that wets the wall, in [0, 1).
+    pub fraction: f64,
+    /// τ_f, the film's evaporation time constant (s), > 0.
+    pub time_constant: f64,
+    /// The cylinder's cycle angle at which the injector fires (rad, [0, 4π)); 180° injects on
+    /// a closed intake valve during the exhaust stroke.
+    pub injection_angle: f64,
 }
 
 /// The charge's combustion: a Wiebe heat release once per cycle.
@@ -193,6 +222,9 @@ pub struct CycleSummary {
     /// Fuel of the combustion event that started in this cycle (kg; 0 for a fixed heat or
     /// motored).
     pub fuel_mass: f64,
+    /// Excess-air ratio λ of the event that started in this cycle: its fresh charge over
+    /// its fuel times the stoichiometric ratio (port injection only; NaN otherwise).
+    pub lambda: f64,
     /// Burned-gas mass fraction of the trapped charge when the intake valves close: the
     /// residual gas fraction (what the exhaust stroke left and what flowed back; 0 motored,
     /// NaN if the valves never close).

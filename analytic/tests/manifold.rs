@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::valves;
+use common::{valves, SineValves};
 use vengine_analytic::*;
 
 fn engine() -> Engine {
@@ -225,4 +225,104 @@ fn the_fired_engine_settles_after_a_throttle_step_where_it_would_anyway() {
         assert!((x.imep_net / y.imep_net - 1.0).abs() < 3e-6, "{x:?} {y:?}");
     }
     assert!((a.manifold_pressure / b.manifold_pressure - 1.0).abs() < 1e-6);
+}
+
+/// An ECU that injects one mass per event until `switch` (s), another after.
+struct Stepped {
+    before: f64,
+    after: f64,
+    switch: f64,
+}
+
+impl Fueling for Stepped {
+    fn injected(&self, _cylinder: usize, time: f64, _manifold_pressure: f64) -> f64 {
+        if time < self.switch {
+            self.before
+        } else {
+            self.after
+        }
+    }
+}
+
+/// Port injection through the x–τ wall film: the fuel each event burns follows the film's own
+/// recurrence, derived here from Eq. 2.6–2.8 alone. With the film F at intake closing, an
+/// injection m a time Δ before it and cycles T apart: F_k = F_{k−1}·e^(−T/τ) + X·m_k·e^(−Δ/τ),
+/// and what the cylinder takes in is m_k + F_{k−1} − F_k (what is injected and not left on
+/// the wall). So a step up in injection arrives lean at first and settles geometrically by
+/// e^(−T/τ) a cycle; λ follows; in the settled state all that is injected burns.
+#[test]
+fn port_injection_through_the_wall_film_follows_the_x_tau_recurrence() {
+    let gas = GasModel::nasa_air();
+    let e = engine();
+    // the intake closes at 539.5°, found at the end of the step to 540°; the injector fires
+    // at 180.5°, on the step that starts at 180° (steps of 1°): 360° apart
+    let v = SineValves {
+        intake: (360f64.to_radians(), 539.5f64.to_radians()),
+        ..valves(4e-4)
+    };
+    let (x, tau) = (0.4, 0.05);
+    let mut s = fired(1.5e-3);
+    s.intake = Intake::Fixed(Reservoir {
+        pressure: 0.8e5,
+        temperature: 300.0,
+    });
+    let stoichiometric = stoichiometric_air_fuel_ratio(1.87);
+    if let Some(c) = s.combustion.as_mut() {
+        c.fuel = Fuel::PortInjection {
+            lower_heating_value: 43.4e6,
+            stoichiometric_ratio: stoichiometric,
+            wall_wetting: WallWetting {
+                fraction: x,
+                time_constant: tau,
+                injection_angle: 180.5f64.to_radians(),
+            },
+        };
+    }
+    let cycle_time = 4.0 * std::f64::consts::PI / s.speed;
+    let ecu = Stepped {
+        before: 7e-6,
+        after: 1.0e-5,
+        switch: 5.5 * cycle_time,
+    };
+    let run = run_engine_fueled(
+        &gas,
+        e.mechanism(),
+        e.phases(),
+        &v,
+        &s,
+        &|_| 0.0,
+        Some(&ecu),
+        16,
+        |_| {},
+    )
+    .unwrap();
+    let (a, b) = (
+        (-cycle_time / tau).exp(),
+        (-(360f64.to_radians() / s.speed) / tau).exp(),
+    );
+    let mut film = 0.0;
+    for (k, c) in run.iter().enumerate() {
+        let m = if (k as f64 + 0.25) * cycle_time < ecu.switch {
+            ecu.before
+        } else {
+            ecu.after
+        };
+        let next = film * a + x * m * b;
+        let expected = m + film - next;
+        film = next;
+        let cyl = &c.cylinders[0];
+        assert!(
+            (cyl.fuel_mass / expected - 1.0).abs() < 1e-9,
+            "cycle {k}: {} vs {expected}",
+            cyl.fuel_mass
+        );
+        let fresh = cyl.trapped_mass * (1.0 - cyl.residual_fraction);
+        assert!((cyl.lambda / (fresh / (expected * stoichiometric)) - 1.0).abs() < 1e-6);
+    }
+    // the step arrives lean, then settles to all of what is injected
+    let (first, last) = (&run[6].cylinders[0], &run[15].cylinders[0]);
+    assert!(first.fuel_mass < 0.95 * ecu.after, "{first:?}");
+    assert!((last.fuel_mass / ecu.after - 1.0).abs() < 1e-3, "{last:?}");
+    // without the ECU the run is refused
+    assert!(run_engine(&gas, e.mechanism(), e.phases(), &v, &s, &|_| 0.0, 1, |_| {}).is_err());
 }
