@@ -91,7 +91,7 @@ fn cycle(c: &mut Criterion) {
     // energy balance 1e-6)
     let mut g = c.benchmark_group("four_cylinder_engine");
     g.sample_size(10);
-    let engine = Engine::from_firing_order(m.clone(), Strokes::Four, &[1, 3, 4, 2]).unwrap();
+    let engine = Engine::from_firing_order(m, Strokes::Four, &[1, 3, 4, 2]).unwrap();
     let four = EngineSettings {
         speed: settings.speed,
         intake: Intake::Manifold {
