@@ -135,6 +135,26 @@ struct TransientArgs {
     /// Give the mean-value engine the fit's polynomial surfaces instead of the map's tables.
     #[arg(long)]
     polynomial: bool,
+    /// Port injection through the x–τ wall film (Eq. 2.6–2.8): the fraction X of the fuel
+    /// that wets the port wall and the film's time constant τ (s). The ECU of both models
+    /// injects for the air its speed–density equation (Eq. 2.5, the fit's η_v) estimates
+    /// from the MAP; the summary then adds each model's λ.
+    #[arg(
+        long = "wall-wetting",
+        value_name = "X,TAU",
+        value_delimiter = ',',
+        allow_negative_numbers = true
+    )]
+    wall_wetting: Option<Vec<f64>>,
+    /// The cylinder's cycle angle at which its injector fires (degrees; 0 is firing TDC, 180
+    /// injects on a closed intake valve in the exhaust stroke).
+    #[arg(
+        long = "injection-deg",
+        value_name = "A",
+        default_value_t = 180.0,
+        allow_negative_numbers = true
+    )]
+    injection: f64,
 }
 
 #[derive(Debug, Args)]
@@ -2292,7 +2312,7 @@ fn throttle_of(file: &EngineFile, command: &str) -> anyhow::Result<vengine::anal
 fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
     use std::f64::consts::PI;
     use vengine::analytic::{
-        chen_flynn_fmep, run_engine, EngineSettings, GasModel, Intake, Reservoir, WallHeat,
+        chen_flynn_fmep, run_engine_fueled, EngineSettings, GasModel, Intake, Reservoir, WallHeat,
     };
     let fit = vengine::mean_value_file::FitFile::read(&args.fit)?;
     let file = load_engine(&args.common)?;
@@ -2349,8 +2369,32 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
         lhv: c.lhv_mj_kg,
         fuel_hc: c.fuel_hc,
     };
-    let combustion =
+    let mut combustion =
         burn_of(&burn, &gas).with_context(|| format!("--fit {}", args.fit.display()))?;
+    let film = match &args.wall_wetting {
+        None => None,
+        Some(v) if v.len() == 2 && (0.0..1.0).contains(&v[0]) && v[1] > 0.0 && v[1] <= 100.0 => {
+            Some((v[0], v[1]))
+        }
+        Some(v) => {
+            bail!("--wall-wetting {v:?}: needs X,TAU with X in [0, 1) and TAU in (0, 100] s")
+        }
+    };
+    if !(args.injection.is_finite() && (0.0..720.0).contains(&args.injection)) {
+        bail!("--injection-deg {}: must be in [0, 720)", args.injection);
+    }
+    let stoichiometric = vengine::analytic::stoichiometric_air_fuel_ratio(c.fuel_hc);
+    if let Some((x, tau)) = film {
+        combustion.fuel = vengine::analytic::Fuel::PortInjection {
+            lower_heating_value: c.lhv_mj_kg * 1e6,
+            stoichiometric_ratio: stoichiometric,
+            wall_wetting: vengine::analytic::WallWetting {
+                fraction: x,
+                time_constant: tau,
+                injection_angle: args.injection.to_radians(),
+            },
+        };
+    }
     let engine = file.engine("transient")?;
     let valves = vengine::valvetrain::valvetrain(&file, "transient").map_err(|e| anyhow!(e))?;
     let mechanism = engine.mechanism();
@@ -2400,13 +2444,38 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
         "vengine transient: {}: {} settling cycles at {}°, then {} cycles with the step to {}° at {} s",
         file.name, args.settle_cycles, args.from, window_cycles, args.to, args.step_at
     );
-    let run = run_engine(
+    // the ECU: fuel for the air the speed–density equation (the fit's η_v) estimates
+    let mv = fit.engine(manifold_volume, args.polynomial);
+    let swept = mechanism.swept_volume();
+    struct SpeedDensity<'a> {
+        engine: &'a vengine::analytic::MeanValueEngine,
+        rpm: f64,
+        cylinders: f64,
+        target: f64,
+    }
+    impl vengine::analytic::Fueling for SpeedDensity<'_> {
+        fn injected(&self, _cylinder: usize, _time: f64, manifold_pressure: f64) -> f64 {
+            // one cylinder's share of a cycle's air, ṁ_cyl·120/N over the cylinders
+            self.engine.cylinder_flow(manifold_pressure, self.rpm) * 120.0
+                / self.rpm
+                / self.cylinders
+                / self.target
+        }
+    }
+    let ecu = SpeedDensity {
+        engine: &mv,
+        rpm: args.rpm,
+        cylinders: phases.len() as f64,
+        target: c.afr,
+    };
+    let run = run_engine_fueled(
         &gas,
         mechanism,
         &phases,
         &valves,
         &settings,
         &area,
+        Some(&ecu),
         args.settle_cycles + window_cycles,
         |st| {
             if st.cycle < args.settle_cycles {
@@ -2433,7 +2502,6 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
         },
     )?;
     // the mean-value engine from its own steady state at the first angle
-    let mv = fit.engine(manifold_volume, args.polynomial);
     let rate =
         |p: f64| mv.pressure_rate(p, args.rpm, before, (ambient.pressure, ambient.temperature));
     let (mut lo, mut hi) = (1e-3 * ambient.pressure, ambient.pressure);
@@ -2455,6 +2523,11 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
         0.5 * (lo + hi),
         window_cycles as f64 * cycle_time,
         dt,
+        film.map(|(x, tau)| vengine::analytic::MeanValueFuel {
+            target_ratio: c.afr,
+            wall_fraction: x,
+            time_constant: tau,
+        }),
     )?;
     let angle_of = |a: f64| if a == before { args.from } else { args.to };
     let spec = || PlotSpec {
@@ -2482,10 +2555,13 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
         },
     };
     let mean_piston_speed = mechanism.stroke() * omega / PI;
-    let swept = mechanism.swept_volume();
     with_output_plotted(&args.common, &args.plot, spec, |out| {
         if args.summary {
-            writeln!(out, "cycle,time_s,throttle_deg,map_pa,map_pa_mean_value,air_mass_kg,air_mass_kg_mean_value,torque_nm,torque_nm_mean_value")?;
+            write!(out, "cycle,time_s,throttle_deg,map_pa,map_pa_mean_value,air_mass_kg,air_mass_kg_mean_value,torque_nm,torque_nm_mean_value")?;
+            if film.is_some() {
+                write!(out, ",lambda,lambda_mean_value")?;
+            }
+            writeln!(out)?;
             for (w, c) in run[args.settle_cycles..].iter().enumerate() {
                 let range = w * steps_per_cycle..(w + 1) * steps_per_cycle;
                 let mv_steps = &mean[range.start + 1..=range.end];
@@ -2508,20 +2584,27 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
                     })
                     .sum();
                 let last = steps[range.end - 1];
-                tables::write_row(
-                    out,
-                    &[
-                        (w + 1) as f64,
-                        last.0,
-                        angle_of(last.1),
-                        c.manifold_pressure,
-                        mv_map,
-                        air,
-                        mv_air,
-                        torque,
-                        mv_torque,
-                    ],
-                )?;
+                let mut row = vec![
+                    (w + 1) as f64,
+                    last.0,
+                    angle_of(last.1),
+                    c.manifold_pressure,
+                    mv_map,
+                    air,
+                    mv_air,
+                    torque,
+                    mv_torque,
+                ];
+                if film.is_some() {
+                    // the cycle's events, and the mean-value flows' ratio over the cycle
+                    let lambda = c.cylinders.iter().map(|s| s.lambda).sum::<f64>()
+                        / c.cylinders.len() as f64;
+                    let mv_fuel = (range.start..range.end)
+                        .map(|j| 0.5 * (mean[j].fuel_flow + mean[j + 1].fuel_flow) * dt)
+                        .sum::<f64>();
+                    row.extend([lambda, mv_air / (mv_fuel * stoichiometric)]);
+                }
+                tables::write_row(out, &row)?;
             }
         } else {
             writeln!(out, "time_s,throttle_deg,map_pa,map_pa_mean_value,gas_torque_nm,air_flow_kg_s_mean_value,torque_nm_mean_value")?;

@@ -2327,6 +2327,45 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
             mean_torque[k]
         );
     }
+    // with port injection through a wall film (X = 0.3, τ = 0.2 s) both models' ECUs fuel
+    // the speed–density air; before the step the mean-value film is settled, so all that is
+    // injected arrives: λ = AFR/AFR_st = 14.7/14.60 (H/C 1.87); after it both run lean
+    let o = vengine(&[
+        "transient",
+        "--fit",
+        fit.to_str().unwrap(),
+        "--rpm",
+        "2000",
+        "--step-at-s",
+        "0.1",
+        "--duration-s",
+        "0.6",
+        "--summary",
+        "--wall-wetting",
+        "0.3,0.2",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let t = stdout(&o);
+    let (lambda, mean_lambda) = (column(&t, "lambda"), column(&t, "lambda_mean_value"));
+    let stoichiometric = 1.4675 * (28.9647 / 0.20946) / (12.011 + 1.87 * 1.008);
+    assert!(
+        (mean_lambda[0] / (14.7 / stoichiometric) - 1.0).abs() < 1e-3,
+        "{mean_lambda:?}"
+    );
+    for l in [&lambda, &mean_lambda] {
+        let peak = l.iter().cloned().fold(0.0, f64::max);
+        assert!(peak > 1.05 * l[0], "{l:?}");
+    }
+    rejected(
+        &vengine(&[
+            "transient",
+            "--fit",
+            fit.to_str().unwrap(),
+            "--wall-wetting",
+            "1.2,0.1",
+        ]),
+        &["--wall-wetting"],
+    );
     rejected(
         &vengine(&["transient", "--fit", fit.to_str().unwrap(), "--to-deg", "0"]),
         &["--to-deg 0"],

@@ -284,6 +284,23 @@ pub struct MeanValueState {
     pub cylinder_flow: f64,
     /// Torque (N·m).
     pub torque: f64,
+    /// The port wall's fuel film m_ff (kg; 0 without one).
+    pub film: f64,
+    /// The fuel reaching the cylinders, ṁ_f = (1 − X)·ṁ_fi + m_ff/τ (kg/s; 0 without a film).
+    pub fuel_flow: f64,
+}
+
+/// The fuel of a mean-value engine: injection for the air the speed–density equation
+/// estimates, ṁ_fi = ṁ_cyl/AFR, through the x–τ wall film (Eq. 2.6–2.8, corrected):
+/// dm_ff/dt = X·ṁ_fi − m_ff/τ, ṁ_f = (1 − X)·ṁ_fi + m_ff/τ.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeanValueFuel {
+    /// The air–fuel ratio the injection aims at, > 0.
+    pub target_ratio: f64,
+    /// X, in [0, 1).
+    pub wall_fraction: f64,
+    /// τ (s), > 0.
+    pub time_constant: f64,
 }
 
 impl MeanValueEngine {
@@ -330,7 +347,9 @@ impl MeanValueEngine {
     /// Runs the model at constant speed N (rev/min) from manifold pressure `start` (Pa) for
     /// `duration` (s) in steps of `step` (s) (classical Runge–Kutta), the throttle's effective
     /// area `throttle(t)` (m²) and the ambient (p, T) upstream: one state per step, the first
-    /// at t = 0.
+    /// at t = 0. With `fuel` the wall film runs beside the manifold from its steady state at
+    /// `start`, m_ff = X·ṁ_fi·τ.
+    #[allow(clippy::too_many_arguments)]
     pub fn run(
         &self,
         speed_rpm: f64,
@@ -339,7 +358,22 @@ impl MeanValueEngine {
         start: f64,
         duration: f64,
         step: f64,
+        fuel: Option<MeanValueFuel>,
     ) -> Result<Vec<MeanValueState>, AnalyticError> {
+        if let Some(f) = fuel {
+            if !(f.target_ratio > 0.0
+                && f.target_ratio.is_finite()
+                && (0.0..1.0).contains(&f.wall_fraction)
+                && f.time_constant > 0.0
+                && f.time_constant.is_finite())
+            {
+                return Err(AnalyticError::OutOfRange {
+                    parameter: "fuel",
+                    value: f.wall_fraction,
+                    reason: "needs a positive ratio, X in [0, 1) and τ > 0".into(),
+                });
+            }
+        }
         if !(step > 0.0 && duration >= 0.0 && step.is_finite() && duration.is_finite()) {
             return Err(AnalyticError::OutOfRange {
                 parameter: "step",
@@ -347,29 +381,61 @@ impl MeanValueEngine {
                 reason: "needs a positive step and a duration of at least 0".into(),
             });
         }
-        let rate = |t: f64, p: f64| self.pressure_rate(p, speed_rpm, throttle(t), ambient);
-        let state = |t: f64, p: f64| -> Result<MeanValueState, AnalyticError> {
-            let (_, th, cyl) = rate(t, p)?;
+        // (dp/dt, dm_ff/dt) and the flows at (t, p, m_ff)
+        let rate = |t: f64, p: f64, film: f64| {
+            let (dp, th, cyl) = self.pressure_rate(p, speed_rpm, throttle(t), ambient)?;
+            let (dfilm, fuel) = match fuel {
+                None => (0.0, 0.0),
+                Some(f) => {
+                    let injected = cyl / f.target_ratio;
+                    (
+                        f.wall_fraction * injected - film / f.time_constant,
+                        (1.0 - f.wall_fraction) * injected + film / f.time_constant,
+                    )
+                }
+            };
+            Ok::<_, AnalyticError>((dp, dfilm, th, cyl, fuel))
+        };
+        let state = |t: f64, p: f64, film: f64| -> Result<MeanValueState, AnalyticError> {
+            let (_, _, th, cyl, fuel) = rate(t, p, film)?;
             Ok(MeanValueState {
                 time: t,
                 manifold_pressure: p,
                 throttle_flow: th,
                 cylinder_flow: cyl,
                 torque: self.torque.at(p, speed_rpm),
+                film,
+                fuel_flow: fuel,
             })
         };
         let steps = (duration / step).round() as usize;
         let mut out = Vec::with_capacity(steps + 1);
         let mut p = start;
-        out.push(state(0.0, p)?);
+        let mut film = match fuel {
+            None => 0.0,
+            Some(f) => {
+                f.wall_fraction * self.cylinder_flow(start, speed_rpm) / f.target_ratio
+                    * f.time_constant
+            }
+        };
+        out.push(state(0.0, p, film)?);
         for k in 0..steps {
             let t = k as f64 * step;
-            let k1 = rate(t, p)?.0;
-            let k2 = rate(t + 0.5 * step, p + 0.5 * step * k1)?.0;
-            let k3 = rate(t + 0.5 * step, p + 0.5 * step * k2)?.0;
-            let k4 = rate(t + step, p + step * k3)?.0;
-            p += step / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-            out.push(state((k + 1) as f64 * step, p)?);
+            let k1 = rate(t, p, film)?;
+            let k2 = rate(
+                t + 0.5 * step,
+                p + 0.5 * step * k1.0,
+                film + 0.5 * step * k1.1,
+            )?;
+            let k3 = rate(
+                t + 0.5 * step,
+                p + 0.5 * step * k2.0,
+                film + 0.5 * step * k2.1,
+            )?;
+            let k4 = rate(t + step, p + step * k3.0, film + step * k3.1)?;
+            p += step / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0);
+            film += step / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1);
+            out.push(state((k + 1) as f64 * step, p, film)?);
         }
         Ok(out)
     }

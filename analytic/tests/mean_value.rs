@@ -42,7 +42,9 @@ fn a_choked_throttle_fills_the_manifold_exponentially() {
     let tau = 120.0 * 3e-3 / (0.8 * 1.6e-3 * rpm);
     assert!(steady < 0.5 * ambient.0, "{steady}: must stay choked");
     let start = 0.2e5;
-    let run = e.run(rpm, ambient, &|_| area, start, 1.0, 1e-4).unwrap();
+    let run = e
+        .run(rpm, ambient, &|_| area, start, 1.0, 1e-4, None)
+        .unwrap();
     for s in &run {
         let exact = steady + (start - steady) * (-s.time / tau).exp();
         assert!(
@@ -126,4 +128,64 @@ fn a_map_table_is_exact_for_bilinear_maps() {
     assert!(MapTable::new(&[(0.5e5, 1000.0, 1.0), (0.5e5, 1000.0, 2.0)]).is_err());
     assert!(MapTable::new(&[(f64::NAN, 1000.0, 1.0), (0.6e5, 1000.0, 2.0)]).is_err());
     assert!(MapTable::new(&[]).is_err());
+}
+
+/// The mean-value wall film against its closed form: with a choked throttle stepped at t = 0
+/// the manifold relaxes as p(t) = p₂ + (p₁ − p₂)·e^(−t/τ_m) (above), the injection follows the
+/// estimated air k·p/AFR, and dm_ff/dt = X·k·p/AFR − m_ff/τ_f is linear with exponential
+/// forcing: m_ff = A + B·e^(−t/τ_m) + C·e^(−t/τ_f), A = X·k·p₂·τ_f/AFR,
+/// B = X·k·(p₁ − p₂)/AFR/(1/τ_f − 1/τ_m), C = m_ff(0) − A − B; and the fuel delivered is what
+/// is injected less what stays on the wall.
+#[test]
+fn the_mean_value_film_follows_its_closed_form() {
+    let e = engine(0.8);
+    let rpm = 3000.0;
+    let ambient = (1e5f64, 300.0f64);
+    let gamma: f64 = 1.4;
+    let psi = (2.0 / (gamma + 1.0)).powf((gamma + 1.0) / (2.0 * (gamma - 1.0))) * gamma.sqrt();
+    let (a1, a2) = (1e-5, 2e-5);
+    let choked = |a: f64| a * ambient.0 / (287.05 * ambient.1).sqrt() * psi;
+    let k = 0.8 * 1.6e-3 * rpm / (120.0 * 287.05 * 300.0);
+    let (p1, p2) = (choked(a1) / k, choked(a2) / k);
+    let tau_m = 120.0 * 3e-3 / (0.8 * 1.6e-3 * rpm);
+    let fuel = MeanValueFuel {
+        target_ratio: 14.7,
+        wall_fraction: 0.3,
+        time_constant: 0.25,
+    };
+    let run = e
+        .run(rpm, ambient, &|_| a2, p1, 1.0, 1e-4, Some(fuel))
+        .unwrap();
+    let (x, tau_f, afr) = (0.3, 0.25, 14.7);
+    let a = x * k * p2 * tau_f / afr;
+    let b = x * k * (p1 - p2) / afr / (1.0 / tau_f - 1.0 / tau_m);
+    let film0 = x * k * p1 / afr * tau_f;
+    let c = film0 - a - b;
+    let mut delivered = 0.0;
+    let mut injected = 0.0;
+    for (i, s) in run.iter().enumerate() {
+        let t = s.time;
+        let exact = a + b * (-t / tau_m).exp() + c * (-t / tau_f).exp();
+        assert!(
+            (s.film / exact - 1.0).abs() < 1e-7,
+            "{t}: {} vs {exact}",
+            s.film
+        );
+        if i > 0 {
+            let prev = &run[i - 1];
+            delivered += 0.5 * (s.fuel_flow + prev.fuel_flow) * 1e-4;
+            injected += 0.5 * (s.cylinder_flow + prev.cylinder_flow) / afr * 1e-4;
+        }
+    }
+    let kept = run.last().unwrap().film - film0;
+    assert!(
+        ((injected - delivered) / kept - 1.0).abs() < 1e-4,
+        "{injected} {delivered} {kept}"
+    );
+    // the film lags the air: the first instants after the step arrive lean
+    let early = &run[200];
+    assert!(
+        early.fuel_flow * afr < 0.99 * early.cylinder_flow,
+        "{early:?}"
+    );
 }
