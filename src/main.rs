@@ -790,7 +790,7 @@ enum Channel {
     Crankcase,
     /// throttle_deg, throttle_area_m2 (needs a throttle input).
     Throttle,
-    /// inertia_torque_nm, connection_torque_nm.
+    /// inertia_torque_nm, connection_torque_nm (and gas_torque_nm with a gas trace).
     Torque,
     /// kinetic_energy_j (crankshaft, connection, pistons and rods).
     Energy,
@@ -839,6 +839,13 @@ struct SimulateArgs {
     /// curves, ω and α (FILE.rrd; about one frame per degree of crank angle).
     #[arg(long, value_name = "FILE")]
     rrd: Option<PathBuf>,
+    /// The cylinders' gas torque from a pressure trace (`vengine cycle`'s step table: a CSV
+    /// with cycle_deg and pressure_pa), every cylinder alike at its phase; overrides [gas].
+    #[arg(long, value_name = "FILE")]
+    gas_trace: Option<PathBuf>,
+    /// Crankcase pressure behind the pistons for the gas torque (Pa); default 1 bar.
+    #[arg(long = "crankcase-pa", value_name = "P", allow_negative_numbers = true)]
+    crankcase: Option<f64>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -3303,6 +3310,27 @@ fn simulate(args: SimulateArgs) -> anyhow::Result<ExitCode> {
         );
     }
     let n = train.engine().cylinder_count();
+    let gas_trace = args
+        .gas_trace
+        .clone()
+        .or(scenario.gas.as_ref().map(|g| g.trace.clone()));
+    let gas = match gas_trace {
+        None => None,
+        Some(path) => {
+            let crankcase = args
+                .crankcase
+                .or(scenario.gas.as_ref().and_then(|g| g.crankcase_pa))
+                .unwrap_or(1e5);
+            if !(crankcase.is_finite() && (0.0..=1e7).contains(&crankcase)) {
+                bail!("--crankcase-pa {crankcase}: must be in [0, 1e7] Pa");
+            }
+            let cycle_deg = train.engine().strokes().cycle_angle().to_degrees();
+            let pressures =
+                vengine::scenario::read_pressure_trace(&path, cycle_deg).map_err(|e| anyhow!(e))?;
+            Some(GasTorque::new(pressures, crankcase)?)
+        }
+    };
+    let has_gas = gas.is_some();
     let mut sim = Simulation {
         cranktrain: train,
         crankcase_volume_tdc: file.crank.crankcase_volume_tdc,
@@ -3312,6 +3340,7 @@ fn simulate(args: SimulateArgs) -> anyhow::Result<ExitCode> {
         throttle,
         connection,
         valvetrain,
+        gas,
     };
     if !(step.is_finite() && step > 0.0 && step <= 0.1) {
         bail!("--step-s {step}: must be in (0, 0.1] s");
@@ -3357,6 +3386,9 @@ fn simulate(args: SimulateArgs) -> anyhow::Result<ExitCode> {
         if has(Channel::Torque) {
             header.push("inertia_torque_nm".into());
             header.push("connection_torque_nm".into());
+            if has_gas {
+                header.push("gas_torque_nm".into());
+            }
         }
         if has(Channel::Energy) {
             header.push("kinetic_energy_j".into());
@@ -3400,6 +3432,9 @@ fn simulate(args: SimulateArgs) -> anyhow::Result<ExitCode> {
             if has(Channel::Torque) {
                 row.push(r.inertia_torque);
                 row.push(r.connection_torque);
+                if has_gas {
+                    row.push(r.gas_torque);
+                }
             }
             if has(Channel::Energy) {
                 row.push(r.kinetic_energy);

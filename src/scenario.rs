@@ -29,6 +29,10 @@
 //! kp_nm_s_rad = 20.0
 //! ki_nm_rad = 200.0
 //! max_torque_nm = 400.0
+//!
+//! [gas]                          # optional: the cylinders' gas torque on the crankshaft
+//! trace = "fired-3000.csv"       # `vengine cycle`'s step table (cycle_deg, pressure_pa),
+//! crankcase_pa = 100000.0        # relative to this file; every cylinder alike, at its phase
 //! ```
 
 use serde::Deserialize;
@@ -49,6 +53,19 @@ pub struct Scenario {
     pub throttle: Option<ThrottleSection>,
     /// A dynamometer on the crankshaft.
     pub dynamometer: Option<DynamometerSection>,
+    /// The cylinders' gas pressure.
+    pub gas: Option<GasSection>,
+}
+
+/// `[gas]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GasSection {
+    /// A cylinder's pressure trace: a CSV with `cycle_deg` and `pressure_pa` columns at equal
+    /// steps over one cycle (what `vengine cycle` writes), relative to the scenario.
+    pub trace: PathBuf,
+    /// The crankcase pressure (Pa); default 1 bar.
+    pub crankcase_pa: Option<f64>,
 }
 
 /// `[simulation]`.
@@ -145,11 +162,82 @@ impl Scenario {
                 e.message().lines().next().unwrap_or("invalid TOML")
             )
         })?;
+        let folder = path.parent().unwrap_or(Path::new("."));
         if let Some(engine) = &s.engine {
             if engine.is_relative() {
-                s.engine = Some(path.parent().unwrap_or(Path::new(".")).join(engine));
+                s.engine = Some(folder.join(engine));
+            }
+        }
+        if let Some(gas) = s.gas.as_mut() {
+            if gas.trace.is_relative() {
+                gas.trace = folder.join(&gas.trace);
             }
         }
         Ok(s)
     }
+}
+
+/// Reads a cylinder's pressure trace for the gas torque: a CSV with `cycle_deg` and
+/// `pressure_pa` columns (others ignored) whose angles step equally through one cycle of
+/// `cycle_deg` degrees (720 for a four-stroke), in any rotation (`vengine cycle` writes the
+/// step ends, from one step to 720°). Returns the pressures at 0, Δ, 2Δ, … (Pa).
+pub fn read_pressure_trace(path: &Path, cycle_deg: f64) -> Result<Vec<f64>, String> {
+    let shown = path.display();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("{shown}: cannot read the pressure trace: {e}"))?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines
+        .next()
+        .ok_or_else(|| format!("{shown}: empty"))?
+        .split(',')
+        .map(str::trim)
+        .collect();
+    let column = |name: &str| {
+        header
+            .iter()
+            .position(|h| *h == name)
+            .ok_or_else(|| format!("{shown}: no {name} column"))
+    };
+    let (ia, ip) = (column("cycle_deg")?, column("pressure_pa")?);
+    let mut points = Vec::new();
+    for (k, line) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
+        let fields: Vec<&str> = line.split(',').collect();
+        let value = |i: usize, name: &str| -> Result<f64, String> {
+            fields
+                .get(i)
+                .and_then(|v| v.trim().parse::<f64>().ok())
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| format!("{shown}: line {}: {name} is not a finite number", k + 2))
+        };
+        points.push((value(ia, "cycle_deg")?, value(ip, "pressure_pa")?));
+    }
+    let n = points.len();
+    if n < 4 {
+        return Err(format!("{shown}: needs at least 4 rows, has {n}"));
+    }
+    let step = cycle_deg / n as f64;
+    for (k, w) in points.windows(2).enumerate() {
+        if ((w[1].0 - w[0].0) - step).abs() > 1e-6 * step {
+            return Err(format!(
+                "{shown}: line {}: the angles must step by {step}° through one {cycle_deg}° cycle",
+                k + 3
+            ));
+        }
+    }
+    if let Some((_, p)) = points.iter().find(|(_, p)| *p <= 0.0) {
+        return Err(format!("{shown}: pressure {p} Pa: must be positive"));
+    }
+    // rotate to start at 0°
+    let first = points[0].0.rem_euclid(cycle_deg) / step;
+    if (first - first.round()).abs() > 1e-6 {
+        return Err(format!(
+            "{shown}: the angles must fall on multiples of {step}°"
+        ));
+    }
+    let offset = first.round() as usize % n;
+    let mut pressures = vec![0.0; n];
+    for (k, (_, p)) in points.iter().enumerate() {
+        pressures[(k + offset) % n] = *p;
+    }
+    Ok(pressures)
 }

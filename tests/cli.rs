@@ -2458,3 +2458,116 @@ fn the_cycle_stays_stable_with_the_exhaust_wide_open_near_its_back_pressure() {
         assert!((d / mean - 1.0).abs() < 1.0, "{masses:?}");
     }
 }
+
+/// The gas torque drives the SIES crankshaft: `vengine cycle`'s pressure trace, given to
+/// `vengine simulate` for every cylinder at its phase, makes at constant speed a mean gas
+/// torque equal to the cycle's indicated torque IMEP·V_d/(4π) (virtual work, from the cycle's
+/// own summary; measured 1.6e-4, the trace's and the steps' sampling); in the example scenario
+/// a dynamometer holds 3000 rpm by absorbing that torque. Bad traces are refused in one line.
+#[test]
+fn a_pressure_trace_drives_the_simulated_crankshaft() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-gas");
+    std::fs::create_dir_all(&dir).unwrap();
+    let trace = dir.join("trace.csv");
+    let args = ["cycle", "--exhaust-k", "900", "--wall-k", "450"];
+    let o = vengine(&[&args[..], &["--output", trace.to_str().unwrap()]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary = stdout(&vengine(&[&args[..], &["--summary"]].concat()));
+    let imep = *column(&summary, "imep_net_pa").last().unwrap();
+    // the displacement from the volume trace: four cylinders' swept volumes
+    let volume = column(
+        &stdout(&vengine(&[
+            "kinematics",
+            "--rpm",
+            "0",
+            "--step-deg",
+            "0.05",
+        ])),
+        "volume_m3",
+    );
+    let swept = volume.iter().cloned().fold(0.0, f64::max)
+        - volume.iter().cloned().fold(f64::INFINITY, f64::min);
+    let displacement = 4.0 * swept;
+    let o = vengine(&[
+        "simulate",
+        "--mode",
+        "speed",
+        "--rpm",
+        "3000",
+        "--duration-s",
+        "0.4",
+        "--channels",
+        "torque",
+        "--gas-trace",
+        trace.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let gas = column(&stdout(&o), "gas_torque_nm");
+    // ten whole cycles: every sample but the last
+    let mean = gas[..gas.len() - 1].iter().sum::<f64>() / (gas.len() - 1) as f64;
+    let indicated = imep * displacement / (4.0 * std::f64::consts::PI);
+    assert!(
+        (mean / indicated - 1.0).abs() < 1e-3,
+        "{mean} vs {indicated}"
+    );
+    // the example: the dynamometer absorbs the gas torque at its set-point
+    let o = vengine(&[
+        "simulate",
+        "--scenario",
+        "examples/scenarios/fired-dynamometer.toml",
+        "--channels",
+        "torque",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = stdout(&o);
+    let (time, omega, dyno, gas) = (
+        column(&csv, "time_s"),
+        column(&csv, "omega_rad_s"),
+        column(&csv, "connection_torque_nm"),
+        column(&csv, "gas_torque_nm"),
+    );
+    let late: Vec<usize> = (0..time.len()).filter(|&k| time[k] > 1.5).collect();
+    let average = |v: &[f64]| late.iter().map(|&k| v[k]).sum::<f64>() / late.len() as f64;
+    assert!((average(&omega) / (3000.0 * std::f64::consts::PI / 30.0) - 1.0).abs() < 1e-3);
+    assert!(
+        (average(&dyno) + average(&gas)).abs() < 0.02 * average(&gas),
+        "{} {}",
+        average(&dyno),
+        average(&gas)
+    );
+    // refused: a missing column, uneven angles, a pressure that is not positive
+    for (name, text, needle) in [
+        (
+            "no-pressure",
+            "cycle_deg,p\n0,1\n180,1\n360,1\n540,1\n",
+            "no pressure_pa column",
+        ),
+        (
+            "uneven",
+            "cycle_deg,pressure_pa\n0,1\n100,1\n360,1\n540,1\n",
+            "must step by 180",
+        ),
+        (
+            "negative",
+            "cycle_deg,pressure_pa\n0,1\n180,-1\n360,1\n540,1\n",
+            "must be positive",
+        ),
+    ] {
+        let path = dir.join(format!("{name}.csv"));
+        std::fs::write(&path, text).unwrap();
+        rejected(
+            &vengine(&[
+                "simulate",
+                "--mode",
+                "speed",
+                "--rpm",
+                "3000",
+                "--duration-s",
+                "0.01",
+                "--gas-trace",
+                path.to_str().unwrap(),
+            ]),
+            &[needle],
+        );
+    }
+}

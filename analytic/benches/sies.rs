@@ -54,6 +54,7 @@ fn simulation(integrator: Integrator) -> Simulation {
             },
         )),
         connection: None,
+        gas: None,
         valvetrain: None,
     }
 }

@@ -305,6 +305,83 @@ impl ThrottleInput {
     }
 }
 
+/// The gas pressure in every cylinder against its own cycle angle — one trace, alike for
+/// every cylinder (a fired or motored cycle of the cycle-by-cycle model, `vengine cycle`'s
+/// step table), at equal steps over the cycle and periodic — and the crankcase's pressure: the
+/// gas torque on the crankshaft is Σ_i (p(φ_i) − p_cc)·A_p·dx_i/dθ, each cylinder's gas force
+/// on its piston through the exact kinematics (Eq. 4.35; dx/dθ the piston's travel per radian
+/// of crank).
+#[derive(Debug, Clone, PartialEq)]
+pub struct GasTorque {
+    pressures: Vec<f64>,
+    crankcase: f64,
+}
+
+impl GasTorque {
+    /// From `pressures` (Pa) at cycle angles k·(cycle)/n, k = 0…n−1 (n ≥ 4; all finite and
+    /// positive), and the crankcase pressure (Pa, finite, ≥ 0).
+    ///
+    /// ```
+    /// use vengine_analytic::sies::GasTorque;
+    /// let g = GasTorque::new(vec![1e5, 2e5, 3e5, 2e5], 1e5).unwrap();
+    /// // halfway between the first two points of a 720° cycle (at 90°): 1.5 bar
+    /// assert!((g.pressure(std::f64::consts::FRAC_PI_2, 4.0 * std::f64::consts::PI) - 1.5e5).abs() < 1e-9);
+    /// ```
+    pub fn new(pressures: Vec<f64>, crankcase: f64) -> Result<Self, AnalyticError> {
+        if pressures.len() < 4 || pressures.iter().any(|p| !(p.is_finite() && *p > 0.0)) {
+            return Err(AnalyticError::OutOfRange {
+                parameter: "gas_pressures",
+                value: pressures.len() as f64,
+                reason: "needs at least 4 finite, positive pressures".into(),
+            });
+        }
+        if !(crankcase.is_finite() && crankcase >= 0.0) {
+            return Err(AnalyticError::OutOfRange {
+                parameter: "crankcase_pressure",
+                value: crankcase,
+                reason: "must be finite and at least 0".into(),
+            });
+        }
+        Ok(Self {
+            pressures,
+            crankcase,
+        })
+    }
+
+    /// The cylinder pressure (Pa) at cycle angle φ (rad) of a cycle of `period` (rad): linear
+    /// between the trace's points, periodic.
+    pub fn pressure(&self, cycle_angle: f64, period: f64) -> f64 {
+        let n = self.pressures.len();
+        let x = (cycle_angle / period).rem_euclid(1.0) * n as f64;
+        let k = (x.floor() as usize).min(n - 1);
+        let f = x - k as f64;
+        let (a, b) = (self.pressures[k], self.pressures[(k + 1) % n]);
+        a + f * (b - a)
+    }
+
+    /// The crankcase pressure (Pa).
+    pub fn crankcase(&self) -> f64 {
+        self.crankcase
+    }
+
+    /// The gas torque on the crankshaft (N·m) at engine angle θ (rad).
+    pub fn torque(&self, engine: &crate::engine::Engine, engine_angle: f64) -> f64 {
+        let mechanism = engine.mechanism();
+        let area = mechanism.piston_area();
+        let period = engine.strokes().cycle_angle();
+        (0..engine.cylinder_count())
+            .map(|i| {
+                let theta = engine.cylinder_engine_angle(i, engine_angle);
+                let travel = mechanism.evaluate(theta, 1.0, 0.0).piston_velocity;
+                (self.pressure(engine.cylinder_cycle_angle(i, engine_angle), period)
+                    - self.crankcase)
+                    * area
+                    * travel
+            })
+            .sum()
+    }
+}
+
 /// Valve flow areas against the cycle angle and speed: the slot the valvetrain model fills.
 pub trait Valvetrain {
     /// (intake, exhaust) flow area of one cylinder (m²) at its cycle angle (rad) and the engine
@@ -329,6 +406,8 @@ pub struct StepRecord {
     pub inertia_torque: f64,
     /// The connection's torque (N·m).
     pub connection_torque: f64,
+    /// The gas torque (N·m; 0 without a [`GasTorque`]).
+    pub gas_torque: f64,
     /// Kinetic energy of the crankshaft, connection, pistons and rods, ½·J(θ)·ω² (J).
     pub kinetic_energy: f64,
     /// Every cylinder's state.
@@ -361,6 +440,9 @@ pub struct Simulation {
     pub connection: Option<Box<dyn EngineConnection>>,
     /// The valvetrain, if any.
     pub valvetrain: Option<Box<dyn Valvetrain>>,
+    /// The cylinders' gas pressure, if any: its torque is added to the crankshaft's (the
+    /// virtual engine) or recorded (the engine sub-model).
+    pub gas: Option<GasTorque>,
 }
 
 impl Simulation {
@@ -503,9 +585,22 @@ impl Simulation {
                 j += multiplicity[i] * cylinder_inertia[i].inertia;
                 dj += multiplicity[i] * cylinder_inertia[i].derivative;
             }
+            // the gas torque from the throws' unit-speed travel just evaluated
+            let gas_torque = match &self.gas {
+                None => 0.0,
+                Some(g) => {
+                    let area = piston_area;
+                    (0..n)
+                        .map(|i| {
+                            let p = g.pressure(engine.cylinder_cycle_angle(i, theta), period);
+                            (p - g.crankcase) * area * unit[throw_of[i]].piston_velocity
+                        })
+                        .sum()
+                }
+            };
             alpha = match &self.crankshaft {
                 Crankshaft::VirtualEngine { torque, .. } => {
-                    (torque + connection_torque - 0.5 * dj * omega * omega) / j
+                    (torque + connection_torque + gas_torque - 0.5 * dj * omega * omega) / j
                 }
                 Crankshaft::SubModel(profile) => profile.at(t).2,
             };
@@ -520,6 +615,7 @@ impl Simulation {
                 rec.speed = omega;
                 rec.acceleration = alpha;
                 rec.connection_torque = connection_torque;
+                rec.gas_torque = gas_torque;
                 rec.inertia_torque = 0.0;
                 for t in 0..throws {
                     let ji = cylinder_inertia[t];
@@ -594,9 +690,12 @@ impl Simulation {
                 }
                 Crankshaft::VirtualEngine { torque, .. } => {
                     let applied = torque + connection_torque;
+                    let gas = &self.gas;
                     let equation = |theta: f64, omega: f64| {
                         let (j, dj) = total_inertia(theta);
-                        (applied - 0.5 * dj * omega * omega) / j
+                        // the gas torque at the stage's own angle
+                        let g = gas.as_ref().map_or(0.0, |g| g.torque(&engine, theta));
+                        (applied + g - 0.5 * dj * omega * omega) / j
                     };
                     let h = self.step;
                     match self.integrator {

@@ -22,6 +22,7 @@ fn simulation(crankshaft: Crankshaft, step: f64, integrator: Integrator) -> Simu
         throttle: None,
         connection: None,
         valvetrain: None,
+        gas: None,
     }
 }
 
@@ -392,4 +393,64 @@ fn recorded_cycle_angles_are_the_engine_angle_reduced() {
         .unwrap();
         assert!(worst < 1e-12, "{worst:e}");
     }
+}
+
+/// The gas torque drives the virtual engine: with a pressure trace in every cylinder (a burn's
+/// pressure rise after each firing TDC) and a constant load, the crankshaft's kinetic energy
+/// grows by the work the gas does on the pistons minus the load's — the gas work computed here
+/// from the cylinders' volumes alone, Σ_i ∫ (p(φ_i) − p_cc)·dV_i, not from the torque.
+#[test]
+fn the_gas_torque_does_the_gas_work_on_the_crankshaft() {
+    let n = 720;
+    // 1 bar, and a pulse peaking at 40 bar 15° after firing TDC (cycle angle 0)
+    let pressures: Vec<f64> = (0..n)
+        .map(|k| {
+            let phi = k as f64 * 4.0 * PI / n as f64;
+            let from_tdc = (phi + PI).rem_euclid(4.0 * PI) - PI;
+            1e5 + 39e5 * (-((from_tdc - 15f64.to_radians()) / 0.4).powi(2)).exp()
+        })
+        .collect();
+    let gas = GasTorque::new(pressures, 1e5).unwrap();
+    let load = -20.0;
+    let mut sim = simulation(
+        Crankshaft::VirtualEngine {
+            torque: load,
+            initial_speed: 2000.0 * PI / 30.0,
+        },
+        2e-5,
+        Integrator::RungeKutta4,
+    );
+    sim.gas = Some(gas.clone());
+    let engine = appendix_a().engine().clone();
+    let mut records: Vec<(f64, f64, Vec<f64>, f64)> = Vec::new();
+    sim.run(0.12, 1, |r| {
+        records.push((
+            r.engine_angle,
+            r.kinetic_energy,
+            r.cylinders.iter().map(|c| c.volume).collect(),
+            r.gas_torque,
+        ));
+    })
+    .unwrap();
+    let mut gas_work = 0.0;
+    for w in records.windows(2) {
+        let (a, b) = (&w[0], &w[1]);
+        let mid = 0.5 * (a.0 + b.0);
+        for i in 0..engine.cylinder_count() {
+            let p = gas.pressure(engine.cylinder_cycle_angle(i, mid), 4.0 * PI);
+            gas_work += (p - 1e5) * (b.2[i] - a.2[i]);
+        }
+    }
+    let (first, last) = (&records[0], records.last().unwrap());
+    let load_work = load * (last.0 - first.0);
+    let gained = last.1 - first.1;
+    assert!(gas_work > 100.0, "{gas_work}");
+    assert!(
+        (gained - (gas_work + load_work)).abs() < 1e-5 * gas_work,
+        "ΔKE {gained} J, gas {gas_work} J, load {load_work} J"
+    );
+    // (measured 1.3e-6, the midpoint quadrature of the volumes)
+    // the torque pulses with the firings (four a cycle) and drives the engine on average
+    let mean: f64 = records.iter().map(|r| r.3).sum::<f64>() / records.len() as f64;
+    assert!(mean > 0.0 && records.iter().any(|r| r.3 < 0.0), "{mean}");
 }
