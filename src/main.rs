@@ -238,6 +238,34 @@ struct MapArgs {
     /// Keep --spark-deg instead of searching MBT at each point.
     #[arg(long)]
     fixed_spark: bool,
+    /// Sweep the spark too: each point at each of these sparks (degrees before TDC) instead
+    /// of at MBT (a spark map).
+    #[arg(
+        long,
+        value_name = "A,…",
+        value_delimiter = ',',
+        allow_hyphen_values = true
+    )]
+    spark_list: Option<Vec<f64>>,
+    /// Sweep the intake cam's phasing: shifts of its lift (crank degrees, positive later)
+    /// added to the engine's own.
+    #[arg(
+        long,
+        value_name = "S,…",
+        value_delimiter = ',',
+        default_value = "0",
+        allow_hyphen_values = true
+    )]
+    intake_shift_list: Vec<f64>,
+    /// Sweep the exhaust cam's phasing likewise.
+    #[arg(
+        long,
+        value_name = "S,…",
+        value_delimiter = ',',
+        default_value = "0",
+        allow_hyphen_values = true
+    )]
+    exhaust_shift_list: Vec<f64>,
     #[command(flatten)]
     burn: BurnArgs,
     /// Chen–Flynn friction coefficients A,B,C,D (Pa, –, Pa·s/m, Pa·s²/m²): torque_nm is then
@@ -1972,7 +2000,48 @@ fn inertia_estimate(args: EstimateArgs) -> anyhow::Result<ExitCode> {
 }
 
 /// The map's header (the resume check compares it).
-const MAP_HEADER: &str = "rpm,throttle_deg,torque_nm,map_pa,volumetric_efficiency,air_mass_kg_per_cycle,imep_pa,mbt_spark_deg,peak_pressure_pa,peak_pressure_deg,residual_fraction,fmep_pa,bmep_pa,convergence";
+const MAP_HEADER: &str = "rpm,throttle_deg,torque_nm,map_pa,volumetric_efficiency,air_mass_kg_per_cycle,imep_pa,mbt_spark_deg,peak_pressure_pa,peak_pressure_deg,residual_fraction,fmep_pa,bmep_pa,convergence,spark_deg,intake_shift_deg,exhaust_shift_deg";
+
+/// One operating point of a map: speed (rev/min), throttle (°), the spark (° before TDC;
+/// `None`: MBT searched, or the fixed --spark-deg), the intake and exhaust cam shifts (°).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct MapPoint {
+    rpm: f64,
+    throttle: f64,
+    spark: Option<f64>,
+    intake_shift: f64,
+    exhaust_shift: f64,
+}
+
+impl MapPoint {
+    /// The point a map row holds (its columns as MAP_HEADER orders them).
+    fn of_row(row: &[f64]) -> Option<Self> {
+        if row.len() != MAP_HEADER.split(',').count() {
+            return None;
+        }
+        Some(Self {
+            rpm: row[0],
+            throttle: row[1],
+            // a searched MBT is recorded in mbt_spark_deg, a given spark only in spark_deg
+            spark: if row[7].is_nan() { Some(row[14]) } else { None },
+            intake_shift: row[15],
+            exhaust_shift: row[16],
+        })
+    }
+
+    fn same(&self, other: &Self) -> bool {
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-9;
+        close(self.rpm, other.rpm)
+            && close(self.throttle, other.throttle)
+            && match (self.spark, other.spark) {
+                (None, None) => true,
+                (Some(a), Some(b)) => close(a, b),
+                _ => false,
+            }
+            && close(self.intake_shift, other.intake_shift)
+            && close(self.exhaust_shift, other.exhaust_shift)
+    }
+}
 
 fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
     use rayon::prelude::*;
@@ -2072,14 +2141,53 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
         pressure: args.ambient,
         temperature: args.ambient_temperature,
     };
-    let mut points: Vec<(f64, f64)> = Vec::new();
-    for &n in &args.rpm_list {
-        for &a in &args.throttle_list {
-            points.push((n, a));
+    if let Some(list) = &args.spark_list {
+        if list.is_empty()
+            || list
+                .iter()
+                .any(|a| !(a.is_finite() && (-90.0..=180.0).contains(a)))
+        {
+            bail!("--spark-list {list:?}: every spark must be from -90 to 180 degrees before TDC");
+        }
+    }
+    for (flag, list) in [
+        ("--intake-shift-list", &args.intake_shift_list),
+        ("--exhaust-shift-list", &args.exhaust_shift_list),
+    ] {
+        if list.is_empty() || list.iter().any(|s| !(s.is_finite() && s.abs() <= 90.0)) {
+            bail!("{flag} {list:?}: every shift must be within ±90 crank degrees");
+        }
+    }
+    let sparks: Vec<Option<f64>> = match &args.spark_list {
+        Some(list) => list.iter().map(|a| Some(*a)).collect(),
+        None => vec![None],
+    };
+    let phasings = args.intake_shift_list.len() * args.exhaust_shift_list.len();
+    if args.fit.is_some() && (sparks.len() > 1 || phasings > 1) {
+        bail!(
+            "--fit: the mean-value engine is fitted at one spark and one cam phasing; give --spark-list and the shift lists one value each"
+        );
+    }
+    let mut points: Vec<MapPoint> = Vec::new();
+    for &rpm in &args.rpm_list {
+        for &throttle in &args.throttle_list {
+            for &spark in &sparks {
+                for &intake_shift in &args.intake_shift_list {
+                    for &exhaust_shift in &args.exhaust_shift_list {
+                        points.push(MapPoint {
+                            rpm,
+                            throttle,
+                            spark,
+                            intake_shift,
+                            exhaust_shift,
+                        });
+                    }
+                }
+            }
         }
     }
     // resume: the points an earlier run already wrote to --output
-    let mut done: Vec<(f64, f64)> = Vec::new();
+    let mut done: Vec<MapPoint> = Vec::new();
     if let Some(path) = &args.common.output {
         if path.exists() {
             let text = std::fs::read_to_string(path)
@@ -2092,19 +2200,19 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
                 );
             }
             for line in lines.filter(|l| !l.trim().is_empty()) {
-                let mut f = line.split(',').map(|v| v.parse::<f64>());
-                match (f.next(), f.next()) {
-                    (Some(Ok(n)), Some(Ok(a))) => done.push((n, a)),
-                    _ => bail!("{}: cannot resume from the row {line:?}", path.display()),
+                let row: Option<Vec<f64>> =
+                    line.split(',').map(|v| v.parse::<f64>().ok()).collect();
+                match row.as_deref().and_then(MapPoint::of_row) {
+                    Some(p) => done.push(p),
+                    None => bail!("{}: cannot resume from the row {line:?}", path.display()),
                 }
             }
         }
     }
-    let same = |x: (f64, f64), y: (f64, f64)| (x.0 - y.0).abs() < 1e-9 && (x.1 - y.1).abs() < 1e-9;
-    let todo: Vec<(f64, f64)> = points
+    let todo: Vec<MapPoint> = points
         .iter()
         .copied()
-        .filter(|p| !done.iter().any(|d| same(*d, *p)))
+        .filter(|p| !done.iter().any(|d| d.same(p)))
         .collect();
     eprintln!(
         "vengine map: {}: {} points, {} already in the output, {} to compute",
@@ -2115,7 +2223,20 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
     );
     let displacement = mechanism.swept_volume() * cylinders as f64;
     let ambient_density = args.ambient / (gas.gas_constant() * args.ambient_temperature);
-    let evaluate = |(rpm, angle): (f64, f64)| -> anyhow::Result<Vec<f64>> {
+    let shifted = |intake: f64, exhaust: f64| {
+        let mut v = valves.clone();
+        v.intake.peak_angle += intake.to_radians();
+        v.exhaust.peak_angle += exhaust.to_radians();
+        v
+    };
+    let evaluate = |point: MapPoint| -> anyhow::Result<Vec<f64>> {
+        let (rpm, angle) = (point.rpm, point.throttle);
+        let valves = shifted(point.intake_shift, point.exhaust_shift);
+        let mut combustion = combustion;
+        if let Some(spark) = point.spark {
+            combustion.start = (720.0 - spark).rem_euclid(720.0).to_radians();
+        }
+        let search = point.spark.is_none() && !args.fixed_spark;
         let settings = MotoredSettings {
             speed: rpm_to_rad_s(rpm),
             manifold: ambient,
@@ -2131,7 +2252,7 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
             }),
         };
         let area = args.throttle_cd * throttle.area(angle.to_radians());
-        let point = vengine::analytic::steady_operating_point(
+        let operating = vengine::analytic::steady_operating_point(
             &gas,
             &mechanism,
             &valves,
@@ -2140,10 +2261,10 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
             ambient,
             cylinders,
             args.cycles,
-            (!args.fixed_spark).then_some((0.0, 60f64.to_radians())),
+            search.then_some((0.0, 60f64.to_radians())),
         )
         .with_context(|| format!("the point at {rpm} rev/min, {angle}°"))?;
-        let c = point.cycle;
+        let c = operating.cycle;
         let mean_piston_speed = mechanism.stroke() * rpm_to_rad_s(rpm) / std::f64::consts::PI;
         let fmep = friction.map_or(f64::NAN, |k| {
             vengine::analytic::chen_flynn_fmep(k, c.peak_pressure, mean_piston_speed)
@@ -2154,17 +2275,26 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
             rpm,
             angle,
             torque_mep * displacement / (4.0 * std::f64::consts::PI),
-            point.manifold_pressure,
+            operating.manifold_pressure,
             c.inducted_mass / (ambient_density * mechanism.swept_volume()),
             c.inducted_mass,
             c.imep_net,
-            point.spark_before_tdc.to_degrees(),
+            if search {
+                operating.spark_before_tdc.to_degrees()
+            } else {
+                f64::NAN
+            },
             c.peak_pressure,
             c.peak_pressure_angle.to_degrees(),
             c.residual_fraction,
             fmep,
             bmep,
-            point.convergence,
+            operating.convergence,
+            point
+                .spark
+                .unwrap_or(operating.spark_before_tdc.to_degrees()),
+            point.intake_shift,
+            point.exhaust_shift,
         ])
     };
     let pool = rayon::ThreadPoolBuilder::new()
@@ -2248,15 +2378,15 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
         }
     };
     if let Some(path) = &args.fit {
-        use vengine::mean_value_file::{fit_map, Conditions, FitContext, MapPoint};
-        let points: Vec<MapPoint> = rows
+        use vengine::mean_value_file::{fit_map, Conditions, FitContext};
+        let points: Vec<vengine::mean_value_file::MapPoint> = rows
             .iter()
-            .map(|r| MapPoint {
+            .map(|r| vengine::mean_value_file::MapPoint {
                 rpm: r[0],
                 torque_nm: r[2],
                 map_pa: r[3],
                 air_mass_kg_per_cycle: r[5],
-                spark_deg: r[7],
+                spark_deg: r[14],
             })
             .collect();
         let fit = fit_map(

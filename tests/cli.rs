@@ -2571,3 +2571,49 @@ fn a_pressure_trace_drives_the_simulated_crankshaft() {
         );
     }
 }
+
+/// The map sweeps the spark and the cams' phasing too: at fixed sparks the torque peaks near
+/// the MBT the search finds (unimodal in the spark), `mbt_spark_deg` is empty (NaN) and
+/// `spark_deg` is the spark used; a later intake cam closes later and changes the air, and a
+/// zero shift is the engine's own timing (the same row as the plain map). A fit over several
+/// sparks or phasings is refused: the mean-value engine holds one.
+#[test]
+fn the_map_sweeps_spark_and_cam_phasing() {
+    let base = [
+        "map",
+        "--rpm-list",
+        "3000",
+        "--throttle-list",
+        "80",
+        "--cycles",
+        "3",
+        "--steps-per-cycle",
+        "360",
+    ];
+    let o = vengine(&[&base[..], &["--spark-list", "0,15,40"]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = stdout(&o);
+    let (torque, spark) = (column(&csv, "torque_nm"), column(&csv, "spark_deg"));
+    assert_eq!(spark, [0.0, 15.0, 40.0]);
+    assert!(column(&csv, "mbt_spark_deg").iter().all(|s| s.is_nan()));
+    assert!(torque[1] > torque[0] && torque[1] > torque[2], "{torque:?}");
+    let plain = stdout(&vengine(&base));
+    let mbt = column(&plain, "mbt_spark_deg")[0];
+    assert!(mbt > 5.0 && mbt < 30.0, "{mbt}");
+    assert_eq!(column(&plain, "spark_deg")[0], mbt);
+    let o = vengine(&[&base[..], &["--intake-shift-list", "-30,0,30"]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = stdout(&o);
+    assert_eq!(column(&csv, "intake_shift_deg"), [-30.0, 0.0, 30.0]);
+    let air = column(&csv, "air_mass_kg_per_cycle");
+    assert_eq!(air[1], column(&plain, "air_mass_kg_per_cycle")[0]);
+    assert!((air[0] - air[1]).abs() > 1e-3 * air[1] && (air[2] - air[1]).abs() > 1e-3 * air[1]);
+    rejected(
+        &vengine(&[&base[..], &["--spark-list", "0,15", "--fit", "x.toml"]].concat()),
+        &["--fit", "one spark"],
+    );
+    rejected(
+        &vengine(&[&base[..], &["--intake-shift-list", "120"]].concat()),
+        &["--intake-shift-list"],
+    );
+}
