@@ -22,8 +22,8 @@ use crate::gas_exchange::{
 };
 use crate::mechanism::{CylinderState, Mechanism};
 use crate::motored::{
-    wiebe_fraction, wiebe_rate, woschni_coefficient, Combustion, CycleSummary, Fuel, MotoredStep,
-    WallHeat, WallWetting,
+    wiebe_fraction, wiebe_rate, woschni_with_bore_factor, Combustion, CycleSummary, Fuel,
+    MotoredStep, WallHeat, WallWetting,
 };
 use crate::sies::Valvetrain;
 use crate::thermo::{Charge, GasModel};
@@ -238,7 +238,8 @@ struct Model<'a> {
     s: &'a EngineSettings,
     exhaust_burned: f64,
     swept: f64,
-    bore: f64,
+    /// Woschni's 3.26·B^−0.2.
+    woschni_factor: f64,
     mean_piston_speed: f64,
 }
 
@@ -289,7 +290,7 @@ impl Model<'_> {
             };
             2.28 * self.mean_piston_speed + combustion
         };
-        woschni_coefficient(self.bore, p, temperature, velocity)
+        woschni_with_bore_factor(self.woschni_factor, p, temperature, velocity)
             * st.area
             * (w.wall_temperature - temperature)
     }
@@ -730,7 +731,7 @@ pub fn run_engine_fueled(
         // the exhaust holds burned gas when the engine fires
         exhaust_burned: if s.combustion.is_some() { 1.0 } else { 0.0 },
         swept: mechanism.swept_volume(),
-        bore: mechanism.geometry().bore,
+        woschni_factor: 3.26 * mechanism.geometry().bore.powf(-0.2),
         mean_piston_speed: mechanism.stroke() * omega / PI,
     };
     let cylinders = phases.len();

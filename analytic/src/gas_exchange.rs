@@ -437,6 +437,10 @@ pub fn charge_port_flow(
     port: &Port,
     reservoir_burned_fraction: f64,
 ) -> Result<f64, AnalyticError> {
+    if port.effective_area == 0.0 {
+        // a closed port, checked as `port_flow` checks it, without mixing its gas
+        return port_flow(charge.fresh(), temperature, pressure, port);
+    }
     let upstream = if port.reservoir.pressure >= pressure {
         reservoir_burned_fraction
     } else {

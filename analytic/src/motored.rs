@@ -58,8 +58,19 @@ pub fn wiebe_rate(angle: f64, duration: f64, a: f64, m: f64) -> f64 {
 /// assert!((h - 414.735).abs() < 1e-3);
 /// ```
 pub fn woschni_coefficient(bore: f64, pressure: f64, temperature: f64, velocity: f64) -> f64 {
-    // p^0.8·w^0.8 as one power
-    3.26 * bore.powf(-0.2) * (pressure * 1e-3 * velocity).powf(0.8) * temperature.powf(-0.55)
+    woschni_with_bore_factor(3.26 * bore.powf(-0.2), pressure, temperature, velocity)
+}
+
+/// [`woschni_coefficient`] with its bore factor 3.26·B^−0.2 given (the time loop computes it
+/// once): factor·exp(0.8·ln(p·w) − 0.55·ln T), p in kPa, two logarithms and one exponential
+/// instead of three powers.
+pub(crate) fn woschni_with_bore_factor(
+    factor: f64,
+    pressure: f64,
+    temperature: f64,
+    velocity: f64,
+) -> f64 {
+    factor * (0.8 * (pressure * 1e-3 * velocity).ln() - 0.55 * temperature.ln()).exp()
 }
 
 /// Heat transfer between the gas and the cylinder walls by Woschni's correlation

@@ -724,10 +724,13 @@ impl Charge {
 
     /// The gas at burned mass fraction `burned_fraction` (clamped to [0, 1]).
     pub fn at(&self, burned_fraction: f64) -> GasModel {
-        if self.uniform {
+        if self.uniform || burned_fraction <= 0.0 {
             return self.fresh;
         }
-        let x = burned_fraction.clamp(0.0, 1.0);
+        if burned_fraction >= 1.0 {
+            return self.burned;
+        }
+        let x = burned_fraction;
         match (&self.fresh, &self.burned) {
             (
                 GasModel::Constant {
