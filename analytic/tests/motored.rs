@@ -550,3 +550,67 @@ fn the_residual_fraction_is_the_mass_left_when_the_intake_opens() {
     let (cycles, _) = run(&v, &settings(3000.0, 1e5, 1e5), 2);
     assert_eq!(cycles[1].residual_fraction, 0.0);
 }
+
+mod random_engines {
+    use super::*;
+    use proptest::prelude::*;
+
+    const REGRESSIONS: &str = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../proptest-regressions/analytic-engine-cycles.txt"
+    );
+
+    proptest! {
+        #![proptest_config(common::config(24, REGRESSIONS))]
+
+        /// Over the whole space of geometries, fired or motored, throttled or boosted, at
+        /// mean piston speeds of 3–20 m/s, with valves sized to the bore: the cycle either
+        /// runs or refuses its settings in an error (never a panic or a NaN), and every cycle
+        /// that runs closes its mass balance to rounding and its energy balance to the
+        /// integrator's error (at 720 steps a cycle: measured up to 3.2e-5 over 240 random
+        /// engines, typically 1e-6), with a positive trapped mass and a residual fraction in
+        /// [0, 1].
+        #[test]
+        fn any_engine_closes_its_balances(
+            g in common::geometry(),
+            piston_speed in 3.0f64..20.0,
+            manifold in 0.3e5f64..1.5e5,
+            fired in any::<bool>(),
+            walls in any::<bool>(),
+        ) {
+            let m = common::mechanism(g);
+            let rpm = piston_speed * 30.0 / (2.0 * m.stroke());
+            let v = SineValves {
+                intake: (350f64.to_radians(), 590f64.to_radians()),
+                exhaust: (130f64.to_radians(), 370f64.to_radians()),
+                area: 0.08 * g.bore * g.bore,
+                square: false,
+            };
+            let mut s = settings(rpm, manifold, 1.05e5);
+            s.steps_per_cycle = 720;
+            s.exhaust.temperature = 900.0;
+            if fired {
+                s.combustion = Some(gasoline(700f64.to_radians(), 50f64.to_radians()));
+            }
+            if walls {
+                s.wall_heat = Some(WallHeat { wall_temperature: 450.0 });
+            }
+            match motored_cycles(&GasModel::nasa_air(), &m, &v, &s, 3, |_| {}) {
+                Err(e) => {
+                    // a refusal names what and why; it must not come from a valid engine's
+                    // ordinary cycle, which is all this strategy makes
+                    prop_assert!(false, "refused: {e}");
+                }
+                Ok(cycles) => {
+                    for c in &cycles {
+                        prop_assert!(c.mass_balance < 1e-12, "{c:?}");
+                        prop_assert!(c.energy_balance < 1e-4, "{c:?}");
+                        prop_assert!(c.trapped_mass > 0.0, "{c:?}");
+                        prop_assert!((0.0..=1.0).contains(&c.residual_fraction), "{c:?}");
+                        prop_assert!(c.imep_net.is_finite() && c.peak_pressure.is_finite());
+                    }
+                }
+            }
+        }
+    }
+}
