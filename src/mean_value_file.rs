@@ -284,9 +284,20 @@ impl FitFile {
             path: name.clone(),
             source,
         })?;
-        let file: FitFile = toml::from_str(&text).map_err(|e| FitError::Parse {
+        Self::parse(&text, &name)
+    }
+
+    /// Parses and checks a fit file's text; `name` names it in errors (one line each).
+    pub fn parse(text: &str, name: &str) -> Result<Self, FitError> {
+        let name = name.to_string();
+        let file: FitFile = toml::from_str(text).map_err(|e| FitError::Parse {
             path: name.clone(),
-            message: e.message().to_string(),
+            message: e
+                .message()
+                .lines()
+                .next()
+                .unwrap_or("invalid TOML")
+                .to_string(),
         })?;
         let invalid = |key: &'static str, value: f64, reason: &'static str| FitError::Invalid {
             path: name.clone(),

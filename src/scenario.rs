@@ -185,6 +185,11 @@ pub fn read_pressure_trace(path: &Path, cycle_deg: f64) -> Result<Vec<f64>, Stri
     let shown = path.display();
     let text = std::fs::read_to_string(path)
         .map_err(|e| format!("{shown}: cannot read the pressure trace: {e}"))?;
+    parse_pressure_trace(&text, &shown.to_string(), cycle_deg)
+}
+
+/// [`read_pressure_trace`] of a trace's text; `shown` names it in errors (one line each).
+pub fn parse_pressure_trace(text: &str, shown: &str, cycle_deg: f64) -> Result<Vec<f64>, String> {
     let mut lines = text.lines();
     let header: Vec<&str> = lines
         .next()

@@ -1,0 +1,93 @@
+//! The files the engine-cycle commands read besides the engine file — the mean-value fit
+//! (`map --fit`, `transient --fit`) and a cylinder's pressure trace (`simulate --gas-trace`) —
+//! fuzzed by property: any text, and the committed examples damaged, parse to a checked value
+//! or are refused in one line, never a panic.
+
+use proptest::prelude::*;
+use proptest::test_runner::FileFailurePersistence;
+use vengine::mean_value_file::FitFile;
+use vengine::scenario::parse_pressure_trace;
+
+const FIT: &str = include_str!("../docs/map/mean-value.toml");
+const TRACE: &str = include_str!("../examples/scenarios/fired-3000rpm-wot.csv");
+
+fn config(cases: u32) -> ProptestConfig {
+    ProptestConfig {
+        cases,
+        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/proptest-regressions/inputs.txt"
+        )))),
+        ..ProptestConfig::default()
+    }
+}
+
+#[test]
+fn the_committed_examples_parse() {
+    let fit = FitFile::parse(FIT, "mean-value.toml").unwrap();
+    assert_eq!(fit.engine, "thesis-appendix-a");
+    assert_eq!(fit.points, fit.volumetric_efficiency.points.len());
+    let trace = parse_pressure_trace(TRACE, "trace.csv", 720.0).unwrap();
+    assert_eq!(trace.len(), 720);
+    // rotated to start at 0°: the file's last row (720°) comes first
+    let last: f64 = TRACE
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .nth(1)
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert_eq!(trace[0], last);
+}
+
+/// `at` in the text replaced by `c`, after cutting it to `cut` characters.
+fn damaged(text: &str, cut: usize, at: usize, c: char) -> String {
+    let mut t: String = text.chars().take(cut).collect();
+    if at < t.chars().count() {
+        t = t
+            .chars()
+            .enumerate()
+            .map(|(i, x)| if i == at { c } else { x })
+            .collect();
+    }
+    t
+}
+
+proptest! {
+    #![proptest_config(config(512))]
+
+    #[test]
+    fn arbitrary_text_is_no_fit_and_no_trace(text in "\\PC{0,300}") {
+        if let Err(e) = FitFile::parse(&text, "noise.toml") {
+            prop_assert!(!e.to_string().contains('\n'), "{e}");
+        }
+        if let Err(e) = parse_pressure_trace(&text, "noise.csv", 720.0) {
+            prop_assert!(!e.contains('\n'), "{e}");
+        }
+    }
+
+    #[test]
+    fn a_damaged_fit_never_panics(cut in 0usize..6000, at in 0usize..6000, c in any::<char>()) {
+        let text = damaged(FIT, cut, at, c);
+        match FitFile::parse(&text, "damaged.toml") {
+            Err(e) => prop_assert!(!e.to_string().contains('\n'), "{e}"),
+            // what parses is usable: its tables and surfaces evaluate
+            Ok(fit) => {
+                let e = fit.engine(1e-3, false);
+                let v = e.volumetric_efficiency.at(0.5e5, 3000.0);
+                prop_assert!(!v.is_nan() || fit.points == 0);
+            }
+        }
+    }
+
+    #[test]
+    fn a_damaged_trace_never_panics(cut in 0usize..20000, at in 0usize..20000, c in any::<char>()) {
+        let text = damaged(TRACE, cut, at, c);
+        match parse_pressure_trace(&text, "damaged.csv", 720.0) {
+            Err(e) => prop_assert!(!e.contains('\n'), "{e}"),
+            Ok(p) => prop_assert!(p.iter().all(|v| v.is_finite() && *v > 0.0)),
+        }
+    }
+}
