@@ -146,6 +146,27 @@ struct TransientArgs {
         allow_negative_numbers = true
     )]
     wall_wetting: Option<Vec<f64>>,
+    /// A crankcase volume (litres, with cylinder 1 at TDC) for the cycle model: the gas that
+    /// blows by the rings fills it, the breather vents it, and the pistons' undersides feel
+    /// its pressure (without it, the ambient's).
+    #[arg(long = "crankcase-l", value_name = "V", allow_negative_numbers = true)]
+    crankcase_volume: Option<f64>,
+    /// Effective blow-by area past each cylinder's rings (mm²), with --crankcase-l.
+    #[arg(
+        long = "blow-by-mm2",
+        value_name = "A",
+        default_value_t = 0.5,
+        allow_negative_numbers = true
+    )]
+    blow_by: f64,
+    /// Effective area of the crankcase breather to the ambient (mm²), with --crankcase-l.
+    #[arg(
+        long = "breather-mm2",
+        value_name = "A",
+        default_value_t = 20.0,
+        allow_negative_numbers = true
+    )]
+    breather: f64,
     /// The cylinder's cycle angle at which its injector fires (degrees; 0 is firing TDC, 180
     /// injects on a closed intake valve in the exhaust stroke).
     #[arg(
@@ -2553,6 +2574,26 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
             after
         }
     };
+    for (flag, v) in [
+        ("--blow-by-mm2", args.blow_by),
+        ("--breather-mm2", args.breather),
+    ] {
+        if !(v.is_finite() && (0.0..=1e4).contains(&v)) {
+            bail!("{flag} {v}: must be in [0, 10000] mm²");
+        }
+    }
+    let crankcase = match args.crankcase_volume {
+        None => None,
+        Some(l) if l.is_finite() && l > 0.0 && l <= 1000.0 => Some(vengine::analytic::Crankcase {
+            volume_at_tdc: l * 1e-3,
+            blow_by_area: args.blow_by * 1e-6,
+            breather_area: args.breather * 1e-6,
+            ambient,
+            // held at its oil's temperature, ASSUMED 360 K
+            temperature: Some(360.0),
+        }),
+        Some(l) => bail!("--crankcase-l {l}: must be in (0, 1000] litres"),
+    };
     let settings = EngineSettings {
         speed: omega,
         intake: Intake::Manifold {
@@ -2572,11 +2613,13 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
         wall_heat: Some(WallHeat {
             wall_temperature: c.wall_k,
         }),
+        crankcase,
     };
     let piston_area = mechanism.piston_area();
     let phases = engine.phases().to_vec();
     // per recorded step: (time in the window, throttle area, MAP, the cylinders' gas torque)
-    let mut steps: Vec<(f64, f64, f64, f64)> = Vec::new();
+    // and the crankcase pressure (NaN without its model)
+    let mut steps: Vec<(f64, f64, f64, f64, f64)> = Vec::new();
     eprintln!(
         "vengine transient: {}: {} settling cycles at {}°, then {} cycles with the step to {}° at {} s",
         file.name, args.settle_cycles, args.from, window_cycles, args.to, args.step_at
@@ -2618,8 +2661,14 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
             if st.cycle < args.settle_cycles {
                 return;
             }
-            // each cylinder's gas force against the crankcase (at the ambient pressure) times
-            // its piston's travel per radian (Eq. 4.35 through the exact kinematics)
+            // each cylinder's gas force against the crankcase (its model's pressure, else the
+            // ambient's) times its piston's travel per radian (Eq. 4.35 through the exact
+            // kinematics)
+            let crankcase_pressure = if st.crankcase_pressure.is_nan() {
+                ambient.pressure
+            } else {
+                st.crankcase_pressure
+            };
             let torque: f64 = st
                 .cylinders
                 .iter()
@@ -2627,7 +2676,7 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
                 .map(|(cyl, phase)| {
                     let theta = omega * st.time - phase;
                     let ratio = mechanism.evaluate(theta, 1.0, 0.0).piston_velocity;
-                    (cyl.pressure - ambient.pressure) * piston_area * ratio
+                    (cyl.pressure - crankcase_pressure) * piston_area * ratio
                 })
                 .sum();
             steps.push((
@@ -2635,6 +2684,7 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
                 st.throttle_area,
                 st.manifold_pressure,
                 torque,
+                st.crankcase_pressure,
             ));
         },
     )?;
@@ -2698,6 +2748,9 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
             if film.is_some() {
                 write!(out, ",lambda,lambda_mean_value")?;
             }
+            if crankcase.is_some() {
+                write!(out, ",blow_by_kg,breather_kg")?;
+            }
             writeln!(out)?;
             for (w, c) in run[args.settle_cycles..].iter().enumerate() {
                 let range = w * steps_per_cycle..(w + 1) * steps_per_cycle;
@@ -2741,24 +2794,33 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
                         .sum::<f64>();
                     row.extend([lambda, mv_air / (mv_fuel * stoichiometric)]);
                 }
+                if crankcase.is_some() {
+                    let blown: f64 = c.cylinders.iter().map(|s| s.blow_by_mass).sum();
+                    row.extend([blown, c.breather_mass]);
+                }
                 tables::write_row(out, &row)?;
             }
         } else {
-            writeln!(out, "time_s,throttle_deg,map_pa,map_pa_mean_value,gas_torque_nm,air_flow_kg_s_mean_value,torque_nm_mean_value")?;
+            write!(out, "time_s,throttle_deg,map_pa,map_pa_mean_value,gas_torque_nm,air_flow_kg_s_mean_value,torque_nm_mean_value")?;
+            if crankcase.is_some() {
+                write!(out, ",crankcase_pa")?;
+            }
+            writeln!(out)?;
             for (j, st) in steps.iter().enumerate() {
                 let m = &mean[j + 1];
-                tables::write_row(
-                    out,
-                    &[
-                        st.0,
-                        angle_of(st.1),
-                        st.2,
-                        m.manifold_pressure,
-                        st.3,
-                        m.cylinder_flow,
-                        m.torque,
-                    ],
-                )?;
+                let mut row = vec![
+                    st.0,
+                    angle_of(st.1),
+                    st.2,
+                    m.manifold_pressure,
+                    st.3,
+                    m.cylinder_flow,
+                    m.torque,
+                ];
+                if crankcase.is_some() {
+                    row.push(st.4);
+                }
+                tables::write_row(out, &row)?;
             }
         }
         Ok(())

@@ -104,6 +104,7 @@ fn cycle(c: &mut Criterion) {
         steps_per_cycle: 720,
         combustion: settings.combustion,
         wall_heat: settings.wall_heat,
+        crankcase: None,
     };
     g.throughput(Throughput::Elements(CYCLES as u64));
     g.bench_function("ten_cycles_720_steps", |b| {

@@ -2,8 +2,9 @@
 //! two-component charge ([`charge_rates`]), breathing through its valves from an intake — a
 //! fixed state, or a filling–emptying manifold behind a throttle (the thesis' Eq. 2.1 as a
 //! full first-law volume) — into an exhaust at a fixed state, fired by a Wiebe burn or
-//! motored, with Woschni's wall heat, all integrated together by classical Runge–Kutta in
-//! time at constant speed.
+//! motored, fuelled for its inducted air or by port injection through an x–τ wall film, with
+//! Woschni's wall heat, all integrated together by classical Runge–Kutta in time at constant
+//! speed.
 //!
 //! [`crate::motored_cycles`] (one cylinder at a fixed manifold state) and [`crate::breathe`]
 //! (the motored engine behind its throttle) are this model with fewer parts.
@@ -50,6 +51,27 @@ pub enum Intake {
     },
 }
 
+/// The crankcase as a control volume (thesis Ch. 4.9): its volume falls as the pistons move
+/// down, V_c = V_cTDC − π·B²/4·Σ (x_i − x_i(θ = 0)) (Eq. 4.36), it takes the gas that blows by
+/// each cylinder's rings (an orifice of effective area `blow_by_area` between the cylinder and
+/// the crankcase, either way) and vents through a breather to the ambient; its pressure is
+/// what the pistons' undersides feel.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Crankcase {
+    /// Crankcase volume with cylinder 1 at TDC (m³), > 0 and above the swept volumes' swing.
+    pub volume_at_tdc: f64,
+    /// Effective blow-by area past each cylinder's rings (m², ≥ 0).
+    pub blow_by_area: f64,
+    /// Effective area of the breather to the ambient (m², ≥ 0; 0 seals the crankcase).
+    pub breather_area: f64,
+    /// The ambient the breather vents to, and the crankcase's state at the start.
+    pub ambient: Reservoir,
+    /// `Some(T)`: the crankcase's gas held at T (K), its oil and walls taking whatever heat
+    /// that takes (the hot blow-by otherwise heats an adiabatic crankcase without end);
+    /// `None`: adiabatic.
+    pub temperature: Option<f64>,
+}
+
 /// How the engine runs.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EngineSettings {
@@ -67,6 +89,8 @@ pub struct EngineSettings {
     pub combustion: Option<Combustion>,
     /// Heat transfer to the walls; `None`: adiabatic.
     pub wall_heat: Option<WallHeat>,
+    /// The crankcase with blow-by and breather; `None`: no crankcase volume (nothing blows by).
+    pub crankcase: Option<Crankcase>,
 }
 
 /// One engine cycle (720° of the crank from a firing TDC of cylinder 1's frame).
@@ -86,6 +110,11 @@ pub struct EngineCycle {
     /// The manifold's mass change minus (throttle in − cylinders' draw), over its mass: a
     /// check, rounding (0 at a fixed intake).
     pub manifold_mass_balance: f64,
+    /// Mass out through the crankcase's breather over the cycle (kg; 0 without a crankcase).
+    pub breather_mass: f64,
+    /// The crankcase's mass change minus (blow-by in − breather out), over its mass: a check,
+    /// rounding (0 without a crankcase).
+    pub crankcase_mass_balance: f64,
 }
 
 /// The engine after one step.
@@ -105,25 +134,31 @@ pub struct EngineStep<'a> {
     pub manifold_burned_fraction: f64,
     /// The throttle's effective area at the step's end (m²; 0 at a fixed intake).
     pub throttle_area: f64,
+    /// Crankcase pressure (Pa; NaN without a crankcase).
+    pub crankcase_pressure: f64,
+    /// Crankcase volume (m³; NaN without a crankcase).
+    pub crankcase_volume: f64,
     /// Every cylinder (cycle angle its own).
     pub cylinders: &'a [MotoredStep],
 }
 
-/// A combustion event: the energy it releases (J), the fresh mass it burns (kg) and the time
-/// it starts (s).
-type Event = (f64, f64, f64);
+/// A combustion event: the energy it releases (J) and the time it starts (s).
+type Event = (f64, f64);
 
 /// No event burning.
-const NO_EVENT: Event = (0.0, 0.0, 0.0);
+const NO_EVENT: Event = (0.0, f64::NEG_INFINITY);
 
 /// Woschni's reference state at intake closing, (p (Pa), V (m³), T (K), γ), once there is one.
 type Reference = Option<(f64, f64, f64, f64)>;
 
 /// A cylinder's integrated quantities: gas mass and temperature, the cumulative intake and
 /// exhaust inflows, the enthalpy carried in, the work done, the heat released by combustion
-/// and the heat from the walls, the burned gas's mass, and the mass pushed back into the
-/// intake port with its burned part.
-const CYLINDER: usize = 11;
+/// and the heat from the walls, the burned gas's mass, the mass pushed back into the intake
+/// port with its burned part, and the cumulative blow-by out.
+const CYLINDER: usize = 12;
+
+/// The crankcase's: mass, temperature, burned mass and the cumulative breather outflow.
+const CRANKCASE: usize = 4;
 
 /// The manifold's: mass, temperature, burned mass and the cumulative throttle inflow.
 const MANIFOLD: usize = 4;
@@ -250,17 +285,23 @@ impl Model<'_> {
         self.phases.len()
     }
 
-    /// Heat release rate (W) and burning rate (kg/s) at t of `event`; the caller passes an
-    /// event only where it burns, so the angle is clamped into the burn (a stage at its very
-    /// end takes the release's last value, whatever the rounding).
-    fn burn(&self, t: f64, (energy, fresh, start): Event) -> (f64, f64) {
+    /// Heat release rate (W) at t of `event`, and the rate (1/s) at which the fresh charge
+    /// still unburned turns into burned gas: the Wiebe law's hazard
+    /// ẋ_b/(1 − x_b) = ω·a·(m + 1)/Δθ·(φ/Δθ)^m, so that with no gas leaving the unburned mass
+    /// follows m_u0·(1 − x_b) exactly (a fraction e^−a of it unburned at Δθ, as of the fuel's
+    /// heat), and gas that leaves during the burn takes its share of the fresh with it. The
+    /// caller passes an event only where it burns, so the angle is clamped into the burn (a
+    /// stage at its very end takes the release's last value, whatever the rounding).
+    fn burn(&self, t: f64, event: Event) -> (f64, f64) {
+        let (energy, start) = event;
         match &self.s.combustion {
-            Some(c) if energy != 0.0 || fresh != 0.0 => {
+            Some(c) if event != NO_EVENT => {
                 let omega = self.s.speed;
                 let since = (omega * (t - start)).clamp(0.0, c.duration);
                 let rate = omega * wiebe_rate(since, c.duration, c.wiebe_a, c.wiebe_m);
-                let whole = wiebe_fraction(c.duration, c.duration, c.wiebe_a, c.wiebe_m);
-                (energy * rate, fresh * rate / whole)
+                let x = since / c.duration;
+                let hazard = omega * c.wiebe_a * (c.wiebe_m + 1.0) / c.duration * x.powf(c.wiebe_m);
+                (energy * rate, hazard)
             }
             _ => (0.0, 0.0),
         }
@@ -324,13 +365,33 @@ impl Model<'_> {
         events: &[Event],
         references: &[Reference],
         out: &mut [f64],
-        into_manifold: &mut Vec<ChargeFlow>,
+        buffers: &mut FlowBuffers,
     ) -> Result<(), AnalyticError> {
         let omega = self.s.speed;
         let cd = self.s.discharge_coefficient;
         let fixed = matches!(self.s.intake, Intake::Fixed(_));
         let (intake, intake_burned) = self.intake_state(y);
+        let into_manifold = &mut buffers.manifold;
         into_manifold.clear();
+        buffers.crankcase.clear();
+        // the crankcase as the cylinders see it, and its volume's rate (summed below)
+        let crank_at = MANIFOLD + CYLINDER * self.cylinders();
+        let crankcase = self.s.crankcase.map(|cc| {
+            let state = GasState {
+                mass: y[crank_at],
+                temperature: y[crank_at + 1],
+            };
+            let x = (y[crank_at + 2] / state.mass).clamp(0.0, 1.0);
+            let volume = self.crankcase_volume(cc, t);
+            (
+                cc,
+                state,
+                x,
+                volume,
+                state.pressure(&self.charge.at(x), volume),
+            )
+        });
+        let mut crankcase_rate = 0.0;
         for i in 0..self.cylinders() {
             let c = &y[MANIFOLD + CYLINDER * i..MANIFOLD + CYLINDER * (i + 1)];
             let state = GasState {
@@ -342,7 +403,8 @@ impl Model<'_> {
             let st = self.mechanism.evaluate(theta, omega, 0.0);
             let p = state.pressure(&self.charge.at(x), st.volume);
             let (a_in, a_ex) = self.valves.areas(theta.rem_euclid(CYCLE), omega);
-            let (heat, burning) = self.burn(t, events[i]);
+            let (heat, hazard) = self.burn(t, events[i]);
+            let burning = hazard * (c[0] - c[8]).max(0.0);
             let wall = self.wall(
                 &st,
                 a_in > 0.0 || a_ex > 0.0,
@@ -368,6 +430,22 @@ impl Model<'_> {
             };
             let inflow = flow(a_in, intake, returning)?;
             let exhaust = flow(a_ex, self.s.exhaust, self.exhaust_burned)?;
+            // blow-by past the rings, either way, and the crankcase's volume change
+            let (blow_by, crankcase_gas) = match crankcase {
+                None => (0.0, (0.0, 0.0)),
+                Some((cc, cc_state, x_cc, _, p_cc)) => {
+                    crankcase_rate -= self.mechanism.piston_area() * st.piston_velocity;
+                    let port = Port {
+                        effective_area: cc.blow_by_area,
+                        reservoir: Reservoir {
+                            pressure: p_cc,
+                            temperature: cc_state.temperature,
+                        },
+                    };
+                    let f = charge_port_flow(&self.charge, x, state.temperature, p, &port, x_cc)?;
+                    (f, (cc_state.temperature, x_cc))
+                }
+            };
             let (port, port_burned) = if !fixed {
                 (0.0, 0.0)
             } else if inflow < 0.0 {
@@ -394,10 +472,22 @@ impl Model<'_> {
                         temperature: self.s.exhaust.temperature,
                         burned_fraction: self.exhaust_burned,
                     },
+                    ChargeFlow {
+                        mass_flow: blow_by,
+                        temperature: crankcase_gas.0,
+                        burned_fraction: crankcase_gas.1,
+                    },
                 ],
                 heat + wall,
                 burning,
             )?;
+            if crankcase.is_some() {
+                buffers.crankcase.push(ChargeFlow {
+                    mass_flow: -blow_by,
+                    temperature: state.temperature,
+                    burned_fraction: x,
+                });
+            }
             out[MANIFOLD + CYLINDER * i..MANIFOLD + CYLINDER * (i + 1)].copy_from_slice(&[
                 r.mass,
                 r.temperature,
@@ -410,6 +500,7 @@ impl Model<'_> {
                 r.burned_mass,
                 port,
                 port_burned,
+                -blow_by,
             ]);
             if !fixed {
                 into_manifold.push(ChargeFlow {
@@ -473,8 +564,71 @@ impl Model<'_> {
                 out[..MANIFOLD].copy_from_slice(&[r.mass, warming, r.burned_mass, throttle]);
             }
         }
+        if let Some((cc, state, x, volume, pressure)) = crankcase {
+            let breather = charge_port_flow(
+                &self.charge,
+                x,
+                state.temperature,
+                pressure,
+                &Port {
+                    effective_area: cc.breather_area,
+                    reservoir: cc.ambient,
+                },
+                0.0,
+            )?;
+            buffers.crankcase.push(ChargeFlow {
+                mass_flow: breather,
+                temperature: cc.ambient.temperature,
+                burned_fraction: 0.0,
+            });
+            let r = charge_rates(
+                &self.charge,
+                &state,
+                y[crank_at + 2],
+                volume,
+                crankcase_rate,
+                &buffers.crankcase,
+                0.0,
+                0.0,
+            )?;
+            let warming = if cc.temperature.is_some() {
+                0.0
+            } else {
+                r.temperature
+            };
+            out[crank_at..crank_at + CRANKCASE].copy_from_slice(&[
+                r.mass,
+                warming,
+                r.burned_mass,
+                -breather,
+            ]);
+        }
         Ok(())
     }
+
+    /// The crankcase's volume at time t: V_cTDC − A_p·Σ (x_i − x_i(θ = 0)) (Eq. 4.36).
+    fn crankcase_volume(&self, crankcase: Crankcase, t: f64) -> f64 {
+        let omega = self.s.speed;
+        let travel: f64 = self
+            .phases
+            .iter()
+            .map(|z| {
+                let theta = omega * t - z;
+                self.mechanism
+                    .piston_position(self.mechanism.crank_angle(theta))
+                    - self
+                        .mechanism
+                        .piston_position(self.mechanism.crank_angle(-z))
+            })
+            .sum();
+        crankcase.volume_at_tdc - self.mechanism.piston_area() * travel
+    }
+}
+
+/// The flows into the manifold and the crankcase of one stage (reused buffers).
+struct FlowBuffers {
+    manifold: Vec<ChargeFlow>,
+    crankcase: Vec<ChargeFlow>,
 }
 
 /// The shortest sub-step, as a fraction of its step: 1/64 (six halvings). Where a flow reverses
@@ -495,7 +649,7 @@ impl Model<'_> {
         let flows = (0..self.cylinders())
             .flat_map(|i| {
                 let o = MANIFOLD + CYLINDER * i;
-                [(o + 2, o), (o + 3, o)]
+                [(o + 2, o), (o + 3, o), (o + 11, o)]
             })
             .chain(match self.s.intake {
                 Intake::Fixed(_) => None,
@@ -533,7 +687,7 @@ struct Stepper {
     k3: Vec<f64>,
     k4: Vec<f64>,
     stage: Vec<f64>,
-    into_manifold: Vec<ChargeFlow>,
+    into_manifold: FlowBuffers,
 }
 
 impl Stepper {
@@ -671,6 +825,34 @@ pub fn run_engine_fueled(
     }
     check_steps_per_cycle(s.steps_per_cycle)?;
     check_combustion(&s.combustion, &s.wall_heat)?;
+    if let Some(cc) = &s.crankcase {
+        check_reservoirs(&[("crankcase_ambient", cc.ambient)])?;
+        for (parameter, value) in [
+            ("blow_by_area", cc.blow_by_area),
+            ("breather_area", cc.breather_area),
+        ] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(bad(parameter, value, "must be finite and not negative"));
+            }
+        }
+        if let Some(t) = cc.temperature {
+            if !(t.is_finite() && t > 0.0) {
+                return Err(bad(
+                    "crankcase_temperature",
+                    t,
+                    "must be positive and finite",
+                ));
+            }
+        }
+        let swing = mechanism.piston_area() * mechanism.stroke() * phases.len() as f64;
+        if !(cc.volume_at_tdc.is_finite() && cc.volume_at_tdc > swing) {
+            return Err(bad(
+                "crankcase_volume",
+                cc.volume_at_tdc,
+                "must exceed the pistons' whole swept volume",
+            ));
+        }
+    }
     match s.intake {
         Intake::Fixed(r) => check_reservoirs(&[("manifold", r), ("exhaust", s.exhaust)])?,
         Intake::Manifold {
@@ -738,7 +920,8 @@ pub fn run_engine_fueled(
     let n = s.steps_per_cycle;
     let step_angle = CYCLE / n as f64;
     let dt = step_angle / omega;
-    let size = MANIFOLD + CYLINDER * cylinders;
+    let crank_at = MANIFOLD + CYLINDER * cylinders;
+    let size = crank_at + CRANKCASE;
     let fixed = matches!(s.intake, Intake::Fixed(_));
     let density = match s.intake {
         Intake::Fixed(r) | Intake::Manifold { ambient: r, .. } => {
@@ -755,6 +938,16 @@ pub fn run_engine_fueled(
         let t = temperature.unwrap_or(ambient.temperature);
         let m = GasState::at_pressure(gas, volume, ambient.pressure, t);
         y[..MANIFOLD].copy_from_slice(&[m.mass, m.temperature, 0.0, 0.0]);
+    }
+    if let Some(cc) = s.crankcase {
+        let m = GasState::at_pressure(
+            gas,
+            model.crankcase_volume(cc, 0.0),
+            cc.ambient.pressure,
+            cc.temperature.unwrap_or(cc.ambient.temperature),
+        );
+        y[crank_at] = m.mass;
+        y[crank_at + 1] = m.temperature;
     }
     for (i, phase) in phases.iter().enumerate() {
         let v = mechanism.evaluate(-phase, omega, 0.0).volume;
@@ -775,6 +968,19 @@ pub fn run_engine_fueled(
         c
     };
     let gas_of = |c: &[f64; CYLINDER]| charge.at(c[8] / c[0]);
+    // the crankcase's (pressure, volume) in a state
+    let crankcase_of = |y: &[f64], t: f64| {
+        s.crankcase.map(|cc| {
+            let v = model.crankcase_volume(cc, t);
+            let g = charge.at(y[crank_at + 2] / y[crank_at]);
+            let p = GasState {
+                mass: y[crank_at],
+                temperature: y[crank_at + 1],
+            }
+            .pressure(&g, v);
+            (p, v)
+        })
+    };
     // each cylinder's step of its burn's start, from its phase (the cycle angle at step k's
     // start is k·720°/n − ζ_i)
     let event_steps: Vec<Option<(usize, f64)>> = phases
@@ -810,7 +1016,10 @@ pub fn run_engine_fueled(
         k3: vec![0.0; size],
         k4: vec![0.0; size],
         stage: vec![0.0; size],
-        into_manifold: Vec::with_capacity(cylinders + 1),
+        into_manifold: FlowBuffers {
+            manifold: Vec::with_capacity(cylinders + 1),
+            crankcase: Vec::with_capacity(cylinders + 1),
+        },
     };
     let mut k1 = vec![0.0; size];
     let mut next = vec![0.0; size];
@@ -850,6 +1059,7 @@ pub fn run_engine_fueled(
     let mut results = Vec::with_capacity(cycles);
     for cycle in 0..cycles {
         let manifold_start = [y[0], y[3]];
+        let crankcase_start = [y[crank_at], y[crank_at + 3]];
         let mut pressure_sum = 0.0;
         let mut range = (f64::INFINITY, 0.0f64);
         for (i, track) in tracks.iter_mut().enumerate() {
@@ -903,7 +1113,7 @@ pub fn run_engine_fueled(
                         }
                     };
                     let since_step = (at - k as f64 * step_angle) / omega;
-                    events[i] = (energy, (cyl[0] - cyl[8]).max(0.0), t + since_step);
+                    events[i] = (energy, t + since_step);
                     tracks[i].inducted_at_event = cyl[2];
                 }
             }
@@ -934,7 +1144,7 @@ pub fn run_engine_fueled(
                 if *e == NO_EVENT {
                     continue;
                 }
-                for cut in [e.2, e.2 + burn_time] {
+                for cut in [e.1, e.1 + burn_time] {
                     if cut > t + tolerance && cut < t_end - tolerance {
                         cuts.push(cut);
                     }
@@ -947,7 +1157,7 @@ pub fn run_engine_fueled(
                 let (mut a, b) = (pair[0], pair[1]);
                 for (i, e) in events.iter().enumerate() {
                     let live = *e != NO_EVENT;
-                    let burning = live && a >= e.2 - tolerance && b <= e.2 + burn_time + tolerance;
+                    let burning = live && a >= e.1 - tolerance && b <= e.1 + burn_time + tolerance;
                     sub_events[i] = if burning { *e } else { NO_EVENT };
                 }
                 // the rates at the step's start were evaluated at the end of the previous
@@ -1076,22 +1286,25 @@ pub fn run_engine_fueled(
                 }
             }
             for e in events.iter_mut() {
-                if *e != NO_EVENT && t_end >= e.2 + burn_time - tolerance {
+                if *e != NO_EVENT && t_end >= e.1 + burn_time - tolerance {
                     *e = NO_EVENT; // burned out: nothing more until the next event
                 }
             }
-            let volumes_ok = (0..=cylinders).all(|v| {
-                let (m, temp) = if v == 0 {
-                    (
-                        if fixed { 1.0 } else { next[0] },
-                        if fixed { 1.0 } else { next[1] },
-                    )
-                } else {
-                    let o = MANIFOLD + CYLINDER * (v - 1);
-                    (next[o], next[o + 1])
-                };
-                m > 0.0 && temp > 0.0
-            });
+            let crankcase_ok =
+                s.crankcase.is_none() || (next[crank_at] > 0.0 && next[crank_at + 1] > 0.0);
+            let volumes_ok = crankcase_ok
+                && (0..=cylinders).all(|v| {
+                    let (m, temp) = if v == 0 {
+                        (
+                            if fixed { 1.0 } else { next[0] },
+                            if fixed { 1.0 } else { next[1] },
+                        )
+                    } else {
+                        let o = MANIFOLD + CYLINDER * (v - 1);
+                        (next[o], next[o + 1])
+                    };
+                    m > 0.0 && temp > 0.0
+                });
             if !volumes_ok {
                 return Err(bad(
                     "steps_per_cycle",
@@ -1190,6 +1403,8 @@ pub fn run_engine_fueled(
                 manifold_temperature: intake.temperature,
                 manifold_burned_fraction: intake_burned,
                 throttle_area: if fixed { 0.0 } else { throttle(t) },
+                crankcase_pressure: crankcase_of(&y, t).map_or(f64::NAN, |c| c.0),
+                crankcase_volume: crankcase_of(&y, t).map_or(f64::NAN, |c| c.1),
                 cylinders: &steps,
             });
         }
@@ -1218,7 +1433,9 @@ pub fn run_engine_fueled(
                 pmep: (track.gross_work - work) / swept,
                 peak_pressure: track.peak.0,
                 peak_pressure_angle: track.peak.1,
-                mass_balance: ((c[0] - st[0]) - (inducted - exhausted)).abs() / track.largest_mass,
+                mass_balance: ((c[0] - st[0]) - (inducted - exhausted - (c[11] - st[11]))).abs()
+                    / track.largest_mass,
+                blow_by_mass: c[11] - st[11],
                 energy_balance: ((u_end - track.u_start) - (enthalpy + heat + wall - work)).abs()
                     / track.largest_energy,
                 heat_released: heat,
@@ -1229,7 +1446,19 @@ pub fn run_engine_fueled(
             });
         }
         let throttle_mass = y[3] - manifold_start[1];
+        let blown: f64 = tracks
+            .iter()
+            .enumerate()
+            .map(|(i, track)| cylinder(&y, i)[11] - track.start[11])
+            .sum();
+        let breather_mass = y[crank_at + 3] - crankcase_start[1];
         results.push(EngineCycle {
+            breather_mass,
+            crankcase_mass_balance: if s.crankcase.is_some() {
+                ((y[crank_at] - crankcase_start[0]) - (blown - breather_mass)).abs() / y[crank_at]
+            } else {
+                0.0
+            },
             cycle,
             cylinders: summaries,
             manifold_pressure: pressure_sum / n as f64,

@@ -58,7 +58,8 @@ pub use engine::{
     tdc_engine_angles, CycleTable, Engine, Placement, Strokes, DEFAULT_CYLINDER_PITCH_BORES,
 };
 pub use engine_cycle::{
-    run_engine, run_engine_fueled, EngineCycle, EngineSettings, EngineStep, Fueling, Intake,
+    run_engine, run_engine_fueled, Crankcase, EngineCycle, EngineSettings, EngineStep, Fueling,
+    Intake,
 };
 pub use error::AnalyticError;
 pub use flow::{

@@ -106,6 +106,7 @@ pub fn breathe(
             steps_per_cycle: s.steps_per_cycle,
             combustion: None,
             wall_heat: None,
+            crankcase: None,
         },
         &|_| s.throttle_area,
         cycles,

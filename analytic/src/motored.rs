@@ -236,6 +236,9 @@ pub struct CycleSummary {
     /// Excess-air ratio λ of the event that started in this cycle: its fresh charge over
     /// its fuel times the stoichiometric ratio (port injection only; NaN otherwise).
     pub lambda: f64,
+    /// Mass that blew by the rings into the crankcase over the cycle (kg; 0 without a
+    /// crankcase).
+    pub blow_by_mass: f64,
     /// Burned-gas mass fraction of the trapped charge when the intake valves close: the
     /// residual gas fraction (what the exhaust stroke left and what flowed back; 0 motored,
     /// NaN if the valves never close).
@@ -272,6 +275,7 @@ pub fn motored_cycles(
         steps_per_cycle: s.steps_per_cycle,
         combustion: s.combustion,
         wall_heat: s.wall_heat,
+        crankcase: None,
     };
     let run = run_engine(
         gas,

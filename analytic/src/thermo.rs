@@ -239,7 +239,7 @@ impl NasaSpecies {
 /// A_k = Σ_i x_i·a_ik, and likewise h and s° (ideal mixing; the mixing entropy, constant at
 /// fixed composition, is left out). Stored already multiplied by R_mix (J/(kg·K)), so that
 /// two mixtures blend by mass fraction as a linear combination of their coefficients
-/// ([`GasModel::blend`]).
+/// ([`Charge::at`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NasaMixture {
     gas_constant: f64,

@@ -166,6 +166,7 @@ fn fired(manifold_volume: f64) -> EngineSettings {
         wall_heat: Some(WallHeat {
             wall_temperature: 450.0,
         }),
+        crankcase: None,
     }
 }
 
@@ -325,4 +326,89 @@ fn port_injection_through_the_wall_film_follows_the_x_tau_recurrence() {
     assert!((last.fuel_mass / ecu.after - 1.0).abs() < 1e-3, "{last:?}");
     // without the ECU the run is refused
     assert!(run_engine(&gas, e.mechanism(), e.phases(), &v, &s, &|_| 0.0, 1, |_| {}).is_err());
+}
+
+fn with_crankcase(
+    blow_by_area: f64,
+    breather_area: f64,
+    temperature: Option<f64>,
+) -> EngineSettings {
+    let mut s = fired(1.5e-3);
+    s.crankcase = Some(Crankcase {
+        volume_at_tdc: 3e-3,
+        blow_by_area,
+        breather_area,
+        ambient: Reservoir {
+            pressure: 1e5,
+            temperature: 300.0,
+        },
+        temperature,
+    });
+    s
+}
+
+/// The crankcase (Eq. 4.36): sealed and without blow-by, its gas is compressed and expanded
+/// by the pistons' undersides along the exact variable-cp isentrope of its volume (one
+/// cylinder, so the volume swings by the whole stroke); with blow-by and a breather (the
+/// crankcase held at its oil's 360 K) every cycle closes the crankcase's mass balance, the
+/// cylinders' too, and once settled the breather passes what blows by.
+#[test]
+fn the_crankcase_breathes_what_blows_by() {
+    let gas = GasModel::nasa_air();
+    let v = valves(4e-4);
+    let m = Mechanism::new(common::appendix_a_geometry()).unwrap();
+    let sealed = with_crankcase(0.0, 0.0, None);
+    let mut trace = Vec::new();
+    run_engine(&gas, &m, &[0.0], &v, &sealed, &|_| 8e-5, 2, |st| {
+        trace.push((st.crankcase_volume, st.crankcase_pressure))
+    })
+    .unwrap();
+    let v0 = 3e-3;
+    let mass = 1e5 * v0 / (gas.gas_constant() * 300.0);
+    for &(volume, pressure) in &trace {
+        let t = gas.isentropic_temperature(300.0, v0 / volume);
+        let exact = mass * gas.gas_constant() * t / volume;
+        assert!(
+            (pressure / exact - 1.0).abs() < 1e-9,
+            "{volume}: {pressure} vs {exact}"
+        );
+    }
+    let swing = trace.iter().map(|t| t.0).fold(0.0, f64::max)
+        - trace.iter().map(|t| t.0).fold(f64::INFINITY, f64::min);
+    assert!((swing / m.swept_volume() - 1.0).abs() < 1e-3, "{swing}");
+    // four cylinders blowing by into a vented crankcase
+    let e = engine();
+    let leaky = with_crankcase(0.2e-6, 20e-6, Some(360.0));
+    let run = run_engine(
+        &gas,
+        e.mechanism(),
+        e.phases(),
+        &v,
+        &leaky,
+        &|_| 8e-5,
+        12,
+        |_| {},
+    )
+    .unwrap();
+    for c in &run {
+        assert!(c.crankcase_mass_balance < 1e-12, "{c:?}");
+        for cyl in &c.cylinders {
+            assert!(
+                cyl.mass_balance < 1e-12 && cyl.energy_balance < 1e-6,
+                "{cyl:?}"
+            );
+            assert!(cyl.blow_by_mass > 0.0);
+        }
+    }
+    let last = run.last().unwrap();
+    let blown: f64 = last.cylinders.iter().map(|c| c.blow_by_mass).sum();
+    eprintln!(
+        "DBG blown {blown} breather {} air {}",
+        last.breather_mass, last.cylinders[0].inducted_mass
+    );
+    assert!(
+        (last.breather_mass / blown - 1.0).abs() < 1e-3,
+        "{blown} vs {}",
+        last.breather_mass
+    );
 }

@@ -502,10 +502,10 @@ fn a_steady_point_balances_the_throttle_and_the_cylinders() {
 }
 
 /// The residual fraction by bookkeeping: with the valves not overlapping, the cylinder holds
-/// only burned gas when the intake opens; what it then pushes back into the intake port
-/// returns first, and only fresh charge follows, so the burned fraction at intake closing is
-/// the mass at intake opening over the trapped mass — from the masses alone, not from the
-/// composition the model integrates. Boosted (no backflow) and throttled (backflow into the
+/// the same burned mass when the intake opens as when it closes: what it pushes back into the
+/// intake port returns first, and only fresh charge follows — so the residual fraction is
+/// that burned mass over the trapped mass. And the burn leaves exactly e^−a of the fresh
+/// charge it started with unburned (the Wiebe hazard integrated). Boosted (no backflow) and throttled (backflow into the
 /// port at opening, all of it drawn back). A higher back pressure leaves more residual, and
 /// throttling more still.
 #[test]
@@ -519,20 +519,24 @@ fn the_residual_fraction_is_the_mass_left_when_the_intake_opens() {
         let n = s.steps_per_cycle;
         let last = cycles.last().unwrap();
         let cycle = &steps[3 * n..];
+        // the burn (700°–750°, valves shut) leaves e^−a of the fresh charge it started with:
+        // its hazard ẋ_b/(1 − x_b) integrates to a (to RK4's quadrature: measured 3.6e-6)
+        let (start, end) = (steps[2 * n + 1399], steps[3 * n + 59]);
+        assert!((start.cycle_angle - 700f64.to_radians()).abs() < 1e-9);
+        let unburned = (1.0 - start.burned_fraction) * (-5.0f64).exp();
+        assert!(
+            ((1.0 - end.burned_fraction) / unburned - 1.0).abs() < 1e-5,
+            "{start:?} {end:?}"
+        );
         // the step ending at 360°: exhaust just closed, intake about to open
         let at_opening = cycle[n / 2 - 1];
         assert!((at_opening.cycle_angle - 2.0 * PI).abs() < 1e-9);
-        // all burned, to the quadrature of the Wiebe release (3.4e-10 measured)
-        assert!(
-            (at_opening.burned_fraction - 1.0).abs() < 1e-8,
-            "{at_opening:?}"
-        );
         let intake = &cycle[n / 2..3 * n / 4];
         let reversed = intake.iter().take_while(|st| st.intake_flow < 0.0).count();
         assert_eq!(reversed > 0, backflow, "{reversed}");
         // after the push-back the flow runs one way only, to the valve's closing
         assert!(intake[reversed..].iter().all(|st| st.intake_flow >= 0.0));
-        let expected = at_opening.mass / last.trapped_mass;
+        let expected = at_opening.mass * at_opening.burned_fraction / last.trapped_mass;
         assert!(
             (last.residual_fraction / expected - 1.0).abs() < 1e-8,
             "{} {expected}",
