@@ -155,7 +155,7 @@ struct TransientArgs {
     #[arg(
         long = "blow-by-mm2",
         value_name = "A",
-        default_value_t = 0.5,
+        default_value_t = 0.1,
         allow_negative_numbers = true
     )]
     blow_by: f64,
