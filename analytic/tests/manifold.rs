@@ -402,10 +402,7 @@ fn the_crankcase_breathes_what_blows_by() {
     }
     let last = run.last().unwrap();
     let blown: f64 = last.cylinders.iter().map(|c| c.blow_by_mass).sum();
-    eprintln!(
-        "DBG blown {blown} breather {} air {}",
-        last.breather_mass, last.cylinders[0].inducted_mass
-    );
+    // settled by the 12th cycle to 6.8e-4 (the crankcase fills and empties slowly)
     assert!(
         (last.breather_mass / blown - 1.0).abs() < 1e-3,
         "{blown} vs {}",
