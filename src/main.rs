@@ -2364,19 +2364,22 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
             if args.fit.is_none() {
                 return Ok(ExitCode::SUCCESS);
             }
-            // the fit takes every point of the file, resumed ones too
+            // the fit takes the file's rows of this run's points, resumed ones too (rows of
+            // other sparks or phasings an earlier run wrote stay out of it)
             let text = std::fs::read_to_string(path)
                 .with_context(|| format!("cannot read {} back", path.display()))?;
-            text.lines()
-                .skip(1)
-                .filter(|l| !l.trim().is_empty())
-                .map(|l| {
-                    l.split(',')
-                        .map(|v| v.parse::<f64>())
-                        .collect::<Result<Vec<f64>, _>>()
-                        .with_context(|| format!("{}: the row {l:?}", path.display()))
-                })
-                .collect::<anyhow::Result<_>>()?
+            let mut rows = Vec::new();
+            for l in text.lines().skip(1).filter(|l| !l.trim().is_empty()) {
+                let row: Option<Vec<f64>> = l.split(',').map(|v| v.parse::<f64>().ok()).collect();
+                let Some(row) = row.filter(|r| MapPoint::of_row(r).is_some()) else {
+                    bail!("{}: cannot read back the row {l:?}", path.display());
+                };
+                let point = MapPoint::of_row(&row).expect("checked");
+                if points.iter().any(|p| p.same(&point)) {
+                    rows.push(row);
+                }
+            }
+            rows
         }
         None => {
             let rows: Vec<Vec<f64>> = pool.install(|| {
