@@ -183,6 +183,8 @@ struct RawValve {
     inner_seat_diameter_m: f64,
     stem_diameter_m: f64,
     seat_angle_deg: f64,
+    /// (L/D, C_D) points, optional.
+    discharge: Option<Vec<[f64; 2]>>,
 }
 
 /// The crank section, validated (SI units).
@@ -225,7 +227,7 @@ pub struct ThrottleSection {
 }
 
 /// One valve set (intake or exhaust), validated (SI units, radians).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct ValveSection {
     /// Valves of this kind per cylinder.
     pub count_per_cylinder: u32,
@@ -237,6 +239,9 @@ pub struct ValveSection {
     pub stem_diameter: f64,
     /// Seat angle (rad).
     pub seat_angle: f64,
+    /// The discharge coefficient against lift over head diameter, (L/D, C_D) points (the
+    /// `discharge` key), if the file maps it.
+    pub discharge: Option<Vec<(f64, f64)>>,
 }
 
 /// An engine file, parsed and validated.
@@ -919,12 +924,27 @@ fn validate_valve(v: &RawValve, section: &str) -> Result<ValveSection, (String, 
             format!("{}: must be between 0 and 90 degrees", v.seat_angle_deg),
         ));
     }
+    let discharge = match &v.discharge {
+        None => None,
+        Some(points) => {
+            let points: Vec<(f64, f64)> = points.iter().map(|p| (p[0], p[1])).collect();
+            if let Err(e) = vengine_analytic::LiftDischarge::new(&points) {
+                let reason = match e {
+                    vengine_analytic::AnalyticError::OutOfRange { reason, .. } => reason,
+                    other => other.to_string(),
+                };
+                return Err((key("discharge"), format!("[[L/D, C_D], …]: {reason}")));
+            }
+            Some(points)
+        }
+    };
     Ok(ValveSection {
         count_per_cylinder: v.count_per_cylinder as u32,
         head_diameter: v.head_diameter_m,
         inner_seat_diameter: v.inner_seat_diameter_m,
         stem_diameter: v.stem_diameter_m,
         seat_angle: v.seat_angle_deg * PI / 180.0,
+        discharge,
     })
 }
 

@@ -248,7 +248,8 @@ struct MapArgs {
         allow_negative_numbers = true
     )]
     wall_temperature: f64,
-    /// Valve discharge coefficient, (0, 1].
+    /// Valve discharge coefficient, (0, 1]; a valve set whose engine file maps C_D against
+    /// L/D (`discharge`) uses its map instead.
     #[arg(
         long,
         value_name = "C",
@@ -434,7 +435,8 @@ struct MotoredArgs {
         allow_negative_numbers = true
     )]
     exhaust_temperature: f64,
-    /// Discharge coefficient of the valves, (0, 1].
+    /// Discharge coefficient of the valves, (0, 1]; a valve set whose engine file maps C_D
+    /// against L/D (`discharge`) uses its map instead.
     #[arg(
         long,
         value_name = "C",
@@ -3707,8 +3709,8 @@ fn valve_area(args: ValveAreaArgs) -> anyhow::Result<ExitCode> {
     use vengine::analytic::{Valve, ValveAreaModel, ValveGeometry};
     let file = load_engine(&args.common)?;
     let (section, name) = match args.valve {
-        ValveKind::Intake => (file.intake_valves, "valves.intake"),
-        ValveKind::Exhaust => (file.exhaust_valves, "valves.exhaust"),
+        ValveKind::Intake => (file.intake_valves.clone(), "valves.intake"),
+        ValveKind::Exhaust => (file.exhaust_valves.clone(), "valves.exhaust"),
     };
     let s = section.ok_or_else(|| {
         anyhow!(
@@ -4294,7 +4296,7 @@ fn valve_signal(args: ValveSignalArgs) -> anyhow::Result<ExitCode> {
         }
     }
     let section = |s: &Option<vengine::engine_file::ValveSection>, name: &str| {
-        (*s).ok_or_else(|| {
+        s.clone().ok_or_else(|| {
             anyhow!(
                 "{}: valve-signal needs the [valves.{name}] section, which the file does not have",
                 file.source

@@ -2,7 +2,9 @@
 //! lift curves, timed, scaled and turned into valve flow areas.
 
 use crate::engine_file::{CamSection, EngineFile, ValveSection};
-use vengine_analytic::{CamValvetrain, LiftCurve, Valve, ValveAreaModel, ValveGeometry, ValveSet};
+use vengine_analytic::{
+    CamValvetrain, LiftCurve, LiftDischarge, Valve, ValveAreaModel, ValveGeometry, ValveSet,
+};
 use vengine_multibody::cam::FlatFollowerSolver;
 
 /// Crank-angle samples of each follower lift curve over the 720° cycle (0.1°).
@@ -44,6 +46,10 @@ fn valve_set(cam: &CamSection, valves: &ValveSection, what: &str) -> Result<Valv
         valve,
         count: valves.count_per_cylinder,
         model: ValveAreaModel::Restriction,
+        discharge: match &valves.discharge {
+            None => None,
+            Some(points) => Some(LiftDischarge::new(points).map_err(|e| format!("{what}: {e}"))?),
+        },
     })
 }
 

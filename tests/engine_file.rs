@@ -394,3 +394,34 @@ proptest! {
         }
     }
 }
+
+/// `[valves.*] discharge`: C_D against lift over head diameter, as (L/D, C_D) pairs; a table
+/// that is not one (too short, L/D not rising, C_D beyond 1) is refused naming the key.
+#[test]
+fn valve_discharge_tables_parse_or_are_refused() {
+    let with = |table: &str| {
+        // the header's own comment moves to a line of its own
+        BUILTIN_ENGINE_TOML.replacen(
+            "[valves.intake]",
+            &format!("[valves.intake]\ndischarge = {table}\n#"),
+            1,
+        )
+    };
+    let file = EngineFile::parse(&with("[[0.0, 0.3], [0.25, 0.7]]"), "cd.toml").unwrap();
+    assert_eq!(
+        file.intake_valves.unwrap().discharge,
+        Some(vec![(0.0, 0.3), (0.25, 0.7)])
+    );
+    assert_eq!(file.exhaust_valves.unwrap().discharge, None);
+    for bad in [
+        "[[0.0, 0.3]]",
+        "[[0.1, 0.3], [0.1, 0.5]]",
+        "[[0.0, 0.3], [0.2, 1.5]]",
+    ] {
+        let e = EngineFile::parse(&with(bad), "cd.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("valves.intake.discharge"), "{e}");
+        assert!(!e.contains('\n'), "{e}");
+    }
+}

@@ -402,7 +402,13 @@ impl Model<'_> {
             let theta = omega * t - self.phases[i];
             let st = self.mechanism.evaluate(theta, omega, 0.0);
             let p = state.pressure(&self.charge.at(x), st.volume);
-            let (a_in, a_ex) = self.valves.areas(theta.rem_euclid(CYCLE), omega);
+            let cycle_angle = theta.rem_euclid(CYCLE);
+            let (a_in, a_ex) = self.valves.areas(cycle_angle, omega);
+            // the valvetrain's C_D(L/D) where it maps it, else the run's constant
+            let (cd_in, cd_ex) = match self.valves.discharge(cycle_angle, omega) {
+                (None, None) => (cd, cd),
+                (i, e) => (i.unwrap_or(cd), e.unwrap_or(cd)),
+            };
             let (heat, hazard) = self.burn(t, events[i]);
             let burning = hazard * (c[0] - c[8]).max(0.0);
             let wall = self.wall(
@@ -423,13 +429,13 @@ impl Model<'_> {
             };
             let flow = |area: f64, reservoir: Reservoir, source: f64| {
                 let port = Port {
-                    effective_area: cd * area,
+                    effective_area: area,
                     reservoir,
                 };
                 charge_port_flow(&self.charge, x, state.temperature, p, &port, source)
             };
-            let inflow = flow(a_in, intake, returning)?;
-            let exhaust = flow(a_ex, self.s.exhaust, self.exhaust_burned)?;
+            let inflow = flow(cd_in * a_in, intake, returning)?;
+            let exhaust = flow(cd_ex * a_ex, self.s.exhaust, self.exhaust_burned)?;
             // blow-by past the rings, either way, and the crankcase's volume change
             let (blow_by, crankcase_gas) = match crankcase {
                 None => (0.0, (0.0, 0.0)),

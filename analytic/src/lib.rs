@@ -101,8 +101,8 @@ pub use throttle::{
 };
 pub use valves::{Valve, ValveAreaModel, ValveGeometry};
 pub use valvetrain::{
-    effective_volume_rates, lift_events, overlap, CamValvetrain, LiftCurve, LiftSignal, RpmMap,
-    ValveSet,
+    effective_volume_rates, lift_events, overlap, CamValvetrain, LiftCurve, LiftDischarge,
+    LiftSignal, RpmMap, ValveSet,
 };
 
 /// Converts engine speed from rev/min to rad/s: ω = N·π/30.

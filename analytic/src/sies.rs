@@ -387,6 +387,12 @@ pub trait Valvetrain {
     /// (intake, exhaust) flow area of one cylinder (m²) at its cycle angle (rad) and the engine
     /// speed (rad/s).
     fn areas(&self, cycle_angle: f64, speed: f64) -> (f64, f64);
+
+    /// (intake, exhaust) discharge coefficients at the valves' present lift, where the
+    /// valvetrain maps them (against lift over diameter); `None` leaves the run's constant.
+    fn discharge(&self, _cycle_angle: f64, _speed: f64) -> (Option<f64>, Option<f64>) {
+        (None, None)
+    }
 }
 
 /// One step's results.

@@ -93,6 +93,62 @@ impl LiftCurve {
     }
 }
 
+/// A valve's discharge coefficient against its lift over its head diameter, L/D (the way flow
+/// benches report it, e.g. Heywood, Internal Combustion Engine Fundamentals, fig. 6-13):
+/// linear between the points, held at the end values beyond them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LiftDischarge {
+    points: Vec<(f64, f64)>,
+}
+
+impl LiftDischarge {
+    /// From (L/D, C_D) points: at least two, L/D finite, ≥ 0 and strictly increasing, C_D in
+    /// (0, 1].
+    ///
+    /// ```
+    /// use vengine_analytic::LiftDischarge;
+    /// let d = LiftDischarge::new(&[(0.0, 0.2), (0.1, 0.6), (0.3, 0.7)]).unwrap();
+    /// // halfway between the first two points: 0.4; beyond the last: 0.7
+    /// assert!((d.at(0.05) - 0.4).abs() < 1e-15 && d.at(0.5) == 0.7);
+    /// ```
+    pub fn new(points: &[(f64, f64)]) -> Result<Self, AnalyticError> {
+        let bad = |reason: &str| AnalyticError::OutOfRange {
+            parameter: "discharge",
+            value: points.len() as f64,
+            reason: reason.to_string(),
+        };
+        if points.len() < 2 {
+            return Err(bad("needs at least two (L/D, C_D) points"));
+        }
+        if points
+            .iter()
+            .any(|(l, c)| !(l.is_finite() && *l >= 0.0 && c.is_finite() && *c > 0.0 && *c <= 1.0))
+        {
+            return Err(bad("needs L/D finite and at least 0, C_D in (0, 1]"));
+        }
+        if points.windows(2).any(|w| w[1].0 <= w[0].0) {
+            return Err(bad("needs L/D strictly increasing"));
+        }
+        Ok(Self {
+            points: points.to_vec(),
+        })
+    }
+
+    /// C_D at lift over diameter `l_over_d`.
+    pub fn at(&self, l_over_d: f64) -> f64 {
+        let p = &self.points;
+        let k = p.partition_point(|q| q.0 < l_over_d);
+        if k == 0 {
+            return p[0].1;
+        }
+        if k == p.len() {
+            return p[p.len() - 1].1;
+        }
+        let ((l0, c0), (l1, c1)) = (p[k - 1], p[k]);
+        c0 + (c1 - c0) * (l_over_d - l0) / (l1 - l0)
+    }
+}
+
 /// One valve set (intake or exhaust) of every cylinder.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ValveSet {
@@ -112,6 +168,8 @@ pub struct ValveSet {
     pub count: u32,
     /// Flow-area model.
     pub model: ValveAreaModel,
+    /// The discharge coefficient against L/D, if mapped (else the run's constant applies).
+    pub discharge: Option<LiftDischarge>,
 }
 
 impl ValveSet {
@@ -127,6 +185,14 @@ impl ValveSet {
     /// The cylinder's flow area through this set (m²): count × one valve's area at the lift.
     pub fn area(&self, cycle_angle: f64, speed: f64) -> f64 {
         self.count as f64 * self.valve.area(self.model, self.lift(cycle_angle, speed))
+    }
+
+    /// The discharge coefficient at the present lift, C_D(L/D) with D the head diameter, if
+    /// mapped.
+    pub fn discharge_coefficient(&self, cycle_angle: f64, speed: f64) -> Option<f64> {
+        self.discharge
+            .as_ref()
+            .map(|d| d.at(self.lift(cycle_angle, speed) / self.valve.geometry().head_diameter))
     }
 
     /// Opening and closing crank angles (rad, in [0, cycle)) at which the valve lift crosses
@@ -184,6 +250,13 @@ impl Valvetrain for CamValvetrain {
         (
             self.intake.area(cycle_angle, speed),
             self.exhaust.area(cycle_angle, speed),
+        )
+    }
+
+    fn discharge(&self, cycle_angle: f64, speed: f64) -> (Option<f64>, Option<f64>) {
+        (
+            self.intake.discharge_coefficient(cycle_angle, speed),
+            self.exhaust.discharge_coefficient(cycle_angle, speed),
         )
     }
 }

@@ -33,6 +33,7 @@ fn set(phasing: RpmMap, ratio: RpmMap, clearance: f64) -> ValveSet {
         .unwrap(),
         count: 2,
         model: ValveAreaModel::Restriction,
+        discharge: None,
     }
 }
 
@@ -87,4 +88,91 @@ fn timing_phasing_ratio_and_clearance() {
     assert!(RpmMap::new(vec![1.0, 0.5], vec![0.0, 0.0]).is_err());
     assert!(RpmMap::new(vec![1.0], vec![f64::NAN]).is_err());
     assert!(LiftCurve::new(vec![0.0; 3], 4.0 * PI).is_err());
+}
+
+/// C_D against lift over diameter: the table interpolates linearly and holds its ends, a set
+/// reports the table's value at its own lift over its head diameter, and a cylinder breathing
+/// through valves mapped at one C_D everywhere is, to the bit, the cylinder at that constant;
+/// a rising map lies between its end values' constants.
+#[test]
+fn discharge_mapped_against_lift_over_diameter() {
+    let table = LiftDischarge::new(&[(0.0, 0.3), (0.1, 0.5), (0.25, 0.7)]).unwrap();
+    for (l, c) in [
+        (0.0, 0.3),
+        (0.05, 0.4),
+        (0.1, 0.5),
+        (0.175, 0.6),
+        (0.25, 0.7),
+    ] {
+        assert!((table.at(l) - c).abs() < 1e-15, "{l}");
+    }
+    assert_eq!((table.at(-1.0), table.at(9.0)), (0.3, 0.7));
+    for bad in [
+        vec![(0.0, 0.5)],
+        vec![(0.1, 0.5), (0.1, 0.6)],
+        vec![(0.0, 0.5), (0.1, 1.2)],
+        vec![(-0.1, 0.5), (0.1, 0.6)],
+        vec![(0.0, f64::NAN), (0.1, 0.6)],
+    ] {
+        assert!(LiftDischarge::new(&bad).is_err(), "{bad:?}");
+    }
+    let mut mapped = set(RpmMap::constant(0.0), RpmMap::constant(1.0), 0.0);
+    mapped.discharge = Some(table.clone());
+    for deg in [400.0, 430.0, 470.0, 520.0] {
+        let a = f64::to_radians(deg);
+        let by_hand = table.at(mapped.lift(a, 300.0) / 0.03);
+        assert_eq!(mapped.discharge_coefficient(a, 300.0), Some(by_hand));
+    }
+    // a cylinder through these valves (the intake mapped, the exhaust likewise)
+    let m = Mechanism::new(CrankGeometry {
+        crank_radius: 0.04,
+        rod_length: 0.14,
+        crank_offset: 0.0,
+        pin_offset: 0.0,
+        bore: 0.08,
+        compression_ratio: 10.0,
+        rod_cg_from_big_end: 0.04,
+    })
+    .unwrap();
+    let mut exhaust = set(RpmMap::constant(0.0), RpmMap::constant(1.0), 0.0);
+    exhaust.peak_angle = 250f64.to_radians();
+    let valvetrain = |table: Option<LiftDischarge>| CamValvetrain {
+        intake: ValveSet {
+            discharge: table.clone(),
+            ..set(RpmMap::constant(0.0), RpmMap::constant(1.0), 0.0)
+        },
+        exhaust: ValveSet {
+            discharge: table,
+            ..exhaust.clone()
+        },
+    };
+    let inducted = |v: &CamValvetrain, cd: f64| {
+        let s = MotoredSettings {
+            speed: rpm_to_rad_s(3000.0),
+            manifold: Reservoir {
+                pressure: 0.9e5,
+                temperature: 300.0,
+            },
+            exhaust: Reservoir {
+                pressure: 1.05e5,
+                temperature: 300.0,
+            },
+            discharge_coefficient: cd,
+            steps_per_cycle: 720,
+            combustion: None,
+            wall_heat: None,
+        };
+        motored_cycles(&GasModel::nasa_air(), &m, v, &s, 3, |_| {}).unwrap()[2].inducted_mass
+    };
+    let flat = LiftDischarge::new(&[(0.0, 0.7), (1.0, 0.7)]).unwrap();
+    assert_eq!(
+        inducted(&valvetrain(Some(flat)), 0.2),
+        inducted(&valvetrain(None), 0.7)
+    );
+    let rising = inducted(&valvetrain(Some(table)), 0.7);
+    let (low, high) = (
+        inducted(&valvetrain(None), 0.3),
+        inducted(&valvetrain(None), 0.7),
+    );
+    assert!(low < rising && rising < high, "{low} {rising} {high}");
 }
