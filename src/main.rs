@@ -375,6 +375,61 @@ struct BurnArgs {
         allow_negative_numbers = true
     )]
     fuel_hc: f64,
+    /// Ignition delay: crank degrees from the spark to the start of the burn.
+    #[arg(
+        long = "ignition-delay-deg",
+        value_name = "D",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
+    ignition_delay: f64,
+    /// Burn duration against speed, RPM:DEG pairs (e.g. 1000:40,6000:60), linear between and
+    /// held beyond; replaces --burn-deg.
+    #[arg(long = "burn-map", value_name = "RPM:DEG,…", value_delimiter = ',')]
+    burn_map: Option<Vec<String>>,
+    /// Ignition delay against speed, RPM:DEG pairs; replaces --ignition-delay-deg.
+    #[arg(long = "delay-map", value_name = "RPM:DEG,…", value_delimiter = ',')]
+    delay_map: Option<Vec<String>>,
+}
+
+/// A `--burn-map` or `--delay-map`: RPM:DEG pairs, speeds rising, as a speed map (deg).
+fn schedule_of(flag: &str, pairs: &[String]) -> anyhow::Result<vengine::analytic::RpmMap> {
+    let mut speeds = Vec::new();
+    let mut values = Vec::new();
+    for pair in pairs {
+        let parsed = pair.split_once(':').and_then(|(n, d)| {
+            Some((n.trim().parse::<f64>().ok()?, d.trim().parse::<f64>().ok()?))
+        });
+        match parsed {
+            Some((n, d)) if n.is_finite() && n > 0.0 && d.is_finite() => {
+                speeds.push(rpm_to_rad_s(n));
+                values.push(d);
+            }
+            _ => bail!("{flag} {pair:?}: each entry must be RPM:DEG with a positive speed"),
+        }
+    }
+    vengine::analytic::RpmMap::new(speeds, values).map_err(|e| anyhow!("{flag} {pairs:?}: {e}"))
+}
+
+impl BurnArgs {
+    /// The burn duration (°) and the ignition delay (°) at `rpm`, from the maps if given.
+    fn at(&self, rpm: f64) -> anyhow::Result<(f64, f64)> {
+        let duration = match &self.burn_map {
+            Some(m) => schedule_of("--burn-map", m)?.at(rpm_to_rad_s(rpm)),
+            None => self.burn,
+        };
+        let delay = match &self.delay_map {
+            Some(m) => schedule_of("--delay-map", m)?.at(rpm_to_rad_s(rpm)),
+            None => self.ignition_delay,
+        };
+        if !(duration.is_finite() && duration > 0.0 && duration <= 360.0) {
+            bail!("burn duration {duration}° at {rpm} rev/min: must be in (0, 360] degrees (--burn-deg, --burn-map)");
+        }
+        if !(delay.is_finite() && (0.0..=90.0).contains(&delay)) {
+            bail!("ignition delay {delay}° at {rpm} rev/min: must be in [0, 90] degrees (--ignition-delay-deg, --delay-map)");
+        }
+        Ok((duration, delay))
+    }
 }
 
 #[derive(Debug, Args)]
@@ -2153,7 +2208,10 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
         }
     }
     let gas = GasModel::nasa_air();
-    let combustion = burn_of(&args.burn, &gas)?;
+    // checked at every speed before the work
+    for &rpm in &args.rpm_list {
+        burn_of(&args.burn, &gas, rpm)?;
+    }
     if file.strokes != vengine::analytic::Strokes::Four {
         bail!("{}: map needs a four-stroke engine", file.source);
     }
@@ -2255,9 +2313,10 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
     let evaluate = |point: MapPoint| -> anyhow::Result<Vec<f64>> {
         let (rpm, angle) = (point.rpm, point.throttle);
         let valves = shifted(point.intake_shift, point.exhaust_shift);
-        let mut combustion = combustion;
+        let mut combustion = burn_of(&args.burn, &gas, rpm)?;
+        let delay = args.burn.at(rpm)?.1;
         if let Some(spark) = point.spark {
-            combustion.start = (720.0 - spark).rem_euclid(720.0).to_radians();
+            combustion.start = (720.0 - (spark - delay)).rem_euclid(720.0).to_radians();
         }
         let search = point.spark.is_none() && !args.fixed_spark;
         let settings = MotoredSettings {
@@ -2303,7 +2362,7 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
             c.inducted_mass,
             c.imep_net,
             if search {
-                operating.spark_before_tdc.to_degrees()
+                operating.spark_before_tdc.to_degrees() + delay
             } else {
                 f64::NAN
             },
@@ -2315,7 +2374,7 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
             operating.convergence,
             point
                 .spark
-                .unwrap_or(operating.spark_before_tdc.to_degrees()),
+                .unwrap_or(operating.spark_before_tdc.to_degrees() + delay),
             point.intake_shift,
             point.exhaust_shift,
         ])
@@ -2433,6 +2492,9 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
                     valve_cd: args.valve_cd,
                     throttle_cd: args.throttle_cd,
                     burn_deg: args.burn.burn,
+                    ignition_delay_deg: args.burn.ignition_delay,
+                    burn_map: args.burn.burn_map.clone(),
+                    delay_map: args.burn.delay_map.clone(),
                     wiebe_a: args.burn.wiebe_a,
                     wiebe_m: args.burn.wiebe_m,
                     afr: args.burn.afr,
@@ -2531,9 +2593,12 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
         afr: c.afr,
         lhv: c.lhv_mj_kg,
         fuel_hc: c.fuel_hc,
+        ignition_delay: c.ignition_delay_deg,
+        burn_map: c.burn_map.clone(),
+        delay_map: c.delay_map.clone(),
     };
     let mut combustion =
-        burn_of(&burn, &gas).with_context(|| format!("--fit {}", args.fit.display()))?;
+        burn_of(&burn, &gas, args.rpm).with_context(|| format!("--fit {}", args.fit.display()))?;
     let film = match &args.wall_wetting {
         None => None,
         Some(v) if v.len() == 2 && (0.0..1.0).contains(&v[0]) && v[1] > 0.0 && v[1] <= 100.0 => {
@@ -2838,6 +2903,7 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
 fn burn_of(
     args: &BurnArgs,
     gas: &vengine::analytic::GasModel,
+    rpm: f64,
 ) -> anyhow::Result<vengine::analytic::Combustion> {
     use vengine::analytic::{stoichiometric_air_fuel_ratio, Combustion, Fuel, GasModel};
     if !(args.spark.is_finite() && (-90.0..=180.0).contains(&args.spark)) {
@@ -2849,6 +2915,8 @@ fn burn_of(
     if !(args.burn.is_finite() && args.burn > 0.0 && args.burn <= 360.0) {
         bail!("--burn-deg {}: must be in (0, 360] degrees", args.burn);
     }
+    // the burn starts an ignition delay after the spark
+    let (duration, delay) = args.at(rpm)?;
     if !(args.wiebe_a.is_finite() && args.wiebe_a > 0.0 && args.wiebe_a <= 50.0) {
         bail!("--wiebe-a {}: must be in (0, 50]", args.wiebe_a);
     }
@@ -2886,8 +2954,10 @@ fn burn_of(
         _ => *gas,
     };
     Ok(Combustion {
-        start: (720.0 - args.spark).rem_euclid(720.0).to_radians(),
-        duration: args.burn.to_radians(),
+        start: (720.0 - (args.spark - delay))
+            .rem_euclid(720.0)
+            .to_radians(),
+        duration: duration.to_radians(),
         wiebe_a: args.wiebe_a,
         wiebe_m: args.wiebe_m,
         fuel: Fuel::AirFuelRatio {
@@ -2963,7 +3033,11 @@ fn motored(args: MotoredArgs, burn: Option<&BurnArgs>, mbt: bool) -> anyhow::Res
         Properties::Thesis => GasModel::Thesis,
         Properties::Nasa => GasModel::nasa_air(),
     };
-    let combustion = burn.map(|b| burn_of(b, &gas)).transpose()?;
+    let combustion = burn.map(|b| burn_of(b, &gas, args.rpm)).transpose()?;
+    let delay = match burn {
+        Some(b) => b.at(args.rpm)?.1,
+        None => 0.0,
+    };
     let settings = MotoredSettings {
         speed: omega,
         manifold: Reservoir {
@@ -2991,9 +3065,10 @@ fn motored(args: MotoredArgs, burn: Option<&BurnArgs>, mbt: bool) -> anyhow::Res
             args.cycles,
             (0.0, 60f64.to_radians()),
         )?;
+        // the search moves the start of the burn; the spark is an ignition delay before it
         eprintln!(
             "vengine {command}: MBT spark {:.1}° before TDC (net IMEP {:.0} Pa)",
-            spark.to_degrees(),
+            spark.to_degrees() + delay,
             imep
         );
         if let Some(c) = settings.combustion.as_mut() {

@@ -128,6 +128,15 @@ pub struct Conditions {
     pub throttle_cd: f64,
     /// Burn duration (°).
     pub burn_deg: f64,
+    /// Ignition delay (°).
+    #[serde(default)]
+    pub ignition_delay_deg: f64,
+    /// Burn duration against speed, RPM:DEG pairs, if the map had one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub burn_map: Option<Vec<String>>,
+    /// Ignition delay against speed, RPM:DEG pairs, if the map had one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub delay_map: Option<Vec<String>>,
     /// Wiebe a.
     pub wiebe_a: f64,
     /// Wiebe m.

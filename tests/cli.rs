@@ -2617,3 +2617,48 @@ fn the_map_sweeps_spark_and_cam_phasing() {
         &["--intake-shift-list"],
     );
 }
+
+/// The spark is an ignition delay before the burn starts, and the burn's duration and delay
+/// may follow the speed: a spark 5° earlier with a 5° delay is the same cycle as the burn
+/// started at the spark; a duration map read at its speed is that duration; MBT moves by the
+/// delay; bad maps are refused in one line.
+#[test]
+fn ignition_delay_and_burn_maps() {
+    let imep = |extra: &[&str]| {
+        let o = vengine(&[&["cycle", "--summary", "--cycles", "3"][..], extra].concat());
+        assert!(o.status.success(), "{}", stderr(&o));
+        *column(&stdout(&o), "imep_net_pa").last().unwrap()
+    };
+    assert_eq!(
+        imep(&["--spark-deg", "25", "--ignition-delay-deg", "5"]),
+        imep(&["--spark-deg", "20"])
+    );
+    // 3000 rpm halfway between 1000 and 5000: 50°
+    assert_eq!(
+        imep(&["--burn-map", "1000:40,5000:60"]),
+        imep(&["--burn-deg", "50"])
+    );
+    assert_eq!(
+        imep(&["--delay-map", "1000:0,5000:10", "--spark-deg", "25"]),
+        imep(&["--spark-deg", "20"])
+    );
+    let mbt = |extra: &[&str]| -> f64 {
+        let o = vengine(&[&["cycle", "--summary", "--cycles", "3", "--mbt"][..], extra].concat());
+        let line = stderr(&o);
+        let at = line.find("MBT spark ").unwrap() + "MBT spark ".len();
+        line[at..].split('°').next().unwrap().parse().unwrap()
+    };
+    assert!((mbt(&["--ignition-delay-deg", "5"]) - mbt(&[]) - 5.0).abs() < 0.051);
+    rejected(
+        &vengine(&["cycle", "--burn-map", "1000:40,x"]),
+        &["--burn-map", "RPM:DEG"],
+    );
+    rejected(
+        &vengine(&["cycle", "--delay-map", "3000:5,1000:2"]),
+        &["--delay-map"],
+    );
+    rejected(
+        &vengine(&["cycle", "--ignition-delay-deg", "120"]),
+        &["ignition delay 120"],
+    );
+}
