@@ -18,13 +18,13 @@
 
 use crate::error::AnalyticError;
 use crate::gas_exchange::{
-    charge_port_flow, charge_rates, check_reservoirs, check_steps_per_cycle, ChargeFlow, GasState,
-    Port, Reservoir,
+    charge_port_flow, charge_rates_in, check_reservoirs, check_steps_per_cycle, ChargeFlow,
+    GasState, Port, Reservoir,
 };
 use crate::mechanism::{CylinderState, Mechanism};
 use crate::motored::{
-    wiebe_fraction, wiebe_rate, woschni_with_bore_factor, Combustion, CycleSummary, Fuel,
-    MotoredStep, WallHeat, WallWetting,
+    wiebe_fraction, wiebe_hazard_and_rate, woschni_with_bore_factor, Combustion, CycleSummary,
+    Fuel, MotoredStep, WallHeat, WallWetting,
 };
 use crate::sies::Valvetrain;
 use crate::thermo::{Charge, GasModel};
@@ -275,6 +275,8 @@ struct Model<'a> {
     swept: f64,
     /// Woschni's 3.26·B^−0.2.
     woschni_factor: f64,
+    /// Σ x_i at θ = 0, the crankcase volume's reference (m).
+    pistons_at_zero: f64,
     mean_piston_speed: f64,
 }
 
@@ -298,10 +300,8 @@ impl Model<'_> {
             Some(c) if event != NO_EVENT => {
                 let omega = self.s.speed;
                 let since = (omega * (t - start)).clamp(0.0, c.duration);
-                let rate = omega * wiebe_rate(since, c.duration, c.wiebe_a, c.wiebe_m);
-                let x = since / c.duration;
-                let hazard = omega * c.wiebe_a * (c.wiebe_m + 1.0) / c.duration * x.powf(c.wiebe_m);
-                (energy * rate, hazard)
+                let (hazard, rate) = wiebe_hazard_and_rate(since, c.duration, c.wiebe_a, c.wiebe_m);
+                (energy * omega * rate, omega * hazard)
             }
             _ => (0.0, 0.0),
         }
@@ -399,9 +399,11 @@ impl Model<'_> {
                 temperature: c[1],
             };
             let x = (c[8] / c[0]).clamp(0.0, 1.0);
+            // the cylinder's gas, mixed once for its pressure, its outflows and its first law
+            let gas = self.charge.at(x);
             let theta = omega * t - self.phases[i];
             let st = self.mechanism.evaluate(theta, omega, 0.0);
-            let p = state.pressure(&self.charge.at(x), st.volume);
+            let p = state.pressure(&gas, st.volume);
             let cycle_angle = theta.rem_euclid(CYCLE);
             let (a_in, a_ex) = self.valves.areas(cycle_angle, omega);
             // the valvetrain's C_D(L/D) where it maps it, else the run's constant
@@ -432,7 +434,7 @@ impl Model<'_> {
                     effective_area: area,
                     reservoir,
                 };
-                charge_port_flow(&self.charge, x, state.temperature, p, &port, source)
+                charge_port_flow(&self.charge, &gas, state.temperature, p, &port, source)
             };
             let inflow = flow(cd_in * a_in, intake, returning)?;
             let exhaust = flow(cd_ex * a_ex, self.s.exhaust, self.exhaust_burned)?;
@@ -448,7 +450,8 @@ impl Model<'_> {
                             temperature: cc_state.temperature,
                         },
                     };
-                    let f = charge_port_flow(&self.charge, x, state.temperature, p, &port, x_cc)?;
+                    let f =
+                        charge_port_flow(&self.charge, &gas, state.temperature, p, &port, x_cc)?;
                     (f, (cc_state.temperature, x_cc))
                 }
             };
@@ -461,8 +464,9 @@ impl Model<'_> {
             } else {
                 (0.0, 0.0)
             };
-            let r = charge_rates(
+            let r = charge_rates_in(
                 &self.charge,
+                &gas,
                 &state,
                 c[8],
                 st.volume,
@@ -531,9 +535,10 @@ impl Model<'_> {
                         "must be finite and not negative",
                     ));
                 }
+                let manifold_gas = self.charge.at(intake_burned);
                 let throttle = charge_port_flow(
                     &self.charge,
-                    intake_burned,
+                    &manifold_gas,
                     intake.temperature,
                     intake.pressure,
                     &Port {
@@ -551,8 +556,9 @@ impl Model<'_> {
                     mass: y[0],
                     temperature: y[1],
                 };
-                let r = charge_rates(
+                let r = charge_rates_in(
                     &self.charge,
+                    &manifold_gas,
                     &state,
                     y[2],
                     volume,
@@ -571,9 +577,10 @@ impl Model<'_> {
             }
         }
         if let Some((cc, state, x, volume, pressure)) = crankcase {
+            let crankcase_gas = self.charge.at(x);
             let breather = charge_port_flow(
                 &self.charge,
-                x,
+                &crankcase_gas,
                 state.temperature,
                 pressure,
                 &Port {
@@ -587,8 +594,9 @@ impl Model<'_> {
                 temperature: cc.ambient.temperature,
                 burned_fraction: 0.0,
             });
-            let r = charge_rates(
+            let r = charge_rates_in(
                 &self.charge,
+                &crankcase_gas,
                 &state,
                 y[crank_at + 2],
                 volume,
@@ -615,19 +623,15 @@ impl Model<'_> {
     /// The crankcase's volume at time t: V_cTDC − A_p·Σ (x_i − x_i(θ = 0)) (Eq. 4.36).
     fn crankcase_volume(&self, crankcase: Crankcase, t: f64) -> f64 {
         let omega = self.s.speed;
-        let travel: f64 = self
+        let pistons: f64 = self
             .phases
             .iter()
             .map(|z| {
-                let theta = omega * t - z;
                 self.mechanism
-                    .piston_position(self.mechanism.crank_angle(theta))
-                    - self
-                        .mechanism
-                        .piston_position(self.mechanism.crank_angle(-z))
+                    .piston_position(self.mechanism.crank_angle(omega * t - z))
             })
             .sum();
-        crankcase.volume_at_tdc - self.mechanism.piston_area() * travel
+        crankcase.volume_at_tdc - self.mechanism.piston_area() * (pistons - self.pistons_at_zero)
     }
 }
 
@@ -920,6 +924,10 @@ pub fn run_engine_fueled(
         exhaust_burned: if s.combustion.is_some() { 1.0 } else { 0.0 },
         swept: mechanism.swept_volume(),
         woschni_factor: 3.26 * mechanism.geometry().bore.powf(-0.2),
+        pistons_at_zero: phases
+            .iter()
+            .map(|z| mechanism.piston_position(mechanism.crank_angle(-z)))
+            .sum(),
         mean_piston_speed: mechanism.stroke() * omega / PI,
     };
     let cylinders = phases.len();
@@ -1399,6 +1407,7 @@ pub fn run_engine_fueled(
                 };
             }
             let (intake, intake_burned) = model.intake_state(&y);
+            let crankcase = crankcase_of(&y, t);
             pressure_sum += intake.pressure;
             range = (range.0.min(intake.pressure), range.1.max(intake.pressure));
             record(&EngineStep {
@@ -1409,8 +1418,8 @@ pub fn run_engine_fueled(
                 manifold_temperature: intake.temperature,
                 manifold_burned_fraction: intake_burned,
                 throttle_area: if fixed { 0.0 } else { throttle(t) },
-                crankcase_pressure: crankcase_of(&y, t).map_or(f64::NAN, |c| c.0),
-                crankcase_volume: crankcase_of(&y, t).map_or(f64::NAN, |c| c.1),
+                crankcase_pressure: crankcase.map_or(f64::NAN, |c| c.0),
+                crankcase_volume: crankcase.map_or(f64::NAN, |c| c.1),
                 cylinders: &steps,
             });
         }

@@ -188,6 +188,7 @@ pub fn gas_exchange_rates_with_flows(
     let charge = Charge::single(gas);
     balance(
         &charge,
+        gas,
         state,
         0.0,
         volume,
@@ -226,6 +227,7 @@ pub fn first_law(
 ) -> Result<Rates, AnalyticError> {
     balance(
         &Charge::single(gas),
+        gas,
         state,
         0.0,
         volume,
@@ -274,8 +276,37 @@ pub fn charge_rates(
     heat: f64,
     burning: f64,
 ) -> Result<Rates, AnalyticError> {
+    let gas = charge.at(burned_mass / state.mass);
+    charge_rates_in(
+        charge,
+        &gas,
+        state,
+        burned_mass,
+        volume,
+        volume_rate,
+        flows,
+        heat,
+        burning,
+    )
+}
+
+/// [`charge_rates`] with the volume's gas, `charge.at(x_b)`, already mixed by the caller (a
+/// time loop that needs it for the pressure and the ports' flows first, and mixes it once).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn charge_rates_in(
+    charge: &Charge,
+    gas: &GasModel,
+    state: &GasState,
+    burned_mass: f64,
+    volume: f64,
+    volume_rate: f64,
+    flows: &[ChargeFlow],
+    heat: f64,
+    burning: f64,
+) -> Result<Rates, AnalyticError> {
     balance(
         charge,
+        gas,
         state,
         burned_mass,
         volume,
@@ -292,10 +323,12 @@ pub fn charge_rates(
 
 /// The module's first law over `count` flows of a two-component charge, `flow(i, T, p)`
 /// giving the i-th (ṁ in, the temperature and burned fraction it brings when inflowing) for
-/// the volume's temperature T and pressure p; see [`charge_rates`].
+/// the volume's temperature T and pressure p; see [`charge_rates`]. `gas` is the volume's,
+/// `charge.at(x_b)`.
 #[allow(clippy::too_many_arguments)]
 fn balance(
     charge: &Charge,
+    gas: &GasModel,
     state: &GasState,
     burned_mass: f64,
     volume: f64,
@@ -323,10 +356,9 @@ fn balance(
     )?;
     check("burning", burning, true, "")?;
     let x = (burned_mass / state.mass).min(1.0);
-    let gas = charge.at(x);
     let r = gas.gas_constant();
     let t = state.temperature;
-    let p = state.pressure(&gas, volume);
+    let p = state.pressure(gas, volume);
     let u = gas.internal_energy(t);
     let h = u + r * t;
     let mut mass = 0.0;
@@ -426,12 +458,13 @@ pub fn port_flow(
     )
 }
 
-/// [`port_flow`] for a volume of a two-component [`Charge`] at burned fraction
-/// `burned_fraction`, whose port's reservoir holds gas of burned fraction
-/// `reservoir_burned_fraction`: the flow's γ is the upstream gas's, at its composition.
+/// [`port_flow`] for a volume of a two-component [`Charge`] holding `volume_gas` (the charge
+/// at its burned fraction, `charge.at(x_b)`), whose port's reservoir holds gas of burned
+/// fraction `reservoir_burned_fraction`: the flow's γ is the upstream gas's, at its
+/// composition.
 pub fn charge_port_flow(
     charge: &Charge,
-    burned_fraction: f64,
+    volume_gas: &GasModel,
     temperature: f64,
     pressure: f64,
     port: &Port,
@@ -441,12 +474,16 @@ pub fn charge_port_flow(
         // a closed port, checked as `port_flow` checks it, without mixing its gas
         return port_flow(charge.fresh(), temperature, pressure, port);
     }
-    let upstream = if port.reservoir.pressure >= pressure {
-        reservoir_burned_fraction
+    if port.reservoir.pressure >= pressure {
+        port_flow(
+            &charge.at(reservoir_burned_fraction),
+            temperature,
+            pressure,
+            port,
+        )
     } else {
-        burned_fraction
-    };
-    port_flow(&charge.at(upstream), temperature, pressure, port)
+        port_flow(volume_gas, temperature, pressure, port)
+    }
 }
 
 /// One classical Runge–Kutta step of the control volume over `step` (s) from time `time` (s):

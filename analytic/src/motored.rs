@@ -42,8 +42,16 @@ pub fn wiebe_rate(angle: f64, duration: f64, a: f64, m: f64) -> f64 {
     if !(0.0..=duration).contains(&angle) {
         return 0.0;
     }
+    wiebe_hazard_and_rate(angle, duration, a, m).1
+}
+
+/// Inside the burn (0 ≤ φ ≤ Δθ): the Wiebe law's hazard ẋ_b/(1 − x_b) = a·(m+1)/Δθ·(φ/Δθ)^m
+/// and its rate ẋ_b = hazard·(1 − x_b) (both 1/rad), from one power of φ/Δθ.
+pub(crate) fn wiebe_hazard_and_rate(angle: f64, duration: f64, a: f64, m: f64) -> (f64, f64) {
     let x = angle / duration;
-    a * (m + 1.0) / duration * x.powf(m) * (-a * x.powf(m + 1.0)).exp()
+    let xm = x.powf(m);
+    let hazard = a * (m + 1.0) / duration * xm;
+    (hazard, hazard * (-a * xm * x).exp())
 }
 
 /// Woschni's heat-transfer coefficient h = 3.26·B^−0.2·p^0.8·T^−0.55·w^0.8 (W/(m²·K)), with
