@@ -2080,10 +2080,10 @@ fn inertia_estimate(args: EstimateArgs) -> anyhow::Result<ExitCode> {
 /// The map's header (the resume check compares it).
 const MAP_HEADER: &str = "rpm,throttle_deg,torque_nm,map_pa,volumetric_efficiency,air_mass_kg_per_cycle,imep_pa,mbt_spark_deg,peak_pressure_pa,peak_pressure_deg,residual_fraction,fmep_pa,bmep_pa,convergence,spark_deg,intake_shift_deg,exhaust_shift_deg";
 
-/// One operating point of a map: speed (rev/min), throttle (°), the spark (° before TDC;
+/// The key of one operating point of a map: speed (rev/min), throttle (°), the spark (° before TDC;
 /// `None`: MBT searched, or the fixed --spark-deg), the intake and exhaust cam shifts (°).
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct MapPoint {
+struct MapKey {
     rpm: f64,
     throttle: f64,
     spark: Option<f64>,
@@ -2091,7 +2091,7 @@ struct MapPoint {
     exhaust_shift: f64,
 }
 
-impl MapPoint {
+impl MapKey {
     /// The point a map row holds (its columns as MAP_HEADER orders them).
     fn of_row(row: &[f64]) -> Option<Self> {
         if row.len() != MAP_HEADER.split(',').count() {
@@ -2249,13 +2249,13 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
             "--fit: the mean-value engine is fitted at one spark and one cam phasing; give --spark-list and the shift lists one value each"
         );
     }
-    let mut points: Vec<MapPoint> = Vec::new();
+    let mut points: Vec<MapKey> = Vec::new();
     for &rpm in &args.rpm_list {
         for &throttle in &args.throttle_list {
             for &spark in &sparks {
                 for &intake_shift in &args.intake_shift_list {
                     for &exhaust_shift in &args.exhaust_shift_list {
-                        points.push(MapPoint {
+                        points.push(MapKey {
                             rpm,
                             throttle,
                             spark,
@@ -2268,7 +2268,7 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
         }
     }
     // resume: the points an earlier run already wrote to --output
-    let mut done: Vec<MapPoint> = Vec::new();
+    let mut done: Vec<MapKey> = Vec::new();
     if let Some(path) = &args.common.output {
         if path.exists() {
             let text = std::fs::read_to_string(path)
@@ -2283,14 +2283,14 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
             for line in lines.filter(|l| !l.trim().is_empty()) {
                 let row: Option<Vec<f64>> =
                     line.split(',').map(|v| v.parse::<f64>().ok()).collect();
-                match row.as_deref().and_then(MapPoint::of_row) {
+                match row.as_deref().and_then(MapKey::of_row) {
                     Some(p) => done.push(p),
                     None => bail!("{}: cannot resume from the row {line:?}", path.display()),
                 }
             }
         }
     }
-    let todo: Vec<MapPoint> = points
+    let todo: Vec<MapKey> = points
         .iter()
         .copied()
         .filter(|p| !done.iter().any(|d| d.same(p)))
@@ -2310,7 +2310,7 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
         v.exhaust.peak_angle += exhaust.to_radians();
         v
     };
-    let evaluate = |point: MapPoint| -> anyhow::Result<Vec<f64>> {
+    let evaluate = |point: MapKey| -> anyhow::Result<Vec<f64>> {
         let (rpm, angle) = (point.rpm, point.throttle);
         let valves = shifted(point.intake_shift, point.exhaust_shift);
         let mut combustion = burn_of(&args.burn, &gas, rpm)?;
@@ -2432,10 +2432,10 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
             let mut rows = Vec::new();
             for l in text.lines().skip(1).filter(|l| !l.trim().is_empty()) {
                 let row: Option<Vec<f64>> = l.split(',').map(|v| v.parse::<f64>().ok()).collect();
-                let Some(row) = row.filter(|r| MapPoint::of_row(r).is_some()) else {
+                let Some(row) = row.filter(|r| MapKey::of_row(r).is_some()) else {
                     bail!("{}: cannot read back the row {l:?}", path.display());
                 };
-                let point = MapPoint::of_row(&row).expect("checked");
+                let point = MapKey::of_row(&row).expect("checked");
                 if points.iter().any(|p| p.same(&point)) {
                     rows.push(row);
                 }

@@ -2206,9 +2206,9 @@ fn the_gas_torque_does_the_indicated_work() {
 /// it beside the cycle-by-cycle engine through a throttle step between two of those points.
 /// Checked: the fit file's surface, evaluated here from its terms, has the residual it reports
 /// against η_v computed here from the map's rows (Eq. 2.5 by hand); both models start and end
-/// at the map's steady manifold pressures — the mean-value one within what its fit's residual
-/// allows, the cycle one within 2% (its manifold pulses where the map's is held; measured
-/// 0.9%); and in the cycles after the step the mean-value torque runs ahead of the cycle
+/// at the map's steady manifold pressures — the mean-value one to the map's own bisection
+/// (its tables hold the map's points: measured 0.8 Pa), the cycle one within 1% (its manifold
+/// pulses where the map's is held; measured 0.73%); and in the cycles after the step the mean-value torque runs ahead of the cycle
 /// model's, which waits for the cylinders that had already closed their intakes (the
 /// induction-to-power delay a mean-value model does not have: the thesis' argument).
 #[test]
@@ -2307,13 +2307,13 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
         map_pa[k]
     };
     let (before, after) = (at(2000.0, 10.0), at(2000.0, 20.0));
-    // the fit's residual in η_v moves the mean-value balance by about as much relatively
-    let allowed = 3.0 * reported / 0.5;
+    // the tables hold the map's points: the mean-value balance is the map's, to the map's
+    // 1 Pa bisection and the mean-value model's own
     for (p, map) in [(mean_map[0], before), (mean_map[9], after)] {
-        assert!((p / map - 1.0).abs() < allowed, "{p} vs {map} ({allowed})");
+        assert!((p - map).abs() < 2.0, "{p} vs {map}");
     }
     for (p, map) in [(cycle_map[0], before), (cycle_map[9], after)] {
-        assert!((p / map - 1.0).abs() < 0.02, "{p} vs {map}");
+        assert!((p / map - 1.0).abs() < 0.01, "{p} vs {map}");
     }
     let rise = mean_torque[9] - mean_torque[0];
     assert!(rise > 10.0, "{mean_torque:?}");
@@ -2347,9 +2347,18 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
     assert!(o.status.success(), "{}", stderr(&o));
     let t = stdout(&o);
     let (lambda, mean_lambda) = (column(&t, "lambda"), column(&t, "lambda_mean_value"));
-    let stoichiometric = 1.4675 * (28.9647 / 0.20946) / (12.011 + 1.87 * 1.008);
+    // dry air's molar mass from its composition (N2, O2, Ar, CO2 by volume), per mole of O2
+    let moles = [
+        (0.78084, 28.0134),
+        (0.20946, 31.9988),
+        (0.00934, 39.948),
+        (0.00042, 44.0095),
+    ];
+    let total: f64 = moles.iter().map(|m| m.0).sum();
+    let air: f64 = moles.iter().map(|m| m.0 * m.1).sum::<f64>() / total;
+    let stoichiometric = (1.0 + 1.87 / 4.0) * air / (0.20946 / total) / (12.011 + 1.87 * 1.008);
     assert!(
-        (mean_lambda[0] / (14.7 / stoichiometric) - 1.0).abs() < 1e-3,
+        (mean_lambda[0] / (14.7 / stoichiometric) - 1.0).abs() < 1e-7, // measured 9e-9
         "{mean_lambda:?}"
     );
     for l in [&lambda, &mean_lambda] {

@@ -138,7 +138,8 @@ impl SpeedProfile {
 #[derive(Debug, Clone, PartialEq)]
 pub enum Crankshaft {
     /// The virtual engine: θ, ω integrated under `torque` (N·m, constant, positive with
-    /// rotation) plus the connection's torque, from `initial_speed` (rad/s).
+    /// rotation) plus the connection's torque and the gas torque ([`Simulation::gas`]), from
+    /// `initial_speed` (rad/s).
     VirtualEngine {
         /// Torque applied to the crankshaft (N·m), e.g. the engine's mean indicated torque.
         torque: f64,
