@@ -18,8 +18,9 @@
 //! takes φ = crank angle / 2).
 
 use crate::error::MultibodyError;
+use rapier3d_f64::parry::bounding_volume::Aabb;
 use rapier3d_f64::parry::math::Pose;
-use rapier3d_f64::parry::query::{cast_shapes, contact, ShapeCastOptions};
+use rapier3d_f64::parry::query::{cast_shapes, ShapeCastOptions};
 use rapier3d_f64::parry::shape::{Ball, ConvexPolyhedron, Polyline, SupportMap};
 use rapier3d_f64::prelude::Vector;
 
@@ -233,35 +234,97 @@ impl RollerFollowerSolver {
                 effective_radius: f64::NAN,
             };
         };
-        // The cast (GJK) lands within about a micrometre; refine on the exact ball–segment
-        // contact, moving the roller along the axis until its deepest or nearest segment is
-        // just touched (one step for a flank contact, a few when the contact is at a vertex).
-        let mut centre = start - hit.time_of_impact;
-        let mut normal = Vector::new(0.0, 1.0, 0.0);
-        for _ in 0..16 {
-            let at = Pose::translation(0.0, centre, 0.0);
-            // the cast is within micrometres: only segments that near need testing
-            let Some(c) = contact(&lobe, &self.outline, &at, &self.roller, 1e-4)
-                .ok()
-                .flatten()
-            else {
-                break;
-            };
-            normal = c.normal1;
-            if normal.y <= 0.0 {
-                break;
+        // The cast (GJK) lands within about a micrometre. Refine exactly: the segments whose
+        // boxes meet the roller's there (parry's BVH of the outline), each the height at which
+        // the roller just touches it — the top of the follower axis' chord through the
+        // segment's r_f-capsule — and the highest of them; again from there until it stays
+        // (once, unless the cast erred by more than the box's margin). (An iteration moving
+        // the roller by the gap over the contact normal's vertical part jumped clear of the
+        // lobe on a spike's near-vertical flank: the regression test on a damaged lobe.)
+        let (sin_b, cos_b) = beta.sin_cos();
+        let rf = self.roller_radius;
+        let world = |v: Vector| (v.x * cos_b - v.y * sin_b, v.x * sin_b + v.y * cos_b);
+        // the highest touching height, with its segment's ends
+        type Touch = (f64, (f64, f64), (f64, f64));
+        let mut best: Option<Touch> = None;
+        let mut at = start - hit.time_of_impact;
+        for _ in 0..4 {
+            // the roller's centre in the lobe's frame, in a box with room for the cast's error
+            let local = Vector::new(at * sin_b, at * cos_b, 0.0);
+            let reach = 1.01 * rf + 1e-5 * (at.abs() + rf);
+            let near = Aabb::from_half_extents(local, Vector::new(reach, reach, 1.0));
+            for i in self.outline.bvh().intersect_aabb(&near) {
+                let segment = self.outline.segment(i);
+                let (a, b) = (world(segment.a), world(segment.b));
+                if let Some(y) = capsule_top_on_axis(a, b, rf) {
+                    if best.is_none_or(|(top, _, _)| y > top) {
+                        best = Some((y, a, b));
+                    }
+                }
             }
-            let step = -c.dist / normal.y;
-            centre += step;
-            if step.abs() <= 1e-15 {
-                break;
+            match best {
+                Some((top, _, _)) if top != at => at = top,
+                _ => break,
             }
         }
+        let (centre, normal) = match best {
+            Some((y, a, b)) => {
+                // the contact normal: from the closest point of the segment to the centre
+                let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+                let length2 = dx * dx + dy * dy;
+                let t = if length2 > 0.0 {
+                    ((-a.0) * dx + (y - a.1) * dy) / length2
+                } else {
+                    0.0
+                };
+                let t = t.clamp(0.0, 1.0);
+                let (qx, qy) = (a.0 + t * dx, a.1 + t * dy);
+                let (nx, ny) = (-qx, y - qy);
+                let n = nx.hypot(ny);
+                (y, Vector::new(nx / n, ny / n, 0.0))
+            }
+            // no segment near the cast's contact: keep the cast's
+            None => (at, Vector::new(0.0, 1.0, 0.0)),
+        };
         FlatContact {
             lift: centre - self.base_radius - self.roller_radius,
             effective_radius: -centre * normal.x / normal.y,
         }
     }
+}
+
+/// The highest point of the follower axis (x = 0) within `radius` of the segment a–b: the
+/// top of the axis' chord through the segment's capsule, where a ball centred there just
+/// touches it. It lies on an end cap (y_end + √(r² − x_end²)) or on one of the two lines
+/// parallel to the segment at distance r, where the foot of the perpendicular falls within
+/// the segment. `None` if the axis misses the capsule.
+fn capsule_top_on_axis(a: (f64, f64), b: (f64, f64), radius: f64) -> Option<f64> {
+    let mut top: Option<f64> = None;
+    let mut consider = |y: f64| {
+        if y.is_finite() && top.is_none_or(|t| y > t) {
+            top = Some(y);
+        }
+    };
+    for (x, y) in [a, b] {
+        if x.abs() <= radius {
+            consider(y + (radius * radius - x * x).sqrt());
+        }
+    }
+    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+    let length = dx.hypot(dy);
+    // a segment crossing the axis at a slope: its offset lines meet the axis
+    if length > 0.0 && dx != 0.0 {
+        let (nx, ny) = (-dy / length, dx / length);
+        for side in [-1.0, 1.0] {
+            // the point (0, y) at distance r on this side: n·((0, y) − a) = side·r
+            let y = (side * radius + nx * a.0 + ny * a.1) / ny;
+            let t = ((-a.0) * dx + (y - a.1) * dy) / (length * length);
+            if (0.0..=1.0).contains(&t) {
+                consider(y);
+            }
+        }
+    }
+    top
 }
 
 /// Convex hull of planar points, counter-clockwise, without collinear points (Andrew's

@@ -199,6 +199,19 @@ fn roller_on_an_eccentric_circle_meets_the_closed_form() {
 /// Brute force for a roller: the highest roller centre over every point of the outline,
 /// each segment subdivided finely, y + √(r_f² − x²) for points within r_f of the axis.
 fn roller_envelope(profile: &[(f64, f64)], rf: f64, cam_angle: f64, ccw: bool) -> f64 {
+    roller_envelope_spaced(profile, rf, cam_angle, ccw, f64::INFINITY)
+}
+
+/// [`roller_envelope`] with each segment cut into 64 pieces or pieces no longer than
+/// `spacing` (m), whichever are more: the sampled points' sag below the exact envelope is at
+/// most (spacing/2)²/(2·r_f).
+fn roller_envelope_spaced(
+    profile: &[(f64, f64)],
+    rf: f64,
+    cam_angle: f64,
+    ccw: bool,
+    spacing: f64,
+) -> f64 {
     let beta = if ccw { cam_angle } else { -cam_angle };
     let (s, c) = beta.sin_cos();
     let world: Vec<(f64, f64)> = profile
@@ -211,8 +224,9 @@ fn roller_envelope(profile: &[(f64, f64)], rf: f64, cam_angle: f64, ccw: bool) -
     let mut best = f64::NEG_INFINITY;
     for k in 0..world.len() {
         let (p, q) = (world[k], world[(k + 1) % world.len()]);
-        for j in 0..64 {
-            let t = j as f64 / 64.0;
+        let pieces = ((q.0 - p.0).hypot(q.1 - p.1) / spacing).ceil().max(64.0) as usize;
+        for j in 0..pieces {
+            let t = j as f64 / pieces as f64;
             let (x, y) = (p.0 + t * (q.0 - p.0), p.1 + t * (q.1 - p.1));
             if x.abs() < rf {
                 best = best.max(y + (rf * rf - x * x).sqrt());
@@ -261,6 +275,47 @@ fn roller_on_convex_and_concave_lobes_matches_the_brute_force_envelope() {
     }
     // the small roller drops into the dip that a flat face bridges
     assert!(below_hull > 0);
+}
+
+/// A roller over a damaged lobe: the designed lobe's profile file with one-point spikes
+/// (17.6 → 34.6 mm at 62°, 17.5 → 31.5 mm at 158°) and a shifted stretch, as the `cam_profile`
+/// fuzz target made it (tests/data/damaged-lobe.txt, angle in degrees and radius in mm). The
+/// roller's lift is the brute-force envelope's at every angle. Regression: the refinement after
+/// parry's cast moved the roller along the axis by the gap over the contact normal's vertical
+/// part, which on a spike's near-vertical flank is tiny, so it jumped clear of the lobe — an
+/// 86 mm lift at 60° from a lobe whose radii span 17.1–34.6 mm, which `cam solve --follower
+/// roller --roller-radius-m 0.00513` wrote out as a number like any other.
+#[test]
+fn roller_over_a_damaged_lobe_matches_the_brute_force_envelope() {
+    let damaged: Profile = include_str!("data/damaged-lobe.txt")
+        .lines()
+        .map(|line| {
+            let mut fields = line.split('\t').map(|f| f.trim().parse::<f64>().unwrap());
+            let (deg, mm) = (fields.next().unwrap(), fields.next().unwrap());
+            (deg.to_radians(), mm * 1e-3)
+        })
+        .collect();
+    let base = damaged.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+    for (rf, ccw) in [
+        (0.3 * base, false),
+        (0.3 * base, true),
+        (0.002, false),
+        (0.02, true),
+    ] {
+        let solver = RollerFollowerSolver::new(&damaged, rf, base, ccw).unwrap();
+        for i in 0..72 {
+            let phi = 2.0 * PI * i as f64 / 72.0;
+            let c = solver.contact(phi);
+            // sampled every micrometre: below the exact envelope by (0.5 µm)²/(2·r_f·n_y),
+            // under 1e-7 m for contact normals steeper than n_y = 6e-4 on the smallest roller
+            let brute = roller_envelope_spaced(&damaged, rf, phi, ccw, 1e-6) - base - rf;
+            assert!(
+                c.lift >= brute - 1e-10 && c.lift - brute < 1e-7,
+                "r_f {rf}, ccw {ccw}, φ {phi}: {} vs {brute}",
+                c.lift
+            );
+        }
+    }
 }
 
 #[test]
