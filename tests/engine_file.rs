@@ -86,6 +86,26 @@ fn integer_literals_are_accepted_for_real_values() {
     assert_eq!(parsed.crank.compression_ratio, 10.0);
 }
 
+/// A name with a control character (TOML's `\e`, `\u0007`, …) is refused: it would go into
+/// URDF, CSV headers and plot titles. Regression (found by the `engine_file` fuzz target).
+#[test]
+fn a_name_with_a_control_character_is_refused() {
+    for escape in ["\\e", "\\u0007", "\\n", "\\u007F"] {
+        let text = BUILTIN_ENGINE_TOML.replace(
+            "name = \"thesis-appendix-a\"",
+            &format!("name = \"thesis{escape}appendix-a\""),
+        );
+        let e = EngineFile::parse(&text, "named.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("named.toml") && e.contains("name") && e.contains("control character"),
+            "{escape}: {e}"
+        );
+        assert!(!e.contains('\n'), "{e}");
+    }
+}
+
 #[test]
 fn name_defaults_to_the_file_stem() {
     let text = BUILTIN_ENGINE_TOML.replace("name = \"thesis-appendix-a\"", "");

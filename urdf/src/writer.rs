@@ -30,8 +30,20 @@ fn xyz(v: [f64; 3]) -> String {
     format!("{} {} {}", num(v[0]), num(v[1]), num(v[2]))
 }
 
+/// Text for an XML attribute: the markup characters escaped, and the characters XML 1.0
+/// cannot hold at all (control characters other than tab, newline and carriage return; the
+/// noncharacters U+FFFE and U+FFFF) replaced by U+FFFD, so that any name writes a document
+/// that loads.
 fn escape(s: &str) -> String {
-    s.replace('&', "&amp;")
+    s.chars()
+        .map(|c| match c {
+            '\t' | '\n' | '\r' => c,
+            c if (c as u32) < 0x20 => '\u{FFFD}',
+            '\u{FFFE}' | '\u{FFFF}' => '\u{FFFD}',
+            c => c,
+        })
+        .collect::<String>()
+        .replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
         .replace('"', "&quot;")
