@@ -60,6 +60,16 @@ pub enum FitError {
         /// Why it is refused.
         reason: &'static str,
     },
+    /// A map's table in the file cannot be interpolated.
+    #[error("{path}: {key}.points: {reason}")]
+    Table {
+        /// The file.
+        path: String,
+        /// The map.
+        key: &'static str,
+        /// Why.
+        reason: String,
+    },
     /// The map cannot determine a fit.
     #[error("cannot fit the map's {what}: {reason}")]
     Fit {
@@ -349,9 +359,10 @@ impl FitFile {
             ("torque_nm", &file.torque_nm),
         ] {
             if let Err(e) = m.table() {
-                return Err(FitError::Fit {
-                    what: key,
-                    reason: format!("{}: {e}", name),
+                return Err(FitError::Table {
+                    path: name.clone(),
+                    key,
+                    reason: e.to_string(),
                 });
             }
             let s = &m.polynomial;

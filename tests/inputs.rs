@@ -33,6 +33,25 @@ fn a_fit_with_a_bad_table_is_refused() {
     assert!(fit.engine(1e-3, true).is_ok());
 }
 
+/// A fit file whose table has a speed at a single pressure is refused naming the file first,
+/// then the map and the speed, on one line. Regression (found by the `fit_file` fuzz target):
+/// the message read "cannot fit the map's volumetric_efficiency: FILE: points = 1000.5: …",
+/// the file in the middle and the speed called "points".
+#[test]
+fn a_fit_file_with_a_speed_at_one_pressure_is_refused_naming_it() {
+    let mut fit = FitFile::parse(FIT, "mean-value.toml").unwrap();
+    let lone = fit.volumetric_efficiency.points[0];
+    fit.volumetric_efficiency.points[0] = [1000.5, lone[1], lone[2]];
+    let e = FitFile::parse(&fit.to_toml(), "damaged.toml")
+        .unwrap_err()
+        .to_string();
+    assert_eq!(
+        e,
+        "damaged.toml: volumetric_efficiency.points: speed_rpm = 1000.5: the table needs at \
+         least two distinct pressures at each speed"
+    );
+}
+
 #[test]
 fn the_committed_examples_parse() {
     let fit = FitFile::parse(FIT, "mean-value.toml").unwrap();

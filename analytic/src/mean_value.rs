@@ -202,10 +202,11 @@ impl MapTable {
             curve.sort_by(|a, b| a.0.total_cmp(&b.0));
             curve.dedup_by(|a, b| a.0 == b.0);
             if curve.len() < 2 {
-                return Err(refuse(
-                    n,
-                    "each speed needs at least two distinct pressures",
-                ));
+                return Err(AnalyticError::OutOfRange {
+                    parameter: "speed_rpm",
+                    value: n,
+                    reason: "the table needs at least two distinct pressures at each speed".into(),
+                });
             }
             curves.push(curve);
         }
