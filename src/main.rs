@@ -2147,6 +2147,11 @@ fn inertia_estimate(args: EstimateArgs) -> anyhow::Result<ExitCode> {
         } => {
             anyhow!("--half-window {}: must be at least 2", args.half_window)
         }
+        vengine::analytic::AnalyticError::OutOfRange {
+            parameter: "bin_width",
+            reason,
+            ..
+        } => anyhow!("--bin-rpm {:?}: {reason}", args.bin_rpm),
         vengine::analytic::AnalyticError::OutOfRange { reason, .. } => anyhow!("{reason}"),
         other => anyhow!("{other}"),
     })?;

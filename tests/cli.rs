@@ -687,6 +687,21 @@ fn inertia_estimate_rejects_bad_logs() {
         "-1",
     ]);
     rejected(&o, &["--added-inertia-kg-m2"]);
+    // bins so narrow that the shared range would hold more than memory (a capacity-overflow
+    // panic before; found by fuzzing a log with an outlier speed)
+    let o = vengine(&[
+        "inertia",
+        "estimate",
+        "--baseline",
+        good,
+        "--added",
+        good,
+        "--added-inertia-kg-m2",
+        "0.5",
+        "--bin-rpm",
+        "1e-300",
+    ]);
+    rejected(&o, &["--bin-rpm 1e-300", "at most 10000"]);
     let bad_components = engine_file("bad-components", "crankshaft_inertia_kg_m2 = 0.1\n[[component]]\nname = \"x\"\ninertia_kg_m2 = -1.0\nspeed_ratio = 1.0\n");
     rejected(
         &vengine(&[

@@ -220,13 +220,17 @@ pub struct InertiaEstimate {
     pub spread: f64,
 }
 
+/// The most speed bins [`estimate_inertia`] divides the runs' shared speed range into.
+pub const MAX_BINS: usize = 10_000;
+
 /// Estimates the engine inertia I_e from a run-up of the engine alone (`baseline`) and one with
 /// an added inertia I_a (`added`), both under the same speed-dependent torque (Eq. 7.8–7.12).
 ///
 /// Both logs are differentiated by [`savitzky_golay`] (degree 2, `half_window` samples each
 /// side); in speed bins `bin_width` (rad/s) wide over the range both runs cover, each run's
 /// acceleration at the bin centre is a least-squares line α(ω) through its samples in the bin;
-/// then I_e = α_a·I_a/(α_e − α_a).
+/// then I_e = α_a·I_a/(α_e − α_a). At most [`MAX_BINS`] bins: a range that holds more (an
+/// outlier speed in a log, a bin far too narrow) is refused, naming `bin_width`.
 pub fn estimate_inertia(
     baseline: &RunUp,
     added: &RunUp,
@@ -280,7 +284,21 @@ pub fn estimate_inertia(
             ),
         ));
     }
-    let count = ((hi - lo) / bin_width).floor() as usize;
+    // (an outlier speed in a log, or a bin far narrower than the runs' speed steps, would
+    // ask for more bins than there is memory: a capacity overflow before this check)
+    let in_range = (hi - lo) / bin_width;
+    if in_range > MAX_BINS as f64 {
+        return Err(bad(
+            "bin_width",
+            bin_width,
+            &format!(
+                "the runs' shared speed range, {:.0}–{:.0} rpm, holds {in_range:.3e} bins of it; at most {MAX_BINS}",
+                lo * 30.0 / std::f64::consts::PI,
+                hi * 30.0 / std::f64::consts::PI,
+            ),
+        ));
+    }
+    let count = in_range.floor() as usize;
     let mut bins = Vec::with_capacity(count);
     for k in 0..count {
         let from = lo + k as f64 * bin_width;

@@ -169,3 +169,31 @@ fn bad_logs_are_rejected_with_a_reason() {
     assert!(estimate_inertia(&slow, &slow, 0.0, 1.0, 3).is_err());
     assert!(estimate_inertia(&slow, &slow, 0.5, 1.0, 1).is_err());
 }
+
+/// A log with an outlier speed (a sample of 2e36 rpm, as a damaged log had it), or bins far
+/// narrower than anything a log resolves, would split the shared speed range into more bins
+/// than there is memory: refused, naming the bin width and the range. Regression (found by
+/// the `logs` fuzz target): `Vec::with_capacity` panicked with a capacity overflow.
+#[test]
+fn more_bins_than_the_limit_are_refused() {
+    let (baseline, added) = runs(1e-3);
+    // the simulated runs hold 2000–7000 rpm: 10 000 bins of 0.5 rpm, just within the limit
+    assert!(estimate_inertia(&baseline, &added, 0.5, rpm(0.5), 10).is_ok());
+    for (run, bin) in [(&baseline, rpm(1e-300)), (&baseline, rpm(0.4))] {
+        let err = estimate_inertia(run, &added, 0.5, bin, 10)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.starts_with("bin_width = ") && err.contains("at most 10000"),
+            "{err}"
+        );
+    }
+    let mut speed = baseline.speed().to_vec();
+    let middle = speed.len() / 2;
+    speed[middle] = rpm(2e36);
+    let outlier = RunUp::new(baseline.time().to_vec(), speed).unwrap();
+    let err = estimate_inertia(&outlier, &outlier, 0.5, rpm(10.0), 10)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("bins of it; at most 10000"), "{err}");
+}
