@@ -363,6 +363,35 @@ fn convex_hull(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
 }
 
 #[cfg(test)]
+mod capsule_tests {
+    use super::capsule_top_on_axis;
+
+    /// Worked by hand: a flat segment's offset line, an end cap, a vertical segment's cap, a
+    /// 45° segment's offset line at r·√2, and a miss.
+    #[test]
+    fn the_top_of_the_axis_chord_through_a_capsule() {
+        let close = |got: Option<f64>, want: f64| {
+            assert!((got.unwrap() - want).abs() < 1e-15, "{got:?} vs {want}");
+        };
+        close(capsule_top_on_axis((-1.0, 2.0), (1.0, 2.0), 0.5), 2.5);
+        // the segment stops short of the axis: its end's cap, 1 + √(0.25 − 0.09)
+        close(
+            capsule_top_on_axis((0.3, 1.0), (2.0, 1.0), 0.5),
+            1.0 + 0.16f64.sqrt(),
+        );
+        close(
+            capsule_top_on_axis((0.2, 0.0), (0.2, 1.0), 0.5),
+            1.0 + 0.21f64.sqrt(),
+        );
+        close(
+            capsule_top_on_axis((-1.0, -1.0), (1.0, 1.0), 0.5),
+            0.5 * std::f64::consts::SQRT_2,
+        );
+        assert_eq!(capsule_top_on_axis((1.0, 0.0), (2.0, 0.0), 0.5), None);
+    }
+}
+
+#[cfg(test)]
 mod hull_tests {
     use super::convex_hull;
     use std::f64::consts::PI;
