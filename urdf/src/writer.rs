@@ -30,11 +30,8 @@ fn xyz(v: [f64; 3]) -> String {
     format!("{} {} {}", num(v[0]), num(v[1]), num(v[2]))
 }
 
-/// Text for an XML attribute: the markup characters escaped, and the characters XML 1.0
-/// cannot hold at all (control characters other than tab, newline and carriage return; the
-/// noncharacters U+FFFE and U+FFFF) replaced by U+FFFD, so that any name writes a document
-/// that loads.
-fn escape(s: &str) -> String {
+/// `s` with the characters XML 1.0 cannot hold at all replaced by U+FFFD.
+fn xml_chars(s: &str) -> String {
     s.chars()
         .map(|c| match c {
             '\t' | '\n' | '\r' => c,
@@ -42,7 +39,25 @@ fn escape(s: &str) -> String {
             '\u{FFFE}' | '\u{FFFF}' => '\u{FFFD}',
             c => c,
         })
-        .collect::<String>()
+        .collect()
+}
+
+/// Text for inside an XML comment: what XML cannot hold replaced (as in [`escape`]), and no
+/// "--", which ends a comment's grammar (markup characters need no escape there).
+fn comment_text(s: &str) -> String {
+    let mut text = xml_chars(s);
+    while text.contains("--") {
+        text = text.replace("--", "- -");
+    }
+    text
+}
+
+/// Text for an XML attribute: the markup characters escaped, and the characters XML 1.0
+/// cannot hold at all (control characters other than tab, newline and carriage return; the
+/// noncharacters U+FFFE and U+FFFF) replaced by U+FFFD, so that any name writes a document
+/// that loads.
+fn escape(s: &str) -> String {
+    xml_chars(s)
         .replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
@@ -119,7 +134,7 @@ pub fn write_cranktrain(input: &CranktrainUrdf<'_>) -> String {
     let _ = writeln!(
         out,
         "<!-- The cranktrain of engine \"{}\", written by vengine {}.",
-        escape(input.name),
+        comment_text(input.name),
         env!("CARGO_PKG_VERSION")
     );
     let _ = writeln!(out, "     Frame: origin at the crank centre, y up a bank-0 cylinder, x across, z along the crankshaft.");

@@ -55,18 +55,19 @@ fn standard_readers_see_a_tree_and_ignore_the_closures() {
 }
 
 /// Any name writes a document that loads: markup characters escaped, and what XML 1.0 cannot
-/// hold (an escape character, U+FFFE) replaced by U+FFFD. Regression (found by the
-/// `engine_file` fuzz target): an engine named with TOML's `\e` escape wrote a URDF that
-/// neither urdf-rs nor `vengine verify` could read.
+/// hold (an escape character, U+FFFE) replaced by U+FFFD, and "--" broken up in the header
+/// comment (it ends a comment's grammar). Regressions (found by the `engine_file` fuzz
+/// target): an engine named with TOML's `\e` escape, and one named `v8-cro&splane--example`,
+/// wrote URDF that neither urdf-rs nor `vengine verify` could read.
 #[test]
 fn any_name_writes_a_loadable_document() {
-    let name = "a\u{1b}b & <c> \"d\"\u{FFFE}\te";
+    let name = "a\u{1b}b & <c> \"d\"\u{FFFE}\te--f---g";
     let text = write_cranktrain(&CranktrainUrdf {
         name,
         cranktrain: &appendix_a(),
     });
     let robot = urdf_rs::read_from_string(&text).unwrap();
-    assert_eq!(robot.name, "a\u{FFFD}b & <c> \"d\"\u{FFFD}\te");
+    assert_eq!(robot.name, "a\u{FFFD}b & <c> \"d\"\u{FFFD}\te--f---g");
     assert_eq!(load_cranktrain(&text).unwrap().cylinder_count(), 4);
 }
 
