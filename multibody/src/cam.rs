@@ -18,10 +18,8 @@
 //! takes φ = crank angle / 2).
 
 use crate::error::MultibodyError;
-use rapier3d_f64::parry::bounding_volume::Aabb;
-use rapier3d_f64::parry::math::Pose;
-use rapier3d_f64::parry::query::{cast_shapes, ShapeCastOptions};
-use rapier3d_f64::parry::shape::{Ball, ConvexPolyhedron, Polyline, SupportMap};
+use rapier3d_f64::parry::partitioning::BvhNode;
+use rapier3d_f64::parry::shape::{ConvexPolyhedron, Polyline, SupportMap};
 use rapier3d_f64::prelude::Vector;
 
 /// A follower's contact at one cam angle (the flat follower's, and the roller's too).
@@ -152,9 +150,7 @@ fn outline(profile: &[(f64, f64)]) -> Result<Vec<(f64, f64)>, MultibodyError> {
 /// centre moves along the follower axis (+y through the cam centre).
 pub struct RollerFollowerSolver {
     outline: Polyline,
-    roller: Ball,
     roller_radius: f64,
-    max_radius: f64,
     base_radius: f64,
     direction: f64,
 }
@@ -186,7 +182,6 @@ impl RollerFollowerSolver {
             });
         }
         let outline = outline(profile)?;
-        let max_radius = profile.iter().map(|p| p.1).fold(0.0, f64::max);
         let vertices: Vec<Vector> = outline
             .iter()
             .map(|&(x, y)| Vector::new(x, y, 0.0))
@@ -195,9 +190,7 @@ impl RollerFollowerSolver {
         let indices: Vec<[u32; 2]> = (0..n).map(|i| [i, (i + 1) % n]).collect();
         Ok(Self {
             outline: Polyline::new(vertices, Some(indices)),
-            roller: Ball::new(roller_radius),
             roller_radius,
-            max_radius,
             base_radius,
             direction: if counter_clockwise { 1.0 } else { -1.0 },
         })
@@ -212,80 +205,63 @@ impl RollerFollowerSolver {
     /// `vengine::logs::read_cam_profile` always does: it covers the revolution).
     pub fn contact(&self, cam_angle: f64) -> FlatContact {
         let beta = self.direction * cam_angle;
-        let lobe = Pose::new(Vector::ZERO, Vector::new(0.0, 0.0, beta));
-        // start the roller clear of the lobe and cast it down the follower axis
-        let start = self.max_radius + self.roller_radius * 1.5 + 1e-3;
-        let roller = Pose::translation(0.0, start, 0.0);
-        let hit = cast_shapes(
-            &lobe,
-            Vector::ZERO,
-            &self.outline,
-            &roller,
-            Vector::new(0.0, -1.0, 0.0),
-            &self.roller,
-            ShapeCastOptions::with_max_time_of_impact(2.0 * start),
-        )
-        .ok()
-        .flatten();
-        let Some(hit) = hit else {
-            // unreachable for a valid lobe: the cast starts above it and spans it
+        let (sin_b, cos_b) = beta.sin_cos();
+        let rf = self.roller_radius;
+        let world = |v: Vector| (v.x * cos_b - v.y * sin_b, v.x * sin_b + v.y * cos_b);
+        // The roller rests where the highest of the segments' capsules (radius r_f) meets the
+        // follower axis: a best-first search of parry's BVH of the outline, each node bounded
+        // by its box turned into the world (no segment in it reaches the axis unless the box's
+        // x-range comes within r_f of it, nor touches the roller higher than the box's top plus
+        // r_f), each segment by the top of the axis' chord through its capsule. Exact, for any
+        // roller against any lobe. (Parry's shape cast of the ball, with a refinement, did this
+        // before: on a spike's near-vertical flank the refinement jumped clear of the lobe, and
+        // a roller 600 times smaller than a spiked lobe was cast through it — the regression
+        // tests on damaged lobes.)
+        let node_cost = |node: &BvhNode, _: f64| {
+            let (lo, hi) = (node.mins(), node.maxs());
+            let (mut x_lo, mut x_hi, mut y_hi) = (f64::MAX, f64::MIN, f64::MIN);
+            for (x, y) in [(lo.x, lo.y), (lo.x, hi.y), (hi.x, lo.y), (hi.x, hi.y)] {
+                let (wx, wy) = world(Vector::new(x, y, 0.0));
+                x_lo = x_lo.min(wx);
+                x_hi = x_hi.max(wx);
+                y_hi = y_hi.max(wy);
+            }
+            if x_lo > rf || x_hi < -rf {
+                f64::MAX
+            } else {
+                -(y_hi + rf)
+            }
+        };
+        let segment_cost = |i: u32, _: f64| {
+            let segment = self.outline.segment(i);
+            capsule_top_on_axis(world(segment.a), world(segment.b), rf).map(|top| -top)
+        };
+        let Some((i, cost)) = self
+            .outline
+            .bvh()
+            .find_best(f64::MAX, node_cost, segment_cost)
+        else {
+            // unreachable for a valid lobe: its outline surrounds the axis
             return FlatContact {
                 lift: f64::NAN,
                 effective_radius: f64::NAN,
             };
         };
-        // The cast (GJK) lands within about a micrometre. Refine exactly: the segments whose
-        // boxes meet the roller's there (parry's BVH of the outline), each the height at which
-        // the roller just touches it — the top of the follower axis' chord through the
-        // segment's r_f-capsule — and the highest of them; again from there until it stays
-        // (once, unless the cast erred by more than the box's margin). (An iteration moving
-        // the roller by the gap over the contact normal's vertical part jumped clear of the
-        // lobe on a spike's near-vertical flank: the regression test on a damaged lobe.)
-        let (sin_b, cos_b) = beta.sin_cos();
-        let rf = self.roller_radius;
-        let world = |v: Vector| (v.x * cos_b - v.y * sin_b, v.x * sin_b + v.y * cos_b);
-        // the highest touching height, with its segment's ends
-        type Touch = (f64, (f64, f64), (f64, f64));
-        let mut best: Option<Touch> = None;
-        let mut at = start - hit.time_of_impact;
-        for _ in 0..4 {
-            // the roller's centre in the lobe's frame, in a box with room for the cast's error
-            let local = Vector::new(at * sin_b, at * cos_b, 0.0);
-            let reach = 1.01 * rf + 1e-5 * (at.abs() + rf);
-            let near = Aabb::from_half_extents(local, Vector::new(reach, reach, 1.0));
-            for i in self.outline.bvh().intersect_aabb(&near) {
-                let segment = self.outline.segment(i);
-                let (a, b) = (world(segment.a), world(segment.b));
-                if let Some(y) = capsule_top_on_axis(a, b, rf) {
-                    if best.is_none_or(|(top, _, _)| y > top) {
-                        best = Some((y, a, b));
-                    }
-                }
-            }
-            match best {
-                Some((top, _, _)) if top != at => at = top,
-                _ => break,
-            }
-        }
-        let (centre, normal) = match best {
-            Some((y, a, b)) => {
-                // the contact normal: from the closest point of the segment to the centre
-                let (dx, dy) = (b.0 - a.0, b.1 - a.1);
-                let length2 = dx * dx + dy * dy;
-                let t = if length2 > 0.0 {
-                    ((-a.0) * dx + (y - a.1) * dy) / length2
-                } else {
-                    0.0
-                };
-                let t = t.clamp(0.0, 1.0);
-                let (qx, qy) = (a.0 + t * dx, a.1 + t * dy);
-                let (nx, ny) = (-qx, y - qy);
-                let n = nx.hypot(ny);
-                (y, Vector::new(nx / n, ny / n, 0.0))
-            }
-            // no segment near the cast's contact: keep the cast's
-            None => (at, Vector::new(0.0, 1.0, 0.0)),
+        let centre = -cost;
+        let segment = self.outline.segment(i);
+        let (a, b) = (world(segment.a), world(segment.b));
+        // the contact normal: from the closest point of the segment to the centre
+        let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+        let length2 = dx * dx + dy * dy;
+        let t = if length2 > 0.0 {
+            ((-a.0) * dx + (centre - a.1) * dy) / length2
+        } else {
+            0.0
         };
+        let t = t.clamp(0.0, 1.0);
+        let (nx, ny) = (-(a.0 + t * dx), centre - (a.1 + t * dy));
+        let n = nx.hypot(ny);
+        let normal = Vector::new(nx / n, ny / n, 0.0);
         FlatContact {
             lift: centre - self.base_radius - self.roller_radius,
             effective_radius: -centre * normal.x / normal.y,

@@ -277,43 +277,60 @@ fn roller_on_convex_and_concave_lobes_matches_the_brute_force_envelope() {
     assert!(below_hull > 0);
 }
 
-/// A roller over a damaged lobe: the designed lobe's profile file with one-point spikes
-/// (17.6 → 34.6 mm at 62°, 17.5 → 31.5 mm at 158°) and a shifted stretch, as the `cam_profile`
-/// fuzz target made it (tests/data/damaged-lobe.txt, angle in degrees and radius in mm). The
-/// roller's lift is the brute-force envelope's at every angle. Regression: the refinement after
-/// parry's cast moved the roller along the axis by the gap over the contact normal's vertical
-/// part, which on a spike's near-vertical flank is tiny, so it jumped clear of the lobe — an
-/// 86 mm lift at 60° from a lobe whose radii span 17.1–34.6 mm, which `cam solve --follower
-/// roller --roller-radius-m 0.00513` wrote out as a number like any other.
-#[test]
-fn roller_over_a_damaged_lobe_matches_the_brute_force_envelope() {
-    let damaged: Profile = include_str!("data/damaged-lobe.txt")
-        .lines()
+/// A damaged lobe file (angle in degrees, radius in mm, whitespace between; `#` lines and
+/// a header skipped) as (rad, m) points.
+fn damaged_profile(text: &str) -> Profile {
+    text.lines()
+        .filter(|l| l.starts_with(|c: char| c.is_ascii_digit()))
         .map(|line| {
-            let mut fields = line.split('\t').map(|f| f.trim().parse::<f64>().unwrap());
+            let mut fields = line.split_whitespace().map(|f| f.parse::<f64>().unwrap());
             let (deg, mm) = (fields.next().unwrap(), fields.next().unwrap());
             (deg.to_radians(), mm * 1e-3)
         })
-        .collect();
-    let base = damaged.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
-    for (rf, ccw) in [
-        (0.3 * base, false),
-        (0.3 * base, true),
-        (0.002, false),
-        (0.02, true),
+        .collect()
+}
+
+/// A roller over two damaged lobes, as the `cam_profile` fuzz target made them from the
+/// committed profiles (tests/data/damaged-lobe*.txt): the first the designed lobe with
+/// one-point spikes (17.6 → 34.6 mm at 62°, 17.5 → 31.5 mm at 158°) and a shifted stretch,
+/// the second the measured lobe with spikes to 79.9 mm and one radius of 0.15 mm (so its base
+/// radius, and a roller of 0.3 of it, 44 µm, 600 times smaller than the lobe). The roller's
+/// lift is the brute-force envelope's at every angle. Regressions: (1) the refinement after
+/// parry's shape cast moved the roller along the axis by the gap over the contact normal's
+/// vertical part, which on a spike's near-vertical flank is tiny, so it jumped clear of the
+/// lobe — an 86 mm lift at 60° from the first lobe, whose radii span 17.1–34.6 mm, which
+/// `cam solve --follower roller --roller-radius-m 0.00513` wrote out as a number like any
+/// other; (2) the cast itself passed the 44 µm roller through the second lobe's top, to a lift
+/// of −25.6 mm where the envelope is +17.3 mm.
+#[test]
+fn roller_over_damaged_lobes_matches_the_brute_force_envelope() {
+    for text in [
+        include_str!("data/damaged-lobe.txt"),
+        include_str!("data/damaged-lobe-2.txt"),
     ] {
-        let solver = RollerFollowerSolver::new(&damaged, rf, base, ccw).unwrap();
-        for i in 0..72 {
-            let phi = 2.0 * PI * i as f64 / 72.0;
-            let c = solver.contact(phi);
-            // sampled every micrometre: below the exact envelope by (0.5 µm)²/(2·r_f·n_y),
-            // under 1e-7 m for contact normals steeper than n_y = 6e-4 on the smallest roller
-            let brute = roller_envelope_spaced(&damaged, rf, phi, ccw, 1e-6) - base - rf;
-            assert!(
-                c.lift >= brute - 1e-10 && c.lift - brute < 1e-7,
-                "r_f {rf}, ccw {ccw}, φ {phi}: {} vs {brute}",
-                c.lift
-            );
+        let damaged = damaged_profile(text);
+        let base = damaged.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+        for (rf, ccw) in [
+            (0.3 * base, false),
+            (0.3 * base, true),
+            (0.002, false),
+            (0.00513, true),
+        ] {
+            let solver = RollerFollowerSolver::new(&damaged, rf, base, ccw).unwrap();
+            for i in 0..72 {
+                let phi = 2.0 * PI * i as f64 / 72.0;
+                let c = solver.contact(phi);
+                // sampled every micrometre or r_f/200 if finer: below the exact envelope by
+                // at most (spacing/2)²/(2·r_f·n_y), under 1e-7 m for contact normals steeper
+                // than n_y = 0.003 on any of these rollers
+                let spacing = (rf / 200.0).min(1e-6);
+                let brute = roller_envelope_spaced(&damaged, rf, phi, ccw, spacing) - base - rf;
+                assert!(
+                    c.lift >= brute - 1e-10 && c.lift - brute < 1e-7,
+                    "base {base}, r_f {rf}, ccw {ccw}, φ {phi}: {} vs {brute}",
+                    c.lift
+                );
+            }
         }
     }
 }
