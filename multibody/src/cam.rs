@@ -8,10 +8,10 @@
 //! point (Eq. 5.7).
 //!
 //! A roller follower (beyond the thesis) of radius r_f rides the lobe itself, concave flanks
-//! included where the roller fits into them: its centre's height at a cam angle is where a
-//! ball of radius r_f, cast down the follower axis with parry, first touches the lobe outline
-//! (a parry `Polyline`, so every segment counts, not only the vertices), refined on parry's
-//! exact ball–segment contact.
+//! included where the roller fits into them: its centre's height at a cam angle is the highest
+//! point of the follower axis within r_f of the lobe outline (a parry `Polyline`, so every
+//! segment counts, not only the vertices), found by a best-first search of the outline's parry
+//! BVH with each segment's capsule top in closed form.
 //!
 //! Frame: cam centre at the origin, the follower above it along +y, its face normal −y. A cam
 //! angle φ (rad) turns the lobe by s_r·φ, s_r = +1 counter-clockwise, −1 clockwise (Eq. 5.8
