@@ -21,7 +21,7 @@ fuzz_target!(|data: &[u8]| {
         .iter()
         .all(|(a, r)| a.is_finite() && r.is_finite() && *r > 0.0));
     let base = profile.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
-    // the roller's composite shape cast costs ~0.2 ms a contact: profiles up to 4000 points
+    // both followers on profiles up to 4000 points (a lobe file's 3600 and then some)
     if profile.len() <= 4000 {
         lobe_checks::check(&profile, 0.3 * base, true);
     }
