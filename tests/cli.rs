@@ -652,6 +652,12 @@ fn inertia_estimate_rejects_bad_logs() {
             .map(|i| format!("{},{}\n", i as f64 * 0.1, 9000 + 10 * i))
             .fold("time_s,speed_rpm\n".to_string(), |a, b| a + &b),
     );
+    // `inertia estimate` of the good baseline against `added`, with `flags`
+    let estimate = |added: &str, flags: &[&str]| {
+        let mut args = vec!["inertia", "estimate", "--baseline", good, "--added", added];
+        args.extend_from_slice(flags);
+        vengine(&args)
+    };
     for (log, needle) in [
         (short.to_str().unwrap(), "too short"),
         (
@@ -664,44 +670,21 @@ fn inertia_estimate_rejects_bad_logs() {
         (fast.to_str().unwrap(), "share no speed range"),
         ("no/such.csv", "cannot read"),
     ] {
-        let o = vengine(&[
-            "inertia",
-            "estimate",
-            "--baseline",
-            good,
-            "--added",
-            log,
-            "--added-inertia-kg-m2",
-            "0.5",
-        ]);
-        rejected(&o, &[needle]);
+        rejected(&estimate(log, &["--added-inertia-kg-m2", "0.5"]), &[needle]);
     }
-    let o = vengine(&[
-        "inertia",
-        "estimate",
-        "--baseline",
-        good,
-        "--added",
-        good,
-        "--added-inertia-kg-m2",
-        "-1",
-    ]);
-    rejected(&o, &["--added-inertia-kg-m2"]);
+    rejected(
+        &estimate(good, &["--added-inertia-kg-m2", "-1"]),
+        &["--added-inertia-kg-m2"],
+    );
     // bins so narrow that the shared range would hold more than memory (a capacity-overflow
     // panic before; found by fuzzing a log with an outlier speed)
-    let o = vengine(&[
-        "inertia",
-        "estimate",
-        "--baseline",
-        good,
-        "--added",
-        good,
-        "--added-inertia-kg-m2",
-        "0.5",
-        "--bin-rpm",
-        "1e-300",
-    ]);
-    rejected(&o, &["--bin-rpm 1e-300", "at most 10000"]);
+    rejected(
+        &estimate(
+            good,
+            &["--added-inertia-kg-m2", "0.5", "--bin-rpm", "1e-300"],
+        ),
+        &["--bin-rpm 1e-300", "at most 10000"],
+    );
     let bad_components = engine_file("bad-components", "crankshaft_inertia_kg_m2 = 0.1\n[[component]]\nname = \"x\"\ninertia_kg_m2 = -1.0\nspeed_ratio = 1.0\n");
     rejected(
         &vengine(&[
