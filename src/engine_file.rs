@@ -426,19 +426,20 @@ impl EngineFile {
             Some(n) if n.trim().is_empty() => {
                 return Err(invalid("name", "must not be empty".into()))
             }
-            // the name goes into URDF (XML cannot hold most control characters), CSV and
-            // plot titles
-            Some(n) if n.chars().any(char::is_control) => {
-                let c = n.chars().find(|c| c.is_control()).expect("found");
-                return Err(invalid(
-                    "name",
-                    format!(
-                        "holds the control character U+{:04X}; a name is printable text",
-                        c as u32
-                    ),
-                ));
+            Some(n) => {
+                // the name goes into URDF (XML cannot hold most control characters), CSV and
+                // plot titles
+                if let Some(c) = n.chars().find(|c| c.is_control()) {
+                    return Err(invalid(
+                        "name",
+                        format!(
+                            "holds the control character U+{:04X}; a name is printable text",
+                            c as u32
+                        ),
+                    ));
+                }
+                n
             }
-            Some(n) => n,
             None => Path::new(source)
                 .file_stem()
                 .map(|s| s.to_string_lossy().into_owned())
