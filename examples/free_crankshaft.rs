@@ -62,6 +62,7 @@ fn main() -> anyhow::Result<()> {
                 lower_heating_value: 43.4e6,
             },
             products: GasModel::burned_gas(1.87, lambda)?,
+            flame_speed: None,
         }),
         wall_heat: Some(WallHeat {
             wall_temperature: 450.0,

@@ -472,6 +472,66 @@ struct BurnArgs {
     /// Ignition delay against speed, RPM:DEG pairs; replaces --ignition-delay-deg.
     #[arg(long = "delay-map", value_name = "RPM:DEG,…", value_delimiter = ',')]
     delay_map: Option<Vec<String>>,
+    /// Scale the ignition delay and burn duration with the mixture at each spark (residual
+    /// gas, λ, pressure and temperature) by the laminar flame speed of this fuel
+    /// (Metghalchi–Keck) and the viscosity: the delay and duration given then hold at
+    /// --flame-reference.
+    #[arg(long = "flame-speed", value_name = "FUEL")]
+    flame_speed: Option<FlameFuel>,
+    /// The mixture at the spark at which the given delay and duration hold, for
+    /// --flame-speed: pressure (Pa), temperature (K), burned-gas fraction (stoichiometric).
+    /// Default 1e6,580,0.07 (full load, ASSUMED).
+    #[arg(
+        long = "flame-reference",
+        value_name = "P,T,X",
+        value_delimiter = ',',
+        allow_negative_numbers = true,
+        requires = "flame_speed"
+    )]
+    flame_reference: Option<Vec<f64>>,
+}
+
+/// A fuel of the laminar flame-speed correlation (`--flame-speed`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum FlameFuel {
+    /// Gasoline (the reference fuel RMFD-303).
+    Gasoline,
+    /// Isooctane.
+    Isooctane,
+    /// Propane.
+    Propane,
+    /// Methanol.
+    Methanol,
+}
+
+impl FlameFuel {
+    /// Its coefficients.
+    fn coefficients(self) -> vengine::analytic::FlameSpeedFuel {
+        use vengine::analytic::FlameSpeedFuel as F;
+        match self {
+            Self::Gasoline => F::GASOLINE,
+            Self::Isooctane => F::ISOOCTANE,
+            Self::Propane => F::PROPANE,
+            Self::Methanol => F::METHANOL,
+        }
+    }
+
+    /// Its name on the command line and in a map's record.
+    fn name(self) -> String {
+        use clap::ValueEnum;
+        self.to_possible_value()
+            .expect("every fuel has a name")
+            .get_name()
+            .to_string()
+    }
+
+    /// The fuel a map's record names.
+    fn named(name: &str) -> anyhow::Result<Self> {
+        use clap::ValueEnum;
+        Self::from_str(name, false).map_err(|_| {
+            anyhow!("flame_speed = {name:?}: not a fuel of the flame-speed correlation")
+        })
+    }
 }
 
 /// A `--burn-map` or `--delay-map`: RPM:DEG pairs, speeds rising, as a speed map (deg).
@@ -2227,8 +2287,13 @@ impl MapKey {
         Some(Self {
             rpm: row[0],
             throttle: row[1],
-            // a searched MBT is recorded in mbt_spark_deg, a given spark only in spark_deg
-            spark: if row[7].is_nan() { Some(row[14]) } else { None },
+            // a searched MBT is recorded in mbt_spark_deg, a given spark only in spark_deg (a
+            // searched point that misfired has neither)
+            spark: if row[7].is_nan() && !row[14].is_nan() {
+                Some(row[14])
+            } else {
+                None
+            },
             intake_shift: row[15],
             exhaust_shift: row[16],
         })
@@ -2407,6 +2472,8 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
         afr: args.burn.afr,
         lhv_mj_kg: args.burn.lhv,
         fuel_hc: args.burn.fuel_hc,
+        flame_speed: args.burn.flame_speed.map(FlameFuel::name),
+        flame_reference: args.burn.flame_reference.clone(),
         steps_per_cycle: args.steps_per_cycle,
         tolerance: args.tolerance.tolerance,
     };
@@ -2523,6 +2590,7 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
         )
         .with_context(|| format!("the point at {rpm} rev/min, {angle}°"))?;
         let c = operating.cycle;
+        let misfired = c.burn_duration.is_nan();
         let mean_piston_speed = mechanism.stroke() * rpm_to_rad_s(rpm) / std::f64::consts::PI;
         let fmep = friction.map_or(f64::NAN, |k| {
             vengine::analytic::chen_flynn_fmep(k, c.peak_pressure, mean_piston_speed)
@@ -2537,7 +2605,8 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
             c.inducted_mass / (ambient_density * mechanism.swept_volume()),
             c.inducted_mass,
             c.imep_net,
-            if search {
+            // a point that misfires (--flame-speed: no flame at its spark) has no best spark
+            if search && !misfired {
                 operating.spark_before_tdc.to_degrees() + delay
             } else {
                 f64::NAN
@@ -2548,9 +2617,12 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
             fmep,
             bmep,
             operating.convergence,
-            point
-                .spark
-                .unwrap_or(operating.spark_before_tdc.to_degrees() + delay),
+            // the spark given, or MBT's (none where the point misfires)
+            match point.spark {
+                Some(spark) => spark,
+                None if misfired => f64::NAN,
+                None => operating.spark_before_tdc.to_degrees() + delay,
+            },
             point.intake_shift,
             point.exhaust_shift,
         ])
@@ -2737,6 +2809,13 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
         ignition_delay: c.ignition_delay_deg,
         burn_map: c.burn_map.clone(),
         delay_map: c.delay_map.clone(),
+        flame_speed: c
+            .flame_speed
+            .as_deref()
+            .map(FlameFuel::named)
+            .transpose()
+            .with_context(|| format!("--fit {}", args.fit.display()))?,
+        flame_reference: c.flame_reference.clone(),
     };
     let mut combustion =
         burn_of(&burn, &gas, args.rpm).with_context(|| format!("--fit {}", args.fit.display()))?;
@@ -3375,7 +3454,9 @@ fn burn_of(
     gas: &vengine::analytic::GasModel,
     rpm: f64,
 ) -> anyhow::Result<vengine::analytic::Combustion> {
-    use vengine::analytic::{stoichiometric_air_fuel_ratio, Combustion, Fuel, GasModel};
+    use vengine::analytic::{
+        stoichiometric_air_fuel_ratio, Combustion, FlameMixture, FlameSpeedScaling, Fuel, GasModel,
+    };
     if !(args.spark.is_finite() && (-90.0..=180.0).contains(&args.spark)) {
         bail!(
             "--spark-deg {}: must be from -90 (after TDC) to 180 degrees before TDC",
@@ -3423,6 +3504,44 @@ fn burn_of(
         }
         _ => *gas,
     };
+    let flame_speed = match args.flame_speed {
+        None => None,
+        Some(fuel) => {
+            if args.delay_map.is_some() {
+                bail!("--flame-speed scales one reference delay: give --ignition-delay-deg, not --delay-map");
+            }
+            let reference = match args.flame_reference.as_deref() {
+                None => FlameSpeedScaling::FULL_LOAD,
+                Some(&[pressure, temperature, diluent_fraction]) => FlameMixture {
+                    pressure,
+                    temperature,
+                    diluent_fraction,
+                    equivalence_ratio: 1.0,
+                },
+                Some(v) => bail!(
+                    "--flame-reference {v:?}: needs three values, pressure (Pa), temperature (K) and burned-gas fraction"
+                ),
+            };
+            let scaling = FlameSpeedScaling {
+                fuel: fuel.coefficients(),
+                reference,
+                ignition_delay: delay.to_radians(),
+                equivalence_ratio: stoichiometric_air_fuel_ratio(args.fuel_hc) / args.afr,
+            };
+            // the reference must itself burn; the run's mixtures are checked at each spark
+            vengine::analytic::laminar_flame_speed(&scaling.fuel, &reference).map_err(|e| {
+                anyhow!(
+                    "--flame-reference {:?}: {e}",
+                    args.flame_reference.as_deref().unwrap_or(&[
+                        reference.pressure,
+                        reference.temperature,
+                        reference.diluent_fraction
+                    ])
+                )
+            })?;
+            Some(scaling)
+        }
+    };
     Ok(Combustion {
         start: (720.0 - (args.spark - delay))
             .rem_euclid(720.0)
@@ -3435,6 +3554,7 @@ fn burn_of(
             lower_heating_value: args.lhv * 1e6,
         },
         products,
+        flame_speed,
     })
 }
 
@@ -3621,6 +3741,7 @@ fn motored(args: MotoredArgs, burn: Option<&BurnArgs>, mbt: bool) -> anyhow::Res
             if friction.is_some() {
                 write!(out, ",fmep_pa,bmep_pa,brake_torque_nm")?;
             }
+            write!(out, ",ignition_delay_deg,burn_deg")?;
             writeln!(out)?;
             for c in &summaries {
                 let mut row = vec![
@@ -3654,6 +3775,15 @@ fn motored(args: MotoredArgs, burn: Option<&BurnArgs>, mbt: bool) -> anyhow::Res
                         bmep * displacement / (4.0 * std::f64::consts::PI),
                     ]);
                 }
+                // without the scaling the library's burn starts at its start, the delay
+                // folded in: the delay is the one given
+                let scaled = combustion.is_some_and(|c| c.flame_speed.is_some());
+                let ignition_delay = if scaled || c.burn_duration.is_nan() {
+                    c.ignition_delay.to_degrees()
+                } else {
+                    delay
+                };
+                row.extend([ignition_delay, c.burn_duration.to_degrees()]);
                 tables::write_row(out, &row)?;
             }
         } else {

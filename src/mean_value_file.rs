@@ -157,6 +157,12 @@ pub struct Conditions {
     pub lhv_mj_kg: f64,
     /// Fuel H/C.
     pub fuel_hc: f64,
+    /// The fuel of the flame-speed scaling of the burn (`--flame-speed`), if the map had it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub flame_speed: Option<String>,
+    /// Its reference mixture (`--flame-reference`: Pa, K, burned fraction), if given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub flame_reference: Option<Vec<f64>>,
     /// Steps per cycle.
     pub steps_per_cycle: usize,
     /// The Runge–Kutta error control (files before it: the default).
@@ -271,7 +277,19 @@ pub fn fit_map(points: &[MapPoint], context: &FitContext) -> Result<FitFile, Fit
             },
         })
     };
-    let spark = points.iter().map(|p| p.spark_deg).sum::<f64>() / points.len().max(1) as f64;
+    // the mean of the points that fired (a misfiring point has no spark: NaN)
+    let fired: Vec<f64> = points
+        .iter()
+        .map(|p| p.spark_deg)
+        .filter(|s| !s.is_nan())
+        .collect();
+    if fired.is_empty() {
+        return Err(FitError::Fit {
+            what: "spark",
+            reason: "no point of the map fired (every one misfired)".into(),
+        });
+    }
+    let spark = fired.iter().sum::<f64>() / fired.len() as f64;
     Ok(FitFile {
         engine: context.engine.clone(),
         cylinders: context.cylinders,

@@ -1970,7 +1970,7 @@ fn fired_cycle_of_the_built_in_engine() {
     assert!(o.status.success(), "{}", stderr(&o));
     let csv = stdout(&o);
     assert!(csv.lines().next().unwrap().ends_with(
-        "mass_balance,energy_balance,fuel_mass_kg,heat_released_j,wall_heat_j,residual_fraction"
+        "mass_balance,energy_balance,fuel_mass_kg,heat_released_j,wall_heat_j,residual_fraction,ignition_delay_deg,burn_deg"
     ));
     let fuel = column(&csv, "fuel_mass_kg");
     let air = column(&csv, "inducted_mass_kg");
@@ -3036,6 +3036,116 @@ fn the_map_sweeps_spark_and_cam_phasing() {
         &vengine(&[&base[..], &["--intake-shift-list", "120"]].concat()),
         &["--intake-shift-list"],
     );
+}
+
+/// `--flame-speed`: the delay and duration follow the mixture at each spark. At half the MAP
+/// the burn is slower than the given 50° and its delay stretched by the same factor; the
+/// best spark in a map moves earlier as the throttle closes (with the burn fixed it does not);
+/// the cycle summary reports each cycle's delay and duration; bad references are refused in
+/// one line; a map point with too much residual gas for a flame misfires.
+#[test]
+fn the_flame_speed_scaling_follows_the_mixture() {
+    let summary = |extra: &[&str]| {
+        let o = vengine(&[&["cycle", "--summary", "--cycles", "3"][..], extra].concat());
+        assert!(o.status.success(), "{}", stderr(&o));
+        let csv = stdout(&o);
+        (
+            *column(&csv, "ignition_delay_deg").last().unwrap(),
+            *column(&csv, "burn_deg").last().unwrap(),
+        )
+    };
+    assert_eq!(summary(&["--ignition-delay-deg", "5"]), (5.0, 50.0));
+    let (delay, burn) = summary(&[
+        "--map-pa",
+        "50000",
+        "--ignition-delay-deg",
+        "5",
+        "--spark-deg",
+        "25",
+        "--flame-speed",
+        "gasoline",
+    ]);
+    assert!(burn > 60.0, "{burn}");
+    assert!((delay / 5.0 - burn / 50.0).abs() < 1e-9, "{delay} {burn}");
+    let mbt = |extra: &[&str]| {
+        let o = vengine(
+            &[
+                &["map", "--rpm-list", "3000", "--throttle-list", "10,80"][..],
+                extra,
+            ]
+            .concat(),
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        column(&stdout(&o), "mbt_spark_deg")
+    };
+    let fixed = mbt(&[]);
+    let scaled = mbt(&["--flame-speed", "gasoline"]);
+    assert!((fixed[0] - fixed[1]).abs() < 1.0, "{fixed:?}");
+    assert!(scaled[0] - scaled[1] > 5.0, "{scaled:?}");
+    rejected(
+        &vengine(&[
+            "cycle",
+            "--flame-speed",
+            "gasoline",
+            "--flame-reference",
+            "1e6,580",
+        ]),
+        &["--flame-reference", "three values"],
+    );
+    rejected(
+        &vengine(&[
+            "cycle",
+            "--flame-speed",
+            "gasoline",
+            "--flame-reference",
+            "1e6,580,0.5",
+        ]),
+        &["--flame-reference", "too much burned gas"],
+    );
+    rejected(
+        &vengine(&[
+            "cycle",
+            "--flame-speed",
+            "gasoline",
+            "--delay-map",
+            "1000:0,5000:5",
+        ]),
+        &["--flame-speed", "--delay-map"],
+    );
+    // the built-in engine's long overlap leaves over a third of residual gas at 5° of
+    // throttle: there it misfires, the engine motored (negative torque), and the point has no
+    // best spark; the fit's spark is the mean of the points that fired
+    let fit = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("flame-speed-fit.toml");
+    let o = vengine(&[
+        "map",
+        "--rpm-list",
+        "3000",
+        "--throttle-list",
+        "5,80",
+        "--flame-speed",
+        "gasoline",
+        "--fit",
+        fit.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = stdout(&o);
+    let (torque, mbt, spark) = (
+        column(&csv, "torque_nm"),
+        column(&csv, "mbt_spark_deg"),
+        column(&csv, "spark_deg"),
+    );
+    assert!(column(&csv, "residual_fraction")[0] > 0.3);
+    assert!(
+        torque[0] < 0.0 && mbt[0].is_nan() && spark[0].is_nan(),
+        "{csv}"
+    );
+    assert!(torque[1] > 50.0 && mbt[1] > 0.0);
+    let fitted = std::fs::read_to_string(&fit).unwrap();
+    assert!(
+        fitted.contains(&format!("spark_deg = {:.1}", mbt[1])),
+        "{fitted}"
+    );
+    assert!(fitted.contains("flame_speed = \"gasoline\""), "{fitted}");
 }
 
 /// The spark is an ignition delay before the burn starts, and the burn's duration and delay

@@ -21,6 +21,7 @@
 use crate::dynamics::{CylinderDynamics, ReducedInertia};
 use crate::engine::{cycle_angle, Strokes};
 use crate::error::AnalyticError;
+use crate::flame::FlameMixture;
 use crate::gas_exchange::{
     charge_port_flow, charge_rates_in, check_reservoirs, check_steps_per_cycle, ChargeFlow,
     GasState, Port, Reservoir,
@@ -501,6 +502,9 @@ pub(crate) fn check_combustion(
         }
         if !(c.wiebe_m >= 0.0 && c.wiebe_m.is_finite()) {
             return Err(bad("wiebe_m", c.wiebe_m, "must be at least 0"));
+        }
+        if let Some(f) = &c.flame_speed {
+            f.check()?;
         }
         match c.fuel {
             Fuel::Heat(q) if !(q > 0.0 && q.is_finite()) => {
@@ -1305,6 +1309,8 @@ struct Track {
     largest_mass: f64,
     largest_energy: f64,
     fuel_mass: f64,
+    /// The ignition delay and duration (rad) of the event sparked this cycle (NaN: none).
+    burn: (f64, f64),
     intake_was_open: bool,
     inducted_at_event: f64,
     /// The last two pressure samples (time (s), pressure (Pa)), older first.
@@ -1324,6 +1330,7 @@ impl Track {
             largest_mass: 0.0,
             largest_energy: 0.0,
             fuel_mass: 0.0,
+            burn: (f64::NAN, f64::NAN),
             intake_was_open,
             inducted_at_event: 0.0,
             samples: [(f64::NEG_INFINITY, 0.0); 2],
@@ -1380,7 +1387,8 @@ pub trait Fueling {
     /// — an ECU's spark with the combustion's delay and duration maps; `None` (the default)
     /// keeps the settings' [`Combustion`]. Asked for every cylinder at the run's start and
     /// again as each of its burns starts (for the one after, placed 720° of the cylinder's own
-    /// later, moved by the change in its start).
+    /// later, moved by the change in its start). With [`Combustion::flame_speed`] these are
+    /// the reference mixture's: the spark is its `ignition_delay` before the start.
     fn burn(&self, _cylinder: usize, _speed: f64) -> Option<(f64, f64)> {
         None
     }
@@ -1761,7 +1769,12 @@ pub fn run_engine_fueled(
                 "the fuelling's burn needs a start in [0, 4π) rad and a duration in (0, 2π]",
             ));
         }
-        Ok(Some((start, duration)))
+        // with the flame-speed scaling, the event is placed at its spark, the reference's
+        // delay before the start, and its delay and duration follow the mixture there
+        let spark = c
+            .flame_speed
+            .map_or(start, |f| (start - f.ignition_delay).rem_euclid(4.0 * PI));
+        Ok(Some((spark, duration)))
     };
     let mut next_burns: Vec<Option<(usize, f64, f64, f64)>> = Vec::with_capacity(cylinders);
     for (i, z) in phases.iter().enumerate() {
@@ -1855,6 +1868,7 @@ pub fn run_engine_fueled(
             track.largest_mass = c[0];
             track.largest_energy = c[0] * g.cv(c[1]) * c[1];
             track.fuel_mass = 0.0;
+            track.burn = (f64::NAN, f64::NAN);
         }
         for k in 0..n {
             // events starting within this step get their energy before it
@@ -1894,7 +1908,44 @@ pub fn run_engine_fueled(
                         }
                     };
                     let since_step = (at - k as f64 * step_angle) / omega;
-                    events[i] = (energy, t + since_step, duration);
+                    let (delay, duration) = match &c.flame_speed {
+                        None => (0.0, duration),
+                        // nothing to burn (a fuel cut): no flame to scale
+                        Some(f) if energy <= 0.0 => (f.ignition_delay, duration),
+                        Some(f) => {
+                            // the mixture at the spark: the step's start carried there along
+                            // the isentrope (the valves are shut, the walls' heat over a
+                            // fraction of a step left out)
+                            let g = gas_of(&cyl);
+                            let v0 = mechanism.evaluate(angle_of(i, k), 1.0, 0.0).volume;
+                            let v1 = mechanism.evaluate(start, 1.0, 0.0).volume;
+                            let gamma = g.gamma(cyl[1]);
+                            let p0 = cyl[0] * g.gas_constant() * cyl[1] / v0;
+                            let mixture = FlameMixture {
+                                pressure: p0 * (v0 / v1).powf(gamma),
+                                temperature: cyl[1] * (v0 / v1).powf(gamma - 1.0),
+                                diluent_fraction: (cyl[8] / cyl[0]).clamp(0.0, 1.0),
+                                equivalence_ratio: match c.fuel {
+                                    Fuel::PortInjection { .. } => 1.0 / lambdas[i],
+                                    _ => f.equivalence_ratio,
+                                },
+                            };
+                            // a mixture without a flame, or one whose burn would outlast
+                            // half the cycle, misfires: nothing burns this cycle
+                            let factor = f.factor(&mixture)?;
+                            if duration * factor > 2.0 * PI {
+                                (f64::NAN, f64::NAN)
+                            } else {
+                                (f.ignition_delay * factor, duration * factor)
+                            }
+                        }
+                    };
+                    events[i] = if duration.is_nan() {
+                        NO_EVENT
+                    } else {
+                        (energy, t + since_step + delay / omega, duration)
+                    };
+                    tracks[i].burn = (delay, duration);
                     tracks[i].inducted_at_event = cyl[2];
                     // the next burn, 720° of the cylinder's own later, moved as its start moves
                     if let Some((next, next_duration)) = schedule(i, speed_of(&y, t))? {
@@ -2357,6 +2408,8 @@ pub fn run_engine_fueled(
                 fuel_mass: track.fuel_mass,
                 residual_fraction: track.residual,
                 lambda: lambdas[i],
+                ignition_delay: track.burn.0,
+                burn_duration: track.burn.1,
             });
         }
         let throttle_mass = y[3] - manifold_start[1];

@@ -35,6 +35,7 @@ mod dynamics;
 mod engine;
 mod engine_cycle;
 mod error;
+mod flame;
 mod flow;
 mod gas_exchange;
 mod inertia;
@@ -62,6 +63,9 @@ pub use engine_cycle::{
     EngineStep, ExhaustVolume, Fueling, Intake, Load, SolverCounts, SpeedRamp, DEFAULT_TOLERANCE,
 };
 pub use error::AnalyticError;
+pub use flame::{
+    air_viscosity, laminar_flame_speed, FlameMixture, FlameSpeedFuel, FlameSpeedScaling,
+};
 pub use flow::{
     critical_pressure_ratio, flow_function, orifice_mass_flow, DischargeCoefficient, OrificeGas,
 };

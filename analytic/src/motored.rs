@@ -11,6 +11,7 @@
 
 use crate::engine_cycle::{run_engine, EngineSettings, Intake};
 use crate::error::AnalyticError;
+use crate::flame::FlameSpeedScaling;
 use crate::gas_exchange::{port_flow, Port, Reservoir};
 use crate::mechanism::Mechanism;
 use crate::sies::Valvetrain;
@@ -157,6 +158,13 @@ pub struct Combustion {
     /// hydrocarbon at the mixture's λ, or the working gas itself (the burned gas then keeps
     /// the fresh charge's properties, as in the ideal Otto cycle).
     pub products: GasModel,
+    /// The delay's and duration's scaling with the mixture at the spark; `None`: the start
+    /// and duration as given. With it, `start` is still the burn's start at the reference
+    /// mixture, the spark [`FlameSpeedScaling::ignition_delay`] before it, and each event's
+    /// delay and duration are the reference's times [`FlameSpeedScaling::factor`] of the
+    /// cylinder's mixture at its spark; a mixture without a flame, or whose burn would last
+    /// more than 2π, misfires (nothing burns; the fuel leaves unburned).
+    pub flame_speed: Option<FlameSpeedScaling>,
 }
 
 /// How the motored cylinder runs.
@@ -254,6 +262,14 @@ pub struct CycleSummary {
     /// residual gas fraction (what the exhaust stroke left and what flowed back; 0 motored,
     /// NaN if the valves never close).
     pub residual_fraction: f64,
+    /// Ignition delay of the event that sparked in this cycle, spark to burn start (rad;
+    /// NaN if none sparked or it misfired): with [`Combustion::flame_speed`] the scaled one,
+    /// else 0 (the combustion's start is then the burn's, any delay folded into it).
+    pub ignition_delay: f64,
+    /// Burn duration Δθ of the event that sparked in this cycle (rad; NaN if none sparked, or
+    /// if with [`Combustion::flame_speed`] the mixture at its spark misfired: no flame, or a
+    /// burn longer than 2π, and nothing burned).
+    pub burn_duration: f64,
 }
 
 /// Runs `cycles` motored cycles of one cylinder of `mechanism` (its volume, rate and stroke)

@@ -53,6 +53,7 @@ fuzz_target!(|data: &[u8]| {
             },
             products: GasModel::burned_gas(1.87, 14.7 / stoichiometric_air_fuel_ratio(1.87))
                 .unwrap(),
+            flame_speed: None,
         }),
         wall_heat: Some(WallHeat {
             wall_temperature: 450.0,

@@ -1,0 +1,184 @@
+//! The burn's scaling with the mixture at the spark (`Combustion::flame_speed`): the cycle
+//! burns exactly the Wiebe law of the scaled delay and duration, from the mixture its own
+//! trace shows at the spark; at part load, with more residual gas in thinner charge, the burn
+//! is slower and the spark of best torque moves earlier, as it does on a test bed and does not
+//! with the burn fixed; and a mixture with too much residual gas for a flame misfires.
+
+mod common;
+
+use vengine_analytic::*;
+
+/// One cylinder of the Appendix A engine through the built-in cams at 3000 rpm from a manifold
+/// at `manifold_pa` into 1.05 bar, 900 K, walls at 450 K, a 1° grid: the tests' gasoline burn
+/// (Wiebe a = 5, m = 2, over 50° from 700°), with the scaling if given.
+fn settings(manifold_pa: f64, flame_speed: Option<FlameSpeedScaling>) -> MotoredSettings {
+    MotoredSettings {
+        speed: rpm_to_rad_s(3000.0),
+        manifold: Reservoir {
+            pressure: manifold_pa,
+            temperature: 300.0,
+        },
+        exhaust: Reservoir {
+            pressure: 1.05e5,
+            temperature: 900.0,
+        },
+        discharge_coefficient: 0.7,
+        steps_per_cycle: 720,
+        tolerance: DEFAULT_TOLERANCE,
+        combustion: Some(Combustion {
+            flame_speed,
+            ..common::gasoline_burn()
+        }),
+        wall_heat: Some(WallHeat {
+            wall_temperature: 450.0,
+        }),
+    }
+}
+
+/// The scaling of a burn whose 10° delay and 50° duration hold at the full-load reference.
+fn scaling() -> FlameSpeedScaling {
+    FlameSpeedScaling {
+        fuel: FlameSpeedFuel::GASOLINE,
+        reference: FlameSpeedScaling::FULL_LOAD,
+        ignition_delay: 10f64.to_radians(),
+        equivalence_ratio: 1.0,
+    }
+}
+
+fn run(s: &MotoredSettings, cycles: usize) -> (Vec<CycleSummary>, Vec<MotoredStep>) {
+    let m = Mechanism::new(common::appendix_a_geometry()).unwrap();
+    let mut steps = Vec::new();
+    let summaries = motored_cycles(
+        &GasModel::nasa_air(),
+        &m,
+        &common::built_in_valvetrain(),
+        s,
+        cycles,
+        |st| steps.push(*st),
+    )
+    .unwrap();
+    (summaries, steps)
+}
+
+#[test]
+fn the_cycle_burns_the_wiebe_law_of_the_mixture_at_its_spark() {
+    let f = scaling();
+    // the start of 700° is the reference's burn start; the spark is 10° before it, at 690°,
+    // on the 1° grid, so the state the record shows there is the mixture the spark sees
+    let (summaries, steps) = run(&settings(0.6e5, Some(f)), 3);
+    // the event sparked in cycle 1 burns on into cycle 2: its records (each at its step's
+    // end, a cycle's last at 720° read as 0°), their angles unwrapped
+    let four_pi = 4.0 * std::f64::consts::PI;
+    let burn: Vec<(f64, &MotoredStep)> = steps
+        .iter()
+        .filter_map(|s| {
+            let degrees = s.cycle_angle.to_degrees();
+            match s.cycle {
+                1 if degrees > 689.5 => Some((s.cycle_angle, s)),
+                1 if degrees < 1e-6 => Some((four_pi, s)),
+                2 if degrees > 1e-6 && degrees < 300.0 => Some((s.cycle_angle + four_pi, s)),
+                _ => None,
+            }
+        })
+        .collect();
+    let last = &summaries[1];
+    let spark = burn
+        .iter()
+        .find(|(a, _)| (a.to_degrees() - 690.0).abs() < 1e-6)
+        .expect("a record at 690°")
+        .1;
+    let mixture = FlameMixture {
+        pressure: spark.pressure,
+        temperature: spark.temperature,
+        diluent_fraction: spark.burned_fraction,
+        equivalence_ratio: 1.0,
+    };
+    let factor = f.factor(&mixture).unwrap();
+    // part load: thinner and more diluted than the reference, so slower
+    assert!(factor > 1.2, "{factor}");
+    assert!((last.ignition_delay / (10f64.to_radians() * factor) - 1.0).abs() < 1e-9);
+    assert!((last.burn_duration / (50f64.to_radians() * factor) - 1.0).abs() < 1e-9);
+    // the burned fraction follows x_0 + (1 − x_0)·x_b(θ − θ_s) from the scaled start θ_s over
+    // the scaled duration, the valves shut (the integration's error only)
+    let x0 = spark.burned_fraction;
+    let start = 690f64.to_radians() + last.ignition_delay;
+    let mut checked = 0;
+    for (angle, s) in &burn {
+        if *angle > start + last.burn_duration {
+            continue;
+        }
+        let since = (angle - start).max(0.0);
+        let expected = x0 + (1.0 - x0) * wiebe_fraction(since, last.burn_duration, 5.0, 2.0);
+        assert!(
+            (s.burned_fraction - expected).abs() < 1e-6,
+            "{}°: {} against {expected}",
+            angle.to_degrees(),
+            s.burned_fraction
+        );
+        checked += 1;
+    }
+    assert!(checked > 60, "{checked}");
+}
+
+#[test]
+fn at_part_load_the_best_spark_moves_earlier() {
+    let m = Mechanism::new(common::appendix_a_geometry()).unwrap();
+    let mbt = |manifold_pa: f64, f: Option<FlameSpeedScaling>| {
+        let (spark, _) = mbt_spark(
+            &GasModel::nasa_air(),
+            &m,
+            &common::built_in_valvetrain(),
+            &settings(manifold_pa, f),
+            3,
+            (0.0, 60f64.to_radians()),
+        )
+        .unwrap();
+        spark.to_degrees()
+    };
+    let fixed = mbt(0.5e5, None) - mbt(1.0e5, None);
+    let scaled = mbt(0.5e5, Some(scaling())) - mbt(1.0e5, Some(scaling()));
+    eprintln!("MBT advance from 1 to 0.5 bar: fixed burn {fixed:.2}°, scaled {scaled:.2}°");
+    assert!(fixed.abs() < 2.0, "{fixed}");
+    assert!(scaled > 5.0, "{scaled}");
+}
+
+#[test]
+fn too_much_residual_gas_for_a_flame_misfires() {
+    let m = Mechanism::new(common::appendix_a_geometry()).unwrap();
+    // throttled hard against a high back pressure: over 40% burned gas at every spark
+    let mut s = settings(0.25e5, Some(scaling()));
+    s.exhaust.pressure = 1.6e5;
+    let (summaries, steps) = run(&s, 3);
+    for c in &summaries {
+        assert!(c.residual_fraction > 0.39, "{}", c.residual_fraction);
+        assert!(c.burn_duration.is_nan() && c.ignition_delay.is_nan());
+        // nothing burns: no heat released, the burned fraction held through the spark and
+        // TDC, and the loop's work negative
+        assert_eq!(c.heat_released, 0.0);
+        assert!(c.imep_net < 0.0);
+    }
+    let held: Vec<f64> = steps
+        .iter()
+        .filter(|st| st.cycle == 2 && (600f64..719.0).contains(&st.cycle_angle.to_degrees()))
+        .map(|st| st.burned_fraction)
+        .collect();
+    assert!(held.windows(2).all(|w| w[0] == w[1]), "{held:?}");
+    // the same engine unthrottled burns
+    let mut open = settings(1e5, Some(scaling()));
+    open.exhaust.pressure = 1.05e5;
+    let (summaries, _) = run(&open, 3);
+    assert!(summaries[2].burn_duration > 0.0 && summaries[2].heat_released > 0.0);
+    // a reference without a flame is refused before the run
+    let mut bad = scaling();
+    bad.reference.diluent_fraction = 0.5;
+    let e = motored_cycles(
+        &GasModel::nasa_air(),
+        &m,
+        &common::built_in_valvetrain(),
+        &settings(1e5, Some(bad)),
+        1,
+        |_| {},
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("too much burned gas"), "{e}");
+}
