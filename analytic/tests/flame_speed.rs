@@ -118,6 +118,7 @@ fn the_cycle_burns_the_wiebe_law_of_the_mixture_at_its_spark() {
         checked += 1;
     }
     assert!(checked > 60, "{checked}");
+    assert!(last.mass_balance < 1e-12 && last.energy_balance < 5.0 * DEFAULT_TOLERANCE);
 }
 
 #[test]
@@ -156,6 +157,13 @@ fn too_much_residual_gas_for_a_flame_misfires() {
         // TDC, and the loop's work negative
         assert_eq!(c.heat_released, 0.0);
         assert!(c.imep_net < 0.0);
+        // and the cycle still balances its mass to rounding, its energy to the tolerance
+        assert!(c.mass_balance < 1e-12, "{}", c.mass_balance);
+        assert!(
+            c.energy_balance < 5.0 * DEFAULT_TOLERANCE,
+            "{}",
+            c.energy_balance
+        );
     }
     let held: Vec<f64> = steps
         .iter()
@@ -181,4 +189,78 @@ fn too_much_residual_gas_for_a_flame_misfires() {
     )
     .unwrap_err();
     assert!(e.to_string().contains("too much burned gas"), "{e}");
+}
+
+mod over_the_mixtures {
+    use super::*;
+    use proptest::prelude::*;
+
+    const REGRESSIONS: &str = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../proptest-regressions/analytic-flame-speed.txt"
+    );
+
+    fn mixture() -> impl Strategy<Value = FlameMixture> {
+        (2e5..5e6f64, 400.0..900.0f64, 0.0..0.35f64, 0.7..1.5f64).prop_map(
+            |(pressure, temperature, diluent_fraction, equivalence_ratio)| FlameMixture {
+                pressure,
+                temperature,
+                diluent_fraction,
+                equivalence_ratio,
+            },
+        )
+    }
+
+    proptest! {
+        #![proptest_config(common::config(256, REGRESSIONS))]
+
+        /// Against its reference, any mixture's factor has the logarithmic slopes the closed
+        /// forms give: in pressure −⅓ − ⅔·β (ν ∝ 1/p, S_L ∝ p^β), in temperature
+        /// ⅓·(1 + d ln μ/d ln T) − ⅔·α with Sutherland's d ln μ/d ln T = 3/2 − T/(T + S), and in
+        /// the burned fraction ⅔·2.06·0.77·x^0.77/(1 − 2.06·x^0.77); so the burn is slower
+        /// with more residual, at lower pressure and at lower temperature, over the whole
+        /// range (φ 0.7–1.5).
+        #[test]
+        fn the_factor_has_the_slopes_of_its_closed_forms(m in mixture(), r in mixture()) {
+            let scaling = FlameSpeedScaling {
+                fuel: FlameSpeedFuel::ISOOCTANE,
+                reference: r,
+                ignition_delay: 0.0,
+                equivalence_ratio: 1.0,
+            };
+            let ln_f = |m: FlameMixture| scaling.factor(&m).unwrap().ln();
+            let h: f64 = 1e-5;
+            let slope = |up: FlameMixture, down: FlameMixture| {
+                (ln_f(up) - ln_f(down)) / ((1.0 + h) / (1.0 - h)).ln()
+            };
+            let phi = m.equivalence_ratio;
+            let (alpha, beta) = (2.18 - 0.8 * (phi - 1.0), -0.16 + 0.22 * (phi - 1.0));
+            let in_pressure = slope(
+                FlameMixture { pressure: m.pressure * (1.0 + h), ..m },
+                FlameMixture { pressure: m.pressure * (1.0 - h), ..m },
+            );
+            prop_assert!((in_pressure - (-1.0 / 3.0 - 2.0 / 3.0 * beta)).abs() < 1e-6);
+            prop_assert!(in_pressure < 0.0);
+            let t = m.temperature;
+            let in_temperature = slope(
+                FlameMixture { temperature: t * (1.0 + h), ..m },
+                FlameMixture { temperature: t * (1.0 - h), ..m },
+            );
+            let viscous = 1.5 - t / (t + 111.0);
+            prop_assert!(
+                (in_temperature - ((1.0 + viscous) / 3.0 - 2.0 / 3.0 * alpha)).abs() < 1e-6,
+                "{in_temperature}"
+            );
+            prop_assert!(in_temperature < 0.0);
+            let x = m.diluent_fraction.max(0.01);
+            let at = FlameMixture { diluent_fraction: x, ..m };
+            let in_residual = slope(
+                FlameMixture { diluent_fraction: x * (1.0 + h), ..at },
+                FlameMixture { diluent_fraction: x * (1.0 - h), ..at },
+            );
+            let d = 2.06 * x.powf(0.77);
+            prop_assert!((in_residual - 2.0 / 3.0 * 0.77 * d / (1.0 - d)).abs() < 1e-6);
+            prop_assert!(in_residual > 0.0);
+        }
+    }
 }
