@@ -472,15 +472,15 @@ struct BurnArgs {
     /// Ignition delay against speed, RPM:DEG pairs; replaces --ignition-delay-deg.
     #[arg(long = "delay-map", value_name = "RPM:DEG,…", value_delimiter = ',')]
     delay_map: Option<Vec<String>>,
-    /// Scale the ignition delay and burn duration with the mixture at each spark (residual
-    /// gas, λ, pressure and temperature) by the laminar flame speed of this fuel
-    /// (Metghalchi–Keck) and the viscosity: the delay and duration given then hold at
-    /// --flame-reference.
+    /// Scale the ignition delay and burn duration with each cycle's mixture (residual gas,
+    /// λ, and the charge's pressure and temperature compressed to TDC) by the laminar flame
+    /// speed of this fuel (Metghalchi–Keck) and the viscosity: the delay and duration given
+    /// then hold at --flame-reference.
     #[arg(long = "flame-speed", value_name = "FUEL")]
     flame_speed: Option<FlameFuel>,
-    /// The mixture at the spark at which the given delay and duration hold, for
+    /// The unburned mixture at TDC at which the given delay and duration hold, for
     /// --flame-speed: pressure (Pa), temperature (K), burned-gas fraction (stoichiometric).
-    /// Default 1e6,580,0.07 (full load, ASSUMED).
+    /// Default 2.1e6,780,0.07 (the built-in engine's at full load, ASSUMED).
     #[arg(
         long = "flame-reference",
         value_name = "P,T,X",
@@ -2265,7 +2265,7 @@ fn inertia_estimate(args: EstimateArgs) -> anyhow::Result<ExitCode> {
 }
 
 /// The map's header (the resume check compares it).
-const MAP_HEADER: &str = "rpm,throttle_deg,torque_nm,map_pa,volumetric_efficiency,air_mass_kg_per_cycle,imep_pa,mbt_spark_deg,peak_pressure_pa,peak_pressure_deg,residual_fraction,fmep_pa,bmep_pa,convergence,spark_deg,intake_shift_deg,exhaust_shift_deg";
+const MAP_HEADER: &str = "rpm,throttle_deg,torque_nm,map_pa,volumetric_efficiency,air_mass_kg_per_cycle,imep_pa,mbt_spark_deg,peak_pressure_pa,peak_pressure_deg,residual_fraction,fmep_pa,bmep_pa,convergence,spark_deg,intake_shift_deg,exhaust_shift_deg,ignition_delay_deg,burn_deg";
 
 /// The key of one operating point of a map: speed (rev/min), throttle (°), the spark (° before TDC;
 /// `None`: MBT searched, or the fixed --spark-deg), the intake and exhaust cam shifts (°).
@@ -2591,6 +2591,17 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
         .with_context(|| format!("the point at {rpm} rev/min, {angle}°"))?;
         let c = operating.cycle;
         let misfired = c.burn_duration.is_nan();
+        let flame = args.burn.flame_speed.is_some();
+        if search && !misfired && operating.spark_before_tdc.to_degrees() > 59.8 {
+            // a line of its own, past a terminal's progress counter
+            if std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+                eprintln!();
+            }
+            eprintln!(
+                "vengine map: warning: at {rpm} rev/min, {angle}°: the best spark is at the search's limit of 60° before TDC (the burn takes {:.0}°); the true MBT lies earlier",
+                c.burn_duration.to_degrees()
+            );
+        }
         let mean_piston_speed = mechanism.stroke() * rpm_to_rad_s(rpm) / std::f64::consts::PI;
         let fmep = friction.map_or(f64::NAN, |k| {
             vengine::analytic::chen_flynn_fmep(k, c.peak_pressure, mean_piston_speed)
@@ -2605,7 +2616,7 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
             c.inducted_mass / (ambient_density * mechanism.swept_volume()),
             c.inducted_mass,
             c.imep_net,
-            // a point that misfires (--flame-speed: no flame at its spark) has no best spark
+            // a point that misfires (--flame-speed: no flame in its mixture) has no best spark
             if search && !misfired {
                 operating.spark_before_tdc.to_degrees() + delay
             } else {
@@ -2625,6 +2636,14 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
             },
             point.intake_shift,
             point.exhaust_shift,
+            // the burn of the last cycle: the delay given, or with --flame-speed the scaled
+            // one (NaN where it misfired)
+            if flame {
+                c.ignition_delay.to_degrees()
+            } else {
+                delay
+            },
+            c.burn_duration.to_degrees(),
         ])
     };
     let pool = rayon::ThreadPoolBuilder::new()
@@ -3528,7 +3547,7 @@ fn burn_of(
                 ignition_delay: delay.to_radians(),
                 equivalence_ratio: stoichiometric_air_fuel_ratio(args.fuel_hc) / args.afr,
             };
-            // the reference must itself burn; the run's mixtures are checked at each spark
+            // the reference must itself burn; the run's mixtures are checked at each event
             vengine::analytic::laminar_flame_speed(&scaling.fuel, &reference).map_err(|e| {
                 anyhow!(
                     "--flame-reference {:?}: {e}",

@@ -3038,7 +3038,7 @@ fn the_map_sweeps_spark_and_cam_phasing() {
     );
 }
 
-/// `--flame-speed`: the delay and duration follow the mixture at each spark. At half the MAP
+/// `--flame-speed`: the delay and duration follow each cycle's mixture. At 0.6 bar of MAP
 /// the burn is slower than the given 50° and its delay stretched by the same factor; the
 /// best spark in a map moves earlier as the throttle closes (with the burn fixed it does not);
 /// the cycle summary reports each cycle's delay and duration; bad references are refused in
@@ -3057,7 +3057,11 @@ fn the_flame_speed_scaling_follows_the_mixture() {
     assert_eq!(summary(&["--ignition-delay-deg", "5"]), (5.0, 50.0));
     let (delay, burn) = summary(&[
         "--map-pa",
-        "50000",
+        "60000",
+        "--exhaust-k",
+        "900",
+        "--wall-k",
+        "450",
         "--ignition-delay-deg",
         "5",
         "--spark-deg",
@@ -3076,12 +3080,23 @@ fn the_flame_speed_scaling_follows_the_mixture() {
             .concat(),
         );
         assert!(o.status.success(), "{}", stderr(&o));
-        column(&stdout(&o), "mbt_spark_deg")
+        let csv = stdout(&o);
+        (
+            column(&csv, "mbt_spark_deg"),
+            column(&csv, "ignition_delay_deg"),
+            column(&csv, "burn_deg"),
+        )
     };
-    let fixed = mbt(&[]);
-    let scaled = mbt(&["--flame-speed", "gasoline"]);
+    let (fixed, delays, burns) = mbt(&["--ignition-delay-deg", "2"]);
+    assert_eq!((delays, burns), (vec![2.0; 2], vec![50.0; 2]));
+    let (scaled, _, burns) = mbt(&["--flame-speed", "gasoline"]);
     assert!((fixed[0] - fixed[1]).abs() < 1.0, "{fixed:?}");
     assert!(scaled[0] - scaled[1] > 5.0, "{scaled:?}");
+    // at the full-load reference the burn is about the 50° given; at 10° of throttle longer
+    assert!(
+        (burns[1] / 50.0 - 1.0).abs() < 0.05 && burns[0] > 1.3 * burns[1],
+        "{burns:?}"
+    );
     rejected(
         &vengine(&[
             "cycle",
@@ -3146,6 +3161,22 @@ fn the_flame_speed_scaling_follows_the_mixture() {
         "{fitted}"
     );
     assert!(fitted.contains("flame_speed = \"gasoline\""), "{fitted}");
+    // at 1000 rpm and 5° it fires, but only sparked at the MBT search's limit: said so
+    let o = vengine(&[
+        "map",
+        "--rpm-list",
+        "1000",
+        "--throttle-list",
+        "5",
+        "--flame-speed",
+        "gasoline",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("the best spark is at the search's limit of 60° before TDC"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 /// The spark is an ignition delay before the burn starts, and the burn's duration and delay

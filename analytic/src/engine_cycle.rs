@@ -1913,12 +1913,14 @@ pub fn run_engine_fueled(
                         // nothing to burn (a fuel cut): no flame to scale
                         Some(f) if energy <= 0.0 => (f.ignition_delay, duration),
                         Some(f) => {
-                            // the mixture at the spark: the step's start carried there along
-                            // the isentrope (the valves are shut, the walls' heat over a
-                            // fraction of a step left out)
+                            // the mixture the flame burns: the charge at the spark's step
+                            // compressed along its isentrope to the TDC volume (the valves
+                            // shut, the walls' heat left out), the state the burn's bulk
+                            // meets whichever angle the spark is at; sparking earlier does
+                            // not thin it
                             let g = gas_of(&cyl);
                             let v0 = mechanism.evaluate(angle_of(i, k), 1.0, 0.0).volume;
-                            let v1 = mechanism.evaluate(start, 1.0, 0.0).volume;
+                            let v1 = mechanism.tdc_volume();
                             let gamma = g.gamma(cyl[1]);
                             let p0 = cyl[0] * g.gas_constant() * cyl[1] / v0;
                             let mixture = FlameMixture {
@@ -1930,13 +1932,21 @@ pub fn run_engine_fueled(
                                     _ => f.equivalence_ratio,
                                 },
                             };
-                            // a mixture without a flame, or one whose burn would outlast
-                            // half the cycle, misfires: nothing burns this cycle
+                            // a mixture without a flame, or one whose burn would run past
+                            // the expansion's BDC (quenched by the expansion and the exhaust),
+                            // misfires: nothing burns this cycle
                             let factor = f.factor(&mixture)?;
-                            if duration * factor > 2.0 * PI {
-                                (f64::NAN, f64::NAN)
+                            let (delay, duration) = (f.ignition_delay * factor, duration * factor);
+                            let end = start + delay + duration;
+                            let after_tdc = if start >= 2.0 * PI {
+                                end - 4.0 * PI
                             } else {
-                                (f.ignition_delay * factor, duration * factor)
+                                end
+                            };
+                            if after_tdc.is_finite() && after_tdc <= PI {
+                                (delay, duration)
+                            } else {
+                                (f64::NAN, f64::NAN)
                             }
                         }
                     };

@@ -207,7 +207,7 @@ pub fn air_viscosity(temperature: f64) -> f64 {
     MU0 * (temperature / T0).powf(1.5) * (T0 + S) / (temperature + S)
 }
 
-/// The scaling of a Wiebe burn's ignition delay and duration with the mixture at the spark.
+/// The scaling of a Wiebe burn's ignition delay and duration with the mixture it burns.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FlameSpeedScaling {
     /// The fuel's flame-speed coefficients.
@@ -223,13 +223,15 @@ pub struct FlameSpeedScaling {
 }
 
 impl FlameSpeedScaling {
-    /// A typical naturally aspirated engine's mixture at the spark at full load, which
-    /// [`FlameSpeedScaling::reference`] defaults to in the command line: 1 MPa, 580 K (a
-    /// compression ratio of 10 from 1 bar and 320 K, sparked 20° before TDC), 7% residual gas,
-    /// stoichiometric. ASSUMED.
+    /// The unburned mixture at TDC at full load, which [`FlameSpeedScaling::reference`]
+    /// defaults to in the command line: 2.1 MPa, 780 K, 7% residual gas, stoichiometric — the
+    /// built-in engine's (Appendix A, compression ratio 10) at wide-open throttle and 3000 rpm,
+    /// its state 20° before TDC as `vengine cycle` computes it (1.43 MPa, 709 K, 7.1%)
+    /// carried along the isentrope to the TDC volume (2.09 MPa, 783 K), rounded. ASSUMED: an
+    /// engine's burn maps are taken to be its full-load ones.
     pub const FULL_LOAD: FlameMixture = FlameMixture {
-        pressure: 1.0e6,
-        temperature: 580.0,
+        pressure: 2.1e6,
+        temperature: 780.0,
         diluent_fraction: 0.07,
         equivalence_ratio: 1.0,
     };
@@ -269,7 +271,9 @@ impl FlameSpeedScaling {
         laminar_flame_speed(&self.fuel, &self.reference).map(|_| ())
     }
 
-    /// The factor on the delay and the duration for a spark into `mixture`:
+    /// The factor on the delay and the duration for a burn of `mixture` (the engine cycle
+    /// passes each cycle's charge at its spark compressed along its isentrope to the TDC
+    /// volume, so that the factor follows the load, not the spark's timing):
     /// (ν/ν_ref)^⅓·(S_L,ref/S_L)^⅔, with ν = μ(T)·R·T/p the kinematic viscosity (the gas
     /// constant taken equal for both mixtures) and S_L [`laminar_flame_speed`].
     ///
@@ -291,7 +295,7 @@ impl FlameSpeedScaling {
     /// assert!((scaling.factor(&FlameSpeedScaling::FULL_LOAD).unwrap() - 1.0).abs() < 1e-15);
     /// // half the pressure, stoichiometric: ν doubles and S_L rises by 2^0.16, so the factor is
     /// // 2^⅓·2^(−0.16·⅔) = 2^0.226 667
-    /// let half = FlameMixture { pressure: 0.5e6, ..FlameSpeedScaling::FULL_LOAD };
+    /// let half = FlameMixture { pressure: 1.05e6, ..FlameSpeedScaling::FULL_LOAD };
     /// assert!((scaling.factor(&half).unwrap() - 2f64.powf(0.226_666_666_666_7)).abs() < 1e-12);
     /// ```
     pub fn factor(&self, mixture: &FlameMixture) -> Result<f64, AnalyticError> {
@@ -445,7 +449,7 @@ mod tests {
         let r = FlameSpeedScaling::FULL_LOAD;
         let f = |m: FlameMixture| scaling.factor(&m).unwrap();
         let part_load = FlameMixture {
-            pressure: 0.5e6,
+            pressure: 1.05e6,
             diluent_fraction: 0.2,
             ..r
         };
@@ -463,7 +467,7 @@ mod tests {
         );
         assert!(
             f(FlameMixture {
-                temperature: 650.0,
+                temperature: 850.0,
                 ..r
             }) < 1.0
         );

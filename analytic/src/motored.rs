@@ -158,12 +158,13 @@ pub struct Combustion {
     /// hydrocarbon at the mixture's λ, or the working gas itself (the burned gas then keeps
     /// the fresh charge's properties, as in the ideal Otto cycle).
     pub products: GasModel,
-    /// The delay's and duration's scaling with the mixture at the spark; `None`: the start
+    /// The delay's and duration's scaling with the mixture each cycle burns; `None`: the start
     /// and duration as given. With it, `start` is still the burn's start at the reference
     /// mixture, the spark [`FlameSpeedScaling::ignition_delay`] before it, and each event's
     /// delay and duration are the reference's times [`FlameSpeedScaling::factor`] of the
-    /// cylinder's mixture at its spark; a mixture without a flame, or whose burn would last
-    /// more than 2π, misfires (nothing burns; the fuel leaves unburned).
+    /// cylinder's mixture (its charge at the spark compressed to TDC, see
+    /// [`FlameSpeedScaling::factor`]); a mixture without a flame, or whose burn would not end
+    /// by the expansion's BDC, misfires (nothing burns; the fuel leaves unburned).
     pub flame_speed: Option<FlameSpeedScaling>,
 }
 
@@ -267,8 +268,8 @@ pub struct CycleSummary {
     /// else 0 (the combustion's start is then the burn's, any delay folded into it).
     pub ignition_delay: f64,
     /// Burn duration Δθ of the event that sparked in this cycle (rad; NaN if none sparked, or
-    /// if with [`Combustion::flame_speed`] the mixture at its spark misfired: no flame, or a
-    /// burn longer than 2π, and nothing burned).
+    /// if with [`Combustion::flame_speed`] the cycle's mixture misfired: no flame, or a
+    /// burn that would not end by the expansion's BDC, and nothing burned).
     pub burn_duration: f64,
 }
 

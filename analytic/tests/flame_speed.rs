@@ -1,6 +1,6 @@
-//! The burn's scaling with the mixture at the spark (`Combustion::flame_speed`): the cycle
-//! burns exactly the Wiebe law of the scaled delay and duration, from the mixture its own
-//! trace shows at the spark; at part load, with more residual gas in thinner charge, the burn
+//! The burn's scaling with the mixture it burns (`Combustion::flame_speed`): the cycle burns
+//! exactly the Wiebe law of the scaled delay and duration, from the mixture its own trace
+//! shows at the spark compressed to TDC; at part load, with more residual gas in thinner charge, the burn
 //! is slower and the spark of best torque moves earlier, as it does on a test bed and does not
 //! with the burn fixed; and a mixture with too much residual gas for a flame misfires.
 
@@ -64,7 +64,7 @@ fn run(s: &MotoredSettings, cycles: usize) -> (Vec<CycleSummary>, Vec<MotoredSte
 fn the_cycle_burns_the_wiebe_law_of_the_mixture_at_its_spark() {
     let f = scaling();
     // the start of 700° is the reference's burn start; the spark is 10° before it, at 690°,
-    // on the 1° grid, so the state the record shows there is the mixture the spark sees
+    // on the 1° grid, so the record there holds the charge the spark's step starts from
     let (summaries, steps) = run(&settings(0.6e5, Some(f)), 3);
     // the event sparked in cycle 1 burns on into cycle 2: its records (each at its step's
     // end, a cycle's last at 720° read as 0°), their angles unwrapped
@@ -87,9 +87,14 @@ fn the_cycle_burns_the_wiebe_law_of_the_mixture_at_its_spark() {
         .find(|(a, _)| (a.to_degrees() - 690.0).abs() < 1e-6)
         .expect("a record at 690°")
         .1;
+    // carried along its isentrope from the spark's volume to TDC's
+    let m = Mechanism::new(common::appendix_a_geometry()).unwrap();
+    let charge = Charge::new(&GasModel::nasa_air(), &common::gasoline_burn().products).unwrap();
+    let gamma = charge.at(spark.burned_fraction).gamma(spark.temperature);
+    let ratio = spark.volume / m.tdc_volume();
     let mixture = FlameMixture {
-        pressure: spark.pressure,
-        temperature: spark.temperature,
+        pressure: spark.pressure * ratio.powf(gamma),
+        temperature: spark.temperature * ratio.powf(gamma - 1.0),
         diluent_fraction: spark.burned_fraction,
         equivalence_ratio: 1.0,
     };
