@@ -577,7 +577,8 @@ mod random_engines {
     proptest! {
         #![proptest_config(common::config(24, REGRESSIONS))]
 
-        /// Over the whole space of geometries, fired or motored, throttled or boosted, at
+        /// Over the whole space of geometries, fired (its burn fixed or following the mixture)
+        /// or motored, throttled or boosted, at
         /// mean piston speeds of 3–20 m/s, with valves sized to the bore, on any grid from
         /// 72 to 720 steps a cycle at any tolerance from 1e-6 to 1e-3: the cycle either runs
         /// or refuses its settings in an error (never a panic or a NaN), and every cycle that
@@ -590,6 +591,7 @@ mod random_engines {
             piston_speed in 3.0f64..20.0,
             manifold in 0.3e5f64..1.5e5,
             fired in any::<bool>(),
+            flame in any::<bool>(),
             walls in any::<bool>(),
             grid in prop::sample::select(vec![72usize, 144, 360, 720]),
             tolerance_exponent in -6.0f64..-3.0,
@@ -607,7 +609,17 @@ mod random_engines {
             s.tolerance = 10f64.powf(tolerance_exponent);
             s.exhaust.temperature = 900.0;
             if fired {
-                s.combustion = Some(gasoline(700f64.to_radians(), 50f64.to_radians()));
+                let mut c = gasoline(700f64.to_radians(), 50f64.to_radians());
+                if flame {
+                    // the burn following the mixture: it burns or misfires, either balanced
+                    c.flame_speed = Some(FlameSpeedScaling {
+                        fuel: FlameSpeedFuel::GASOLINE,
+                        reference: FlameSpeedScaling::FULL_LOAD,
+                        ignition_delay: 5f64.to_radians(),
+                        equivalence_ratio: 1.0,
+                    });
+                }
+                s.combustion = Some(c);
             }
             if walls {
                 s.wall_heat = Some(WallHeat { wall_temperature: 450.0 });
@@ -627,6 +639,16 @@ mod random_engines {
                         prop_assert!(c.trapped_mass > 0.0, "{c:?}");
                         prop_assert!((0.0..=1.0).contains(&c.residual_fraction), "{c:?}");
                         prop_assert!(c.imep_net.is_finite() && c.peak_pressure.is_finite());
+                        if fired {
+                            // a burn, or with the flame speed possibly a misfire, ending by
+                            // the expansion's BDC (sparked 25° before TDC)
+                            let burn = c.ignition_delay + c.burn_duration;
+                            prop_assert!(
+                                (c.burn_duration > 0.0 && burn <= 205f64.to_radians() + 1e-9)
+                                    || (flame && c.burn_duration.is_nan()),
+                                "{c:?}"
+                            );
+                        }
                     }
                 }
             }
