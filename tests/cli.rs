@@ -3161,6 +3161,18 @@ fn the_flame_speed_scaling_follows_the_mixture() {
         "{fitted}"
     );
     assert!(fitted.contains("flame_speed = \"gasoline\""), "{fitted}");
+    // and the transient's cycle model burns by it too
+    let o = vengine(&[
+        "transient",
+        "--fit",
+        fit.to_str().unwrap(),
+        "--duration-s",
+        "0.06",
+        "--step-at-s",
+        "0.02",
+        "--summary",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
     // at 1000 rpm and 5° it fires, but only sparked at the MBT search's limit: said so
     let o = vengine(&[
         "map",

@@ -1770,7 +1770,7 @@ pub fn run_engine_fueled(
             ));
         }
         // with the flame-speed scaling, the event is placed at its spark, the reference's
-        // delay before the start, and its delay and duration follow the mixture there
+        // delay before the start, where its delay and duration are scaled to its mixture
         let spark = c
             .flame_speed
             .map_or(start, |f| (start - f.ignition_delay).rem_euclid(4.0 * PI));
