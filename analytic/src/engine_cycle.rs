@@ -1909,9 +1909,10 @@ pub fn run_engine_fueled(
                     };
                     let since_step = (at - k as f64 * step_angle) / omega;
                     let (delay, duration) = match &c.flame_speed {
+                        // nothing to burn (a fuel cut, no air taken in): no event, the charge
+                        // keeps its composition
+                        _ if energy <= 0.0 => (f64::NAN, f64::NAN),
                         None => (0.0, duration),
-                        // nothing to burn (a fuel cut): no flame to scale
-                        Some(f) if energy <= 0.0 => (f.ignition_delay, duration),
                         Some(f) => {
                             // the mixture the flame burns: the charge at the spark's step
                             // compressed along its isentrope to the TDC volume (the valves

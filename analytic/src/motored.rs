@@ -267,9 +267,10 @@ pub struct CycleSummary {
     /// NaN if none sparked or it misfired): with [`Combustion::flame_speed`] the scaled one,
     /// else 0 (the combustion's start is then the burn's, any delay folded into it).
     pub ignition_delay: f64,
-    /// Burn duration Δθ of the event that sparked in this cycle (rad; NaN if none sparked, or
-    /// if with [`Combustion::flame_speed`] the cycle's mixture misfired: no flame, or a
-    /// burn that would not end by the expansion's BDC, and nothing burned).
+    /// Burn duration Δθ of the event that sparked in this cycle (rad; NaN if none sparked, if
+    /// it had no fuel to burn, or if with [`Combustion::flame_speed`] the cycle's mixture
+    /// misfired: no flame, or a burn that would not end by the expansion's BDC; then nothing
+    /// burned).
     pub burn_duration: f64,
 }
 

@@ -318,6 +318,78 @@ fn port_injection_through_the_wall_film_follows_the_x_tau_recurrence() {
     assert!(run_engine(&gas, e.mechanism(), e.phases(), &v, &s, &|_| 0.0, 1, |_| {}).is_err());
 }
 
+/// A fuel cut burns nothing: with no film (X = 0) and the injector shut, each event has no
+/// fuel, and the charge keeps its composition through what would be the burn (a regression
+/// test: the Wiebe hazard of an event without fuel turned the fresh charge into burned gas,
+/// releasing no heat, so the cycles after a cut read a residual that was fresh air).
+#[test]
+fn a_fuel_cut_burns_nothing() {
+    let gas = GasModel::nasa_air();
+    let e = engine();
+    let v = SineValves {
+        intake: (360f64.to_radians(), 539.5f64.to_radians()),
+        ..valves(4e-4)
+    };
+    let mut s = fired(1.5e-3);
+    s.intake = Intake::Fixed(Reservoir {
+        pressure: 0.8e5,
+        temperature: 300.0,
+    });
+    if let Some(c) = s.combustion.as_mut() {
+        c.fuel = Fuel::PortInjection {
+            lower_heating_value: 43.4e6,
+            stoichiometric_ratio: stoichiometric_air_fuel_ratio(1.87),
+            wall_wetting: WallWetting {
+                fraction: 0.0,
+                time_constant: 0.05,
+                injection_angle: 180.5f64.to_radians(),
+            },
+        };
+    }
+    let cycle_time = 4.0 * std::f64::consts::PI / s.speed;
+    let ecu = Stepped {
+        before: 7e-6,
+        after: 0.0,
+        switch: 2.5 * cycle_time,
+    };
+    // cylinder 1's burned fraction while its valves are shut, from intake closing (539.5°)
+    // to exhaust opening (130° of the next cycle), by the cycle the spark falls in: its
+    // angle unwrapped from the step's end (1° steps)
+    let mut closed: Vec<Vec<f64>> = vec![Vec::new(); 6];
+    let run = run_engine_fueled(
+        &gas,
+        e.mechanism(),
+        e.phases(),
+        &v,
+        &s,
+        &|_| 0.0,
+        Some(&ecu),
+        6,
+        |st| {
+            let angle = 720.0 * st.cycle as f64 + (st.step + 1) as f64;
+            let period = ((angle - 545.0) / 720.0).floor();
+            if period >= 0.0 && angle - 720.0 * period <= 545.0 + 300.0 {
+                closed[period as usize].push(st.cylinders[0].burned_fraction);
+            }
+        },
+    )
+    .unwrap();
+    // fired before the cut: the charge burns
+    assert!(run[1].cylinders[0].heat_released > 0.0);
+    // the last fuel is injected in cycle 2 (at 2.25 cycles), burned by its spark at 700°:
+    // cycle 4 holds the burns of cycles 3 and 4, neither with fuel
+    let c = &run[4].cylinders[0];
+    assert_eq!((c.fuel_mass, c.heat_released), (0.0, 0.0));
+    assert!(c.burn_duration.is_nan());
+    // the valves shut from 545° to 125° after TDC: no flow, and now no burn, so no change
+    for (k, x) in closed.iter().enumerate().take(5).skip(3) {
+        let (lo, hi) = x
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(l, h), v| (l.min(*v), h.max(*v)));
+        assert!(hi - lo < 1e-12, "cycle {k}: burned fraction {lo}..{hi}");
+    }
+}
+
 fn with_crankcase(
     blow_by_area: f64,
     breather_area: f64,
