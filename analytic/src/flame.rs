@@ -115,7 +115,8 @@ impl FlameMixture {
 ///
 /// S_L = S_L0(φ)·(T_u/298 K)^α·(p/1 atm)^β·(1 − 2.06·x_d^0.77), with S_L0 = B_m + B_φ·(φ −
 /// φ_m)², α = 2.18 − 0.8·(φ − 1) and β = −0.16 + 0.22·(φ − 1) (Metghalchi and Keck 1982; the
-/// dilution factor of Rhodes and Keck, SAE 850047, 1985; Heywood 1988, Eq. 9.36–9.37).
+/// dilution factor of Rhodes and Keck, SAE 850047, 1985; both as Heywood 1988 gives them in
+/// ch. 9).
 /// Measured for φ 0.8–1.5, 0.4–50 atm, 298–700 K and diluent fractions to about 0.2; beyond,
 /// it is extrapolated.
 ///

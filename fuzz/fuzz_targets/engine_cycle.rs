@@ -2,7 +2,9 @@
 //! its cams and valves is fired for one cycle behind a manifold (3000 rpm, 72 steps, tolerance
 //! 1e-3), and either refuses in one line or closes every cylinder's mass balance to rounding
 //! and its energy balance within five times the tolerance (the bound the library's property
-//! tests hold over random geometries), every figure finite.
+//! tests hold over random geometries), every figure finite. Inputs of even length burn with
+//! the flame-speed scaling (`Combustion::flame_speed`): each cylinder burns by the expansion's
+//! BDC or misfires, balanced either way.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
@@ -53,7 +55,12 @@ fuzz_target!(|data: &[u8]| {
             },
             products: GasModel::burned_gas(1.87, 14.7 / stoichiometric_air_fuel_ratio(1.87))
                 .unwrap(),
-            flame_speed: None,
+            flame_speed: (data.len() % 2 == 0).then_some(FlameSpeedScaling {
+                fuel: FlameSpeedFuel::GASOLINE,
+                reference: FlameSpeedScaling::FULL_LOAD,
+                ignition_delay: 5f64.to_radians(),
+                equivalence_ratio: 1.0,
+            }),
         }),
         wall_heat: Some(WallHeat {
             wall_temperature: 450.0,
@@ -88,6 +95,14 @@ fuzz_target!(|data: &[u8]| {
                     );
                     assert!(cyl.mass_balance.abs() < 1e-9, "{cyl:?}");
                     assert!(cyl.energy_balance < 5.0 * settings.tolerance, "{cyl:?}");
+                    // sparked 25° before TDC: a burn done by BDC, or (scaled) a misfire
+                    let scaled = data.len() % 2 == 0;
+                    let end = cyl.ignition_delay + cyl.burn_duration;
+                    assert!(
+                        (cyl.burn_duration > 0.0 && end <= 205f64.to_radians() + 1e-9)
+                            || (cyl.burn_duration.is_nan() && (scaled || cyl.fuel_mass == 0.0)),
+                        "{cyl:?}"
+                    );
                 }
             }
         }
