@@ -403,6 +403,32 @@ impl EngineFile {
                 },
             ),
         };
+        // the valve heads must fit in the cylinder head: their areas together under the bore's
+        // (necessary, not sufficient, for circles to pack into a circle)
+        let heads: Vec<(&str, &ValveSection)> =
+            [("intake", &intake_valves), ("exhaust", &exhaust_valves)]
+                .into_iter()
+                .filter_map(|(name, v)| v.as_ref().map(|v| (name, v)))
+                .collect();
+        let covered: f64 = heads
+            .iter()
+            .map(|(_, v)| f64::from(v.count_per_cylinder) * v.head_diameter.powi(2))
+            .sum();
+        if let Some((name, _)) = heads.last().filter(|_| covered >= c.bore_m.powi(2)) {
+            let listed: Vec<String> = heads
+                .iter()
+                .map(|(n, v)| format!("{} × {} m {n}", v.count_per_cylinder, v.head_diameter))
+                .collect();
+            return Err(invalid(
+                &format!("valves.{name}.head_diameter_m"),
+                format!(
+                    "{} valve heads cover {:.0}% of the {} m bore's area: they do not fit in the cylinder head",
+                    listed.join(" and "),
+                    100.0 * covered / c.bore_m.powi(2),
+                    c.bore_m
+                ),
+            ));
+        }
 
         let (intake_cam, exhaust_cam) = match &raw.cams {
             None => (None, None),

@@ -106,6 +106,49 @@ fn a_name_with_a_control_character_is_refused() {
     }
 }
 
+/// Valve heads larger together than the bore's area cannot fit in the cylinder head, and are
+/// refused naming them. Regression (found by the `engine_numbers` fuzz target): the built-in
+/// engine's 30 and 26 mm valve pairs in an 18 mm bore ran, the overlap's flows through areas
+/// ten times the piston's past what the error control holds.
+#[test]
+fn valve_heads_that_do_not_fit_the_bore_are_refused() {
+    let small = BUILTIN_ENGINE_TOML.replace("bore_m = 0.072 ", "bore_m = 0.018 ");
+    let e = EngineFile::parse(&small, "small.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("small.toml: valves.exhaust.head_diameter_m:")
+            && e.contains("2 × 0.03 m intake and 2 × 0.026 m exhaust")
+            && e.contains("do not fit"),
+        "{e}"
+    );
+    assert!(!e.contains('\n'), "{e}");
+    // the heads' areas are 61% of the built-in bore's: 2·0.030² + 2·0.026² against 0.072²; the
+    // bound is their sum, so a bore just wider than its square root passes, just narrower not
+    let edge = (2.0f64 * 0.03 * 0.03 + 2.0 * 0.026 * 0.026).sqrt();
+    for (bore, fits) in [(edge * 1.001, true), (edge * 0.999, false)] {
+        let text = BUILTIN_ENGINE_TOML.replace("bore_m = 0.072 ", &format!("bore_m = {bore:?} "));
+        assert_eq!(
+            EngineFile::parse(&text, "edge.toml").is_ok(),
+            fits,
+            "{bore}"
+        );
+    }
+    // one set of valves alone is bounded by its own heads
+    let intake_only = BUILTIN_ENGINE_TOML
+        .split("[valves.exhaust]")
+        .next()
+        .unwrap()
+        .replace("bore_m = 0.072 ", "bore_m = 0.04 ");
+    let e = EngineFile::parse(&intake_only, "one.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("valves.intake.head_diameter_m") && e.contains("2 × 0.03 m intake valve heads"),
+        "{e}"
+    );
+}
+
 #[test]
 fn name_defaults_to_the_file_stem() {
     let text = BUILTIN_ENGINE_TOML.replace("name = \"thesis-appendix-a\"", "");

@@ -1,15 +1,11 @@
-//! An engine file, any bytes, through the cycle-by-cycle model: an engine that loads with
-//! its cams and valves is fired for one cycle behind a manifold (3000 rpm, 72 steps, tolerance
-//! 1e-3), and either refuses in one line or closes every cylinder's mass balance to rounding
-//! and its energy balance within five times the tolerance (the bound the library's property
-//! tests hold over random geometries), every figure finite. Inputs of even length burn with
-//! the flame-speed scaling (`Combustion::flame_speed`): each cylinder burns by the expansion's
-//! BDC or misfires, balanced either way.
+//! An engine file, any bytes, through the cycle-by-cycle model ([`cycle_checks`]): inputs of
+//! even length burn with the flame-speed scaling (`Combustion::flame_speed`).
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use vengine::analytic::*;
 use vengine::engine_file::EngineFile;
+
+mod cycle_checks;
 
 fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else {
@@ -18,94 +14,5 @@ fuzz_target!(|data: &[u8]| {
     let Ok(file) = EngineFile::parse(text, "fuzz.toml") else {
         return;
     };
-    let (Ok(engine), Ok(valves)) = (
-        file.engine("fuzz"),
-        vengine::valvetrain::valvetrain(&file, "fuzz"),
-    ) else {
-        return;
-    };
-    if engine.strokes() != Strokes::Four || engine.cylinder_count() > 12 {
-        return;
-    }
-    let settings = EngineSettings {
-        speed: rpm_to_rad_s(3000.0),
-        intake: Intake::Manifold {
-            volume: 1.8e-3,
-            ambient: Reservoir {
-                pressure: 1e5,
-                temperature: 300.0,
-            },
-            temperature: Some(300.0),
-        },
-        exhaust: Reservoir {
-            pressure: 1.05e5,
-            temperature: 900.0,
-        },
-        discharge_coefficient: 0.7,
-        steps_per_cycle: 72,
-        tolerance: 1e-3,
-        combustion: Some(Combustion {
-            start: 700f64.to_radians(),
-            duration: 50f64.to_radians(),
-            wiebe_a: 5.0,
-            wiebe_m: 2.0,
-            fuel: Fuel::AirFuelRatio {
-                ratio: 14.7,
-                lower_heating_value: 43.4e6,
-            },
-            products: GasModel::burned_gas(1.87, 14.7 / stoichiometric_air_fuel_ratio(1.87))
-                .unwrap(),
-            flame_speed: (data.len() % 2 == 0).then_some(FlameSpeedScaling {
-                fuel: FlameSpeedFuel::GASOLINE,
-                reference: FlameSpeedScaling::FULL_LOAD,
-                ignition_delay: 5f64.to_radians(),
-                equivalence_ratio: 1.0,
-            }),
-        }),
-        wall_heat: Some(WallHeat {
-            wall_temperature: 450.0,
-        }),
-        crankcase: None,
-        crankshaft: None,
-        ramp: None,
-        exhaust_volume: None,
-    };
-    let gas = GasModel::nasa_air();
-    match run_engine(
-        &gas,
-        engine.mechanism(),
-        engine.phases(),
-        &valves,
-        &settings,
-        &|_| 3e-4,
-        1,
-        |_| {},
-    ) {
-        Ok(cycles) => {
-            for c in &cycles {
-                assert!(
-                    c.manifold_pressure.is_finite() && c.manifold_pressure > 0.0,
-                    "{c:?}"
-                );
-                assert!(c.manifold_mass_balance.abs() < 1e-9, "{c:?}");
-                for cyl in &c.cylinders {
-                    assert!(
-                        cyl.imep_net.is_finite() && cyl.peak_pressure.is_finite(),
-                        "{cyl:?}"
-                    );
-                    assert!(cyl.mass_balance.abs() < 1e-9, "{cyl:?}");
-                    assert!(cyl.energy_balance < 5.0 * settings.tolerance, "{cyl:?}");
-                    // sparked 25° before TDC: a burn done by BDC, or (scaled) a misfire
-                    let scaled = data.len() % 2 == 0;
-                    let end = cyl.ignition_delay + cyl.burn_duration;
-                    assert!(
-                        (cyl.burn_duration > 0.0 && end <= 205f64.to_radians() + 1e-9)
-                            || (cyl.burn_duration.is_nan() && (scaled || cyl.fuel_mass == 0.0)),
-                        "{cyl:?}"
-                    );
-                }
-            }
-        }
-        Err(e) => assert!(!e.to_string().contains('\n'), "two lines: {e}"),
-    }
+    cycle_checks::fire_one_cycle(&file, data.len() % 2 == 0);
 });

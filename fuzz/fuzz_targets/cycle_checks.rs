@@ -1,0 +1,104 @@
+//! One fired cycle of an engine file's engine through the cycle-by-cycle model, checked: an
+//! engine that loads with its cams and valves is fired for one cycle behind a manifold (3000
+//! rpm, 72 steps, tolerance 1e-3), with the burn fixed or (`flame`) following the mixture, and
+//! either refuses in one line or closes every cylinder's mass balance to rounding and its
+//! energy balance within five times the tolerance (the bound the library's property tests
+//! hold over random geometries), every figure finite, each burn done by the expansion's BDC
+//! or (scaled, or without fuel) none.
+
+use vengine::analytic::*;
+use vengine::engine_file::EngineFile;
+
+/// Fires `file`'s engine for one cycle and checks it (panics on a failed check).
+pub fn fire_one_cycle(file: &EngineFile, flame: bool) {
+    let (Ok(engine), Ok(valves)) = (
+        file.engine("fuzz"),
+        vengine::valvetrain::valvetrain(file, "fuzz"),
+    ) else {
+        return;
+    };
+    if engine.strokes() != Strokes::Four || engine.cylinder_count() > 12 {
+        return;
+    }
+    let settings = EngineSettings {
+        speed: rpm_to_rad_s(3000.0),
+        intake: Intake::Manifold {
+            volume: 1.8e-3,
+            ambient: Reservoir {
+                pressure: 1e5,
+                temperature: 300.0,
+            },
+            temperature: Some(300.0),
+        },
+        exhaust: Reservoir {
+            pressure: 1.05e5,
+            temperature: 900.0,
+        },
+        discharge_coefficient: 0.7,
+        steps_per_cycle: 72,
+        tolerance: 1e-3,
+        combustion: Some(Combustion {
+            start: 700f64.to_radians(),
+            duration: 50f64.to_radians(),
+            wiebe_a: 5.0,
+            wiebe_m: 2.0,
+            fuel: Fuel::AirFuelRatio {
+                ratio: 14.7,
+                lower_heating_value: 43.4e6,
+            },
+            products: GasModel::burned_gas(1.87, 14.7 / stoichiometric_air_fuel_ratio(1.87))
+                .unwrap(),
+            flame_speed: (flame).then_some(FlameSpeedScaling {
+                fuel: FlameSpeedFuel::GASOLINE,
+                reference: FlameSpeedScaling::FULL_LOAD,
+                ignition_delay: 5f64.to_radians(),
+                equivalence_ratio: 1.0,
+            }),
+        }),
+        wall_heat: Some(WallHeat {
+            wall_temperature: 450.0,
+        }),
+        crankcase: None,
+        crankshaft: None,
+        ramp: None,
+        exhaust_volume: None,
+    };
+    let gas = GasModel::nasa_air();
+    match run_engine(
+        &gas,
+        engine.mechanism(),
+        engine.phases(),
+        &valves,
+        &settings,
+        &|_| 3e-4,
+        1,
+        |_| {},
+    ) {
+        Ok(cycles) => {
+            for c in &cycles {
+                assert!(
+                    c.manifold_pressure.is_finite() && c.manifold_pressure > 0.0,
+                    "{c:?}"
+                );
+                assert!(c.manifold_mass_balance.abs() < 1e-9, "{c:?}");
+                for cyl in &c.cylinders {
+                    assert!(
+                        cyl.imep_net.is_finite() && cyl.peak_pressure.is_finite(),
+                        "{cyl:?}"
+                    );
+                    assert!(cyl.mass_balance.abs() < 1e-9, "{cyl:?}");
+                    assert!(cyl.energy_balance < 5.0 * settings.tolerance, "{cyl:?}");
+                    // sparked 25° before TDC: a burn done by BDC, or (scaled) a misfire
+                    let scaled = flame;
+                    let end = cyl.ignition_delay + cyl.burn_duration;
+                    assert!(
+                        (cyl.burn_duration > 0.0 && end <= 205f64.to_radians() + 1e-9)
+                            || (cyl.burn_duration.is_nan() && (scaled || cyl.fuel_mass == 0.0)),
+                        "{cyl:?}"
+                    );
+                }
+            }
+        }
+        Err(e) => assert!(!e.to_string().contains('\n'), "two lines: {e}"),
+    }
+}
