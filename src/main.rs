@@ -2598,7 +2598,7 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
                 eprintln!();
             }
             eprintln!(
-                "vengine map: warning: at {rpm} rev/min, {angle}°: the best spark is at the search's limit of 60° before TDC (the burn takes {:.0}°); the true MBT lies earlier",
+                "vengine map: warning: at {rpm} rev/min, {angle}°: the best spark is at the search's limit (the burn starting 60° before TDC, over {:.0}°); the true MBT lies earlier",
                 c.burn_duration.to_degrees()
             );
         }
@@ -3675,6 +3675,11 @@ fn motored(args: MotoredArgs, burn: Option<&BurnArgs>, mbt: bool) -> anyhow::Res
             spark.to_degrees() + delay,
             imep
         );
+        if spark.to_degrees() > 59.8 {
+            eprintln!(
+                "vengine {command}: warning: the best spark is at the search's limit (the burn starting 60° before TDC); the true MBT lies earlier"
+            );
+        }
         if let Some(c) = settings.combustion.as_mut() {
             c.start = (4.0 * std::f64::consts::PI - spark).rem_euclid(4.0 * std::f64::consts::PI);
         }

@@ -3185,7 +3185,8 @@ fn the_flame_speed_scaling_follows_the_mixture() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
-        stderr(&o).contains("the best spark is at the search's limit of 60° before TDC"),
+        stderr(&o)
+            .contains("the best spark is at the search's limit (the burn starting 60° before TDC"),
         "{}",
         stderr(&o)
     );
