@@ -652,6 +652,22 @@ fn inertia_estimate_rejects_bad_logs() {
             .map(|i| format!("{},{}\n", i as f64 * 0.1, 9000 + 10 * i))
             .fold("time_s,speed_rpm\n".to_string(), |a, b| a + &b),
     );
+    let glitch = engine_file(
+        "glitch-log",
+        &(0..40)
+            .map(|i| {
+                format!(
+                    "{},{}\n",
+                    i as f64 * 0.1,
+                    if i == 20 {
+                        2e36
+                    } else {
+                        2000.0 + 10.0 * i as f64
+                    }
+                )
+            })
+            .fold("time_s,speed_rpm\n".to_string(), |a, b| a + &b),
+    );
     // `inertia estimate` of the good baseline against `added`, with `flags`
     let estimate = |added: &str, flags: &[&str]| {
         let mut args = vec!["inertia", "estimate", "--baseline", good, "--added", added];
@@ -668,6 +684,10 @@ fn inertia_estimate_rejects_bad_logs() {
         (garbage.to_str().unwrap(), "line 2: speed_rpm \"fast\""),
         (ragged.to_str().unwrap(), "line 2: 3 fields"),
         (fast.to_str().unwrap(), "share no speed range"),
+        (
+            glitch.to_str().unwrap(),
+            "sample 21: a speed of 2.000e36 rev/min is beyond 100 000 rev/min",
+        ),
         ("no/such.csv", "cannot read"),
     ] {
         rejected(&estimate(log, &["--added-inertia-kg-m2", "0.5"]), &[needle]);

@@ -59,6 +59,11 @@ pub fn effective_inertia(
     Ok(j)
 }
 
+/// The fastest crank speed a run-up log may hold (rad/s): 100 000 rev/min, beyond any
+/// crankshaft's (a model aero engine's turns at some 30 000), so that a sample past it is a
+/// logging glitch, refused naming it, rather than a bin range the estimate cannot hold.
+pub const MAX_RUN_UP_SPEED: f64 = 100_000.0 * std::f64::consts::PI / 30.0;
+
 /// A logged run-up: time (s, strictly increasing) and crank speed (rad/s).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunUp {
@@ -67,7 +72,8 @@ pub struct RunUp {
 }
 
 impl RunUp {
-    /// Checks the log: at least 2·`MIN_HALF_WINDOW` + 1 samples, finite, time strictly increasing.
+    /// Checks the log: at least 2·`MIN_HALF_WINDOW` + 1 samples, finite, time strictly
+    /// increasing, every speed within ±[`MAX_RUN_UP_SPEED`].
     pub fn new(time: Vec<f64>, speed: Vec<f64>) -> Result<Self, AnalyticError> {
         let bad = |reason: String| AnalyticError::OutOfRange {
             parameter: "run_up",
@@ -92,6 +98,13 @@ impl RunUp {
         }
         if let Some(i) = time.windows(2).position(|w| w[1] <= w[0]) {
             return Err(bad(format!("time does not increase at sample {}", i + 2)));
+        }
+        if let Some(i) = speed.iter().position(|w| w.abs() > MAX_RUN_UP_SPEED) {
+            return Err(bad(format!(
+                "sample {}: a speed of {:.3e} rev/min is beyond 100 000 rev/min, no crankshaft's (a logging glitch?)",
+                i + 1,
+                speed[i] * 30.0 / std::f64::consts::PI
+            )));
         }
         Ok(Self { time, speed })
     }

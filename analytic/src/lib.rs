@@ -75,7 +75,8 @@ pub use gas_exchange::{
 };
 pub use inertia::{
     effective_inertia, estimate_inertia, example_wot_torque, savitzky_golay, simulate_run_up,
-    BinEstimate, DrivenComponent, InertiaEstimate, RunUp, MAX_BINS, MIN_HALF_WINDOW,
+    BinEstimate, DrivenComponent, InertiaEstimate, RunUp, MAX_BINS, MAX_RUN_UP_SPEED,
+    MIN_HALF_WINDOW,
 };
 pub use manifold::{breathe, BreathingCycle, BreathingSettings};
 pub use masses::MassProperties;

@@ -188,12 +188,21 @@ fn more_bins_than_the_limit_are_refused() {
             "{err}"
         );
     }
+    // a sample past 100 000 rpm is refused by the log itself, naming it (the fuzzers' 2e36
+    // rpm, which had asked the estimate for 10³⁵ bins)
     let mut speed = baseline.speed().to_vec();
     let middle = speed.len() / 2;
-    speed[middle] = rpm(2e36);
-    let outlier = RunUp::new(baseline.time().to_vec(), speed).unwrap();
-    let err = estimate_inertia(&outlier, &outlier, 0.5, rpm(10.0), 10)
-        .unwrap_err()
-        .to_string();
-    assert!(err.contains("bins of it; at most 10000"), "{err}");
+    for glitch in [2e36, -1.0001e5] {
+        speed[middle] = rpm(glitch);
+        let err = RunUp::new(baseline.time().to_vec(), speed.clone())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains(&format!("sample {}: a speed of", middle + 1))
+                && err.contains("beyond 100 000 rev/min"),
+            "{err}"
+        );
+    }
+    speed[middle] = rpm(9.9999e4);
+    assert!(RunUp::new(baseline.time().to_vec(), speed).is_ok());
 }
