@@ -1,8 +1,9 @@
 //! The burn's scaling with the mixture it burns (`Combustion::flame_speed`): the cycle burns
 //! exactly the Wiebe law of the scaled delay and duration, from the mixture its own trace
-//! shows at the spark compressed to TDC; at part load, with more residual gas in thinner charge, the burn
-//! is slower and the spark of best torque moves earlier, as it does on a test bed and does not
-//! with the burn fixed; and a mixture with too much residual gas for a flame misfires.
+//! shows at the spark compressed to TDC; at part load, with more residual gas in thinner
+//! charge, the burn is slower and the spark of best torque moves earlier, as it does on a test
+//! bed and does not with the burn fixed; and a mixture with too much residual gas for a flame
+//! misfires.
 
 mod common;
 
@@ -61,7 +62,7 @@ fn run(s: &MotoredSettings, cycles: usize) -> (Vec<CycleSummary>, Vec<MotoredSte
 }
 
 #[test]
-fn the_cycle_burns_the_wiebe_law_of_the_mixture_at_its_spark() {
+fn the_cycle_burns_the_wiebe_law_of_its_mixture() {
     let f = scaling();
     // the start of 700° is the reference's burn start; the spark is 10° before it, at 690°,
     // on the 1° grid, so the record there holds the charge the spark's step starts from
