@@ -389,8 +389,9 @@ mod tests {
                 pressure: base.pressure * (1.0 - h),
                 ..base
             })) / ((1.0 + h) / (1.0 - h)).ln();
-            assert!((alpha - (2.18 - 0.8 * (phi - 1.0))).abs() < 1e-7, "{alpha}");
-            assert!((beta - (-0.16 + 0.22 * (phi - 1.0))).abs() < 1e-7, "{beta}");
+            // a power law's logarithmic slope is exact but for rounding (measured 2.5e-10)
+            assert!((alpha - (2.18 - 0.8 * (phi - 1.0))).abs() < 1e-8, "{alpha}");
+            assert!((beta - (-0.16 + 0.22 * (phi - 1.0))).abs() < 1e-8, "{beta}");
         }
     }
 

@@ -105,7 +105,8 @@ fn the_cycle_burns_the_wiebe_law_of_its_mixture() {
     assert!((last.ignition_delay / (10f64.to_radians() * factor) - 1.0).abs() < 1e-9);
     assert!((last.burn_duration / (50f64.to_radians() * factor) - 1.0).abs() < 1e-9);
     // the burned fraction follows x_0 + (1 − x_0)·x_b(θ − θ_s) from the scaled start θ_s over
-    // the scaled duration, the valves shut (the integration's error only)
+    // the scaled duration, the valves shut (the integration's error only: measured 1.3e-7 at
+    // the default tolerance of 1e-5)
     let x0 = spark.burned_fraction;
     let start = 690f64.to_radians() + last.ignition_delay;
     let mut checked = 0;
@@ -223,9 +224,10 @@ mod over_the_mixtures {
         /// Against its reference, any mixture's factor has the logarithmic slopes the closed
         /// forms give: in pressure −⅓ − ⅔·β (ν ∝ 1/p, S_L ∝ p^β), in temperature
         /// ⅓·(1 + d ln μ/d ln T) − ⅔·α with Sutherland's d ln μ/d ln T = 3/2 − T/(T + S), and in
-        /// the burned fraction ⅔·2.06·0.77·x^0.77/(1 − 2.06·x^0.77); so the burn is slower
-        /// with more residual, at lower pressure and at lower temperature, over the whole
-        /// range (φ 0.7–1.5).
+        /// the burned fraction ⅔·2.06·0.77·x^0.77/(1 − 2.06·x^0.77) (central differences of
+        /// h = 1e-5: to 1e-9 in p and T, 1e-7 in x, whose slope curves most; measured 4e-11 and
+        /// 1.3e-8 over 20 000 draws); so the burn is slower with more residual, at lower
+        /// pressure and at lower temperature, over the whole range (φ 0.7–1.5).
         #[test]
         fn the_factor_has_the_slopes_of_its_closed_forms(m in mixture(), r in mixture()) {
             let scaling = FlameSpeedScaling {
@@ -245,7 +247,7 @@ mod over_the_mixtures {
                 FlameMixture { pressure: m.pressure * (1.0 + h), ..m },
                 FlameMixture { pressure: m.pressure * (1.0 - h), ..m },
             );
-            prop_assert!((in_pressure - (-1.0 / 3.0 - 2.0 / 3.0 * beta)).abs() < 1e-6);
+            prop_assert!((in_pressure - (-1.0 / 3.0 - 2.0 / 3.0 * beta)).abs() < 1e-9);
             prop_assert!(in_pressure < 0.0);
             let t = m.temperature;
             let in_temperature = slope(
@@ -254,7 +256,7 @@ mod over_the_mixtures {
             );
             let viscous = 1.5 - t / (t + 111.0);
             prop_assert!(
-                (in_temperature - ((1.0 + viscous) / 3.0 - 2.0 / 3.0 * alpha)).abs() < 1e-6,
+                (in_temperature - ((1.0 + viscous) / 3.0 - 2.0 / 3.0 * alpha)).abs() < 1e-9,
                 "{in_temperature}"
             );
             prop_assert!(in_temperature < 0.0);
@@ -265,7 +267,7 @@ mod over_the_mixtures {
                 FlameMixture { diluent_fraction: x * (1.0 - h), ..at },
             );
             let d = 2.06 * x.powf(0.77);
-            prop_assert!((in_residual - 2.0 / 3.0 * 0.77 * d / (1.0 - d)).abs() < 1e-6);
+            prop_assert!((in_residual - 2.0 / 3.0 * 0.77 * d / (1.0 - d)).abs() < 1e-7);
             prop_assert!(in_residual > 0.0);
         }
     }
