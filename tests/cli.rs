@@ -3091,72 +3091,30 @@ fn the_flame_speed_scaling_follows_the_mixture() {
     ]);
     assert!(burn > 60.0, "{burn}");
     assert!((delay / 5.0 - burn / 50.0).abs() < 1e-9, "{delay} {burn}");
-    let mbt = |extra: &[&str]| {
-        let o = vengine(
-            &[
-                &["map", "--rpm-list", "3000", "--throttle-list", "10,80"][..],
-                extra,
-            ]
-            .concat(),
-        );
-        assert!(o.status.success(), "{}", stderr(&o));
-        let csv = stdout(&o);
-        (
-            column(&csv, "mbt_spark_deg"),
-            column(&csv, "ignition_delay_deg"),
-            column(&csv, "burn_deg"),
-        )
-    };
-    let (fixed, delays, burns) = mbt(&["--ignition-delay-deg", "2"]);
-    assert_eq!((delays, burns), (vec![2.0; 2], vec![50.0; 2]));
-    let (scaled, _, burns) = mbt(&["--flame-speed", "gasoline"]);
-    assert!((fixed[0] - fixed[1]).abs() < 1.0, "{fixed:?}");
-    assert!(scaled[0] - scaled[1] > 5.0, "{scaled:?}");
-    // at the full-load reference the burn is about the 50° given; at 10° of throttle longer
-    assert!(
-        (burns[1] / 50.0 - 1.0).abs() < 0.05 && burns[0] > 1.3 * burns[1],
-        "{burns:?}"
-    );
-    rejected(
-        &vengine(&[
-            "cycle",
-            "--flame-speed",
-            "gasoline",
-            "--flame-reference",
-            "1e6,580",
-        ]),
-        &["--flame-reference", "three values"],
-    );
-    rejected(
-        &vengine(&[
-            "cycle",
-            "--flame-speed",
-            "gasoline",
-            "--flame-reference",
-            "1e6,580,0.5",
-        ]),
-        &["--flame-reference", "too much burned gas"],
-    );
-    rejected(
-        &vengine(&[
-            "cycle",
-            "--flame-speed",
-            "gasoline",
-            "--delay-map",
-            "1000:0,5000:5",
-        ]),
-        &["--flame-speed", "--delay-map"],
-    );
-    // the built-in engine's long overlap leaves over a third of residual gas at 5° of
-    // throttle: there it misfires, the engine motored (negative torque), and the point has no
-    // best spark; the fit's spark is the mean of the points that fired
-    let fit = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("flame-speed-fit.toml");
+    // the burn held: every point's burn the 50° and the delay given, MBT flat with load
     let o = vengine(&[
         "map",
         "--rpm-list",
         "3000",
         "--throttle-list",
-        "5,80",
+        "10,80",
+        "--ignition-delay-deg",
+        "2",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = stdout(&o);
+    let fixed = column(&csv, "mbt_spark_deg");
+    assert_eq!(column(&csv, "ignition_delay_deg"), vec![2.0; 2]);
+    assert_eq!(column(&csv, "burn_deg"), vec![50.0; 2]);
+    assert!((fixed[0] - fixed[1]).abs() < 1.0, "{fixed:?}");
+    // following the mixture, one map (rows: 1000 rpm at 5, 10, 80°, then 3000 rpm) with its fit
+    let fit = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("flame-speed-fit.toml");
+    let o = vengine(&[
+        "map",
+        "--rpm-list",
+        "1000,3000",
+        "--throttle-list",
+        "5,10,80",
         "--flame-speed",
         "gasoline",
         "--fit",
@@ -3164,23 +3122,45 @@ fn the_flame_speed_scaling_follows_the_mixture() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let csv = stdout(&o);
-    let (torque, mbt, spark) = (
+    let (torque, mbt, spark, burns) = (
         column(&csv, "torque_nm"),
         column(&csv, "mbt_spark_deg"),
         column(&csv, "spark_deg"),
+        column(&csv, "burn_deg"),
     );
-    assert!(column(&csv, "residual_fraction")[0] > 0.3);
+    assert!(mbt[4] - mbt[5] > 5.0, "{mbt:?}");
+    // at the full-load reference the burn is the 50° given (to the reference's rounding:
+    // measured 50.1°); at 10° of throttle longer
     assert!(
-        torque[0] < 0.0 && mbt[0].is_nan() && spark[0].is_nan(),
+        (burns[5] / 50.0 - 1.0).abs() < 0.01 && burns[4] > 1.3 * burns[5],
+        "{burns:?}"
+    );
+    // the built-in engine's long overlap leaves over a third of residual gas at 5° of
+    // throttle: at 3000 rpm it misfires, the engine motored (negative torque), and the point
+    // has no best spark; the fit's spark is the mean of the points that fired
+    assert!(column(&csv, "residual_fraction")[3] > 0.3);
+    assert!(
+        torque[3] < 0.0 && mbt[3].is_nan() && spark[3].is_nan(),
         "{csv}"
     );
-    assert!(torque[1] > 50.0 && mbt[1] > 0.0);
+    assert!(torque[5] > 50.0 && mbt[5] > 0.0);
+    let fired: Vec<f64> = spark.iter().copied().filter(|s| !s.is_nan()).collect();
+    assert_eq!(fired.len(), 5);
+    let mean = fired.iter().sum::<f64>() / fired.len() as f64;
     let fitted = std::fs::read_to_string(&fit).unwrap();
     assert!(
-        fitted.contains(&format!("spark_deg = {:.1}", mbt[1])),
-        "{fitted}"
+        fitted.contains(&format!("spark_deg = {:.1}", mean)),
+        "{mean}: {fitted}"
     );
     assert!(fitted.contains("flame_speed = \"gasoline\""), "{fitted}");
+    // at 1000 rpm and 5° it fires, but only sparked at the MBT search's limit: said so
+    assert!(
+        stderr(&o).contains(
+            "at 1000 rev/min, 5°: the best spark is at the search's limit (the burn starting 60° before TDC"
+        ),
+        "{}",
+        stderr(&o)
+    );
     // and the transient's cycle model burns by it too
     let o = vengine(&[
         "transient",
@@ -3193,23 +3173,26 @@ fn the_flame_speed_scaling_follows_the_mixture() {
         "--summary",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
-    // at 1000 rpm and 5° it fires, but only sparked at the MBT search's limit: said so
-    let o = vengine(&[
-        "map",
-        "--rpm-list",
-        "1000",
-        "--throttle-list",
-        "5",
-        "--flame-speed",
-        "gasoline",
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    assert!(
-        stderr(&o)
-            .contains("the best spark is at the search's limit (the burn starting 60° before TDC"),
-        "{}",
-        stderr(&o)
-    );
+    // bad references, and a delay map, refused in one line
+    for (flags, needles) in [
+        (
+            &["--flame-reference", "1e6,580"],
+            &["--flame-reference", "three values"],
+        ),
+        (
+            &["--flame-reference", "1e6,580,0.5"],
+            &["--flame-reference", "too much burned gas"],
+        ),
+        (
+            &["--delay-map", "1000:0,5000:5"],
+            &["--flame-speed", "--delay-map"],
+        ),
+    ] {
+        rejected(
+            &vengine(&[&["cycle", "--flame-speed", "gasoline"][..], flags].concat()),
+            needles,
+        );
+    }
 }
 
 /// The spark is an ignition delay before the burn starts, and the burn's duration and delay
