@@ -234,6 +234,35 @@ impl Fueling for Stepped {
     }
 }
 
+/// The port-injected engine of the wall-film tests: valves whose intake closes at 539.5°,
+/// found at the end of the step to 540° (steps of 1°), and the [`fired`] engine drawing from a
+/// fixed 0.8 bar, 300 K intake, gasoline (43.4 MJ/kg, H/C 1.87) injected at 180.5° (within its
+/// step: the film evaporates for 359.5° into what is taken in) through a film of wall fraction
+/// X and time constant τ (s).
+fn port_injected(fraction: f64, time_constant: f64) -> (SineValves, EngineSettings) {
+    let v = SineValves {
+        intake: (360f64.to_radians(), 539.5f64.to_radians()),
+        ..valves(4e-4)
+    };
+    let mut s = fired(1.5e-3);
+    s.intake = Intake::Fixed(Reservoir {
+        pressure: 0.8e5,
+        temperature: 300.0,
+    });
+    if let Some(c) = s.combustion.as_mut() {
+        c.fuel = Fuel::PortInjection {
+            lower_heating_value: 43.4e6,
+            stoichiometric_ratio: stoichiometric_air_fuel_ratio(1.87),
+            wall_wetting: WallWetting {
+                fraction,
+                time_constant,
+                injection_angle: 180.5f64.to_radians(),
+            },
+        };
+    }
+    (v, s)
+}
+
 /// Port injection through the x–τ wall film: the fuel each event burns follows the film's own
 /// recurrence, derived here from Eq. 2.6–2.8 alone. With the film F at intake closing, an
 /// injection m a time Δ before it and cycles T apart: F_k = F_{k−1}·e^(−T/τ) + X·m_k·e^(−Δ/τ),
@@ -244,31 +273,9 @@ impl Fueling for Stepped {
 fn port_injection_through_the_wall_film_follows_the_x_tau_recurrence() {
     let gas = GasModel::nasa_air();
     let e = engine();
-    // the intake closes at 539.5°, found at the end of the step to 540° (steps of 1°); the
-    // injector fires at 180.5°, within its step: the film evaporates for 359.5° into what is
-    // taken in
-    let v = SineValves {
-        intake: (360f64.to_radians(), 539.5f64.to_radians()),
-        ..valves(4e-4)
-    };
     let (x, tau) = (0.4, 0.05);
-    let mut s = fired(1.5e-3);
-    s.intake = Intake::Fixed(Reservoir {
-        pressure: 0.8e5,
-        temperature: 300.0,
-    });
+    let (v, s) = port_injected(x, tau);
     let stoichiometric = stoichiometric_air_fuel_ratio(1.87);
-    if let Some(c) = s.combustion.as_mut() {
-        c.fuel = Fuel::PortInjection {
-            lower_heating_value: 43.4e6,
-            stoichiometric_ratio: stoichiometric,
-            wall_wetting: WallWetting {
-                fraction: x,
-                time_constant: tau,
-                injection_angle: 180.5f64.to_radians(),
-            },
-        };
-    }
     let cycle_time = 4.0 * std::f64::consts::PI / s.speed;
     let ecu = Stepped {
         before: 7e-6,
@@ -326,26 +333,7 @@ fn port_injection_through_the_wall_film_follows_the_x_tau_recurrence() {
 fn a_fuel_cut_burns_nothing() {
     let gas = GasModel::nasa_air();
     let e = engine();
-    let v = SineValves {
-        intake: (360f64.to_radians(), 539.5f64.to_radians()),
-        ..valves(4e-4)
-    };
-    let mut s = fired(1.5e-3);
-    s.intake = Intake::Fixed(Reservoir {
-        pressure: 0.8e5,
-        temperature: 300.0,
-    });
-    if let Some(c) = s.combustion.as_mut() {
-        c.fuel = Fuel::PortInjection {
-            lower_heating_value: 43.4e6,
-            stoichiometric_ratio: stoichiometric_air_fuel_ratio(1.87),
-            wall_wetting: WallWetting {
-                fraction: 0.0,
-                time_constant: 0.05,
-                injection_angle: 180.5f64.to_radians(),
-            },
-        };
-    }
+    let (v, s) = port_injected(0.0, 0.05);
     let cycle_time = 4.0 * std::f64::consts::PI / s.speed;
     let ecu = Stepped {
         before: 7e-6,
