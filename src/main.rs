@@ -2608,7 +2608,7 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
         });
         let bmep = c.imep_net - fmep;
         let torque_mep = if friction.is_some() { bmep } else { c.imep_net };
-        Ok(vec![
+        let mut row = vec![
             rpm,
             angle,
             torque_mep * displacement / (4.0 * std::f64::consts::PI),
@@ -2636,15 +2636,10 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
             },
             point.intake_shift,
             point.exhaust_shift,
-            // the burn of the last cycle: the delay given, or with --flame-speed the scaled
-            // one (NaN where it misfired)
-            if flame {
-                c.ignition_delay.to_degrees()
-            } else {
-                delay
-            },
-            c.burn_duration.to_degrees(),
-        ])
+        ];
+        // the burn of the last cycle
+        row.extend(reported_burn(&c, flame, delay));
+        Ok(row)
     };
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.jobs.unwrap_or(0))
@@ -3465,6 +3460,22 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
     Ok(code)
 }
 
+/// A cycle's burn as the tables report it, `[ignition_delay_deg, burn_deg]`: the scaled ones
+/// with `--flame-speed` (`scaled`); without it the library folds the delay into the burn's
+/// start, so the delay is the one given (`given_delay_deg`); NaN both where nothing burned.
+fn reported_burn(
+    c: &vengine::analytic::CycleSummary,
+    scaled: bool,
+    given_delay_deg: f64,
+) -> [f64; 2] {
+    let delay = if scaled || c.burn_duration.is_nan() {
+        c.ignition_delay.to_degrees()
+    } else {
+        given_delay_deg
+    };
+    [delay, c.burn_duration.to_degrees()]
+}
+
 /// The combustion the flags describe, burning in `gas`: its burned gas is the fuel's products
 /// at the mixture's λ for NASA properties, the fresh gas itself for the constant and thesis
 /// models (which have no species).
@@ -3759,6 +3770,7 @@ fn motored(args: MotoredArgs, burn: Option<&BurnArgs>, mbt: bool) -> anyhow::Res
             }
         }
     };
+    let scaled = combustion.is_some_and(|c| c.flame_speed.is_some());
     with_output_plotted(&args.common, &args.plot, spec, |out| {
         if args.summary {
             write!(out, "cycle,inducted_mass_kg,exhausted_mass_kg,trapped_mass_kg,volumetric_efficiency,imep_net_pa,imep_gross_pa,pmep_pa,peak_pressure_pa,peak_pressure_deg,mass_balance,energy_balance,fuel_mass_kg,heat_released_j,wall_heat_j,residual_fraction")?;
@@ -3799,15 +3811,7 @@ fn motored(args: MotoredArgs, burn: Option<&BurnArgs>, mbt: bool) -> anyhow::Res
                         bmep * displacement / (4.0 * std::f64::consts::PI),
                     ]);
                 }
-                // without the scaling the library's burn starts at its start, the delay
-                // folded in: the delay is the one given
-                let scaled = combustion.is_some_and(|c| c.flame_speed.is_some());
-                let ignition_delay = if scaled || c.burn_duration.is_nan() {
-                    c.ignition_delay.to_degrees()
-                } else {
-                    delay
-                };
-                row.extend([ignition_delay, c.burn_duration.to_degrees()]);
+                row.extend(reported_burn(c, scaled, delay));
                 tables::write_row(out, &row)?;
             }
         } else {
