@@ -2586,19 +2586,20 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
             ambient,
             cylinders,
             args.cycles,
-            search.then_some((0.0, 60f64.to_radians())),
+            search.then_some(MBT_SEARCH),
         )
         .with_context(|| format!("the point at {rpm} rev/min, {angle}°"))?;
         let c = operating.cycle;
         let misfired = c.burn_duration.is_nan();
         let flame = args.burn.flame_speed.is_some();
-        if search && !misfired && operating.spark_before_tdc.to_degrees() > 59.8 {
+        if search && !misfired && at_mbt_search_limit(operating.spark_before_tdc) {
             // a line of its own, past a terminal's progress counter
             if std::io::IsTerminal::is_terminal(&std::io::stderr()) {
                 eprintln!();
             }
             eprintln!(
-                "vengine map: warning: at {rpm} rev/min, {angle}°: the best spark is at the search's limit (the burn starting 60° before TDC, over {:.0}°); the true MBT lies earlier",
+                "vengine map: warning: at {rpm} rev/min, {angle}°: the best spark is at the search's limit (the burn starting {:.0}° before TDC, over {:.0}°); the true MBT lies earlier",
+                MBT_SEARCH.1.to_degrees(),
                 c.burn_duration.to_degrees()
             );
         }
@@ -3460,6 +3461,15 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
     Ok(code)
 }
 
+/// The MBT search's range of burn starts before TDC (rad), in `cycle --mbt` and `map`.
+const MBT_SEARCH: (f64, f64) = (0.0, 60.0 * std::f64::consts::PI / 180.0);
+
+/// Whether an MBT search, which ends within 0.1° of the best, ended at its earliest bound:
+/// the best spark then lies earlier than the search can go.
+fn at_mbt_search_limit(burn_start_before_tdc: f64) -> bool {
+    burn_start_before_tdc > MBT_SEARCH.1 - 0.1f64.to_radians()
+}
+
 /// A cycle's burn as the tables report it, `[ignition_delay_deg, burn_deg]`: the scaled ones
 /// with `--flame-speed` (`scaled`); without it the library folds the delay into the burn's
 /// start, so the delay is the one given (`given_delay_deg`); NaN both where nothing burned.
@@ -3678,7 +3688,7 @@ fn motored(args: MotoredArgs, burn: Option<&BurnArgs>, mbt: bool) -> anyhow::Res
             valves,
             &settings,
             args.cycles,
-            (0.0, 60f64.to_radians()),
+            MBT_SEARCH,
         )?;
         // the search moves the start of the burn; the spark is an ignition delay before it
         eprintln!(
@@ -3686,9 +3696,10 @@ fn motored(args: MotoredArgs, burn: Option<&BurnArgs>, mbt: bool) -> anyhow::Res
             spark.to_degrees() + delay,
             imep
         );
-        if spark.to_degrees() > 59.8 {
+        if at_mbt_search_limit(spark) {
             eprintln!(
-                "vengine {command}: warning: the best spark is at the search's limit (the burn starting 60° before TDC); the true MBT lies earlier"
+                "vengine {command}: warning: the best spark is at the search's limit (the burn starting {:.0}° before TDC); the true MBT lies earlier",
+                MBT_SEARCH.1.to_degrees()
             );
         }
         if let Some(c) = settings.combustion.as_mut() {
