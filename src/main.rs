@@ -3552,12 +3552,19 @@ fn burn_of(
             }
             let reference = match args.flame_reference.as_deref() {
                 None => FlameSpeedScaling::FULL_LOAD,
-                Some(&[pressure, temperature, diluent_fraction]) => FlameMixture {
-                    pressure,
-                    temperature,
-                    diluent_fraction,
-                    equivalence_ratio: 1.0,
-                },
+                Some(v @ &[pressure, temperature, diluent_fraction]) => {
+                    let given = FlameMixture {
+                        pressure,
+                        temperature,
+                        diluent_fraction,
+                        equivalence_ratio: 1.0,
+                    };
+                    // the reference must itself burn (the built-in one does); the run's
+                    // mixtures are checked at each event
+                    vengine::analytic::laminar_flame_speed(&fuel.coefficients(), &given)
+                        .map_err(|e| anyhow!("--flame-reference {v:?}: {e}"))?;
+                    given
+                }
                 Some(v) => bail!(
                     "--flame-reference {v:?}: needs three values, pressure (Pa), temperature (K) and burned-gas fraction"
                 ),
@@ -3568,17 +3575,6 @@ fn burn_of(
                 ignition_delay: delay.to_radians(),
                 equivalence_ratio: stoichiometric_air_fuel_ratio(args.fuel_hc) / args.afr,
             };
-            // the reference must itself burn; the run's mixtures are checked at each event
-            vengine::analytic::laminar_flame_speed(&scaling.fuel, &reference).map_err(|e| {
-                anyhow!(
-                    "--flame-reference {:?}: {e}",
-                    args.flame_reference.as_deref().unwrap_or(&[
-                        reference.pressure,
-                        reference.temperature,
-                        reference.diluent_fraction
-                    ])
-                )
-            })?;
             Some(scaling)
         }
     };
