@@ -66,14 +66,12 @@ fn main() -> anyhow::Result<()> {
     // MBT over 0–60° before TDC on the last of 5 cycles, and that cycle at it
     let at_mbt = |s: MotoredSettings| -> anyhow::Result<(f64, vengine::analytic::CycleSummary)> {
         let (spark, _) = mbt_spark(&gas, &mechanism, &valves, &s, 5, (0.0, 60f64.to_radians()))?;
-        let mut c = s.combustion.expect("fired");
-        c.start = (4.0 * std::f64::consts::PI - spark).rem_euclid(4.0 * std::f64::consts::PI);
         let run = motored_cycles(
             &gas,
             &mechanism,
             &valves,
             &MotoredSettings {
-                combustion: Some(c),
+                combustion: s.combustion.map(|c| c.started_before_tdc(spark)),
                 ..s
             },
             5,

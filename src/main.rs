@@ -3698,9 +3698,7 @@ fn motored(args: MotoredArgs, burn: Option<&BurnArgs>, mbt: bool) -> anyhow::Res
                 MBT_SEARCH.1.to_degrees()
             );
         }
-        if let Some(c) = settings.combustion.as_mut() {
-            c.start = (4.0 * std::f64::consts::PI - spark).rem_euclid(4.0 * std::f64::consts::PI);
-        }
+        settings.combustion = settings.combustion.map(|c| c.started_before_tdc(spark));
     }
     let last = args.cycles - 1;
     let mut steps = Vec::new();

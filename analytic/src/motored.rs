@@ -168,6 +168,34 @@ pub struct Combustion {
     pub flame_speed: Option<FlameSpeedScaling>,
 }
 
+impl Combustion {
+    /// The same burn started `before_tdc` (rad) before firing TDC: its start, a cycle angle in
+    /// [0, 4π), is (4π − before_tdc) mod 4π (as [`mbt_spark`] returns the best one).
+    ///
+    /// ```
+    /// use std::f64::consts::PI;
+    /// use vengine_analytic::{Combustion, Fuel, GasModel};
+    /// let burn = Combustion {
+    ///     start: 0.0,
+    ///     duration: 50f64.to_radians(),
+    ///     wiebe_a: 5.0,
+    ///     wiebe_m: 2.0,
+    ///     fuel: Fuel::Heat(500.0),
+    ///     products: GasModel::nasa_air(),
+    ///     flame_speed: None,
+    /// };
+    /// // 20° before TDC is the cycle's 700°; 10° after it, 10°
+    /// assert!((burn.started_before_tdc(20f64.to_radians()).start - 700f64.to_radians()).abs() < 1e-12);
+    /// assert!((burn.started_before_tdc(-10f64.to_radians()).start - 10f64.to_radians()).abs() < 1e-12);
+    /// ```
+    pub fn started_before_tdc(self, before_tdc: f64) -> Self {
+        Self {
+            start: (4.0 * PI - before_tdc).rem_euclid(4.0 * PI),
+            ..self
+        }
+    }
+}
+
 /// How the motored cylinder runs.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MotoredSettings {
@@ -353,10 +381,7 @@ pub fn mbt_spark(
     }
     let imep = |before_tdc: f64| -> Result<f64, AnalyticError> {
         let mut s = *settings;
-        s.combustion = Some(Combustion {
-            start: (4.0 * PI - before_tdc).rem_euclid(4.0 * PI),
-            ..combustion
-        });
+        s.combustion = Some(combustion.started_before_tdc(before_tdc));
         let last = *motored_cycles(gas, mechanism, valves, &s, cycles.max(1), |_| {})?
             .last()
             .expect("at least one cycle");
@@ -491,10 +516,7 @@ pub fn steady_operating_point(
             temperature: ambient.temperature,
         };
         let (spark, _) = mbt_spark(gas, mechanism, valves, &at_map, cycles, range)?;
-        s.combustion = Some(Combustion {
-            start: (4.0 * PI - spark).rem_euclid(4.0 * PI),
-            ..c
-        });
+        s.combustion = Some(c.started_before_tdc(spark));
         pressure = solve(&s)?;
     }
     let run = at(pressure, &s)?;
