@@ -88,12 +88,13 @@ pub fn fire_one_cycle(file: &EngineFile, flame: bool) {
                     );
                     assert!(cyl.mass_balance.abs() < 1e-9, "{cyl:?}");
                     assert!(cyl.energy_balance < 5.0 * settings.tolerance, "{cyl:?}");
-                    // sparked 25° before TDC: a burn done by BDC, or (scaled) a misfire
-                    let scaled = flame;
+                    // sparked at most 25° before TDC (20° with the burn fixed, 25° with the
+                    // scaling's 5° delay): a burn done by BDC, or (scaled, or without fuel)
+                    // none
                     let end = cyl.ignition_delay + cyl.burn_duration;
                     assert!(
                         (cyl.burn_duration > 0.0 && end <= 205f64.to_radians() + 1e-9)
-                            || (cyl.burn_duration.is_nan() && (scaled || cyl.fuel_mass == 0.0)),
+                            || (cyl.burn_duration.is_nan() && (flame || cyl.fuel_mass == 0.0)),
                         "{cyl:?}"
                     );
                 }
