@@ -46,6 +46,7 @@ mod mechanism;
 mod motored;
 mod orders;
 mod profile;
+mod search;
 pub mod sies;
 mod thermo;
 mod throttle;

@@ -354,8 +354,10 @@ pub fn motored_cycles(
 /// The spark timing of maximum brake torque (MBT): the start of combustion, in crank angle
 /// before firing TDC (rad), within `range` (rad before TDC, low to high), that maximises the
 /// net IMEP of the last of `cycles` cycles run with `settings` (which must have a
-/// [`Combustion`]; its start is replaced), found by golden-section search to 0.1° (IMEP
-/// against spark is unimodal for a Wiebe burn). Returns (spark before TDC (rad), that IMEP (Pa)).
+/// [`Combustion`]; its start is replaced), found to within 0.05° (IMEP against spark is
+/// unimodal for a Wiebe burn) by Brent's minimiser: golden section's guarantee, with
+/// parabolic steps where IMEP is smooth (8–10 runs of the cycles against golden section's
+/// 17). Returns (spark before TDC (rad), that IMEP (Pa)), the IMEP of a run at that spark.
 pub fn mbt_spark(
     gas: &GasModel,
     mechanism: &Mechanism,
@@ -387,28 +389,22 @@ pub fn mbt_spark(
             .expect("at least one cycle");
         Ok(last.imep_net)
     };
-    let ratio = 0.5 * (5f64.sqrt() - 1.0);
-    let (mut a, mut b) = (lo, hi);
-    let (mut c, mut d) = (b - ratio * (b - a), a + ratio * (b - a));
-    let (mut fc, mut fd) = (imep(c)?, imep(d)?);
-    while b - a > 0.1f64.to_radians() {
-        if fc > fd {
-            b = d;
-            d = c;
-            fd = fc;
-            c = b - ratio * (b - a);
-            fc = imep(c)?;
-        } else {
-            a = c;
-            c = d;
-            fc = fd;
-            d = a + ratio * (b - a);
-            fd = imep(d)?;
-        }
-    }
-    let best = 0.5 * (a + b);
-    Ok((best, imep(best)?))
+    // the largest IMEP, the smallest −IMEP
+    let (best, imep) = crate::search::minimum(
+        |before_tdc| imep(before_tdc).map(|p| -p),
+        (lo, hi),
+        MBT_TOLERANCE,
+    )?;
+    Ok((best, -imep))
 }
+
+/// What [`steady_operating_point`] solves the manifold pressure to (Pa): the pressure it
+/// returns lies within 0.5 Pa of where the throttle's flow equals the cylinders' draw.
+const PRESSURE_TOLERANCE: f64 = 0.5;
+
+/// What [`mbt_spark`] finds MBT to (rad): the spark it returns lies within 0.05° of the
+/// maximum of a unimodal IMEP.
+const MBT_TOLERANCE: f64 = 0.05 * PI / 180.0;
 
 /// Chen–Flynn friction mean effective pressure, FMEP = A + B·p_max + C·S̄_p + D·S̄_p² (Pa), from
 /// the cycle's peak pressure p_max (Pa) and the mean piston speed S̄_p (m/s) (Chen and Flynn,
@@ -445,11 +441,15 @@ pub struct OperatingPoint {
 /// effective area `throttle_area` (C_D·A_th, m²) from `ambient`, at the speed and with the
 /// combustion of `settings` (its manifold is replaced by the solved one at the ambient
 /// temperature): the manifold pressure p_m where the steady orifice flow through the throttle
-/// equals the cylinders' mean draw, cylinders × inducted mass per cycle / cycle time, found by
-/// bisection to 1 Pa (the throttle's flow falls and the cylinders' draw rises with p_m, so the
-/// root is unique). Each evaluation runs `cycles` cycles of the one-cylinder model from its
-/// start. With `mbt_range` the spark is then set to MBT at the solved pressure
-/// ([`mbt_spark`]) and the pressure solved again at that spark (one pass of each).
+/// equals the cylinders' mean draw, cylinders × inducted mass per cycle / cycle time, to within
+/// 0.5 Pa (the throttle's flow falls and the cylinders' draw rises with p_m, so the root is
+/// unique). The search starts where the throttle's flow meets a draw proportional to p_m from
+/// its value at ambient, widens a bracket from there, and closes it by the ITP method
+/// (bisection's guarantee in at most one evaluation more; 7–9 runs of the cycles in all
+/// against bisection's 18). Each evaluation runs `cycles` cycles of the one-cylinder model
+/// from its start, so the point does not depend on the search's path. With `mbt_range` the
+/// spark is then set to MBT at the solved pressure ([`mbt_spark`]) and the pressure solved
+/// again at that spark (one pass of each).
 ///
 /// A quasi-steady map point: the manifold is taken as steady over the cycle (its pulsation is
 /// what [`crate::breathe`] models).
@@ -486,29 +486,95 @@ pub fn steady_operating_point(
         effective_area: throttle_area,
         reservoir: ambient,
     };
-    let solve = |s: &MotoredSettings| -> Result<f64, AnalyticError> {
-        // excess(p) = throttle flow − cylinders' draw, falling in p
-        let excess = |p: f64| -> Result<f64, AnalyticError> {
+    let (lowest, highest) = (1e-3 * ambient.pressure, ambient.pressure);
+    // p_m and its run, from a first estimate `start` (Pa) and the excess' slope there
+    // (kg/(s·Pa)): excess(p) = throttle flow − cylinders' draw falls in p, so its sign says
+    // which way the root lies
+    let solve = |s: &MotoredSettings,
+                 start: f64,
+                 slope: f64|
+     -> Result<(f64, Vec<CycleSummary>), AnalyticError> {
+        let mut runs: Vec<(f64, Vec<CycleSummary>)> = Vec::new();
+        let mut excess = |p: f64| -> Result<f64, AnalyticError> {
             let flow = port_flow(gas, ambient.temperature, p, &throttle)?;
-            let last = *at(p, s)?.last().expect("cycles");
-            Ok(flow - cylinders as f64 * last.inducted_mass / cycle_time)
+            let run = at(p, s)?;
+            let drawn = cylinders as f64 * run.last().expect("cycles").inducted_mass / cycle_time;
+            runs.push((p, run));
+            Ok(flow - drawn)
         };
-        let (mut lo, mut hi) = (1e-3 * ambient.pressure, ambient.pressure);
-        if excess(hi)? >= 0.0 {
-            return Ok(hi); // the cylinders draw nothing (valves shut): no pressure drop
-        }
-        while hi - lo > 1.0 {
-            let mid = 0.5 * (lo + hi);
-            if excess(mid)? > 0.0 {
-                lo = mid;
-            } else {
-                hi = mid;
+        // a bracket widened from the estimate until the sign changes: the first step a third
+        // past where the slope puts the root, then doubling
+        let (mut near, mut f_near) = (start, excess(start)?);
+        let mut step = (1.3 * f_near / slope).abs().max(2.0 * PRESSURE_TOLERANCE);
+        let pressure = loop {
+            if f_near == 0.0 {
+                break near;
             }
-        }
-        Ok(0.5 * (lo + hi))
+            let towards = if f_near > 0.0 { 1.0 } else { -1.0 };
+            let far = (near + towards * step).clamp(lowest, highest);
+            if far == near && near == highest {
+                // the cylinders draw no more than the throttle passes at ambient (nothing,
+                // with the valves shut): no pressure drop
+                break near;
+            }
+            if far == near {
+                return Err(AnalyticError::OutOfRange {
+                    parameter: "manifold_pressure",
+                    value: near,
+                    reason: format!(
+                        "the cylinders draw more than the throttle passes even at {lowest:.0} Pa"
+                    ),
+                });
+            }
+            let f_far = excess(far)?;
+            if f_far == 0.0 || (f_far > 0.0) != (f_near > 0.0) {
+                let (low, high) = if near < far {
+                    ((near, f_near), (far, f_far))
+                } else {
+                    ((far, f_far), (near, f_near))
+                };
+                break crate::search::root(&mut excess, low, high, PRESSURE_TOLERANCE)?;
+            }
+            (near, f_near) = (far, f_far);
+            step *= 2.0;
+        };
+        // the run at the pressure found: the root finder returns a point it evaluated
+        let i = runs
+            .iter()
+            .rposition(|r| r.0 == pressure)
+            .expect("evaluated");
+        Ok((pressure, runs.swap_remove(i).1))
     };
+    // the first estimate: the draw taken as proportional to p_m from its value at ambient
+    // (a volumetric efficiency independent of load), where it meets the throttle's flow
     let mut s = *settings;
-    let mut pressure = solve(&s)?;
+    let drawn =
+        cylinders as f64 * at(highest, &s)?.last().expect("cycles").inducted_mass / cycle_time;
+    let model = |p: f64| -> Result<f64, AnalyticError> {
+        Ok(port_flow(gas, ambient.temperature, p, &throttle)? - drawn * p / highest)
+    };
+    let (mut low, mut high) = (lowest, highest);
+    for _ in 0..60 {
+        let middle = 0.5 * (low + high);
+        if model(middle)? > 0.0 {
+            low = middle;
+        } else {
+            high = middle;
+        }
+    }
+    // the model's slope there, for the first step from it
+    let model_slope = |p: f64| -> Result<f64, AnalyticError> {
+        let h = 1e-4 * highest;
+        let (a, b) = ((p - h).max(lowest), (p + h).min(highest));
+        Ok((model(b)? - model(a)?) / (b - a))
+    };
+    // with the valves shut (nothing drawn) the search ends at ambient at once
+    let estimate = if drawn > 0.0 {
+        0.5 * (low + high)
+    } else {
+        highest
+    };
+    let (mut pressure, mut run) = solve(&s, estimate, model_slope(estimate)?)?;
     if let (Some(range), Some(c)) = (mbt_range, s.combustion) {
         let mut at_map = s;
         at_map.manifold = Reservoir {
@@ -517,9 +583,9 @@ pub fn steady_operating_point(
         };
         let (spark, _) = mbt_spark(gas, mechanism, valves, &at_map, cycles, range)?;
         s.combustion = Some(c.started_before_tdc(spark));
-        pressure = solve(&s)?;
+        // the spark moves the draw a little: from the pressure at the spark before
+        (pressure, run) = solve(&s, pressure, model_slope(pressure)?)?;
     }
-    let run = at(pressure, &s)?;
     let (last, before) = (run[run.len() - 1], run[run.len() - 2]);
     let spark_before_tdc = s
         .combustion

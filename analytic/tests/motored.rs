@@ -496,8 +496,9 @@ fn a_steady_point_balances_the_throttle_and_the_cylinders() {
         )
         .unwrap();
         let drawn = 4.0 * p.cycle.inducted_mass / cycle_time;
-        // the bisection stops within 1 Pa: a flow mismatch of at most ~1 Pa/(p or 2·(p₀ − p)),
-        // 2e-5 to 7e-5 here (measured 7e-6 and 1.5e-5); 5 cycles converge to ~1e-6
+        // the search stops within 0.5 Pa: a flow mismatch of at most ~0.5 Pa/(p or
+        // 2·(p₀ − p)), 1e-5 to 3.5e-5 here (measured 1.4e-6 and 4.6e-6); 5 cycles converge to
+        // ~1e-6
         assert!((flow / drawn - 1.0).abs() < 1e-4, "{flow} vs {drawn}");
         assert!(p.manifold_pressure < 1e5 && p.convergence < 1e-5, "{p:?}");
     }
