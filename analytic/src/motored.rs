@@ -356,8 +356,8 @@ pub fn motored_cycles(
 /// net IMEP of the last of `cycles` cycles run with `settings` (which must have a
 /// [`Combustion`]; its start is replaced), found to within 0.05° (IMEP against spark is
 /// unimodal for a Wiebe burn) by Brent's minimiser: golden section's guarantee, with
-/// parabolic steps where IMEP is smooth (8–10 runs of the cycles against golden section's
-/// 17). Returns (spark before TDC (rad), that IMEP (Pa)), the IMEP of a run at that spark.
+/// parabolic steps where IMEP is smooth (7.7 runs of the cycles on average over the built-in
+/// engine's default map, 6–14, against golden section's 17). Returns (spark before TDC (rad), that IMEP (Pa)), the IMEP of a run at that spark.
 pub fn mbt_spark(
     gas: &GasModel,
     mechanism: &Mechanism,
@@ -445,8 +445,9 @@ pub struct OperatingPoint {
 /// 0.5 Pa (the throttle's flow falls and the cylinders' draw rises with p_m, so the root is
 /// unique). The search starts where the throttle's flow meets a draw proportional to p_m from
 /// its value at ambient, widens a bracket from there, and closes it by the ITP method
-/// (bisection's guarantee in at most one evaluation more; 7–9 runs of the cycles in all
-/// against bisection's 18). Each evaluation runs `cycles` cycles of the one-cylinder model
+/// (bisection's guarantee in at most one evaluation more; over the built-in engine's default
+/// map both solves of a point at MBT took 10.6 runs of the cycles on average, 7–15, against
+/// bisection's 37). Each evaluation runs `cycles` cycles of the one-cylinder model
 /// from its start, so the point does not depend on the search's path. With `mbt_range` the
 /// spark is then set to MBT at the solved pressure ([`mbt_spark`]) and the pressure solved
 /// again at that spark (one pass of each).
