@@ -59,23 +59,31 @@ fn cycle(c: &mut Criterion) {
         pressure: 1e5,
         temperature: 300.0,
     };
-    g.bench_function("mbt_5_cycles_144_steps", |b| {
-        b.iter(|| {
-            let p = steady_operating_point(
-                &gas,
-                &m,
-                &valves,
-                &coarse,
-                8e-5,
-                ambient,
-                4,
-                5,
-                Some((0.0, 60f64.to_radians())),
-            )
-            .unwrap();
-            black_box(p.manifold_pressure)
-        })
-    });
+    // through the test valves, and through the built-in engine's cams (its long overlap costs
+    // the sub-steps most): a map's point at 3000 rpm and 20° of throttle (C_D·A 8e-5 m²)
+    let built_in_cams = common::built_in_valvetrain();
+    for (name, valvetrain) in [
+        ("mbt_5_cycles_144_steps", &valves as &dyn sies::Valvetrain),
+        ("mbt_5_cycles_144_steps_built_in_cams", &built_in_cams),
+    ] {
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                let p = steady_operating_point(
+                    &gas,
+                    &m,
+                    valvetrain,
+                    &coarse,
+                    8e-5,
+                    ambient,
+                    4,
+                    5,
+                    Some((0.0, 60f64.to_radians())),
+                )
+                .unwrap();
+                black_box(p.manifold_pressure)
+            })
+        });
+    }
     g.finish();
     // the whole four-cylinder engine behind its throttle and manifold, every cylinder fired,
     // records every 5° (144 steps a cycle), sub-steps at the default error control: through
@@ -103,7 +111,7 @@ fn cycle(c: &mut Criterion) {
         exhaust_volume: None,
     };
     g.throughput(Throughput::Elements(CYCLES as u64));
-    let cams = common::built_in_valvetrain();
+    let cams = built_in_cams.clone();
     // and through the cams into a 3.2 L exhaust volume behind 12 cm² of tailpipe
     let into_volume = EngineSettings {
         exhaust_volume: Some(ExhaustVolume {
