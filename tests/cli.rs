@@ -2307,6 +2307,77 @@ fn small_map(name: &str, extra: &[&str]) -> (PathBuf, PathBuf, Output) {
     (map, fit, o)
 }
 
+/// An engine other than the built-in four, the example inline six (120° firing intervals, four
+/// valves a cylinder): mapped, fitted and stepped as the four is. The fit is the six's (its
+/// cylinders and displacement), and the throttle step's cycle model settles before and after
+/// it within 1% of the map's quasi-steady MAP, the mean-value model on it within the search's
+/// tolerance.
+#[test]
+fn the_inline_six_is_mapped_fitted_and_stepped() {
+    let six = "examples/engines/inline-6.toml";
+    let (map, fit, o) = small_map("cli-six", &["--engine", six]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("inline-6-example: 8 points"),
+        "{}",
+        stderr(&o)
+    );
+    let file: toml::Value = toml::from_str(&std::fs::read_to_string(&fit).unwrap()).unwrap();
+    assert_eq!(file["cylinders"].as_integer(), Some(6));
+    // 6 × π/4·B²·2K: 84 mm bore, 37.5 mm crank radius
+    let displacement = 6.0 * std::f64::consts::FRAC_PI_4 * 0.084f64.powi(2) * 0.075;
+    let v_d = file["displacement_m3"].as_float().unwrap();
+    assert!((v_d / displacement - 1.0).abs() < 1e-12, "{v_d}");
+    let csv = std::fs::read_to_string(&map).unwrap();
+    let (rpm, throttle, map_pa) = (
+        column(&csv, "rpm"),
+        column(&csv, "throttle_deg"),
+        column(&csv, "map_pa"),
+    );
+    let at = |a: f64| {
+        let k = (0..rpm.len())
+            .find(|&k| rpm[k] == 2000.0 && throttle[k] == a)
+            .unwrap();
+        map_pa[k]
+    };
+    let o = vengine(&[
+        "transient",
+        "--engine",
+        six,
+        "--fit",
+        fit.to_str().unwrap(),
+        "--rpm",
+        "2000",
+        "--from-deg",
+        "10",
+        "--to-deg",
+        "20",
+        "--step-at-s",
+        "0.1",
+        "--duration-s",
+        "0.6",
+        "--summary",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let t = stdout(&o);
+    let (cycle_map, mean_map) = (column(&t, "map_pa"), column(&t, "map_pa_mean_value"));
+    assert_eq!(cycle_map.len(), 10);
+    for (k, a) in [(0, 10.0), (9, 20.0)] {
+        assert!(
+            (mean_map[k] - at(a)).abs() < 2.0,
+            "{} vs {}",
+            mean_map[k],
+            at(a)
+        );
+        assert!(
+            (cycle_map[k] / at(a) - 1.0).abs() < 0.01,
+            "{} vs {}",
+            cycle_map[k],
+            at(a)
+        );
+    }
+}
+
 /// `transient --summary` on `fit` at 20° of throttle, the speed ramped from 2000 to 4000 rpm at
 /// 5000 rpm/s over a 0.6 s window: its table.
 fn ramp_sweep(fit: &std::path::Path) -> String {
@@ -2426,7 +2497,7 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
     };
     let (before, after) = (at(2000.0, 10.0), at(2000.0, 20.0));
     // the tables hold the map's points: the mean-value balance is the map's, to the map's
-    // 1 Pa bisection and the mean-value model's own
+    // 0.5 Pa search and the mean-value model's own
     for (p, map) in [(mean_map[0], before), (mean_map[9], after)] {
         assert!((p - map).abs() < 2.0, "{p} vs {map}");
     }
