@@ -2751,12 +2751,20 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
         )?;
         std::fs::write(path, fit.to_toml())
             .with_context(|| format!("cannot write {}", path.display()))?;
+        let surfaces = match (
+            &fit.volumetric_efficiency.polynomial,
+            &fit.torque_nm.polynomial,
+        ) {
+            (Some(eta), Some(torque)) => format!(
+                "and polynomials with rms residuals {:.2e} in η_v, {:.3} N·m in torque",
+                eta.rms, torque.rms
+            ),
+            _ => "no polynomials: the map has fewer points than their terms".into(),
+        };
         eprintln!(
-            "vengine map: mean-value engine of {} points to {}: their tables, and polynomials with rms residuals {:.2e} in η_v, {:.3} N·m in torque",
+            "vengine map: mean-value engine of {} points to {}: their tables, {surfaces}",
             fit.points,
             path.display(),
-            fit.volumetric_efficiency.polynomial.rms,
-            fit.torque_nm.polynomial.rms
         );
     }
     Ok(ExitCode::SUCCESS)
@@ -3010,6 +3018,11 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
     let mut steps: Vec<[f64; 10]> = Vec::new();
     // for a recording: each step's engine angle (rad) and cylinder pressures (Pa)
     let mut frames: Vec<(f64, Vec<f64>)> = Vec::new();
+    // the mean-value engine, before the run is announced: a fit without the surfaces asked for
+    // is refused in one line
+    let mv = fit
+        .engine(manifold_volume, args.polynomial)
+        .map_err(|e| anyhow!("{}: {e}", args.fit.display()))?;
     eprintln!(
         "vengine transient: {}: {} settling cycles at {}°, then {} cycles with the step to {}° at {} s{}",
         file.name,
@@ -3025,9 +3038,6 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
         }
     );
     // the ECU: fuel for the air the speed–density equation (the fit's η_v) estimates
-    let mv = fit
-        .engine(manifold_volume, args.polynomial)
-        .map_err(|e| anyhow!("{}: {e}", args.fit.display()))?;
     let swept = mechanism.swept_volume();
     struct SpeedDensity<'a> {
         engine: &'a vengine::analytic::MeanValueEngine,

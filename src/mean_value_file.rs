@@ -17,7 +17,8 @@
 //! ...
 //! [volumetric_efficiency]         # η_v(p_m, N) of Eq. 2.5, against the manifold's density
 //! points = [[1000.0, 67363.2, 0.6017], ...]   # the map's own: rpm, MAP (Pa), value
-//! [volumetric_efficiency.polynomial]          # and its least-squares surface
+//! [volumetric_efficiency.polynomial]          # and its least-squares surface (none where
+//!                                             # the map has fewer points than its terms)
 //! terms = [[0, 0], [0, 1], [0, 2], [1, 0], [1, 1], [2, 0], [-1, 0]]  # of p/1 bar, N/1000 rpm
 //! coefficients = [...]
 //! rms = 0.02
@@ -25,7 +26,9 @@
 //! ...
 //! ```
 
-use crate::analytic::{fit_surface, Calibration, MapTable, MeanValueEngine, OrificeGas, Surface};
+use crate::analytic::{
+    fit_surface, surface_terms, Calibration, MapTable, MeanValueEngine, OrificeGas, Surface,
+};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -86,8 +89,10 @@ pub enum FitError {
 pub struct MapFit {
     /// The points, (rev/min, MAP (Pa), value).
     pub points: Vec<[f64; 3]>,
-    /// Their surface.
-    pub polynomial: SurfaceFit,
+    /// Their surface: none where the map has fewer points than the surface's terms
+    /// ([`surface_terms`]), whose tables still make the mean-value engine.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub polynomial: Option<SurfaceFit>,
 }
 
 impl MapFit {
@@ -267,14 +272,20 @@ pub fn fit_map(points: &[MapPoint], context: &FitContext) -> Result<FitFile, Fit
             reason: e.to_string(),
         };
         MapTable::new(pts).map_err(refuse)?;
-        let (s, rms) = fit_surface(pts).map_err(refuse)?;
-        Ok::<MapFit, FitError>(MapFit {
-            points: pts.iter().map(|&(p, n, z)| [n, p, z]).collect(),
-            polynomial: SurfaceFit {
+        // a map too small for the surface keeps its tables alone
+        let polynomial = if pts.len() >= surface_terms(pts).len() {
+            let (s, rms) = fit_surface(pts).map_err(refuse)?;
+            Some(SurfaceFit {
                 terms: s.terms.iter().map(|&(i, j)| [i, j as i32]).collect(),
                 coefficients: s.coefficients,
                 rms,
-            },
+            })
+        } else {
+            None
+        };
+        Ok::<MapFit, FitError>(MapFit {
+            points: pts.iter().map(|&(p, n, z)| [n, p, z]).collect(),
+            polynomial,
         })
     };
     // the mean of the points that fired (a misfiring point has no spark: NaN)
@@ -383,7 +394,9 @@ impl FitFile {
                     reason: e.to_string(),
                 });
             }
-            let s = &m.polynomial;
+            let Some(s) = &m.polynomial else {
+                continue;
+            };
             if s.terms.is_empty()
                 || s.terms.len() != s.coefficients.len()
                 || s.coefficients.iter().any(|c| !c.is_finite())
@@ -421,10 +434,28 @@ impl FitFile {
         polynomial: bool,
     ) -> Result<MeanValueEngine, crate::analytic::AnalyticError> {
         let calibration = |m: &MapFit| {
-            Ok(if polynomial {
-                Calibration::Polynomial(m.polynomial.surface())
-            } else {
-                Calibration::Table(m.table()?)
+            Ok(match (polynomial, &m.polynomial) {
+                (true, Some(s)) => Calibration::Polynomial(s.surface()),
+                (true, None) => {
+                    return Err(crate::analytic::AnalyticError::OutOfRange {
+                        parameter: "polynomial",
+                        value: m.points.len() as f64,
+                        reason: format!(
+                            "the fit holds no polynomial surfaces: its map's {} points are \
+                             fewer than the surface's {} terms; use its tables (without \
+                             --polynomial) or map more points",
+                            m.points.len(),
+                            surface_terms(
+                                &m.points
+                                    .iter()
+                                    .map(|q| (q[1], q[0], q[2]))
+                                    .collect::<Vec<_>>()
+                            )
+                            .len()
+                        ),
+                    })
+                }
+                (false, _) => Calibration::Table(m.table()?),
             })
         };
         Ok(MeanValueEngine {

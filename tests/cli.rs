@@ -2307,6 +2307,91 @@ fn small_map(name: &str, extra: &[&str]) -> (PathBuf, PathBuf, Output) {
     (map, fit, o)
 }
 
+/// A map too small for the fit's polynomial surfaces (two speeds × two throttles: four points
+/// against the six terms their four pressures and two speeds give) still makes the mean-value
+/// engine's tables: the fit is written without the surfaces, the transient runs on the
+/// tables, and `--polynomial` is refused in one line naming why.
+#[test]
+fn a_map_too_small_for_the_polynomials_keeps_its_tables() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-small-fit");
+    std::fs::create_dir_all(&dir).unwrap();
+    let (map, fit) = (dir.join("map.csv"), dir.join("fit.toml"));
+    let _ = std::fs::remove_file(&map);
+    let o = vengine(&[
+        "map",
+        "--rpm-list",
+        "2000,4000",
+        "--throttle-list",
+        "10,20",
+        "--cycles",
+        "3",
+        "--output",
+        map.to_str().unwrap(),
+        "--fit",
+        fit.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o)
+            .contains("their tables, no polynomials: the map has fewer points than their terms"),
+        "{}",
+        stderr(&o)
+    );
+    let text = std::fs::read_to_string(&fit).unwrap();
+    assert!(!text.contains("polynomial"), "{text}");
+    let file: toml::Value = toml::from_str(&text).unwrap();
+    assert_eq!(
+        file["volumetric_efficiency"]["points"]
+            .as_array()
+            .unwrap()
+            .len(),
+        4
+    );
+    let step = |extra: &[&str]| {
+        let args = [
+            &[
+                "transient",
+                "--fit",
+                fit.to_str().unwrap(),
+                "--rpm",
+                "2000",
+                "--from-deg",
+                "10",
+                "--to-deg",
+                "20",
+                "--step-at-s",
+                "0.1",
+                "--duration-s",
+                "0.2",
+                "--settle-cycles",
+                "5",
+                "--summary",
+            ][..],
+            extra,
+        ]
+        .concat();
+        vengine(&args)
+    };
+    let o = step(&[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // the tables hold the map's points: settled at 10°, the mean-value model is the map's
+    let csv = std::fs::read_to_string(&map).unwrap();
+    let (rpm, throttle, map_pa) = (
+        column(&csv, "rpm"),
+        column(&csv, "throttle_deg"),
+        column(&csv, "map_pa"),
+    );
+    let k = (0..rpm.len())
+        .find(|&k| rpm[k] == 2000.0 && throttle[k] == 10.0)
+        .unwrap();
+    let mean = column(&stdout(&o), "map_pa_mean_value")[0];
+    assert!((mean - map_pa[k]).abs() < 2.0, "{mean} vs {}", map_pa[k]);
+    rejected(
+        &step(&["--polynomial"]),
+        &["no polynomial surfaces", "4 points", "6 terms"],
+    );
+}
+
 /// An engine other than the built-in four, the example inline six (120° firing intervals, four
 /// valves a cylinder): mapped, fitted and stepped as the four is. The fit is the six's (its
 /// cylinders and displacement), and the throttle step's cycle model settles before and after

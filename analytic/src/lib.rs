@@ -82,8 +82,8 @@ pub use inertia::{
 pub use manifold::{breathe, BreathingCycle, BreathingSettings};
 pub use masses::MassProperties;
 pub use mean_value::{
-    fit_surface, Calibration, MapTable, MeanValueCrankshaft, MeanValueEngine, MeanValueFuel,
-    MeanValueSpeed, MeanValueState, Surface,
+    fit_surface, surface_terms, Calibration, MapTable, MeanValueCrankshaft, MeanValueEngine,
+    MeanValueFuel, MeanValueSpeed, MeanValueState, Surface,
 };
 pub use mechanism::{
     compression_ratio_equivalence, compression_ratio_equivalence_from_rate, CrankGeometry,

@@ -42,6 +42,36 @@ impl Surface {
     }
 }
 
+/// The terms (i, j) of the [`Surface`] that [`fit_surface`] fits to points (p (Pa), N
+/// (rev/min), z): the powers of P up to the points' distinct pressures less one, of S up to
+/// their distinct speeds less one, at most 2 in all, and P^−1 where they span four pressures
+/// or more. A fit needs at least as many points as terms.
+///
+/// ```
+/// use vengine_analytic::surface_terms;
+/// // two speeds, four pressures: 1, S, P, P·S, P², 1/P
+/// let pts = [(0.3e5, 1e3, 0.0), (0.5e5, 1e3, 0.0), (0.7e5, 3e3, 0.0), (0.9e5, 3e3, 0.0)];
+/// assert_eq!(surface_terms(&pts), vec![(0, 0), (0, 1), (1, 0), (1, 1), (2, 0), (-1, 0)]);
+/// ```
+pub fn surface_terms(points: &[(f64, f64, f64)]) -> Vec<(i32, u32)> {
+    let distinct = |f: &dyn Fn(&(f64, f64, f64)) -> f64| {
+        let mut v: Vec<f64> = points.iter().map(f).collect();
+        v.sort_by(f64::total_cmp);
+        v.dedup_by(|a, b| (*a - *b).abs() <= 1e-9 * b.abs().max(1.0));
+        v.len()
+    };
+    let (np, nn) = (distinct(&|q| q.0), distinct(&|q| q.1));
+    let (dp, dn) = ((np.max(1) - 1).min(2) as u32, (nn.max(1) - 1).min(2) as u32);
+    let mut terms: Vec<(i32, u32)> = (0..=dp)
+        .flat_map(|i| (0..=dn).map(move |j| (i as i32, j)))
+        .filter(|(i, j)| *i as u32 + j <= 2)
+        .collect();
+    if np >= 4 {
+        terms.push((-1, 0));
+    }
+    terms
+}
+
 /// Fits a [`Surface`] to points (p (Pa), N (rev/min), z) by least squares: the full quadratic
 /// in (P, S) where the points span at least three pressures and three speeds, fewer terms
 /// where they span fewer (one speed: a quadratic in P alone, valid at that speed), and a 1/P
@@ -73,21 +103,7 @@ pub fn fit_surface(points: &[(f64, f64, f64)]) -> Result<(Surface, f64), Analyti
             reason: "every point must be finite".into(),
         });
     }
-    let distinct = |f: &dyn Fn(&(f64, f64, f64)) -> f64| {
-        let mut v: Vec<f64> = points.iter().map(f).collect();
-        v.sort_by(f64::total_cmp);
-        v.dedup_by(|a, b| (*a - *b).abs() <= 1e-9 * b.abs().max(1.0));
-        v.len()
-    };
-    let (np, nn) = (distinct(&|q| q.0), distinct(&|q| q.1));
-    let (dp, dn) = ((np.max(1) - 1).min(2) as u32, (nn.max(1) - 1).min(2) as u32);
-    let mut terms: Vec<(i32, u32)> = (0..=dp)
-        .flat_map(|i| (0..=dn).map(move |j| (i as i32, j)))
-        .filter(|(i, j)| *i as u32 + j <= 2)
-        .collect();
-    if np >= 4 {
-        terms.push((-1, 0));
-    }
+    let terms = surface_terms(points);
     let k = terms.len();
     if points.len() < k {
         return Err(AnalyticError::OutOfRange {
