@@ -357,7 +357,8 @@ pub fn motored_cycles(
 /// [`Combustion`]; its start is replaced), found to within 0.05° (IMEP against spark is
 /// unimodal for a Wiebe burn) by Brent's minimiser: golden section's guarantee, with
 /// parabolic steps where IMEP is smooth (7.7 runs of the cycles on average over the built-in
-/// engine's default map, 6–14, against golden section's 17). Returns (spark before TDC (rad), that IMEP (Pa)), the IMEP of a run at that spark.
+/// engine's default map, 6–14, against golden section's 17). Returns (spark before TDC (rad),
+/// that IMEP (Pa)), the IMEP of a run at that spark.
 pub fn mbt_spark(
     gas: &GasModel,
     mechanism: &Mechanism,
@@ -500,6 +501,13 @@ pub fn steady_operating_point(
             let flow = port_flow(gas, ambient.temperature, p, &throttle)?;
             let run = at(p, s)?;
             let drawn = cylinders as f64 * run.last().expect("cycles").inducted_mass / cycle_time;
+            if !drawn.is_finite() {
+                // the search's comparisons must not meet a NaN
+                return Err(AnalyticError::NotFinite {
+                    parameter: "inducted_mass",
+                    value: drawn,
+                });
+            }
             runs.push((p, run));
             Ok(flow - drawn)
         };
