@@ -2265,7 +2265,7 @@ fn inertia_estimate(args: EstimateArgs) -> anyhow::Result<ExitCode> {
 }
 
 /// The map's header (the resume check compares it).
-const MAP_HEADER: &str = "rpm,throttle_deg,torque_nm,map_pa,volumetric_efficiency,air_mass_kg_per_cycle,imep_pa,mbt_spark_deg,peak_pressure_pa,peak_pressure_deg,residual_fraction,fmep_pa,bmep_pa,convergence,spark_deg,intake_shift_deg,exhaust_shift_deg,ignition_delay_deg,burn_deg";
+const MAP_HEADER: &str = "rpm,throttle_deg,torque_nm,map_pa,volumetric_efficiency,air_mass_kg_per_cycle,imep_pa,mbt_spark_deg,peak_pressure_pa,peak_pressure_deg,residual_fraction,fmep_pa,bmep_pa,convergence,spark_deg,intake_shift_deg,exhaust_shift_deg,ignition_delay_deg,burn_deg,exhaust_temperature_k";
 
 /// The key of one operating point of a map: speed (rev/min), throttle (°), the spark (° before TDC;
 /// `None`: MBT searched, or the fixed --spark-deg), the intake and exhaust cam shifts (°).
@@ -2638,8 +2638,9 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
             point.intake_shift,
             point.exhaust_shift,
         ];
-        // the burn of the last cycle
+        // the burn of the last cycle, and its exhausted gas's temperature
         row.extend(reported_burn(&c, flame, delay));
+        row.push(c.exhaust_temperature);
         Ok(row)
     };
     let pool = rayon::ThreadPoolBuilder::new()
@@ -3792,7 +3793,7 @@ fn motored(args: MotoredArgs, burn: Option<&BurnArgs>, mbt: bool) -> anyhow::Res
             if friction.is_some() {
                 write!(out, ",fmep_pa,bmep_pa,brake_torque_nm")?;
             }
-            write!(out, ",ignition_delay_deg,burn_deg")?;
+            write!(out, ",ignition_delay_deg,burn_deg,exhaust_temperature_k")?;
             writeln!(out)?;
             for c in &summaries {
                 let mut row = vec![
@@ -3827,6 +3828,7 @@ fn motored(args: MotoredArgs, burn: Option<&BurnArgs>, mbt: bool) -> anyhow::Res
                     ]);
                 }
                 row.extend(reported_burn(c, scaled, delay));
+                row.push(c.exhaust_temperature);
                 tables::write_row(out, &row)?;
             }
         } else {

@@ -1990,8 +1990,11 @@ fn fired_cycle_of_the_built_in_engine() {
     assert!(o.status.success(), "{}", stderr(&o));
     let csv = stdout(&o);
     assert!(csv.lines().next().unwrap().ends_with(
-        "mass_balance,energy_balance,fuel_mass_kg,heat_released_j,wall_heat_j,residual_fraction,ignition_delay_deg,burn_deg"
+        "mass_balance,energy_balance,fuel_mass_kg,heat_released_j,wall_heat_j,residual_fraction,ignition_delay_deg,burn_deg,exhaust_temperature_k"
     ));
+    // the exhausted gas between the exhaust's 900 K and the burned charge's peak
+    let exhaust = *column(&csv, "exhaust_temperature_k").last().unwrap();
+    assert!(exhaust > 900.0 && exhaust < 2500.0, "{exhaust}");
     let fuel = column(&csv, "fuel_mass_kg");
     let air = column(&csv, "inducted_mass_kg");
     for (f, a) in fuel.iter().zip(&air) {

@@ -428,8 +428,10 @@ type Reference = Option<(f64, f64, f64, f64)>;
 /// A cylinder's integrated quantities: gas mass and temperature, the cumulative intake and
 /// exhaust inflows, the enthalpy carried in, the work done, the heat released by combustion
 /// and the heat from the walls, the burned gas's mass, the mass pushed back into the intake
-/// port with its burned part, and the cumulative blow-by out.
-const CYLINDER: usize = 12;
+/// port with its burned part, the cumulative blow-by out, and the enthalpy and burned mass
+/// carried in through the exhaust valves (for the exhausted gas's temperature; not under the
+/// error control, so that they change no other figure).
+const CYLINDER: usize = 14;
 
 /// The crankcase's: mass, temperature, burned mass and the cumulative breather outflow.
 const CRANKCASE: usize = 4;
@@ -922,6 +924,22 @@ impl Model<'_> {
                     burned_fraction: x,
                 });
             }
+            // what the exhaust valves carry in (negative out): the cylinder's gas going out,
+            // the exhaust side's coming back
+            let (exhaust_enthalpy, exhaust_burned_flow) = if exhaust < 0.0 {
+                (exhaust * gas.enthalpy(state.temperature), exhaust * x)
+            } else if exhaust > 0.0 {
+                (
+                    exhaust
+                        * self
+                            .charge
+                            .at(exhaust_burned)
+                            .enthalpy(exhaust_side.temperature),
+                    exhaust * exhaust_burned,
+                )
+            } else {
+                (0.0, 0.0)
+            };
             out[MANIFOLD + CYLINDER * i..MANIFOLD + CYLINDER * (i + 1)].copy_from_slice(&[
                 r.mass,
                 r.temperature,
@@ -935,6 +953,8 @@ impl Model<'_> {
                 port,
                 port_burned,
                 -blow_by,
+                exhaust_enthalpy,
+                exhaust_burned_flow,
             ]);
             if !fixed {
                 into_manifold.push(ChargeFlow {
@@ -1208,7 +1228,9 @@ impl Model<'_> {
                 let scale = match kind {
                     b'm' => m,
                     b't' => temperature,
-                    _ => m * temperature * 1e3,
+                    b'e' => m * temperature * 1e3,
+                    // bookkeeping outside the error control
+                    _ => continue,
                 };
                 let e = (h / 6.0 * (k4[offset + j] - k5[offset + j])).abs() / scale;
                 worst = worst.max(e);
@@ -1218,7 +1240,11 @@ impl Model<'_> {
             volume(0, b"mtmm", 0.0);
         }
         for i in 0..self.cylinders() {
-            volume(MANIFOLD + CYLINDER * i, b"mtmmeeeemmmm", self.charge_scale);
+            volume(
+                MANIFOLD + CYLINDER * i,
+                b"mtmmeeeemmmm__",
+                self.charge_scale,
+            );
         }
         if self.s.crankcase.is_some() {
             volume(MANIFOLD + CYLINDER * self.cylinders(), b"mtmm", 0.0);
@@ -2398,6 +2424,17 @@ pub fn run_engine_fueled(
             let wall = c[7] - st[7];
             let u_end = c[0] * gas_of(&c).internal_energy(c[1]);
             let swept = model.swept;
+            // the net exhausted gas's mean enthalpy at its mean burned fraction: the
+            // temperature it would mix to
+            let exhaust_temperature = if exhausted > 0.0 {
+                let burned = (-(c[13] - st[13]) / exhausted).clamp(0.0, 1.0);
+                let h = -(c[12] - st[12]) / exhausted;
+                charge
+                    .at(burned)
+                    .temperature_from_enthalpy(h, s.exhaust.temperature)
+            } else {
+                f64::NAN
+            };
             summaries.push(CycleSummary {
                 cycle,
                 inducted_mass: inducted,
@@ -2421,6 +2458,7 @@ pub fn run_engine_fueled(
                 lambda: lambdas[i],
                 ignition_delay: track.burn.0,
                 burn_duration: track.burn.1,
+                exhaust_temperature,
             });
         }
         let throttle_mass = y[3] - manifold_start[1];

@@ -300,6 +300,11 @@ pub struct CycleSummary {
     /// misfired: no flame, or a burn that would not end by the expansion's BDC; then nothing
     /// burned).
     pub burn_duration: f64,
+    /// Temperature of the gas the exhaust valves passed over the cycle, net of what flowed
+    /// back (K; NaN if none left): the temperature at which that gas, of its mean burned
+    /// fraction, holds its mean specific enthalpy ∫ṁ·h dt/∫ṁ dt, what it mixes to
+    /// adiabatically downstream (the enthalpy-averaged, or cup-mixing, exhaust temperature).
+    pub exhaust_temperature: f64,
 }
 
 /// Runs `cycles` motored cycles of one cylinder of `mechanism` (its volume, rate and stroke)

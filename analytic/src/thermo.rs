@@ -635,6 +635,19 @@ impl GasModel {
         self.solve(guess, |t| self.internal_energy(t) - u, |t| self.cv(t))
     }
 
+    /// The temperature with specific enthalpy `h` (J/kg, the data set's reference), by
+    /// Newton's method from `guess` (K): the inverse of [`GasModel::enthalpy`].
+    ///
+    /// ```
+    /// use vengine_analytic::GasModel;
+    /// // constant air, cp = 3.5·287.05 = 1004.675 J/(kg·K), h = cp·T: 1004.675 kJ/kg at 1000 K
+    /// let t = GasModel::constant_air().temperature_from_enthalpy(1_004_675.0, 300.0);
+    /// assert!((t - 1000.0).abs() < 1e-9);
+    /// ```
+    pub fn temperature_from_enthalpy(&self, h: f64, guess: f64) -> f64 {
+        self.solve(guess, |t| self.enthalpy(t) - h, |t| self.cp(t))
+    }
+
     fn solve(&self, guess: f64, f: impl Fn(f64) -> f64, df: impl Fn(f64) -> f64) -> f64 {
         let mut t = guess.max(1.0);
         for _ in 0..100 {

@@ -566,6 +566,134 @@ fn the_residual_fraction_is_the_mass_left_when_the_intake_opens() {
     assert_eq!(cycles[1].residual_fraction, 0.0);
 }
 
+/// The exhaust temperature by trapezoids over the recorded steps of the last of `cycles`
+/// cycles: the exhaust flow's mass, burned mass and enthalpy (the cylinder's gas going out,
+/// the exhaust's at its state coming back, burned when `burned_back`), and the temperature of
+/// their mean enthalpy at their mean burned fraction.
+fn exhaust_temperature_by_trapezoids(
+    charge: &Charge,
+    settings: &MotoredSettings,
+    steps: &[MotoredStep],
+    cycles: usize,
+    burned_back: f64,
+) -> f64 {
+    let n = settings.steps_per_cycle;
+    let dt = 4.0 * PI / settings.speed / n as f64;
+    let flows = |st: &MotoredStep| {
+        let m = st.exhaust_flow;
+        if m < 0.0 {
+            let gas = charge.at(st.burned_fraction);
+            (m, m * st.burned_fraction, m * gas.enthalpy(st.temperature))
+        } else {
+            let gas = charge.at(burned_back);
+            (
+                m,
+                m * burned_back,
+                m * gas.enthalpy(settings.exhaust.temperature),
+            )
+        }
+    };
+    let last = &steps[(cycles - 1) * n - 1..cycles * n];
+    let (mut mass, mut burned, mut enthalpy) = (0.0, 0.0, 0.0);
+    for pair in last.windows(2) {
+        let (a, b) = (flows(&pair[0]), flows(&pair[1]));
+        mass -= 0.5 * dt * (a.0 + b.0);
+        burned -= 0.5 * dt * (a.1 + b.1);
+        enthalpy -= 0.5 * dt * (a.2 + b.2);
+    }
+    charge
+        .at(burned / mass)
+        .temperature_from_enthalpy(enthalpy / mass, 1000.0)
+}
+
+/// The exhausted gas's temperature (`CycleSummary::exhaust_temperature`, integrated with the
+/// state) against the exhaust flow's mass, burned mass and enthalpy summed by trapezoids over
+/// the recorded steps: the fired cylinder with walls, throttled, through valves that overlap
+/// (so gas comes back from the exhaust too), converging as h² (a quarter of the difference at twice the
+/// steps); between the exhaust's 900 K back-flow and the cycle's hottest gas, and hotter at
+/// full load than throttled.
+#[test]
+fn the_exhaust_temperature_is_the_exhausted_gas_mean_enthalpy() {
+    // 40° of overlap about TDC
+    let v = SineValves {
+        intake: (340f64.to_radians(), 580f64.to_radians()),
+        exhaust: (140f64.to_radians(), 380f64.to_radians()),
+        area: 4e-4,
+        square: false,
+    };
+    let fired = |manifold: f64, steps: usize| {
+        let mut s = settings(3000.0, manifold, 1.05e5);
+        s.steps_per_cycle = steps;
+        s.exhaust.temperature = 900.0;
+        s.wall_heat = Some(WallHeat {
+            wall_temperature: 450.0,
+        });
+        s.combustion = Some(gasoline(700f64.to_radians(), 50f64.to_radians()));
+        s
+    };
+    let mut differences = Vec::new();
+    for steps in [720, 1440] {
+        let s = fired(0.6e5, steps);
+        let (cycles, records) = run(&v, &s, 4);
+        let charge = Charge::new(&GasModel::nasa_air(), &s.combustion.unwrap().products).unwrap();
+        let by_hand = exhaust_temperature_by_trapezoids(&charge, &s, &records, 4, 1.0);
+        let model = cycles[3].exhaust_temperature;
+        // gas did come back from the exhaust in the overlap
+        assert!(records[3 * steps..].iter().any(|st| st.exhaust_flow > 0.0));
+        // between the exhaust's back-flow and the cycle's hottest gas
+        let hottest = records[3 * steps..]
+            .iter()
+            .map(|st| st.temperature)
+            .fold(0.0, f64::max);
+        assert!(model > 900.0 && model < hottest, "{model} {hottest}");
+        differences.push((model - by_hand).abs());
+    }
+    // measured 1.4e-2 K at 720 steps, 5.7e-4 K at 1440
+    assert!(differences[1] < 0.01, "{differences:?} K");
+    assert!(differences[1] < 0.25 * differences[0], "{differences:?}");
+    let (throttled, _) = run(&v, &fired(0.6e5, 720), 4);
+    let (open, _) = run(&v, &fired(1e5, 720), 4);
+    // the throttled charge, diluted by more residual, burns cooler: 1287 K against 1298 K
+    assert!(open[3].exhaust_temperature > throttled[3].exhaust_temperature);
+}
+
+/// The exhaust temperature against the cycle's first law: a motored adiabatic cylinder,
+/// boosted and its intake closing at BDC so that nothing flows back into the intake, in its
+/// periodic state passes out through its exhaust what it took in, H_in = m_in·h(T_in), less
+/// the work it did: m_ex·h(T_ex) = H_in − W (ΔU over the cycle ~1e-7 of it; measured 2e-4 K
+/// apart). Boosted, the cylinder does work on the piston, so the air leaves colder than the
+/// intake's 300 K.
+#[test]
+fn the_exhaust_temperature_closes_the_motored_cycle() {
+    // 20° of overlap after TDC, so that the exhaust still open keeps the cylinder from being
+    // compressed above the intake before it opens
+    let v = SineValves {
+        intake: (360f64.to_radians(), 540f64.to_radians()),
+        exhaust: (180f64.to_radians(), 380f64.to_radians()),
+        area: 4e-4,
+        square: false,
+    };
+    let s = settings(3000.0, 2.0e5, 1.0e5);
+    let (cycles, records) = run(&v, &s, 6);
+    let last = &cycles[5];
+    assert!(records[5 * 1440..].iter().all(|st| st.intake_flow >= 0.0));
+    let air = GasModel::nasa_air();
+    let work = last.imep_net * mechanism().swept_volume();
+    let out = (last.inducted_mass * air.enthalpy(300.0) - work) / last.exhausted_mass;
+    let by_first_law = air.temperature_from_enthalpy(out, 300.0);
+    assert!(
+        (last.exhaust_temperature - by_first_law).abs() < 1e-3,
+        "{} vs {by_first_law}",
+        last.exhaust_temperature
+    );
+    // the boosted cylinder is an air motor: it did work on the piston and let the air out
+    // colder than it came (289.2 K)
+    assert!(
+        last.imep_net > 0.0 && last.exhaust_temperature < 295.0,
+        "{last:?}"
+    );
+}
+
 mod random_engines {
     use super::*;
     use proptest::prelude::*;
