@@ -768,6 +768,13 @@ mod random_engines {
                         prop_assert!(c.trapped_mass > 0.0, "{c:?}");
                         prop_assert!((0.0..=1.0).contains(&c.residual_fraction), "{c:?}");
                         prop_assert!(c.imep_net.is_finite() && c.peak_pressure.is_finite());
+                        // the exhausted gas has a temperature wherever gas left
+                        prop_assert!(
+                            c.exhausted_mass <= 0.0
+                                || (c.exhaust_temperature.is_finite()
+                                    && c.exhaust_temperature > 0.0),
+                            "{c:?}"
+                        );
                         if fired {
                             // a burn, or with the flame speed possibly a misfire, ending by
                             // the expansion's BDC (sparked 25° before TDC)
