@@ -2265,7 +2265,7 @@ fn inertia_estimate(args: EstimateArgs) -> anyhow::Result<ExitCode> {
 }
 
 /// The map's header (the resume check compares it).
-const MAP_HEADER: &str = "rpm,throttle_deg,torque_nm,map_pa,volumetric_efficiency,air_mass_kg_per_cycle,imep_pa,mbt_spark_deg,peak_pressure_pa,peak_pressure_deg,residual_fraction,fmep_pa,bmep_pa,convergence,spark_deg,intake_shift_deg,exhaust_shift_deg,ignition_delay_deg,burn_deg,exhaust_temperature_k";
+const MAP_HEADER: &str = "rpm,throttle_deg,torque_nm,map_pa,volumetric_efficiency,air_mass_kg_per_cycle,imep_pa,mbt_spark_deg,peak_pressure_pa,peak_pressure_deg,residual_fraction,fmep_pa,bmep_pa,convergence,spark_deg,intake_shift_deg,exhaust_shift_deg,ignition_delay_deg,burn_deg,exhaust_temperature_k,fuel_kg_per_cycle,sfc_g_kwh";
 
 /// The key of one operating point of a map: speed (rev/min), throttle (°), the spark (° before TDC;
 /// `None`: MBT searched, or the fixed --spark-deg), the intake and exhaust cam shifts (°).
@@ -2638,9 +2638,18 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
             point.intake_shift,
             point.exhaust_shift,
         ];
-        // the burn of the last cycle, and its exhausted gas's temperature
+        // the burn of the last cycle, its exhausted gas's temperature, its fuel and the fuel
+        // consumption on torque_nm's work (brake with friction, else indicated)
         row.extend(reported_burn(&c, flame, delay));
-        row.push(c.exhaust_temperature);
+        row.extend([
+            c.exhaust_temperature,
+            c.fuel_mass,
+            vengine::analytic::specific_fuel_consumption(
+                c.fuel_mass,
+                torque_mep,
+                mechanism.swept_volume(),
+            ) * 3.6e9,
+        ]);
         Ok(row)
     };
     let pool = rayon::ThreadPoolBuilder::new()

@@ -2168,6 +2168,54 @@ fn map_of_the_built_in_engine_and_its_resume() {
     }
     // part load at the higher speed draws the manifold down further
     assert!(map[2] < map[0], "{map:?}");
+    // the fuel consumption on the indicated work: the fuel of four cylinders over the work of
+    // a cycle, T·4π, in g/kWh; the indicated efficiency 1/(sfc·LHV) under the air-standard
+    // Otto cycle's 1 − r^(1−γ) at r = 10, γ = 1.3 (0.499), and the part load's pumping costing
+    // fuel: consumption falls with load
+    let (fuel, sfc) = (column(&csv, "fuel_kg_per_cycle"), column(&csv, "sfc_g_kwh"));
+    for k in 0..4 {
+        let by_hand = 4.0 * fuel[k] / (torque[k] * 4.0 * std::f64::consts::PI) * 3.6e9;
+        assert!(
+            (sfc[k] / by_hand - 1.0).abs() < 1e-12,
+            "{} vs {by_hand}",
+            sfc[k]
+        );
+        // the fuel is the air's at 14.7
+        assert!((fuel[k] * 14.7 / air[k] - 1.0).abs() < 1e-9);
+        let efficiency = 3.6e9 / (sfc[k] * 43.4e6);
+        assert!(
+            efficiency > 0.2 && efficiency < 1.0 - 10f64.powf(-0.3),
+            "{efficiency}"
+        );
+    }
+    assert!(sfc[1] < sfc[0] && sfc[3] < sfc[2], "{sfc:?}");
+    // with friction the consumption is the brake one, on the brake torque: higher
+    let braked = vengine(&[
+        "map",
+        "--rpm-list",
+        "2000",
+        "--throttle-list",
+        "40",
+        "--cycles",
+        "3",
+        "--steps-per-cycle",
+        "360",
+        "--chen-flynn",
+        "40000,0.005,9000,90",
+    ]);
+    assert!(braked.status.success(), "{}", stderr(&braked));
+    let b = stdout(&braked);
+    let (brake_sfc, brake_torque) = (column(&b, "sfc_g_kwh")[0], column(&b, "torque_nm")[0]);
+    let by_hand = 4.0 * fuel[1] / (brake_torque * 4.0 * std::f64::consts::PI) * 3.6e9;
+    assert!(
+        (brake_sfc / by_hand - 1.0).abs() < 1e-12,
+        "{brake_sfc} vs {by_hand}"
+    );
+    assert!(
+        brake_torque < torque[1] && brake_sfc > sfc[1],
+        "{brake_sfc} vs {}",
+        sfc[1]
+    );
     for s in column(&csv, "mbt_spark_deg") {
         assert!(s > 0.0 && s < 60.0, "{s}");
     }

@@ -429,6 +429,31 @@ pub fn chen_flynn_fmep(coefficients: [f64; 4], peak_pressure: f64, mean_piston_s
     a + b * peak_pressure + c * mean_piston_speed + d * mean_piston_speed * mean_piston_speed
 }
 
+/// Specific fuel consumption (kg/J): the fuel a cylinder takes a cycle, `fuel` (kg), over the
+/// work it gives for it, `mean_effective_pressure` (Pa) × `swept_volume` (m³) — brake for a
+/// brake MEP (BSFC), indicated for an indicated one (ISFC): sfc = m_f/(MEP·V_s); NaN where
+/// the work is not positive (no power to charge the fuel to). 1 kg/J is 3.6e9 g/kWh.
+///
+/// ```
+/// use vengine_analytic::specific_fuel_consumption;
+/// // 30 mg for 10 bar over 0.5 L: 3e-5/500 J = 6e-8 kg/J, 216 g/kWh
+/// let sfc = specific_fuel_consumption(30e-6, 10e5, 0.5e-3);
+/// assert!((sfc * 3.6e9 - 216.0).abs() < 1e-9);
+/// assert!(specific_fuel_consumption(30e-6, -1e5, 0.5e-3).is_nan());
+/// ```
+pub fn specific_fuel_consumption(
+    fuel: f64,
+    mean_effective_pressure: f64,
+    swept_volume: f64,
+) -> f64 {
+    let work = mean_effective_pressure * swept_volume;
+    if work > 0.0 {
+        fuel / work
+    } else {
+        f64::NAN
+    }
+}
+
 /// One steady operating point of an engine of identical cylinders behind a throttle.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OperatingPoint {
