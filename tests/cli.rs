@@ -2358,6 +2358,41 @@ fn small_map(name: &str, extra: &[&str]) -> (PathBuf, PathBuf, Output) {
     (map, fit, o)
 }
 
+/// `transient --summary` on `fit`: the throttle step from 10° to 20° at 2000 rpm, 0.1 s into a
+/// 0.6 s window (cycles of 60 ms), with `extra` flags.
+fn throttle_step(fit: &std::path::Path, extra: &[&str]) -> Output {
+    let args = [
+        &[
+            "transient",
+            "--fit",
+            fit.to_str().unwrap(),
+            "--rpm",
+            "2000",
+            "--from-deg",
+            "10",
+            "--to-deg",
+            "20",
+            "--step-at-s",
+            "0.1",
+            "--duration-s",
+            "0.6",
+            "--summary",
+        ][..],
+        extra,
+    ]
+    .concat();
+    vengine(&args)
+}
+
+/// The map's manifold pressure (Pa) at `rpm` and `throttle` (°), from its CSV.
+fn map_pa_at(csv: &str, rpm: f64, throttle: f64) -> f64 {
+    let (speeds, angles) = (column(csv, "rpm"), column(csv, "throttle_deg"));
+    let k = (0..speeds.len())
+        .find(|&k| speeds[k] == rpm && angles[k] == throttle)
+        .unwrap();
+    column(csv, "map_pa")[k]
+}
+
 /// A map too small for the fit's polynomial surfaces (two speeds × two throttles: four points
 /// against the six terms their four pressures and two speeds give) still makes the mean-value
 /// engine's tables: the fit is written without the surfaces, the transient runs on the
@@ -2398,47 +2433,14 @@ fn a_map_too_small_for_the_polynomials_keeps_its_tables() {
             .len(),
         4
     );
-    let step = |extra: &[&str]| {
-        let args = [
-            &[
-                "transient",
-                "--fit",
-                fit.to_str().unwrap(),
-                "--rpm",
-                "2000",
-                "--from-deg",
-                "10",
-                "--to-deg",
-                "20",
-                "--step-at-s",
-                "0.1",
-                "--duration-s",
-                "0.2",
-                "--settle-cycles",
-                "5",
-                "--summary",
-            ][..],
-            extra,
-        ]
-        .concat();
-        vengine(&args)
-    };
-    let o = step(&[]);
+    let o = throttle_step(&fit, &["--settle-cycles", "5"]);
     assert!(o.status.success(), "{}", stderr(&o));
     // the tables hold the map's points: settled at 10°, the mean-value model is the map's
-    let csv = std::fs::read_to_string(&map).unwrap();
-    let (rpm, throttle, map_pa) = (
-        column(&csv, "rpm"),
-        column(&csv, "throttle_deg"),
-        column(&csv, "map_pa"),
-    );
-    let k = (0..rpm.len())
-        .find(|&k| rpm[k] == 2000.0 && throttle[k] == 10.0)
-        .unwrap();
+    let at = map_pa_at(&std::fs::read_to_string(&map).unwrap(), 2000.0, 10.0);
     let mean = column(&stdout(&o), "map_pa_mean_value")[0];
-    assert!((mean - map_pa[k]).abs() < 2.0, "{mean} vs {}", map_pa[k]);
+    assert!((mean - at).abs() < 2.0, "{mean} vs {at}");
     rejected(
-        &step(&["--polynomial"]),
+        &throttle_step(&fit, &["--polynomial"]),
         &["no polynomial surfaces", "4 points", "6 terms"],
     );
 }
@@ -2465,35 +2467,8 @@ fn the_inline_six_is_mapped_fitted_and_stepped() {
     let v_d = file["displacement_m3"].as_float().unwrap();
     assert!((v_d / displacement - 1.0).abs() < 1e-12, "{v_d}");
     let csv = std::fs::read_to_string(&map).unwrap();
-    let (rpm, throttle, map_pa) = (
-        column(&csv, "rpm"),
-        column(&csv, "throttle_deg"),
-        column(&csv, "map_pa"),
-    );
-    let at = |a: f64| {
-        let k = (0..rpm.len())
-            .find(|&k| rpm[k] == 2000.0 && throttle[k] == a)
-            .unwrap();
-        map_pa[k]
-    };
-    let o = vengine(&[
-        "transient",
-        "--engine",
-        six,
-        "--fit",
-        fit.to_str().unwrap(),
-        "--rpm",
-        "2000",
-        "--from-deg",
-        "10",
-        "--to-deg",
-        "20",
-        "--step-at-s",
-        "0.1",
-        "--duration-s",
-        "0.6",
-        "--summary",
-    ]);
+    let at = |a: f64| map_pa_at(&csv, 2000.0, a);
+    let o = throttle_step(&fit, &["--engine", six]);
     assert!(o.status.success(), "{}", stderr(&o));
     let t = stdout(&o);
     let (cycle_map, mean_map) = (column(&t, "map_pa"), column(&t, "map_pa_mean_value"));
@@ -2588,23 +2563,7 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
     let rms = (squares / rpm.len() as f64).sqrt();
     let reported = number(&eta["rms"]);
     assert!((rms / reported - 1.0).abs() < 1e-9, "{rms} vs {reported}");
-    // the step from 10° to 20° at 2000 rpm, 0.1 s into a 0.6 s window (cycles of 60 ms)
-    let o = vengine(&[
-        "transient",
-        "--fit",
-        fit.to_str().unwrap(),
-        "--rpm",
-        "2000",
-        "--from-deg",
-        "10",
-        "--to-deg",
-        "20",
-        "--step-at-s",
-        "0.1",
-        "--duration-s",
-        "0.6",
-        "--summary",
-    ]);
+    let o = throttle_step(&fit, &[]);
     assert!(o.status.success(), "{}", stderr(&o));
     let t = stdout(&o);
     let (cycle_map, mean_map) = (column(&t, "map_pa"), column(&t, "map_pa_mean_value"));
@@ -2624,14 +2583,7 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
             "{evaluations:?}"
         );
     }
-    let at = |n: f64, a: f64| {
-        let throttle = column(&csv, "throttle_deg");
-        let k = (0..rpm.len())
-            .find(|&k| rpm[k] == n && throttle[k] == a)
-            .unwrap();
-        map_pa[k]
-    };
-    let (before, after) = (at(2000.0, 10.0), at(2000.0, 20.0));
+    let (before, after) = (map_pa_at(&csv, 2000.0, 10.0), map_pa_at(&csv, 2000.0, 20.0));
     // the tables hold the map's points: the mean-value balance is the map's, to the map's
     // 0.5 Pa search and the mean-value model's own
     for (p, map) in [(mean_map[0], before), (mean_map[9], after)] {
