@@ -2592,16 +2592,25 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
         let c = operating.cycle;
         let misfired = c.burn_duration.is_nan();
         let flame = args.burn.flame_speed.is_some();
-        if search && !misfired && at_mbt_search_limit(operating.spark_before_tdc) {
-            // a line of its own, past a terminal's progress counter
+        // a warning a line of its own, past a terminal's progress counter
+        let warn = |what: String| {
             if std::io::IsTerminal::is_terminal(&std::io::stderr()) {
                 eprintln!();
             }
-            eprintln!(
-                "vengine map: warning: at {rpm} rev/min, {angle}°: the best spark is at the search's limit (the burn starting {:.0}° before TDC, over {:.0}°); the true MBT lies earlier",
+            eprintln!("vengine map: warning: at {rpm} rev/min, {angle}°: {what}");
+        };
+        if search && !misfired && at_mbt_search_limit(operating.spark_before_tdc) {
+            warn(format!(
+                "the best spark is at the search's limit (the burn starting {:.0}° before TDC, over {:.0}°); the true MBT lies earlier",
                 MBT_SEARCH.1.to_degrees(),
                 c.burn_duration.to_degrees()
-            );
+            ));
+        }
+        if !(operating.convergence <= MAP_CONVERGENCE) {
+            warn(format!(
+                "the point did not settle: its inducted mass changed by {:.2e} from the cycle before the last (more than {MAP_CONVERGENCE:.0e}); more --cycles may settle it",
+                operating.convergence
+            ));
         }
         let mean_piston_speed = mechanism.stroke() * rpm_to_rad_s(rpm) / std::f64::consts::PI;
         let fmep = friction.map_or(f64::NAN, |k| {
@@ -3484,7 +3493,12 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
 /// The MBT search's range of burn starts before TDC (rad), in `cycle --mbt` and `map`.
 const MBT_SEARCH: (f64, f64) = (0.0, 60.0 * std::f64::consts::PI / 180.0);
 
-/// Whether an MBT search, which ends within 0.1° of the best, ended at its earliest bound:
+/// What `map` warns of as a point that did not settle: a last cycle's inducted mass more than
+/// this far (relative) from the one before's. The built-in engine's points settle to 1e-6 or
+/// less in the default 5 cycles.
+const MAP_CONVERGENCE: f64 = 1e-3;
+
+/// Whether an MBT search, which ends within 0.05° of the best, ended at its earliest bound:
 /// the best spark then lies earlier than the search can go.
 fn at_mbt_search_limit(burn_start_before_tdc: f64) -> bool {
     burn_start_before_tdc > MBT_SEARCH.1 - 0.1f64.to_radians()

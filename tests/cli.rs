@@ -2358,6 +2358,45 @@ fn small_map(name: &str, extra: &[&str]) -> (PathBuf, PathBuf, Output) {
     (map, fit, o)
 }
 
+/// A map point that does not settle in its cycles is warned of, naming it and its change: a
+/// throttle so nearly shut (C_D 1e-7) that the cylinder breathes back and forth what its
+/// exhaust gives it, its inducted mass next to nothing and changing by more than itself.
+#[test]
+fn a_map_point_that_does_not_settle_is_warned_of() {
+    let o = vengine(&[
+        "map",
+        "--rpm-list",
+        "3000",
+        "--throttle-list",
+        "5",
+        "--throttle-cd",
+        "1e-7",
+        "--fixed-spark",
+        "--cycles",
+        "3",
+        "--steps-per-cycle",
+        "360",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let change = column(&stdout(&o), "convergence")[0];
+    assert!(change > 1e-3, "{change}");
+    assert!(
+        stderr(&o).contains("warning: at 3000 rev/min, 5°: the point did not settle"),
+        "{}",
+        stderr(&o)
+    );
+    // the same point at the throttle's own C_D settles in the default 5 cycles (to 9e-6; 3
+    // cycles leave 1e-3) and warns of nothing
+    let settled = vengine(&["map", "--rpm-list", "4000", "--throttle-list", "5"]);
+    assert!(settled.status.success(), "{}", stderr(&settled));
+    assert!(column(&stdout(&settled), "convergence")[0] < 1e-4);
+    assert!(
+        !stderr(&settled).contains("warning"),
+        "{}",
+        stderr(&settled)
+    );
+}
+
 /// `transient --summary` on `fit`: the throttle step from 10° to 20° at 2000 rpm, 0.1 s into a
 /// 0.6 s window (cycles of 60 ms), with `extra` flags.
 fn throttle_step(fit: &std::path::Path, extra: &[&str]) -> Output {
