@@ -2606,7 +2606,7 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
                 c.burn_duration.to_degrees()
             ));
         }
-        if !(operating.convergence <= MAP_CONVERGENCE) {
+        if operating.convergence > MAP_CONVERGENCE {
             warn(format!(
                 "the point did not settle: its inducted mass changed by {:.2e} from the cycle before the last (more than {MAP_CONVERGENCE:.0e}); more --cycles may settle it",
                 operating.convergence
