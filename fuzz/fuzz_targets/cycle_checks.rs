@@ -3,8 +3,8 @@
 //! rpm, 72 steps, tolerance 1e-3), with the burn fixed or (`flame`) following the mixture, and
 //! either refuses in one line or closes every cylinder's mass balance to rounding and its
 //! energy balance within five times the tolerance (the bound the library's property tests
-//! hold over random geometries), every figure finite, each burn done by the expansion's BDC
-//! or (scaled, or without fuel) none.
+//! hold over random geometries), every figure finite (the exhausted gas's temperature wherever
+//! gas left), each burn done by the expansion's BDC or (scaled, or without fuel) none.
 
 use vengine::analytic::*;
 use vengine::engine_file::EngineFile;
@@ -88,6 +88,13 @@ pub fn fire_one_cycle(file: &EngineFile, flame: bool) {
                     );
                     assert!(cyl.mass_balance.abs() < 1e-9, "{cyl:?}");
                     assert!(cyl.energy_balance < 5.0 * settings.tolerance, "{cyl:?}");
+                    // the exhausted gas has a temperature wherever gas left
+                    assert!(
+                        cyl.exhausted_mass <= 0.0
+                            || (cyl.exhaust_temperature.is_finite()
+                                && cyl.exhaust_temperature > 0.0),
+                        "{cyl:?}"
+                    );
                     // sparked at most 25° before TDC (20° with the burn fixed, 25° with the
                     // scaling's 5° delay): a burn done by BDC, or (scaled, or without fuel)
                     // none
