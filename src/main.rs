@@ -3321,7 +3321,7 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
     let to_rpm = 30.0 / PI;
     let code = with_output_plotted(&args.common, &args.plot, spec, |out| {
         if args.summary {
-            write!(out, "cycle,time_s,throttle_deg,map_pa,map_pa_mean_value,air_mass_kg,air_mass_kg_mean_value,torque_nm,torque_nm_mean_value")?;
+            write!(out, "cycle,time_s,throttle_deg,map_pa,map_pa_mean_value,air_mass_kg,air_mass_kg_mean_value,torque_nm,torque_nm_mean_value,exhaust_temperature_k")?;
             if film.is_some() {
                 write!(out, ",lambda,lambda_mean_value")?;
             }
@@ -3380,6 +3380,8 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
                     mv_air,
                     torque,
                     mv_torque,
+                    // the cycle model's cylinders' exhausted gas together
+                    c.exhaust_temperature,
                 ];
                 if film.is_some() {
                     // the cycle's events, and the mean-value flows' ratio over the cycle

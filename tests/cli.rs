@@ -2631,6 +2631,13 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
     for (p, map) in [(cycle_map[0], before), (cycle_map[9], after)] {
         assert!((p / map - 1.0).abs() < 0.01, "{p} vs {map}");
     }
+    // the cycle model's exhausted gas, hotter after the step to the larger load (1274 K to
+    // 1321 K on the built-in engine at 3000 rpm)
+    let exhaust = column(&t, "exhaust_temperature_k");
+    assert!(
+        exhaust.iter().all(|x| x.is_finite() && *x > 900.0) && exhaust[9] > exhaust[0],
+        "{exhaust:?}"
+    );
     let rise = mean_torque[9] - mean_torque[0];
     assert!(rise > 10.0, "{mean_torque:?}");
     // the step falls in cycle 2 (0.06–0.12 s); in cycles 2 and 3 the cycle model lags

@@ -329,6 +329,11 @@ pub struct EngineCycle {
     pub exhaust_pressure: f64,
     /// Mass out through the tailpipe over the cycle (kg; 0 without an exhaust volume).
     pub tailpipe_mass: f64,
+    /// Temperature of the gas all the cylinders' exhaust valves passed over the cycle, net of
+    /// what flowed back (K; NaN if none left): as each cylinder's
+    /// [`CycleSummary::exhaust_temperature`], of their gas together, what the exhaust
+    /// receives.
+    pub exhaust_temperature: f64,
     /// The exhaust volume's mass change minus (the cylinders' exhaust out − the tailpipe's),
     /// over its mass: a check, rounding (0 without an exhaust volume).
     pub exhaust_mass_balance: f64,
@@ -2474,6 +2479,22 @@ pub fn run_engine_fueled(
             .enumerate()
             .map(|(i, track)| -(cylinder(&y, i)[3] - track.start[3]))
             .sum();
+        // the cylinders' exhausted gas together: its mean enthalpy at its mean burned fraction
+        let (enthalpy_out, burned_out) = tracks
+            .iter()
+            .enumerate()
+            .map(|(i, track)| {
+                let c = cylinder(&y, i);
+                (-(c[12] - track.start[12]), -(c[13] - track.start[13]))
+            })
+            .fold((0.0, 0.0), |(h, b), (dh, db)| (h + dh, b + db));
+        let exhaust_temperature = if exhausted > 0.0 {
+            charge
+                .at((burned_out / exhausted).clamp(0.0, 1.0))
+                .temperature_from_enthalpy(enthalpy_out / exhausted, s.exhaust.temperature)
+        } else {
+            f64::NAN
+        };
         let duration = clock(&y, t) - cycle_start;
         // the friction's peak pressure for the next cycle: this one's, the cylinders' mean
         if s.crankshaft.is_some_and(|d| d.friction.is_some()) {
@@ -2501,6 +2522,7 @@ pub fn run_engine_fueled(
                 Some(_) => (y[exhaust_at + 4] - exhaust_start[2]) / duration,
             },
             tailpipe_mass,
+            exhaust_temperature,
             exhaust_mass_balance: match s.exhaust_volume {
                 None => 0.0,
                 Some(_) => {

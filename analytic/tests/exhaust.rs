@@ -1,7 +1,9 @@
 //! The exhaust manifold as a volume behind a tailpipe (`EngineSettings::exhaust_volume`): the
 //! fired four-cylinder engine through the built-in cams closes the volume's mass balance every
 //! cycle, settles where the tailpipe passes what the cylinders exhaust, and the tailpipe's
-//! outflow integrated with the state is the orifice law's on the recorded exhaust states; a
+//! outflow integrated with the state is the orifice law's on the recorded exhaust states, and
+//! its gas mixes to the temperature the cylinders' exhausted gas does (the energy the
+//! adiabatic volume passes on); a
 //! volume so large and a tailpipe so wide that its pressure stays at the back pressure gives
 //! the fixed exhaust's run; bad volumes are refused, and so, in one line, is a volume too small
 //! for its flows; and over the whole space of geometries, volumes and tailpipes every cycle
@@ -135,16 +137,59 @@ fn the_exhaust_volume_balances_settles_and_discharges_by_the_orifice_law() {
         )
         .unwrap()
     };
+    // and what that flow carries: the volume's gas going out, the burned gas beyond coming
+    // back, its enthalpy and burned mass
+    let carried = |st: &[f64; 4]| {
+        let m = flow(st);
+        let (x, temperature) = if m >= 0.0 {
+            (st[3], st[2])
+        } else {
+            (1.0, s.exhaust.temperature)
+        };
+        (m * charge.at(x).enthalpy(temperature), m * x)
+    };
     let previous = &steps[(cycles - 1) * n - 1];
-    let mut integral = 0.0;
+    let (mut integral, mut enthalpy, mut burned) = (0.0, 0.0, 0.0);
     let mut before = previous;
     for st in window {
-        integral += 0.5 * (st[0] - before[0]) * (flow(before) + flow(st));
+        let dt = 0.5 * (st[0] - before[0]);
+        integral += dt * (flow(before) + flow(st));
+        let (a, b) = (carried(before), carried(st));
+        enthalpy += dt * (a.0 + b.0);
+        burned += dt * (a.1 + b.1);
         before = st;
     }
     let difference = integral / last.tailpipe_mass - 1.0;
     eprintln!("tailpipe by the orifice law over the records: {difference:e}");
     assert!(difference.abs() < 1e-3, "{difference}");
+    // the adiabatic volume, settled, passes on through its tailpipe the energy the cylinders
+    // gave it: the tailpipe's gas mixes to the temperature the cylinders' exhausted gas does
+    // (the engine's exhaust temperature, integrated with the state), to the trapezoids' error
+    // and the volume's settling (measured 0.11 K apart, at 1257 K)
+    let tailpipe_temperature = charge
+        .at(burned / integral)
+        .temperature_from_enthalpy(enthalpy / integral, 1000.0);
+    eprintln!(
+        "exhaust temperature {} K, the tailpipe's {tailpipe_temperature} K",
+        last.exhaust_temperature
+    );
+    assert!(
+        (last.exhaust_temperature - tailpipe_temperature).abs() < 0.5,
+        "{} vs {tailpipe_temperature}",
+        last.exhaust_temperature
+    );
+    // and lies between the cylinders' own
+    let (coolest, hottest) = last
+        .cylinders
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(l, h), c| {
+            (l.min(c.exhaust_temperature), h.max(c.exhaust_temperature))
+        });
+    assert!(
+        coolest <= last.exhaust_temperature && last.exhaust_temperature <= hottest,
+        "{coolest} ≤ {} ≤ {hottest}",
+        last.exhaust_temperature
+    );
 }
 
 #[test]
