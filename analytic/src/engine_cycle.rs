@@ -1224,7 +1224,8 @@ impl Model<'_> {
     /// mass for masses and flows (a cylinder's at least its charge scale: an error matters
     /// against the charge, not against the residual a cylinder holds at TDC), its
     /// temperature, and m·T·1 kJ/(kg·K) for energies. The manifold pressure's time integral
-    /// is a quadrature of the state and is not controlled.
+    /// is a quadrature of the state and is not controlled, nor are a cylinder's exhaust
+    /// enthalpy and burned mass (bookkeeping for its exhaust temperature).
     fn error(&self, y: &[f64], h: f64, k4: &[f64], k5: &[f64]) -> f64 {
         let mut worst = 0.0f64;
         let mut volume = |offset: usize, scales: &[u8], floor: f64| {
@@ -1267,6 +1268,19 @@ impl Model<'_> {
             worst = worst.max((h / 6.0 * (k4[at] - k5[at])).abs() / self.s.speed);
         }
         worst / self.s.tolerance
+    }
+}
+
+/// The temperature (K) that gas of `mass` (kg) holding `burned` (kg) of burned gas and
+/// `enthalpy` (J) mixes to: its mean specific enthalpy at its mean burned fraction, by Newton's
+/// method from `guess` (K); NaN for no mass.
+fn mixed_temperature(charge: &Charge, mass: f64, burned: f64, enthalpy: f64, guess: f64) -> f64 {
+    if mass > 0.0 {
+        charge
+            .at((burned / mass).clamp(0.0, 1.0))
+            .temperature_from_enthalpy(enthalpy / mass, guess)
+    } else {
+        f64::NAN
     }
 }
 
@@ -2429,17 +2443,13 @@ pub fn run_engine_fueled(
             let wall = c[7] - st[7];
             let u_end = c[0] * gas_of(&c).internal_energy(c[1]);
             let swept = model.swept;
-            // the net exhausted gas's mean enthalpy at its mean burned fraction: the
-            // temperature it would mix to
-            let exhaust_temperature = if exhausted > 0.0 {
-                let burned = (-(c[13] - st[13]) / exhausted).clamp(0.0, 1.0);
-                let h = -(c[12] - st[12]) / exhausted;
-                charge
-                    .at(burned)
-                    .temperature_from_enthalpy(h, s.exhaust.temperature)
-            } else {
-                f64::NAN
-            };
+            let exhaust_temperature = mixed_temperature(
+                &charge,
+                exhausted,
+                -(c[13] - st[13]),
+                -(c[12] - st[12]),
+                s.exhaust.temperature,
+            );
             summaries.push(CycleSummary {
                 cycle,
                 inducted_mass: inducted,
@@ -2488,13 +2498,13 @@ pub fn run_engine_fueled(
                 (-(c[12] - track.start[12]), -(c[13] - track.start[13]))
             })
             .fold((0.0, 0.0), |(h, b), (dh, db)| (h + dh, b + db));
-        let exhaust_temperature = if exhausted > 0.0 {
-            charge
-                .at((burned_out / exhausted).clamp(0.0, 1.0))
-                .temperature_from_enthalpy(enthalpy_out / exhausted, s.exhaust.temperature)
-        } else {
-            f64::NAN
-        };
+        let exhaust_temperature = mixed_temperature(
+            &charge,
+            exhausted,
+            burned_out,
+            enthalpy_out,
+            s.exhaust.temperature,
+        );
         let duration = clock(&y, t) - cycle_start;
         // the friction's peak pressure for the next cycle: this one's, the cylinders' mean
         if s.crankshaft.is_some_and(|d| d.friction.is_some()) {
