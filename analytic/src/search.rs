@@ -167,7 +167,8 @@ mod tests {
 
     #[test]
     fn the_root_is_within_the_tolerance_of_the_sign_change() {
-        // smooth, kinked, and a step (no zero, only a sign change), each from a wide bracket
+        // smooth, kinked, a step (no zero, only a sign change) and a triple root (where the
+        // secant crawls), each from a wide bracket
         let cases: [(&dyn Fn(f64) -> f64, f64); 4] = [
             (&|x| x * x - 2.0, 2f64.sqrt()),
             (
@@ -192,11 +193,12 @@ mod tests {
             }
         }
         // a smooth root from a wide bracket: superlinear, far fewer than bisection's 31 to 1e-9
+        // (measured 10)
         let (g, n) = counted(|x| x.exp() - 3.0);
         let x = root(g, (0.0, -2.0), (2.0, 2f64.exp() - 3.0), 1e-9).unwrap();
         assert!((x - 3f64.ln()).abs() <= 1e-9);
-        assert!(n.get() <= 12, "{} evaluations", n.get()); // measured 10
-                                                           // a zero at an end is found at once
+        assert!(n.get() <= 12, "{} evaluations", n.get());
+        // a zero at an end is found at once
         let (g, n) = counted(|x| x - 2.0);
         assert_eq!(root(g, (0.0, -2.0), (2.0, 0.0), 1e-6).unwrap(), 2.0);
         assert_eq!(n.get(), 0);
