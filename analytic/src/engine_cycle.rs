@@ -888,6 +888,9 @@ impl Model<'_> {
             } else {
                 (0.0, 0.0)
             };
+            // what the intake and exhaust valves carry in (ṁ·h, ṁ·x; negative out), as the
+            // first law takes them: the exhaust's for the exhausted gas's temperature
+            let mut carried = [(0.0, 0.0); 2];
             let r = charge_rates_in(
                 &self.charge,
                 &gas,
@@ -914,6 +917,7 @@ impl Model<'_> {
                 ],
                 heat + wall,
                 burning,
+                &mut carried,
             )?;
             if crankcase.is_some() {
                 buffers.crankcase.push(ChargeFlow {
@@ -929,22 +933,7 @@ impl Model<'_> {
                     burned_fraction: x,
                 });
             }
-            // what the exhaust valves carry in (negative out): the cylinder's gas going out,
-            // the exhaust side's coming back
-            let (exhaust_enthalpy, exhaust_burned_flow) = if exhaust < 0.0 {
-                (exhaust * gas.enthalpy(state.temperature), exhaust * x)
-            } else if exhaust > 0.0 {
-                (
-                    exhaust
-                        * self
-                            .charge
-                            .at(exhaust_burned)
-                            .enthalpy(exhaust_side.temperature),
-                    exhaust * exhaust_burned,
-                )
-            } else {
-                (0.0, 0.0)
-            };
+            let (exhaust_enthalpy, exhaust_burned_flow) = carried[1];
             out[MANIFOLD + CYLINDER * i..MANIFOLD + CYLINDER * (i + 1)].copy_from_slice(&[
                 r.mass,
                 r.temperature,
@@ -1015,6 +1004,7 @@ impl Model<'_> {
                     into_manifold,
                     0.0,
                     0.0,
+                    &mut [],
                 )?;
                 // an isothermal manifold's walls take what the first law would change
                 let warming = if temperature.is_some() {
@@ -1139,6 +1129,7 @@ impl Model<'_> {
             flows,
             0.0,
             0.0,
+            &mut [],
         )?;
         if held {
             r.temperature = 0.0;

@@ -201,6 +201,7 @@ pub fn gas_exchange_rates_with_flows(
             flow_of(i, flow);
             Ok((flow, ports[i].reservoir.temperature, 0.0))
         },
+        &mut [],
     )
 }
 
@@ -236,6 +237,7 @@ pub fn first_law(
         0.0,
         flows.len(),
         |i, _, _| Ok((flows[i].0, flows[i].1, 0.0)),
+        &mut [],
     )
 }
 
@@ -287,11 +289,14 @@ pub fn charge_rates(
         flows,
         heat,
         burning,
+        &mut [],
     )
 }
 
 /// [`charge_rates`] with the volume's gas, `charge.at(x_b)`, already mixed by the caller (a
 /// time loop that needs it for the pressure and the ports' flows first, and mixes it once).
+/// The first `carried.len()` flows' enthalpy and burned mass carried in (ṁ·h, ṁ·x: W, kg/s;
+/// negative out) are written to `carried`.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn charge_rates_in(
     charge: &Charge,
@@ -303,6 +308,7 @@ pub(crate) fn charge_rates_in(
     flows: &[ChargeFlow],
     heat: f64,
     burning: f64,
+    carried: &mut [(f64, f64)],
 ) -> Result<Rates, AnalyticError> {
     balance(
         charge,
@@ -318,13 +324,15 @@ pub(crate) fn charge_rates_in(
             let f = flows[i];
             Ok((f.mass_flow, f.temperature, f.burned_fraction))
         },
+        carried,
     )
 }
 
 /// The module's first law over `count` flows of a two-component charge, `flow(i, T, p)`
 /// giving the i-th (ṁ in, the temperature and burned fraction it brings when inflowing) for
 /// the volume's temperature T and pressure p; see [`charge_rates`]. `gas` is the volume's,
-/// `charge.at(x_b)`.
+/// `charge.at(x_b)`. The first `carried.len()` flows' enthalpy and burned mass carried in
+/// (ṁ·h, ṁ·x: W, kg/s; negative out) are written to `carried`.
 #[allow(clippy::too_many_arguments)]
 fn balance(
     charge: &Charge,
@@ -337,6 +345,7 @@ fn balance(
     burning: f64,
     count: usize,
     mut flow: impl FnMut(usize, f64, f64) -> Result<(f64, f64, f64), AnalyticError>,
+    carried: &mut [(f64, f64)],
 ) -> Result<Rates, AnalyticError> {
     check("mass", state.mass, state.mass > 0.0, "must be positive")?;
     check(
@@ -377,6 +386,9 @@ fn balance(
         } else {
             (h, x)
         };
+        if let Some(c) = carried.get_mut(index) {
+            *c = (m * h_in, m * x_carried);
+        }
         mass += m;
         burned += m * x_carried;
         enthalpy_flow += m * h_in;
