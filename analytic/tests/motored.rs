@@ -649,7 +649,7 @@ fn the_exhaust_temperature_is_the_exhausted_gas_mean_enthalpy() {
         differences.push((model - by_hand).abs());
     }
     // measured 1.4e-2 K at 720 steps, 5.7e-4 K at 1440
-    assert!(differences[1] < 0.01, "{differences:?} K");
+    assert!(differences[1] < 2e-3, "{differences:?} K");
     assert!(differences[1] < 0.25 * differences[0], "{differences:?}");
     let (throttled, _) = run(&v, &fired(0.6e5, 720), 4);
     let (open, _) = run(&v, &fired(1e5, 720), 4);
