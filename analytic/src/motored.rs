@@ -592,24 +592,21 @@ pub fn steady_operating_point(
     let model = |p: f64| -> Result<f64, AnalyticError> {
         Ok(port_flow(gas, ambient.temperature, p, &throttle)? - drawn * p / highest)
     };
-    let (mut low, mut high) = (lowest, highest);
-    for _ in 0..60 {
-        let middle = 0.5 * (low + high);
-        if model(middle)? > 0.0 {
-            low = middle;
-        } else {
-            high = middle;
-        }
-    }
-    // the model's slope there, for the first step from it
+    // the model's slope, for the first step from its root
     let model_slope = |p: f64| -> Result<f64, AnalyticError> {
         let h = 1e-4 * highest;
         let (a, b) = ((p - h).max(lowest), (p + h).min(highest));
         Ok((model(b)? - model(a)?) / (b - a))
     };
-    // with the valves shut (nothing drawn) the search ends at ambient at once
+    // with the valves shut (nothing drawn) the search ends at ambient at once; a throttle
+    // that passes less than the model draws even at the lowest pressure starts there
     let estimate = if drawn > 0.0 {
-        0.5 * (low + high)
+        let (low, high) = ((lowest, model(lowest)?), (highest, model(highest)?));
+        if low.1 > 0.0 {
+            crate::search::root(&model, low, high, PRESSURE_TOLERANCE)?
+        } else {
+            lowest
+        }
     } else {
         highest
     };
