@@ -34,6 +34,7 @@ fn main() -> anyhow::Result<()> {
         },
         products: GasModel::burned_gas(1.87, 14.7 / stoichiometric_air_fuel_ratio(1.87))?,
         flame_speed: None,
+        knock: None,
     };
     // the delay and duration given hold at the built-in engine's full-load mixture
     let scaled = Combustion {

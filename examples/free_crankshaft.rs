@@ -63,6 +63,7 @@ fn main() -> anyhow::Result<()> {
             },
             products: GasModel::burned_gas(1.87, lambda)?,
             flame_speed: None,
+            knock: None,
         }),
         wall_heat: Some(WallHeat {
             wall_temperature: 450.0,

@@ -489,6 +489,47 @@ struct BurnArgs {
         requires = "flame_speed"
     )]
     flame_reference: Option<Vec<f64>>,
+    /// Predict knock for a fuel of this octane number: the end gas's Livengood–Wu integral of
+    /// Douaud and Eyzat's autoignition delay (their A = 17.68 ms, B = 3800 K, unless
+    /// --knock-constants), from intake closing to the burn's end; 1 or more is knock.
+    #[arg(long = "octane", value_name = "ON", allow_negative_numbers = true)]
+    octane: Option<f64>,
+    /// The knock correlation's A (ms) and B (K) in τ = A·(ON/100)^3.402·p^−1.7·e^(B/T), for
+    /// --octane: an engine's own knock tests recalibrate them.
+    #[arg(
+        long = "knock-constants",
+        value_name = "A_MS,B_K",
+        value_delimiter = ',',
+        allow_negative_numbers = true,
+        requires = "octane"
+    )]
+    knock_constants: Option<Vec<f64>>,
+}
+
+impl BurnArgs {
+    /// The knock model of `--octane` and `--knock-constants`, checked.
+    fn knock(&self) -> anyhow::Result<Option<vengine::analytic::KnockModel>> {
+        let Some(octane) = self.octane else {
+            return Ok(None);
+        };
+        if !(octane.is_finite() && octane > 0.0 && octane <= 150.0) {
+            bail!(
+                "--octane {octane}: must be an octane number in (0, 150] (the correlation's data span 80–100)"
+            );
+        }
+        let mut model = vengine::analytic::KnockModel::douaud_eyzat(octane);
+        match self.knock_constants.as_deref() {
+            None => {}
+            Some(&[a, b]) if a.is_finite() && a > 0.0 && b.is_finite() && b > 0.0 => {
+                model.prefactor = a * 1e-3;
+                model.activation_temperature = b;
+            }
+            Some(v) => {
+                bail!("--knock-constants {v:?}: needs two positive values, A (ms) and B (K)")
+            }
+        }
+        Ok(Some(model))
+    }
 }
 
 /// A fuel of the laminar flame-speed correlation (`--flame-speed`).
@@ -2858,6 +2899,9 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
             .transpose()
             .with_context(|| format!("--fit {}", args.fit.display()))?,
         flame_reference: c.flame_reference.clone(),
+        // the transient reports no knock
+        octane: None,
+        knock_constants: None,
     };
     let mut combustion =
         burn_of(&burn, &gas, args.rpm).with_context(|| format!("--fit {}", args.fit.display()))?;
@@ -3627,6 +3671,7 @@ fn burn_of(
         },
         products,
         flame_speed,
+        knock: args.knock()?,
     })
 }
 
@@ -3812,6 +3857,7 @@ fn motored(args: MotoredArgs, burn: Option<&BurnArgs>, mbt: bool) -> anyhow::Res
         }
     };
     let scaled = combustion.is_some_and(|c| c.flame_speed.is_some());
+    let knock = combustion.is_some_and(|c| c.knock.is_some());
     with_output_plotted(&args.common, &args.plot, spec, |out| {
         if args.summary {
             write!(out, "cycle,inducted_mass_kg,exhausted_mass_kg,trapped_mass_kg,volumetric_efficiency,imep_net_pa,imep_gross_pa,pmep_pa,peak_pressure_pa,peak_pressure_deg,mass_balance,energy_balance,fuel_mass_kg,heat_released_j,wall_heat_j,residual_fraction")?;
@@ -3819,6 +3865,9 @@ fn motored(args: MotoredArgs, burn: Option<&BurnArgs>, mbt: bool) -> anyhow::Res
                 write!(out, ",fmep_pa,bmep_pa,brake_torque_nm")?;
             }
             write!(out, ",ignition_delay_deg,burn_deg,exhaust_temperature_k")?;
+            if knock {
+                write!(out, ",knock_integral,knock_onset_deg")?;
+            }
             writeln!(out)?;
             for c in &summaries {
                 let mut row = vec![
@@ -3854,6 +3903,9 @@ fn motored(args: MotoredArgs, burn: Option<&BurnArgs>, mbt: bool) -> anyhow::Res
                 }
                 row.extend(reported_burn(c, scaled, delay));
                 row.push(c.exhaust_temperature);
+                if knock {
+                    row.extend([c.knock_integral, c.knock_onset_angle.to_degrees()]);
+                }
                 tables::write_row(out, &row)?;
             }
         } else {

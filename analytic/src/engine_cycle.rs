@@ -26,6 +26,7 @@ use crate::gas_exchange::{
     charge_port_flow, charge_rates_in, check_reservoirs, check_steps_per_cycle, ChargeFlow,
     GasState, Port, Reservoir,
 };
+use crate::knock::KnockModel;
 use crate::masses::MassProperties;
 use crate::mechanism::{CylinderState, Mechanism};
 use crate::motored::{
@@ -427,16 +428,50 @@ pub const DEFAULT_TOLERANCE: f64 = 1e-5;
 /// No event burning.
 const NO_EVENT: Event = (0.0, f64::NEG_INFINITY, 0.0);
 
-/// Woschni's reference state at intake closing, (p (Pa), V (m³), T (K), γ), once there is one.
-type Reference = Option<(f64, f64, f64, f64)>;
+/// What a cylinder's rates take from its cycle so far besides its state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Reference {
+    /// Woschni's reference state at intake closing, (p (Pa), V (m³), T (K), γ), once there is
+    /// one.
+    woschni: Option<(f64, f64, f64, f64)>,
+    /// The end gas whose autoignition the knock integral follows.
+    end_gas: EndGas,
+}
+
+/// Before the first intake closing.
+const NO_REFERENCE: Reference = Reference {
+    woschni: None,
+    end_gas: EndGas::Gone,
+};
+
+/// A cylinder's end gas, for the knock integral ([`Combustion::knock`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum EndGas {
+    /// None to follow: no knock model, or the burn has ended and the intake not closed since.
+    Gone,
+    /// The whole charge, from intake closing until its burn starts: T_u = T.
+    Charge,
+    /// The gas ahead of the flame, compressed isentropically by the cylinder's pressure from
+    /// its state at the burn's start: that pressure (Pa), temperature (K) and burned
+    /// (residual) fraction.
+    Unburned {
+        pressure: f64,
+        temperature: f64,
+        burned_fraction: f64,
+    },
+}
 
 /// A cylinder's integrated quantities: gas mass and temperature, the cumulative intake and
 /// exhaust inflows, the enthalpy carried in, the work done, the heat released by combustion
 /// and the heat from the walls, the burned gas's mass, the mass pushed back into the intake
 /// port with its burned part, the cumulative blow-by out, and the enthalpy and burned mass
-/// carried in through the exhaust valves (for the exhausted gas's temperature; not under the
-/// error control, so that they change no other figure).
-const CYLINDER: usize = 14;
+/// carried in through the exhaust valves (for the exhausted gas's temperature), and the knock
+/// integral ∫dt/τ (the last three not under the error control, so that they change no other
+/// figure).
+const CYLINDER: usize = 15;
+
+/// A cylinder's knock integral's index in its state.
+const KNOCK: usize = 14;
 
 /// The crankcase's: mass, temperature, burned mass and the cumulative breather outflow.
 const CRANKCASE: usize = 4;
@@ -512,6 +547,9 @@ pub(crate) fn check_combustion(
         }
         if let Some(f) = &c.flame_speed {
             f.check()?;
+        }
+        if let Some(k) = &c.knock {
+            k.check()?;
         }
         match c.fuel {
             Fuel::Heat(q) if !(q > 0.0 && q.is_finite()) => {
@@ -613,6 +651,8 @@ struct Model<'a> {
     friction_peak: Cell<f64>,
     /// Evaluations of the rates completed so far.
     evaluations: Cell<u64>,
+    /// The combustion's knock model, if it has one.
+    knock: Option<KnockModel>,
 }
 
 /// The crankshaft's torques and acceleration at one state.
@@ -672,7 +712,7 @@ impl Model<'_> {
         let velocity = if open {
             6.18 * mean_piston_speed
         } else {
-            let combustion = match reference {
+            let combustion = match reference.woschni {
                 Some((p_r, v_r, t_r, gamma)) => {
                     let motored = p_r * (v_r / st.volume).powf(gamma);
                     3.24e-3 * self.swept * t_r / (p_r * v_r) * (p - motored).max(0.0)
@@ -934,6 +974,28 @@ impl Model<'_> {
                 });
             }
             let (exhaust_enthalpy, exhaust_burned_flow) = carried[1];
+            // the end gas's autoignition, while the valves are shut: the charge until the burn
+            // starts, then the gas ahead of the flame until it ends
+            let knock_rate = match (&self.knock, references[i].end_gas) {
+                (Some(k), end_gas) if a_in == 0.0 && a_ex == 0.0 => match end_gas {
+                    EndGas::Charge if events[i] == NO_EVENT => {
+                        1.0 / k.autoignition_delay(p, state.temperature)
+                    }
+                    EndGas::Unburned {
+                        pressure,
+                        temperature,
+                        burned_fraction,
+                    } if events[i] != NO_EVENT => {
+                        let unburned = self
+                            .charge
+                            .at(burned_fraction)
+                            .isentropic_temperature_at_pressure(temperature, p / pressure);
+                        1.0 / k.autoignition_delay(p, unburned)
+                    }
+                    _ => 0.0,
+                },
+                _ => 0.0,
+            };
             out[MANIFOLD + CYLINDER * i..MANIFOLD + CYLINDER * (i + 1)].copy_from_slice(&[
                 r.mass,
                 r.temperature,
@@ -949,6 +1011,7 @@ impl Model<'_> {
                 -blow_by,
                 exhaust_enthalpy,
                 exhaust_burned_flow,
+                knock_rate,
             ]);
             if !fixed {
                 into_manifold.push(ChargeFlow {
@@ -1239,7 +1302,7 @@ impl Model<'_> {
         for i in 0..self.cylinders() {
             volume(
                 MANIFOLD + CYLINDER * i,
-                b"mtmmeeeemmmm__",
+                b"mtmmeeeemmmm___",
                 self.charge_scale,
             );
         }
@@ -1351,6 +1414,12 @@ struct Track {
     inducted_at_event: f64,
     /// The last two pressure samples (time (s), pressure (Pa)), older first.
     samples: [(f64, f64); 2],
+    /// The knock integral's window, open from an intake closing to the burn's end (or the
+    /// next closing): the integral at its start, the cycle angle at which it reached 1 (rad;
+    /// NaN: not yet), and the last sub-step's end (time (s), integral).
+    knock_window: Option<(f64, f64, (f64, f64))>,
+    /// The knock integral and onset angle of the window that ended this cycle (NaN: none).
+    knock: (f64, f64),
 }
 
 impl Track {
@@ -1370,6 +1439,8 @@ impl Track {
             intake_was_open,
             inducted_at_event: 0.0,
             samples: [(f64::NEG_INFINITY, 0.0); 2],
+            knock_window: None,
+            knock: (f64::NAN, f64::NAN),
         }
     }
 
@@ -1667,7 +1738,9 @@ pub fn run_engine_fueled(
         ambient_pressure: ambient.pressure,
         friction_peak: Cell::new(ambient.pressure),
         evaluations: Cell::new(0),
+        knock: s.combustion.and_then(|c| c.knock),
     };
+    let knock = model.knock;
     let free = dynamics.is_some();
     let cylinders = phases.len();
     let n = s.steps_per_cycle;
@@ -1842,7 +1915,7 @@ pub fn run_engine_fueled(
     // a film's decay over a step at the held speed (a free crankshaft's from each step's time)
     let film_decay = injection.map_or(1.0, |(w, _, _)| (-dt / w.time_constant).exp());
     let mut events = vec![NO_EVENT; cylinders];
-    let mut references: Vec<Reference> = vec![None; cylinders];
+    let mut references: Vec<Reference> = vec![NO_REFERENCE; cylinders];
     let mut stepper = Stepper {
         k2: vec![0.0; size],
         k3: vec![0.0; size],
@@ -1864,7 +1937,7 @@ pub fn run_engine_fueled(
     let mut end_rates = vec![0.0; size];
     let mut end_valid = false;
     let mut end_events = vec![NO_EVENT; cylinders];
-    let mut end_references: Vec<Reference> = vec![None; cylinders];
+    let mut end_references: Vec<Reference> = vec![NO_REFERENCE; cylinders];
     let mut cuts: Vec<f64> = Vec::with_capacity(2 + 2 * cylinders);
     let mut part = vec![0.0; size];
     let mut steps = vec![MotoredStep::default(); cylinders];
@@ -1905,6 +1978,7 @@ pub fn run_engine_fueled(
             track.largest_energy = c[0] * g.cv(c[1]) * c[1];
             track.fuel_mass = 0.0;
             track.burn = (f64::NAN, f64::NAN);
+            track.knock = (f64::NAN, f64::NAN);
         }
         for k in 0..n {
             // events starting within this step get their energy before it
@@ -2064,6 +2138,21 @@ pub fn run_engine_fueled(
                     let burning =
                         live && a >= e.1 - tolerance && b <= e.1 + e.2 / omega + tolerance;
                     sub_events[i] = if burning { *e } else { NO_EVENT };
+                    // the burn starts: the end gas from here is what the flame has not reached
+                    if burning && references[i].end_gas == EndGas::Charge {
+                        let c = cylinder(&next, i);
+                        let g = gas_of(&c);
+                        let v = mechanism.evaluate(omega * a - phases[i], omega, 0.0).volume;
+                        references[i].end_gas = EndGas::Unburned {
+                            pressure: GasState {
+                                mass: c[0],
+                                temperature: c[1],
+                            }
+                            .pressure(&g, v),
+                            temperature: c[1],
+                            burned_fraction: (c[8] / c[0]).clamp(0.0, 1.0),
+                        };
+                    }
                 }
                 // the rates at the step's start were evaluated at the end of the previous
                 // step (for its record), unless the events or references changed since
@@ -2247,9 +2336,19 @@ pub fn run_engine_fueled(
                     } else {
                         a + taken
                     };
-                    // the peak pressures, from every sub-step's end
+                    // the peak pressures, from every sub-step's end, and where the knock
+                    // integral reaches 1 (linear within the sub-step)
                     for (i, track) in tracks.iter_mut().enumerate() {
                         track.sample(a, stepper.into_manifold.pressures[i], omega, phases[i]);
+                        if let Some((start, onset, last)) = &mut track.knock_window {
+                            let now = next[MANIFOLD + CYLINDER * i + KNOCK] - *start;
+                            let before = last.1 - *start;
+                            if onset.is_nan() && now >= 1.0 && before < 1.0 {
+                                let at = last.0 + (1.0 - before) / (now - before) * (a - last.0);
+                                *onset = cycle_angle(omega * at - phases[i], Strokes::Four);
+                            }
+                            *last = (a, now + *start);
+                        }
                     }
                 }
                 // what rounding leaves of a port's content
@@ -2261,9 +2360,14 @@ pub fn run_engine_fueled(
                     }
                 }
             }
-            for e in events.iter_mut() {
+            for (i, e) in events.iter_mut().enumerate() {
                 if *e != NO_EVENT && t_end >= e.1 + e.2 / omega - tolerance {
                     *e = NO_EVENT; // burned out: nothing more until the next event
+                                   // and no end gas left: the knock integral's window ends
+                    references[i].end_gas = EndGas::Gone;
+                    if let Some((start, onset, _)) = tracks[i].knock_window.take() {
+                        tracks[i].knock = (next[MANIFOLD + CYLINDER * i + KNOCK] - start, onset);
+                    }
                 }
             }
             let crankcase_ok =
@@ -2335,7 +2439,22 @@ pub fn run_engine_fueled(
                     // the port's vapour goes in with the charge
                     inducted_fuel[i] = vapour[i];
                     vapour[i] = 0.0;
-                    references[i] = Some((p, v, c[1], g.gamma(c[1])));
+                    references[i] = Reference {
+                        woschni: Some((p, v, c[1], g.gamma(c[1]))),
+                        end_gas: if knock.is_some() {
+                            EndGas::Charge
+                        } else {
+                            EndGas::Gone
+                        },
+                    };
+                    // a window still open (nothing burned since the last closing) ends here:
+                    // its end gas was the charge through compression and expansion
+                    if let Some((start, onset, _)) = track.knock_window.take() {
+                        track.knock = (c[KNOCK] - start, onset);
+                    }
+                    if knock.is_some() {
+                        track.knock_window = Some((c[KNOCK], f64::NAN, (t, c[KNOCK])));
+                    }
                 }
                 track.intake_was_open = open;
             }
@@ -2465,6 +2584,8 @@ pub fn run_engine_fueled(
                 ignition_delay: track.burn.0,
                 burn_duration: track.burn.1,
                 exhaust_temperature,
+                knock_integral: track.knock.0,
+                knock_onset_angle: track.knock.1,
             });
         }
         let throttle_mass = y[3] - manifold_start[1];

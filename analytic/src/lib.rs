@@ -39,6 +39,7 @@ mod flame;
 mod flow;
 mod gas_exchange;
 mod inertia;
+mod knock;
 mod manifold;
 mod masses;
 mod mean_value;
@@ -79,6 +80,7 @@ pub use inertia::{
     BinEstimate, DrivenComponent, InertiaEstimate, RunUp, MAX_BINS, MAX_RUN_UP_SPEED,
     MIN_HALF_WINDOW,
 };
+pub use knock::KnockModel;
 pub use manifold::{breathe, BreathingCycle, BreathingSettings};
 pub use masses::MassProperties;
 pub use mean_value::{

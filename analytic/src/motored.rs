@@ -13,6 +13,7 @@ use crate::engine_cycle::{run_engine, EngineSettings, Intake};
 use crate::error::AnalyticError;
 use crate::flame::FlameSpeedScaling;
 use crate::gas_exchange::{port_flow, Port, Reservoir};
+use crate::knock::KnockModel;
 use crate::mechanism::Mechanism;
 use crate::sies::Valvetrain;
 use crate::thermo::GasModel;
@@ -166,6 +167,10 @@ pub struct Combustion {
     /// [`FlameSpeedScaling::factor`]); a mixture without a flame, or whose burn would not end
     /// by the expansion's BDC, misfires (nothing burns; the fuel leaves unburned).
     pub flame_speed: Option<FlameSpeedScaling>,
+    /// The end gas's autoignition, for each cycle's knock integral
+    /// ([`CycleSummary::knock_integral`]); `None`: no knock prediction. Bookkeeping only: it
+    /// changes no other figure.
+    pub knock: Option<KnockModel>,
 }
 
 impl Combustion {
@@ -183,6 +188,7 @@ impl Combustion {
     ///     fuel: Fuel::Heat(500.0),
     ///     products: GasModel::nasa_air(),
     ///     flame_speed: None,
+    ///     knock: None,
     /// };
     /// // 20° before TDC is the cycle's 700°; 10° after it, 10°
     /// assert!((burn.started_before_tdc(20f64.to_radians()).start - 700f64.to_radians()).abs() < 1e-12);
@@ -305,6 +311,17 @@ pub struct CycleSummary {
     /// fraction, holds its mean specific enthalpy ∫ṁ·h dt/∫ṁ dt, what it mixes to
     /// adiabatically downstream (the enthalpy-averaged, or cup-mixing, exhaust temperature).
     pub exhaust_temperature: f64,
+    /// The knock integral ∫dt/τ(p, T_u) of the end gas (with [`Combustion::knock`]) over the
+    /// window that ended in this cycle: from the step in which the intake valves closed to the
+    /// burn's end (to the next closing if nothing burned), τ the knock model's autoignition
+    /// delay at the cylinder's pressure and the end gas's temperature T_u (the charge's until
+    /// the burn starts, then its isentropic compression from there). At 1 or more the end gas
+    /// autoignites before the flame consumes it: knock (Livengood and Wu). NaN without a knock
+    /// model or a window ending in this cycle.
+    pub knock_integral: f64,
+    /// Cycle angle at which that window's knock integral reached 1 (rad): the knock's onset;
+    /// NaN if it did not.
+    pub knock_onset_angle: f64,
 }
 
 /// Runs `cycles` motored cycles of one cylinder of `mechanism` (its volume, rate and stroke)

@@ -630,6 +630,28 @@ impl GasModel {
         )
     }
 
+    /// The temperature after an isentropic pressure change by the ratio p_new/p₀, exactly for
+    /// this gas: ∫ cp/T dT from T₀ to T = R·ln(p_new/p₀), i.e. s°(T) = s°(T₀) + R·ln(p_new/p₀),
+    /// solved by Newton's method from the constant-γ estimate (K). The end gas's temperature
+    /// ahead of the flame ([`KnockModel`](crate::KnockModel)).
+    ///
+    /// ```
+    /// use vengine_analytic::GasModel;
+    /// // constant k = 1.4: T = T₀·(p/p₀)^(0.4/1.4) = 300·10^0.285 714 = 579.209 K
+    /// let t = GasModel::constant_air().isentropic_temperature_at_pressure(300.0, 10.0);
+    /// assert!((t - 579.209_32).abs() < 1e-5);
+    /// ```
+    pub fn isentropic_temperature_at_pressure(&self, t0: f64, pressure_ratio: f64) -> f64 {
+        let r = self.gas_constant();
+        let target = self.entropy_function(t0) + r * pressure_ratio.ln();
+        let gamma = self.gamma(t0);
+        self.solve(
+            t0 * pressure_ratio.powf((gamma - 1.0) / gamma),
+            |t| self.entropy_function(t) - target,
+            |t| self.cp(t) / t,
+        )
+    }
+
     /// The temperature with internal energy `u` (J/kg), by Newton's method (K).
     pub fn temperature_from_internal_energy(&self, u: f64, guess: f64) -> f64 {
         self.solve(guess, |t| self.internal_energy(t) - u, |t| self.cv(t))

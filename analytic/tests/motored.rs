@@ -42,6 +42,7 @@ fn gasoline(start: f64, duration: f64) -> Combustion {
         },
         products: GasModel::burned_gas(1.87, 14.7 / stoichiometric_air_fuel_ratio(1.87)).unwrap(),
         flame_speed: None,
+        knock: None,
     }
 }
 
@@ -282,6 +283,7 @@ fn a_short_burn_at_tdc_is_the_ideal_otto_cycle() {
                 fuel: Fuel::Heat(q),
                 products: gas,
                 flame_speed: None,
+                knock: None,
             });
             let mut steps = Vec::new();
             motored_cycles(&gas, &m, &valves(0.0), &s, 2, |st| steps.push(*st)).unwrap();

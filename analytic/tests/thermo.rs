@@ -124,6 +124,25 @@ fn stepped_isentrope_converges_to_the_exact_one() {
     assert!((s(exact_t, exact_p) - s(300.0, 1e5)).abs() < 1e-9);
 }
 
+/// The isentrope in pressure (s° against R·ln p, Newton on cp/T) meets the one in volume (s° −
+/// R·ln T against R·ln r, Newton on cv/T) through the ideal gas law, p₁/p₀ = r·T₁/T₀, for every
+/// data set, from cold air to burned gas hot enough to knock.
+#[test]
+fn the_isentrope_in_pressure_meets_the_one_in_volume() {
+    let mut gases = models();
+    gases.push(GasModel::burned_gas(1.87, 1.0).unwrap());
+    for gas in &gases {
+        for (t0, r) in [(300.0, 12.0), (350.0, 3.0), (700.0, 1.5), (900.0, 0.5)] {
+            let t1 = gas.isentropic_temperature(t0, r);
+            let by_pressure = gas.isentropic_temperature_at_pressure(t0, r * t1 / t0);
+            assert!(
+                (by_pressure - t1).abs() < 1e-9 * t1,
+                "{gas:?} from {t0} K by {r}: {by_pressure} against {t1}"
+            );
+        }
+    }
+}
+
 #[test]
 fn otto_cycle_closed_form_energy_balance_and_variable_cp_loss() {
     let cold = GasModel::constant_air();

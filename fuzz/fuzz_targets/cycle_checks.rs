@@ -4,7 +4,8 @@
 //! either refuses in one line or closes every cylinder's mass balance to rounding and its
 //! energy balance within five times the tolerance (the bound the library's property tests
 //! hold over random geometries), every figure finite (the exhausted gas's temperature wherever
-//! gas left), each burn done by the expansion's BDC or (scaled, or without fuel) none.
+//! gas left, the knock integral of ON 95 wherever a window ended), each burn done by the
+//! expansion's BDC or (scaled, or without fuel) none.
 
 use vengine::analytic::*;
 use vengine::engine_file::EngineFile;
@@ -54,6 +55,7 @@ pub fn fire_one_cycle(file: &EngineFile, flame: bool) {
                 ignition_delay: 5f64.to_radians(),
                 equivalence_ratio: 1.0,
             }),
+            knock: Some(KnockModel::douaud_eyzat(95.0)),
         }),
         wall_heat: Some(WallHeat {
             wall_temperature: 450.0,
@@ -93,6 +95,17 @@ pub fn fire_one_cycle(file: &EngineFile, flame: bool) {
                         cyl.exhausted_mass <= 0.0
                             || (cyl.exhaust_temperature.is_finite()
                                 && cyl.exhaust_temperature > 0.0),
+                        "{cyl:?}"
+                    );
+                    // a knock integral where a window ended, and its onset in the cycle
+                    assert!(
+                        cyl.knock_integral.is_nan()
+                            || (cyl.knock_integral.is_finite() && cyl.knock_integral >= 0.0),
+                        "{cyl:?}"
+                    );
+                    assert!(
+                        cyl.knock_onset_angle.is_nan()
+                            || (0.0..4.0 * std::f64::consts::PI).contains(&cyl.knock_onset_angle),
                         "{cyl:?}"
                     );
                     // sparked at most 25° before TDC (20° with the burn fixed, 25° with the

@@ -376,6 +376,7 @@ pub fn gasoline_burn() -> vengine_analytic::Combustion {
         products: GasModel::burned_gas(1.87, 14.7 / stoichiometric_air_fuel_ratio(1.87))
             .expect("gasoline's products"),
         flame_speed: None,
+        knock: None,
     }
 }
 

@@ -1,0 +1,247 @@
+//! The knock integral (`Combustion::knock`) against quadratures of the cycle's own trace: an
+//! adiabatic charge that releases no heat knocks along its recorded pressure and temperature
+//! (so the end gas's isentrope from the burn's start meets the first law's); a fired cycle's
+//! end gas follows the isentrope integrated here in its differential form along the recorded
+//! pressure, and reaches 1 where that quadrature does; the bookkeeping changes no other figure;
+//! and knock grows with spark advance and falls with octane, as on a test bed.
+
+mod common;
+
+use vengine_analytic::*;
+
+const STEPS: usize = 1440;
+
+/// One cylinder of the Appendix A engine through the built-in cams at 3000 rpm from 1 bar,
+/// 300 K into 1.05 bar, 900 K on a 0.5° grid, burning `combustion` (its start and end on the
+/// grid), with walls at 450 K or none.
+fn settings(combustion: Combustion, walls: bool) -> MotoredSettings {
+    MotoredSettings {
+        speed: rpm_to_rad_s(3000.0),
+        manifold: Reservoir {
+            pressure: 1e5,
+            temperature: 300.0,
+        },
+        exhaust: Reservoir {
+            pressure: 1.05e5,
+            temperature: 900.0,
+        },
+        discharge_coefficient: 0.7,
+        steps_per_cycle: STEPS,
+        tolerance: 1e-7,
+        combustion: Some(combustion),
+        wall_heat: walls.then_some(WallHeat {
+            wall_temperature: 450.0,
+        }),
+    }
+}
+
+/// The tests' gasoline burn at ON 95 (Douaud and Eyzat's constants), sparked `spark_deg`
+/// before firing TDC.
+fn knocking_burn(spark_deg: f64, octane: f64) -> Combustion {
+    Combustion {
+        knock: Some(KnockModel::douaud_eyzat(octane)),
+        ..common::gasoline_burn()
+    }
+    .started_before_tdc(spark_deg.to_radians())
+}
+
+/// Three cycles: their summaries and every step's record.
+fn run(s: &MotoredSettings) -> (Vec<CycleSummary>, Vec<MotoredStep>) {
+    let m = Mechanism::new(common::appendix_a_geometry()).unwrap();
+    let mut steps = Vec::new();
+    let summaries = motored_cycles(
+        &GasModel::nasa_air(),
+        &m,
+        &common::built_in_valvetrain(),
+        s,
+        3,
+        |st| steps.push(*st),
+    )
+    .unwrap();
+    (summaries, steps)
+}
+
+/// The records of the last cycle's window (global step indices): from the first step end of
+/// the second cycle's compression with both valves shut to the burn's end `end_deg` (a cycle
+/// angle of the third cycle).
+fn window(steps: &[MotoredStep], end_deg: f64) -> std::ops::RangeInclusive<usize> {
+    let first = (STEPS..2 * STEPS)
+        .find(|&k| {
+            steps[k].cycle_angle > std::f64::consts::PI * 3.0
+                && steps[k].intake_flow == 0.0
+                && steps[k].exhaust_flow == 0.0
+        })
+        .expect("the intake closes");
+    let last = 2 * STEPS + (end_deg / (720.0 / STEPS as f64)).round() as usize - 1;
+    first..=last
+}
+
+/// The quadrature of 1/τ over `records` (a step's time apart) with the end gas's temperature
+/// `unburned(k)` at record k, by Simpson's rule (the 3/8 rule on the first three intervals if
+/// they are odd in number), and the fractional index at which the trapezoids' running sum
+/// reaches 1.
+fn quadrature(
+    knock: &KnockModel,
+    steps: &[MotoredStep],
+    records: std::ops::RangeInclusive<usize>,
+    dt: f64,
+    unburned: impl Fn(usize) -> f64,
+) -> (f64, Option<f64>) {
+    let f: Vec<f64> = records
+        .clone()
+        .map(|k| 1.0 / knock.autoignition_delay(steps[k].pressure, unburned(k)))
+        .collect();
+    let intervals = f.len() - 1;
+    let (mut sum, mut from) = (0.0, 0);
+    if intervals % 2 == 1 {
+        sum += 3.0 * dt / 8.0 * (f[0] + 3.0 * f[1] + 3.0 * f[2] + f[3]);
+        from = 3;
+    }
+    for j in (from..intervals).step_by(2) {
+        sum += dt / 3.0 * (f[j] + 4.0 * f[j + 1] + f[j + 2]);
+    }
+    let mut running = 0.0;
+    let mut onset = None;
+    for j in 0..intervals {
+        let piece = 0.5 * dt * (f[j] + f[j + 1]);
+        if onset.is_none() && running + piece >= 1.0 {
+            onset = Some((records.start() + j) as f64 + (1.0 - running) / piece);
+        }
+        running += piece;
+    }
+    (sum, onset)
+}
+
+#[test]
+fn an_adiabatic_charge_that_releases_no_heat_knocks_along_its_own_trace() {
+    // the burned gas is the air itself and the release a micro-joule: through the burn the
+    // single-zone charge is the end gas, compressed and expanded isentropically by the first
+    // law, while the knock integral takes the end gas along the exact isentrope from the
+    // burn's start
+    let burn = Combustion {
+        fuel: Fuel::Heat(1e-6),
+        products: GasModel::nasa_air(),
+        ..knocking_burn(20.0, 95.0)
+    };
+    let (summaries, steps) = run(&settings(burn, false));
+    let dt = 720f64.to_radians() / STEPS as f64 / rpm_to_rad_s(3000.0);
+    let knock = burn.knock.unwrap();
+    let (sum, _) = quadrature(&knock, &steps, window(&steps, 30.0), dt, |k| {
+        steps[k].temperature
+    });
+    let integral = summaries[2].knock_integral;
+    // measured: 7.8e-9 of 0.118 (2.5e-8 on a 1° grid; the trapezoids alone 7.4e-6, 3.0e-5: their
+    // second order)
+    assert!(
+        (integral - sum).abs() < 3e-8 * sum,
+        "{integral} against {sum}"
+    );
+    assert!(sum > 0.1, "a window with next to nothing in it: {sum}");
+}
+
+#[test]
+fn a_fired_end_gas_follows_its_isentrope_and_knocks_where_the_quadrature_does() {
+    let burn = knocking_burn(20.0, 95.0);
+    let (summaries, steps) = run(&settings(burn, true));
+    let dt = 720f64.to_radians() / STEPS as f64 / rpm_to_rad_s(3000.0);
+    let records = window(&steps, 30.0);
+    // the burn starts at 700°, the end of the third cycle's 1400th step
+    let spark = STEPS + STEPS * 700 / 720 - 1;
+    assert!((steps[spark].cycle_angle.to_degrees() - 700.0).abs() < 1e-9);
+    let charge = Charge::new(&GasModel::nasa_air(), &burn.products).unwrap();
+    let unburned_gas = charge.at(steps[spark].burned_fraction);
+    // the end gas's isentrope dT/d(ln p) = R·T/cp(T), by classical Runge–Kutta in ln p from
+    // the burn's start to each record's pressure
+    let isentrope = |p: f64| {
+        let (p0, mut t) = (steps[spark].pressure, steps[spark].temperature);
+        let n = 200;
+        let h = (p / p0).ln() / n as f64;
+        let f = |t: f64| unburned_gas.gas_constant() * t / unburned_gas.cp(t);
+        for _ in 0..n {
+            let k1 = f(t);
+            let k2 = f(t + 0.5 * h * k1);
+            let k3 = f(t + 0.5 * h * k2);
+            let k4 = f(t + h * k3);
+            t += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+        }
+        t
+    };
+    let knock = burn.knock.unwrap();
+    let (sum, onset) = quadrature(&knock, &steps, records, dt, |k| {
+        if k <= spark {
+            steps[k].temperature
+        } else {
+            isentrope(steps[k].pressure)
+        }
+    });
+    let integral = summaries[2].knock_integral;
+    // measured: 7.1e-7 of 2.33 (6.0e-7 on a 1° grid: the states' own error at the 1e-7
+    // tolerance, not the quadrature's; the trapezoids alone 2.8e-5, 1.1e-4)
+    assert!(
+        (integral - sum).abs() < 2e-6 * sum,
+        "{integral} against {sum}"
+    );
+    assert!(sum > 1.0, "the test's burn is meant to knock: {sum}");
+    // where the sum reaches 1, within the record's step either side
+    let onset = onset.unwrap();
+    let step_deg = 720.0 / STEPS as f64;
+    let expected = (onset + 1.0) * step_deg % 720.0;
+    let found = summaries[2].knock_onset_angle.to_degrees();
+    assert!(
+        (found - expected).abs() < step_deg,
+        "onset at {found}° against {expected}°"
+    );
+    // the end gas ahead of the flame is hotter than the charge was at the spark, cooler than
+    // the burning mixture's mean
+    let at = (onset.round() as usize).max(spark + 1);
+    let tu = isentrope(steps[at].pressure);
+    assert!(steps[spark].temperature < tu && tu < steps[at].temperature);
+}
+
+#[test]
+fn the_knock_bookkeeping_changes_no_other_figure() {
+    let with = knocking_burn(20.0, 95.0);
+    let without = Combustion {
+        knock: None,
+        ..with
+    };
+    let mut s = settings(with, true);
+    s.steps_per_cycle = 360;
+    s.tolerance = DEFAULT_TOLERANCE;
+    let (a, steps_a) = run(&s);
+    s.combustion = Some(without);
+    let (b, steps_b) = run(&s);
+    let blank = |mut c: CycleSummary| {
+        c.knock_integral = 0.0;
+        c.knock_onset_angle = 0.0;
+        format!("{c:?}")
+    };
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!(blank(*x), blank(*y));
+        assert!(y.knock_integral.is_nan() && y.knock_onset_angle.is_nan());
+    }
+    assert_eq!(format!("{steps_a:?}"), format!("{steps_b:?}"));
+    assert!(a[2].knock_integral > 0.0);
+}
+
+#[test]
+fn knock_grows_with_spark_advance_and_falls_with_octane() {
+    let integral = |spark: f64, octane: f64| {
+        let mut s = settings(knocking_burn(spark, octane), true);
+        s.steps_per_cycle = 360;
+        s.tolerance = DEFAULT_TOLERANCE;
+        run(&s).0[2].knock_integral
+    };
+    let sparks = [5.0, 15.0, 25.0, 35.0];
+    let by_spark: Vec<f64> = sparks.iter().map(|&a| integral(a, 95.0)).collect();
+    assert!(
+        by_spark.windows(2).all(|w| w[0] < w[1]),
+        "by spark {sparks:?}: {by_spark:?}"
+    );
+    let octanes = [85.0, 95.0, 105.0];
+    let by_octane: Vec<f64> = octanes.iter().map(|&o| integral(25.0, o)).collect();
+    assert!(
+        by_octane.windows(2).all(|w| w[0] > w[1]),
+        "by octane {octanes:?}: {by_octane:?}"
+    );
+}
