@@ -2306,7 +2306,7 @@ fn inertia_estimate(args: EstimateArgs) -> anyhow::Result<ExitCode> {
 }
 
 /// The map's header (the resume check compares it).
-const MAP_HEADER: &str = "rpm,throttle_deg,torque_nm,map_pa,volumetric_efficiency,air_mass_kg_per_cycle,imep_pa,mbt_spark_deg,peak_pressure_pa,peak_pressure_deg,residual_fraction,fmep_pa,bmep_pa,convergence,spark_deg,intake_shift_deg,exhaust_shift_deg,ignition_delay_deg,burn_deg,exhaust_temperature_k,fuel_kg_per_cycle,sfc_g_kwh";
+const MAP_HEADER: &str = "rpm,throttle_deg,torque_nm,map_pa,volumetric_efficiency,air_mass_kg_per_cycle,imep_pa,mbt_spark_deg,peak_pressure_pa,peak_pressure_deg,residual_fraction,fmep_pa,bmep_pa,convergence,spark_deg,intake_shift_deg,exhaust_shift_deg,ignition_delay_deg,burn_deg,exhaust_temperature_k,fuel_kg_per_cycle,sfc_g_kwh,knock_integral,knock_onset_deg";
 
 /// The key of one operating point of a map: speed (rev/min), throttle (°), the spark (° before TDC;
 /// `None`: MBT searched, or the fixed --spark-deg), the intake and exhaust cam shifts (°).
@@ -2515,6 +2515,8 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
         fuel_hc: args.burn.fuel_hc,
         flame_speed: args.burn.flame_speed.map(FlameFuel::name),
         flame_reference: args.burn.flame_reference.clone(),
+        octane: args.burn.octane,
+        knock_constants: args.burn.knock_constants.clone(),
         steps_per_cycle: args.steps_per_cycle,
         tolerance: args.tolerance.tolerance,
     };
@@ -2640,11 +2642,23 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
             }
             eprintln!("vengine map: warning: at {rpm} rev/min, {angle}°: {what}");
         };
-        if search && !misfired && at_mbt_search_limit(operating.spark_before_tdc) {
+        if search && !misfired && at_mbt_search_limit(operating.mbt_before_tdc) {
             warn(format!(
                 "the best spark is at the search's limit (the burn starting {:.0}° before TDC, over {:.0}°); the true MBT lies earlier",
                 MBT_SEARCH.1.to_degrees(),
                 c.burn_duration.to_degrees()
+            ));
+        }
+        // knock-limited (--octane), a spark pulled back to the range's latest that still knocks
+        if search
+            && !misfired
+            && operating.spark_before_tdc <= MBT_SEARCH.0
+            && c.knock_integral > 1.0
+        {
+            warn(format!(
+                "the engine knocks even at the latest spark searched (the burn starting {:.0}° before TDC): knock integral {:.3}",
+                MBT_SEARCH.0.to_degrees(),
+                c.knock_integral
             ));
         }
         if operating.convergence > MAP_CONVERGENCE {
@@ -2669,7 +2683,7 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
             c.imep_net,
             // a point that misfires (--flame-speed: no flame in its mixture) has no best spark
             if search && !misfired {
-                operating.spark_before_tdc.to_degrees() + delay
+                operating.mbt_before_tdc.to_degrees() + delay
             } else {
                 f64::NAN
             },
@@ -2679,7 +2693,8 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
             fmep,
             bmep,
             operating.convergence,
-            // the spark given, or MBT's (none where the point misfires)
+            // the spark given, or MBT's, or with --octane the knock-limited one (none where
+            // the point misfires)
             match point.spark {
                 Some(spark) => spark,
                 None if misfired => f64::NAN,
@@ -2699,6 +2714,8 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
                 torque_mep,
                 mechanism.swept_volume(),
             ) * 3.6e9,
+            c.knock_integral,
+            c.knock_onset_angle.to_degrees(),
         ]);
         Ok(row)
     };

@@ -168,6 +168,13 @@ pub struct Conditions {
     /// Its reference mixture (`--flame-reference`: Pa, K, burned fraction), if given.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub flame_reference: Option<Vec<f64>>,
+    /// The knock model's octane number (`--octane`), if the map had one: its spark is then
+    /// knock-limited.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub octane: Option<f64>,
+    /// The knock model's A (ms) and B (K) (`--knock-constants`), if given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub knock_constants: Option<Vec<f64>>,
     /// Steps per cycle.
     pub steps_per_cycle: usize,
     /// The Runge–Kutta error control (files before it: the default).

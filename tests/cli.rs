@@ -2397,6 +2397,111 @@ fn a_map_point_that_does_not_settle_is_warned_of() {
     );
 }
 
+#[test]
+fn cycle_and_map_predict_knock_and_pull_the_spark_back_to_it() {
+    // the built-in engine wide open at 3000 rpm on ON 95 knocks at a 20° spark, not at 5°
+    let knock_at = |spark: &str| {
+        let o = vengine(&[
+            "cycle",
+            "--octane",
+            "95",
+            "--spark-deg",
+            spark,
+            "--summary",
+            "--cycles",
+            "3",
+            "--steps-per-cycle",
+            "360",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let out = stdout(&o);
+        (
+            column(&out, "knock_integral")[2],
+            column(&out, "knock_onset_deg")[2],
+        )
+    };
+    let (early, onset) = knock_at("20");
+    let (late, none) = knock_at("5");
+    assert!(early > 1.0 && late < 1.0, "{early} {late}");
+    // the onset after TDC, before the 50° burn's end; none where it does not knock
+    assert!(
+        onset > 0.0 && onset < 30.0 && none.is_nan(),
+        "{onset} {none}"
+    );
+    // without --octane, no knock columns
+    let plain = vengine(&[
+        "cycle",
+        "--summary",
+        "--cycles",
+        "1",
+        "--steps-per-cycle",
+        "72",
+    ]);
+    assert!(!stdout(&plain).contains("knock"));
+    // the map's spark: MBT, pulled back to the borderline where MBT knocks
+    let map = |octane: &str| {
+        let o = vengine(&[
+            "map",
+            "--rpm-list",
+            "3000",
+            "--throttle-list",
+            "80",
+            "--octane",
+            octane,
+            "--cycles",
+            "3",
+            "--steps-per-cycle",
+            "360",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        o
+    };
+    let o = map("95");
+    let out = stdout(&o);
+    let (spark, mbt) = (
+        column(&out, "spark_deg")[0],
+        column(&out, "mbt_spark_deg")[0],
+    );
+    let knock = column(&out, "knock_integral")[0];
+    assert!(spark < mbt - 1.0, "spark {spark}° against MBT {mbt}°");
+    assert!((knock - 1.0).abs() < 0.01, "{knock}");
+    assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
+    // a fuel that knocks at every spark: the latest searched, and a warning naming the point
+    let o = map("60");
+    assert_eq!(column(&stdout(&o), "spark_deg")[0], 0.0);
+    assert!(column(&stdout(&o), "knock_integral")[0] > 1.0);
+    assert!(
+        stderr(&o).contains(
+            "warning: at 3000 rev/min, 80°: the engine knocks even at the latest spark searched"
+        ),
+        "{}",
+        stderr(&o)
+    );
+    // one line, non-zero exit, for a bad octane or constants
+    for args in [
+        &["cycle", "--octane", "0"][..],
+        &["cycle", "--octane", "nan"],
+        &["cycle", "--octane", "95", "--knock-constants", "17.68"],
+        &[
+            "cycle",
+            "--octane",
+            "95",
+            "--knock-constants",
+            "17.68,-3800",
+        ],
+        &["map", "--octane", "200"],
+    ] {
+        let o = vengine(args);
+        assert!(!o.status.success(), "{args:?}");
+        let e = stderr(&o);
+        assert!(
+            e.trim().lines().count() == 1
+                && (e.contains("--octane") || e.contains("--knock-constants")),
+            "{args:?}: {e}"
+        );
+    }
+}
+
 /// `transient --summary` on `fit`: the throttle step from 10° to 20° at 2000 rpm, 0.1 s into a
 /// 0.6 s window (cycles of 60 ms), with `extra` flags.
 fn throttle_step(fit: &std::path::Path, extra: &[&str]) -> Output {

@@ -92,9 +92,10 @@ pub use mechanism::{
     CylinderState, Mechanism,
 };
 pub use motored::{
-    chen_flynn_fmep, mbt_spark, motored_cycles, specific_fuel_consumption, steady_operating_point,
-    wiebe_fraction, wiebe_rate, woschni_coefficient, Combustion, CycleSummary, Fuel,
-    MotoredSettings, MotoredStep, OperatingPoint, WallHeat, WallWetting,
+    chen_flynn_fmep, knock_limited_spark, mbt_spark, motored_cycles, specific_fuel_consumption,
+    steady_operating_point, wiebe_fraction, wiebe_rate, woschni_coefficient, Combustion,
+    CycleSummary, Fuel, KnockLimitedSpark, MotoredSettings, MotoredStep, OperatingPoint, WallHeat,
+    WallWetting,
 };
 pub use orders::{harmonic_orders, Order};
 pub use profile::{resample_periodic, smooth_periodic};

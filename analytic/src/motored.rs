@@ -389,14 +389,26 @@ pub fn mbt_spark(
     cycles: usize,
     range: (f64, f64),
 ) -> Result<(f64, f64), AnalyticError> {
-    let Some(combustion) = settings.combustion else {
+    let (best, last) = mbt_run(gas, mechanism, valves, settings, cycles, range)?;
+    Ok((best, last.imep_net))
+}
+
+/// [`mbt_spark`]'s search, returning the spark and the last cycle of its run.
+fn mbt_run(
+    gas: &GasModel,
+    mechanism: &Mechanism,
+    valves: &dyn Valvetrain,
+    settings: &MotoredSettings,
+    cycles: usize,
+    (lo, hi): (f64, f64),
+) -> Result<(f64, CycleSummary), AnalyticError> {
+    if settings.combustion.is_none() {
         return Err(AnalyticError::OutOfRange {
             parameter: "combustion",
             value: f64::NAN,
             reason: "MBT needs a fired engine".into(),
         });
-    };
-    let (lo, hi) = range;
+    }
     if !(lo.is_finite() && hi.is_finite() && lo < hi && hi - lo <= 2.0 * PI) {
         return Err(AnalyticError::OutOfRange {
             parameter: "spark_range",
@@ -404,21 +416,135 @@ pub fn mbt_spark(
             reason: "needs finite bounds, low below high, at most 360° apart".into(),
         });
     }
-    let imep = |before_tdc: f64| -> Result<f64, AnalyticError> {
-        let mut s = *settings;
-        s.combustion = Some(combustion.started_before_tdc(before_tdc));
-        let last = *motored_cycles(gas, mechanism, valves, &s, cycles.max(1), |_| {})?
-            .last()
-            .expect("at least one cycle");
-        Ok(last.imep_net)
-    };
+    let mut runs = Vec::new();
     // the largest IMEP, the smallest −IMEP
-    let (best, imep) = crate::search::minimum(
-        |before_tdc| imep(before_tdc).map(|p| -p),
+    let (best, _) = crate::search::minimum(
+        |before_tdc| {
+            let last = last_cycle_at(gas, mechanism, valves, settings, cycles, before_tdc)?;
+            runs.push((before_tdc, last));
+            Ok::<_, AnalyticError>(-last.imep_net)
+        },
         (lo, hi),
         MBT_TOLERANCE,
     )?;
-    Ok((best, -imep))
+    let i = runs.iter().rposition(|r| r.0 == best).expect("evaluated");
+    Ok(runs.swap_remove(i))
+}
+
+/// The last of `cycles` (at least 1) cycles run with `settings`' combustion (which it must
+/// have) sparked `before_tdc` (rad) before firing TDC.
+fn last_cycle_at(
+    gas: &GasModel,
+    mechanism: &Mechanism,
+    valves: &dyn Valvetrain,
+    settings: &MotoredSettings,
+    cycles: usize,
+    before_tdc: f64,
+) -> Result<CycleSummary, AnalyticError> {
+    let mut s = *settings;
+    s.combustion = s.combustion.map(|c| c.started_before_tdc(before_tdc));
+    Ok(
+        *motored_cycles(gas, mechanism, valves, &s, cycles.max(1), |_| {})?
+            .last()
+            .expect("at least one cycle"),
+    )
+}
+
+/// The knock-limited spark: the later of MBT and the borderline spark, where the knock
+/// integral ([`CycleSummary::knock_integral`]) of the last of `cycles` cycles reaches 1.
+/// `settings` must have a [`Combustion`] with a [`Combustion::knock`] model; `range` (rad
+/// before TDC, low to high) is where the spark may go, as for [`mbt_spark`]. MBT is found
+/// first ([`mbt_spark`]); if its cycle knocks, the borderline is found between the range's
+/// latest spark and MBT to within 0.05° by the ITP method (the knock integral grows with
+/// the spark's advance). Needs `cycles` of at least 2: a cycle's knock integral is the
+/// window from the intake's closing in the cycle before.
+///
+/// Returns the spark chosen and MBT (rad before TDC), and the last cycle at the chosen
+/// spark. If the engine knocks even at the range's latest spark, that spark is returned, its
+/// cycle's knock integral above 1 saying so.
+pub fn knock_limited_spark(
+    gas: &GasModel,
+    mechanism: &Mechanism,
+    valves: &dyn Valvetrain,
+    settings: &MotoredSettings,
+    cycles: usize,
+    range: (f64, f64),
+) -> Result<KnockLimitedSpark, AnalyticError> {
+    if settings.combustion.and_then(|c| c.knock).is_none() {
+        return Err(AnalyticError::OutOfRange {
+            parameter: "knock",
+            value: f64::NAN,
+            reason: "the knock-limited spark needs a combustion with a knock model".into(),
+        });
+    }
+    if cycles < 2 {
+        return Err(AnalyticError::OutOfRange {
+            parameter: "cycles",
+            value: cycles as f64,
+            reason: "the knock integral needs at least 2 cycles (its window opens in the one \
+                     before)"
+                .into(),
+        });
+    }
+    mbt_spark(gas, mechanism, valves, settings, cycles, range)?;
+    let (mbt, at_mbt) = mbt_run(gas, mechanism, valves, settings, cycles, range)?;
+    // the knock integral over 1 of a cycle, which must have one
+    let excess = |last: &CycleSummary| {
+        if last.knock_integral.is_finite() {
+            Ok(last.knock_integral - 1.0)
+        } else {
+            Err(AnalyticError::NotFinite {
+                parameter: "knock_integral",
+                value: last.knock_integral,
+            })
+        }
+    };
+    let knock = |before_tdc: f64| -> Result<(f64, CycleSummary), AnalyticError> {
+        let last = last_cycle_at(gas, mechanism, valves, settings, cycles, before_tdc)?;
+        Ok((excess(&last)?, last))
+    };
+    let limited = |spark: f64, cycle: CycleSummary| KnockLimitedSpark {
+        spark_before_tdc: spark,
+        mbt_before_tdc: mbt,
+        cycle,
+    };
+    let excess_at_mbt = excess(&at_mbt)?;
+    if excess_at_mbt <= 0.0 {
+        return Ok(limited(mbt, at_mbt));
+    }
+    let latest = range.0;
+    let (excess_late, at_latest) = knock(latest)?;
+    if excess_late >= 0.0 {
+        return Ok(limited(latest, at_latest));
+    }
+    let mut runs = Vec::new();
+    let spark = crate::search::root(
+        |before_tdc| {
+            let (excess, last) = knock(before_tdc)?;
+            runs.push((before_tdc, last));
+            Ok::<_, AnalyticError>(excess)
+        },
+        (latest, excess_late),
+        (mbt, excess_at_mbt),
+        MBT_TOLERANCE,
+    )?;
+    let cycle = match runs.iter().rposition(|r| r.0 == spark) {
+        Some(i) => runs.swap_remove(i).1,
+        None if spark == mbt => at_mbt,
+        None => at_latest,
+    };
+    Ok(limited(spark, cycle))
+}
+
+/// What [`knock_limited_spark`] finds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KnockLimitedSpark {
+    /// The spark chosen (rad before TDC): MBT, or the borderline where MBT knocks.
+    pub spark_before_tdc: f64,
+    /// MBT (rad before TDC).
+    pub mbt_before_tdc: f64,
+    /// The last cycle at the spark chosen.
+    pub cycle: CycleSummary,
 }
 
 /// What [`steady_operating_point`] solves the manifold pressure to (Pa): the pressure it
@@ -476,8 +602,11 @@ pub fn specific_fuel_consumption(
 pub struct OperatingPoint {
     /// The manifold pressure at which the throttle passes what the cylinders draw (Pa).
     pub manifold_pressure: f64,
-    /// The spark used, before TDC (rad): MBT when searched.
+    /// The spark used, before TDC (rad): MBT when searched, or with a knock model the
+    /// knock-limited spark ([`knock_limited_spark`]).
     pub spark_before_tdc: f64,
+    /// MBT, before TDC (rad; NaN when not searched).
+    pub mbt_before_tdc: f64,
     /// Relative change of the inducted mass from the second-last cycle to the last at the
     /// solved point: the cycle-to-cycle convergence.
     pub convergence: f64,
@@ -497,8 +626,9 @@ pub struct OperatingPoint {
 /// map both solves of a point at MBT took 10.6 runs of the cycles on average, 7–15, against
 /// bisection's 37). Each evaluation runs `cycles` cycles of the one-cylinder model
 /// from its start, so the point does not depend on the search's path. With `mbt_range` the
-/// spark is then set to MBT at the solved pressure ([`mbt_spark`]) and the pressure solved
-/// again at that spark (one pass of each).
+/// spark is then set to MBT at the solved pressure ([`mbt_spark`]), or where the combustion
+/// has a knock model to the knock-limited spark ([`knock_limited_spark`]: MBT, or where MBT
+/// knocks the borderline), and the pressure solved again at that spark (one pass of each).
 ///
 /// A quasi-steady map point: the manifold is taken as steady over the cycle (its pulsation is
 /// what [`crate::breathe`] models).
@@ -628,13 +758,21 @@ pub fn steady_operating_point(
         highest
     };
     let (mut pressure, mut run) = solve(&s, estimate, model_slope(estimate)?)?;
+    let mut mbt = f64::NAN;
     if let (Some(range), Some(c)) = (mbt_range, s.combustion) {
         let mut at_map = s;
         at_map.manifold = Reservoir {
             pressure,
             temperature: ambient.temperature,
         };
-        let (spark, _) = mbt_spark(gas, mechanism, valves, &at_map, cycles, range)?;
+        let spark = if c.knock.is_some() {
+            let limited = knock_limited_spark(gas, mechanism, valves, &at_map, cycles, range)?;
+            mbt = limited.mbt_before_tdc;
+            limited.spark_before_tdc
+        } else {
+            mbt = mbt_spark(gas, mechanism, valves, &at_map, cycles, range)?.0;
+            mbt
+        };
         s.combustion = Some(c.started_before_tdc(spark));
         // the spark moves the draw a little: from the pressure at the spark before
         (pressure, run) = solve(&s, pressure, model_slope(pressure)?)?;
@@ -646,6 +784,7 @@ pub fn steady_operating_point(
     Ok(OperatingPoint {
         manifold_pressure: pressure,
         spark_before_tdc,
+        mbt_before_tdc: mbt,
         convergence: ((last.inducted_mass - before.inducted_mass) / last.inducted_mass).abs(),
         cycle: last,
     })

@@ -245,3 +245,57 @@ fn knock_grows_with_spark_advance_and_falls_with_octane() {
         "by octane {octanes:?}: {by_octane:?}"
     );
 }
+
+/// The tests' knocking burn at `octane` on a 2° grid at the default tolerance.
+fn coarse(octane: f64) -> MotoredSettings {
+    let mut s = settings(knocking_burn(20.0, octane), true);
+    s.steps_per_cycle = 360;
+    s.tolerance = DEFAULT_TOLERANCE;
+    s
+}
+
+#[test]
+fn the_knock_limited_spark_is_the_borderline_where_mbt_knocks() {
+    let m = Mechanism::new(common::appendix_a_geometry()).unwrap();
+    let (gas, valves) = (GasModel::nasa_air(), common::built_in_valvetrain());
+    let range = (0.0, 60f64.to_radians());
+    let knock_at = |s: &MotoredSettings, spark: f64| {
+        let mut s = *s;
+        s.combustion = s.combustion.map(|c| c.started_before_tdc(spark));
+        motored_cycles(&gas, &m, &valves, &s, 3, |_| {}).unwrap()[2].knock_integral
+    };
+    // ON 95 knocks at MBT: the spark goes back to where the integral is 1, within 0.05°
+    let s = coarse(95.0);
+    let limited = knock_limited_spark(&gas, &m, &valves, &s, 3, range).unwrap();
+    let (mbt, _) = mbt_spark(&gas, &m, &valves, &s, 3, range).unwrap();
+    assert_eq!(limited.mbt_before_tdc, mbt);
+    assert!(knock_at(&s, mbt) > 1.0);
+    let spark = limited.spark_before_tdc;
+    let margin = 0.06f64.to_radians();
+    assert!(
+        spark < mbt && knock_at(&s, spark - margin) < 1.0 && knock_at(&s, spark + margin) > 1.0,
+        "borderline {}° against MBT {}°",
+        spark.to_degrees(),
+        mbt.to_degrees()
+    );
+    assert!((limited.cycle.knock_integral - 1.0).abs() < 0.01);
+    // a fuel that does not knock at MBT keeps it
+    let s = coarse(130.0);
+    let limited = knock_limited_spark(&gas, &m, &valves, &s, 3, range).unwrap();
+    assert!(limited.cycle.knock_integral < 1.0);
+    assert_eq!(limited.spark_before_tdc, limited.mbt_before_tdc);
+    assert_eq!(
+        limited.spark_before_tdc,
+        mbt_spark(&gas, &m, &valves, &s, 3, range).unwrap().0
+    );
+    // one that knocks at every spark of the range gets its latest, and says so
+    let s = coarse(50.0);
+    let limited = knock_limited_spark(&gas, &m, &valves, &s, 3, range).unwrap();
+    assert_eq!(limited.spark_before_tdc, 0.0);
+    assert!(limited.cycle.knock_integral > 1.0);
+    // no knock model, or too few cycles for a window: refused
+    let mut plain = coarse(95.0);
+    plain.combustion = Some(common::gasoline_burn());
+    assert!(knock_limited_spark(&gas, &m, &valves, &plain, 3, range).is_err());
+    assert!(knock_limited_spark(&gas, &m, &valves, &coarse(95.0), 1, range).is_err());
+}
