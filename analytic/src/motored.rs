@@ -454,9 +454,10 @@ fn last_cycle_at(
 /// integral ([`CycleSummary::knock_integral`]) of the last of `cycles` cycles reaches 1.
 /// `settings` must have a [`Combustion`] with a [`Combustion::knock`] model; `range` (rad
 /// before TDC, low to high) is where the spark may go, as for [`mbt_spark`]. MBT is found
-/// first ([`mbt_spark`]); if its cycle knocks, the borderline is found between the range's
-/// latest spark and MBT to within 0.05° by the ITP method (the knock integral grows with
-/// the spark's advance). Needs `cycles` of at least 2: a cycle's knock integral is the
+/// first ([`mbt_spark`]); if its cycle knocks (an integral of 1 or more), the borderline is
+/// bracketed between the range's latest spark and MBT to within 0.05° by the ITP method (the
+/// knock integral grows with the spark's advance), and the bracket's later end taken: a spark
+/// that does not knock, within 0.05° of one that does. Needs `cycles` of at least 2: a cycle's knock integral is the
 /// window from the intake's closing in the cycle before.
 ///
 /// Returns the spark chosen and MBT (rad before TDC), and the last cycle at the chosen
@@ -509,7 +510,7 @@ pub fn knock_limited_spark(
         cycle,
     };
     let excess_at_mbt = excess(&at_mbt)?;
-    if excess_at_mbt <= 0.0 {
+    if excess_at_mbt < 0.0 {
         return Ok(limited(mbt, at_mbt));
     }
     let latest = range.0;
@@ -518,7 +519,8 @@ pub fn knock_limited_spark(
         return Ok(limited(latest, at_latest));
     }
     let mut runs = Vec::new();
-    let spark = crate::search::root(
+    // the bracket's later end is the side that does not knock
+    let ((spark, _), _) = crate::search::bracket(
         |before_tdc| {
             let (excess, last) = knock(before_tdc)?;
             runs.push((before_tdc, last));
@@ -530,7 +532,6 @@ pub fn knock_limited_spark(
     )?;
     let cycle = match runs.iter().rposition(|r| r.0 == spark) {
         Some(i) => runs.swap_remove(i).1,
-        None if spark == mbt => at_mbt,
         None => at_latest,
     };
     Ok(limited(spark, cycle))

@@ -14,11 +14,24 @@
 /// truncation is held to at least a quarter of ε = tolerance/2 (the paper's κ₁·(b − a)^κ₂
 /// falls below the positions' rounding as the bracket closes).
 pub(crate) fn root<E>(
+    f: impl FnMut(f64) -> Result<f64, E>,
+    low: (f64, f64),
+    high: (f64, f64),
+    tolerance: f64,
+) -> Result<f64, E> {
+    let ((a, fa), (b, fb)) = bracket(f, low, high, tolerance)?;
+    Ok(if fa.abs() <= fb.abs() { a } else { b })
+}
+
+/// [`root`]'s final bracket, (a, f(a)) and (b, f(b)) with a < b: no wider than `tolerance`
+/// (or with f zero at an end), each end keeping the sign of f at the end it replaced (a zero
+/// goes to the upper end), so that the caller can take the side it needs.
+pub(crate) fn bracket<E>(
     mut f: impl FnMut(f64) -> Result<f64, E>,
     (mut a, mut fa): (f64, f64),
     (mut b, mut fb): (f64, f64),
     tolerance: f64,
-) -> Result<f64, E> {
+) -> Result<((f64, f64), (f64, f64)), E> {
     debug_assert!(
         a < b && fa * fb <= 0.0,
         "not a bracket: f({a}) = {fa}, f({b}) = {fb}"
@@ -60,7 +73,7 @@ pub(crate) fn root<E>(
         }
         j += 1.0;
     }
-    Ok(if fa.abs() <= fb.abs() { a } else { b })
+    Ok(((a, fa), (b, fb)))
 }
 
 /// The minimum of `f` on [low, high] to within `tolerance`: the point returned, and f there,
@@ -232,6 +245,34 @@ mod tests {
         let (g, n) = counted(|x| (x - 0.4).powi(2));
         minimum(g, (0.0, 2.0), 1e-6).unwrap();
         assert!(n.get() <= 8, "{} evaluations", n.get());
+    }
+
+    #[test]
+    fn the_bracket_keeps_each_side_of_the_sign_change() {
+        // rising and falling, smooth and a step: the lower end keeps f(low)'s sign, the upper
+        // the other (or zero), and they close to the tolerance around the change
+        let cases: [(&dyn Fn(f64) -> f64, f64); 4] = [
+            (&|x| x * x - 2.0, 2f64.sqrt()),
+            (&|x| 2.0 - x * x, 2f64.sqrt()),
+            (&|x| if x < 0.7 { -1.0 } else { 1.0 }, 0.7),
+            (&|x| if x < 0.7 { 1.0 } else { -1.0 }, 0.7),
+        ];
+        for (f, zero) in cases {
+            let tolerance = 1e-6;
+            let ((a, fa), (b, fb)) = bracket(
+                |x| Ok::<_, Infallible>(f(x)),
+                (0.0, f(0.0)),
+                (2.0, f(2.0)),
+                tolerance,
+            )
+            .unwrap();
+            assert!(a < b && b - a <= tolerance + 4.0 * f64::EPSILON, "{a} {b}");
+            assert!(a <= zero && zero <= b, "{a} {b} around {zero}");
+            assert_eq!((fa, fb), (f(a), f(b)));
+            assert!(
+                fa.signum() == f(0.0).signum() && (fb == 0.0 || fb.signum() == f(2.0).signum())
+            );
+        }
     }
 
     #[test]

@@ -7,6 +7,7 @@
 
 mod common;
 
+use std::f64::consts::PI;
 use vengine_analytic::*;
 
 const STEPS: usize = 1440;
@@ -298,4 +299,97 @@ fn the_knock_limited_spark_is_the_borderline_where_mbt_knocks() {
     plain.combustion = Some(common::gasoline_burn());
     assert!(knock_limited_spark(&gas, &m, &valves, &plain, 3, range).is_err());
     assert!(knock_limited_spark(&gas, &m, &valves, &coarse(95.0), 1, range).is_err());
+}
+
+mod properties {
+    use super::*;
+    use proptest::prelude::*;
+
+    const REGRESSIONS: &str = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../proptest-regressions/analytic-knock.txt"
+    );
+
+    proptest! {
+        #![proptest_config(common::config(16, REGRESSIONS))]
+
+        /// Over the whole space of geometries, speeds, manifold pressures from throttled to
+        /// boosted, octane numbers and the correlation's prefactor, with walls or none: the
+        /// knock-limited spark is MBT where MBT's cycle does not knock, the range's latest
+        /// spark where even that one knocks, and otherwise a spark that does not knock with
+        /// one that does, by the test's own run, 0.06° earlier (the search's 0.05° and a
+        /// margin); every window has a finite integral of at least 0, and its onset, where it
+        /// has one, comes after the intake's closing and by the burn's end.
+        #[test]
+        fn the_knock_limited_spark_brackets_the_borderline(
+            g in common::geometry(),
+            piston_speed in 4.0f64..20.0,
+            manifold_pa in 4e4f64..2e5,
+            octane in 70.0f64..110.0,
+            prefactor_exponent in -0.5f64..1.5,
+            walls in any::<bool>(),
+        ) {
+            let m = common::mechanism(g);
+            let rpm = piston_speed * 30.0 / (2.0 * m.stroke());
+            let v = common::SineValves {
+                intake: (350f64.to_radians(), 590f64.to_radians()),
+                exhaust: (130f64.to_radians(), 370f64.to_radians()),
+                area: 0.08 * g.bore * g.bore,
+                square: false,
+            };
+            // the correlation recalibrated, its A from a third to thirty times Douaud and Eyzat's
+            let mut burn = knocking_burn(20.0, octane);
+            burn.knock = burn.knock.map(|k| KnockModel {
+                prefactor: k.prefactor * 10f64.powf(prefactor_exponent),
+                ..k
+            });
+            let mut s = settings(burn, walls);
+            s.speed = rpm_to_rad_s(rpm);
+            s.manifold.pressure = manifold_pa;
+            s.steps_per_cycle = 144;
+            s.tolerance = 1e-6;
+            let gas = GasModel::nasa_air();
+            let range = (0.0, 60f64.to_radians());
+            let limited = knock_limited_spark(&gas, &m, &v, &s, 3, range);
+            prop_assert!(limited.is_ok(), "{limited:?}");
+            let limited = limited.unwrap();
+            let knock_at = |spark: f64| {
+                let mut s = s;
+                s.combustion = s.combustion.map(|c| c.started_before_tdc(spark));
+                motored_cycles(&gas, &m, &v, &s, 3, |_| {}).unwrap()[2]
+            };
+            let (spark, mbt) = (limited.spark_before_tdc, limited.mbt_before_tdc);
+            let c = limited.cycle;
+            prop_assert!(c.knock_integral.is_finite() && c.knock_integral >= 0.0, "{c:?}");
+            if c.knock_onset_angle.is_finite() {
+                // from intake closing (590°, the valves' own) to the burn's end, 50° after
+                // the spark: before the spark it is the charge autoigniting in compression
+                let after_tdc = (c.knock_onset_angle + PI).rem_euclid(4.0 * PI) - PI;
+                prop_assert!(
+                    after_tdc >= -130f64.to_radians() && after_tdc <= 50f64.to_radians() - spark + 1e-9,
+                    "onset {}° after TDC, sparked {}° before",
+                    after_tdc.to_degrees(),
+                    spark.to_degrees()
+                );
+            }
+            prop_assert!(spark <= mbt, "{limited:?}");
+            let margin = 0.06f64.to_radians();
+            if spark == mbt {
+                prop_assert!(c.knock_integral < 1.0, "{c:?}");
+            } else if c.knock_integral >= 1.0 {
+                // knocking even at the range's latest spark
+                prop_assert!(spark == range.0, "{limited:?}");
+            } else {
+                // a spark that does not knock, 0.06° short of one that does
+                let earlier = knock_at(spark + margin).knock_integral;
+                prop_assert!(
+                    earlier > 1.0,
+                    "at {}° (MBT {}°): {} there and {earlier} 0.06° earlier",
+                    spark.to_degrees(),
+                    mbt.to_degrees(),
+                    c.knock_integral
+                );
+            }
+        }
+    }
 }
