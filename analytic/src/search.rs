@@ -23,6 +23,9 @@ pub(crate) fn root<E>(
     Ok(if fa.abs() <= fb.abs() { a } else { b })
 }
 
+/// A point of a function, (x, f(x)).
+pub(crate) type Point = (f64, f64);
+
 /// [`root`]'s final bracket, (a, f(a)) and (b, f(b)) with a < b: no wider than `tolerance`
 /// (or with f zero at an end), each end keeping the sign of f at the end it replaced (a zero
 /// goes to the upper end), so that the caller can take the side it needs.
@@ -31,7 +34,7 @@ pub(crate) fn bracket<E>(
     (mut a, mut fa): (f64, f64),
     (mut b, mut fb): (f64, f64),
     tolerance: f64,
-) -> Result<((f64, f64), (f64, f64)), E> {
+) -> Result<(Point, Point), E> {
     debug_assert!(
         a < b && fa * fb <= 0.0,
         "not a bracket: f({a}) = {fa}, f({b}) = {fb}"
