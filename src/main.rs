@@ -3776,14 +3776,37 @@ fn motored(args: MotoredArgs, burn: Option<&BurnArgs>, mbt: bool) -> anyhow::Res
     };
     let mut settings = settings;
     if mbt {
-        let (spark, imep) = vengine::analytic::mbt_spark(
-            &gas,
-            &mechanism,
-            valves,
-            &settings,
-            args.cycles,
-            MBT_SEARCH,
-        )?;
+        // with a knock model, MBT and the knock-limited spark where MBT knocks
+        let knock = settings.combustion.is_some_and(|c| c.knock.is_some());
+        if knock && args.cycles < 2 {
+            bail!(
+                "--cycles {}: --mbt with --octane needs at least 2 (a cycle's knock window opens in the one before)",
+                args.cycles
+            );
+        }
+        let limited = if knock {
+            Some(vengine::analytic::knock_limited_spark(
+                &gas,
+                &mechanism,
+                valves,
+                &settings,
+                args.cycles,
+                MBT_SEARCH,
+            )?)
+        } else {
+            None
+        };
+        let (spark, imep) = match &limited {
+            Some(l) => (l.mbt_before_tdc, l.mbt_cycle.imep_net),
+            None => vengine::analytic::mbt_spark(
+                &gas,
+                &mechanism,
+                valves,
+                &settings,
+                args.cycles,
+                MBT_SEARCH,
+            )?,
+        };
         // the search moves the start of the burn; the spark is an ignition delay before it
         eprintln!(
             "vengine {command}: MBT spark {:.1}° before TDC (net IMEP {:.0} Pa)",
@@ -3796,7 +3819,26 @@ fn motored(args: MotoredArgs, burn: Option<&BurnArgs>, mbt: bool) -> anyhow::Res
                 MBT_SEARCH.1.to_degrees()
             );
         }
-        settings.combustion = settings.combustion.map(|c| c.started_before_tdc(spark));
+        let mut chosen = spark;
+        if let Some(l) = limited {
+            chosen = l.spark_before_tdc;
+            if chosen < spark {
+                eprintln!(
+                    "vengine {command}: MBT knocks (knock integral {:.3}): knock-limited spark {:.1}° before TDC (net IMEP {:.0} Pa)",
+                    l.mbt_cycle.knock_integral,
+                    chosen.to_degrees() + delay,
+                    l.cycle.imep_net
+                );
+            }
+            if l.cycle.knock_integral >= 1.0 {
+                eprintln!(
+                    "vengine {command}: warning: the engine knocks even at the latest spark searched (the burn starting {:.0}° before TDC): knock integral {:.3}",
+                    MBT_SEARCH.0.to_degrees(),
+                    l.cycle.knock_integral
+                );
+            }
+        }
+        settings.combustion = settings.combustion.map(|c| c.started_before_tdc(chosen));
     }
     let last = args.cycles - 1;
     let mut steps = Vec::new();

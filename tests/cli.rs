@@ -2428,6 +2428,22 @@ fn cycle_and_map_predict_knock_and_pull_the_spark_back_to_it() {
         onset > 0.0 && onset < 30.0 && none.is_nan(),
         "{onset} {none}"
     );
+    // `cycle --mbt` runs at the knock-limited spark, which does not knock, just
+    let o = vengine(&[
+        "cycle",
+        "--octane",
+        "95",
+        "--mbt",
+        "--summary",
+        "--cycles",
+        "3",
+        "--steps-per-cycle",
+        "360",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("MBT knocks"), "{}", stderr(&o));
+    let knock = column(&stdout(&o), "knock_integral")[2];
+    assert!(knock < 1.0 && knock > 0.99, "{knock}");
     // without --octane, no knock columns
     let plain = vengine(&[
         "cycle",
@@ -2490,13 +2506,16 @@ fn cycle_and_map_predict_knock_and_pull_the_spark_back_to_it() {
             "17.68,-3800",
         ],
         &["map", "--octane", "200"],
+        &["cycle", "--octane", "95", "--mbt", "--cycles", "1"],
     ] {
         let o = vengine(args);
         assert!(!o.status.success(), "{args:?}");
         let e = stderr(&o);
         assert!(
             e.trim().lines().count() == 1
-                && (e.contains("--octane") || e.contains("--knock-constants")),
+                && (e.contains("--octane")
+                    || e.contains("--knock-constants")
+                    || e.contains("--cycles")),
             "{args:?}: {e}"
         );
     }

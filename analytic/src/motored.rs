@@ -460,8 +460,7 @@ fn last_cycle_at(
 /// that does not knock, within 0.05° of one that does. Needs `cycles` of at least 2: a cycle's knock integral is the
 /// window from the intake's closing in the cycle before.
 ///
-/// Returns the spark chosen and MBT (rad before TDC), and the last cycle at the chosen
-/// spark. If the engine knocks even at the range's latest spark, that spark is returned, its
+/// Returns the spark chosen and MBT (rad before TDC), and the last cycles at each. If the engine knocks even at the range's latest spark, that spark is returned, its
 /// cycle's knock integral above 1 saying so.
 pub fn knock_limited_spark(
     gas: &GasModel,
@@ -508,6 +507,7 @@ pub fn knock_limited_spark(
         spark_before_tdc: spark,
         mbt_before_tdc: mbt,
         cycle,
+        mbt_cycle: at_mbt,
     };
     let excess_at_mbt = excess(&at_mbt)?;
     if excess_at_mbt < 0.0 {
@@ -546,6 +546,9 @@ pub struct KnockLimitedSpark {
     pub mbt_before_tdc: f64,
     /// The last cycle at the spark chosen.
     pub cycle: CycleSummary,
+    /// The last cycle at MBT (the same as `cycle` where MBT does not knock): what the knock
+    /// costs.
+    pub mbt_cycle: CycleSummary,
 }
 
 /// What [`steady_operating_point`] solves the manifold pressure to (Pa): the pressure it
@@ -759,7 +762,7 @@ pub fn steady_operating_point(
         highest
     };
     let (mut pressure, mut run) = solve(&s, estimate, model_slope(estimate)?)?;
-    let mut mbt = f64::NAN;
+    let (mut mbt, mut searched) = (f64::NAN, None);
     if let (Some(range), Some(c)) = (mbt_range, s.combustion) {
         let mut at_map = s;
         at_map.manifold = Reservoir {
@@ -775,13 +778,16 @@ pub fn steady_operating_point(
             mbt
         };
         s.combustion = Some(c.started_before_tdc(spark));
+        searched = Some(spark);
         // the spark moves the draw a little: from the pressure at the spark before
         (pressure, run) = solve(&s, pressure, model_slope(pressure)?)?;
     }
     let (last, before) = (run[run.len() - 1], run[run.len() - 2]);
-    let spark_before_tdc = s
-        .combustion
-        .map_or(f64::NAN, |c| (4.0 * PI - c.start).rem_euclid(4.0 * PI));
+    // the spark searched as found (not through its cycle angle and back, which rounds)
+    let spark_before_tdc = searched.unwrap_or_else(|| {
+        s.combustion
+            .map_or(f64::NAN, |c| (4.0 * PI - c.start).rem_euclid(4.0 * PI))
+    });
     Ok(OperatingPoint {
         manifold_pressure: pressure,
         spark_before_tdc,
