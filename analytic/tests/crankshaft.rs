@@ -149,12 +149,16 @@ fn a_crankshaft_too_heavy_to_move_gives_the_held_speed_run() {
         crankshaft_inertia: 1e6,
         ..masses()
     };
-    let held = run(&settings(3000.0, 1e-7, None), 3).unwrap().0;
-    let (moved, steps) = run(
-        &settings(3000.0, 1e-7, Some(free(heavy, None, Load::Torque(0.0)))),
-        3,
-    )
-    .unwrap();
+    // the knock integral too, whose rate is per second of the crankshaft's own time
+    let knocking = |crankshaft| EngineSettings {
+        combustion: Some(Combustion {
+            knock: Some(KnockModel::douaud_eyzat(95.0)),
+            ..common::gasoline_burn()
+        }),
+        ..settings(3000.0, 1e-7, crankshaft)
+    };
+    let held = run(&knocking(None), 3).unwrap().0;
+    let (moved, steps) = run(&knocking(Some(free(heavy, None, Load::Torque(0.0)))), 3).unwrap();
     let speed = rpm_to_rad_s(3000.0);
     let drift = steps
         .iter()
@@ -168,9 +172,11 @@ fn a_crankshaft_too_heavy_to_move_gives_the_held_speed_run() {
             (x.imep_net, y.imep_net),
             (x.volumetric_efficiency, y.volumetric_efficiency),
             (x.peak_pressure, y.peak_pressure),
+            (x.knock_integral, y.knock_integral),
         ] {
             worst = worst.max((v / u - 1.0).abs());
         }
+        assert!(x.knock_integral > 0.1, "{x:?}");
     }
     assert!(worst < 1e-7, "{worst}");
     assert!(
@@ -461,10 +467,15 @@ mod random_engines {
 mod prescribed_ramp {
     use super::*;
 
-    /// Cylinder 1's (volumetric efficiency, net IMEP) of cycle `cycle`, and that cycle's mean
-    /// speed, at a fixed intake of 0.6 bar through the cams, the speed held or ramped.
-    fn figures(speed: f64, ramp: Option<SpeedRamp>, cycles: usize) -> ((f64, f64), f64) {
+    /// Cylinder 1's (volumetric efficiency, net IMEP, knock integral on ON 95) of cycle
+    /// `cycle`, and that cycle's mean speed, at a fixed intake of 0.6 bar through the cams, the
+    /// speed held or ramped.
+    fn figures(speed: f64, ramp: Option<SpeedRamp>, cycles: usize) -> ((f64, f64, f64), f64) {
         let mut s = settings(3000.0, 1e-7, None);
+        s.combustion = Some(Combustion {
+            knock: Some(KnockModel::douaud_eyzat(95.0)),
+            ..common::gasoline_burn()
+        });
         s.speed = speed;
         s.intake = Intake::Fixed(Reservoir {
             pressure: 0.6e5,
@@ -477,6 +488,7 @@ mod prescribed_ramp {
             (
                 c.cylinders[0].volumetric_efficiency,
                 c.cylinders[0].imep_net,
+                c.cylinders[0].knock_integral,
             ),
             c.mean_speed(),
         )
@@ -496,10 +508,12 @@ mod prescribed_ramp {
             };
             let (ramped, mean) = figures(start, Some(ramp), 8);
             let (held, _) = figures(mean, None, 6);
+            // the knock integral's rate is per second of the ramp's own clock
             (
                 (ramped.0 / held.0 - 1.0)
                     .abs()
-                    .max((ramped.1 / held.1 - 1.0).abs()),
+                    .max((ramped.1 / held.1 - 1.0).abs())
+                    .max((ramped.2 / held.2 - 1.0).abs()),
                 mean,
             )
         };
@@ -507,9 +521,11 @@ mod prescribed_ramp {
         let (slow, _) = difference(10.0);
         // the ramp moved the speed: 4 cycles at 40 rad/s² from 209 rad/s
         assert!(fast_speed > start + 5.0, "{fast_speed}");
-        // measured 4.1e-3 and 1.1e-3, a ratio of 3.7
+        // measured 4.1e-3 and 1.1e-3, a ratio of 3.7 (the knock integral's within them: with
+        // its rate taken per second of the angle's clock instead of the ramp's, 3.2e-2)
         let ratio = fast / slow;
         assert!((3.0..5.5).contains(&ratio), "{fast} {slow}");
+        assert!(fast < 6e-3, "{fast}");
     }
 
     /// The recorded time is ∫dθ/ω of the recorded speeds, the speed reaches the final speed
