@@ -457,11 +457,12 @@ fn last_cycle_at(
 /// first ([`mbt_spark`]); if its cycle knocks (an integral of 1 or more), the borderline is
 /// bracketed between the range's latest spark and MBT to within 0.05° by the ITP method (the
 /// knock integral grows with the spark's advance), and the bracket's later end taken: a spark
-/// that does not knock, within 0.05° of one that does. Needs `cycles` of at least 2: a cycle's knock integral is the
-/// window from the intake's closing in the cycle before.
+/// that does not knock, within 0.05° of one that does. Needs `cycles` of at least 2: a
+/// cycle's knock integral is the window from the intake's closing in the cycle before.
 ///
-/// Returns the spark chosen and MBT (rad before TDC), and the last cycles at each. If the engine knocks even at the range's latest spark, that spark is returned, its
-/// cycle's knock integral above 1 saying so.
+/// Returns the spark chosen and MBT (rad before TDC), and the last cycles at each. If the
+/// engine knocks even at the range's latest spark, that spark is returned, its cycle's knock
+/// integral of 1 or more saying so.
 pub fn knock_limited_spark(
     gas: &GasModel,
     mechanism: &Mechanism,

@@ -46,27 +46,12 @@ fn scaling() -> FlameSpeedScaling {
     }
 }
 
-fn run(s: &MotoredSettings, cycles: usize) -> (Vec<CycleSummary>, Vec<MotoredStep>) {
-    let m = Mechanism::new(common::appendix_a_geometry()).unwrap();
-    let mut steps = Vec::new();
-    let summaries = motored_cycles(
-        &GasModel::nasa_air(),
-        &m,
-        &common::built_in_valvetrain(),
-        s,
-        cycles,
-        |st| steps.push(*st),
-    )
-    .unwrap();
-    (summaries, steps)
-}
-
 #[test]
 fn the_cycle_burns_the_wiebe_law_of_its_mixture() {
     let f = scaling();
     // the start of 700° is the reference's burn start; the spark is 10° before it, at 690°,
     // on the 1° grid, so the record there holds the charge the spark's step starts from
-    let (summaries, steps) = run(&settings(0.6e5, Some(f)), 3);
+    let (summaries, steps) = common::run_built_in_cylinder(&settings(0.6e5, Some(f)), 3);
     // the event sparked in cycle 1 burns on into cycle 2: its records (each at its step's
     // end, a cycle's last at 720° read as 0°), their angles unwrapped
     let four_pi = 4.0 * std::f64::consts::PI;
@@ -156,7 +141,7 @@ fn too_much_residual_gas_for_a_flame_misfires() {
     // throttled hard against a high back pressure: over 40% burned gas at every spark
     let mut s = settings(0.25e5, Some(scaling()));
     s.exhaust.pressure = 1.6e5;
-    let (summaries, steps) = run(&s, 3);
+    let (summaries, steps) = common::run_built_in_cylinder(&s, 3);
     for c in &summaries {
         assert!(c.residual_fraction > 0.39, "{}", c.residual_fraction);
         assert!(c.burn_duration.is_nan() && c.ignition_delay.is_nan());
@@ -181,7 +166,7 @@ fn too_much_residual_gas_for_a_flame_misfires() {
     // the same engine unthrottled burns
     let mut open = settings(1e5, Some(scaling()));
     open.exhaust.pressure = 1.05e5;
-    let (summaries, _) = run(&open, 3);
+    let (summaries, _) = common::run_built_in_cylinder(&open, 3);
     assert!(summaries[2].burn_duration > 0.0 && summaries[2].heat_released > 0.0);
     // a reference without a flame is refused before the run
     let mut bad = scaling();

@@ -46,20 +46,9 @@ fn knocking_burn(spark_deg: f64, octane: f64) -> Combustion {
     .started_before_tdc(spark_deg.to_radians())
 }
 
-/// Three cycles: their summaries and every step's record.
+/// Three cycles of the built-in cylinder: their summaries and every step's record.
 fn run(s: &MotoredSettings) -> (Vec<CycleSummary>, Vec<MotoredStep>) {
-    let m = Mechanism::new(common::appendix_a_geometry()).unwrap();
-    let mut steps = Vec::new();
-    let summaries = motored_cycles(
-        &GasModel::nasa_air(),
-        &m,
-        &common::built_in_valvetrain(),
-        s,
-        3,
-        |st| steps.push(*st),
-    )
-    .unwrap();
-    (summaries, steps)
+    common::run_built_in_cylinder(s, 3)
 }
 
 /// The records of the last cycle's window (global step indices): from the first step end of

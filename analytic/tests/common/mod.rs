@@ -359,6 +359,31 @@ pub fn built_in_valvetrain() -> vengine_analytic::CamValvetrain {
     }
 }
 
+/// `cycles` cycles of one cylinder of the Appendix A engine through the
+/// [`built_in_valvetrain`] with `settings`, NASA air as its working gas: their summaries and
+/// every step's record.
+pub fn run_built_in_cylinder(
+    settings: &vengine_analytic::MotoredSettings,
+    cycles: usize,
+) -> (
+    Vec<vengine_analytic::CycleSummary>,
+    Vec<vengine_analytic::MotoredStep>,
+) {
+    use vengine_analytic::*;
+    let m = Mechanism::new(appendix_a_geometry()).unwrap();
+    let mut steps = Vec::new();
+    let summaries = motored_cycles(
+        &GasModel::nasa_air(),
+        &m,
+        &built_in_valvetrain(),
+        settings,
+        cycles,
+        |st| steps.push(*st),
+    )
+    .unwrap();
+    (summaries, steps)
+}
+
 /// The fired engine's burn in the tests and benches: a Wiebe release (a = 5, m = 2) over 50°
 /// from 20° before firing TDC, gasoline (H/C 1.87, 43.4 MJ/kg) at an air–fuel ratio of 14.7,
 /// burned to its own products.
