@@ -145,6 +145,10 @@ struct TransientArgs {
     /// Give the mean-value engine the fit's polynomial surfaces instead of the map's tables.
     #[arg(long)]
     polynomial: bool,
+    /// The cycle model's spark follows the map's (the fit's spark table, MBT or knock-limited,
+    /// at each event's speed and manifold pressure) instead of the map's mean spark.
+    #[arg(long)]
+    spark_map: bool,
     /// Port injection through the x–τ wall film (Eq. 2.6–2.8): the fraction X of the fuel
     /// that wets the port wall and the film's time constant τ (s). The ECU of both models
     /// injects for the air its speed–density equation (Eq. 2.5, the fit's η_v) estimates
@@ -2320,8 +2324,9 @@ struct MapKey {
 }
 
 impl MapKey {
-    /// The point a map row holds (its columns as MAP_HEADER orders them).
-    fn of_row(row: &[f64]) -> Option<Self> {
+    /// The point a map row holds (its columns as MAP_HEADER orders them), of a map whose
+    /// points are all at its fixed spark (`--fixed-spark`) or not.
+    fn of_row(row: &[f64], fixed_spark: bool) -> Option<Self> {
         if row.len() != MAP_HEADER.split(',').count() {
             return None;
         }
@@ -2329,8 +2334,8 @@ impl MapKey {
             rpm: row[0],
             throttle: row[1],
             // a searched MBT is recorded in mbt_spark_deg, a given spark only in spark_deg (a
-            // searched point that misfired has neither)
-            spark: if row[7].is_nan() && !row[14].is_nan() {
+            // searched point that misfired has neither); a fixed spark is no point's own
+            spark: if !fixed_spark && row[7].is_nan() && !row[14].is_nan() {
                 Some(row[14])
             } else {
                 None
@@ -2568,7 +2573,10 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
             for line in lines.filter(|l| !l.trim().is_empty()) {
                 let row: Option<Vec<f64>> =
                     line.split(',').map(|v| v.parse::<f64>().ok()).collect();
-                match row.as_deref().and_then(MapKey::of_row) {
+                match row
+                    .as_deref()
+                    .and_then(|r| MapKey::of_row(r, args.fixed_spark))
+                {
                     Some(p) => done.push(p),
                     None => bail!("{}: cannot resume from the row {line:?}", path.display()),
                 }
@@ -2772,10 +2780,11 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
             let mut rows = Vec::new();
             for l in text.lines().skip(1).filter(|l| !l.trim().is_empty()) {
                 let row: Option<Vec<f64>> = l.split(',').map(|v| v.parse::<f64>().ok()).collect();
-                let Some(row) = row.filter(|r| MapKey::of_row(r).is_some()) else {
+                let Some(row) = row.filter(|r| MapKey::of_row(r, args.fixed_spark).is_some())
+                else {
                     bail!("{}: cannot read back the row {l:?}", path.display());
                 };
-                let point = MapKey::of_row(&row).expect("checked");
+                let point = MapKey::of_row(&row, args.fixed_spark).expect("checked");
                 if points.iter().any(|p| p.same(&point)) {
                     rows.push(row);
                 }
@@ -2812,6 +2821,8 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
                 map_pa: r[3],
                 air_mass_kg_per_cycle: r[5],
                 spark_deg: r[14],
+                // a searched spark is recorded in mbt_spark_deg too (NaN where given)
+                spark_searched: !r[7].is_nan(),
             })
             .collect();
         let fit = fit_map(
@@ -2916,9 +2927,9 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
             .transpose()
             .with_context(|| format!("--fit {}", args.fit.display()))?,
         flame_reference: c.flame_reference.clone(),
-        // the transient reports no knock
-        octane: None,
-        knock_constants: None,
+        // a map made with a knock model: the transient follows each cycle's knock too
+        octane: c.octane,
+        knock_constants: c.knock_constants.clone(),
     };
     let mut combustion =
         burn_of(&burn, &gas, args.rpm).with_context(|| format!("--fit {}", args.fit.display()))?;
@@ -3103,6 +3114,25 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
     let mv = fit
         .engine(manifold_volume, args.polynomial)
         .map_err(|e| anyhow!("{}: {e}", args.fit.display()))?;
+    // the map's sparks for the cycle model to follow, refused in one line where it has none
+    let spark_map = if args.spark_map {
+        let Some(points) = &fit.spark_table else {
+            bail!(
+                "--spark-map: {} holds no spark table (its map was made at a fixed spark or a spark list, or before the fits kept one); run `vengine map --fit` again with the sparks searched",
+                args.fit.display()
+            );
+        };
+        let table = vengine::mean_value_file::spark_table(points)
+            .map_err(|e| anyhow!("{}: spark_table: {e}", args.fit.display()))?;
+        let (lo, hi) = points
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), q| {
+                (lo.min(q[2]), hi.max(q[2]))
+            });
+        Some((table, (lo, hi)))
+    } else {
+        None
+    };
     eprintln!(
         "vengine transient: {}: {} settling cycles at {}°, then {} cycles with the step to {}° at {} s{}",
         file.name,
@@ -3123,8 +3153,12 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
         engine: &'a vengine::analytic::MeanValueEngine,
         cylinders: f64,
         target: f64,
-        /// The burn maps the spark is scheduled by where the speed moves.
-        burn: Option<(&'a BurnArgs, &'a GasModel)>,
+        /// The burn's flags, and whether the burn follows its maps of the speed (where the
+        /// speed moves).
+        burn: (&'a BurnArgs, &'a GasModel),
+        follows: bool,
+        /// The map's sparks (`--spark-map`), and the range they span (°).
+        spark: Option<(vengine::analytic::MapTable, (f64, f64))>,
     }
     impl vengine::analytic::Fueling for SpeedDensity<'_> {
         fn injected(
@@ -3143,13 +3177,27 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
                 / self.target
         }
 
-        fn burn(&self, _cylinder: usize, speed: f64) -> Option<(f64, f64)> {
+        fn burn(&self, _cylinder: usize, speed: f64, manifold: f64) -> Option<(f64, f64)> {
+            if !self.follows && self.spark.is_none() {
+                return None;
+            }
             // the fit's burn duration and delay at the speed of the cycle's start (a map that
-            // cannot give them there is refused by the run, as NaN)
-            self.burn.map(|(burn, gas)| {
-                burn_of(burn, gas, speed * 30.0 / PI)
-                    .map_or((f64::NAN, f64::NAN), |c| (c.start, c.duration))
-            })
+            // cannot give them there is refused by the run, as NaN), and with the spark map
+            // its spark at that speed and manifold pressure, held within the map's sparks
+            let (burn, gas) = self.burn;
+            let rpm = speed * 30.0 / PI;
+            let Ok(c) = burn_of(burn, gas, rpm) else {
+                return Some((f64::NAN, f64::NAN));
+            };
+            let start = match (&self.spark, burn.at(rpm)) {
+                (None, _) => c.start,
+                (Some((table, (lo, hi))), Ok((_, delay))) => {
+                    let spark = table.at(manifold, rpm).clamp(*lo, *hi);
+                    (720.0 - (spark - delay)).rem_euclid(720.0).to_radians()
+                }
+                (Some(_), Err(_)) => f64::NAN,
+            };
+            Some((start, c.duration))
         }
     }
     // where the speed moves, the burn follows the fit's maps of it
@@ -3159,7 +3207,9 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
         engine: &mv,
         cylinders: phases.len() as f64,
         target: c.afr,
-        burn: follows.then_some((&burn, &gas)),
+        burn: (&burn, &gas),
+        follows,
+        spark: spark_map,
     };
     // the mean-value engine from its own steady state at the first angle
     let rate =
@@ -3380,6 +3430,7 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
         }
     };
     let to_rpm = 30.0 / PI;
+    let knock = combustion.knock.is_some();
     let code = with_output_plotted(&args.common, &args.plot, spec, |out| {
         if args.summary {
             write!(out, "cycle,time_s,throttle_deg,map_pa,map_pa_mean_value,air_mass_kg,air_mass_kg_mean_value,torque_nm,torque_nm_mean_value,exhaust_temperature_k")?;
@@ -3394,6 +3445,9 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
             }
             if exhaust_volume.is_some() {
                 write!(out, ",exhaust_pa")?;
+            }
+            if knock {
+                write!(out, ",knock_integral_max")?;
             }
             // what the cycle model's integrator did over the cycle
             write!(out, ",sub_steps,rejected_sub_steps,evaluations")?;
@@ -3463,6 +3517,16 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
                 }
                 if exhaust_volume.is_some() {
                     row.push(c.exhaust_pressure);
+                }
+                if knock {
+                    // the most knocking cylinder's window closed in the cycle (NaN: none)
+                    row.push(
+                        c.cylinders
+                            .iter()
+                            .map(|s| s.knock_integral)
+                            .filter(|k| !k.is_nan())
+                            .fold(f64::NAN, f64::max),
+                    );
                 }
                 let solver = c.solver;
                 row.extend([

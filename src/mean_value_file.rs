@@ -64,11 +64,11 @@ pub enum FitError {
         reason: &'static str,
     },
     /// A map's table in the file cannot be interpolated.
-    #[error("{path}: {key}.points: {reason}")]
+    #[error("{path}: {key}: {reason}")]
     Table {
         /// The file.
         path: String,
-        /// The map.
+        /// The map's points' key.
         key: &'static str,
         /// Why.
         reason: String,
@@ -208,8 +208,13 @@ pub struct FitFile {
     /// Chen–Flynn coefficients when the torque is brake torque.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub chen_flynn: Option<[f64; 4]>,
-    /// The spark the transient's cycle model runs at (° before TDC).
+    /// The spark the transient's cycle model runs at (° before TDC): the mean of the map's.
     pub spark_deg: f64,
+    /// The map's own sparks, (rev/min, MAP (Pa), ° before TDC), where the map searched them
+    /// (MBT or knock-limited) and they make a table: the spark map `transient --spark-map`
+    /// follows. None for a map at a fixed spark or a spark list, and in fits made before it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spark_table: Option<Vec<[f64; 3]>>,
     /// The map's conditions.
     pub conditions: Conditions,
     /// η_v(p_m, N) against the manifold's density (Eq. 2.5).
@@ -231,6 +236,18 @@ pub struct MapPoint {
     pub torque_nm: f64,
     /// The spark used (° before TDC).
     pub spark_deg: f64,
+    /// Whether the map searched it (MBT, or knock-limited) rather than being given it.
+    pub spark_searched: bool,
+}
+
+/// A fit's spark map as a table of (MAP, rev/min) from its points (rev/min, MAP (Pa), °).
+pub fn spark_table(points: &[[f64; 3]]) -> Result<MapTable, crate::analytic::AnalyticError> {
+    MapTable::new(
+        &points
+            .iter()
+            .map(|q| (q[1], q[0], q[2]))
+            .collect::<Vec<_>>(),
+    )
 }
 
 /// What the fit is made for, besides the points.
@@ -308,6 +325,13 @@ pub fn fit_map(points: &[MapPoint], context: &FitContext) -> Result<FitFile, Fit
         });
     }
     let spark = fired.iter().sum::<f64>() / fired.len() as f64;
+    // the sparks searched, as a table where they make one (a misfiring point has none)
+    let sparks: Vec<[f64; 3]> = points
+        .iter()
+        .filter(|p| p.spark_searched && !p.spark_deg.is_nan())
+        .map(|p| [p.rpm, p.map_pa, p.spark_deg])
+        .collect();
+    let spark_table = (!sparks.is_empty() && spark_table(&sparks).is_ok()).then_some(sparks);
     Ok(FitFile {
         engine: context.engine.clone(),
         cylinders: context.cylinders,
@@ -323,6 +347,7 @@ pub fn fit_map(points: &[MapPoint], context: &FitContext) -> Result<FitFile, Fit
         },
         chen_flynn: context.chen_flynn,
         spark_deg: (spark * 10.0).round() / 10.0,
+        spark_table,
         conditions: c.clone(),
         volumetric_efficiency: fit("volumetric efficiency", &eta)?,
         torque_nm: fit("torque", &torque)?,
@@ -397,7 +422,10 @@ impl FitFile {
             if let Err(e) = m.table() {
                 return Err(FitError::Table {
                     path: name.clone(),
-                    key,
+                    key: match key {
+                        "torque_nm" => "torque_nm.points",
+                        _ => "volumetric_efficiency.points",
+                    },
                     reason: e.to_string(),
                 });
             }
@@ -416,6 +444,22 @@ impl FitFile {
                     s.terms.len() as f64,
                     "needs as many finite coefficients as terms, powers from -1 (of p) or 0 to 4",
                 ));
+            }
+        }
+        if let Some(sparks) = &file.spark_table {
+            if let Some(q) = sparks.iter().find(|q| !(-90.0..=90.0).contains(&q[2])) {
+                return Err(invalid(
+                    "spark_table",
+                    q[2],
+                    "a spark must be within 90° of TDC",
+                ));
+            }
+            if let Err(e) = spark_table(sparks) {
+                return Err(FitError::Table {
+                    path: name.clone(),
+                    key: "spark_table",
+                    reason: e.to_string(),
+                });
             }
         }
         match (file.torque.as_str(), file.chen_flynn) {

@@ -2547,6 +2547,117 @@ fn throttle_step(fit: &std::path::Path, extra: &[&str]) -> Output {
     vengine(&args)
 }
 
+/// `transient --spark-map`: the cycle model follows the map's sparks (here knock-limited, on
+/// ON 95, from 0.9° to 15.3°) instead of their mean. With every spark of the table the mean
+/// it is the run without the flag, to the bit; with the map's own the torque and the knock
+/// move the way the spark does, settled before and after the step, and after it the torque
+/// lands nearer the mean-value model's, which holds the map's; a fit without a table is
+/// refused in one line.
+#[test]
+fn a_transient_follows_the_map_s_sparks() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-spark-map");
+    std::fs::create_dir_all(&dir).unwrap();
+    let (map, fit) = (dir.join("map.csv"), dir.join("fit.toml"));
+    let _ = std::fs::remove_file(&map);
+    let mapped = |extra: &[&str], fit: &std::path::Path| {
+        let _ = std::fs::remove_file(&map);
+        let o = vengine(
+            &[
+                &[
+                    "map",
+                    "--rpm-list",
+                    "2000,3000",
+                    "--throttle-list",
+                    "10,20,40",
+                    "--cycles",
+                    "3",
+                    "--output",
+                    map.to_str().unwrap(),
+                    "--fit",
+                    fit.to_str().unwrap(),
+                ][..],
+                extra,
+            ]
+            .concat(),
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+    };
+    mapped(&["--octane", "95"], &fit);
+    let text = std::fs::read_to_string(&fit).unwrap();
+    let parsed: toml::Value = toml::from_str(&text).unwrap();
+    let mean = parsed["spark_deg"].as_float().unwrap();
+    assert_eq!(parsed["spark_table"].as_array().unwrap().len(), 6);
+    // every spark the mean: the same run as without the flag
+    let mut flat = parsed.clone();
+    for q in flat["spark_table"].as_array_mut().unwrap() {
+        q.as_array_mut().unwrap()[2] = toml::Value::Float(mean);
+    }
+    let flat_fit = dir.join("flat.toml");
+    std::fs::write(&flat_fit, toml::to_string(&flat).unwrap()).unwrap();
+    let plain = throttle_step(&flat_fit, &[]);
+    assert!(plain.status.success(), "{}", stderr(&plain));
+    assert_eq!(
+        stdout(&throttle_step(&flat_fit, &["--spark-map"])),
+        stdout(&plain)
+    );
+    // the map's own sparks: at 10° of throttle (the first cycle, settled) 12.5° against the
+    // mean's 7.7°, so more torque and more knock; at 20° (the last) 2.5°, so less of both, and
+    // the torque nearer the mean-value model's, which holds the map's
+    let (mean_spark, followed) = (
+        throttle_step(&fit, &[]),
+        throttle_step(&fit, &["--spark-map"]),
+    );
+    assert!(followed.status.success(), "{}", stderr(&followed));
+    let (a, b) = (stdout(&mean_spark), stdout(&followed));
+    let last = column(&b, "cycle").len() - 1;
+    let (torque_a, torque_b) = (column(&a, "torque_nm"), column(&b, "torque_nm"));
+    let (knock_a, knock_b) = (
+        column(&a, "knock_integral_max"),
+        column(&b, "knock_integral_max"),
+    );
+    assert!(
+        torque_b[0] > torque_a[0] && knock_b[0] > knock_a[0],
+        "at 10°: {torque_b:?} {knock_b:?} against {torque_a:?} {knock_a:?}"
+    );
+    assert!(
+        torque_b[last] < torque_a[last] && knock_b[last] < knock_a[last],
+        "at 20°: {torque_b:?} {knock_b:?} against {torque_a:?} {knock_a:?}"
+    );
+    let mean_value = column(&b, "torque_nm_mean_value")[last];
+    assert!(
+        (torque_b[last] - mean_value).abs() < 0.5 * (torque_a[last] - mean_value).abs(),
+        "{} and {} against {mean_value}",
+        torque_b[last],
+        torque_a[last]
+    );
+    // a map at a fixed spark keeps no table. Regression: a fixed-spark map with --output
+    // read its rows back as points of their own spark, so --fit found none of the run's
+    // ("no point of the map fired") and a rerun computed every point again
+    let fixed = dir.join("fixed.toml");
+    mapped(&["--fixed-spark"], &fixed);
+    let again = vengine(&[
+        "map",
+        "--rpm-list",
+        "2000,3000",
+        "--throttle-list",
+        "10,20,40",
+        "--cycles",
+        "3",
+        "--output",
+        map.to_str().unwrap(),
+        "--fixed-spark",
+    ]);
+    assert!(
+        stderr(&again).contains("6 already in the output, 0 to compute"),
+        "{}",
+        stderr(&again)
+    );
+    rejected(
+        &throttle_step(&fixed, &["--spark-map"]),
+        &["--spark-map", "holds no spark table"],
+    );
+}
+
 /// The map's manifold pressure (Pa) at `rpm` and `throttle` (°), from its CSV.
 fn map_pa_at(csv: &str, rpm: f64, throttle: f64) -> f64 {
     let (speeds, angles) = (column(csv, "rpm"), column(csv, "throttle_deg"));

@@ -52,6 +52,58 @@ fn a_fit_file_with_a_speed_at_one_pressure_is_refused_naming_it() {
     );
 }
 
+/// The committed fit keeps the map's searched sparks as its spark table, one per point (every
+/// point of the default map fires), each the map's own; a spark past 90° of TDC, or a table a
+/// speed of which has one pressure, is refused naming the key, on one line.
+#[test]
+fn a_fit_keeps_its_map_s_sparks_and_refuses_bad_ones() {
+    let fit = FitFile::parse(FIT, "mean-value.toml").unwrap();
+    let sparks = fit
+        .spark_table
+        .clone()
+        .expect("the default map searches MBT");
+    assert_eq!(sparks.len(), fit.points);
+    let map = include_str!("../docs/map/map.csv");
+    for q in &sparks {
+        let row = map
+            .lines()
+            .skip(1)
+            .map(|l| {
+                l.split(',')
+                    .map(|v| v.parse::<f64>().unwrap())
+                    .collect::<Vec<_>>()
+            })
+            .find(|r| r[0] == q[0] && r[3] == q[1])
+            .expect("the point is the map's");
+        assert_eq!(row[14], q[2]);
+    }
+    let mut bad = fit.clone();
+    bad.spark_table.as_mut().unwrap()[3][2] = 120.0;
+    let e = FitFile::parse(&bad.to_toml(), "bad.toml")
+        .unwrap_err()
+        .to_string();
+    assert_eq!(
+        e,
+        "bad.toml: spark_table = 120: a spark must be within 90° of TDC"
+    );
+    let mut bad = fit.clone();
+    bad.spark_table.as_mut().unwrap()[0][0] = 1000.5;
+    let e = FitFile::parse(&bad.to_toml(), "bad.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("bad.toml: spark_table: speed_rpm = 1000.5:") && !e.contains('\n'),
+        "{e}"
+    );
+    // a fit written before the table still reads, without one
+    let mut old = fit;
+    old.spark_table = None;
+    assert!(FitFile::parse(&old.to_toml(), "old.toml")
+        .unwrap()
+        .spark_table
+        .is_none());
+}
+
 #[test]
 fn the_committed_examples_parse() {
     let fit = FitFile::parse(FIT, "mean-value.toml").unwrap();

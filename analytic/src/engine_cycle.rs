@@ -1489,14 +1489,14 @@ pub trait Fueling {
     /// `speed` (rad/s; a free crankshaft's at the start of the injection's step).
     fn injected(&self, cylinder: usize, time: f64, manifold_pressure: f64, speed: f64) -> f64;
 
-    /// The burn of cylinder `cylinder`'s (0-based) next event at crank speed `speed` (rad/s):
-    /// its start (the cylinder's cycle angle, rad, in [0, 4π)) and duration (rad, in (0, 2π])
+    /// The burn of cylinder `cylinder`'s (0-based) next event at crank speed `speed` (rad/s),
+    /// the manifold then at `manifold_pressure` (Pa; a fixed intake's pressure): its start (the cylinder's cycle angle, rad, in [0, 4π)) and duration (rad, in (0, 2π])
     /// — an ECU's spark with the combustion's delay and duration maps; `None` (the default)
     /// keeps the settings' [`Combustion`]. Asked for every cylinder at the run's start and
     /// again as each of its burns starts (for the one after, placed 720° of the cylinder's own
     /// later, moved by the change in its start). With [`Combustion::flame_speed`] these are
     /// the reference mixture's: the spark is its `ignition_delay` before the start.
-    fn burn(&self, _cylinder: usize, _speed: f64) -> Option<(f64, f64)> {
+    fn burn(&self, _cylinder: usize, _speed: f64, _manifold_pressure: f64) -> Option<(f64, f64)> {
         None
     }
 }
@@ -1860,12 +1860,15 @@ pub fn run_engine_fueled(
     // else the settings'. The next burn is asked for when one starts, and placed a cycle of
     // the cylinder's own later, moved by the change in its start, so that each cylinder
     // burns once per 720° of its own, whatever its start does.
-    let schedule = |i: usize, speed: f64| -> Result<Option<(f64, f64)>, AnalyticError> {
+    let schedule = |i: usize,
+                    speed: f64,
+                    manifold_pressure: f64|
+     -> Result<Option<(f64, f64)>, AnalyticError> {
         let Some(c) = &s.combustion else {
             return Ok(None);
         };
         let (start, duration) = fueling
-            .and_then(|ecu| ecu.burn(i, speed))
+            .and_then(|ecu| ecu.burn(i, speed, manifold_pressure))
             .unwrap_or((c.start, c.duration));
         if !(start.is_finite()
             && (0.0..4.0 * PI).contains(&start)
@@ -1888,7 +1891,7 @@ pub fn run_engine_fueled(
     let mut next_burns: Vec<Option<(usize, f64, f64, f64)>> = Vec::with_capacity(cylinders);
     for (i, z) in phases.iter().enumerate() {
         next_burns.push(
-            schedule(i, omega)?.map(|(start, duration)| {
+            schedule(i, omega, model.intake_state(&y).0.pressure)?.map(|(start, duration)| {
                 (0, cycle_angle(start + z, Strokes::Four), start, duration)
             }),
         );
@@ -2069,7 +2072,8 @@ pub fn run_engine_fueled(
                     tracks[i].burn = (delay, duration);
                     tracks[i].inducted_at_event = cyl[2];
                     // the next burn, 720° of the cylinder's own later, moved as its start moves
-                    if let Some((next, next_duration)) = schedule(i, speed_of(&y, t))? {
+                    let manifold = model.intake_state(&y).0.pressure;
+                    if let Some((next, next_duration)) = schedule(i, speed_of(&y, t), manifold)? {
                         let moved = next - start;
                         let shift = moved - 4.0 * PI * (moved / (4.0 * PI)).round();
                         let later = at + shift;

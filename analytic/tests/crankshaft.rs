@@ -596,7 +596,7 @@ mod burn_schedule {
         fn injected(&self, _: usize, _: f64, _: f64, _: f64) -> f64 {
             0.0
         }
-        fn burn(&self, _cylinder: usize, speed: f64) -> Option<(f64, f64)> {
+        fn burn(&self, _cylinder: usize, speed: f64, _manifold: f64) -> Option<(f64, f64)> {
             Some((self.0)(speed))
         }
     }
@@ -663,5 +663,55 @@ mod burn_schedule {
             .unwrap_err()
             .to_string();
         assert!(bad.contains("burn"), "{bad}");
+    }
+
+    /// An ECU that keeps the settings' burn and notes the manifold pressure each schedule
+    /// request sees.
+    struct Listening(std::cell::RefCell<Vec<f64>>);
+
+    impl Fueling for Listening {
+        fn injected(&self, _: usize, _: f64, _: f64, _: f64) -> f64 {
+            0.0
+        }
+        fn burn(&self, _cylinder: usize, _speed: f64, manifold: f64) -> Option<(f64, f64)> {
+            self.0.borrow_mut().push(manifold);
+            None
+        }
+    }
+
+    /// The ECU is told the manifold's pressure when it schedules a burn (a spark map's load
+    /// axis): at the run's start the manifold's first state (ambient), then at each burn's
+    /// start the state its step began with, which is the step before's record, to the bit.
+    #[test]
+    fn the_ecu_schedules_at_the_manifold_pressure_of_the_time() {
+        let s = settings(3000.0, 1e-5, None);
+        let ecu = Listening(Default::default());
+        let mut recorded = Vec::new();
+        common::run_four_through_cams(&s, &|_| 8e-5, Some(&ecu), 3, |st| {
+            recorded.push(st.manifold_pressure)
+        })
+        .unwrap();
+        let heard = ecu.0.into_inner();
+        // four at the start, one a burn: four cylinders over three cycles, the first of each
+        // cylinder's burns scheduled at the start
+        assert!(heard.len() >= 4 + 4 * 2, "{heard:?}");
+        let ambient = match s.intake {
+            Intake::Manifold { ambient, .. } => ambient.pressure,
+            Intake::Fixed(r) => r.pressure,
+        };
+        assert!(
+            heard[..4]
+                .iter()
+                .all(|&p| (p - ambient).abs() < 1e-12 * ambient),
+            "{heard:?}"
+        );
+        for p in &heard[4..] {
+            assert!(
+                recorded.contains(p),
+                "{p} Pa is no step's manifold pressure"
+            );
+        }
+        // the manifold empties from ambient towards its throttled state: they differ
+        assert!(heard[4..].iter().all(|&p| p < 0.95 * ambient), "{heard:?}");
     }
 }
