@@ -1490,8 +1490,9 @@ pub trait Fueling {
     fn injected(&self, cylinder: usize, time: f64, manifold_pressure: f64, speed: f64) -> f64;
 
     /// The burn of cylinder `cylinder`'s (0-based) next event at crank speed `speed` (rad/s),
-    /// the manifold then at `manifold_pressure` (Pa; a fixed intake's pressure): its start (the cylinder's cycle angle, rad, in [0, 4π)) and duration (rad, in (0, 2π])
-    /// — an ECU's spark with the combustion's delay and duration maps; `None` (the default)
+    /// the manifold then at `manifold_pressure` (Pa; a fixed intake's pressure): its start
+    /// (the cylinder's cycle angle, rad, in [0, 4π)) and duration (rad, in (0, 2π]) — an
+    /// ECU's spark map with the combustion's delay and duration maps; `None` (the default)
     /// keeps the settings' [`Combustion`]. Asked for every cylinder at the run's start and
     /// again as each of its burns starts (for the one after, placed 720° of the cylinder's own
     /// later, moved by the change in its start). With [`Combustion::flame_speed`] these are
