@@ -1,6 +1,7 @@
 //! A mean-value fit file (`vengine map --fit`), any bytes: a one-line error naming the file,
-//! or a fit whose engine (tables and polynomial surfaces) runs a throttle transient to finite
-//! states with a positive manifold pressure, or stops with a one-line error.
+//! or a fit whose spark table (if any) interpolates to finite sparks and whose engine (tables
+//! and polynomial surfaces) runs a throttle transient to finite states with a positive
+//! manifold pressure, or stops with a one-line error.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
@@ -20,6 +21,14 @@ fuzz_target!(|data: &[u8]| {
             return;
         }
     };
+    // a spark table the parser took makes a table, finite at its own points
+    if let Some(points) = &fit.spark_table {
+        let table = vengine::mean_value_file::spark_table(points).expect("checked by the parser");
+        for q in points {
+            let spark = table.at(q[1], q[0]);
+            assert!(spark.is_finite(), "{spark} at {q:?}");
+        }
+    }
     for polynomial in [false, true] {
         let engine = match fit.engine(1.8e-3, polynomial) {
             Ok(engine) => engine,
