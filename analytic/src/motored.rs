@@ -487,7 +487,6 @@ pub fn knock_limited_spark(
                 .into(),
         });
     }
-    mbt_spark(gas, mechanism, valves, settings, cycles, range)?;
     let (mbt, at_mbt) = mbt_run(gas, mechanism, valves, settings, cycles, range)?;
     // the knock integral over 1 of a cycle, which must have one
     let excess = |last: &CycleSummary| {
