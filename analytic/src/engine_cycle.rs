@@ -452,12 +452,15 @@ enum EndGas {
     /// The whole charge, from intake closing until its burn starts: T_u = T.
     Charge,
     /// The gas ahead of the flame, compressed isentropically by the cylinder's pressure from
-    /// its state at the burn's start: that pressure (Pa), temperature (K) and burned
-    /// (residual) fraction.
+    /// its state at the burn's start, taken once there: the charge's gas then (fresh and
+    /// residual), its s°(T₀) − R·ln p₀ (J/(kg·K)), and T₀ (K), (γ₀ − 1)/γ₀ and p₀ (Pa) for
+    /// Newton's first guess, T₀·(p/p₀)^((γ₀ − 1)/γ₀).
     Unburned {
-        pressure: f64,
+        gas: GasModel,
+        entropy: f64,
         temperature: f64,
-        burned_fraction: f64,
+        exponent: f64,
+        pressure: f64,
     },
 }
 
@@ -651,8 +654,9 @@ struct Model<'a> {
     friction_peak: Cell<f64>,
     /// Evaluations of the rates completed so far.
     evaluations: Cell<u64>,
-    /// The combustion's knock model, if it has one.
-    knock: Option<KnockModel>,
+    /// The combustion's knock model, if it has one, with its delay factor
+    /// ([`KnockModel::delay_factor`]).
+    knock: Option<(KnockModel, f64)>,
 }
 
 /// The crankshaft's torques and acceleration at one state.
@@ -976,21 +980,24 @@ impl Model<'_> {
             let (exhaust_enthalpy, exhaust_burned_flow) = carried[1];
             // the end gas's autoignition, while the valves are shut: the charge until the burn
             // starts, then the gas ahead of the flame until it ends
-            let knock_rate = match (&self.knock, references[i].end_gas) {
-                (Some(k), end_gas) if a_in == 0.0 && a_ex == 0.0 => match end_gas {
+            let knock_rate = match (&self.knock, &references[i].end_gas) {
+                (Some((k, factor)), end_gas) if a_in == 0.0 && a_ex == 0.0 => match end_gas {
                     EndGas::Charge if events[i] == NO_EVENT => {
-                        1.0 / k.autoignition_delay(p, state.temperature)
+                        1.0 / k.delay_with_factor(*factor, p, state.temperature)
                     }
                     EndGas::Unburned {
-                        pressure,
+                        gas,
+                        entropy,
                         temperature,
-                        burned_fraction,
+                        exponent,
+                        pressure,
                     } if events[i] != NO_EVENT => {
-                        let unburned = self
-                            .charge
-                            .at(burned_fraction)
-                            .isentropic_temperature_at_pressure(temperature, p / pressure);
-                        1.0 / k.autoignition_delay(p, unburned)
+                        // s°(T_u) = s°(T₀) + R·ln(p/p₀)
+                        let unburned = gas.temperature_at_entropy(
+                            entropy + gas.gas_constant() * p.ln(),
+                            temperature * (p / pressure).powf(*exponent),
+                        );
+                        1.0 / k.delay_with_factor(*factor, p, unburned)
                     }
                     _ => 0.0,
                 },
@@ -1739,9 +1746,12 @@ pub fn run_engine_fueled(
         ambient_pressure: ambient.pressure,
         friction_peak: Cell::new(ambient.pressure),
         evaluations: Cell::new(0),
-        knock: s.combustion.and_then(|c| c.knock),
+        knock: s
+            .combustion
+            .and_then(|c| c.knock)
+            .map(|k| (k, k.delay_factor())),
     };
-    let knock = model.knock;
+    let knock = model.knock.is_some();
     let free = dynamics.is_some();
     let cylinders = phases.len();
     let n = s.steps_per_cycle;
@@ -2148,14 +2158,18 @@ pub fn run_engine_fueled(
                         let c = cylinder(&next, i);
                         let g = gas_of(&c);
                         let v = mechanism.evaluate(omega * a - phases[i], omega, 0.0).volume;
-                        references[i].end_gas = EndGas::Unburned {
-                            pressure: GasState {
-                                mass: c[0],
-                                temperature: c[1],
-                            }
-                            .pressure(&g, v),
+                        let p = GasState {
+                            mass: c[0],
                             temperature: c[1],
-                            burned_fraction: (c[8] / c[0]).clamp(0.0, 1.0),
+                        }
+                        .pressure(&g, v);
+                        let gamma = g.gamma(c[1]);
+                        references[i].end_gas = EndGas::Unburned {
+                            gas: g,
+                            entropy: g.entropy_function(c[1]) - g.gas_constant() * p.ln(),
+                            temperature: c[1],
+                            exponent: (gamma - 1.0) / gamma,
+                            pressure: p,
                         };
                     }
                 }
@@ -2446,18 +2460,14 @@ pub fn run_engine_fueled(
                     vapour[i] = 0.0;
                     references[i] = Reference {
                         woschni: Some((p, v, c[1], g.gamma(c[1]))),
-                        end_gas: if knock.is_some() {
-                            EndGas::Charge
-                        } else {
-                            EndGas::Gone
-                        },
+                        end_gas: if knock { EndGas::Charge } else { EndGas::Gone },
                     };
                     // a window still open (nothing burned since the last closing) ends here:
                     // its end gas was the charge through compression and expansion
                     if let Some((start, onset, _)) = track.knock_window.take() {
                         track.knock = (c[KNOCK] - start, onset);
                     }
-                    if knock.is_some() {
+                    if knock {
                         track.knock_window = Some((c[KNOCK], f64::NAN, (t, c[KNOCK])));
                     }
                 }

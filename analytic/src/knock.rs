@@ -57,14 +57,19 @@ impl KnockModel {
     /// assert!((tau - 48.059_223e-3).abs() < 1e-9);
     /// ```
     pub fn autoignition_delay(&self, pressure: f64, temperature: f64) -> f64 {
-        self.delay_factor()
-            * (pressure / ATMOSPHERE).powf(-1.7)
-            * (self.activation_temperature / temperature).exp()
+        self.delay_with_factor(self.delay_factor(), pressure, temperature)
     }
 
     /// A·(ON/100)^3.402 (s), the delay's factor that does not change along a cycle.
     pub(crate) fn delay_factor(&self) -> f64 {
         self.prefactor * (self.octane_number / 100.0).powf(3.402)
+    }
+
+    /// [`KnockModel::autoignition_delay`] with its [`KnockModel::delay_factor`] taken once.
+    pub(crate) fn delay_with_factor(&self, factor: f64, pressure: f64, temperature: f64) -> f64 {
+        factor
+            * (pressure / ATMOSPHERE).powf(-1.7)
+            * (self.activation_temperature / temperature).exp()
     }
 
     /// Checks the octane number and the constants: finite and positive.

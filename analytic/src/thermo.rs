@@ -642,12 +642,19 @@ impl GasModel {
     /// assert!((t - 579.209_32).abs() < 1e-5);
     /// ```
     pub fn isentropic_temperature_at_pressure(&self, t0: f64, pressure_ratio: f64) -> f64 {
-        let r = self.gas_constant();
-        let target = self.entropy_function(t0) + r * pressure_ratio.ln();
         let gamma = self.gamma(t0);
-        self.solve(
+        self.temperature_at_entropy(
+            self.entropy_function(t0) + self.gas_constant() * pressure_ratio.ln(),
             t0 * pressure_ratio.powf((gamma - 1.0) / gamma),
-            |t| self.entropy_function(t) - target,
+        )
+    }
+
+    /// The temperature whose entropy function s°(T) is `entropy` (J/(kg·K)), by Newton's
+    /// method from `guess` (K): for an isentrope's end whose s°(T₀) − R·ln p₀ is known once.
+    pub(crate) fn temperature_at_entropy(&self, entropy: f64, guess: f64) -> f64 {
+        self.solve(
+            guess,
+            |t| self.entropy_function(t) - entropy,
             |t| self.cp(t) / t,
         )
     }
