@@ -498,8 +498,8 @@ struct BurnArgs {
     /// --knock-constants), from intake closing to the burn's end; 1 or more is knock.
     #[arg(long = "octane", value_name = "ON", allow_negative_numbers = true)]
     octane: Option<f64>,
-    /// The knock correlation's A (ms) and B (K) in τ = A·(ON/100)^3.402·p^−1.7·e^(B/T), for
-    /// --octane: an engine's own knock tests recalibrate them.
+    /// The knock correlation's A (ms) and B (K) in τ = A·(ON/100)^3.402·(p/1 atm)^−1.7·e^(B/T),
+    /// for --octane: an engine's own knock tests recalibrate them.
     #[arg(
         long = "knock-constants",
         value_name = "A_MS,B_K",
@@ -2657,17 +2657,10 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
                 c.burn_duration.to_degrees()
             ));
         }
-        // knock-limited (--octane), a spark pulled back to the range's latest that still knocks
-        if search
-            && !misfired
-            && operating.spark_before_tdc <= MBT_SEARCH.0
-            && c.knock_integral > 1.0
+        if let Some(what) = knocking_at_search_limit(operating.spark_before_tdc, c.knock_integral)
+            .filter(|_| search && !misfired)
         {
-            warn(format!(
-                "the engine knocks even at the latest spark searched (the burn starting {:.0}° before TDC): knock integral {:.3}",
-                MBT_SEARCH.0.to_degrees(),
-                c.knock_integral
-            ));
+            warn(what);
         }
         if operating.convergence > MAP_CONVERGENCE {
             warn(format!(
@@ -3631,6 +3624,18 @@ fn at_mbt_search_limit(burn_start_before_tdc: f64) -> bool {
     burn_start_before_tdc > MBT_SEARCH.1 - 0.1f64.to_radians()
 }
 
+/// The warning (without its prefix) for a knock-limited spark (`--octane`) pulled back to the
+/// search's latest, TDC, whose cycle still knocks (a knock integral of 1 or more); `None`
+/// otherwise.
+fn knocking_at_search_limit(burn_start_before_tdc: f64, knock_integral: f64) -> Option<String> {
+    (burn_start_before_tdc <= MBT_SEARCH.0 && knock_integral >= 1.0).then(|| {
+        format!(
+            "the engine knocks even at the latest spark searched (the burn starting {:.0}° before TDC): knock integral {knock_integral:.3}",
+            MBT_SEARCH.0.to_degrees()
+        )
+    })
+}
+
 /// A cycle's burn as the tables report it, `[ignition_delay_deg, burn_deg]`: the scaled ones
 /// with `--flame-speed` (`scaled`); without it the library folds the delay into the burn's
 /// start, so the delay is the one given (`given_delay_deg`); NaN both where nothing burned.
@@ -3894,12 +3899,8 @@ fn motored(args: MotoredArgs, burn: Option<&BurnArgs>, mbt: bool) -> anyhow::Res
                     l.cycle.imep_net
                 );
             }
-            if l.cycle.knock_integral >= 1.0 {
-                eprintln!(
-                    "vengine {command}: warning: the engine knocks even at the latest spark searched (the burn starting {:.0}° before TDC): knock integral {:.3}",
-                    MBT_SEARCH.0.to_degrees(),
-                    l.cycle.knock_integral
-                );
+            if let Some(what) = knocking_at_search_limit(chosen, l.cycle.knock_integral) {
+                eprintln!("vengine {command}: warning: {what}");
             }
         }
         settings.combustion = settings.combustion.map(|c| c.started_before_tdc(chosen));

@@ -2559,9 +2559,9 @@ fn a_transient_follows_the_map_s_sparks() {
     std::fs::create_dir_all(&dir).unwrap();
     let (map, fit) = (dir.join("map.csv"), dir.join("fit.toml"));
     let _ = std::fs::remove_file(&map);
-    let mapped = |extra: &[&str], fit: &std::path::Path| {
-        let _ = std::fs::remove_file(&map);
-        let o = vengine(
+    // the map into `map` (resumed if it is there) and its fit
+    let map_into = |extra: &[&str], fit: &std::path::Path| {
+        vengine(
             &[
                 &[
                     "map",
@@ -2579,7 +2579,11 @@ fn a_transient_follows_the_map_s_sparks() {
                 extra,
             ]
             .concat(),
-        );
+        )
+    };
+    let mapped = |extra: &[&str], fit: &std::path::Path| {
+        let _ = std::fs::remove_file(&map);
+        let o = map_into(extra, fit);
         assert!(o.status.success(), "{}", stderr(&o));
     };
     mapped(&["--octane", "95"], &fit);
@@ -2635,18 +2639,7 @@ fn a_transient_follows_the_map_s_sparks() {
     // ("no point of the map fired") and a rerun computed every point again
     let fixed = dir.join("fixed.toml");
     mapped(&["--fixed-spark"], &fixed);
-    let again = vengine(&[
-        "map",
-        "--rpm-list",
-        "2000,3000",
-        "--throttle-list",
-        "10,20,40",
-        "--cycles",
-        "3",
-        "--output",
-        map.to_str().unwrap(),
-        "--fixed-spark",
-    ]);
+    let again = map_into(&["--fixed-spark"], &fixed);
     assert!(
         stderr(&again).contains("6 already in the output, 0 to compute"),
         "{}",

@@ -77,20 +77,19 @@ fn a_fit_keeps_its_map_s_sparks_and_refuses_bad_ones() {
             .expect("the point is the map's");
         assert_eq!(row[14], q[2]);
     }
-    let mut bad = fit.clone();
-    bad.spark_table.as_mut().unwrap()[3][2] = 120.0;
-    let e = FitFile::parse(&bad.to_toml(), "bad.toml")
-        .unwrap_err()
-        .to_string();
+    // the parser's error for the fit with one value of its spark table changed
+    let refusal = |point: usize, column: usize, value: f64| {
+        let mut bad = fit.clone();
+        bad.spark_table.as_mut().unwrap()[point][column] = value;
+        FitFile::parse(&bad.to_toml(), "bad.toml")
+            .unwrap_err()
+            .to_string()
+    };
     assert_eq!(
-        e,
+        refusal(3, 2, 120.0),
         "bad.toml: spark_table = 120: a spark must be within 90° of TDC"
     );
-    let mut bad = fit.clone();
-    bad.spark_table.as_mut().unwrap()[0][0] = 1000.5;
-    let e = FitFile::parse(&bad.to_toml(), "bad.toml")
-        .unwrap_err()
-        .to_string();
+    let e = refusal(0, 0, 1000.5);
     assert!(
         e.starts_with("bad.toml: spark_table: speed_rpm = 1000.5:") && !e.contains('\n'),
         "{e}"

@@ -13,27 +13,13 @@ use vengine_analytic::*;
 /// at `manifold_pa` into 1.05 bar, 900 K, walls at 450 K, a 1° grid: the tests' gasoline burn
 /// (Wiebe a = 5, m = 2, over 50° from 700°), with the scaling if given.
 fn settings(manifold_pa: f64, flame_speed: Option<FlameSpeedScaling>) -> MotoredSettings {
-    MotoredSettings {
-        speed: rpm_to_rad_s(3000.0),
-        manifold: Reservoir {
-            pressure: manifold_pa,
-            temperature: 300.0,
-        },
-        exhaust: Reservoir {
-            pressure: 1.05e5,
-            temperature: 900.0,
-        },
-        discharge_coefficient: 0.7,
-        steps_per_cycle: 720,
-        tolerance: DEFAULT_TOLERANCE,
-        combustion: Some(Combustion {
+    common::built_in_cylinder_settings(
+        manifold_pa,
+        Combustion {
             flame_speed,
             ..common::gasoline_burn()
-        }),
-        wall_heat: Some(WallHeat {
-            wall_temperature: 450.0,
-        }),
-    }
+        },
+    )
 }
 
 /// The scaling of a burn whose 10° delay and 50° duration hold at the full-load reference.

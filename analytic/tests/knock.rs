@@ -16,24 +16,13 @@ const STEPS: usize = 1440;
 /// 300 K into 1.05 bar, 900 K on a 0.5° grid, burning `combustion` (its start and end on the
 /// grid), with walls at 450 K or none.
 fn settings(combustion: Combustion, walls: bool) -> MotoredSettings {
-    MotoredSettings {
-        speed: rpm_to_rad_s(3000.0),
-        manifold: Reservoir {
-            pressure: 1e5,
-            temperature: 300.0,
-        },
-        exhaust: Reservoir {
-            pressure: 1.05e5,
-            temperature: 900.0,
-        },
-        discharge_coefficient: 0.7,
-        steps_per_cycle: STEPS,
-        tolerance: 1e-7,
-        combustion: Some(combustion),
-        wall_heat: walls.then_some(WallHeat {
-            wall_temperature: 450.0,
-        }),
+    let mut s = common::built_in_cylinder_settings(1e5, combustion);
+    s.steps_per_cycle = STEPS;
+    s.tolerance = 1e-7;
+    if !walls {
+        s.wall_heat = None;
     }
+    s
 }
 
 /// The tests' gasoline burn at ON 95 (Douaud and Eyzat's constants), sparked `spark_deg`
@@ -268,7 +257,10 @@ fn the_knock_limited_spark_is_the_borderline_where_mbt_knocks() {
         spark.to_degrees(),
         mbt.to_degrees()
     );
-    assert!((limited.cycle.knock_integral - 1.0).abs() < 0.01);
+    // a spark that does not knock, within 0.05° of one that does: I falls 0.095 a degree
+    // from MBT to the borderline, so within 0.005 (measured 4.1e-4 short of 1)
+    let knock = limited.cycle.knock_integral;
+    assert!(knock < 1.0 && knock > 0.995, "{knock}");
     // a fuel that does not knock at MBT keeps it
     let s = coarse(130.0);
     let limited = knock_limited_spark(&gas, &m, &valves, &s, 3, range).unwrap();

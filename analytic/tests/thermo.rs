@@ -136,7 +136,8 @@ fn the_isentrope_in_pressure_meets_the_one_in_volume() {
             let t1 = gas.isentropic_temperature(t0, r);
             let by_pressure = gas.isentropic_temperature_at_pressure(t0, r * t1 / t0);
             assert!(
-                (by_pressure - t1).abs() < 1e-9 * t1,
+                // measured up to 1.0e-15: both Newton solves end at a step of 1e-13
+                (by_pressure - t1).abs() < 1e-12 * t1,
                 "{gas:?} from {t0} K by {r}: {by_pressure} against {t1}"
             );
         }

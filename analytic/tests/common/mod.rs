@@ -359,6 +359,34 @@ pub fn built_in_valvetrain() -> vengine_analytic::CamValvetrain {
     }
 }
 
+/// One cylinder of the Appendix A engine through the [`built_in_valvetrain`] at 3000 rpm, from
+/// a manifold at `manifold_pa` and 300 K into 1.05 bar, 900 K, discharge coefficient 0.7,
+/// walls at 450 K, burning `combustion`, on a 1° grid at the default tolerance.
+pub fn built_in_cylinder_settings(
+    manifold_pa: f64,
+    combustion: vengine_analytic::Combustion,
+) -> vengine_analytic::MotoredSettings {
+    use vengine_analytic::*;
+    MotoredSettings {
+        speed: rpm_to_rad_s(3000.0),
+        manifold: Reservoir {
+            pressure: manifold_pa,
+            temperature: 300.0,
+        },
+        exhaust: Reservoir {
+            pressure: 1.05e5,
+            temperature: 900.0,
+        },
+        discharge_coefficient: 0.7,
+        steps_per_cycle: 720,
+        tolerance: DEFAULT_TOLERANCE,
+        combustion: Some(combustion),
+        wall_heat: Some(WallHeat {
+            wall_temperature: 450.0,
+        }),
+    }
+}
+
 /// `cycles` cycles of one cylinder of the Appendix A engine through the
 /// [`built_in_valvetrain`] with `settings`, NASA air as its working gas: their summaries and
 /// every step's record.
