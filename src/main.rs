@@ -67,7 +67,7 @@ enum Command {
     Cycle(CycleArgs),
     /// Virtual mapping: the fired engine's steady operating points over speed × throttle
     /// angle (MBT spark unless --fixed-spark), in parallel, resuming an interrupted --output.
-    Map(MapArgs),
+    Map(Box<MapArgs>),
     /// A throttle step: the cycle-by-cycle engine behind its manifold beside the mean-value
     /// engine `map --fit` made, at a held speed, along a speed ramp (--ramp-to-rpm) or with
     /// the crankshaft free against a dynamometer (--free-crankshaft), step by step or cycle
@@ -411,6 +411,19 @@ struct MapArgs {
         requires = "dcm"
     )]
     dcm_map_axis: Option<Vec<f64>>,
+    /// With --dcm, also write the map's torque, MAP, throttle angle, sparks and exhaust
+    /// temperature over speed × relative load (air charge against the swept volume at 101325
+    /// Pa and 273.15 K, %), at these loads (rising), as a load-based ECU's tables hold them:
+    /// linear in load along each speed between its mapped points, and beyond them along its
+    /// end segments (said).
+    #[arg(
+        long = "dcm-load-axis-pct",
+        value_name = "L,…",
+        value_delimiter = ',',
+        allow_negative_numbers = true,
+        requires = "dcm"
+    )]
+    dcm_load_axis: Option<Vec<f64>>,
     /// Also draw the map against speed, a curve for each throttle angle: torque, MAP, η_v,
     /// the spark, the exhaust temperature, SFC (and with --octane the knock integral).
     #[command(flatten)]
@@ -701,12 +714,24 @@ fn map_plot(throttles: &[f64], rows: &[Vec<f64>], knock: bool) -> (String, PlotS
 }
 
 /// What `--dcm-map-axis-pa` writes over speed × MAP: map columns (described as in
-/// [`MAP_DCM_COLUMNS`]) and the speed-density η_v computed from the air and MAP columns
-/// ([`SPEED_DENSITY_VE`]).
-const MAP_DCM_OVER_MAP: [&str; 6] = [
+/// [`MAP_DCM_COLUMNS`], the throttle angle as [`THROTTLE_DCM`]) and the speed-density η_v
+/// computed from the air and MAP columns ([`SPEED_DENSITY_VE`]).
+const MAP_DCM_OVER_MAP: [&str; 7] = [
     "torque_nm",
     "air_mass_kg_per_cycle",
     SPEED_DENSITY_VE.0,
+    "throttle_deg",
+    "spark_deg",
+    "mbt_spark_deg",
+    "exhaust_temperature_k",
+];
+
+/// What `--dcm-load-axis-pct` writes over speed × relative load: map columns (described as
+/// in [`MAP_DCM_COLUMNS`], the throttle angle as [`THROTTLE_DCM`]).
+const MAP_DCM_OVER_LOAD: [&str; 6] = [
+    "torque_nm",
+    "map_pa",
+    "throttle_deg",
     "spark_deg",
     "mbt_spark_deg",
     "exhaust_temperature_k",
@@ -719,50 +744,138 @@ const SPEED_DENSITY_VE: (&str, &str, &str) = (
     "-",
 );
 
-/// The map's `rows` as DCM characteristic maps over speed × manifold pressure at `axis` (Pa),
-/// named `<quantity>_over_map` ([`MAP_DCM_OVER_MAP`], [`SPEED_DENSITY_VE`]): along each
-/// mapped speed the quantity
-/// linear in MAP between the speed's points and along its end segments beyond them (the
-/// mean-value engine's own tables, `MapTable`), the speed-density η_v as
-/// m_air/(p_m·`density_per_pa`) with `density_per_pa` = V_s/(R·T_m) (m³·kg/J). With the
-/// quantities left out (as [`map_dcm_tables`]'), and how many cells of the grid lie beyond
-/// their speed's mapped pressures, of how many.
-fn map_dcm_over_map(
-    axis: &[f64],
+/// The relative load `--dcm` writes over speed × throttle, and `--dcm-load-axis-pct`'s axis:
+/// its name, what it is, its unit.
+const RELATIVE_LOAD: (&str, &str, &str) = (
+    "relative_load_pct",
+    "relative air charge: air per cylinder and cycle against the swept volume at 101325 Pa, 273.15 K",
+    "%",
+);
+
+/// The throttle angle as the tables over MAP and load write it (the inverse of the map's own
+/// axis): its name, what it is, its unit.
+const THROTTLE_DCM: (&str, &str, &str) = ("throttle_deg", "throttle angle", "deg");
+
+/// The highest relative load `--dcm-load-axis-pct` takes (%): ten times the swept volume's
+/// standard charge, beyond any boost.
+const RELATIVE_LOAD_MAX_PCT: f64 = 1000.0;
+
+/// The standard conditions the relative load is reckoned against (Pa, K): 1013.25 hPa and
+/// 0 °C, as the ECUs' relative air charge is (100% the swept volume full of air at them).
+const RELATIVE_LOAD_REFERENCE: (f64, f64) = (101_325.0, 273.15);
+
+/// A map row's value of a quantity `--dcm` writes.
+type RowValue<'a> = Box<dyn Fn(&[f64]) -> f64 + 'a>;
+
+/// A quantity `--dcm` writes: its name, what it is, its unit, and its value at a map row.
+struct DcmQuantity<'a> {
+    name: &'static str,
+    description: &'static str,
+    unit: &'static str,
+    value: RowValue<'a>,
+}
+
+impl<'a> DcmQuantity<'a> {
+    /// The quantity `(name, description, unit)` whose value at a row is `value`'s.
+    fn new(entry: (&'static str, &'static str, &'static str), value: RowValue<'a>) -> Self {
+        let (name, description, unit) = entry;
+        Self {
+            name,
+            description,
+            unit,
+            value,
+        }
+    }
+
+    /// The map column `name`, described as in [`MAP_DCM_COLUMNS`] (or [`THROTTLE_DCM`]).
+    fn column(name: &str) -> Self {
+        let entry = *MAP_DCM_COLUMNS
+            .iter()
+            .chain([&THROTTLE_DCM])
+            .find(|c| c.0 == name)
+            .expect("a --dcm column");
+        let k = map_column(name);
+        Self::new(entry, Box::new(move |r| r[k]))
+    }
+}
+
+/// The relative load (%) of a map row: 100·m_air/(V_s·ρ_0), ρ_0 = p_0/(R·T_0) the air's
+/// density at [`RELATIVE_LOAD_REFERENCE`]; `swept_volume` V_s (m³), `gas_constant` R (J/(kg·K)).
+fn relative_load(swept_volume: f64, gas_constant: f64) -> RowValue<'static> {
+    let (p0, t0) = RELATIVE_LOAD_REFERENCE;
+    let per_kg = 100.0 * gas_constant * t0 / (swept_volume * p0);
+    let air = map_column("air_mass_kg_per_cycle");
+    Box::new(move |r| r[air] * per_kg)
+}
+
+/// The axis of DCM tables over speed × a quantity other than the throttle: the flag that gave
+/// it, the tables' name suffix (`over_map`), the axis' description (`MAP`) and unit, its
+/// values (rising), and its value at a map row.
+struct DcmAxis<'a> {
+    flag: &'static str,
+    suffix: &'static str,
+    label: &'static str,
+    unit: &'static str,
+    at: &'a [f64],
+    of_row: RowValue<'a>,
+}
+
+/// The map's `rows` as DCM characteristic maps over speed × `axis`, each of `quantities` named
+/// `<quantity>_<suffix>`: along each mapped speed the quantity linear in the axis' quantity
+/// between the speed's points and along its end segments beyond them (the mean-value engine's
+/// own tables, `MapTable`). The throttle angle (the map's own axis, inverted) is left out
+/// where the axis' quantity does not rise with it at some speed, since it is then no function
+/// of it. With the quantities left out (as [`map_dcm_tables`]'), and how many cells of the grid
+/// lie beyond their speed's mapped points, of how many.
+fn map_dcm_over(
+    axis: &DcmAxis,
+    quantities: &[DcmQuantity],
     rows: &[Vec<f64>],
-    density_per_pa: f64,
 ) -> (
     Vec<vengine::dcm::CharacteristicMap>,
     Vec<LeftOut>,
     (usize, usize),
 ) {
-    let (air, map) = (map_column("air_mass_kg_per_cycle"), map_column("map_pa"));
     let speeds = sorted_distinct(rows.iter().map(|r| r[0]));
-    // the cells beyond their speed's mapped pressures
+    let at_speed = |n: f64| {
+        let mut r: Vec<&Vec<f64>> = rows.iter().filter(|r| r[0] == n).collect();
+        r.sort_by(|a, b| a[1].total_cmp(&b[1]));
+        r
+    };
+    // the cells beyond their speed's mapped points
     let mut outside = 0;
     for &n in &speeds {
-        let at_speed = rows.iter().filter(|r| r[0] == n).map(|r| r[map]);
-        let (lo, hi) = at_speed.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-            (lo.min(p), hi.max(p))
-        });
-        outside += axis.iter().filter(|&&p| p < lo || p > hi).count();
-    }
-    let (mut maps, mut left) = (Vec::new(), Vec::new());
-    let quantities = MAP_DCM_OVER_MAP.iter().map(|q| {
-        *MAP_DCM_COLUMNS
+        let (lo, hi) = at_speed(n)
             .iter()
-            .chain([&SPEED_DENSITY_VE])
-            .find(|c| c.0 == *q)
-            .expect("a --dcm column")
+            .map(|r| (axis.of_row)(r))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                (lo.min(p), hi.max(p))
+            });
+        outside += axis.at.iter().filter(|&&p| p < lo || p > hi).count();
+    }
+    // the first speed at which the axis' quantity does not rise with the throttle
+    let falling = speeds.iter().copied().find(|&n| {
+        at_speed(n)
+            .windows(2)
+            .any(|w| (axis.of_row)(w[0]) >= (axis.of_row)(w[1]))
     });
-    for (quantity, description, unit) in quantities {
-        let k = (quantity != SPEED_DENSITY_VE.0).then(|| map_column(quantity));
-        let value = |r: &Vec<f64>| match k {
-            Some(k) => r[k],
-            None => r[air] / (r[map] * density_per_pa),
-        };
-        let name = format!("{quantity}_over_map");
-        let missing = rows.iter().filter(|r| !value(r).is_finite()).count();
+    let (mut maps, mut left) = (Vec::new(), Vec::new());
+    for quantity in quantities {
+        let name = format!("{}_{}", quantity.name, axis.suffix);
+        if let (true, Some(n)) = (quantity.name == THROTTLE_DCM.0, falling) {
+            left.push((
+                name,
+                Some(format!(
+                    "the {} does not rise with the throttle at {n} rev/min, so the throttle is no function of it",
+                    axis.label
+                )),
+            ));
+            continue;
+        }
+        let missing = rows
+            .iter()
+            .filter(|r| !(quantity.value)(r).is_finite())
+            .count();
         if missing == rows.len() {
             left.push((name, None));
             continue;
@@ -777,39 +890,44 @@ fn map_dcm_over_map(
             ));
             continue;
         }
-        let points: Vec<(f64, f64, f64)> = rows.iter().map(|r| (r[map], r[0], value(r))).collect();
+        let points: Vec<(f64, f64, f64)> = rows
+            .iter()
+            .map(|r| ((axis.of_row)(r), r[0], (quantity.value)(r)))
+            .collect();
         let table = match vengine::analytic::MapTable::new(&points) {
             Ok(table) => table,
             Err(e) => {
-                left.push((name, Some(format!("no table over MAP: {e}"))));
+                left.push((name, Some(format!("no table over {}: {e}", axis.label))));
                 continue;
             }
         };
         maps.push(vengine::dcm::CharacteristicMap {
             name,
-            description: format!("{description}, over MAP"),
-            units: ["1/min".into(), "Pa".into(), unit.into()],
+            description: format!("{}, over {}", quantity.description, axis.label),
+            units: ["1/min".into(), axis.unit.into(), quantity.unit.into()],
             x: speeds.clone(),
-            y: axis.to_vec(),
+            y: axis.at.to_vec(),
             values: axis
+                .at
                 .iter()
                 .map(|&p| speeds.iter().map(|&n| table.at(p, n)).collect())
                 .collect(),
         });
     }
-    (maps, left, (outside, axis.len() * speeds.len()))
+    (maps, left, (outside, axis.at.len() * speeds.len()))
 }
 
 /// A map column `--dcm` leaves out, and why (none where the map did not compute it).
 type LeftOut = (String, Option<String>);
 
-/// The map's `rows` (its CSV's columns) as DCM characteristic maps over `rpms` × `throttles`,
-/// in [`MAP_DCM_COLUMNS`]' order, and the columns left out: those with no value at any point
-/// (not computed in this map; no reason), and those with a value missing at some (DCM holds
-/// none; the reason names the first such point). Errs if a point of the grid has no row.
+/// The map's `rows` (its CSV's columns) as DCM characteristic maps over `rpms` × `throttles`:
+/// `quantities` in their order, and those left out: with no value at any point (not
+/// computed in this map; no reason), and with a value missing at some (DCM holds none; the
+/// reason names the first such point). Errs if a point of the grid has no row.
 fn map_dcm_tables(
     rpms: &[f64],
     throttles: &[f64],
+    quantities: &[DcmQuantity],
     rows: &[Vec<f64>],
 ) -> anyhow::Result<(Vec<vengine::dcm::CharacteristicMap>, Vec<LeftOut>)> {
     let (x, y) = (
@@ -826,15 +944,14 @@ fn map_dcm_tables(
         .map(|&t| x.iter().map(|&n| row_at(n, t)).collect())
         .collect::<anyhow::Result<_>>()?;
     let (mut maps, mut left) = (Vec::new(), Vec::new());
-    for (column, description, unit) in MAP_DCM_COLUMNS {
-        let k = map_column(column);
+    for quantity in quantities {
         let values: Vec<Vec<f64>> = grid
             .iter()
-            .map(|row| row.iter().map(|r| r[k]).collect())
+            .map(|row| row.iter().map(|r| (quantity.value)(r)).collect())
             .collect();
         let missing = values.iter().flatten().filter(|v| !v.is_finite()).count();
         if missing == values.len() * x.len() {
-            left.push((column.to_string(), None));
+            left.push((quantity.name.to_string(), None));
             continue;
         }
         if missing > 0 {
@@ -844,7 +961,7 @@ fn map_dcm_tables(
                 .find_map(|(j, r)| r.iter().position(|v| !v.is_finite()).map(|i| (j, i)))
                 .expect("a missing value");
             left.push((
-                column.to_string(),
+                quantity.name.to_string(),
                 Some(format!(
                     "no value at {missing} of its {} points (the first at {} rev/min, {}°), and DCM holds numbers only",
                     values.len() * x.len(),
@@ -855,9 +972,9 @@ fn map_dcm_tables(
             continue;
         }
         maps.push(vengine::dcm::CharacteristicMap {
-            name: column.into(),
-            description: description.into(),
-            units: ["1/min".into(), "deg".into(), unit.into()],
+            name: quantity.name.into(),
+            description: quantity.description.into(),
+            units: ["1/min".into(), "deg".into(), quantity.unit.into()],
             x: x.clone(),
             y: y.clone(),
             values,
@@ -2000,7 +2117,7 @@ fn run() -> anyhow::Result<ExitCode> {
         Command::Inertia(InertiaCommand::Estimate(args)) => inertia_estimate(args),
         Command::Otto(args) => otto(args),
         Command::Motored(args) => motored(args, None, false, false),
-        Command::Map(args) => map(args),
+        Command::Map(args) => map(*args),
         Command::Transient(args) => transient(args),
         Command::Cycle(args) => motored(
             args.breathing,
@@ -2820,6 +2937,23 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
             );
         }
     }
+    if let Some(axis) = &args.dcm_load_axis {
+        if axis.len() < 2
+            || axis
+                .iter()
+                .any(|l| !(l.is_finite() && *l > 0.0 && *l <= RELATIVE_LOAD_MAX_PCT))
+            || axis.windows(2).any(|w| w[0] >= w[1])
+        {
+            bail!(
+                "--dcm-load-axis-pct {axis:?}: needs two or more relative loads in (0, {RELATIVE_LOAD_MAX_PCT}] %, rising"
+            );
+        }
+        if args.throttle_list.len() < 2 {
+            bail!(
+                "--dcm-load-axis-pct: the tables over load need at least two throttle angles (two loads at each speed)"
+            );
+        }
+    }
     // written after the work, so their directories are checked before it
     for (flag, path) in [
         ("--fit", &args.fit),
@@ -3219,19 +3353,74 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
         vengine::plot::plot_csv(&wide, &spec, path)?;
     }
     if let Some(path) = &args.dcm {
-        let (mut maps, mut left) = map_dcm_tables(&args.rpm_list, &args.throttle_list, &rows)?;
-        if let Some(axis) = &args.dcm_map_axis {
-            let (over_map, left_over, outside) = map_dcm_over_map(
-                axis,
-                &rows,
-                mechanism.swept_volume() * gas.gas_constant().recip() / args.ambient_temperature,
-            );
-            maps.extend(over_map);
+        let load = || relative_load(mechanism.swept_volume(), gas.gas_constant());
+        // the columns, the relative load after the air it is reckoned from
+        let mut quantities: Vec<DcmQuantity> = Vec::new();
+        for (column, _, _) in MAP_DCM_COLUMNS {
+            quantities.push(DcmQuantity::column(column));
+            if column == "air_mass_kg_per_cycle" {
+                quantities.push(DcmQuantity::new(RELATIVE_LOAD, load()));
+            }
+        }
+        let (mut maps, mut left) =
+            map_dcm_tables(&args.rpm_list, &args.throttle_list, &quantities, &rows)?;
+        let density_per_pa =
+            mechanism.swept_volume() * gas.gas_constant().recip() / args.ambient_temperature;
+        let (air, map) = (map_column("air_mass_kg_per_cycle"), map_column("map_pa"));
+        let over_map = || {
+            MAP_DCM_OVER_MAP
+                .iter()
+                .map(|&q| match q {
+                    q if q == SPEED_DENSITY_VE.0 => DcmQuantity::new(
+                        SPEED_DENSITY_VE,
+                        Box::new(move |r| r[air] / (r[map] * density_per_pa)),
+                    ),
+                    q => DcmQuantity::column(q),
+                })
+                .collect::<Vec<_>>()
+        };
+        let over_load = || {
+            MAP_DCM_OVER_LOAD
+                .iter()
+                .map(|&q| DcmQuantity::column(q))
+                .collect::<Vec<_>>()
+        };
+        let axes = [
+            args.dcm_map_axis.as_deref().map(|at| {
+                let axis = DcmAxis {
+                    flag: "--dcm-map-axis-pa",
+                    suffix: "over_map",
+                    label: "MAP",
+                    unit: "Pa",
+                    at,
+                    of_row: Box::new(move |r| r[map]),
+                };
+                (axis, over_map())
+            }),
+            args.dcm_load_axis.as_deref().map(|at| {
+                let axis = DcmAxis {
+                    flag: "--dcm-load-axis-pct",
+                    suffix: "over_load",
+                    label: "relative load",
+                    unit: "%",
+                    at,
+                    of_row: load(),
+                };
+                (axis, over_load())
+            }),
+        ];
+        for (axis, quantities) in axes.iter().flatten() {
+            let (over, left_over, outside) = map_dcm_over(axis, quantities, &rows);
+            maps.extend(over);
             left.extend(left_over);
             if outside.0 > 0 {
                 eprintln!(
-                    "vengine map: warning: --dcm-map-axis-pa reaches beyond the mapped pressures at {} of its {} cells (speed × MAP); those are extrapolated along each speed's end segments",
-                    outside.0, outside.1
+                    "vengine map: warning: {} reaches beyond the mapped {} at {} of its {} cells (speed × {}); those are extrapolated along each speed's end segments",
+                    axis.flag,
+                    if axis.suffix == "over_map" { "pressures" } else { "loads" },
+                    outside.0,
+                    outside.1,
+                    axis.label
                 );
             }
         }
@@ -5844,4 +6033,92 @@ fn valve_signal(args: ValveSignalArgs) -> anyhow::Result<ExitCode> {
         }
         Ok(())
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A map row (every column NaN) at `rpm`, `throttle` with `map_pa` and `torque_nm`.
+    fn row(rpm: f64, throttle: f64, map_pa: f64, torque: f64) -> Vec<f64> {
+        let mut r = vec![f64::NAN; MAP_HEADER.split(',').count()];
+        r[map_column("rpm")] = rpm;
+        r[map_column("throttle_deg")] = throttle;
+        r[map_column("map_pa")] = map_pa;
+        r[map_column("torque_nm")] = torque;
+        r
+    }
+
+    /// Over MAP: the torque linear between the points along each speed, beyond them along the
+    /// end segments (counted), the throttle the map's axis inverted; where MAP falls as the
+    /// throttle opens at one speed, the throttle over MAP is left out naming that speed, and
+    /// the torque is still written (a function of MAP over the points as they are).
+    #[test]
+    fn tables_over_another_axis_interpolate_and_refuse_an_inverse_that_is_not_one() {
+        let at = [40e3, 50e3, 70e3];
+        let axis = DcmAxis {
+            flag: "--dcm-map-axis-pa",
+            suffix: "over_map",
+            label: "MAP",
+            unit: "Pa",
+            at: &at,
+            of_row: Box::new(|r| r[map_column("map_pa")]),
+        };
+        let quantities = || {
+            vec![
+                DcmQuantity::column("torque_nm"),
+                DcmQuantity::column("throttle_deg"),
+            ]
+        };
+        let rows = vec![
+            row(1000.0, 10.0, 40e3, 20.0),
+            row(1000.0, 30.0, 60e3, 60.0),
+            row(2000.0, 10.0, 30e3, 10.0),
+            row(2000.0, 30.0, 50e3, 50.0),
+        ];
+        let (maps, left, outside) = map_dcm_over(&axis, &quantities(), &rows);
+        assert!(left.is_empty(), "{left:?}");
+        // 70 kPa beyond both speeds' points, 40 and 50 kPa within both
+        assert_eq!(outside, (2, 6));
+        let torque = &maps[0];
+        assert_eq!(torque.name, "torque_nm_over_map");
+        assert_eq!(torque.units[1], "Pa");
+        // 1000 rpm: 2 N·m/kPa through (40, 20); 2000 rpm: 2 N·m/kPa through (30, 10)
+        assert_eq!(torque.values[0], vec![20.0, 30.0]);
+        assert_eq!(torque.values[1], vec![40.0, 50.0]);
+        assert_eq!(torque.values[2], vec![80.0, 90.0]);
+        // 1000 rpm: 1°/kPa through (40, 10); 2000 rpm: through (30, 10)
+        let throttle = &maps[1];
+        assert_eq!(throttle.name, "throttle_deg_over_map");
+        assert_eq!(throttle.values[0], vec![10.0, 20.0]);
+        assert_eq!(throttle.values[2], vec![40.0, 50.0]);
+
+        let mut falling = rows.clone();
+        falling[3][map_column("map_pa")] = 20e3;
+        let (maps, left, _) = map_dcm_over(&axis, &quantities(), &falling);
+        assert_eq!(maps.len(), 1);
+        assert_eq!(maps[0].name, "torque_nm_over_map");
+        assert_eq!(left.len(), 1);
+        let (name, why) = &left[0];
+        assert_eq!(name, "throttle_deg_over_map");
+        assert!(
+            why.as_deref()
+                .unwrap()
+                .contains("does not rise with the throttle at 2000 rev/min"),
+            "{why:?}"
+        );
+    }
+
+    /// The relative load: 100% where a cylinder of V_s holds V_s·ρ_0 of air, ρ_0 at 101325 Pa
+    /// and 273.15 K by the ideal gas (1.2923 kg/m³ for R = 287.05 J/(kg·K)).
+    #[test]
+    fn the_relative_load_is_the_charge_against_the_standard_density() {
+        let (swept, r_air): (f64, f64) = (5e-4, 287.05);
+        let density = 101_325.0 / (r_air * 273.15);
+        assert!((density - 1.2923).abs() < 1e-4);
+        let mut r = row(1000.0, 10.0, 50e3, 10.0);
+        r[map_column("air_mass_kg_per_cycle")] = 0.5 * swept * density;
+        let load = relative_load(swept, r_air)(&r);
+        assert!((load - 50.0).abs() < 1e-12, "{load}");
+    }
 }

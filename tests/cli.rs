@@ -2416,7 +2416,7 @@ fn map_writes_its_tables_as_dcm_characteristic_maps() {
         "{}",
         stderr(&o)
     );
-    assert_eq!(maps.len(), 14);
+    assert_eq!(maps.len(), 15);
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
     let rows: Vec<Vec<f64>> = csv
         .lines()
@@ -2428,6 +2428,9 @@ fn map_writes_its_tables_as_dcm_characteristic_maps() {
             (x.as_slice(), y.as_slice()),
             (&[1500.0, 3000.0][..], &[10.0, 30.0, 86.0][..])
         );
+        if name == "relative_load_pct" {
+            continue; // not a column: checked below
+        }
         let k = header.iter().position(|h| h == name).unwrap();
         for (j, &throttle) in y.iter().enumerate() {
             for (i, &rpm) in x.iter().enumerate() {
@@ -2469,7 +2472,7 @@ fn map_writes_its_tables_as_dcm_characteristic_maps() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let over = read_dcm(&std::fs::read_to_string(&dcm).unwrap());
-    assert_eq!(over.len(), 14 + 5, "{:?}", over.keys());
+    assert_eq!(over.len(), 15 + 6, "{:?}", over.keys());
     let (x, y, z) = &over["torque_nm_over_map"];
     assert_eq!(
         (x.as_slice(), y.as_slice()),
@@ -2498,9 +2501,77 @@ fn map_writes_its_tables_as_dcm_characteristic_maps() {
             r[3]
         );
     }
+    // the throttle over MAP, the map's own axis inverted: each point's angle at its MAP
+    let (_, _, throttle) = &over["throttle_deg_over_map"];
+    for (j, r) in [(0, at_1500[0]), (2, at_1500[1]), (3, at_1500[2])] {
+        assert!(
+            close(throttle[j][0], r[1]),
+            "{} at {}",
+            throttle[j][0],
+            r[3]
+        );
+    }
     // the 3000 rpm points' MAPs lie elsewhere: cells beyond them are said to be extrapolated
     assert!(
         stderr(&o).contains("reaches beyond the mapped pressures"),
+        "{}",
+        stderr(&o)
+    );
+    // the relative load: the air against the swept volume's at 101325 Pa and 273.15 K, over
+    // speed × throttle at every point, and the axis of tables over speed × load exact at the
+    // 1500 rpm points' loads (the throttle among them, inverted) and linear between them
+    let load = |r: &Vec<f64>| 100.0 * r[5] * r_air * 273.15 / (101_325.0 * swept);
+    let (x, y, z) = &over["relative_load_pct"];
+    for (j, &t) in y.iter().enumerate() {
+        for (i, &n) in x.iter().enumerate() {
+            let r = rows.iter().find(|r| r[0] == n && r[1] == t).unwrap();
+            assert!(close(z[j][i], load(r)), "{} at {n}, {t}", z[j][i]);
+        }
+    }
+    let mut loads: Vec<f64> = at_1500.iter().map(|r| load(r)).collect();
+    loads.insert(1, 0.5 * (loads[0] + loads[1]));
+    let loads_arg = loads
+        .iter()
+        .map(f64::to_string)
+        .collect::<Vec<_>>()
+        .join(",");
+    let o = run(&[
+        "--output",
+        &out,
+        "--dcm",
+        &dcm_arg,
+        "--dcm-load-axis-pct",
+        &loads_arg,
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("0 to compute"), "{}", stderr(&o));
+    let over = read_dcm(&std::fs::read_to_string(&dcm).unwrap());
+    assert_eq!(over.len(), 15 + 5, "{:?}", over.keys());
+    let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    for (name, k) in [
+        ("torque_nm_over_load", column("torque_nm")),
+        ("map_pa_over_load", column("map_pa")),
+        ("throttle_deg_over_load", column("throttle_deg")),
+        (
+            "exhaust_temperature_k_over_load",
+            column("exhaust_temperature_k"),
+        ),
+    ] {
+        let (x, y, z) = &over[name];
+        assert_eq!(
+            (x.as_slice(), y.as_slice()),
+            (&[1500.0, 3000.0][..], loads.as_slice())
+        );
+        for (j, r) in [(0, at_1500[0]), (2, at_1500[1]), (3, at_1500[2])] {
+            assert!(close(z[j][0], r[k]), "{name}: {} at {}", z[j][0], loads[j]);
+        }
+        assert!(
+            close(z[1][0], 0.5 * (at_1500[0][k] + at_1500[1][k])),
+            "{name}"
+        );
+    }
+    assert!(
+        stderr(&o).contains("--dcm-load-axis-pct reaches beyond the mapped loads"),
         "{}",
         stderr(&o)
     );
@@ -2517,10 +2588,27 @@ fn map_writes_its_tables_as_dcm_characteristic_maps() {
         ]),
         &["--dcm-map-axis-pa", "two throttle angles"],
     );
+    rejected(
+        &vengine(&[
+            "map",
+            "--throttle-list",
+            "20",
+            "--dcm",
+            "x.dcm",
+            "--dcm-load-axis-pct",
+            "40,60",
+        ]),
+        &["--dcm-load-axis-pct", "two throttle angles"],
+    );
     for args in [
         &["--dcm-map-axis-pa", "50000,40000", "--dcm", "x.dcm"][..],
         &["--dcm-map-axis-pa", "50000,1e300", "--dcm", "x.dcm"],
         &["--dcm-map-axis-pa", "50000"],
+        &["--dcm-load-axis-pct", "20,10", "--dcm", "x.dcm"],
+        &["--dcm-load-axis-pct", "20,nan", "--dcm", "x.dcm"],
+        &["--dcm-load-axis-pct", "0,50", "--dcm", "x.dcm"],
+        &["--dcm-load-axis-pct", "50,2000", "--dcm", "x.dcm"],
+        &["--dcm-load-axis-pct", "50"],
     ] {
         let o = run(args);
         let e = stderr(&o);
