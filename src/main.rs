@@ -424,6 +424,19 @@ struct MapArgs {
         requires = "dcm"
     )]
     dcm_load_axis: Option<Vec<f64>>,
+    /// With --dcm, also write the throttle angle, relative load, MAP, sparks, exhaust
+    /// temperature, fuel flow and SFC over speed × torque (N·m, rising; torque_nm's: brake
+    /// with --chen-flynn, else indicated), as a torque-structured ECU and a powertrain model's
+    /// fuel map hold them: linear in torque along each speed between its mapped points, and
+    /// beyond them along its end segments (said); SFC from the fuel flow at the cell's torque.
+    #[arg(
+        long = "dcm-torque-axis-nm",
+        value_name = "T,…",
+        value_delimiter = ',',
+        allow_negative_numbers = true,
+        requires = "dcm"
+    )]
+    dcm_torque_axis: Option<Vec<f64>>,
     /// Also draw the map against speed, a curve for each throttle angle: torque, MAP, η_v,
     /// the spark, the exhaust temperature, SFC (and with --octane the knock integral).
     #[command(flatten)]
@@ -737,6 +750,25 @@ const MAP_DCM_OVER_LOAD: [&str; 6] = [
     "exhaust_temperature_k",
 ];
 
+/// What `--dcm-torque-axis-nm` writes over speed × torque, with SFC after the fuel flow
+/// ([`FUEL_FLOW`]): map columns (described as in [`MAP_DCM_COLUMNS`], the throttle angle as
+/// [`THROTTLE_DCM`]) and the relative load ([`RELATIVE_LOAD`]).
+const MAP_DCM_OVER_TORQUE: [&str; 7] = [
+    "throttle_deg",
+    RELATIVE_LOAD.0,
+    "map_pa",
+    "spark_deg",
+    "mbt_spark_deg",
+    "exhaust_temperature_k",
+    FUEL_FLOW.0,
+];
+
+/// The whole engine's fuel flow `--dcm-torque-axis-nm` writes: its name, what it is, its unit.
+const FUEL_FLOW: (&str, &str, &str) = ("fuel_flow_kg_h", "fuel flow of the engine", "kg/h");
+
+/// The largest torque `--dcm-torque-axis-nm` takes, either way (N·m).
+const TORQUE_AXIS_MAX_NM: f64 = 1e6;
+
 /// The speed-density η_v `--dcm-map-axis-pa` writes: its name, what it is, its unit.
 const SPEED_DENSITY_VE: (&str, &str, &str) = (
     "volumetric_efficiency_manifold",
@@ -823,9 +855,9 @@ struct DcmAxis<'a> {
 /// The map's `rows` as DCM characteristic maps over speed × `axis`, each of `quantities` named
 /// `<quantity>_<suffix>`: along each mapped speed the quantity linear in the axis' quantity
 /// between the speed's points and along its end segments beyond them (the mean-value engine's
-/// own tables, `MapTable`). The throttle angle (the map's own axis, inverted) is left out
-/// where the axis' quantity does not rise with it at some speed, since it is then no function
-/// of it. With the quantities left out (as [`map_dcm_tables`]'), and how many cells of the grid
+/// own tables, `MapTable`). The throttle angle (the map's own axis, inverted) is held within
+/// each speed's mapped angles, and left out where the axis' quantity does not rise with it at
+/// some speed, since it is then no function of it. With the quantities left out (as [`map_dcm_tables`]'), and how many cells of the grid
 /// lie beyond their speed's mapped points, of how many.
 fn map_dcm_over(
     axis: &DcmAxis,
@@ -901,6 +933,16 @@ fn map_dcm_over(
                 continue;
             }
         };
+        // the throttle held within each speed's mapped angles: beyond them it is no angle
+        // the map has seen, and near full load, where the torque or air hardly rises with it,
+        // its end segment's extrapolation runs away
+        let held = |n: f64, value: f64| {
+            if quantity.name != THROTTLE_DCM.0 {
+                return value;
+            }
+            let angles = at_speed(n);
+            value.clamp(angles[0][1], angles[angles.len() - 1][1])
+        };
         maps.push(vengine::dcm::CharacteristicMap {
             name,
             description: format!("{}, over {}", quantity.description, axis.label),
@@ -910,11 +952,61 @@ fn map_dcm_over(
             values: axis
                 .at
                 .iter()
-                .map(|&p| speeds.iter().map(|&n| table.at(p, n)).collect())
+                .map(|&p| speeds.iter().map(|&n| held(n, table.at(p, n))).collect())
                 .collect(),
         });
     }
     (maps, left, (outside, axis.at.len() * speeds.len()))
+}
+
+/// `sfc_g_kwh_over_torque`, the specific fuel consumption at each cell of the tables over
+/// speed × torque (`torques`, N·m) from their fuel flow ṁ_f (kg/h) at the cell's torque T
+/// and speed N: sfc = ṁ_f·10⁶/(T·2πN/60) g/kWh. Left out (with why) where the fuel flow is
+/// (then as it), or where the axis reaches a torque that is not positive.
+fn over_torque_sfc(
+    over: &[vengine::dcm::CharacteristicMap],
+    torques: &[f64],
+) -> Result<vengine::dcm::CharacteristicMap, LeftOut> {
+    let name = "sfc_g_kwh_over_torque".to_string();
+    let Some(flow) = over
+        .iter()
+        .find(|m| m.name == format!("{}_over_torque", FUEL_FLOW.0))
+    else {
+        return Err((
+            name,
+            Some("no fuel flow over torque to take it from".into()),
+        ));
+    };
+    if let Some(t) = torques.iter().find(|&&t| t <= 0.0) {
+        return Err((
+            name,
+            Some(format!(
+                "the torque axis reaches {t} N·m, where the engine gives no work to reckon it on"
+            )),
+        ));
+    }
+    let (_, description, unit) = *MAP_DCM_COLUMNS
+        .iter()
+        .find(|c| c.0 == "sfc_g_kwh")
+        .expect("a --dcm column");
+    Ok(vengine::dcm::CharacteristicMap {
+        name,
+        description: format!("{description}, over torque"),
+        units: ["1/min".into(), "Nm".into(), unit.into()],
+        x: flow.x.clone(),
+        y: flow.y.clone(),
+        values: flow
+            .values
+            .iter()
+            .zip(torques)
+            .map(|(row, &t)| {
+                row.iter()
+                    .zip(&flow.x)
+                    .map(|(&f, &n)| f * 1e6 / (t * rpm_to_rad_s(n)))
+                    .collect()
+            })
+            .collect(),
+    })
 }
 
 /// A map column `--dcm` leaves out, and why (none where the map did not compute it).
@@ -2937,6 +3029,23 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
             );
         }
     }
+    if let Some(axis) = &args.dcm_torque_axis {
+        if axis.len() < 2
+            || axis
+                .iter()
+                .any(|t| !(t.is_finite() && t.abs() <= TORQUE_AXIS_MAX_NM))
+            || axis.windows(2).any(|w| w[0] >= w[1])
+        {
+            bail!(
+                "--dcm-torque-axis-nm {axis:?}: needs two or more torques within ±{TORQUE_AXIS_MAX_NM:e} N·m, rising"
+            );
+        }
+        if args.throttle_list.len() < 2 {
+            bail!(
+                "--dcm-torque-axis-nm: the tables over torque need at least two throttle angles (two torques at each speed)"
+            );
+        }
+    }
     if let Some(axis) = &args.dcm_load_axis {
         if axis.len() < 2
             || axis
@@ -3379,6 +3488,21 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
                 })
                 .collect::<Vec<_>>()
         };
+        let fuel = map_column("fuel_kg_per_cycle");
+        let over_torque = || {
+            MAP_DCM_OVER_TORQUE
+                .iter()
+                .map(|&q| match q {
+                    q if q == RELATIVE_LOAD.0 => DcmQuantity::new(RELATIVE_LOAD, load()),
+                    // kg a cylinder and cycle × cylinders × cycles an hour (n/2 · 60)
+                    q if q == FUEL_FLOW.0 => DcmQuantity::new(
+                        FUEL_FLOW,
+                        Box::new(move |r| r[fuel] * cylinders as f64 * r[0] * 30.0),
+                    ),
+                    q => DcmQuantity::column(q),
+                })
+                .collect::<Vec<_>>()
+        };
         let over_load = || {
             MAP_DCM_OVER_LOAD
                 .iter()
@@ -3408,16 +3532,37 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
                 };
                 (axis, over_load())
             }),
+            args.dcm_torque_axis.as_deref().map(|at| {
+                let torque = map_column("torque_nm");
+                let axis = DcmAxis {
+                    flag: "--dcm-torque-axis-nm",
+                    suffix: "over_torque",
+                    label: "torque",
+                    unit: "Nm",
+                    at,
+                    of_row: Box::new(move |r| r[torque]),
+                };
+                (axis, over_torque())
+            }),
         ];
         for (axis, quantities) in axes.iter().flatten() {
-            let (over, left_over, outside) = map_dcm_over(axis, quantities, &rows);
+            let (mut over, left_over, outside) = map_dcm_over(axis, quantities, &rows);
+            if axis.suffix == "over_torque" {
+                let sfc = over_torque_sfc(&over, axis.at);
+                left.extend(sfc.as_ref().err().cloned());
+                over.extend(sfc.ok());
+            }
             maps.extend(over);
             left.extend(left_over);
             if outside.0 > 0 {
                 eprintln!(
-                    "vengine map: warning: {} reaches beyond the mapped {} at {} of its {} cells (speed × {}); those are extrapolated along each speed's end segments",
+                    "vengine map: warning: {} reaches beyond the mapped {} at {} of its {} cells (speed × {}); those are extrapolated along each speed's end segments, the throttle held within its mapped angles",
                     axis.flag,
-                    if axis.suffix == "over_map" { "pressures" } else { "loads" },
+                    match axis.suffix {
+                        "over_map" => "pressures",
+                        "over_load" => "loads",
+                        _ => "torques",
+                    },
                     outside.0,
                     outside.1,
                     axis.label
@@ -6087,11 +6232,13 @@ mod tests {
         assert_eq!(torque.values[0], vec![20.0, 30.0]);
         assert_eq!(torque.values[1], vec![40.0, 50.0]);
         assert_eq!(torque.values[2], vec![80.0, 90.0]);
-        // 1000 rpm: 1°/kPa through (40, 10); 2000 rpm: through (30, 10)
+        // 1000 rpm: 1°/kPa through (40, 10); 2000 rpm: through (30, 10); at 70 kPa 40° and
+        // 50° by the end segments, held at the mapped 30°
         let throttle = &maps[1];
         assert_eq!(throttle.name, "throttle_deg_over_map");
         assert_eq!(throttle.values[0], vec![10.0, 20.0]);
-        assert_eq!(throttle.values[2], vec![40.0, 50.0]);
+        assert_eq!(throttle.values[1], vec![20.0, 30.0]);
+        assert_eq!(throttle.values[2], vec![30.0, 30.0]);
 
         let mut falling = rows.clone();
         falling[3][map_column("map_pa")] = 20e3;

@@ -2575,6 +2575,76 @@ fn map_writes_its_tables_as_dcm_characteristic_maps() {
         "{}",
         stderr(&o)
     );
+    // over speed × torque at the 1500 rpm points' torques and midway: the throttle, MAP and
+    // fuel flow (the fuel of four cylinders, 750 cycles a minute) exact at the points and
+    // linear between, and the SFC from that flow at the axis' torque equal to the CSV's own
+    // (from the indicated MEP), at the points; a torque axis reaching 0 leaves SFC out
+    let mut torques: Vec<f64> = at_1500.iter().map(|r| torque(r)).collect();
+    torques.insert(1, 0.5 * (torques[0] + torques[1]));
+    let torques_arg = torques
+        .iter()
+        .map(f64::to_string)
+        .collect::<Vec<_>>()
+        .join(",");
+    let o = run(&[
+        "--output",
+        &out,
+        "--dcm",
+        &dcm_arg,
+        "--dcm-torque-axis-nm",
+        &torques_arg,
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let over = read_dcm(&std::fs::read_to_string(&dcm).unwrap());
+    assert_eq!(over.len(), 15 + 7, "{:?}", over.keys());
+    let fuel_flow = |r: &Vec<f64>| r[column("fuel_kg_per_cycle")] * 4.0 * 1500.0 / 2.0 * 60.0;
+    for (name, value) in [
+        (
+            "throttle_deg_over_torque",
+            &(|r: &Vec<f64>| r[1]) as &dyn Fn(&Vec<f64>) -> f64,
+        ),
+        ("map_pa_over_torque", &|r: &Vec<f64>| r[3]),
+        ("relative_load_pct_over_torque", &load),
+        ("fuel_flow_kg_h_over_torque", &fuel_flow),
+        ("sfc_g_kwh_over_torque", &|r: &Vec<f64>| {
+            r[column("sfc_g_kwh")]
+        }),
+    ] {
+        let (x, y, z) = &over[name];
+        assert_eq!(
+            (x.as_slice(), y.as_slice()),
+            (&[1500.0, 3000.0][..], torques.as_slice())
+        );
+        for (j, r) in [(0, at_1500[0]), (2, at_1500[1]), (3, at_1500[2])] {
+            assert!(
+                close(z[j][0], value(r)),
+                "{name}: {} at {}",
+                z[j][0],
+                torques[j]
+            );
+        }
+        if name != "sfc_g_kwh_over_torque" {
+            let mean = 0.5 * (value(at_1500[0]) + value(at_1500[1]));
+            assert!(close(z[1][0], mean), "{name}");
+        }
+    }
+    let o = run(&[
+        "--output",
+        &out,
+        "--dcm",
+        &dcm_arg,
+        "--dcm-torque-axis-nm",
+        &format!("0,{}", torques[3]),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("leaves out sfc_g_kwh_over_torque: the torque axis reaches 0 N·m"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(
+        !read_dcm(&std::fs::read_to_string(&dcm).unwrap()).contains_key("sfc_g_kwh_over_torque")
+    );
     // one throttle angle gives one pressure a speed: no table over MAP
     rejected(
         &vengine(&[
@@ -2609,6 +2679,10 @@ fn map_writes_its_tables_as_dcm_characteristic_maps() {
         &["--dcm-load-axis-pct", "0,50", "--dcm", "x.dcm"],
         &["--dcm-load-axis-pct", "50,2000", "--dcm", "x.dcm"],
         &["--dcm-load-axis-pct", "50"],
+        &["--dcm-torque-axis-nm", "20,10", "--dcm", "x.dcm"],
+        &["--dcm-torque-axis-nm", "nan,10", "--dcm", "x.dcm"],
+        &["--dcm-torque-axis-nm", "10,2e6", "--dcm", "x.dcm"],
+        &["--dcm-torque-axis-nm", "10"],
     ] {
         let o = run(args);
         let e = stderr(&o);
