@@ -3105,6 +3105,25 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
             bail!("{flag} {list:?}: every shift must be within ±90 crank degrees");
         }
     }
+    // a value twice would compute its points twice and write them twice
+    for (flag, list) in [
+        ("--rpm-list", &args.rpm_list),
+        ("--throttle-list", &args.throttle_list),
+        (
+            "--spark-list",
+            args.spark_list.as_ref().unwrap_or(&Vec::new()),
+        ),
+        ("--intake-shift-list", &args.intake_shift_list),
+        ("--exhaust-shift-list", &args.exhaust_shift_list),
+    ] {
+        if let Some(v) = list
+            .iter()
+            .enumerate()
+            .find_map(|(i, v)| list[..i].contains(v).then_some(v))
+        {
+            bail!("{flag} {list:?}: {v} is given twice");
+        }
+    }
     let sparks: Vec<Option<f64>> = match &args.spark_list {
         Some(list) => list.iter().map(|a| Some(*a)).collect(),
         None => vec![None],

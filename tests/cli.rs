@@ -2712,6 +2712,49 @@ fn map_writes_its_tables_as_dcm_characteristic_maps() {
     }
 }
 
+/// A map point whose cylinders push more back out through the intake than they draw, even at
+/// ambient MAP, is refused in one line naming the point: the built-in engine's long intake
+/// closing at 100 rev/min, which wrote a negative air mass and η_v before (a regression);
+/// at 150 rev/min the engine draws again. A speed or angle given twice is refused too.
+#[test]
+fn a_map_point_breathing_backwards_and_a_list_value_twice_are_refused() {
+    // after the map's count of its points, the error
+    let o = vengine(&["map", "--rpm-list", "100", "--throttle-list", "30"]);
+    let e = stderr(&o);
+    assert!(!o.status.success() && o.stdout.is_empty(), "{e}");
+    let last = e.trim_end().lines().last().unwrap();
+    assert!(
+        last.starts_with("vengine: error: the point at 100 rev/min, 30°")
+            && last.contains("push more back out through the intake")
+            && !e.contains("panicked"),
+        "{e}"
+    );
+    let out = succeeded(&[
+        "map",
+        "--rpm-list",
+        "150",
+        "--throttle-list",
+        "30",
+        "--fixed-spark",
+    ]);
+    let row: Vec<f64> = out
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert!(row[5] > 0.0 && row[4] > 0.0, "{out}");
+    for (flag, list) in [
+        ("--rpm-list", "3000,2000,3000"),
+        ("--throttle-list", "30,30"),
+        ("--spark-list", "10,20,10"),
+        ("--intake-shift-list", "0,0"),
+    ] {
+        rejected(&vengine(&["map", flag, list]), &[flag, "is given twice"]);
+    }
+}
+
 /// A map point that does not settle in its cycles is warned of, naming it and its change: a
 /// throttle so nearly shut (C_D 1e-7) that the cylinder breathes back and forth what its
 /// exhaust gives it, its inducted mass next to nothing and changing by more than itself.

@@ -780,6 +780,10 @@ pub struct OperatingPoint {
 /// pressure and the pressure solved again, at most four times, until the spark is its own
 /// pressure's knock-limited one — an error if it is not by then).
 ///
+/// An error too where the cylinders push more back out through the intake than they draw
+/// even at ambient manifold pressure (a long intake closing at a crawl: the built-in engine's
+/// cams at 100 rev/min): the throttle would have to flow backwards, which is not modelled.
+///
 /// A quasi-steady map point: the manifold is taken as steady over the cycle (its pulsation is
 /// what [`crate::breathe`] models).
 #[allow(clippy::too_many_arguments)]
@@ -849,9 +853,14 @@ pub fn steady_operating_point(
             let towards = if f_near > 0.0 { 1.0 } else { -1.0 };
             let far = (near + towards * step).clamp(lowest, highest);
             if far == near && near == highest {
-                // the cylinders draw no more than the throttle passes at ambient (nothing,
-                // with the valves shut): no pressure drop
-                break near;
+                // the throttle passes nothing at ambient, so the cylinders push gas back out
+                // through the intake on balance (a late intake closing at a crawl): no steady
+                // pressure at or below ambient, and the throttle's reverse flow is not modelled
+                return Err(AnalyticError::OutOfRange {
+                    parameter: "inducted_mass",
+                    value: -f_near * cycle_time / cylinders as f64,
+                    reason: "the cylinders push more back out through the intake than they draw, even at ambient manifold pressure: no steady point (reverse flow through the throttle is not modelled)".into(),
+                });
             }
             if far == near {
                 return Err(AnalyticError::OutOfRange {
