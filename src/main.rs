@@ -4844,6 +4844,18 @@ fn motored(
     if let Some(what) = summaries.last().and_then(autoignition_before_burn) {
         eprintln!("vengine {command}: warning: {what}");
     }
+    if let Some(c) = summaries.last().filter(|c| c.inducted_mass < 0.0) {
+        eprintln!(
+            "vengine {command}: warning: the cylinder pushes more back out through the intake than it draws ({:.3e} kg a cycle net, volumetric efficiency {:.3}): the exhaust side feeds it{}",
+            c.inducted_mass,
+            c.volumetric_efficiency,
+            if settings.combustion.is_some() {
+                ", and with no fresh charge taken in nothing burns"
+            } else {
+                ""
+            }
+        );
+    }
     if let Some(c) = summaries.last() {
         eprintln!(
             "vengine {command}: {}: cycle {} of {}: volumetric efficiency {:.4}, IMEP net {:.0} Pa, gross {:.0} Pa, PMEP {:.0} Pa, peak {:.0} Pa at {:.1}°; cycle-to-cycle inducted-mass change {:.2e}",

@@ -2729,6 +2729,15 @@ fn a_map_point_breathing_backwards_and_a_list_value_twice_are_refused() {
             && !e.contains("panicked"),
         "{e}"
     );
+    // the one cylinder at 100 rev/min and ambient MAP: the same backflow, said
+    let o = vengine(&["cycle", "--rpm", "100", "--summary", "--cycles", "4"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("pushes more back out through the intake than it draws")
+            && stderr(&o).contains("nothing burns"),
+        "{}",
+        stderr(&o)
+    );
     let out = succeeded(&[
         "map",
         "--rpm-list",
