@@ -1009,6 +1009,55 @@ fn over_torque_sfc(
     })
 }
 
+/// Where the mean-value engine's run `states` takes its manifold pressure beyond the fit's
+/// mapped pressures at its speed (by more than 1%; `points` the fit's (rev/min, MAP (Pa), _)):
+/// the tables then extrapolate along their end segments (a polynomial beyond its data). At a
+/// speed between two mapped ones a pressure is mapped where both speeds' points reach it;
+/// beyond the mapped speeds, where the end speed's do. Said of the state furthest out.
+fn beyond_mapped_pressures(
+    points: &[[f64; 3]],
+    states: &[vengine::analytic::MeanValueState],
+) -> Option<String> {
+    let speeds = sorted_distinct(points.iter().map(|q| q[0]));
+    let range = |n: f64| {
+        points
+            .iter()
+            .filter(|q| q[0] == n)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), q| {
+                (lo.min(q[1]), hi.max(q[1]))
+            })
+    };
+    let ranges: Vec<(f64, f64)> = speeds.iter().map(|&n| range(n)).collect();
+    let mut worst: Option<(f64, &vengine::analytic::MeanValueState, (f64, f64))> = None;
+    for st in states {
+        let k = speeds.partition_point(|&n| n < st.speed_rpm);
+        let (lo, hi) = match k {
+            0 => ranges[0],
+            k if k == speeds.len() => ranges[k - 1],
+            k if speeds[k] == st.speed_rpm => ranges[k],
+            k => (
+                ranges[k - 1].0.max(ranges[k].0),
+                ranges[k - 1].1.min(ranges[k].1),
+            ),
+        };
+        let p = st.manifold_pressure;
+        let out = (lo / p - 1.0).max(p / hi - 1.0);
+        if out > 0.01 && worst.is_none_or(|w| out > w.0) {
+            worst = Some((out, st, (lo, hi)));
+        }
+    }
+    worst.map(|(_, st, (lo, hi))| {
+        format!(
+            "the mean-value model's MAP reaches {:.1} kPa at {:.0} rev/min ({:.3} s), beyond the fit's mapped pressures there ({:.1} to {:.1} kPa): its tables extrapolate",
+            st.manifold_pressure * 1e-3,
+            st.speed_rpm,
+            st.time,
+            lo * 1e-3,
+            hi * 1e-3
+        )
+    })
+}
+
 /// A map column `--dcm` leaves out, and why (none where the map did not compute it).
 type LeftOut = (String, Option<String>);
 
@@ -4204,6 +4253,9 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
             time_constant: tau,
         }),
     )?;
+    if let Some(note) = beyond_mapped_pressures(&fit.volumetric_efficiency.points, &mean) {
+        eprintln!("vengine transient: note: {note}");
+    }
     // the mean-value states at the cycle model's times: the step of that time (the same
     // steps at a held speed), else linear between the two about it
     let mv_at = |time: f64| -> vengine::analytic::MeanValueState {

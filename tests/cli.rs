@@ -3521,6 +3521,8 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
     assert!((rms / reported - 1.0).abs() < 1e-9, "{rms} vs {reported}");
     let o = throttle_step(&fit, &[]);
     assert!(o.status.success(), "{}", stderr(&o));
+    // 10° to 20° at 2000 rpm stays within the map's pressures (5° to 40°): nothing said
+    assert!(!stderr(&o).contains("mapped pressures"), "{}", stderr(&o));
     let t = stdout(&o);
     let (cycle_map, mean_map) = (column(&t, "map_pa"), column(&t, "map_pa_mean_value"));
     let (torque, mean_torque) = (column(&t, "torque_nm"), column(&t, "torque_nm_mean_value"));
@@ -3738,6 +3740,31 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
         stderr(&o).contains("beyond the fit's map speeds (2000 to 4000)"),
+        "{}",
+        stderr(&o)
+    );
+    // a MAP below the map's lowest at the speed is said too: to 3° at 3000 rpm, between the
+    // mapped speeds, where the higher of their lowest (2000 rpm's 5°, 39.6 kPa) is the bound
+    let o = vengine(&[
+        "transient",
+        "--fit",
+        fit.to_str().unwrap(),
+        "--rpm",
+        "3000",
+        "--from-deg",
+        "10",
+        "--to-deg",
+        "3",
+        "--step-at-s",
+        "0.02",
+        "--duration-s",
+        "0.2",
+        "--summary",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("at 3000 rev/min")
+            && stderr(&o).contains("beyond the fit's mapped pressures there (39.6 to"),
         "{}",
         stderr(&o)
     );
