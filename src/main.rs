@@ -2794,6 +2794,19 @@ fn tps(args: TpsArgs) -> anyhow::Result<ExitCode> {
         if let Some(v) = args.voltages.iter().find(|v| !v.is_finite()) {
             bail!("--voltage {v}: must be a finite voltage");
         }
+        // beyond the calibration's ends the position is past the stops: a fault, not a throttle
+        if let Some(v) = args
+            .voltages
+            .iter()
+            .find(|&&v| !(0.0..=100.0).contains(&cal.percent(v)))
+        {
+            bail!(
+                "--voltage {v}: a throttle position of {:.1}%, outside 0–100% (closed at {} V, wide open at {} V): a sensor fault or another calibration, not a throttle position",
+                cal.percent(*v),
+                args.closed_v,
+                args.wot_v
+            );
+        }
         args.voltages.clone()
     };
     let closed = t.geometry().closed_angle;

@@ -590,6 +590,36 @@ fn tps_command_converts_voltages() {
         ]),
         &["--voltage"],
     );
+    // past either end of the calibration: no throttle position (it wrote 266.7% and 229°)
+    for v in ["4.6", "0.4", "9"] {
+        rejected(
+            &vengine(&["tps", "--closed-v", "0.5", "--wot-v", "4.5", "--voltage", v]),
+            &[&format!("--voltage {v}"), "outside 0–100%"],
+        );
+    }
+    // a falling sensor (closed high): its own ends bound it
+    let o = vengine(&[
+        "tps",
+        "--closed-v",
+        "4.5",
+        "--wot-v",
+        "0.5",
+        "--voltage",
+        "0.5",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    rejected(
+        &vengine(&[
+            "tps",
+            "--closed-v",
+            "4.5",
+            "--wot-v",
+            "0.5",
+            "--voltage",
+            "4.6",
+        ]),
+        &["outside 0–100%"],
+    );
 }
 
 #[test]
