@@ -20,7 +20,8 @@
 //!
 //! after the file's `KONSERVIERUNG_FORMAT 2.0` line; lines starting with `*` are comments.
 //! Numbers are written in Rust's shortest round-trip decimal form, so that a reader gets back
-//! the very numbers of the map's CSV.
+//! the very numbers of the map's CSV. The same maps can be written as CSV matrices
+//! ([`CharacteristicMap::to_csv`], `vengine map --tables-dir`) for tools that read no DCM.
 
 use std::fmt::Write as _;
 
@@ -124,6 +125,42 @@ impl CharacteristicMap {
             numbers(&mut s, "WERT", row);
         }
         s.push_str("END\n");
+        Ok(s)
+    }
+
+    /// The map as a CSV matrix (checked first, see [`CharacteristicMap::check`]): a header of
+    /// `y_name\rpm` and the x axis, then a row at each y, its value first, then the values
+    /// at each x; numbers in the shortest round-trip form, as the DCM's.
+    ///
+    /// ```
+    /// use vengine::dcm::CharacteristicMap;
+    /// let m = CharacteristicMap {
+    ///     name: "torque_nm".into(),
+    ///     description: "torque".into(),
+    ///     units: ["1/min".into(), "deg".into(), "Nm".into()],
+    ///     x: vec![1000.0, 2000.0],
+    ///     y: vec![10.0, 20.0],
+    ///     values: vec![vec![50.0, 45.5], vec![60.0, 70.25]],
+    /// };
+    /// assert_eq!(
+    ///     m.to_csv("throttle_deg").unwrap(),
+    ///     "throttle_deg\\rpm,1000,2000\n10,50,45.5\n20,60,70.25\n"
+    /// );
+    /// ```
+    pub fn to_csv(&self, y_name: &str) -> Result<String, String> {
+        self.check()?;
+        let mut s = format!("{y_name}\\rpm");
+        for x in &self.x {
+            let _ = write!(s, ",{x}");
+        }
+        s.push('\n');
+        for (y, row) in self.y.iter().zip(&self.values) {
+            let _ = write!(s, "{y}");
+            for v in row {
+                let _ = write!(s, ",{v}");
+            }
+            s.push('\n');
+        }
         Ok(s)
     }
 }

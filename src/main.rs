@@ -399,7 +399,7 @@ struct MapArgs {
     /// the sparks and the rest of the columns, each under its column's name.
     #[arg(long, value_name = "FILE")]
     dcm: Option<PathBuf>,
-    /// With --dcm, also write the map's torque, air, speed-density η_v (against the manifold's
+    /// With --dcm or --tables-dir, also write the map's torque, air, speed-density η_v (against the manifold's
     /// density), sparks and exhaust temperature over speed × manifold pressure, at these
     /// pressures (Pa, rising), as a speed-density ECU's tables hold them: linear in MAP along
     /// each speed between its mapped points, and beyond them along its end segments (said).
@@ -407,11 +407,10 @@ struct MapArgs {
         long = "dcm-map-axis-pa",
         value_name = "P,…",
         value_delimiter = ',',
-        allow_negative_numbers = true,
-        requires = "dcm"
+        allow_negative_numbers = true
     )]
     dcm_map_axis: Option<Vec<f64>>,
-    /// With --dcm, also write the map's torque, MAP, throttle angle, sparks and exhaust
+    /// With --dcm or --tables-dir, also write the map's torque, MAP, throttle angle, sparks and exhaust
     /// temperature over speed × relative load (air charge against the swept volume at 101325
     /// Pa and 273.15 K, %), at these loads (rising), as a load-based ECU's tables hold them:
     /// linear in load along each speed between its mapped points, and beyond them along its
@@ -420,11 +419,10 @@ struct MapArgs {
         long = "dcm-load-axis-pct",
         value_name = "L,…",
         value_delimiter = ',',
-        allow_negative_numbers = true,
-        requires = "dcm"
+        allow_negative_numbers = true
     )]
     dcm_load_axis: Option<Vec<f64>>,
-    /// With --dcm, also write the throttle angle, relative load, MAP, sparks, exhaust
+    /// With --dcm or --tables-dir, also write the throttle angle, relative load, MAP, sparks, exhaust
     /// temperature, fuel flow and SFC over speed × torque (N·m, rising; torque_nm's: brake
     /// with --chen-flynn, else indicated), as a torque-structured ECU and a powertrain model's
     /// fuel map hold them: linear in torque along each speed between its mapped points, and
@@ -433,10 +431,14 @@ struct MapArgs {
         long = "dcm-torque-axis-nm",
         value_name = "T,…",
         value_delimiter = ',',
-        allow_negative_numbers = true,
-        requires = "dcm"
+        allow_negative_numbers = true
     )]
     dcm_torque_axis: Option<Vec<f64>>,
+    /// Also write each table --dcm writes (and those of the axes above) into the directory DIR
+    /// as a CSV matrix, DIR/NAME.csv: a header of the speeds, then a row at each value of the
+    /// other axis, for a powertrain model's lookup tables.
+    #[arg(long = "tables-dir", value_name = "DIR")]
+    tables_dir: Option<PathBuf>,
     /// Also draw the map against speed, a curve for each throttle angle: torque, MAP, η_v,
     /// the spark, the exhaust temperature, SFC (and with --octane the knock integral).
     #[command(flatten)]
@@ -3076,6 +3078,23 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
             bail!("--dcm {}: must name a .dcm file", path.display());
         }
     }
+    for (flag, given) in [
+        ("--dcm-map-axis-pa", args.dcm_map_axis.is_some()),
+        ("--dcm-load-axis-pct", args.dcm_load_axis.is_some()),
+        ("--dcm-torque-axis-nm", args.dcm_torque_axis.is_some()),
+    ] {
+        if given && args.dcm.is_none() && args.tables_dir.is_none() {
+            bail!("{flag}: adds tables to --dcm FILE or --tables-dir DIR; give one of them");
+        }
+    }
+    if let Some(dir) = &args.tables_dir {
+        if !dir.is_dir() {
+            bail!(
+                "--tables-dir {}: no such directory to write the tables in",
+                dir.display()
+            );
+        }
+    }
     if let Some(axis) = &args.dcm_map_axis {
         if axis.len() < 2
             || axis
@@ -3196,10 +3215,15 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
             "--fit: the mean-value engine is fitted at one spark and one cam phasing; give --spark-list and the shift lists one value each"
         );
     }
-    if args.dcm.is_some() && (sparks.len() > 1 || phasings > 1) {
-        bail!(
-            "--dcm: a DCM map holds one value at each speed and throttle; give --spark-list and the shift lists one value each"
-        );
+    for (flag, given) in [
+        ("--dcm", args.dcm.is_some()),
+        ("--tables-dir", args.tables_dir.is_some()),
+    ] {
+        if given && (sparks.len() > 1 || phasings > 1) {
+            bail!(
+                "{flag}: a table holds one value at each speed and throttle; give --spark-list and the shift lists one value each"
+            );
+        }
     }
     if let Some(path) = &args.plot.plot {
         vengine::plot::check_path(path)?;
@@ -3497,7 +3521,11 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
                     Ok(())
                 })
             })?;
-            if args.fit.is_none() && args.dcm.is_none() && args.plot.plot.is_none() {
+            if args.fit.is_none()
+                && args.dcm.is_none()
+                && args.tables_dir.is_none()
+                && args.plot.plot.is_none()
+            {
                 return Ok(ExitCode::SUCCESS);
             }
             // the fit, the DCM tables and the plot take the file's rows of this run's points,
@@ -3542,7 +3570,7 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
         let (wide, spec) = map_plot(&args.throttle_list, &rows, args.burn.octane.is_some());
         vengine::plot::plot_csv(&wide, &spec, path)?;
     }
-    if let Some(path) = &args.dcm {
+    if args.dcm.is_some() || args.tables_dir.is_some() {
         let load = || relative_load(mechanism.swept_volume(), gas.gas_constant());
         // the columns, the relative load after the air it is reckoned from
         let mut quantities: Vec<DcmQuantity> = Vec::new();
@@ -3650,18 +3678,37 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
                 );
             }
         }
-        let text = vengine::dcm::file(
-            &[format!(
-                "vengine map of {}: {} speeds × {} throttle angles, one value a point \
-                 (the columns of its CSV)",
-                file.name,
-                maps.first().map_or(0, |m| m.x.len()),
-                maps.first().map_or(0, |m| m.y.len()),
-            )],
-            &maps,
-        )
-        .map_err(|e| anyhow!("--dcm {}: {e}", path.display()))?;
-        std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))?;
+        if let Some(path) = &args.dcm {
+            let text = vengine::dcm::file(
+                &[format!(
+                    "vengine map of {}: {} speeds × {} throttle angles, one value a point \
+                     (the columns of its CSV)",
+                    file.name,
+                    maps.first().map_or(0, |m| m.x.len()),
+                    maps.first().map_or(0, |m| m.y.len()),
+                )],
+                &maps,
+            )
+            .map_err(|e| anyhow!("--dcm {}: {e}", path.display()))?;
+            std::fs::write(path, text)
+                .with_context(|| format!("cannot write {}", path.display()))?;
+        }
+        if let Some(dir) = &args.tables_dir {
+            for m in &maps {
+                let y = match m.name.rsplit_once("_over_") {
+                    Some((_, "map")) => "map_pa",
+                    Some((_, "load")) => RELATIVE_LOAD.0,
+                    Some((_, "torque")) => "torque_nm",
+                    _ => "throttle_deg",
+                };
+                let text = m
+                    .to_csv(y)
+                    .map_err(|e| anyhow!("--tables-dir {}: {e}", dir.display()))?;
+                let path = dir.join(format!("{}.csv", m.name));
+                std::fs::write(&path, text)
+                    .with_context(|| format!("cannot write {}", path.display()))?;
+            }
+        }
         let (absent, partial): (Vec<_>, Vec<_>) = left.iter().partition(|(_, why)| why.is_none());
         if !absent.is_empty() {
             let names: Vec<&str> = absent.iter().map(|(c, _)| c.as_str()).collect();
@@ -3676,11 +3723,14 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
                 why.as_deref().unwrap_or_default()
             );
         }
-        eprintln!(
-            "vengine map: {} DCM characteristic maps to {}",
-            maps.len(),
-            path.display()
-        );
+        for (flag, place) in [
+            ("DCM characteristic maps", &args.dcm),
+            ("CSV tables", &args.tables_dir),
+        ] {
+            if let Some(place) = place {
+                eprintln!("vengine map: {} {flag} to {}", maps.len(), place.display());
+            }
+        }
     }
     if let Some(path) = &args.fit {
         use vengine::mean_value_file::{fit_map, FitContext};

@@ -2675,6 +2675,75 @@ fn map_writes_its_tables_as_dcm_characteristic_maps() {
     assert!(
         !read_dcm(&std::fs::read_to_string(&dcm).unwrap()).contains_key("sfc_g_kwh_over_torque")
     );
+    // the same tables as CSV matrices in a directory, without a DCM: each the DCM's numbers
+    // (the over-torque ones of the run before at the same axis), a header of the speeds, a
+    // row at each value of the other axis
+    let o = run(&[
+        "--output",
+        &out,
+        "--dcm",
+        &dcm_arg,
+        "--dcm-torque-axis-nm",
+        &torques_arg,
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let with_dcm = read_dcm(&std::fs::read_to_string(&dcm).unwrap());
+    let tables = dir.join("tables");
+    let _ = std::fs::remove_dir_all(&tables);
+    std::fs::create_dir_all(&tables).unwrap();
+    let tables_arg = tables.display().to_string();
+    let o = run(&[
+        "--output",
+        &out,
+        "--tables-dir",
+        &tables_arg,
+        "--dcm-torque-axis-nm",
+        &torques_arg,
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(std::fs::read_dir(&tables).unwrap().count(), with_dcm.len());
+    for (name, (x, y, z)) in &with_dcm {
+        let text = std::fs::read_to_string(tables.join(format!("{name}.csv"))).unwrap();
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let corner = if name.ends_with("_over_torque") {
+            "torque_nm\\rpm"
+        } else {
+            "throttle_deg\\rpm"
+        };
+        assert_eq!(header[0], corner, "{name}");
+        let speeds: Vec<f64> = header[1..].iter().map(|v| v.parse().unwrap()).collect();
+        assert_eq!(&speeds, x, "{name}");
+        for (j, line) in lines.enumerate() {
+            let cells: Vec<f64> = line.split(',').map(|v| v.parse().unwrap()).collect();
+            assert_eq!(cells[0].to_bits(), y[j].to_bits(), "{name}");
+            for (i, v) in cells[1..].iter().enumerate() {
+                assert_eq!(
+                    v.to_bits(),
+                    z[j][i].to_bits(),
+                    "{name} at {}, {}",
+                    x[i],
+                    y[j]
+                );
+            }
+        }
+    }
+    for (args, needles) in [
+        (
+            &["--dcm-torque-axis-nm", "10,20"][..],
+            &["--dcm-torque-axis-nm", "--tables-dir"][..],
+        ),
+        (
+            &["--tables-dir", "/nonexistent/tables"],
+            &["--tables-dir", "no such directory"],
+        ),
+        (
+            &["--tables-dir", &tables_arg, "--spark-list", "10,20"],
+            &["--tables-dir", "one value"],
+        ),
+    ] {
+        rejected(&run(args), needles);
+    }
     // one throttle angle gives one pressure a speed: no table over MAP
     rejected(
         &vengine(&[
