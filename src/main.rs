@@ -399,10 +399,11 @@ struct MapArgs {
     /// the sparks and the rest of the columns, each under its column's name.
     #[arg(long, value_name = "FILE")]
     dcm: Option<PathBuf>,
-    /// With --dcm or --tables-dir, also write the map's torque, air, speed-density η_v (against the manifold's
-    /// density), sparks and exhaust temperature over speed × manifold pressure, at these
-    /// pressures (Pa, rising), as a speed-density ECU's tables hold them: linear in MAP along
-    /// each speed between its mapped points, and beyond them along its end segments (said).
+    /// With --dcm or --tables-dir, also write the map's torque, air, speed-density η_v
+    /// (against the manifold's density), throttle angle, sparks and exhaust temperature over
+    /// speed × manifold pressure, at these pressures (Pa, rising), as a speed-density ECU's
+    /// tables hold them: linear in MAP along each speed between its mapped points, and beyond
+    /// them along its end segments (said; the throttle held within its mapped angles).
     #[arg(
         long = "dcm-map-axis-pa",
         value_name = "P,…",
@@ -410,11 +411,11 @@ struct MapArgs {
         allow_negative_numbers = true
     )]
     dcm_map_axis: Option<Vec<f64>>,
-    /// With --dcm or --tables-dir, also write the map's torque, MAP, throttle angle, sparks and exhaust
-    /// temperature over speed × relative load (air charge against the swept volume at 101325
-    /// Pa and 273.15 K, %), at these loads (rising), as a load-based ECU's tables hold them:
-    /// linear in load along each speed between its mapped points, and beyond them along its
-    /// end segments (said).
+    /// With --dcm or --tables-dir, also write the map's torque, MAP, throttle angle, sparks
+    /// and exhaust temperature over speed × relative load (air charge against the swept
+    /// volume at 101325 Pa and 273.15 K, %), at these loads (rising), as a load-based ECU's
+    /// tables hold them: linear in load along each speed between its mapped points, and
+    /// beyond them along its end segments (said; the throttle held within its mapped angles).
     #[arg(
         long = "dcm-load-axis-pct",
         value_name = "L,…",
@@ -422,11 +423,12 @@ struct MapArgs {
         allow_negative_numbers = true
     )]
     dcm_load_axis: Option<Vec<f64>>,
-    /// With --dcm or --tables-dir, also write the throttle angle, relative load, MAP, sparks, exhaust
-    /// temperature, fuel flow and SFC over speed × torque (N·m, rising; torque_nm's: brake
-    /// with --chen-flynn, else indicated), as a torque-structured ECU and a powertrain model's
-    /// fuel map hold them: linear in torque along each speed between its mapped points, and
-    /// beyond them along its end segments (said); SFC from the fuel flow at the cell's torque.
+    /// With --dcm or --tables-dir, also write the throttle angle, relative load, MAP, sparks,
+    /// exhaust temperature, fuel flow and SFC over speed × torque (N·m, rising; torque_nm's:
+    /// brake with --chen-flynn, else indicated), as a torque-structured ECU and a powertrain
+    /// model's fuel map hold them: linear in torque along each speed between its mapped
+    /// points, and beyond them along its end segments (said; the throttle held within its
+    /// mapped angles); SFC from the fuel flow at the cell's own torque.
     #[arg(
         long = "dcm-torque-axis-nm",
         value_name = "T,…",
@@ -436,7 +438,7 @@ struct MapArgs {
     dcm_torque_axis: Option<Vec<f64>>,
     /// Also write each table --dcm writes (and those of the axes above) into the directory DIR
     /// as a CSV matrix, DIR/NAME.csv: a header of the speeds, then a row at each value of the
-    /// other axis, for a powertrain model's lookup tables.
+    /// other axis, for a powertrain model's lookup tables (with or without --dcm).
     #[arg(long = "tables-dir", value_name = "DIR")]
     tables_dir: Option<PathBuf>,
     /// Also draw the map against speed, a curve for each throttle angle: torque, MAP, η_v,

@@ -2484,24 +2484,23 @@ fn map_writes_its_tables_as_dcm_characteristic_maps() {
         r.sort_by(|a, b| a[3].total_cmp(&b[3]));
         r
     };
-    let mut axis: Vec<f64> = at_1500.iter().map(|r| r[3]).collect();
-    let midway = 0.5 * (axis[0] + axis[1]);
-    axis.insert(1, midway);
-    let axis_arg = axis
-        .iter()
-        .map(f64::to_string)
-        .collect::<Vec<_>>()
-        .join(",");
-    let o = run(&[
-        "--output",
-        &out,
-        "--dcm",
-        &dcm_arg,
-        "--dcm-map-axis-pa",
-        &axis_arg,
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let over = read_dcm(&std::fs::read_to_string(&dcm).unwrap());
+    // a rerun (nothing computed) with `flag` at the 1500 rpm points' values of a quantity and
+    // midway between the first two: the axis, the run and the DCM it wrote
+    let over_axis = |flag: &str, value: &dyn Fn(&Vec<f64>) -> f64, extra: &[&str]| {
+        let mut axis: Vec<f64> = at_1500.iter().map(|r| value(r)).collect();
+        axis.insert(1, 0.5 * (axis[0] + axis[1]));
+        let axis_arg = axis
+            .iter()
+            .map(f64::to_string)
+            .collect::<Vec<_>>()
+            .join(",");
+        let o = run(&[&["--output", &out, flag, &axis_arg][..], extra].concat());
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert!(stderr(&o).contains("0 to compute"), "{}", stderr(&o));
+        let written = read_dcm(&std::fs::read_to_string(&dcm).unwrap());
+        (axis, o, written)
+    };
+    let (axis, o, over) = over_axis("--dcm-map-axis-pa", &|r| r[3], &["--dcm", &dcm_arg]);
     assert_eq!(over.len(), 15 + 6, "{:?}", over.keys());
     let (x, y, z) = &over["torque_nm_over_map"];
     assert_eq!(
@@ -2558,24 +2557,7 @@ fn map_writes_its_tables_as_dcm_characteristic_maps() {
             assert!(close(z[j][i], load(r)), "{} at {n}, {t}", z[j][i]);
         }
     }
-    let mut loads: Vec<f64> = at_1500.iter().map(|r| load(r)).collect();
-    loads.insert(1, 0.5 * (loads[0] + loads[1]));
-    let loads_arg = loads
-        .iter()
-        .map(f64::to_string)
-        .collect::<Vec<_>>()
-        .join(",");
-    let o = run(&[
-        "--output",
-        &out,
-        "--dcm",
-        &dcm_arg,
-        "--dcm-load-axis-pct",
-        &loads_arg,
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    assert!(stderr(&o).contains("0 to compute"), "{}", stderr(&o));
-    let over = read_dcm(&std::fs::read_to_string(&dcm).unwrap());
+    let (loads, o, over) = over_axis("--dcm-load-axis-pct", &load, &["--dcm", &dcm_arg]);
     assert_eq!(over.len(), 15 + 5, "{:?}", over.keys());
     let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
     for (name, k) in [
@@ -2609,23 +2591,12 @@ fn map_writes_its_tables_as_dcm_characteristic_maps() {
     // fuel flow (the fuel of four cylinders, 750 cycles a minute) exact at the points and
     // linear between, and the SFC from that flow at the axis' torque equal to the CSV's own
     // (from the indicated MEP), at the points; a torque axis reaching 0 leaves SFC out
-    let mut torques: Vec<f64> = at_1500.iter().map(|r| torque(r)).collect();
-    torques.insert(1, 0.5 * (torques[0] + torques[1]));
+    let (torques, _, over) = over_axis("--dcm-torque-axis-nm", &torque, &["--dcm", &dcm_arg]);
     let torques_arg = torques
         .iter()
         .map(f64::to_string)
         .collect::<Vec<_>>()
         .join(",");
-    let o = run(&[
-        "--output",
-        &out,
-        "--dcm",
-        &dcm_arg,
-        "--dcm-torque-axis-nm",
-        &torques_arg,
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let over = read_dcm(&std::fs::read_to_string(&dcm).unwrap());
     assert_eq!(over.len(), 15 + 7, "{:?}", over.keys());
     let fuel_flow = |r: &Vec<f64>| r[column("fuel_kg_per_cycle")] * 4.0 * 1500.0 / 2.0 * 60.0;
     for (name, value) in [
