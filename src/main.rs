@@ -149,6 +149,13 @@ struct TransientArgs {
     /// at each event's speed and manifold pressure) instead of the map's mean spark.
     #[arg(long)]
     spark_map: bool,
+    /// Also run the reduced real-time engine beside the two: the one-cylinder model's settled
+    /// cycle tabulated step by step at K manifold pressures spanning the mean-value model's
+    /// (`CycleTraces`), and the whole engine run from those tables behind the same manifold
+    /// (`run_traced`; at a held speed into the fixed exhaust, indicated torque, without a
+    /// crankcase, a wall film or the spark map). K from 2 to 64.
+    #[arg(long = "traced", value_name = "K")]
+    traced: Option<usize>,
     /// Port injection through the x–τ wall film (Eq. 2.6–2.8): the fraction X of the fuel
     /// that wets the port wall and the film's time constant τ (s). The ECU of both models
     /// injects for the air its speed–density equation (Eq. 2.5, the fit's η_v) estimates
@@ -4012,6 +4019,30 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
             "--tailpipe-mm2: the tailpipe is an exhaust volume's outlet; give --exhaust-l (or the engine file's manifolds.exhaust_volume_m3)"
         );
     }
+    if let Some(k) = args.traced {
+        if !(2..=64).contains(&k) {
+            bail!("--traced {k}: the tables need from 2 to 64 manifold pressures");
+        }
+        for (flag, given) in [
+            ("--free-crankshaft", args.free_crankshaft),
+            ("--ramp-to-rpm", ramp.is_some()),
+            ("--exhaust-l", exhaust_volume.is_some()),
+            ("--crankcase-l", crankcase.is_some()),
+            ("--wall-wetting", film.is_some()),
+            ("--spark-map", args.spark_map),
+        ] {
+            if given {
+                bail!(
+                    "--traced: the reduced engine runs at a held speed into the fixed exhaust, without a crankcase, a wall film or the spark map; not with {flag}"
+                );
+            }
+        }
+        if fit.chen_flynn.is_some() {
+            bail!(
+                "--traced: the reduced engine's torque is indicated, and the fit's is brake (Chen–Flynn); fit a map without --chen-flynn"
+            );
+        }
+    }
     let settings = EngineSettings {
         speed: omega,
         intake: Intake::Manifold {
@@ -4321,6 +4352,72 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
     if let Some(note) = beyond_mapped_pressures(&fit.volumetric_efficiency.points, &mean) {
         eprintln!("vengine transient: note: {note}");
     }
+    // the reduced engine: its tables over the mean-value model's pressures, then its run over
+    // the cycle model's cycles, its window's steps beside the cycle model's
+    let traced: Option<(Vec<[f64; 2]>, Vec<vengine::analytic::TracedCycle>)> = match args.traced {
+        None => None,
+        Some(k) => {
+            let (lo, hi) = mean.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), m| {
+                (lo.min(m.manifold_pressure), hi.max(m.manifold_pressure))
+            });
+            let (lo, hi) = (0.9 * lo, (1.05 * hi).min(ambient.pressure));
+            let pressures: Vec<f64> = (0..k)
+                .map(|j| lo + (hi - lo) * j as f64 / (k - 1) as f64)
+                .collect();
+            let cylinder = vengine::analytic::MotoredSettings {
+                speed: omega,
+                manifold: Reservoir {
+                    pressure: hi,
+                    temperature: ambient.temperature,
+                },
+                exhaust: settings.exhaust,
+                discharge_coefficient: c.valve_cd,
+                steps_per_cycle,
+                tolerance,
+                combustion: settings.combustion,
+                wall_heat: settings.wall_heat,
+            };
+            let made = std::time::Instant::now();
+            let traces = vengine::analytic::CycleTraces::from_model(
+                &gas, mechanism, &valves, &cylinder, &pressures, 5,
+            )
+            .map_err(|e| anyhow!("--traced: the tables: {e}"))?;
+            let made = made.elapsed().as_secs_f64();
+            let cycles = args.settle_cycles + window_cycles;
+            let mut window = Vec::with_capacity(window_cycles * steps_per_cycle);
+            let ran = std::time::Instant::now();
+            let run = vengine::analytic::run_traced(
+                &traces,
+                mechanism,
+                &phases,
+                &vengine::analytic::TracedSettings {
+                    manifold_volume,
+                    manifold_temperature: ambient.temperature,
+                    ambient,
+                    gas: &gas,
+                    start_pressure: mv_start,
+                },
+                &area,
+                cycles,
+                |st| {
+                    if st.cycle >= args.settle_cycles {
+                        window.push([st.manifold_pressure, st.gas_torque]);
+                    }
+                },
+            )
+            .map_err(|e| anyhow!("--traced: {e}"))?;
+            let ran = ran.elapsed().as_secs_f64();
+            eprintln!(
+                "vengine transient: the reduced engine: {k} tables of the cylinder's cycle ({:.0} to {:.0} kPa) made in {:.0} ms; its {cycles} cycles run in {:.2} ms, {:.0} times faster than real time",
+                lo * 1e-3,
+                hi * 1e-3,
+                made * 1e3,
+                ran * 1e3,
+                cycles as f64 * cycle_time / ran
+            );
+            Some((window, run))
+        }
+    };
     // the mean-value states at the cycle model's times: the step of that time (the same
     // steps at a held speed), else linear between the two about it
     let mv_at = |time: f64| -> vengine::analytic::MeanValueState {
@@ -4349,22 +4446,46 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
     let moving = free || ramp.is_some();
     let angle_of = |a: f64| if a == before { args.from } else { args.to };
     let spec = || {
+        let with_traced = |columns: &[&'static str], traced_column: &'static str| {
+            let mut c = columns.to_vec();
+            if traced.is_some() {
+                c.push(traced_column);
+            }
+            c
+        };
         let mut panels = if args.summary {
             vec![
-                Panel::new("MAP (bar)", &["map_pa", "map_pa_mean_value"]).scaled(1e-5),
+                Panel::new(
+                    "MAP (bar)",
+                    &with_traced(&["map_pa", "map_pa_mean_value"], "map_pa_traced"),
+                )
+                .scaled(1e-5),
                 Panel::new(
                     "air per cycle (mg)",
-                    &["air_mass_kg", "air_mass_kg_mean_value"],
+                    &with_traced(
+                        &["air_mass_kg", "air_mass_kg_mean_value"],
+                        "air_mass_kg_traced",
+                    ),
                 )
                 .scaled(1e6),
-                Panel::new("torque (N·m)", &["torque_nm", "torque_nm_mean_value"]),
+                Panel::new(
+                    "torque (N·m)",
+                    &with_traced(&["torque_nm", "torque_nm_mean_value"], "torque_nm_traced"),
+                ),
             ]
         } else {
             vec![
-                Panel::new("MAP (bar)", &["map_pa", "map_pa_mean_value"]).scaled(1e-5),
+                Panel::new(
+                    "MAP (bar)",
+                    &with_traced(&["map_pa", "map_pa_mean_value"], "map_pa_traced"),
+                )
+                .scaled(1e-5),
                 Panel::new(
                     "torque (N·m)",
-                    &["gas_torque_nm", "inertia_torque_nm", "torque_nm_mean_value"],
+                    &with_traced(
+                        &["gas_torque_nm", "inertia_torque_nm", "torque_nm_mean_value"],
+                        "gas_torque_nm_traced",
+                    ),
                 ),
             ]
         };
@@ -4400,6 +4521,9 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
     let code = with_output_plotted(&args.common, &args.plot, spec, |out| {
         if args.summary {
             write!(out, "cycle,time_s,throttle_deg,map_pa,map_pa_mean_value,air_mass_kg,air_mass_kg_mean_value,torque_nm,torque_nm_mean_value,exhaust_temperature_k")?;
+            if traced.is_some() {
+                write!(out, ",map_pa_traced,air_mass_kg_traced,torque_nm_traced")?;
+            }
             if film.is_some() {
                 write!(out, ",lambda,lambda_mean_value")?;
             }
@@ -4464,6 +4588,14 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
                     // the cycle model's cylinders' exhausted gas together
                     c.exhaust_temperature,
                 ];
+                if let Some((_, cycles)) = &traced {
+                    let r = &cycles[args.settle_cycles + w];
+                    row.extend([
+                        r.manifold_pressure,
+                        r.inducted_mass * phases.len() as f64,
+                        r.torque,
+                    ]);
+                }
                 if film.is_some() {
                     // the cycle's events, and the mean-value flows' ratio over the cycle
                     let lambda = c.cylinders.iter().map(|s| s.lambda).sum::<f64>()
@@ -4504,6 +4636,9 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
             }
         } else {
             write!(out, "time_s,throttle_deg,map_pa,map_pa_mean_value,gas_torque_nm,air_flow_kg_s_mean_value,torque_nm_mean_value,inertia_torque_nm")?;
+            if traced.is_some() {
+                write!(out, ",map_pa_traced,gas_torque_nm_traced")?;
+            }
             if crankcase.is_some() {
                 write!(out, ",crankcase_pa")?;
             }
@@ -4517,7 +4652,7 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
                 write!(out, ",exhaust_pa")?;
             }
             writeln!(out)?;
-            for st in &steps {
+            for (j, st) in steps.iter().enumerate() {
                 let m = mv_at(st[0]);
                 let mut row = vec![
                     st[0],
@@ -4529,6 +4664,9 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
                     m.torque,
                     train.inertia_torque(st[7], st[5], st[8]),
                 ];
+                if let Some((window, _)) = &traced {
+                    row.extend(window[j]);
+                }
                 if crankcase.is_some() {
                     row.push(st[4]);
                 }

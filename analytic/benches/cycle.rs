@@ -190,6 +190,57 @@ fn cycle(c: &mut Criterion) {
         })
     });
     g.finish();
+    // the reduced real-time engine from the built-in cylinder's tabulated cycles (9 pressures,
+    // 30–102 kPa, 720 steps a cycle): ten cycles of the four cylinders behind the 1.8 L
+    // manifold, and the tables' making (a one-off)
+    let mut g = c.benchmark_group("traced_engine");
+    let cylinder = {
+        let mut s = common::built_in_cylinder_settings(1e5, common::gasoline_burn());
+        s.steps_per_cycle = 720;
+        s
+    };
+    let pressures: Vec<f64> = (0..9).map(|k| 3e4 + k as f64 * 9e3).collect();
+    let make = || {
+        CycleTraces::from_model(
+            &gas,
+            engine.mechanism(),
+            &built_in_cams,
+            &cylinder,
+            &pressures,
+            4,
+        )
+        .unwrap()
+    };
+    let traces = make();
+    let manifold = TracedSettings {
+        manifold_volume: 1.8e-3,
+        manifold_temperature: 300.0,
+        ambient,
+        gas: &gas,
+        start_pressure: 7e4,
+    };
+    g.throughput(Throughput::Elements(CYCLES as u64));
+    g.bench_function("ten_cycles_720_steps", |b| {
+        b.iter(|| {
+            let r = run_traced(
+                &traces,
+                engine.mechanism(),
+                engine.phases(),
+                &manifold,
+                &|_| 8e-5,
+                CYCLES,
+                |_| {},
+            )
+            .unwrap();
+            black_box(r.last().unwrap().torque)
+        })
+    });
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(1));
+    g.bench_function("tables_9_pressures_720_steps", |b| {
+        b.iter(|| black_box(make().work[0][0]))
+    });
+    g.finish();
 }
 
 criterion_group!(benches, cycle);

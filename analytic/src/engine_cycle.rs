@@ -2560,6 +2560,7 @@ pub fn run_engine_fueled(
                     mass: c[0],
                     intake_flow: end_rates[o + 2],
                     exhaust_flow: end_rates[o + 3],
+                    inducted_mass: c[2] - track.start[2],
                     work: c[5] - track.start[5],
                     heat: (c[6] - track.start[6]) + (c[7] - track.start[7]),
                     burned_fraction: (c[8] / c[0]).clamp(0.0, 1.0),

@@ -51,6 +51,7 @@ mod search;
 pub mod sies;
 mod thermo;
 mod throttle;
+mod traced;
 mod valves;
 mod valvetrain;
 
@@ -109,6 +110,7 @@ pub use throttle::{
     closed_angle_from_plate, throttle_angle_from_tps, Throttle, ThrottleGeometry, ThrottleTable,
     TpsCalibration,
 };
+pub use traced::{run_traced, CycleTraces, TracedCycle, TracedSettings, TracedStep};
 pub use valves::{Valve, ValveAreaModel, ValveGeometry};
 pub use valvetrain::{
     effective_volume_rates, lift_events, overlap, CamValvetrain, LiftCurve, LiftDischarge,

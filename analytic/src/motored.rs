@@ -244,6 +244,8 @@ pub struct MotoredStep {
     pub intake_flow: f64,
     /// Flow in through the exhaust valves (kg/s; negative: out to the exhaust, as usual).
     pub exhaust_flow: f64,
+    /// Net mass in through the intake valves since the cycle began, ∫ṁ_in·dt (kg).
+    pub inducted_mass: f64,
     /// Work done by the gas on the piston since the cycle began, ∫p·dV (J).
     pub work: f64,
     /// Heat released into the gas since the cycle began (J): combustion plus the walls'

@@ -1,0 +1,391 @@
+//! A reduced engine for real-time use: the full model's own cycles as tables.
+//!
+//! The whole engine's cycle-by-cycle model ([`crate::run_engine`]) resolves every cylinder's
+//! gas exchange, and that costs it (see the README's "Speed"). A hardware-in-the-loop or
+//! powertrain model at a held speed asks less of it: the crank-angle-resolved torque and the
+//! manifold's filling. [`CycleTraces`] tabulates the one-cylinder model's settled cycle
+//! against the manifold pressure it breathes (the work the gas does on the piston and the mass
+//! it takes in, over each step of the cycle), and [`run_traced`] runs a whole engine from
+//! those tables: each cylinder at its phase, the manifold filled through the throttle and
+//! emptied by the cylinders' tabulated intake, the charge trapped at its intake's closing at
+//! the pressure of that moment. Its cost is a table lookup per cylinder and step.
+//!
+//! What it leaves out, against the full model: the cylinders' breathing is quasi-steady (each
+//! step's intake and work are those of a settled cycle at the pressure of the moment, so the
+//! manifold's pulsation within a cycle and the residual's memory of the cycle before are not
+//! fed back), and between the tabulated pressures the tables are linear.
+
+use crate::gas_exchange::{port_flow, Port, Reservoir};
+use crate::motored::{motored_cycles, MotoredSettings};
+use crate::sies::Valvetrain;
+use crate::thermo::GasModel;
+use crate::{AnalyticError, Mechanism};
+use std::f64::consts::PI;
+
+/// One cylinder's settled cycle at a held speed, against the manifold pressure it breathed:
+/// over each step k of the cycle (from cycle angle k·4π/n to (k+1)·4π/n, 0 at firing TDC) the
+/// work the gas does on the piston and the net mass it takes in through the intake.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CycleTraces {
+    /// Crank speed ω the cycles were run at (rad/s).
+    pub speed: f64,
+    /// The manifold pressures (Pa), strictly rising, at least two.
+    pub pressures: Vec<f64>,
+    /// At each pressure, the work ∫p·dV over each step (J), n steps.
+    pub work: Vec<Vec<f64>>,
+    /// At each pressure, the net mass in through the intake over each step (kg), n steps.
+    pub inducted: Vec<Vec<f64>>,
+    /// At each pressure, the cylinder pressure at each step's end (Pa), n steps.
+    pub cylinder_pressure: Vec<Vec<f64>>,
+    /// The step in which the intake closes: the first with no intake area at its start after
+    /// the intake's open ones. From it until [`CycleTraces::opening_step`] the cylinder's work
+    /// follows the pressure its charge was trapped at.
+    pub closing_step: usize,
+    /// The first step with exhaust area at its end: the charge's release.
+    pub opening_step: usize,
+}
+
+/// Where a pressure lies in [`CycleTraces::pressures`]: the two tabulated pressures about it
+/// (the end pair beyond them) and its fraction of the way from the first to the second.
+#[derive(Debug, Clone, Copy)]
+struct Between {
+    low: usize,
+    fraction: f64,
+}
+
+impl CycleTraces {
+    /// The traces of the one-cylinder model ([`motored_cycles`]) under `settings` with its
+    /// manifold at each of `pressures` (Pa, strictly rising, at least two; its temperature the
+    /// settings'): the last of `cycles` cycles (at least 2) of each, on the settings' step grid.
+    /// The intake's closing and the exhaust's opening are read off `valves` on that grid.
+    ///
+    /// Errors where a pressure is not positive and finite or the list not rising, where the
+    /// model fails, and where the valves do not both open and close within the cycle.
+    pub fn from_model(
+        gas: &GasModel,
+        mechanism: &Mechanism,
+        valves: &dyn Valvetrain,
+        settings: &MotoredSettings,
+        pressures: &[f64],
+        cycles: usize,
+    ) -> Result<Self, AnalyticError> {
+        if pressures.len() < 2
+            || pressures.iter().any(|p| !(p.is_finite() && *p > 0.0))
+            || pressures.windows(2).any(|w| w[0] >= w[1])
+        {
+            return Err(AnalyticError::OutOfRange {
+                parameter: "pressures",
+                value: pressures.first().copied().unwrap_or(f64::NAN),
+                reason: "needs two or more positive finite manifold pressures, strictly rising"
+                    .into(),
+            });
+        }
+        if cycles < 2 {
+            return Err(AnalyticError::OutOfRange {
+                parameter: "cycles",
+                value: cycles as f64,
+                reason: "the traces are of a settled cycle: at least 2".into(),
+            });
+        }
+        let n = settings.steps_per_cycle;
+        let (mut work, mut inducted, mut cylinder_pressure) = (vec![], vec![], vec![]);
+        for &p in pressures {
+            let mut s = *settings;
+            s.manifold.pressure = p;
+            let (mut w, mut m, mut q) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+            let (mut last_work, mut last_inducted) = (0.0, 0.0);
+            motored_cycles(gas, mechanism, valves, &s, cycles, |step| {
+                if step.cycle + 1 != cycles {
+                    return;
+                }
+                // the step ending at (k+1)·4π/n; the cycle's integrals start again at 0
+                let k = ((step.cycle_angle / (4.0 * PI) * n as f64).round() as usize + n - 1) % n;
+                if k == 0 {
+                    (last_work, last_inducted) = (0.0, 0.0);
+                }
+                w[k] = step.work - last_work;
+                m[k] = step.inducted_mass - last_inducted;
+                q[k] = step.pressure;
+                (last_work, last_inducted) = (step.work, step.inducted_mass);
+            })?;
+            work.push(w);
+            inducted.push(m);
+            cylinder_pressure.push(q);
+        }
+        let h = 4.0 * PI / n as f64;
+        let open = |k: usize, which: usize| {
+            let (a_in, a_ex) = valves.areas((k % n) as f64 * h, settings.speed);
+            [a_in, a_ex][which] > 0.0
+        };
+        let closing_step = (1..=n).find(|&k| open(k - 1, 0) && !open(k, 0));
+        let opening_step = (1..=n).find(|&k| !open(k, 1) && open(k + 1, 1));
+        let (Some(closing_step), Some(opening_step)) = (closing_step, opening_step) else {
+            return Err(AnalyticError::OutOfRange {
+                parameter: "valves",
+                value: f64::NAN,
+                reason: "the intake must close and the exhaust open within the cycle".into(),
+            });
+        };
+        Ok(Self {
+            speed: settings.speed,
+            pressures: pressures.to_vec(),
+            work,
+            inducted,
+            cylinder_pressure,
+            closing_step: closing_step % n,
+            opening_step: opening_step % n,
+        })
+    }
+
+    /// Steps per cycle.
+    pub fn steps(&self) -> usize {
+        self.work[0].len()
+    }
+
+    fn between(&self, pressure: f64) -> Between {
+        let p = &self.pressures;
+        let k = p.partition_point(|&q| q < pressure).clamp(1, p.len() - 1);
+        Between {
+            low: k - 1,
+            fraction: (pressure - p[k - 1]) / (p[k] - p[k - 1]),
+        }
+    }
+
+    fn value(table: &[Vec<f64>], at: Between, step: usize) -> f64 {
+        let (a, b) = (table[at.low][step], table[at.low + 1][step]);
+        a + at.fraction * (b - a)
+    }
+
+    /// The work over cycle step `step` at manifold pressure `pressure` (J): linear in the
+    /// pressure between the tabulated ones, along the end segments beyond them.
+    ///
+    /// ```
+    /// use vengine_analytic::CycleTraces;
+    /// let t = CycleTraces {
+    ///     speed: 314.0,
+    ///     pressures: vec![4e4, 8e4],
+    ///     work: vec![vec![1.0, 2.0], vec![3.0, 6.0]],
+    ///     inducted: vec![vec![0.0; 2], vec![0.0; 2]],
+    ///     cylinder_pressure: vec![vec![0.0; 2], vec![0.0; 2]],
+    ///     closing_step: 1,
+    ///     opening_step: 0,
+    /// };
+    /// // a quarter of the way from 40 to 80 kPa: 2 + (6 − 2)/4 = 3 J
+    /// assert_eq!(t.work_at(5e4, 1), 3.0);
+    /// // beyond: 100 kPa along the segment, 2 + 4·1.5 = 8 J
+    /// assert_eq!(t.work_at(1e5, 1), 8.0);
+    /// ```
+    pub fn work_at(&self, pressure: f64, step: usize) -> f64 {
+        Self::value(&self.work, self.between(pressure), step)
+    }
+
+    /// The net intake mass over cycle step `step` at manifold pressure `pressure` (kg), as
+    /// [`CycleTraces::work_at`].
+    pub fn inducted_at(&self, pressure: f64, step: usize) -> f64 {
+        Self::value(&self.inducted, self.between(pressure), step)
+    }
+
+    /// Whether cycle step `step` lies where the charge is trapped: from the intake's closing
+    /// to the exhaust's opening (through the cycle's end).
+    pub fn trapped(&self, step: usize) -> bool {
+        let (c, o) = (self.closing_step, self.opening_step);
+        if c <= o {
+            (c..o).contains(&step)
+        } else {
+            step >= c || step < o
+        }
+    }
+}
+
+/// What [`run_traced`] runs the engine's cylinders into.
+#[derive(Debug, Clone, Copy)]
+pub struct TracedSettings<'a> {
+    /// The intake manifold's volume (m³), > 0.
+    pub manifold_volume: f64,
+    /// Its temperature (K), held (isothermal, as the full model's manifold at a temperature).
+    pub manifold_temperature: f64,
+    /// The ambient the throttle draws from.
+    pub ambient: Reservoir,
+    /// The air, for the manifold's gas constant and the throttle's flow.
+    pub gas: &'a GasModel,
+    /// The manifold's pressure at the start (Pa), > 0.
+    pub start_pressure: f64,
+}
+
+/// One step of [`run_traced`].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TracedStep {
+    /// Cycle number (0-based).
+    pub cycle: usize,
+    /// Step within the cycle (0-based; the step ends at (step + 1)·4π/n of engine angle).
+    pub step: usize,
+    /// Time at the step's end (s).
+    pub time: f64,
+    /// The manifold pressure at the step's end (Pa).
+    pub manifold_pressure: f64,
+    /// The gas torque on the crankshaft over the step (N·m): Σ_i (W_i − p_a·ΔV_i)/Δθ, each
+    /// cylinder's work less the ambient's on the piston's underside, over the step's angle.
+    pub gas_torque: f64,
+    /// The throttle's mass flow at the step's end (kg/s).
+    pub throttle_flow: f64,
+}
+
+/// One cycle of [`run_traced`].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TracedCycle {
+    /// Cycle number (0-based).
+    pub cycle: usize,
+    /// The manifold pressure's mean over the cycle's steps (Pa).
+    pub manifold_pressure: f64,
+    /// The gas torque's mean over the cycle (N·m): the cylinders' net work over 4π.
+    pub torque: f64,
+    /// The air taken in a cylinder over the cycle, the cylinders' mean (kg).
+    pub inducted_mass: f64,
+}
+
+/// Runs `cycles` cycles of an engine whose cylinders, each of `mechanism` at its phase
+/// (`phases`, rad, each a whole number of the traces' steps: cylinder i's cycle angle is
+/// θ − ζ_i), do what `traces` tabulate, at the traces' speed; `throttle(t)` is the throttle's
+/// effective area C_D·A_th (m²) at time t (s). `record` is called after every step.
+///
+/// Over each step of Δθ = 4π/n, Δt = Δθ/ω: each cylinder's intake Δm_i and work W_i are the
+/// traces' at its cycle step, the work at the pressure its charge was trapped at (the
+/// manifold's when it entered [`CycleTraces::closing_step`]) while trapped and at the
+/// manifold's otherwise, the intake at the manifold's; the manifold, isothermal,
+/// V·dp/dt = R·T·(ṁ_th − Σṁ_i), steps by implicit Euler in the throttle's flow (its law
+/// linearised about the step's start, so a throttle wide open stays stable at the orifice
+/// law's infinite slope near no pressure drop): p' = p + R·T/V·(ṁ_th(p)·Δt +
+/// ṁ_th'(p)·(p' − p)·Δt − ΣΔm_i).
+///
+/// Errors where a phase is not a whole number of steps, where the settings are out of range,
+/// and where the manifold's pressure leaves (0, ∞) or the throttle's flow fails.
+pub fn run_traced(
+    traces: &CycleTraces,
+    mechanism: &Mechanism,
+    phases: &[f64],
+    settings: &TracedSettings,
+    throttle: &dyn Fn(f64) -> f64,
+    cycles: usize,
+    mut record: impl FnMut(&TracedStep),
+) -> Result<Vec<TracedCycle>, AnalyticError> {
+    let n = traces.steps();
+    let h = 4.0 * PI / n as f64;
+    let dt = h / traces.speed;
+    let s = settings;
+    for (parameter, value, ok) in [
+        (
+            "manifold_volume",
+            s.manifold_volume,
+            s.manifold_volume > 0.0,
+        ),
+        (
+            "manifold_temperature",
+            s.manifold_temperature,
+            s.manifold_temperature > 0.0,
+        ),
+        ("start_pressure", s.start_pressure, s.start_pressure > 0.0),
+    ] {
+        if !(value.is_finite() && ok) {
+            return Err(AnalyticError::OutOfRange {
+                parameter,
+                value,
+                reason: "must be positive and finite".into(),
+            });
+        }
+    }
+    // each cylinder's cycle step at engine step 0
+    let offsets: Vec<usize> = phases
+        .iter()
+        .map(|&z| {
+            let k = (-z / h).rem_euclid(n as f64);
+            let whole = k.round();
+            if (k - whole).abs() > 1e-6 {
+                Err(AnalyticError::InvalidPhases {
+                    phases: phases.iter().map(|p| p.to_degrees()).collect(),
+                    reason: format!("each must be a whole number of the traces' {n} steps a cycle"),
+                })
+            } else {
+                Ok(whole as usize % n)
+            }
+        })
+        .collect::<Result<_, _>>()?;
+    // the ambient's work on the piston's underside over each cycle step: p_a·ΔV
+    let volume = |k: usize| mechanism.evaluate(k as f64 * h, 1.0, 0.0).volume;
+    let underside: Vec<f64> = (0..n)
+        .map(|k| s.ambient.pressure * (volume(k + 1) - volume(k)))
+        .collect();
+    let stiffness = s.gas.gas_constant() * s.manifold_temperature / s.manifold_volume;
+    let flow = |p: f64, t: f64| {
+        port_flow(
+            s.gas,
+            s.manifold_temperature,
+            p,
+            &Port {
+                effective_area: throttle(t),
+                reservoir: s.ambient,
+            },
+        )
+    };
+    let mut pressure = s.start_pressure;
+    // the throttle's flow at the step's start: the step before's at its end
+    let mut f0 = flow(pressure, 0.0)?;
+    let mut trapped_at = vec![s.start_pressure; phases.len()];
+    let mut summaries = Vec::with_capacity(cycles);
+    for cycle in 0..cycles {
+        let (mut pressure_sum, mut work_sum, mut inducted_sum) = (0.0, 0.0, 0.0);
+        for k in 0..n {
+            let time = (cycle * n + k) as f64 * dt;
+            let (mut work, mut inducted) = (0.0, 0.0);
+            for (i, &offset) in offsets.iter().enumerate() {
+                let j = (k + offset) % n;
+                if j == traces.closing_step {
+                    trapped_at[i] = pressure;
+                }
+                let at = if traces.trapped(j) {
+                    trapped_at[i]
+                } else {
+                    pressure
+                };
+                work += traces.work_at(at, j) - underside[j];
+                inducted += traces.inducted_at(pressure, j);
+            }
+            // implicit Euler, the throttle's law linearised about the step's start (its area
+            // the step's own, as a step in it falls on a step's start)
+            if time > 0.0 && throttle(time) != throttle(time - dt) {
+                f0 = flow(pressure, time)?;
+            }
+            let dp = 1e-6 * pressure;
+            let slope = (flow(pressure + dp, time)? - f0) / dp;
+            let next = pressure + stiffness * (f0 * dt - inducted) / (1.0 - stiffness * slope * dt);
+            if !(next.is_finite() && next > 0.0) {
+                return Err(AnalyticError::OutOfRange {
+                    parameter: "manifold_pressure",
+                    value: next,
+                    reason: format!(
+                        "left (0, ∞) at cycle {cycle}, step {k}: a manifold too small for its step, or a throttle that cannot feed the cylinders"
+                    ),
+                });
+            }
+            pressure = next;
+            f0 = flow(pressure, time)?;
+            pressure_sum += pressure;
+            work_sum += work;
+            inducted_sum += inducted;
+            record(&TracedStep {
+                cycle,
+                step: k,
+                time: time + dt,
+                manifold_pressure: pressure,
+                gas_torque: work / h,
+                throttle_flow: f0,
+            });
+        }
+        summaries.push(TracedCycle {
+            cycle,
+            manifold_pressure: pressure_sum / n as f64,
+            torque: work_sum / (4.0 * PI),
+            inducted_mass: inducted_sum / phases.len() as f64,
+        });
+    }
+    Ok(summaries)
+}
