@@ -3593,6 +3593,41 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
     assert!(o.status.success(), "{}", stderr(&o));
     // 10° to 20° at 2000 rpm stays within the map's pressures (5° to 40°): nothing said
     assert!(!stderr(&o).contains("mapped pressures"), "{}", stderr(&o));
+    // the reduced engine beside them (its tables at 6 pressures): the same cycle model's
+    // columns to the bit, its own settled within 1% of the cycle model's torque and 0.5% of
+    // its MAP (measured 0.60% and 0.09%), and its speed said
+    let with_traced = throttle_step(&fit, &["--traced", "6"]);
+    assert!(with_traced.status.success(), "{}", stderr(&with_traced));
+    assert!(
+        stderr(&with_traced).contains("times faster than real time"),
+        "{}",
+        stderr(&with_traced)
+    );
+    let r = stdout(&with_traced);
+    for name in ["map_pa", "torque_nm", "map_pa_mean_value", "air_mass_kg"] {
+        assert_eq!(column(&r, name), column(&stdout(&o), name), "{name}");
+    }
+    let (map, traced_map) = (column(&r, "map_pa"), column(&r, "map_pa_traced"));
+    let (torque, traced_torque) = (column(&r, "torque_nm"), column(&r, "torque_nm_traced"));
+    let last = map.len() - 1;
+    assert!(
+        (traced_torque[last] / torque[last] - 1.0).abs() < 0.01
+            && (traced_map[last] / map[last] - 1.0).abs() < 0.005,
+        "{traced_torque:?} {torque:?} {traced_map:?} {map:?}"
+    );
+    for (extra, needle) in [
+        (&["--traced", "1"][..], "from 2 to 64"),
+        (
+            &["--traced", "6", "--free-crankshaft"],
+            "not with --free-crankshaft",
+        ),
+        (
+            &["--traced", "6", "--exhaust-l", "3"],
+            "not with --exhaust-l",
+        ),
+    ] {
+        rejected(&throttle_step(&fit, extra), &["--traced", needle]);
+    }
     let t = stdout(&o);
     let (cycle_map, mean_map) = (column(&t, "map_pa"), column(&t, "map_pa_mean_value"));
     let (torque, mean_torque) = (column(&t, "torque_nm"), column(&t, "torque_nm_mean_value"));
