@@ -3719,16 +3719,21 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
             }
         }
         let (absent, partial): (Vec<_>, Vec<_>) = left.iter().partition(|(_, why)| why.is_none());
+        let flag = if args.dcm.is_some() {
+            "--dcm"
+        } else {
+            "--tables-dir"
+        };
         if !absent.is_empty() {
             let names: Vec<&str> = absent.iter().map(|(c, _)| c.as_str()).collect();
             eprintln!(
-                "vengine map: --dcm: not computed in this map, so not written: {}",
+                "vengine map: {flag}: not computed in this map, so not written: {}",
                 names.join(", ")
             );
         }
         for (column, why) in partial {
             eprintln!(
-                "vengine map: warning: --dcm leaves out {column}: {}",
+                "vengine map: warning: {flag} leaves out {column}: {}",
                 why.as_deref().unwrap_or_default()
             );
         }

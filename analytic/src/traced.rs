@@ -257,8 +257,41 @@ pub struct TracedCycle {
 /// law's infinite slope near no pressure drop): p' = p + R·T/V·(ṁ_th(p)·Δt +
 /// ṁ_th'(p)·(p' − p)·Δt − ΣΔm_i).
 ///
+/// The manifold's equation is the mean-value model's filling (Eq. 2.1) with the cylinders'
+/// draw their tabulated intake instead of the speed-density estimate (Eq. 2.5).
+///
 /// Errors where a phase is not a whole number of steps, where the settings are out of range,
 /// and where the manifold's pressure leaves (0, ∞) or the throttle's flow fails.
+///
+/// ```
+/// use vengine_analytic::*;
+/// // one cylinder whose cycle of four 180° steps does 1, 2, 3 and 4 J of work and takes in
+/// // 0.1 g over its second step, at every MAP; the throttle shut, a manifold too vast to move
+/// let traces = CycleTraces {
+///     speed: 314.159,
+///     pressures: vec![5e4, 1e5],
+///     work: vec![vec![1.0, 2.0, 3.0, 4.0]; 2],
+///     inducted: vec![vec![0.0, 1e-4, 0.0, 0.0]; 2],
+///     cylinder_pressure: vec![vec![1e5; 4]; 2],
+///     closing_step: 2,
+///     opening_step: 0,
+/// };
+/// let mechanism = Mechanism::new(CrankGeometry {
+///     crank_radius: 0.027, rod_length: 0.13, crank_offset: 0.0, pin_offset: 0.0,
+///     bore: 0.072, compression_ratio: 10.0, rod_cg_from_big_end: 0.04,
+/// })?;
+/// let air = GasModel::nasa_air();
+/// let ambient = Reservoir { pressure: 1e5, temperature: 300.0 };
+/// let settings = TracedSettings {
+///     manifold_volume: 1e9, manifold_temperature: 300.0, ambient, gas: &air,
+///     start_pressure: 7e4,
+/// };
+/// let run = run_traced(&traces, &mechanism, &[0.0], &settings, &|_| 0.0, 2, |_| {})?;
+/// // the cycle's 10 J over 4π: 0.796 N·m (the ambient's work on the underside nets to 0)
+/// assert!((run[1].torque - 10.0 / (4.0 * std::f64::consts::PI)).abs() < 1e-12);
+/// assert!((run[1].inducted_mass - 1e-4).abs() < 1e-18);
+/// # Ok::<(), AnalyticError>(())
+/// ```
 pub fn run_traced(
     traces: &CycleTraces,
     mechanism: &Mechanism,

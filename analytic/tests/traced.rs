@@ -296,3 +296,67 @@ fn what_the_reduced_engine_cannot_run_is_refused() {
     )
     .is_err());
 }
+
+proptest::proptest! {
+    #![proptest_config(common::config(64, "../proptest-regressions/analytic-traced.txt"))]
+
+    /// Over random tables (random work and intake at every step and pressure), any number of
+    /// cylinders at random phases on the grid, behind a manifold too vast to move sitting at one
+    /// of the tabulated pressures: each cycle's torque is the cylinders' summed work of that
+    /// pressure's table over 4π, and its intake a cylinder that table's sum, whatever the phases
+    /// and the trapped window (the ambient's work on the undersides nets to nothing).
+    #[test]
+    fn every_cylinder_runs_its_whole_tabulated_cycle(
+        steps in 4usize..40,
+        cylinders in 1usize..9,
+        seed in proptest::collection::vec(-1.0f64..1.0, 200),
+        phase_steps in proptest::collection::vec(0usize..1000, 8),
+        at in 0usize..3,
+        window in (0usize..1000, 0usize..1000),
+    ) {
+        let pressures = vec![4e4, 7e4, 1e5];
+        let table = |shift: usize, scale: f64| -> Vec<Vec<f64>> {
+            (0..3)
+                .map(|j| {
+                    (0..steps)
+                        .map(|k| scale * seed[(k * 7 + j * 13 + shift) % seed.len()])
+                        .collect()
+                })
+                .collect()
+        };
+        let traces = CycleTraces {
+            speed: 300.0,
+            pressures: pressures.clone(),
+            work: table(0, 5.0),
+            inducted: table(3, 1e-4),
+            cylinder_pressure: vec![vec![1e5; steps]; 3],
+            closing_step: window.0 % steps,
+            opening_step: window.1 % steps,
+        };
+        let h = 4.0 * PI / steps as f64;
+        let phases: Vec<f64> = phase_steps[..cylinders]
+            .iter()
+            .map(|&k| (k % steps) as f64 * h)
+            .collect();
+        let m = Mechanism::new(common::appendix_a_geometry()).unwrap();
+        let gas = GasModel::nasa_air();
+        let run = run_traced(
+            &traces,
+            &m,
+            &phases,
+            &traced_settings(&gas, 1e12, pressures[at]),
+            &|_| 0.0,
+            2,
+            |_| {},
+        )
+        .unwrap();
+        let work: f64 = traces.work[at].iter().sum();
+        let inducted: f64 = traces.inducted[at].iter().sum();
+        for c in &run {
+            let expected = cylinders as f64 * work / (4.0 * PI);
+            let scale = 5.0 * steps as f64 * cylinders as f64;
+            proptest::prop_assert!((c.torque - expected).abs() < 1e-9 * scale, "{} vs {expected}", c.torque);
+            proptest::prop_assert!((c.inducted_mass - inducted).abs() < 1e-12 * steps as f64);
+        }
+    }
+}
