@@ -4594,12 +4594,17 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
                     c.exhaust_temperature,
                 ];
                 if let Some((_, cycles)) = &traced {
-                    let r = &cycles[args.settle_cycles + w];
-                    row.extend([
-                        r.manifold_pressure,
-                        r.inducted_mass * phases.len() as f64,
-                        r.torque,
-                    ]);
+                    row.extend(
+                        cycles
+                            .get(args.settle_cycles + w)
+                            .map_or([f64::NAN; 3], |r| {
+                                [
+                                    r.manifold_pressure,
+                                    r.inducted_mass * phases.len() as f64,
+                                    r.torque,
+                                ]
+                            }),
+                    );
                 }
                 if film.is_some() {
                     // the cycle's events, and the mean-value flows' ratio over the cycle
@@ -4670,7 +4675,8 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
                     train.inertia_torque(st[7], st[5], st[8]),
                 ];
                 if let Some((window, _)) = &traced {
-                    row.extend(window[j]);
+                    // the same grid of steps at the held speed
+                    row.extend(window.get(j).copied().unwrap_or([f64::NAN; 2]));
                 }
                 if crankcase.is_some() {
                     row.push(st[4]);
