@@ -139,7 +139,60 @@ impl CycleTraces {
 
     /// Steps per cycle.
     pub fn steps(&self) -> usize {
-        self.work[0].len()
+        self.work.first().map_or(0, Vec::len)
+    }
+
+    /// Checks the tables can be run: a positive finite speed; two or more positive finite
+    /// pressures, strictly rising; at each, a finite value at each of the same number of steps
+    /// (at least 4) in every table; the closing and opening steps within the cycle.
+    pub fn check(&self) -> Result<(), AnalyticError> {
+        let refuse = |parameter: &'static str, value: f64, reason: &str| {
+            Err(AnalyticError::OutOfRange {
+                parameter,
+                value,
+                reason: reason.into(),
+            })
+        };
+        if !(self.speed.is_finite() && self.speed > 0.0) {
+            return refuse("speed", self.speed, "must be positive and finite");
+        }
+        let p = &self.pressures;
+        if p.len() < 2
+            || p.iter().any(|p| !(p.is_finite() && *p > 0.0))
+            || p.windows(2).any(|w| w[0] >= w[1])
+        {
+            return refuse(
+                "pressures",
+                p.first().copied().unwrap_or(f64::NAN),
+                "needs two or more positive finite manifold pressures, strictly rising",
+            );
+        }
+        let n = self.steps();
+        for (parameter, table) in [
+            ("work", &self.work),
+            ("inducted", &self.inducted),
+            ("cylinder_pressure", &self.cylinder_pressure),
+        ] {
+            if table.len() != p.len() || table.iter().any(|row| row.len() != n) || n < 4 {
+                return refuse(
+                    parameter,
+                    table.len() as f64,
+                    "needs a row of the same steps (at least 4) at each pressure",
+                );
+            }
+            if let Some(v) = table.iter().flatten().find(|v| !v.is_finite()) {
+                return refuse(parameter, *v, "every value must be finite");
+            }
+        }
+        for (parameter, step) in [
+            ("closing_step", self.closing_step),
+            ("opening_step", self.opening_step),
+        ] {
+            if step >= n {
+                return refuse(parameter, step as f64, "must be a step of the cycle");
+            }
+        }
+        Ok(())
     }
 
     fn between(&self, pressure: f64) -> Between {
@@ -156,8 +209,9 @@ impl CycleTraces {
         a + at.fraction * (b - a)
     }
 
-    /// The work over cycle step `step` at manifold pressure `pressure` (J): linear in the
-    /// pressure between the tabulated ones, along the end segments beyond them.
+    /// The work over cycle step `step` (below [`CycleTraces::steps`], else a panic) at
+    /// manifold pressure `pressure` (J): linear in the pressure between the tabulated ones,
+    /// along the end segments beyond them.
     ///
     /// ```
     /// use vengine_analytic::CycleTraces;
@@ -260,8 +314,9 @@ pub struct TracedCycle {
 /// The manifold's equation is the mean-value model's filling (Eq. 2.1) with the cylinders'
 /// draw their tabulated intake instead of the speed-density estimate (Eq. 2.5).
 ///
-/// Errors where a phase is not a whole number of steps, where the settings are out of range,
-/// and where the manifold's pressure leaves (0, ∞) or the throttle's flow fails.
+/// Errors where the tables do not pass [`CycleTraces::check`], where a phase is not a whole
+/// number of steps, where the settings are out of range, and where the manifold's pressure
+/// leaves (0, ∞) or the throttle's flow fails.
 ///
 /// ```
 /// use vengine_analytic::*;
@@ -301,6 +356,7 @@ pub fn run_traced(
     cycles: usize,
     mut record: impl FnMut(&TracedStep),
 ) -> Result<Vec<TracedCycle>, AnalyticError> {
+    traces.check()?;
     let n = traces.steps();
     let h = 4.0 * PI / n as f64;
     let dt = h / traces.speed;

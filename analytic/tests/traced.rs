@@ -248,7 +248,9 @@ fn the_traced_engine_follows_the_full_model_through_a_throttle_step() {
     assert!((fed / taken - 1.0).abs() < 2e-4, "{fed} vs {taken}");
 }
 
-/// Refused in one error: a phase off the traces' grid, an empty manifold, one pressure.
+/// Refused in one error, never a panic: a phase off the traces' grid, an empty manifold,
+/// broken tables (rows of unequal length, a step off the cycle, a NaN, pressures falling), one
+/// pressure or falling ones to tabulate at.
 #[test]
 fn what_the_reduced_engine_cannot_run_is_refused() {
     let t = traces(&[5e4, 9e4], 144);
@@ -277,6 +279,38 @@ fn what_the_reduced_engine_cannot_run_is_refused() {
         |_| {}
     )
     .is_err());
+    // tables of unequal rows, a step off the cycle, a value not a number
+    for broken in [
+        CycleTraces {
+            work: vec![t.work[0].clone(), t.work[1][..100].to_vec()],
+            ..t.clone()
+        },
+        CycleTraces {
+            closing_step: 144,
+            ..t.clone()
+        },
+        CycleTraces {
+            inducted: vec![vec![f64::NAN; 144], t.inducted[1].clone()],
+            ..t.clone()
+        },
+        CycleTraces {
+            pressures: vec![9e4, 5e4],
+            ..t.clone()
+        },
+    ] {
+        assert!(matches!(
+            run_traced(
+                &broken,
+                engine.mechanism(),
+                engine.phases(),
+                &traced_settings(&gas, 1e-3, 9e4),
+                &|_| 0.0,
+                1,
+                |_| {}
+            ),
+            Err(AnalyticError::OutOfRange { .. })
+        ));
+    }
     assert!(CycleTraces::from_model(
         &gas,
         engine.mechanism(),
