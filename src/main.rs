@@ -152,8 +152,8 @@ struct TransientArgs {
     /// Also run the reduced real-time engine beside the two: the one-cylinder model's settled
     /// cycle tabulated step by step at K manifold pressures spanning the mean-value model's
     /// (`CycleTraces`), and the whole engine run from those tables behind the same manifold
-    /// (`run_traced`; at a held speed into the fixed exhaust, indicated torque, without a
-    /// crankcase, a wall film or the spark map). K from 2 to 64.
+    /// (`run_traced`; at a held speed into the fixed exhaust, without a crankcase, a wall film
+    /// or the spark map; its torque brake where the fit has friction). K from 2 to 64.
     #[arg(long = "traced", value_name = "K")]
     traced: Option<usize>,
     /// Port injection through the x–τ wall film (Eq. 2.6–2.8): the fraction X of the fuel
@@ -4042,11 +4042,6 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
                 );
             }
         }
-        if fit.chen_flynn.is_some() {
-            bail!(
-                "--traced: the reduced engine's torque is indicated, and the fit's is brake (Chen–Flynn); fit a map without --chen-flynn"
-            );
-        }
     }
     let settings = EngineSettings {
         speed: omega,
@@ -4594,6 +4589,14 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
                     c.exhaust_temperature,
                 ];
                 if let Some((_, cycles)) = &traced {
+                    // brake where the fit has friction: Chen–Flynn is linear in the peak
+                    // pressure, so the cylinders' mean peak gives their summed FMEP
+                    let braked = |r: &vengine::analytic::TracedCycle| {
+                        let fmep = fit.chen_flynn.map_or(0.0, |k| {
+                            chen_flynn_fmep(k, r.peak_pressure, mechanism.stroke() * omega / PI)
+                        });
+                        r.torque - phases.len() as f64 * fmep * swept / (4.0 * PI)
+                    };
                     row.extend(
                         cycles
                             .get(args.settle_cycles + w)
@@ -4601,7 +4604,7 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
                                 [
                                     r.manifold_pressure,
                                     r.inducted_mass * phases.len() as f64,
-                                    r.torque,
+                                    braked(r),
                                 ]
                             }),
                     );

@@ -3615,6 +3615,23 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
             && (traced_map[last] / map[last] - 1.0).abs() < 0.005,
         "{traced_torque:?} {torque:?} {traced_map:?} {map:?}"
     );
+    // a fit with friction: the reduced engine's torque is brake too, within 1% of the cycle
+    // model's settled brake torque (measured 0.65%; the friction is 12% of it, so left out
+    // the check fails)
+    let (_, braked_fit, made) = small_map(
+        "cli-traced-friction",
+        &["--chen-flynn", "40000,0.005,9000,90"],
+    );
+    assert!(made.status.success(), "{}", stderr(&made));
+    let braked = throttle_step(&braked_fit, &["--traced", "6"]);
+    assert!(braked.status.success(), "{}", stderr(&braked));
+    let b = stdout(&braked);
+    let (brake, traced_brake) = (column(&b, "torque_nm"), column(&b, "torque_nm_traced"));
+    let last = brake.len() - 1;
+    assert!(
+        (traced_brake[last] / brake[last] - 1.0).abs() < 0.01,
+        "{traced_brake:?} {brake:?}"
+    );
     for (extra, needle) in [
         (&["--traced", "1"][..], "from 2 to 64"),
         (

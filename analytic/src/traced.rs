@@ -239,6 +239,12 @@ impl CycleTraces {
         Self::value(&self.inducted, self.between(pressure), step)
     }
 
+    /// The cylinder pressure at the end of cycle step `step` at manifold pressure `pressure`
+    /// (Pa), as [`CycleTraces::work_at`].
+    pub fn pressure_at(&self, pressure: f64, step: usize) -> f64 {
+        Self::value(&self.cylinder_pressure, self.between(pressure), step)
+    }
+
     /// Whether cycle step `step` lies where the charge is trapped: from the intake's closing
     /// to the exhaust's opening (through the cycle's end).
     pub fn trapped(&self, step: usize) -> bool {
@@ -295,6 +301,9 @@ pub struct TracedCycle {
     pub torque: f64,
     /// The air taken in a cylinder over the cycle, the cylinders' mean (kg).
     pub inducted_mass: f64,
+    /// The cylinders' mean of each one's highest pressure over the cycle's trapped steps (Pa):
+    /// its tabulated pressure at the pressure its charge was trapped at, at the steps' ends.
+    pub peak_pressure: f64,
 }
 
 /// Runs `cycles` cycles of an engine whose cylinders, each of `mechanism` at its phase
@@ -422,6 +431,7 @@ pub fn run_traced(
     let mut summaries = Vec::with_capacity(cycles);
     for cycle in 0..cycles {
         let (mut pressure_sum, mut work_sum, mut inducted_sum) = (0.0, 0.0, 0.0);
+        let mut peaks = vec![0.0f64; phases.len()];
         for k in 0..n {
             let time = (cycle * n + k) as f64 * dt;
             let (mut work, mut inducted) = (0.0, 0.0);
@@ -431,6 +441,7 @@ pub fn run_traced(
                     trapped_at[i] = pressure;
                 }
                 let at = if traces.trapped(j) {
+                    peaks[i] = peaks[i].max(traces.pressure_at(trapped_at[i], j));
                     trapped_at[i]
                 } else {
                     pressure
@@ -474,6 +485,7 @@ pub fn run_traced(
             manifold_pressure: pressure_sum / n as f64,
             torque: work_sum / (4.0 * PI),
             inducted_mass: inducted_sum / phases.len() as f64,
+            peak_pressure: peaks.iter().sum::<f64>() / phases.len() as f64,
         });
     }
     Ok(summaries)

@@ -163,7 +163,8 @@ fn a_vast_manifold_holds_each_cylinders_own_cycle() {
 /// 0.66% and 0.25% (the full model's pulsating manifold against the tables' steady one;
 /// tabulated every 2.25 kPa instead, 0.61%, so not the tables' interpolation); crank angle by
 /// crank angle over a settled cycle, its gas torque within 1% (RMS) of the torque's spread
-/// about its mean. Over a settled cycle the throttle feeds what the cylinders take in (3e-5).
+/// about its mean; its peak pressure within 1% (0.67%). Over a settled cycle the throttle
+/// feeds what the cylinders take in (3e-5).
 #[test]
 fn the_traced_engine_follows_the_full_model_through_a_throttle_step() {
     let pressures: Vec<f64> = (0..9).map(|k| 3e4 + k as f64 * 9e3).collect();
@@ -217,6 +218,19 @@ fn the_traced_engine_follows_the_full_model_through_a_throttle_step() {
     assert!(
         worst_torque < 0.05 && worst_map < 0.015,
         "{worst_torque}, {worst_map}"
+    );
+    // the settled cycle's peak pressure, the cylinders' mean: the tables' at the steps' ends
+    // against the full model's from its sub-steps; measured 0.67% above, as the torque
+    let full_peak = full[13]
+        .cylinders
+        .iter()
+        .map(|c| c.peak_pressure)
+        .sum::<f64>()
+        / 4.0;
+    let peak = traced[13].peak_pressure;
+    assert!(
+        (peak / full_peak - 1.0).abs() < 0.01,
+        "{peak} vs {full_peak}"
     );
     // the step's effect: the torque rose by a third, in both
     let (before, after) = (traced[6].torque, traced[13].torque);
