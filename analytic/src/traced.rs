@@ -45,6 +45,22 @@ pub struct CycleTraces {
     pub opening_step: usize,
 }
 
+/// Refuses a list of manifold pressures to tabulate at that is not two or more, positive,
+/// finite and strictly rising.
+fn check_pressures(pressures: &[f64]) -> Result<(), AnalyticError> {
+    if pressures.len() < 2
+        || pressures.iter().any(|p| !(p.is_finite() && *p > 0.0))
+        || pressures.windows(2).any(|w| w[0] >= w[1])
+    {
+        return Err(AnalyticError::OutOfRange {
+            parameter: "pressures",
+            value: pressures.first().copied().unwrap_or(f64::NAN),
+            reason: "needs two or more positive finite manifold pressures, strictly rising".into(),
+        });
+    }
+    Ok(())
+}
+
 /// Where a pressure lies in [`CycleTraces::pressures`]: the two tabulated pressures about it
 /// (the end pair beyond them) and its fraction of the way from the first to the second.
 #[derive(Debug, Clone, Copy)]
@@ -69,17 +85,7 @@ impl CycleTraces {
         pressures: &[f64],
         cycles: usize,
     ) -> Result<Self, AnalyticError> {
-        if pressures.len() < 2
-            || pressures.iter().any(|p| !(p.is_finite() && *p > 0.0))
-            || pressures.windows(2).any(|w| w[0] >= w[1])
-        {
-            return Err(AnalyticError::OutOfRange {
-                parameter: "pressures",
-                value: pressures.first().copied().unwrap_or(f64::NAN),
-                reason: "needs two or more positive finite manifold pressures, strictly rising"
-                    .into(),
-            });
-        }
+        check_pressures(pressures)?;
         if cycles < 2 {
             return Err(AnalyticError::OutOfRange {
                 parameter: "cycles",
@@ -156,17 +162,8 @@ impl CycleTraces {
         if !(self.speed.is_finite() && self.speed > 0.0) {
             return refuse("speed", self.speed, "must be positive and finite");
         }
+        check_pressures(&self.pressures)?;
         let p = &self.pressures;
-        if p.len() < 2
-            || p.iter().any(|p| !(p.is_finite() && *p > 0.0))
-            || p.windows(2).any(|w| w[0] >= w[1])
-        {
-            return refuse(
-                "pressures",
-                p.first().copied().unwrap_or(f64::NAN),
-                "needs two or more positive finite manifold pressures, strictly rising",
-            );
-        }
         let n = self.steps();
         for (parameter, table) in [
             ("work", &self.work),
@@ -427,7 +424,8 @@ pub fn run_traced(
     let mut pressure = s.start_pressure;
     // the throttle's flow at the step's start: the step before's at its end
     let mut f0 = flow(pressure, 0.0)?;
-    let mut trapped_at = vec![s.start_pressure; phases.len()];
+    // where the pressure each cylinder's charge was trapped at lies in the tables
+    let mut trapped_at = vec![traces.between(s.start_pressure); phases.len()];
     let mut summaries = Vec::with_capacity(cycles);
     for cycle in 0..cycles {
         let (mut pressure_sum, mut work_sum, mut inducted_sum) = (0.0, 0.0, 0.0);
@@ -435,19 +433,22 @@ pub fn run_traced(
         for k in 0..n {
             let time = (cycle * n + k) as f64 * dt;
             let (mut work, mut inducted) = (0.0, 0.0);
+            // where the manifold's pressure lies in the tables, once for the step
+            let here = traces.between(pressure);
             for (i, &offset) in offsets.iter().enumerate() {
                 let j = (k + offset) % n;
                 if j == traces.closing_step {
-                    trapped_at[i] = pressure;
+                    trapped_at[i] = here;
                 }
                 let at = if traces.trapped(j) {
-                    peaks[i] = peaks[i].max(traces.pressure_at(trapped_at[i], j));
+                    let peak = CycleTraces::value(&traces.cylinder_pressure, trapped_at[i], j);
+                    peaks[i] = peaks[i].max(peak);
                     trapped_at[i]
                 } else {
-                    pressure
+                    here
                 };
-                work += traces.work_at(at, j) - underside[j];
-                inducted += traces.inducted_at(pressure, j);
+                work += CycleTraces::value(&traces.work, at, j) - underside[j];
+                inducted += CycleTraces::value(&traces.inducted, here, j);
             }
             // implicit Euler, the throttle's law linearised about the step's start (its area
             // the step's own, as a step in it falls on a step's start)
