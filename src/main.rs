@@ -868,8 +868,9 @@ struct DcmAxis<'a> {
 /// between the speed's points and along its end segments beyond them (the mean-value engine's
 /// own tables, `MapTable`). The throttle angle (the map's own axis, inverted) is held within
 /// each speed's mapped angles, and left out where the axis' quantity does not rise with it at
-/// some speed, since it is then no function of it. With the quantities left out (as [`map_dcm_tables`]'), and how many cells of the grid
-/// lie beyond their speed's mapped points, of how many.
+/// some speed, since it is then no function of it. With the quantities left out (as
+/// [`map_dcm_tables`]'), and how many cells of the grid lie beyond their speed's mapped points,
+/// of how many.
 fn map_dcm_over(
     axis: &DcmAxis,
     quantities: &[DcmQuantity],
@@ -880,15 +881,19 @@ fn map_dcm_over(
     (usize, usize),
 ) {
     let speeds = sorted_distinct(rows.iter().map(|r| r[0]));
-    let at_speed = |n: f64| {
-        let mut r: Vec<&Vec<f64>> = rows.iter().filter(|r| r[0] == n).collect();
-        r.sort_by(|a, b| a[1].total_cmp(&b[1]));
-        r
-    };
+    // each speed's rows, by throttle
+    let by_speed: Vec<Vec<&Vec<f64>>> = speeds
+        .iter()
+        .map(|&n| {
+            let mut r: Vec<&Vec<f64>> = rows.iter().filter(|r| r[0] == n).collect();
+            r.sort_by(|a, b| a[1].total_cmp(&b[1]));
+            r
+        })
+        .collect();
     // the cells beyond their speed's mapped points
     let mut outside = 0;
-    for &n in &speeds {
-        let (lo, hi) = at_speed(n)
+    for at_speed in &by_speed {
+        let (lo, hi) = at_speed
             .iter()
             .map(|r| (axis.of_row)(r))
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
@@ -897,10 +902,11 @@ fn map_dcm_over(
         outside += axis.at.iter().filter(|&&p| p < lo || p > hi).count();
     }
     // the first speed at which the axis' quantity does not rise with the throttle
-    let falling = speeds.iter().copied().find(|&n| {
-        at_speed(n)
+    let falling = speeds.iter().zip(&by_speed).find_map(|(&n, at_speed)| {
+        at_speed
             .windows(2)
             .any(|w| (axis.of_row)(w[0]) >= (axis.of_row)(w[1]))
+            .then_some(n)
     });
     let (mut maps, mut left) = (Vec::new(), Vec::new());
     for quantity in quantities {
@@ -947,11 +953,11 @@ fn map_dcm_over(
         // the throttle held within each speed's mapped angles: beyond them it is no angle
         // the map has seen, and near full load, where the torque or air hardly rises with it,
         // its end segment's extrapolation runs away
-        let held = |n: f64, value: f64| {
+        let held = |i: usize, value: f64| {
             if quantity.name != THROTTLE_DCM.0 {
                 return value;
             }
-            let angles = at_speed(n);
+            let angles = &by_speed[i];
             value.clamp(angles[0][1], angles[angles.len() - 1][1])
         };
         maps.push(vengine::dcm::CharacteristicMap {
@@ -963,7 +969,13 @@ fn map_dcm_over(
             values: axis
                 .at
                 .iter()
-                .map(|&p| speeds.iter().map(|&n| held(n, table.at(p, n))).collect())
+                .map(|&p| {
+                    speeds
+                        .iter()
+                        .enumerate()
+                        .map(|(i, &n)| held(i, table.at(p, n)))
+                        .collect()
+                })
                 .collect(),
         });
     }
