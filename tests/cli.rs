@@ -3594,7 +3594,7 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
     // 10° to 20° at 2000 rpm stays within the map's pressures (5° to 40°): nothing said
     assert!(!stderr(&o).contains("mapped pressures"), "{}", stderr(&o));
     // the reduced engine beside them (its tables at 6 pressures): the same cycle model's
-    // columns to the bit, its own settled within 1% of the cycle model's torque and 0.5% of
+    // columns to the bit, its own settled within 1% of the cycle model's torque and 0.2% of
     // its MAP (measured 0.60% and 0.09%), and its speed said
     let with_traced = throttle_step(&fit, &["--traced", "6"]);
     assert!(with_traced.status.success(), "{}", stderr(&with_traced));
@@ -3612,7 +3612,7 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
     let last = map.len() - 1;
     assert!(
         (traced_torque[last] / torque[last] - 1.0).abs() < 0.01
-            && (traced_map[last] / map[last] - 1.0).abs() < 0.005,
+            && (traced_map[last] / map[last] - 1.0).abs() < 0.002,
         "{traced_torque:?} {torque:?} {traced_map:?} {map:?}"
     );
     // a fit with friction: the reduced engine's torque is brake too, within 1% of the cycle
