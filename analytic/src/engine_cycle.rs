@@ -512,7 +512,9 @@ fn bad(parameter: &'static str, value: f64, reason: &str) -> AnalyticError {
 }
 
 /// Checks a free crankshaft's friction and load (its masses are checked with the mechanism).
-fn check_crankshaft(d: &CrankshaftDynamics) -> Result<CrankshaftDynamics, AnalyticError> {
+pub(crate) fn check_crankshaft(
+    d: &CrankshaftDynamics,
+) -> Result<CrankshaftDynamics, AnalyticError> {
     if let Some(k) = d.friction {
         if let Some(c) = k.iter().find(|c| !c.is_finite()) {
             return Err(bad(
@@ -524,6 +526,27 @@ fn check_crankshaft(d: &CrankshaftDynamics) -> Result<CrankshaftDynamics, Analyt
     }
     d.load.validated()?;
     Ok(*d)
+}
+
+/// Checks a ramp from speed ω_0 (rad/s): its start angle at least 0, its acceleration finite
+/// and not 0, its final speed positive and in the acceleration's direction.
+pub(crate) fn check_ramp(r: &SpeedRamp, initial_speed: f64) -> Result<(), AnalyticError> {
+    let toward = (r.final_speed - initial_speed) * r.acceleration;
+    if !(r.start_angle.is_finite()
+        && r.start_angle >= 0.0
+        && r.acceleration.is_finite()
+        && r.acceleration != 0.0
+        && r.final_speed.is_finite()
+        && r.final_speed > 0.0
+        && toward > 0.0)
+    {
+        return Err(bad(
+            "ramp",
+            r.acceleration,
+            "needs a start angle ≥ 0, a finite acceleration other than 0 and a positive final speed it leads to",
+        ));
+    }
+    Ok(())
 }
 
 /// Checks a combustion's and the walls' settings.
@@ -1704,21 +1727,7 @@ pub fn run_engine_fueled(
                 "a ramp prescribes the speed: a free crankshaft cannot follow one",
             ));
         }
-        let toward = (r.final_speed - s.speed) * r.acceleration;
-        if !(r.start_angle.is_finite()
-            && r.start_angle >= 0.0
-            && r.acceleration.is_finite()
-            && r.acceleration != 0.0
-            && r.final_speed.is_finite()
-            && r.final_speed > 0.0
-            && toward > 0.0)
-        {
-            return Err(bad(
-                "ramp",
-                r.acceleration,
-                "needs a start angle ≥ 0, a finite acceleration other than 0 and a positive final speed it leads to",
-            ));
-        }
+        check_ramp(&r, s.speed)?;
     }
     let dynamics = match &s.crankshaft {
         None => None,

@@ -110,7 +110,10 @@ pub use throttle::{
     closed_angle_from_plate, throttle_angle_from_tps, Throttle, ThrottleGeometry, ThrottleTable,
     TpsCalibration,
 };
-pub use traced::{run_traced, CycleTraces, TracedCycle, TracedSettings, TracedStep};
+pub use traced::{
+    run_traced, run_traced_engine, CycleTraces, SpeedTraces, TracedCycle, TracedSettings,
+    TracedSpeed, TracedStep,
+};
 pub use valves::{Valve, ValveAreaModel, ValveGeometry};
 pub use valvetrain::{
     effective_volume_rates, lift_events, overlap, CamValvetrain, LiftCurve, LiftDischarge,

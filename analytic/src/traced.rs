@@ -15,8 +15,10 @@
 //! manifold's pulsation within a cycle and the residual's memory of the cycle before are not
 //! fed back), and between the tabulated pressures the tables are linear.
 
+use crate::dynamics::CylinderDynamics;
+use crate::engine_cycle::{CrankshaftDynamics, Load, SpeedRamp};
 use crate::gas_exchange::{port_flow, Port, Reservoir};
-use crate::motored::{motored_cycles, MotoredSettings};
+use crate::motored::{chen_flynn_fmep, motored_cycles, MotoredSettings};
 use crate::sies::Valvetrain;
 use crate::thermo::GasModel;
 use crate::{AnalyticError, Mechanism};
@@ -285,6 +287,11 @@ pub struct TracedStep {
     pub gas_torque: f64,
     /// The throttle's mass flow at the step's end (kg/s).
     pub throttle_flow: f64,
+    /// The crankshaft's speed at the step's end (rad/s).
+    pub speed: f64,
+    /// The load's torque on a free crankshaft over the step (N·m, positive with rotation: a
+    /// dynamometer absorbing reads negative); NaN where the speed is held or ramped.
+    pub load_torque: f64,
 }
 
 /// One cycle of [`run_traced`].
@@ -301,12 +308,182 @@ pub struct TracedCycle {
     /// The cylinders' mean of each one's highest pressure over the cycle's trapped steps (Pa):
     /// its tabulated pressure at the pressure its charge was trapped at, at the steps' ends.
     pub peak_pressure: f64,
+    /// The cycle's duration (s): 4π/ω at a held speed.
+    pub duration: f64,
+    /// The crankshaft's speed at the cycle's end (rad/s).
+    pub end_speed: f64,
+    /// A free crankshaft's load torque over the cycle, its work over 4π (N·m, positive with
+    /// rotation; 0 where the speed is held or ramped).
+    pub load_torque: f64,
+    /// A free crankshaft's friction torque over the cycle, its work over 4π (N·m, against the
+    /// rotation; 0 where the speed is held or ramped, or without friction).
+    pub friction_torque: f64,
+}
+
+impl TracedCycle {
+    /// The cycle's mean speed, 4π over its duration (rad/s).
+    ///
+    /// ```
+    /// use vengine_analytic::TracedCycle;
+    /// // a 20 ms cycle: 6000 rev/min, 200π rad/s
+    /// let c = TracedCycle { duration: 0.02, ..Default::default() };
+    /// assert!((c.mean_speed() - 200.0 * std::f64::consts::PI).abs() < 1e-12);
+    /// ```
+    pub fn mean_speed(&self) -> f64 {
+        4.0 * PI / self.duration
+    }
+}
+
+/// The one-cylinder model's settled cycles at several speeds, each a [`CycleTraces`], for a
+/// reduced engine whose speed moves: along a ramp, or with its crankshaft free
+/// ([`run_traced_engine`]). Between the tabulated speeds the tables are linear in the speed,
+/// as they are in the pressure.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpeedTraces {
+    traces: Vec<CycleTraces>,
+}
+
+impl SpeedTraces {
+    /// The tables at strictly rising speeds, each passing [`CycleTraces::check`], all on the
+    /// same steps with the same intake closing and exhaust opening (each may have manifold
+    /// pressures of its own).
+    ///
+    /// Errors where there are none, where one fails its check, where the speeds do not rise
+    /// and where the steps or the valves' events differ.
+    ///
+    /// ```
+    /// use vengine_analytic::{CycleTraces, SpeedTraces};
+    /// let at = |speed: f64| CycleTraces {
+    ///     speed,
+    ///     pressures: vec![4e4, 8e4],
+    ///     work: vec![vec![1.0, 2.0, 3.0, 4.0]; 2],
+    ///     inducted: vec![vec![0.0; 4]; 2],
+    ///     cylinder_pressure: vec![vec![1e5; 4]; 2],
+    ///     closing_step: 2,
+    ///     opening_step: 0,
+    /// };
+    /// let t = SpeedTraces::new(vec![at(200.0), at(400.0)]).unwrap();
+    /// assert_eq!(t.speeds(), vec![200.0, 400.0]);
+    /// assert!(SpeedTraces::new(vec![at(400.0), at(200.0)]).is_err());
+    /// ```
+    pub fn new(traces: Vec<CycleTraces>) -> Result<Self, AnalyticError> {
+        let refuse = |parameter: &'static str, value: f64, reason: &str| {
+            Err(AnalyticError::OutOfRange {
+                parameter,
+                value,
+                reason: reason.into(),
+            })
+        };
+        let Some(first) = traces.first() else {
+            return refuse("traces", 0.0, "needs the tables at one speed or more");
+        };
+        for t in &traces {
+            t.check()?;
+            if t.steps() != first.steps()
+                || t.closing_step != first.closing_step
+                || t.opening_step != first.opening_step
+            {
+                return refuse(
+                    "traces",
+                    t.speed,
+                    "every speed's tables need the same steps, intake closing and exhaust opening",
+                );
+            }
+        }
+        if let Some(w) = traces.windows(2).find(|w| w[0].speed >= w[1].speed) {
+            return refuse("speed", w[1].speed, "the tables' speeds must rise strictly");
+        }
+        Ok(Self { traces })
+    }
+
+    /// The tables, at rising speeds.
+    pub fn traces(&self) -> &[CycleTraces] {
+        &self.traces
+    }
+
+    /// Their speeds (rad/s), rising.
+    pub fn speeds(&self) -> Vec<f64> {
+        self.traces.iter().map(|t| t.speed).collect()
+    }
+}
+
+/// Where a state lies in the tables at several speeds: the first of the two speeds about its
+/// speed (the end pair beyond them), its fraction of the way to the second, and where its
+/// pressure lies in each of the two.
+#[derive(Debug, Clone, Copy)]
+struct Lookup {
+    table: usize,
+    fraction: f64,
+    low: Between,
+    high: Between,
+}
+
+fn lookup(tables: &[CycleTraces], speed: f64, pressure: f64) -> Lookup {
+    if tables.len() == 1 {
+        let at = tables[0].between(pressure);
+        return Lookup {
+            table: 0,
+            fraction: 0.0,
+            low: at,
+            high: at,
+        };
+    }
+    let k = tables
+        .partition_point(|t| t.speed < speed)
+        .clamp(1, tables.len() - 1);
+    let (a, b) = (&tables[k - 1], &tables[k]);
+    Lookup {
+        table: k - 1,
+        fraction: (speed - a.speed) / (b.speed - a.speed),
+        low: a.between(pressure),
+        high: b.between(pressure),
+    }
+}
+
+/// The value of the table `pick` chooses at `at` and cycle step `step`: bilinear in the
+/// speed and the pressure.
+fn looked_up(
+    tables: &[CycleTraces],
+    at: &Lookup,
+    pick: fn(&CycleTraces) -> &[Vec<f64>],
+    step: usize,
+) -> f64 {
+    let a = CycleTraces::value(pick(&tables[at.table]), at.low, step);
+    if tables.len() == 1 {
+        return a;
+    }
+    let b = CycleTraces::value(pick(&tables[at.table + 1]), at.high, step);
+    a + at.fraction * (b - a)
+}
+
+/// How the reduced engine's speed runs, for [`run_traced_engine`]: the two crankshaft
+/// structures of the thesis' SIES framework (Ch. 9), the speed given or the crankshaft free.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum TracedSpeed {
+    /// Held at ω (rad/s, > 0) throughout: the engine sub-model structure, a dynamometer of
+    /// infinite stiffness.
+    Held(f64),
+    /// From ω_0 (rad/s, > 0) along a prescribed ramp, its speed and time in closed form
+    /// ([`SpeedRamp::at`]).
+    Ramp(f64, SpeedRamp),
+    /// From ω_0 (rad/s, > 0), the crankshaft free under the gas torque, its moving parts'
+    /// J(θ), its friction and its load: the virtual-engine structure.
+    Free(f64, CrankshaftDynamics),
+}
+
+impl TracedSpeed {
+    fn initial(&self) -> f64 {
+        match *self {
+            TracedSpeed::Held(w) | TracedSpeed::Ramp(w, _) | TracedSpeed::Free(w, _) => w,
+        }
+    }
 }
 
 /// Runs `cycles` cycles of an engine whose cylinders, each of `mechanism` at its phase
 /// (`phases`, rad, each a whole number of the traces' steps: cylinder i's cycle angle is
 /// θ − ζ_i), do what `traces` tabulate, at the traces' speed; `throttle(t)` is the throttle's
 /// effective area C_D·A_th (m²) at time t (s). `record` is called after every step.
+/// [`run_traced_engine`] with the tables at that one speed, held.
 ///
 /// Over each step of Δθ = 4π/n, Δt = Δθ/ω: each cylinder's intake Δm_i and work W_i are the
 /// traces' at its cycle step, the work at the pressure its charge was trapped at (the
@@ -360,13 +537,136 @@ pub fn run_traced(
     settings: &TracedSettings,
     throttle: &dyn Fn(f64) -> f64,
     cycles: usize,
-    mut record: impl FnMut(&TracedStep),
+    record: impl FnMut(&TracedStep),
 ) -> Result<Vec<TracedCycle>, AnalyticError> {
     traces.check()?;
-    let n = traces.steps();
+    run_tables(
+        std::slice::from_ref(traces),
+        mechanism,
+        phases,
+        settings,
+        &TracedSpeed::Held(traces.speed),
+        throttle,
+        cycles,
+        record,
+    )
+}
+
+/// Runs `cycles` cycles of the reduced engine of [`run_traced`] with its speed as `speed`
+/// has it: held, ramped or free. Each step's work and intake are the tables' at the speed of
+/// the step's start and the manifold's pressure, bilinear between the tabulated speeds and
+/// pressures (along the end segments beyond them); a trapped charge's work follows the speed
+/// and the pressure of its trapping. Δt is the step's own: Δθ/ω held; from [`SpeedRamp::at`]
+/// ramped; free, 2·Δθ/(ω_k + ω_k+1), ω linear in time over the step.
+///
+/// Free, the crankshaft's kinetic energy ½·J(θ)·ω² gains each step's work,
+/// ½·J(θ_k+1)·ω_k+1² = ½·J(θ_k)·ω_k² + Σ_i (W_i − p_a·ΔV_i) + (T_load − T_f)·Δθ: the equation
+/// of motion J(θ)·α + ½·J′(θ)·ω² = T (as [`CrankshaftDynamics`] has it) integrated over the
+/// step's angle, d(½·J·ω²)/dθ = T, exactly for the tabulated gas work; J(θ) = J_crank +
+/// J_load + Σ_i J_eq(θ − ζ_i) ([`crate::CylinderDynamics::reduced_inertia`]); the load's and
+/// the friction's torques taken at the step's start (friction: every cylinder's Chen–Flynn
+/// FMEP at the cylinders' mean peak pressure of the cycle before, the ambient's in the first,
+/// and the mean piston speed S·ω/π, as a torque FMEP·V_d/(4π)); a dynamometer's integrator
+/// stepped by its rate at the step's start.
+///
+/// Errors as [`run_traced`]; where the tables are at one speed and `speed` is not held at it
+/// (a moving speed needs tables at two or more); where a speed, a ramp or a crankshaft's
+/// friction, load or masses are out of range; and where a free crankshaft stops (the engine
+/// stalled under its load).
+///
+/// ```
+/// use vengine_analytic::*;
+/// // a cylinder that does no work behind a vast manifold, the crankshaft free against a
+/// // constant 10 N·m brake: it loses 10 N·m × 4π of kinetic energy a cycle, so with the
+/// // crankshaft's 1 kg·m² and the piston and rod's J(θ) back at θ = 0 after the cycle,
+/// // ω_1² = ω_0² − 2·10·4π/J(0)
+/// let at = |speed: f64| CycleTraces {
+///     speed,
+///     pressures: vec![5e4, 1e5],
+///     work: vec![vec![0.0; 8]; 2],
+///     inducted: vec![vec![0.0; 8]; 2],
+///     cylinder_pressure: vec![vec![1e5; 8]; 2],
+///     closing_step: 4,
+///     opening_step: 7,
+/// };
+/// let traces = SpeedTraces::new(vec![at(200.0), at(400.0)])?;
+/// let geometry = CrankGeometry {
+///     crank_radius: 0.027, rod_length: 0.13, crank_offset: 0.0, pin_offset: 0.0,
+///     bore: 0.072, compression_ratio: 10.0, rod_cg_from_big_end: 0.04,
+/// };
+/// let mechanism = Mechanism::new(geometry)?;
+/// let masses = MassProperties { piston_mass: 0.3, rod_mass: 0.4, rod_inertia: 1.5e-3,
+///     crankshaft_inertia: 1.0 };
+/// let air = GasModel::nasa_air();
+/// let ambient = Reservoir { pressure: 1e5, temperature: 300.0 };
+/// let settings = TracedSettings {
+///     manifold_volume: 1e9, manifold_temperature: 300.0, ambient, gas: &air,
+///     start_pressure: 7e4,
+/// };
+/// let free = TracedSpeed::Free(300.0, CrankshaftDynamics {
+///     masses, friction: None, load: Load::Torque(10.0),
+/// });
+/// let run = run_traced_engine(&traces, &mechanism, &[0.0], &settings, &free, &|_| 0.0, 1, |_| {})?;
+/// let j = 1.0 + CylinderDynamics::new(mechanism, masses)?.reduced_inertia(0.0).inertia;
+/// let expected = (300.0f64.powi(2) - 2.0 * 10.0 * 4.0 * std::f64::consts::PI / j).sqrt();
+/// assert!((run[0].end_speed - expected).abs() < 1e-9);
+/// assert!((run[0].load_torque + 10.0).abs() < 1e-12);
+/// # Ok::<(), AnalyticError>(())
+/// ```
+#[allow(clippy::too_many_arguments)]
+pub fn run_traced_engine(
+    traces: &SpeedTraces,
+    mechanism: &Mechanism,
+    phases: &[f64],
+    settings: &TracedSettings,
+    speed: &TracedSpeed,
+    throttle: &dyn Fn(f64) -> f64,
+    cycles: usize,
+    record: impl FnMut(&TracedStep),
+) -> Result<Vec<TracedCycle>, AnalyticError> {
+    run_tables(
+        &traces.traces,
+        mechanism,
+        phases,
+        settings,
+        speed,
+        throttle,
+        cycles,
+        record,
+    )
+}
+
+/// The crankshaft's state through a free run: its inertia at each step of the cycle, its
+/// friction's reference (the mean peak pressure of the cycle before) and its dynamometer's
+/// integrator.
+struct FreeCrankshaft {
+    dynamics: CrankshaftDynamics,
+    /// J(θ) at each step's start over the cycle (kg·m²): crankshaft, load and every piston
+    /// and rod.
+    inertia: Vec<f64>,
+    /// Chen–Flynn's FMEP as a torque per pascal of FMEP: every cylinder's V_d/(4π) (m³/rad).
+    friction_scale: f64,
+    /// S/π (m/rad): the mean piston speed per unit crank speed.
+    stroke_over_pi: f64,
+    error_integral: f64,
+}
+
+#[allow(clippy::too_many_arguments)]
+fn run_tables(
+    tables: &[CycleTraces],
+    mechanism: &Mechanism,
+    phases: &[f64],
+    settings: &TracedSettings,
+    speed: &TracedSpeed,
+    throttle: &dyn Fn(f64) -> f64,
+    cycles: usize,
+    mut record: impl FnMut(&TracedStep),
+) -> Result<Vec<TracedCycle>, AnalyticError> {
+    let first = &tables[0];
+    let n = first.steps();
     let h = 4.0 * PI / n as f64;
-    let dt = h / traces.speed;
     let s = settings;
+    let omega0 = speed.initial();
     for (parameter, value, ok) in [
         (
             "manifold_volume",
@@ -379,6 +679,7 @@ pub fn run_traced(
             s.manifold_temperature > 0.0,
         ),
         ("start_pressure", s.start_pressure, s.start_pressure > 0.0),
+        ("speed", omega0, omega0 > 0.0),
     ] {
         if !(value.is_finite() && ok) {
             return Err(AnalyticError::OutOfRange {
@@ -387,6 +688,22 @@ pub fn run_traced(
                 reason: "must be positive and finite".into(),
             });
         }
+    }
+    if tables.len() == 1 {
+        let held = matches!(speed, TracedSpeed::Held(w) if (w / first.speed - 1.0).abs() < 1e-12);
+        if !held {
+            return Err(AnalyticError::OutOfRange {
+                parameter: "speed",
+                value: omega0,
+                reason: format!(
+                    "tables at one speed ({} rad/s) run only held at it: a speed of its own or a moving one needs tables at two or more speeds",
+                    first.speed
+                ),
+            });
+        }
+    }
+    if let TracedSpeed::Ramp(w, r) = speed {
+        crate::engine_cycle::check_ramp(r, *w)?;
     }
     // each cylinder's cycle step at engine step 0
     let offsets: Vec<usize> = phases
@@ -404,6 +721,33 @@ pub fn run_traced(
             }
         })
         .collect::<Result<_, _>>()?;
+    let mut free = match speed {
+        TracedSpeed::Free(_, d) => {
+            let d = crate::engine_cycle::check_crankshaft(d)?;
+            let parts = CylinderDynamics::new(*mechanism, d.masses)?;
+            let inertia = (0..n)
+                .map(|k| {
+                    d.masses.crankshaft_inertia
+                        + d.load.inertia()
+                        + phases
+                            .iter()
+                            .map(|z| parts.reduced_inertia(k as f64 * h - z).inertia)
+                            .sum::<f64>()
+                })
+                .collect();
+            Some(FreeCrankshaft {
+                dynamics: d,
+                inertia,
+                friction_scale: mechanism.swept_volume() * phases.len() as f64 / (4.0 * PI),
+                stroke_over_pi: mechanism.stroke() / PI,
+                error_integral: match d.load {
+                    Load::Dynamometer(dy) => dy.error_integral,
+                    Load::Torque(_) => 0.0,
+                },
+            })
+        }
+        _ => None,
+    };
     // the ambient's work on the piston's underside over each cycle step: p_a·ΔV
     let volume = |k: usize| mechanism.evaluate(k as f64 * h, 1.0, 0.0).volume;
     let underside: Vec<f64> = (0..n)
@@ -421,38 +765,90 @@ pub fn run_traced(
             },
         )
     };
+    fn work_of(t: &CycleTraces) -> &[Vec<f64>] {
+        &t.work
+    }
+    fn inducted_of(t: &CycleTraces) -> &[Vec<f64>] {
+        &t.inducted
+    }
+    fn pressure_of(t: &CycleTraces) -> &[Vec<f64>] {
+        &t.cylinder_pressure
+    }
     let mut pressure = s.start_pressure;
-    // the throttle's flow at the step's start: the step before's at its end
+    // the speed and the time at the step's start
+    let (mut omega, mut time) = (omega0, 0.0);
+    // the throttle's flow at the step's start (the step before's at its end) and the time of
+    // the area it was found with
     let mut f0 = flow(pressure, 0.0)?;
-    // where the pressure each cylinder's charge was trapped at lies in the tables
-    let mut trapped_at = vec![traces.between(s.start_pressure); phases.len()];
+    let mut f0_time = 0.0;
+    // where the speed and the pressure each cylinder's charge was trapped at lie in the tables
+    let mut trapped_at = vec![lookup(tables, omega0, s.start_pressure); phases.len()];
+    // the friction's peak pressure: the cycle before's mean, the ambient's in the first
+    let mut friction_peak = s.ambient.pressure;
     let mut summaries = Vec::with_capacity(cycles);
     for cycle in 0..cycles {
         let (mut pressure_sum, mut work_sum, mut inducted_sum) = (0.0, 0.0, 0.0);
+        let (mut load_work, mut friction_work) = (0.0, 0.0);
+        let cycle_start = time;
         let mut peaks = vec![0.0f64; phases.len()];
         for k in 0..n {
-            let time = (cycle * n + k) as f64 * dt;
             let (mut work, mut inducted) = (0.0, 0.0);
-            // where the manifold's pressure lies in the tables, once for the step
-            let here = traces.between(pressure);
+            // where the manifold's pressure and the speed lie in the tables, once for the step
+            let here = lookup(tables, omega, pressure);
             for (i, &offset) in offsets.iter().enumerate() {
                 let j = (k + offset) % n;
-                if j == traces.closing_step {
+                if j == first.closing_step {
                     trapped_at[i] = here;
                 }
-                let at = if traces.trapped(j) {
-                    let peak = CycleTraces::value(&traces.cylinder_pressure, trapped_at[i], j);
-                    peaks[i] = peaks[i].max(peak);
+                let at = if first.trapped(j) {
+                    peaks[i] = peaks[i].max(looked_up(tables, &trapped_at[i], pressure_of, j));
                     trapped_at[i]
                 } else {
                     here
                 };
-                work += CycleTraces::value(&traces.work, at, j) - underside[j];
-                inducted += CycleTraces::value(&traces.inducted, here, j);
+                work += looked_up(tables, &at, work_of, j) - underside[j];
+                inducted += looked_up(tables, &here, inducted_of, j);
             }
+            // the speed and the time at the step's end
+            let engine_angle = (cycle * n + k + 1) as f64 * h;
+            let (next_omega, dt, next_time, load_torque) = match (speed, free.as_mut()) {
+                (TracedSpeed::Held(w), _) => {
+                    let dt = h / w;
+                    (*w, dt, (cycle * n + k + 1) as f64 * dt, f64::NAN)
+                }
+                (TracedSpeed::Ramp(w, r), _) => {
+                    let (t, w1, _) = r.at(engine_angle, *w);
+                    (w1, t - time, t, f64::NAN)
+                }
+                (TracedSpeed::Free(..), Some(c)) => {
+                    let d = &c.dynamics;
+                    let (load, integrating) = d.load.torque(omega, c.error_integral);
+                    let friction = d.friction.map_or(0.0, |coefficients| {
+                        chen_flynn_fmep(coefficients, friction_peak, c.stroke_over_pi * omega)
+                            * c.friction_scale
+                    });
+                    let energy = 0.5 * c.inertia[k] * omega * omega + work + (load - friction) * h;
+                    if !(energy.is_finite() && energy > 0.0) {
+                        return Err(AnalyticError::OutOfRange {
+                            parameter: "speed",
+                            value: omega,
+                            reason: format!(
+                                "the crankshaft stopped at cycle {cycle}, step {k}: the engine stalled under its load"
+                            ),
+                        });
+                    }
+                    let w1 = (2.0 * energy / c.inertia[(k + 1) % n]).sqrt();
+                    let dt = 2.0 * h / (omega + w1);
+                    c.error_integral += d.load.integrator_rate(omega, integrating) * dt;
+                    (load_work, friction_work) =
+                        (load_work + load * h, friction_work + friction * h);
+                    (w1, dt, time + dt, load)
+                }
+                (TracedSpeed::Free(..), None) => unreachable!("a free run has its crankshaft"),
+            };
             // implicit Euler, the throttle's law linearised about the step's start (its area
             // the step's own, as a step in it falls on a step's start)
-            if time > 0.0 && throttle(time) != throttle(time - dt) {
+            if time > 0.0 && throttle(time) != throttle(f0_time) {
                 f0 = flow(pressure, time)?;
             }
             let dp = 1e-6 * pressure;
@@ -469,24 +865,34 @@ pub fn run_traced(
             }
             pressure = next;
             f0 = flow(pressure, time)?;
+            f0_time = time;
             pressure_sum += pressure;
             work_sum += work;
             inducted_sum += inducted;
+            (omega, time) = (next_omega, next_time);
             record(&TracedStep {
                 cycle,
                 step: k,
-                time: time + dt,
+                time,
                 manifold_pressure: pressure,
                 gas_torque: work / h,
                 throttle_flow: f0,
+                speed: omega,
+                load_torque,
             });
         }
+        let peak_pressure = peaks.iter().sum::<f64>() / phases.len() as f64;
+        friction_peak = peak_pressure;
         summaries.push(TracedCycle {
             cycle,
             manifold_pressure: pressure_sum / n as f64,
             torque: work_sum / (4.0 * PI),
             inducted_mass: inducted_sum / phases.len() as f64,
-            peak_pressure: peaks.iter().sum::<f64>() / phases.len() as f64,
+            peak_pressure,
+            duration: time - cycle_start,
+            end_speed: omega,
+            load_torque: load_work / (4.0 * PI),
+            friction_torque: friction_work / (4.0 * PI),
         });
     }
     Ok(summaries)

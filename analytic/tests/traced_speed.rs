@@ -1,0 +1,429 @@
+//! The reduced engine with its speed moving (`SpeedTraces`, `run_traced_engine`): a free
+//! crankshaft's speed is its equation of motion's, integrated here on its own; held between
+//! the tabulated speeds it is the tables at that speed; ramped and free through a throttle
+//! step it follows the full four-cylinder model.
+
+mod common;
+
+use std::f64::consts::PI;
+use vengine_analytic::*;
+
+fn four() -> Engine {
+    let m = Mechanism::new(common::appendix_a_geometry()).unwrap();
+    Engine::from_firing_order(m, Strokes::Four, &[1, 3, 4, 2]).unwrap()
+}
+
+/// The built-in cylinder's cycle (fired, walls at 450 K) at `rpm` on `steps` a cycle,
+/// tabulated at `pressures`.
+fn traces_at(rpm: f64, pressures: &[f64], steps: usize) -> CycleTraces {
+    let mut s = common::built_in_cylinder_settings(1e5, common::gasoline_burn());
+    s.steps_per_cycle = steps;
+    s.speed = rpm_to_rad_s(rpm);
+    CycleTraces::from_model(
+        &GasModel::nasa_air(),
+        four().mechanism(),
+        &common::built_in_valvetrain(),
+        &s,
+        pressures,
+        4,
+    )
+    .unwrap()
+}
+
+fn speed_traces(rpms: &[f64], pressures: &[f64], steps: usize) -> SpeedTraces {
+    SpeedTraces::new(
+        rpms.iter()
+            .map(|&n| traces_at(n, pressures, steps))
+            .collect(),
+    )
+    .unwrap()
+}
+
+fn traced_settings(gas: &GasModel, volume: f64, start: f64) -> TracedSettings<'_> {
+    TracedSettings {
+        manifold_volume: volume,
+        manifold_temperature: 300.0,
+        ambient: Reservoir {
+            pressure: 1e5,
+            temperature: 300.0,
+        },
+        gas,
+        start_pressure: start,
+    }
+}
+
+/// The test masses of `common::appendix_a_train` with a crankshaft of `crankshaft_inertia`.
+fn masses(crankshaft_inertia: f64) -> MassProperties {
+    MassProperties {
+        piston_mass: 0.3,
+        rod_mass: 0.4,
+        rod_inertia: 1.5e-3,
+        crankshaft_inertia,
+    }
+}
+
+/// ω and t at the ends of the steps of Δθ = `h`, from ω_0 at θ = 0, by integrating the
+/// equation of motion J(θ)·α + ½·J′(θ)·ω² = T (`Cranktrain::acceleration`, its analytic J′)
+/// in the crank angle, dω/dθ = α/ω and dt/dθ = 1/ω, by classical Runge–Kutta, 64 sub-steps
+/// a step, the torque over step k `torques[k]`.
+fn integrated(train: &Cranktrain, omega0: f64, torques: &[f64], h: f64) -> Vec<(f64, f64)> {
+    let rates = |theta: f64, omega: f64, torque: f64| {
+        (
+            train.acceleration(theta, omega, torque) / omega,
+            1.0 / omega,
+        )
+    };
+    let (mut omega, mut time) = (omega0, 0.0);
+    let mut out = Vec::with_capacity(torques.len());
+    let sub = 64;
+    let dh = h / sub as f64;
+    for (k, &torque) in torques.iter().enumerate() {
+        for j in 0..sub {
+            let theta = k as f64 * h + j as f64 * dh;
+            let k1 = rates(theta, omega, torque);
+            let k2 = rates(theta + 0.5 * dh, omega + 0.5 * dh * k1.0, torque);
+            let k3 = rates(theta + 0.5 * dh, omega + 0.5 * dh * k2.0, torque);
+            let k4 = rates(theta + dh, omega + dh * k3.0, torque);
+            omega += dh / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0);
+            time += dh / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1);
+        }
+        out.push((omega, time));
+    }
+    out
+}
+
+/// The free crankshaft's speed is its equation of motion's. The built-in cylinder tabulated
+/// at 2500 and 3500 rpm, four cylinders behind the 1.8 L manifold and a throttle of 8e-5 m²,
+/// the crankshaft (0.2 kg·m² with every piston's and rod's J(θ)) free from 3000 rpm against a
+/// dynamometer of 0.1 kg·m² (PI 2 N·m per rad/s and 20 N·m per rad) with Chen–Flynn
+/// friction: at every step's end its speed is within 1e-12 of the equation of motion
+/// integrated on its own in the crank angle under the step's recorded gas and load torques
+/// less the friction at the step's start; the time, whose steps the run takes as
+/// 2·Δθ/(ω_k + ω_k+1), each step's within 5e-6 and the run's end within 3e-8 (measured
+/// 2.7e-6 and 7.6e-9; the speed 8e-15). The speed moved by 8 rad/s.
+#[test]
+fn a_free_crankshaft_turns_as_its_equation_of_motion() {
+    let pressures = [3e4, 5e4, 7e4, 9e4];
+    let traces = speed_traces(&[2500.0, 3500.0], &pressures, 144);
+    let engine = four();
+    let gas = GasModel::nasa_air();
+    let friction = [5e4, 4e-3, 1e3, 20.0];
+    let dynamometer = sies::Dynamometer {
+        inertia: 0.1,
+        setpoint: rpm_to_rad_s(3000.0),
+        proportional: 2.0,
+        integral: 20.0,
+        max_torque: 1000.0,
+        error_integral: -1.5,
+    };
+    let crankshaft = CrankshaftDynamics {
+        masses: masses(0.2),
+        friction: Some(friction),
+        load: Load::Dynamometer(dynamometer),
+    };
+    let omega0 = rpm_to_rad_s(3000.0);
+    let mut steps = Vec::new();
+    let run = run_traced_engine(
+        &traces,
+        engine.mechanism(),
+        engine.phases(),
+        &traced_settings(&gas, 1.8e-3, 6e4),
+        &TracedSpeed::Free(omega0, crankshaft),
+        &|t| if t < 0.05 { 8e-5 } else { 1.6e-4 },
+        6,
+        |st| steps.push(*st),
+    )
+    .unwrap();
+    let h = 4.0 * PI / 144.0;
+    let stroke_over_pi = engine.mechanism().stroke() / PI;
+    let swept = engine.mechanism().swept_volume();
+    // each step's torque: the recorded gas and load torques less the friction at the step's
+    // start, at the cycle before's mean peak pressure (the ambient's in the first)
+    let torques: Vec<f64> = steps
+        .iter()
+        .enumerate()
+        .map(|(i, st)| {
+            let omega = if i == 0 { omega0 } else { steps[i - 1].speed };
+            let peak = if st.cycle == 0 {
+                1e5
+            } else {
+                run[st.cycle - 1].peak_pressure
+            };
+            let fmep = chen_flynn_fmep(friction, peak, stroke_over_pi * omega);
+            st.gas_torque + st.load_torque - fmep * 4.0 * swept / (4.0 * PI)
+        })
+        .collect();
+    // the equation's crankshaft: the dynamometer's rotor on the crankshaft's inertia
+    let train = Cranktrain::new(engine.clone(), masses(0.2 + 0.1)).unwrap();
+    let reference = integrated(&train, omega0, &torques, h);
+    let (mut worst_speed, mut worst_step) = (0.0f64, 0.0f64);
+    let (mut before, mut reference_before) = (0.0, 0.0);
+    for (st, &(omega, time)) in steps.iter().zip(&reference) {
+        worst_speed = worst_speed.max((st.speed / omega - 1.0).abs());
+        worst_step = worst_step.max(((st.time - before) / (time - reference_before) - 1.0).abs());
+        (before, reference_before) = (st.time, time);
+    }
+    let end = (steps.last().unwrap().time / reference.last().unwrap().1 - 1.0).abs();
+    assert!(worst_speed < 1e-12, "{worst_speed}");
+    assert!(worst_step < 5e-6 && end < 3e-8, "{worst_step}, {end}");
+    // the speed moved: the step in the throttle ran it up against the soft dynamometer
+    let (low, high) = steps.iter().fold((f64::INFINITY, 0.0f64), |(l, u), st| {
+        (l.min(st.speed), u.max(st.speed))
+    });
+    assert!(high - low > 5.0, "{low}–{high} rad/s");
+    eprintln!("speed {worst_speed:e}, step {worst_step:e}, end {end:e}, {low}–{high} rad/s");
+}
+
+/// The full model's cycles beside the reduced engine's: (cycle, torque, MAP, mean speed) of
+/// each, the full model's torque its cylinders' net work over 4π.
+fn compare(full: &[EngineCycle], traced: &[TracedCycle]) -> Vec<[f64; 7]> {
+    let swept = four().mechanism().swept_volume();
+    full.iter()
+        .zip(traced)
+        .map(|(f, r)| {
+            let torque: f64 =
+                f.cylinders.iter().map(|c| c.imep_net * swept).sum::<f64>() / (4.0 * PI);
+            [
+                f.cycle as f64,
+                torque,
+                r.torque,
+                f.manifold_pressure,
+                r.manifold_pressure,
+                f.mean_speed(),
+                r.mean_speed(),
+            ]
+        })
+        .collect()
+}
+
+/// Along a speed ramp (3000 to 3600 rpm at 3000 rpm/s from the third cycle, the throttle at
+/// 1e-4 m², the 1.8 L manifold) the reduced engine, tabulated at 3000, 3300 and 3600 rpm
+/// (30–102 kPa every 9 kPa), follows the full four-cylinder model cycle by cycle on the
+/// same speeds and times (the ramp's closed form): measured, its torque within 0.86% of the
+/// full model's and its MAP within 0.47% over the ramp and after it (from the second cycle:
+/// both start from the ambient, the full model's cylinders full of exhaust-state gas); the
+/// torque falls as the speed rises in both.
+#[test]
+fn the_traced_engine_follows_the_full_model_along_a_ramp() {
+    let pressures: Vec<f64> = (0..9).map(|k| 3e4 + k as f64 * 9e3).collect();
+    let traces = speed_traces(&[3000.0, 3300.0, 3600.0], &pressures, 720);
+    let ramp = SpeedRamp {
+        start_angle: 2.0 * 4.0 * PI,
+        acceleration: rpm_to_rad_s(3000.0),
+        final_speed: rpm_to_rad_s(3600.0),
+    };
+    let mut full_settings = common::fired_settings(3000.0, 720, DEFAULT_TOLERANCE);
+    full_settings.ramp = Some(ramp);
+    let throttle = |_t: f64| 1e-4;
+    let full = common::run_four_through_cams(&full_settings, &throttle, None, 14, |_| {}).unwrap();
+    let engine = four();
+    let gas = GasModel::nasa_air();
+    let traced = run_traced_engine(
+        &traces,
+        engine.mechanism(),
+        engine.phases(),
+        &traced_settings(&gas, 1.8e-3, 1e5),
+        &TracedSpeed::Ramp(rpm_to_rad_s(3000.0), ramp),
+        &throttle,
+        14,
+        |_| {},
+    )
+    .unwrap();
+    let rows = compare(&full, &traced);
+    for row in &rows[1..] {
+        let (dt, dp) = ((row[2] / row[1] - 1.0).abs(), (row[4] / row[3] - 1.0).abs());
+        assert!(dt < 0.012 && dp < 0.006, "cycle {}: {dt}, {dp}", row[0]);
+        // the same speeds: the ramp's closed form in both
+        assert!((row[6] / row[5] - 1.0).abs() < 1e-12, "{row:?}");
+    }
+    assert!(rows[13][5] > 1.19 * rows[0][5], "{rows:?}");
+    assert!(rows[13][2] < 0.93 * rows[1][2], "{rows:?}");
+}
+
+/// The crankshaft free (0.1 kg·m² with every piston's and rod's J(θ), Chen–Flynn friction)
+/// against a dynamometer holding 3000 rpm (PI 5 N·m per rad/s and 50 N·m per rad, primed to
+/// absorb 45 N·m), through a throttle step from 6e-5 to 1.4e-4 m² at 0.2 s: the reduced
+/// engine, tabulated at 2500, 3000 and 3500 rpm, follows the full model's speed, torque,
+/// MAP and dynamometer torque. Measured: the speed within 0.46% from the fourth cycle (both
+/// start from the ambient and the full model's first cycles burn its exhaust-filled
+/// cylinders' charge) and within 0.088% from the cycle after the step's; the torque within
+/// 4.2% in that cycle, 0.62% settled (four cycles on), the MAP 0.21%, the
+/// dynamometer's torque 0.60%.
+#[test]
+fn the_free_traced_engine_follows_the_full_model_through_a_throttle_step() {
+    let pressures: Vec<f64> = (0..9).map(|k| 3e4 + k as f64 * 9e3).collect();
+    let traces = speed_traces(&[2500.0, 3000.0, 3500.0], &pressures, 720);
+    let dynamometer = sies::Dynamometer {
+        inertia: 0.0,
+        setpoint: rpm_to_rad_s(3000.0),
+        proportional: 5.0,
+        integral: 50.0,
+        max_torque: 1000.0,
+        error_integral: -45.0 / 50.0,
+    };
+    let crankshaft = CrankshaftDynamics {
+        masses: masses(0.1),
+        friction: Some([5e4, 4e-3, 1e3, 20.0]),
+        load: Load::Dynamometer(dynamometer),
+    };
+    let mut full_settings = common::fired_settings(3000.0, 720, DEFAULT_TOLERANCE);
+    full_settings.crankshaft = Some(crankshaft);
+    let throttle = |t: f64| if t < 0.2 { 6e-5 } else { 1.4e-4 };
+    let full = common::run_four_through_cams(&full_settings, &throttle, None, 16, |_| {}).unwrap();
+    let engine = four();
+    let gas = GasModel::nasa_air();
+    let traced = run_traced_engine(
+        &traces,
+        engine.mechanism(),
+        engine.phases(),
+        &traced_settings(&gas, 1.8e-3, 1e5),
+        &TracedSpeed::Free(rpm_to_rad_s(3000.0), crankshaft),
+        &throttle,
+        16,
+        |_| {},
+    )
+    .unwrap();
+    let rows = compare(&full, &traced);
+    // the step's cycle: the first whose time spans 0.2 s
+    let step = full
+        .iter()
+        .scan(0.0, |t, c| {
+            *t += c.duration;
+            Some(*t)
+        })
+        .position(|t| t > 0.2)
+        .unwrap();
+    assert_eq!(step, 4);
+    for (row, (f, r)) in rows.iter().zip(full.iter().zip(&traced)).skip(3) {
+        let cycle = row[0] as usize;
+        let speed = (row[6] / row[5] - 1.0).abs();
+        let torque = (row[2] / row[1] - 1.0).abs();
+        assert!(
+            speed < if cycle > step { 1e-3 } else { 6e-3 },
+            "cycle {cycle}: speed {speed}"
+        );
+        assert!(torque < 0.05, "cycle {cycle}: torque {torque}");
+        if cycle >= step + 4 {
+            let map = (row[4] / row[3] - 1.0).abs();
+            let load = (r.load_torque / f.load_torque - 1.0).abs();
+            assert!(
+                torque < 0.008 && map < 0.003 && load < 0.008,
+                "settled, cycle {cycle}: {torque}, {map}, {load}"
+            );
+        }
+    }
+    // the step moved the speed: up by more than 2.5 rad/s over the step's cycle three cycles
+    // on, in both (2.9 and 3.5)
+    assert!(rows[step + 3][5] - rows[step][5] > 2.5, "{rows:?}");
+    assert!(rows[step + 3][6] - rows[step][6] > 2.5, "{rows:?}");
+}
+
+/// Held at 3000 rpm between tables at 2500 and 3500 rpm, the reduced engine runs within 1.5%
+/// of the tables made at 3000 rpm (their torque and MAP over a settled cycle behind the
+/// throttle of 1e-4 m²; measured 0.36% and 0.09%); held at a tabulated speed of several it is that
+/// speed's tables alone, to rounding.
+#[test]
+fn between_the_tabulated_speeds_the_tables_are_linear() {
+    let pressures: Vec<f64> = (0..5).map(|k| 4e4 + k as f64 * 1.5e4).collect();
+    let (low, mid, high) = (
+        traces_at(2500.0, &pressures, 144),
+        traces_at(3000.0, &pressures, 144),
+        traces_at(3500.0, &pressures, 144),
+    );
+    let engine = four();
+    let gas = GasModel::nasa_air();
+    let run = |traces: &SpeedTraces| {
+        run_traced_engine(
+            traces,
+            engine.mechanism(),
+            engine.phases(),
+            &traced_settings(&gas, 1.8e-3, 8e4),
+            &TracedSpeed::Held(rpm_to_rad_s(3000.0)),
+            &|_| 1e-4,
+            8,
+            |_| {},
+        )
+        .unwrap()
+    };
+    let between = run(&SpeedTraces::new(vec![low.clone(), high.clone()]).unwrap())[7];
+    let direct = run(&SpeedTraces::new(vec![mid.clone()]).unwrap())[7];
+    let (dt, dp) = (
+        (between.torque / direct.torque - 1.0).abs(),
+        (between.manifold_pressure / direct.manifold_pressure - 1.0).abs(),
+    );
+    eprintln!("between the speeds: torque {dt}, MAP {dp}");
+    assert!(dt < 0.015 && dp < 0.015, "{dt}, {dp}");
+    let among = run(&SpeedTraces::new(vec![low, mid.clone(), high]).unwrap());
+    let alone = run_traced(
+        &mid,
+        engine.mechanism(),
+        engine.phases(),
+        &traced_settings(&gas, 1.8e-3, 8e4),
+        &|_| 1e-4,
+        8,
+        |_| {},
+    )
+    .unwrap();
+    for (a, b) in among.iter().zip(&alone) {
+        assert!((a.torque / b.torque - 1.0).abs() < 1e-12, "{a:?} vs {b:?}");
+        assert!((a.manifold_pressure / b.manifold_pressure - 1.0).abs() < 1e-12);
+        assert!((a.duration / b.duration - 1.0).abs() < 1e-12);
+    }
+}
+
+/// Refused in one error, never a panic: tables at no speed, at falling speeds, on other
+/// steps; a moving or another speed through tables at one; a ramp that leads nowhere; a
+/// crankshaft's load not finite; a load the engine cannot turn (it stalls).
+#[test]
+fn what_the_moving_reduced_engine_cannot_run_is_refused() {
+    let pressures = [5e4, 9e4];
+    let (a, b) = (
+        traces_at(2500.0, &pressures, 144),
+        traces_at(3500.0, &pressures, 144),
+    );
+    assert!(SpeedTraces::new(vec![]).is_err());
+    assert!(SpeedTraces::new(vec![b.clone(), a.clone()]).is_err());
+    assert!(SpeedTraces::new(vec![a.clone(), traces_at(3500.0, &pressures, 72)]).is_err());
+    let engine = four();
+    let gas = GasModel::nasa_air();
+    let crankshaft = |load: Load| CrankshaftDynamics {
+        masses: masses(0.1),
+        friction: None,
+        load,
+    };
+    let ramp = |final_rpm: f64| SpeedRamp {
+        start_angle: 0.0,
+        acceleration: 100.0,
+        final_speed: rpm_to_rad_s(final_rpm),
+    };
+    let w = rpm_to_rad_s(3000.0);
+    let one = SpeedTraces::new(vec![a.clone()]).unwrap();
+    let two = SpeedTraces::new(vec![a, b]).unwrap();
+    for (traces, speed) in [
+        (&one, TracedSpeed::Held(w)),
+        (&one, TracedSpeed::Ramp(w, ramp(3500.0))),
+        (&one, TracedSpeed::Free(w, crankshaft(Load::Torque(0.0)))),
+        (&two, TracedSpeed::Held(0.0)),
+        (&two, TracedSpeed::Ramp(w, ramp(2800.0))),
+        (
+            &two,
+            TracedSpeed::Free(w, crankshaft(Load::Torque(f64::NAN))),
+        ),
+        (&two, TracedSpeed::Free(w, crankshaft(Load::Torque(5e3)))),
+    ] {
+        let run = run_traced_engine(
+            traces,
+            engine.mechanism(),
+            engine.phases(),
+            &traced_settings(&gas, 1.8e-3, 8e4),
+            &speed,
+            &|_| 1e-4,
+            4,
+            |_| {},
+        );
+        assert!(
+            matches!(run, Err(AnalyticError::OutOfRange { .. })),
+            "{speed:?}: {run:?}"
+        );
+    }
+}
