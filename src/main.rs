@@ -151,11 +151,24 @@ struct TransientArgs {
     spark_map: bool,
     /// Also run the reduced real-time engine beside the two: the one-cylinder model's settled
     /// cycle tabulated step by step at K manifold pressures spanning the mean-value model's
-    /// (`CycleTraces`), and the whole engine run from those tables behind the same manifold
-    /// (`run_traced`; at a held speed into the fixed exhaust, without a crankcase, a wall film
-    /// or the spark map; its torque brake where the fit has friction). K from 2 to 64.
+    /// (`CycleTraces`) and at the speeds of --traced-rpm-list, and the whole engine run from
+    /// those tables behind the same manifold (`run_traced_engine`): at a held speed, along the
+    /// ramp or with the crankshaft free as the cycle model is; into the fixed exhaust, without
+    /// a crankcase, a wall film or the spark map; its torque brake where the fit has friction.
+    /// K from 2 to 64.
     #[arg(long = "traced", value_name = "K")]
     traced: Option<usize>,
+    /// The speeds (rev/min, rising) the reduced engine's tables are made at, with --traced;
+    /// between them its tables are linear in the speed. Default: --rpm held; along a ramp
+    /// from --rpm to --ramp-to-rpm at most 300 rev/min apart; with --free-crankshaft, --rpm
+    /// and 10% either side.
+    #[arg(
+        long = "traced-rpm-list",
+        value_name = "N,N,…",
+        value_delimiter = ',',
+        allow_negative_numbers = true
+    )]
+    traced_rpm: Option<Vec<f64>>,
     /// Port injection through the x–τ wall film (Eq. 2.6–2.8): the fraction X of the fuel
     /// that wets the port wall and the film's time constant τ (s). The ECU of both models
     /// injects for the air its speed–density equation (Eq. 2.5, the fit's η_v) estimates
@@ -4041,8 +4054,6 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
             bail!("--traced {k}: the tables need from 2 to 64 manifold pressures");
         }
         for (flag, given) in [
-            ("--free-crankshaft", args.free_crankshaft),
-            ("--ramp-to-rpm", ramp.is_some()),
             ("--exhaust-l", exhaust_volume.is_some()),
             ("--crankcase-l", crankcase.is_some()),
             ("--wall-wetting", film.is_some()),
@@ -4050,11 +4061,47 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
         ] {
             if given {
                 bail!(
-                    "--traced: the reduced engine runs at a held speed into the fixed exhaust, without a crankcase, a wall film or the spark map; not with {flag}"
+                    "--traced: the reduced engine runs into the fixed exhaust, without a crankcase, a wall film or the spark map; not with {flag}"
                 );
             }
         }
     }
+    // the reduced engine's speeds (rev/min): the flag's, else about the run's
+    let traced_rpms = match (&args.traced_rpm, args.traced) {
+        (Some(_), None) => {
+            bail!("--traced-rpm-list: the speeds of the reduced engine's tables need --traced K")
+        }
+        (_, None) => vec![],
+        (Some(list), Some(_)) => {
+            if list.is_empty()
+                || list.len() > 64
+                || list
+                    .iter()
+                    .any(|n| !(n.is_finite() && *n > 0.0 && *n <= 30_000.0))
+                || list.windows(2).any(|w| w[0] >= w[1])
+            {
+                bail!("--traced-rpm-list {list:?}: needs 1 to 64 speeds in (0, 30000] rev/min, strictly rising");
+            }
+            if list.len() == 1 && (args.free_crankshaft || ramp.is_some() || list[0] != args.rpm) {
+                bail!(
+                    "--traced-rpm-list {list:?}: tables at one speed run only held at it (--rpm {}); a moving speed needs two or more",
+                    args.rpm
+                );
+            }
+            list.clone()
+        }
+        (None, Some(_)) => match ramp {
+            _ if args.free_crankshaft => vec![0.9 * args.rpm, args.rpm, 1.1 * args.rpm],
+            Some((_, to)) => {
+                let (lo, hi) = (args.rpm.min(to), args.rpm.max(to));
+                let k = ((hi - lo) / 300.0).ceil().max(1.0) as usize;
+                (0..=k)
+                    .map(|j| lo + (hi - lo) * j as f64 / k as f64)
+                    .collect()
+            }
+            None => vec![args.rpm],
+        },
+    };
     let settings = EngineSettings {
         speed: omega,
         intake: Intake::Manifold {
@@ -4366,7 +4413,7 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
     }
     // the reduced engine: its tables over the mean-value model's pressures, then its run over
     // the cycle model's cycles, its window's steps beside the cycle model's
-    let traced: Option<(Vec<[f64; 2]>, Vec<vengine::analytic::TracedCycle>)> = match args.traced {
+    let traced: Option<(Vec<[f64; 4]>, Vec<vengine::analytic::TracedCycle>)> = match args.traced {
         None => None,
         Some(k) => {
             let (lo, hi) = mean.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), m| {
@@ -4376,30 +4423,51 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
             let pressures: Vec<f64> = (0..k)
                 .map(|j| lo + (hi - lo) * j as f64 / (k - 1) as f64)
                 .collect();
-            let cylinder = vengine::analytic::MotoredSettings {
-                speed: omega,
-                manifold: Reservoir {
-                    pressure: hi,
-                    temperature: ambient.temperature,
-                },
-                exhaust: settings.exhaust,
-                discharge_coefficient: c.valve_cd,
-                steps_per_cycle,
-                tolerance,
-                combustion: settings.combustion,
-                wall_heat: settings.wall_heat,
-            };
             let made = std::time::Instant::now();
-            let traces = vengine::analytic::CycleTraces::from_model(
-                &gas, mechanism, &valves, &cylinder, &pressures, 5,
-            )
-            .map_err(|e| anyhow!("--traced: the tables: {e}"))?;
+            // each speed's tables, the burn at that speed where it follows the fit's maps
+            let tables = traced_rpms
+                .iter()
+                .map(|&rpm| {
+                    let burned = if follows {
+                        Some(burn_of(&burn, &gas, rpm).with_context(|| {
+                            format!("--traced-rpm-list: the burn at {rpm} rev/min")
+                        })?)
+                    } else {
+                        settings.combustion
+                    };
+                    let cylinder = vengine::analytic::MotoredSettings {
+                        speed: rpm_to_rad_s(rpm),
+                        manifold: Reservoir {
+                            pressure: hi,
+                            temperature: ambient.temperature,
+                        },
+                        exhaust: settings.exhaust,
+                        discharge_coefficient: c.valve_cd,
+                        steps_per_cycle,
+                        tolerance,
+                        combustion: burned,
+                        wall_heat: settings.wall_heat,
+                    };
+                    vengine::analytic::CycleTraces::from_model(
+                        &gas, mechanism, &valves, &cylinder, &pressures, 5,
+                    )
+                    .map_err(|e| anyhow!("--traced: the tables at {rpm} rev/min: {e}"))
+                })
+                .collect::<anyhow::Result<Vec<_>>>()?;
+            let tables = vengine::analytic::SpeedTraces::new(tables)
+                .map_err(|e| anyhow!("--traced: the tables: {e}"))?;
             let made = made.elapsed().as_secs_f64();
+            let speed = match (settings.crankshaft, settings.ramp) {
+                (Some(d), _) => vengine::analytic::TracedSpeed::Free(omega, d),
+                (None, Some(r)) => vengine::analytic::TracedSpeed::Ramp(omega, r),
+                (None, None) => vengine::analytic::TracedSpeed::Held(omega),
+            };
             let cycles = args.settle_cycles + window_cycles;
             let mut window = Vec::with_capacity(window_cycles * steps_per_cycle);
+            let (mut slowest, mut fastest) = (f64::INFINITY, 0.0f64);
             let ran = std::time::Instant::now();
-            let run = vengine::analytic::run_traced(
-                &traces,
+            let run = vengine::analytic::run_traced_engine(
+                &tables,
                 mechanism,
                 &phases,
                 &vengine::analytic::TracedSettings {
@@ -4409,24 +4477,42 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
                     gas: &gas,
                     start_pressure: mv_start,
                 },
+                &speed,
                 &area,
                 cycles,
                 |st| {
+                    (slowest, fastest) = (slowest.min(st.speed), fastest.max(st.speed));
                     if st.cycle >= args.settle_cycles {
-                        window.push([st.manifold_pressure, st.gas_torque]);
+                        window.push([
+                            st.manifold_pressure,
+                            st.gas_torque,
+                            st.speed,
+                            st.load_torque,
+                        ]);
                     }
                 },
             )
             .map_err(|e| anyhow!("--traced: {e}"))?;
             let ran = ran.elapsed().as_secs_f64();
+            let simulated: f64 = run.iter().map(|r| r.duration).sum();
             eprintln!(
-                "vengine transient: the reduced engine: {k} tables of the cylinder's cycle ({:.0} to {:.0} kPa) made in {:.0} ms; its {cycles} cycles run in {:.2} ms, {:.0} times faster than real time",
+                "vengine transient: the reduced engine: {k} tables of the cylinder's cycle ({:.0} to {:.0} kPa) at {} speed{} made in {:.0} ms; its {cycles} cycles run in {:.2} ms, {:.0} times faster than real time",
                 lo * 1e-3,
                 hi * 1e-3,
+                traced_rpms.len(),
+                if traced_rpms.len() == 1 { "" } else { "s" },
                 made * 1e3,
                 ran * 1e3,
-                cycles as f64 * cycle_time / ran
+                simulated / ran
             );
+            // a speed beyond the tables' (by more than 1%): they extrapolate there
+            let (first, last) = (traced_rpms[0], traced_rpms[traced_rpms.len() - 1]);
+            let (low, high) = (slowest * 30.0 / PI, fastest * 30.0 / PI);
+            if low < 0.99 * first || high > 1.01 * last {
+                eprintln!(
+                    "vengine transient: note: the reduced engine's speed runs from {low:.0} to {high:.0} rev/min, beyond its tables' speeds ({first} to {last}): it extrapolates there; give them with --traced-rpm-list"
+                );
+            }
             Some((window, run))
         }
     };
@@ -4504,7 +4590,7 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
         if moving {
             panels.push(Panel::new(
                 "speed (rev/min)",
-                &["speed_rpm", "speed_rpm_mean_value"],
+                &with_traced(&["speed_rpm", "speed_rpm_mean_value"], "speed_rpm_traced"),
             ));
         }
         if exhaust_volume.is_some() {
@@ -4535,6 +4621,9 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
             write!(out, "cycle,time_s,throttle_deg,map_pa,map_pa_mean_value,air_mass_kg,air_mass_kg_mean_value,torque_nm,torque_nm_mean_value,exhaust_temperature_k")?;
             if traced.is_some() {
                 write!(out, ",map_pa_traced,air_mass_kg_traced,torque_nm_traced")?;
+                if moving {
+                    write!(out, ",speed_rpm_traced")?;
+                }
             }
             if film.is_some() {
                 write!(out, ",lambda,lambda_mean_value")?;
@@ -4601,25 +4690,33 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
                     c.exhaust_temperature,
                 ];
                 if let Some((_, cycles)) = &traced {
-                    // brake where the fit has friction: Chen–Flynn is linear in the peak
-                    // pressure, so the cylinders' mean peak gives their summed FMEP
+                    // brake where the fit has friction: a free crankshaft's, its own over the
+                    // cycle; else Chen–Flynn, linear in the peak pressure, so the cylinders'
+                    // mean peak gives their summed FMEP, at the cycle's mean speed
                     let braked = |r: &vengine::analytic::TracedCycle| {
+                        if free {
+                            return r.torque - r.friction_torque;
+                        }
                         let fmep = fit.chen_flynn.map_or(0.0, |k| {
-                            chen_flynn_fmep(k, r.peak_pressure, mechanism.stroke() * omega / PI)
+                            chen_flynn_fmep(
+                                k,
+                                r.peak_pressure,
+                                mechanism.stroke() * r.mean_speed() / PI,
+                            )
                         });
                         r.torque - phases.len() as f64 * fmep * swept / (4.0 * PI)
                     };
-                    row.extend(
-                        cycles
-                            .get(args.settle_cycles + w)
-                            .map_or([f64::NAN; 3], |r| {
-                                [
-                                    r.manifold_pressure,
-                                    r.inducted_mass * phases.len() as f64,
-                                    braked(r),
-                                ]
-                            }),
-                    );
+                    let r = cycles.get(args.settle_cycles + w);
+                    row.extend(r.map_or([f64::NAN; 3], |r| {
+                        [
+                            r.manifold_pressure,
+                            r.inducted_mass * phases.len() as f64,
+                            braked(r),
+                        ]
+                    }));
+                    if moving {
+                        row.push(r.map_or(f64::NAN, |r| r.mean_speed() * to_rpm));
+                    }
                 }
                 if film.is_some() {
                     // the cycle's events, and the mean-value flows' ratio over the cycle
@@ -4663,6 +4760,12 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
             write!(out, "time_s,throttle_deg,map_pa,map_pa_mean_value,gas_torque_nm,air_flow_kg_s_mean_value,torque_nm_mean_value,inertia_torque_nm")?;
             if traced.is_some() {
                 write!(out, ",map_pa_traced,gas_torque_nm_traced")?;
+                if moving {
+                    write!(out, ",speed_rpm_traced")?;
+                }
+                if free {
+                    write!(out, ",dyno_torque_nm_traced")?;
+                }
             }
             if crankcase.is_some() {
                 write!(out, ",crankcase_pa")?;
@@ -4691,7 +4794,14 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
                 ];
                 if let Some((window, _)) = &traced {
                     // the same grid of steps at the held speed
-                    row.extend(window.get(j).copied().unwrap_or([f64::NAN; 2]));
+                    let w = window.get(j).copied().unwrap_or([f64::NAN; 4]);
+                    row.extend([w[0], w[1]]);
+                    if moving {
+                        row.push(w[2] * to_rpm);
+                    }
+                    if free {
+                        row.push(w[3]);
+                    }
                 }
                 if crankcase.is_some() {
                     row.push(st[4]);

@@ -3516,26 +3516,32 @@ fn the_engine_file_s_manifolds_are_the_transient_s_defaults() {
 }
 
 /// `transient --summary` on `fit` at 20° of throttle, the speed ramped from 2000 to 4000 rpm at
-/// 5000 rpm/s over a 0.6 s window: its table.
-fn ramp_sweep(fit: &std::path::Path) -> String {
-    let o = vengine(&[
-        "transient",
-        "--fit",
-        fit.to_str().unwrap(),
-        "--rpm",
-        "2000",
-        "--from-deg",
-        "20",
-        "--to-deg",
-        "20",
-        "--ramp-to-rpm",
-        "4000",
-        "--ramp-rpm-per-s",
-        "5000",
-        "--duration-s",
-        "0.6",
-        "--summary",
-    ]);
+/// 5000 rpm/s over a 0.6 s window, with `extra` flags: its table.
+fn ramp_sweep(fit: &std::path::Path, extra: &[&str]) -> String {
+    let o = vengine(
+        &[
+            &[
+                "transient",
+                "--fit",
+                fit.to_str().unwrap(),
+                "--rpm",
+                "2000",
+                "--from-deg",
+                "20",
+                "--to-deg",
+                "20",
+                "--ramp-to-rpm",
+                "4000",
+                "--ramp-rpm-per-s",
+                "5000",
+                "--duration-s",
+                "0.6",
+                "--summary",
+            ][..],
+            extra,
+        ]
+        .concat(),
+    );
     assert!(o.status.success(), "{}", stderr(&o));
     stdout(&o)
 }
@@ -3632,12 +3638,76 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
         (traced_brake[last] / brake[last] - 1.0).abs() < 0.01,
         "{traced_brake:?} {brake:?}"
     );
+    // the crankshaft free against the dynamometer, the reduced engine's too, from tables at
+    // 1800, 2000 and 2200 rpm: settled within 1% of the cycle model's brake torque (measured
+    // 0.67%) and 0.05% of its speed, its speed and dynamometer's torque written step by step
+    let free = throttle_step(&braked_fit, &["--traced", "6", "--free-crankshaft"]);
+    assert!(free.status.success(), "{}", stderr(&free));
+    let f = stdout(&free);
+    let (brake, traced_brake) = (column(&f, "torque_nm"), column(&f, "torque_nm_traced"));
+    let (speed, traced_speed) = (column(&f, "speed_rpm"), column(&f, "speed_rpm_traced"));
+    let last = brake.len() - 1;
+    assert!(
+        (traced_brake[last] / brake[last] - 1.0).abs() < 0.01
+            && (traced_speed[last] / speed[last] - 1.0).abs() < 5e-4,
+        "{traced_brake:?} {brake:?} {traced_speed:?} {speed:?}"
+    );
+    assert!(stderr(&free).contains("at 3 speeds"), "{}", stderr(&free));
+    // step by step at 20° over a cycle's window: the reduced engine's speed and dynamometer
+    // torque over its last cycle, their means within 0.05% and 1% of the cycle model's
+    // (measured 5e-9, the dynamometer's integrator holding both at its set speed, and 0.52%)
+    let by_step = vengine(&[
+        "transient",
+        "--fit",
+        braked_fit.to_str().unwrap(),
+        "--rpm",
+        "2000",
+        "--from-deg",
+        "20",
+        "--to-deg",
+        "20",
+        "--duration-s",
+        "0.06",
+        "--traced",
+        "6",
+        "--free-crankshaft",
+    ]);
+    assert!(by_step.status.success(), "{}", stderr(&by_step));
+    let s = stdout(&by_step);
+    let last_cycle = |name: &str| {
+        let c = column(&s, name);
+        c[c.len() - 720..].iter().sum::<f64>() / 720.0
+    };
+    let (speed, traced_speed) = (last_cycle("speed_rpm"), last_cycle("speed_rpm_traced"));
+    let (dyno, traced_dyno) = (
+        last_cycle("dyno_torque_nm"),
+        last_cycle("dyno_torque_nm_traced"),
+    );
+    assert!(
+        (traced_speed / speed - 1.0).abs() < 5e-4 && (traced_dyno / dyno - 1.0).abs() < 0.01,
+        "{traced_speed} {speed} {traced_dyno} {dyno}"
+    );
     for (extra, needle) in [
         (&["--traced", "1"][..], "from 2 to 64"),
         (
-            &["--traced", "6", "--free-crankshaft"],
-            "not with --free-crankshaft",
+            &["--traced", "6", "--crankcase-l", "1"],
+            "not with --crankcase-l",
         ),
+        (
+            &["--traced", "6", "--traced-rpm-list", "2200,1800"],
+            "strictly rising",
+        ),
+        (
+            &[
+                "--traced",
+                "6",
+                "--traced-rpm-list",
+                "2000",
+                "--free-crankshaft",
+            ],
+            "a moving speed needs two or more",
+        ),
+        (&["--traced-rpm-list", "2000"], "need --traced K"),
         (
             &["--traced", "6", "--exhaust-l", "3"],
             "not with --exhaust-l",
@@ -3822,7 +3892,7 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
     // a sweep: the speed ramped from 2000 to 4000 rpm at 5000 rpm/s at 20°, both models
     // following it and holding 4000 after it; along it their torques stay together (the
     // mean-value model's tables interpolating the map between its two speeds)
-    let t = ramp_sweep(&fit);
+    let t = ramp_sweep(&fit, &["--traced", "6"]);
     let (time, speed, mean_speed) = (
         column(&t, "time_s"),
         column(&t, "speed_rpm"),
@@ -3846,6 +3916,48 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
         );
     }
     assert!(speed[0] < 2200.0 && speed[last / 2] > 2500.0, "{speed:?}");
+    // the reduced engine along the same ramp, from tables every 286 rpm from 2000 to 4000:
+    // the same speeds, its torque within 1% of the cycle model's at every cycle (measured
+    // 0.67%)
+    let (traced_speed, traced_torque) = (
+        column(&t, "speed_rpm_traced"),
+        column(&t, "torque_nm_traced"),
+    );
+    let worst = (0..=last)
+        .map(|k| (traced_torque[k] / torque[k] - 1.0).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 0.01, "{traced_torque:?} {torque:?}");
+    for k in 0..=last {
+        assert!(
+            (traced_speed[k] / speed[k] - 1.0).abs() < 1e-9,
+            "{traced_speed:?}"
+        );
+    }
+    // a ramp beyond the tables' speeds is said: they extrapolate there
+    let beyond = vengine(&[
+        "transient",
+        "--fit",
+        fit.to_str().unwrap(),
+        "--rpm",
+        "2000",
+        "--ramp-to-rpm",
+        "3000",
+        "--ramp-rpm-per-s",
+        "5000",
+        "--duration-s",
+        "0.2",
+        "--summary",
+        "--traced",
+        "4",
+        "--traced-rpm-list",
+        "2000,2500",
+    ]);
+    assert!(beyond.status.success(), "{}", stderr(&beyond));
+    assert!(
+        stderr(&beyond).contains("beyond its tables' speeds (2000 to 2500)"),
+        "{}",
+        stderr(&beyond)
+    );
     // a speed beyond the map's (2000 to 4000 rpm) is said: the mean-value tables extrapolate
     let o = vengine(&[
         "transient",
@@ -4122,7 +4234,7 @@ fn a_sweep_burns_by_the_maps_at_each_speed() {
     let k = (0..rpm.len())
         .find(|&k| rpm[k] == 4000.0 && throttle[k] == 20.0)
         .unwrap();
-    let t = ramp_sweep(&fit);
+    let t = ramp_sweep(&fit, &[]);
     let (swept, speed) = (column(&t, "torque_nm"), column(&t, "speed_rpm"));
     let last = swept.len() - 1;
     assert!((speed[last] - 4000.0).abs() < 1e-6);

@@ -235,6 +235,51 @@ fn cycle(c: &mut Criterion) {
             black_box(r.last().unwrap().torque)
         })
     });
+    // the same engine with its crankshaft free against a dynamometer (PI 40 N·m per rad/s
+    // and 400 N·m per rad, 0.5 kg·m²) from tables at 2500, 3000 and 3500 rpm
+    let at = |rpm: f64| {
+        let mut s = cylinder;
+        s.speed = rpm_to_rad_s(rpm);
+        CycleTraces::from_model(&gas, engine.mechanism(), &built_in_cams, &s, &pressures, 4)
+            .unwrap()
+    };
+    let speeds = SpeedTraces::new(vec![at(2500.0), at(3000.0), at(3500.0)]).unwrap();
+    let free = TracedSpeed::Free(
+        rpm_to_rad_s(3000.0),
+        CrankshaftDynamics {
+            masses: MassProperties {
+                piston_mass: 0.3,
+                rod_mass: 0.4,
+                rod_inertia: 1.5e-3,
+                crankshaft_inertia: 1.0,
+            },
+            friction: Some([5e4, 4e-3, 1e3, 20.0]),
+            load: Load::Dynamometer(sies::Dynamometer {
+                inertia: 0.5,
+                setpoint: rpm_to_rad_s(3000.0),
+                proportional: 40.0,
+                integral: 400.0,
+                max_torque: 1000.0,
+                error_integral: -0.1,
+            }),
+        },
+    );
+    g.bench_function("ten_cycles_720_steps_free_crankshaft", |b| {
+        b.iter(|| {
+            let r = run_traced_engine(
+                &speeds,
+                engine.mechanism(),
+                engine.phases(),
+                &manifold,
+                &free,
+                &|_| 8e-5,
+                CYCLES,
+                |_| {},
+            )
+            .unwrap();
+            black_box(r.last().unwrap().end_speed)
+        })
+    });
     g.sample_size(10);
     g.throughput(Throughput::Elements(1));
     g.bench_function("tables_9_pressures_720_steps", |b| {
