@@ -418,42 +418,76 @@ struct Lookup {
     high: Between,
 }
 
-fn lookup(tables: &[CycleTraces], speed: f64, pressure: f64) -> Lookup {
-    if tables.len() == 1 {
-        let at = tables[0].between(pressure);
-        return Lookup {
-            table: 0,
-            fraction: 0.0,
-            low: at,
-            high: at,
-        };
+/// Tables the reduced engine runs from: at one speed ([`CycleTraces`]) or at several (a slice
+/// of them), each with its own way to find where a state lies in them, so that the run at one
+/// speed pays for no speed lookup.
+trait Tables {
+    /// Where a state lies in the tables.
+    type At: Copy;
+    /// The tables at the first speed: their steps and valve events.
+    fn first(&self) -> &CycleTraces;
+    /// How many speeds they are at.
+    fn speeds(&self) -> usize;
+    /// Where speed ω (rad/s) and manifold pressure (Pa) lie in the tables.
+    fn at(&self, speed: f64, pressure: f64) -> Self::At;
+    /// The value of the table `pick` chooses at `at` and cycle step `step`.
+    fn value(&self, at: &Self::At, pick: fn(&CycleTraces) -> &[Vec<f64>], step: usize) -> f64;
+}
+
+impl Tables for CycleTraces {
+    type At = Between;
+
+    fn first(&self) -> &CycleTraces {
+        self
     }
-    let k = tables
-        .partition_point(|t| t.speed < speed)
-        .clamp(1, tables.len() - 1);
-    let (a, b) = (&tables[k - 1], &tables[k]);
-    Lookup {
-        table: k - 1,
-        fraction: (speed - a.speed) / (b.speed - a.speed),
-        low: a.between(pressure),
-        high: b.between(pressure),
+
+    fn speeds(&self) -> usize {
+        1
+    }
+
+    #[inline]
+    fn at(&self, _speed: f64, pressure: f64) -> Between {
+        self.between(pressure)
+    }
+
+    #[inline]
+    fn value(&self, at: &Between, pick: fn(&CycleTraces) -> &[Vec<f64>], step: usize) -> f64 {
+        CycleTraces::value(pick(self), *at, step)
     }
 }
 
-/// The value of the table `pick` chooses at `at` and cycle step `step`: bilinear in the
-/// speed and the pressure.
-fn looked_up(
-    tables: &[CycleTraces],
-    at: &Lookup,
-    pick: fn(&CycleTraces) -> &[Vec<f64>],
-    step: usize,
-) -> f64 {
-    let a = CycleTraces::value(pick(&tables[at.table]), at.low, step);
-    if tables.len() == 1 {
-        return a;
+impl Tables for [CycleTraces] {
+    type At = Lookup;
+
+    fn first(&self) -> &CycleTraces {
+        &self[0]
     }
-    let b = CycleTraces::value(pick(&tables[at.table + 1]), at.high, step);
-    a + at.fraction * (b - a)
+
+    fn speeds(&self) -> usize {
+        self.len()
+    }
+
+    /// Bilinear: the two speeds about ω (the end pair beyond them), and the pressure in each.
+    #[inline]
+    fn at(&self, speed: f64, pressure: f64) -> Lookup {
+        let k = self
+            .partition_point(|t| t.speed < speed)
+            .clamp(1, self.len() - 1);
+        let (a, b) = (&self[k - 1], &self[k]);
+        Lookup {
+            table: k - 1,
+            fraction: (speed - a.speed) / (b.speed - a.speed),
+            low: a.between(pressure),
+            high: b.between(pressure),
+        }
+    }
+
+    #[inline]
+    fn value(&self, at: &Lookup, pick: fn(&CycleTraces) -> &[Vec<f64>], step: usize) -> f64 {
+        let a = CycleTraces::value(pick(&self[at.table]), at.low, step);
+        let b = CycleTraces::value(pick(&self[at.table + 1]), at.high, step);
+        a + at.fraction * (b - a)
+    }
 }
 
 /// How the reduced engine's speed runs, for [`run_traced_engine`]: the two crankshaft
@@ -541,7 +575,7 @@ pub fn run_traced(
 ) -> Result<Vec<TracedCycle>, AnalyticError> {
     traces.check()?;
     run_tables(
-        std::slice::from_ref(traces),
+        traces,
         mechanism,
         phases,
         settings,
@@ -624,16 +658,14 @@ pub fn run_traced_engine(
     cycles: usize,
     record: impl FnMut(&TracedStep),
 ) -> Result<Vec<TracedCycle>, AnalyticError> {
-    run_tables(
-        &traces.traces,
-        mechanism,
-        phases,
-        settings,
-        speed,
-        throttle,
-        cycles,
-        record,
-    )
+    match traces.traces.as_slice() {
+        [one] => run_tables(
+            one, mechanism, phases, settings, speed, throttle, cycles, record,
+        ),
+        several => run_tables(
+            several, mechanism, phases, settings, speed, throttle, cycles, record,
+        ),
+    }
 }
 
 /// The crankshaft's state through a free run: its inertia at each step of the cycle, its
@@ -652,8 +684,8 @@ struct FreeCrankshaft {
 }
 
 #[allow(clippy::too_many_arguments)]
-fn run_tables(
-    tables: &[CycleTraces],
+fn run_tables<T: Tables + ?Sized>(
+    tables: &T,
     mechanism: &Mechanism,
     phases: &[f64],
     settings: &TracedSettings,
@@ -662,7 +694,7 @@ fn run_tables(
     cycles: usize,
     mut record: impl FnMut(&TracedStep),
 ) -> Result<Vec<TracedCycle>, AnalyticError> {
-    let first = &tables[0];
+    let first = tables.first();
     let n = first.steps();
     let h = 4.0 * PI / n as f64;
     let s = settings;
@@ -689,7 +721,7 @@ fn run_tables(
             });
         }
     }
-    if tables.len() == 1 {
+    if tables.speeds() == 1 {
         let held = matches!(speed, TracedSpeed::Held(w) if (w / first.speed - 1.0).abs() < 1e-12);
         if !held {
             return Err(AnalyticError::OutOfRange {
@@ -782,7 +814,7 @@ fn run_tables(
     let mut f0 = flow(pressure, 0.0)?;
     let mut f0_time = 0.0;
     // where the speed and the pressure each cylinder's charge was trapped at lie in the tables
-    let mut trapped_at = vec![lookup(tables, omega0, s.start_pressure); phases.len()];
+    let mut trapped_at = vec![tables.at(omega0, s.start_pressure); phases.len()];
     // the friction's peak pressure: the cycle before's mean, the ambient's in the first
     let mut friction_peak = s.ambient.pressure;
     let mut summaries = Vec::with_capacity(cycles);
@@ -794,20 +826,20 @@ fn run_tables(
         for k in 0..n {
             let (mut work, mut inducted) = (0.0, 0.0);
             // where the manifold's pressure and the speed lie in the tables, once for the step
-            let here = lookup(tables, omega, pressure);
+            let here = tables.at(omega, pressure);
             for (i, &offset) in offsets.iter().enumerate() {
                 let j = (k + offset) % n;
                 if j == first.closing_step {
                     trapped_at[i] = here;
                 }
                 let at = if first.trapped(j) {
-                    peaks[i] = peaks[i].max(looked_up(tables, &trapped_at[i], pressure_of, j));
+                    peaks[i] = peaks[i].max(tables.value(&trapped_at[i], pressure_of, j));
                     trapped_at[i]
                 } else {
                     here
                 };
-                work += looked_up(tables, &at, work_of, j) - underside[j];
-                inducted += looked_up(tables, &here, inducted_of, j);
+                work += tables.value(&at, work_of, j) - underside[j];
+                inducted += tables.value(&here, inducted_of, j);
             }
             // the speed and the time at the step's end
             let engine_angle = (cycle * n + k + 1) as f64 * h;
