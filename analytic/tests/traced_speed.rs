@@ -64,9 +64,15 @@ fn masses(crankshaft_inertia: f64) -> MassProperties {
 
 /// ω and t at the ends of the steps of Δθ = `h`, from ω_0 at θ = 0, by integrating the
 /// equation of motion J(θ)·α + ½·J′(θ)·ω² = T (`Cranktrain::acceleration`, its analytic J′)
-/// in the crank angle, dω/dθ = α/ω and dt/dθ = 1/ω, by classical Runge–Kutta, 64 sub-steps
-/// a step, the torque over step k `torques[k]`.
-fn integrated(train: &Cranktrain, omega0: f64, torques: &[f64], h: f64) -> Vec<(f64, f64)> {
+/// in the crank angle, dω/dθ = α/ω and dt/dθ = 1/ω, by classical Runge–Kutta, `sub`
+/// sub-steps a step, the torque over step k `torques[k]`.
+fn integrated(
+    train: &Cranktrain,
+    omega0: f64,
+    torques: &[f64],
+    h: f64,
+    sub: usize,
+) -> Vec<(f64, f64)> {
     let rates = |theta: f64, omega: f64, torque: f64| {
         (
             train.acceleration(theta, omega, torque) / omega,
@@ -75,7 +81,6 @@ fn integrated(train: &Cranktrain, omega0: f64, torques: &[f64], h: f64) -> Vec<(
     };
     let (mut omega, mut time) = (omega0, 0.0);
     let mut out = Vec::with_capacity(torques.len());
-    let sub = 64;
     let dh = h / sub as f64;
     for (k, &torque) in torques.iter().enumerate() {
         for j in 0..sub {
@@ -155,7 +160,7 @@ fn a_free_crankshaft_turns_as_its_equation_of_motion() {
         .collect();
     // the equation's crankshaft: the dynamometer's rotor on the crankshaft's inertia
     let train = Cranktrain::new(engine.clone(), masses(0.2 + 0.1)).unwrap();
-    let reference = integrated(&train, omega0, &torques, h);
+    let reference = integrated(&train, omega0, &torques, h, 64);
     let (mut worst_speed, mut worst_step) = (0.0f64, 0.0f64);
     let (mut before, mut reference_before) = (0.0, 0.0);
     for (st, &(omega, time)) in steps.iter().zip(&reference) {
@@ -425,5 +430,118 @@ fn what_the_moving_reduced_engine_cannot_run_is_refused() {
             matches!(run, Err(AnalyticError::OutOfRange { .. })),
             "{speed:?}: {run:?}"
         );
+    }
+}
+
+proptest::proptest! {
+    #![proptest_config(common::config(48, "../proptest-regressions/analytic-traced-speed.txt"))]
+
+    /// Over the whole space of geometries, any masses, 1–6 cylinders at random phases on the
+    /// grid, random tables at two speeds about the start's and a random dynamometer and
+    /// Chen–Flynn friction: the free crankshaft's speed at every step's end is the equation
+    /// of motion's, integrated here on its own (`Cranktrain::acceleration`, its analytic J′,
+    /// by RK4 in the crank angle, 256 sub-steps a step) under the run's recorded gas and load
+    /// torques less the friction at the step's start, to 1e-9. The start's kinetic energy is
+    /// ten times what the ambient's work on the undersides, the tables' work and the load can
+    /// take in a cycle, so the crankshaft never stalls.
+    #[test]
+    fn a_free_crankshaft_turns_as_its_equation_of_motion_over_any_geometry(
+        g in common::geometry(),
+        steps in 8usize..40,
+        cylinders in 1usize..7,
+        phase_steps in proptest::collection::vec(0usize..1000, 6),
+        seed in proptest::collection::vec(-1.0f64..1.0, 97),
+        (piston, rod, rod_inertia, crank) in (0.05f64..5.0, 0.05f64..5.0, 1e-4f64..0.05, 0.01f64..10.0),
+        (kp, ki, limit, integral) in (0.0f64..50.0, 0.0f64..500.0, 1.0f64..500.0, -2.0f64..2.0),
+        friction in (0.0f64..1e5, 0.0f64..0.01, 0.0f64..2e3, 0.0f64..100.0),
+    ) {
+        let m = Mechanism::new(g).unwrap();
+        let h = 4.0 * PI / steps as f64;
+        let mut phases: Vec<f64> = phase_steps[..cylinders]
+            .iter()
+            .map(|&k| (k % steps) as f64 * h)
+            .collect();
+        phases[0] = 0.0;
+        let masses = MassProperties {
+            piston_mass: piston,
+            rod_mass: rod,
+            rod_inertia,
+            crankshaft_inertia: crank,
+        };
+        let work_scale = 0.01 * m.swept_volume() * 1e5;
+        let table = |shift: usize, scale: f64, offset: f64| -> Vec<Vec<f64>> {
+            (0..2)
+                .map(|j| {
+                    (0..steps)
+                        .map(|k| offset + scale * seed[(k * 7 + j * 13 + shift) % seed.len()])
+                        .collect()
+                })
+                .collect()
+        };
+        // the start: kinetic energy ten times what a cycle can take
+        let friction = [friction.0, friction.1, friction.2, friction.3];
+        let budget = cylinders as f64 * (1e5 * m.swept_volume() + work_scale * steps as f64)
+            + (limit + cylinders as f64 * 1e6 * m.swept_volume()) * 4.0 * PI;
+        let parts = CylinderDynamics::new(m, masses).unwrap();
+        let j0 = crank + phases.iter().map(|z| parts.reduced_inertia(-z).inertia).sum::<f64>();
+        let omega0 = (2.0 * 10.0 * budget / j0).sqrt();
+        let at = |speed: f64, shift: usize| CycleTraces {
+            speed,
+            pressures: vec![5e4, 1e5],
+            work: table(shift, work_scale, 0.0),
+            inducted: vec![vec![0.0; steps]; 2],
+            cylinder_pressure: table(shift + 5, 1e6, 2e6),
+            closing_step: steps / 2,
+            opening_step: steps - 1,
+        };
+        let traces = SpeedTraces::new(vec![at(0.8 * omega0, 0), at(1.2 * omega0, 3)]).unwrap();
+        let dynamometer = sies::Dynamometer {
+            inertia: 0.0,
+            setpoint: omega0,
+            proportional: kp,
+            integral: ki,
+            max_torque: limit,
+            error_integral: integral,
+        };
+        let crankshaft = CrankshaftDynamics {
+            masses,
+            friction: Some(friction),
+            load: Load::Dynamometer(dynamometer),
+        };
+        let gas = GasModel::nasa_air();
+        let mut recorded = Vec::new();
+        let run = run_traced_engine(
+            &traces,
+            &m,
+            &phases,
+            &traced_settings(&gas, 1e12, 7e4),
+            &TracedSpeed::Free(omega0, crankshaft),
+            &|_| 0.0,
+            2,
+            |st| recorded.push(*st),
+        )
+        .unwrap();
+        let stroke_over_pi = m.stroke() / PI;
+        let torques: Vec<f64> = recorded
+            .iter()
+            .enumerate()
+            .map(|(i, st)| {
+                let omega = if i == 0 { omega0 } else { recorded[i - 1].speed };
+                let peak = if st.cycle == 0 { 1e5 } else { run[st.cycle - 1].peak_pressure };
+                let fmep = chen_flynn_fmep(friction, peak, stroke_over_pi * omega);
+                st.gas_torque + st.load_torque
+                    - fmep * cylinders as f64 * m.swept_volume() / (4.0 * PI)
+            })
+            .collect();
+        let engine = Engine::new(m, Strokes::Four, phases.clone()).unwrap();
+        let train = Cranktrain::new(engine, masses).unwrap();
+        let reference = integrated(&train, omega0, &torques, h, 256);
+        for (st, (omega, _)) in recorded.iter().zip(&reference) {
+            proptest::prop_assert!(
+                (st.speed / omega - 1.0).abs() < 1e-9,
+                "{} vs {omega}",
+                st.speed
+            );
+        }
     }
 }
