@@ -111,8 +111,8 @@ pub use throttle::{
     TpsCalibration,
 };
 pub use traced::{
-    run_traced, run_traced_engine, CycleTraces, SpeedTraces, TracedCycle, TracedSettings,
-    TracedSpeed, TracedStep,
+    run_traced, run_traced_engine, CycleTraces, SpeedTraces, TracedCycle, TracedEngine,
+    TracedSettings, TracedSpeed, TracedStep,
 };
 pub use valves::{Valve, ValveAreaModel, ValveGeometry};
 pub use valvetrain::{

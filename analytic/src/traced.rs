@@ -422,51 +422,32 @@ struct Lookup {
 /// of them), each with its own way to find where a state lies in them, so that the run at one
 /// speed pays for no speed lookup.
 trait Tables {
-    /// Where a state lies in the tables.
-    type At: Copy;
-    /// The tables at the first speed: their steps and valve events.
-    fn first(&self) -> &CycleTraces;
-    /// How many speeds they are at.
-    fn speeds(&self) -> usize;
     /// Where speed ω (rad/s) and manifold pressure (Pa) lie in the tables.
-    fn at(&self, speed: f64, pressure: f64) -> Self::At;
+    fn at(&self, speed: f64, pressure: f64) -> Lookup;
     /// The value of the table `pick` chooses at `at` and cycle step `step`.
-    fn value(&self, at: &Self::At, pick: fn(&CycleTraces) -> &[Vec<f64>], step: usize) -> f64;
+    fn value(&self, at: &Lookup, pick: fn(&CycleTraces) -> &[Vec<f64>], step: usize) -> f64;
 }
 
 impl Tables for CycleTraces {
-    type At = Between;
-
-    fn first(&self) -> &CycleTraces {
-        self
-    }
-
-    fn speeds(&self) -> usize {
-        1
+    /// The pressure alone: one speed's tables hold at every speed.
+    #[inline]
+    fn at(&self, _speed: f64, pressure: f64) -> Lookup {
+        let at = self.between(pressure);
+        Lookup {
+            table: 0,
+            fraction: 0.0,
+            low: at,
+            high: at,
+        }
     }
 
     #[inline]
-    fn at(&self, _speed: f64, pressure: f64) -> Between {
-        self.between(pressure)
-    }
-
-    #[inline]
-    fn value(&self, at: &Between, pick: fn(&CycleTraces) -> &[Vec<f64>], step: usize) -> f64 {
-        CycleTraces::value(pick(self), *at, step)
+    fn value(&self, at: &Lookup, pick: fn(&CycleTraces) -> &[Vec<f64>], step: usize) -> f64 {
+        CycleTraces::value(pick(self), at.low, step)
     }
 }
 
 impl Tables for [CycleTraces] {
-    type At = Lookup;
-
-    fn first(&self) -> &CycleTraces {
-        &self[0]
-    }
-
-    fn speeds(&self) -> usize {
-        self.len()
-    }
-
     /// Bilinear: the two speeds about ω (the end pair beyond them), and the pressure in each.
     #[inline]
     fn at(&self, speed: f64, pressure: f64) -> Lookup {
@@ -488,6 +469,13 @@ impl Tables for [CycleTraces] {
         let b = CycleTraces::value(pick(&self[at.table + 1]), at.high, step);
         a + at.fraction * (b - a)
     }
+}
+
+/// The tables a [`TracedEngine`] runs from: one speed's, or several speeds'.
+#[derive(Debug, Clone, Copy)]
+enum TableSet<'a> {
+    One(&'a CycleTraces),
+    Several(&'a [CycleTraces]),
 }
 
 /// How the reduced engine's speed runs, for [`run_traced_engine`]: the two crankshaft
@@ -574,16 +562,14 @@ pub fn run_traced(
     record: impl FnMut(&TracedStep),
 ) -> Result<Vec<TracedCycle>, AnalyticError> {
     traces.check()?;
-    run_tables(
-        traces,
+    let engine = TracedEngine::with_tables(
+        TableSet::One(traces),
         mechanism,
         phases,
         settings,
         &TracedSpeed::Held(traces.speed),
-        throttle,
-        cycles,
-        record,
-    )
+    )?;
+    engine.run(throttle, cycles, record)
 }
 
 /// Runs `cycles` cycles of the reduced engine of [`run_traced`] with its speed as `speed`
@@ -658,23 +644,17 @@ pub fn run_traced_engine(
     cycles: usize,
     record: impl FnMut(&TracedStep),
 ) -> Result<Vec<TracedCycle>, AnalyticError> {
-    match traces.traces.as_slice() {
-        [one] => run_tables(
-            one, mechanism, phases, settings, speed, throttle, cycles, record,
-        ),
-        several => run_tables(
-            several, mechanism, phases, settings, speed, throttle, cycles, record,
-        ),
-    }
+    TracedEngine::new(traces, mechanism, phases, settings, speed)?.run(throttle, cycles, record)
 }
 
 /// The crankshaft's state through a free run: its inertia at each step of the cycle, its
 /// friction's reference (the mean peak pressure of the cycle before) and its dynamometer's
 /// integrator.
+#[derive(Debug, Clone)]
 struct FreeCrankshaft {
     dynamics: CrankshaftDynamics,
     /// J(θ) at each step's start over the cycle (kg·m²): crankshaft, load and every piston
-    /// and rod.
+    /// and rod, the load's part apart.
     inertia: Vec<f64>,
     /// Chen–Flynn's FMEP as a torque per pascal of FMEP: every cylinder's V_d/(4π) (m³/rad).
     friction_scale: f64,
@@ -683,249 +663,503 @@ struct FreeCrankshaft {
     error_integral: f64,
 }
 
-#[allow(clippy::too_many_arguments)]
-fn run_tables<T: Tables + ?Sized>(
-    tables: &T,
-    mechanism: &Mechanism,
-    phases: &[f64],
-    settings: &TracedSettings,
-    speed: &TracedSpeed,
-    throttle: &dyn Fn(f64) -> f64,
-    cycles: usize,
-    mut record: impl FnMut(&TracedStep),
-) -> Result<Vec<TracedCycle>, AnalyticError> {
-    let first = tables.first();
-    let n = first.steps();
-    let h = 4.0 * PI / n as f64;
-    let s = settings;
-    let omega0 = speed.initial();
-    for (parameter, value, ok) in [
-        (
-            "manifold_volume",
-            s.manifold_volume,
-            s.manifold_volume > 0.0,
-        ),
-        (
-            "manifold_temperature",
-            s.manifold_temperature,
-            s.manifold_temperature > 0.0,
-        ),
-        ("start_pressure", s.start_pressure, s.start_pressure > 0.0),
-        ("speed", omega0, omega0 > 0.0),
-    ] {
-        if !(value.is_finite() && ok) {
-            return Err(AnalyticError::OutOfRange {
-                parameter,
-                value,
-                reason: "must be positive and finite".into(),
-            });
-        }
+/// What a cycle has summed so far.
+#[derive(Debug, Clone, Default)]
+struct CycleSums {
+    pressure: f64,
+    work: f64,
+    inducted: f64,
+    load_work: f64,
+    friction_work: f64,
+    start_time: f64,
+    /// Each cylinder's highest trapped pressure so far (Pa).
+    peaks: Vec<f64>,
+}
+
+/// The reduced engine of [`run_traced_engine`] one step at a time, for a real-time loop: a
+/// hardware-in-the-loop rig or a powertrain model that sets the throttle (and a free
+/// crankshaft's load, or a held speed) at every step and reads the engine back.
+///
+/// Each [`TracedEngine::step`] advances the engine by one step of its tables (4π/n of crank
+/// angle) exactly as [`run_traced_engine`] does, which is this loop.
+///
+/// ```
+/// use vengine_analytic::*;
+/// // one cylinder that does 1, 2, 3 and 4 J over its four steps, behind a vast manifold
+/// let at = |speed: f64| CycleTraces {
+///     speed,
+///     pressures: vec![5e4, 1e5],
+///     work: vec![vec![1.0, 2.0, 3.0, 4.0]; 2],
+///     inducted: vec![vec![0.0; 4]; 2],
+///     cylinder_pressure: vec![vec![1e5; 4]; 2],
+///     closing_step: 2,
+///     opening_step: 0,
+/// };
+/// let traces = SpeedTraces::new(vec![at(300.0)])?;
+/// let mechanism = Mechanism::new(CrankGeometry {
+///     crank_radius: 0.027, rod_length: 0.13, crank_offset: 0.0, pin_offset: 0.0,
+///     bore: 0.072, compression_ratio: 10.0, rod_cg_from_big_end: 0.04,
+/// })?;
+/// let air = GasModel::nasa_air();
+/// let settings = TracedSettings {
+///     manifold_volume: 1e9, manifold_temperature: 300.0,
+///     ambient: Reservoir { pressure: 1e5, temperature: 300.0 }, gas: &air,
+///     start_pressure: 7e4,
+/// };
+/// let mut engine =
+///     TracedEngine::new(&traces, &mechanism, &[0.0], &settings, &TracedSpeed::Held(300.0))?;
+/// let mut summary = None;
+/// for _ in 0..4 {
+///     let (step, cycle) = engine.step(0.0)?;
+///     // each step's 180° at 300 rad/s
+///     assert_eq!(step.speed, 300.0);
+///     summary = cycle.or(summary);
+/// }
+/// // the cycle's 10 J over 4π, done after its fourth step; 4π/300 s of it
+/// let cycle = summary.unwrap();
+/// assert!((cycle.torque - 10.0 / (4.0 * std::f64::consts::PI)).abs() < 1e-12);
+/// assert!((engine.time() - 4.0 * std::f64::consts::PI / 300.0).abs() < 1e-15);
+/// # Ok::<(), AnalyticError>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct TracedEngine<'a> {
+    tables: TableSet<'a>,
+    first: &'a CycleTraces,
+    settings: TracedSettings<'a>,
+    speed_mode: TracedSpeed,
+    free: Option<FreeCrankshaft>,
+    /// Each cylinder's cycle step at engine step 0.
+    offsets: Vec<usize>,
+    /// The ambient's work on the piston's underside over each cycle step: p_a·ΔV (J).
+    underside: Vec<f64>,
+    /// R·T/V of the manifold (Pa/kg).
+    stiffness: f64,
+    /// Steps a cycle and each one's angle (rad).
+    steps: usize,
+    angle: f64,
+    pressure: f64,
+    omega: f64,
+    time: f64,
+    /// The throttle's flow at the manifold's pressure (kg/s) and the area it was found with.
+    flow: f64,
+    flow_area: f64,
+    /// Where the speed and the pressure each cylinder's charge was trapped at lie in the tables.
+    trapped_at: Vec<Lookup>,
+    /// The friction's peak pressure: the cycle before's mean, the ambient's in the first (Pa).
+    friction_peak: f64,
+    /// Steps taken.
+    taken: usize,
+    sums: CycleSums,
+}
+
+impl<'a> TracedEngine<'a> {
+    /// The engine whose cylinders, each of `mechanism` at its phase (`phases`, rad, each a
+    /// whole number of the tables' steps), do what `traces` tabulate, behind the manifold of
+    /// `settings`, its speed as `speed` has it, at the start of its first step.
+    ///
+    /// Errors as [`run_traced_engine`]: a phase off the grid, settings out of range, tables at
+    /// one speed with a speed other than theirs held, a ramp, a crankshaft's friction, load or
+    /// masses out of range.
+    pub fn new(
+        traces: &'a SpeedTraces,
+        mechanism: &Mechanism,
+        phases: &[f64],
+        settings: &TracedSettings<'a>,
+        speed: &TracedSpeed,
+    ) -> Result<Self, AnalyticError> {
+        let tables = match traces.traces.as_slice() {
+            [one] => TableSet::One(one),
+            several => TableSet::Several(several),
+        };
+        Self::with_tables(tables, mechanism, phases, settings, speed)
     }
-    if tables.speeds() == 1 {
-        let held = matches!(speed, TracedSpeed::Held(w) if (w / first.speed - 1.0).abs() < 1e-12);
-        if !held {
-            return Err(AnalyticError::OutOfRange {
-                parameter: "speed",
-                value: omega0,
-                reason: format!(
-                    "tables at one speed ({} rad/s) run only held at it: a speed of its own or a moving one needs tables at two or more speeds",
-                    first.speed
-                ),
-            });
-        }
-    }
-    if let TracedSpeed::Ramp(w, r) = speed {
-        crate::engine_cycle::check_ramp(r, *w)?;
-    }
-    // each cylinder's cycle step at engine step 0
-    let offsets: Vec<usize> = phases
-        .iter()
-        .map(|&z| {
-            let k = (-z / h).rem_euclid(n as f64);
-            let whole = k.round();
-            if (k - whole).abs() > 1e-6 {
-                Err(AnalyticError::InvalidPhases {
-                    phases: phases.iter().map(|p| p.to_degrees()).collect(),
-                    reason: format!("each must be a whole number of the traces' {n} steps a cycle"),
-                })
-            } else {
-                Ok(whole as usize % n)
-            }
-        })
-        .collect::<Result<_, _>>()?;
-    let mut free = match speed {
-        TracedSpeed::Free(_, d) => {
-            let d = crate::engine_cycle::check_crankshaft(d)?;
-            let parts = CylinderDynamics::new(*mechanism, d.masses)?;
-            let inertia = (0..n)
-                .map(|k| {
-                    d.masses.crankshaft_inertia
-                        + d.load.inertia()
-                        + phases
-                            .iter()
-                            .map(|z| parts.reduced_inertia(k as f64 * h - z).inertia)
-                            .sum::<f64>()
-                })
-                .collect();
-            Some(FreeCrankshaft {
-                dynamics: d,
-                inertia,
-                friction_scale: mechanism.swept_volume() * phases.len() as f64 / (4.0 * PI),
-                stroke_over_pi: mechanism.stroke() / PI,
-                error_integral: match d.load {
-                    Load::Dynamometer(dy) => dy.error_integral,
-                    Load::Torque(_) => 0.0,
-                },
-            })
-        }
-        _ => None,
-    };
-    // the ambient's work on the piston's underside over each cycle step: p_a·ΔV
-    let volume = |k: usize| mechanism.evaluate(k as f64 * h, 1.0, 0.0).volume;
-    let underside: Vec<f64> = (0..n)
-        .map(|k| s.ambient.pressure * (volume(k + 1) - volume(k)))
-        .collect();
-    let stiffness = s.gas.gas_constant() * s.manifold_temperature / s.manifold_volume;
-    let flow = |p: f64, t: f64| {
-        port_flow(
-            s.gas,
-            s.manifold_temperature,
-            p,
-            &Port {
-                effective_area: throttle(t),
-                reservoir: s.ambient,
-            },
-        )
-    };
-    fn work_of(t: &CycleTraces) -> &[Vec<f64>] {
-        &t.work
-    }
-    fn inducted_of(t: &CycleTraces) -> &[Vec<f64>] {
-        &t.inducted
-    }
-    fn pressure_of(t: &CycleTraces) -> &[Vec<f64>] {
-        &t.cylinder_pressure
-    }
-    let mut pressure = s.start_pressure;
-    // the speed and the time at the step's start
-    let (mut omega, mut time) = (omega0, 0.0);
-    // the throttle's flow at the step's start (the step before's at its end) and the time of
-    // the area it was found with
-    let mut f0 = flow(pressure, 0.0)?;
-    let mut f0_time = 0.0;
-    // where the speed and the pressure each cylinder's charge was trapped at lie in the tables
-    let mut trapped_at = vec![tables.at(omega0, s.start_pressure); phases.len()];
-    // the friction's peak pressure: the cycle before's mean, the ambient's in the first
-    let mut friction_peak = s.ambient.pressure;
-    let mut summaries = Vec::with_capacity(cycles);
-    for cycle in 0..cycles {
-        let (mut pressure_sum, mut work_sum, mut inducted_sum) = (0.0, 0.0, 0.0);
-        let (mut load_work, mut friction_work) = (0.0, 0.0);
-        let cycle_start = time;
-        let mut peaks = vec![0.0f64; phases.len()];
-        for k in 0..n {
-            let (mut work, mut inducted) = (0.0, 0.0);
-            // where the manifold's pressure and the speed lie in the tables, once for the step
-            let here = tables.at(omega, pressure);
-            for (i, &offset) in offsets.iter().enumerate() {
-                let j = (k + offset) % n;
-                if j == first.closing_step {
-                    trapped_at[i] = here;
-                }
-                let at = if first.trapped(j) {
-                    peaks[i] = peaks[i].max(tables.value(&trapped_at[i], pressure_of, j));
-                    trapped_at[i]
-                } else {
-                    here
-                };
-                work += tables.value(&at, work_of, j) - underside[j];
-                inducted += tables.value(&here, inducted_of, j);
-            }
-            // the speed and the time at the step's end
-            let engine_angle = (cycle * n + k + 1) as f64 * h;
-            let (next_omega, dt, next_time, load_torque) = match (speed, free.as_mut()) {
-                (TracedSpeed::Held(w), _) => {
-                    let dt = h / w;
-                    (*w, dt, (cycle * n + k + 1) as f64 * dt, f64::NAN)
-                }
-                (TracedSpeed::Ramp(w, r), _) => {
-                    let (t, w1, _) = r.at(engine_angle, *w);
-                    (w1, t - time, t, f64::NAN)
-                }
-                (TracedSpeed::Free(..), Some(c)) => {
-                    let d = &c.dynamics;
-                    let (load, integrating) = d.load.torque(omega, c.error_integral);
-                    let friction = d.friction.map_or(0.0, |coefficients| {
-                        chen_flynn_fmep(coefficients, friction_peak, c.stroke_over_pi * omega)
-                            * c.friction_scale
-                    });
-                    let energy = 0.5 * c.inertia[k] * omega * omega + work + (load - friction) * h;
-                    if !(energy.is_finite() && energy > 0.0) {
-                        return Err(AnalyticError::OutOfRange {
-                            parameter: "speed",
-                            value: omega,
-                            reason: format!(
-                                "the crankshaft stopped at cycle {cycle}, step {k}: the engine stalled under its load"
-                            ),
-                        });
-                    }
-                    let w1 = (2.0 * energy / c.inertia[(k + 1) % n]).sqrt();
-                    let dt = 2.0 * h / (omega + w1);
-                    c.error_integral += d.load.integrator_rate(omega, integrating) * dt;
-                    (load_work, friction_work) =
-                        (load_work + load * h, friction_work + friction * h);
-                    (w1, dt, time + dt, load)
-                }
-                (TracedSpeed::Free(..), None) => unreachable!("a free run has its crankshaft"),
-            };
-            // implicit Euler, the throttle's law linearised about the step's start (its area
-            // the step's own, as a step in it falls on a step's start)
-            if time > 0.0 && throttle(time) != throttle(f0_time) {
-                f0 = flow(pressure, time)?;
-            }
-            let dp = 1e-6 * pressure;
-            let slope = (flow(pressure + dp, time)? - f0) / dp;
-            let next = pressure + stiffness * (f0 * dt - inducted) / (1.0 - stiffness * slope * dt);
-            if !(next.is_finite() && next > 0.0) {
+
+    fn with_tables(
+        tables: TableSet<'a>,
+        mechanism: &Mechanism,
+        phases: &[f64],
+        settings: &TracedSettings<'a>,
+        speed: &TracedSpeed,
+    ) -> Result<Self, AnalyticError> {
+        let (first, count) = match tables {
+            TableSet::One(t) => (t, 1),
+            TableSet::Several(t) => (&t[0], t.len()),
+        };
+        let n = first.steps();
+        let h = 4.0 * PI / n as f64;
+        let s = *settings;
+        let omega0 = speed.initial();
+        for (parameter, value, ok) in [
+            (
+                "manifold_volume",
+                s.manifold_volume,
+                s.manifold_volume > 0.0,
+            ),
+            (
+                "manifold_temperature",
+                s.manifold_temperature,
+                s.manifold_temperature > 0.0,
+            ),
+            ("start_pressure", s.start_pressure, s.start_pressure > 0.0),
+            ("speed", omega0, omega0 > 0.0),
+        ] {
+            if !(value.is_finite() && ok) {
                 return Err(AnalyticError::OutOfRange {
-                    parameter: "manifold_pressure",
-                    value: next,
+                    parameter,
+                    value,
+                    reason: "must be positive and finite".into(),
+                });
+            }
+        }
+        if count == 1 {
+            let held =
+                matches!(speed, TracedSpeed::Held(w) if (w / first.speed - 1.0).abs() < 1e-12);
+            if !held {
+                return Err(AnalyticError::OutOfRange {
+                    parameter: "speed",
+                    value: omega0,
                     reason: format!(
-                        "left (0, ∞) at cycle {cycle}, step {k}: a manifold too small for its step, or a throttle that cannot feed the cylinders"
+                        "tables at one speed ({} rad/s) run only held at it: a speed of its own or a moving one needs tables at two or more speeds",
+                        first.speed
                     ),
                 });
             }
-            pressure = next;
-            f0 = flow(pressure, time)?;
-            f0_time = time;
-            pressure_sum += pressure;
-            work_sum += work;
-            inducted_sum += inducted;
-            (omega, time) = (next_omega, next_time);
-            record(&TracedStep {
-                cycle,
-                step: k,
-                time,
-                manifold_pressure: pressure,
-                gas_torque: work / h,
-                throttle_flow: f0,
-                speed: omega,
-                load_torque,
+        }
+        if let TracedSpeed::Ramp(w, r) = speed {
+            crate::engine_cycle::check_ramp(r, *w)?;
+        }
+        let offsets: Vec<usize> = phases
+            .iter()
+            .map(|&z| {
+                let k = (-z / h).rem_euclid(n as f64);
+                let whole = k.round();
+                if (k - whole).abs() > 1e-6 {
+                    Err(AnalyticError::InvalidPhases {
+                        phases: phases.iter().map(|p| p.to_degrees()).collect(),
+                        reason: format!(
+                            "each must be a whole number of the traces' {n} steps a cycle"
+                        ),
+                    })
+                } else {
+                    Ok(whole as usize % n)
+                }
+            })
+            .collect::<Result<_, _>>()?;
+        let free = match speed {
+            TracedSpeed::Free(_, d) => {
+                let d = crate::engine_cycle::check_crankshaft(d)?;
+                let parts = CylinderDynamics::new(*mechanism, d.masses)?;
+                let inertia = (0..n)
+                    .map(|k| {
+                        d.masses.crankshaft_inertia
+                            + phases
+                                .iter()
+                                .map(|z| parts.reduced_inertia(k as f64 * h - z).inertia)
+                                .sum::<f64>()
+                    })
+                    .collect();
+                Some(FreeCrankshaft {
+                    dynamics: d,
+                    inertia,
+                    friction_scale: mechanism.swept_volume() * phases.len() as f64 / (4.0 * PI),
+                    stroke_over_pi: mechanism.stroke() / PI,
+                    error_integral: match d.load {
+                        Load::Dynamometer(dy) => dy.error_integral,
+                        Load::Torque(_) => 0.0,
+                    },
+                })
+            }
+            _ => None,
+        };
+        let volume = |k: usize| mechanism.evaluate(k as f64 * h, 1.0, 0.0).volume;
+        let underside = (0..n)
+            .map(|k| s.ambient.pressure * (volume(k + 1) - volume(k)))
+            .collect();
+        let trapped = match tables {
+            TableSet::One(t) => t.at(omega0, s.start_pressure),
+            TableSet::Several(t) => t.at(omega0, s.start_pressure),
+        };
+        Ok(Self {
+            tables,
+            first,
+            settings: s,
+            speed_mode: *speed,
+            free,
+            offsets,
+            underside,
+            stiffness: s.gas.gas_constant() * s.manifold_temperature / s.manifold_volume,
+            steps: n,
+            angle: h,
+            pressure: s.start_pressure,
+            omega: omega0,
+            time: 0.0,
+            flow: f64::NAN,
+            flow_area: f64::NAN,
+            trapped_at: vec![trapped; phases.len()],
+            friction_peak: s.ambient.pressure,
+            taken: 0,
+            sums: CycleSums {
+                peaks: vec![0.0; phases.len()],
+                ..CycleSums::default()
+            },
+        })
+    }
+
+    /// The time at the next step's start (s).
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// The crankshaft's speed at the next step's start (rad/s).
+    pub fn speed(&self) -> f64 {
+        self.omega
+    }
+
+    /// The manifold's pressure at the next step's start (Pa).
+    pub fn manifold_pressure(&self) -> f64 {
+        self.pressure
+    }
+
+    /// The engine angle at the next step's start (rad from the start, cylinder 1's firing TDC
+    /// at 0).
+    pub fn engine_angle(&self) -> f64 {
+        self.taken as f64 * self.angle
+    }
+
+    /// Sets a free crankshaft's load from the next step on (a vehicle model's road load, a
+    /// dynamometer of other gains). The speed carries on, a new load's rotor turning with the
+    /// crankshaft; a dynamometer's integrator carries on from the present one's where the load
+    /// was a dynamometer, else starts at the new one's `error_integral`. Errors where the
+    /// crankshaft is not free or the load is out of range.
+    pub fn set_load(&mut self, load: Load) -> Result<(), AnalyticError> {
+        let Some(free) = self.free.as_mut() else {
+            return Err(AnalyticError::OutOfRange {
+                parameter: "load",
+                value: f64::NAN,
+                reason: "only a free crankshaft has a load; this one's speed is held or ramped"
+                    .into(),
+            });
+        };
+        let load = load.validated()?;
+        if let (Load::Torque(_), Load::Dynamometer(d)) = (free.dynamics.load, load) {
+            free.error_integral = d.error_integral;
+        }
+        free.dynamics.load = load;
+        Ok(())
+    }
+
+    /// Sets a held speed ω (rad/s, > 0, finite) from the next step on: a speed the caller's
+    /// own model gives. Errors where the speed is ramped or free, where it is out of range, and
+    /// where the tables are at one speed (they hold only at it).
+    pub fn set_speed(&mut self, speed: f64) -> Result<(), AnalyticError> {
+        let refuse = |reason: &str| {
+            Err(AnalyticError::OutOfRange {
+                parameter: "speed",
+                value: speed,
+                reason: reason.into(),
+            })
+        };
+        if !matches!(self.speed_mode, TracedSpeed::Held(_)) {
+            return refuse("only a held speed can be set; this one is ramped or free");
+        }
+        if !(speed.is_finite() && speed > 0.0) {
+            return refuse("must be positive and finite");
+        }
+        if matches!(self.tables, TableSet::One(_)) && speed != self.omega {
+            return refuse("tables at one speed run only held at it");
+        }
+        self.speed_mode = TracedSpeed::Held(speed);
+        self.omega = speed;
+        Ok(())
+    }
+
+    /// Advances the engine one step of its tables behind the throttle's effective area C_D·A_th
+    /// (m², ≥ 0) over the step: the step's record, and the cycle's summary where the step ends
+    /// one.
+    ///
+    /// Errors where the area is negative or not finite, where the manifold's pressure leaves
+    /// (0, ∞), where the throttle's flow fails and where a free crankshaft stops.
+    pub fn step(
+        &mut self,
+        throttle_area: f64,
+    ) -> Result<(TracedStep, Option<TracedCycle>), AnalyticError> {
+        if !(throttle_area.is_finite() && throttle_area >= 0.0) {
+            return Err(AnalyticError::OutOfRange {
+                parameter: "throttle_area",
+                value: throttle_area,
+                reason: "must be finite and at least 0".into(),
             });
         }
-        let peak_pressure = peaks.iter().sum::<f64>() / phases.len() as f64;
-        friction_peak = peak_pressure;
-        summaries.push(TracedCycle {
-            cycle,
-            manifold_pressure: pressure_sum / n as f64,
-            torque: work_sum / (4.0 * PI),
-            inducted_mass: inducted_sum / phases.len() as f64,
-            peak_pressure,
-            duration: time - cycle_start,
-            end_speed: omega,
-            load_torque: load_work / (4.0 * PI),
-            friction_torque: friction_work / (4.0 * PI),
-        });
+        match self.tables {
+            TableSet::One(t) => self.advance(t, throttle_area),
+            TableSet::Several(t) => self.advance(t, throttle_area),
+        }
     }
-    Ok(summaries)
+
+    /// Runs `cycles` cycles from here, `throttle(t)` the area at each step's start time.
+    fn run(
+        mut self,
+        throttle: &dyn Fn(f64) -> f64,
+        cycles: usize,
+        mut record: impl FnMut(&TracedStep),
+    ) -> Result<Vec<TracedCycle>, AnalyticError> {
+        let mut summaries = Vec::with_capacity(cycles);
+        for _ in 0..cycles * self.steps {
+            let (step, cycle) = self.step(throttle(self.time))?;
+            record(&step);
+            summaries.extend(cycle);
+        }
+        Ok(summaries)
+    }
+
+    fn advance<T: Tables + ?Sized>(
+        &mut self,
+        tables: &T,
+        area: f64,
+    ) -> Result<(TracedStep, Option<TracedCycle>), AnalyticError> {
+        fn work_of(t: &CycleTraces) -> &[Vec<f64>] {
+            &t.work
+        }
+        fn inducted_of(t: &CycleTraces) -> &[Vec<f64>] {
+            &t.inducted
+        }
+        fn pressure_of(t: &CycleTraces) -> &[Vec<f64>] {
+            &t.cylinder_pressure
+        }
+        let (n, h) = (self.steps, self.angle);
+        let (cycle, k) = (self.taken / n, self.taken % n);
+        let s = self.settings;
+        let flow = |p: f64| {
+            port_flow(
+                s.gas,
+                s.manifold_temperature,
+                p,
+                &Port {
+                    effective_area: area,
+                    reservoir: s.ambient,
+                },
+            )
+        };
+        let (mut work, mut inducted) = (0.0, 0.0);
+        // where the manifold's pressure and the speed lie in the tables, once for the step
+        let here = tables.at(self.omega, self.pressure);
+        let first = self.first;
+        for (i, &offset) in self.offsets.iter().enumerate() {
+            let j = (k + offset) % n;
+            if j == first.closing_step {
+                self.trapped_at[i] = here;
+            }
+            let at = if first.trapped(j) {
+                let peak = tables.value(&self.trapped_at[i], pressure_of, j);
+                self.sums.peaks[i] = self.sums.peaks[i].max(peak);
+                self.trapped_at[i]
+            } else {
+                here
+            };
+            work += tables.value(&at, work_of, j) - self.underside[j];
+            inducted += tables.value(&here, inducted_of, j);
+        }
+        // the speed and the time at the step's end
+        let omega = self.omega;
+        let (next_omega, dt, next_time, load_torque) = match (&self.speed_mode, self.free.as_mut())
+        {
+            (TracedSpeed::Held(w), _) => (*w, h / w, self.time + h / w, f64::NAN),
+            (TracedSpeed::Ramp(w, r), _) => {
+                let (t, w1, _) = r.at((self.taken + 1) as f64 * h, *w);
+                (w1, t - self.time, t, f64::NAN)
+            }
+            (TracedSpeed::Free(..), Some(c)) => {
+                let d = &c.dynamics;
+                let (load, integrating) = d.load.torque(omega, c.error_integral);
+                let friction = d.friction.map_or(0.0, |coefficients| {
+                    chen_flynn_fmep(coefficients, self.friction_peak, c.stroke_over_pi * omega)
+                        * c.friction_scale
+                });
+                let load_inertia = d.load.inertia();
+                let energy = 0.5 * (c.inertia[k] + load_inertia) * omega * omega
+                    + work
+                    + (load - friction) * h;
+                if !(energy.is_finite() && energy > 0.0) {
+                    return Err(AnalyticError::OutOfRange {
+                        parameter: "speed",
+                        value: omega,
+                        reason: format!(
+                            "the crankshaft stopped at cycle {cycle}, step {k}: the engine stalled under its load"
+                        ),
+                    });
+                }
+                let w1 = (2.0 * energy / (c.inertia[(k + 1) % n] + load_inertia)).sqrt();
+                let dt = 2.0 * h / (omega + w1);
+                c.error_integral += d.load.integrator_rate(omega, integrating) * dt;
+                self.sums.load_work += load * h;
+                self.sums.friction_work += friction * h;
+                (w1, dt, self.time + dt, load)
+            }
+            (TracedSpeed::Free(..), None) => unreachable!("a free run has its crankshaft"),
+        };
+        // implicit Euler, the throttle's law linearised about the step's start (its area the
+        // step's own)
+        if area != self.flow_area {
+            self.flow = flow(self.pressure)?;
+            self.flow_area = area;
+        }
+        let (p, stiffness) = (self.pressure, self.stiffness);
+        let dp = 1e-6 * p;
+        let slope = (flow(p + dp)? - self.flow) / dp;
+        let next = p + stiffness * (self.flow * dt - inducted) / (1.0 - stiffness * slope * dt);
+        if !(next.is_finite() && next > 0.0) {
+            return Err(AnalyticError::OutOfRange {
+                parameter: "manifold_pressure",
+                value: next,
+                reason: format!(
+                    "left (0, ∞) at cycle {cycle}, step {k}: a manifold too small for its step, or a throttle that cannot feed the cylinders"
+                ),
+            });
+        }
+        self.pressure = next;
+        self.flow = flow(next)?;
+        self.sums.pressure += next;
+        self.sums.work += work;
+        self.sums.inducted += inducted;
+        (self.omega, self.time) = (next_omega, next_time);
+        self.taken += 1;
+        let step = TracedStep {
+            cycle,
+            step: k,
+            time: next_time,
+            manifold_pressure: next,
+            gas_torque: work / h,
+            throttle_flow: self.flow,
+            speed: next_omega,
+            load_torque,
+        };
+        if k + 1 < n {
+            return Ok((step, None));
+        }
+        let cylinders = self.offsets.len() as f64;
+        let sums = std::mem::replace(
+            &mut self.sums,
+            CycleSums {
+                peaks: vec![0.0; self.offsets.len()],
+                start_time: next_time,
+                ..CycleSums::default()
+            },
+        );
+        let peak_pressure = sums.peaks.iter().sum::<f64>() / cylinders;
+        self.friction_peak = peak_pressure;
+        Ok((
+            step,
+            Some(TracedCycle {
+                cycle,
+                manifold_pressure: sums.pressure / n as f64,
+                torque: sums.work / (4.0 * PI),
+                inducted_mass: sums.inducted / cylinders,
+                peak_pressure,
+                duration: next_time - sums.start_time,
+                end_speed: next_omega,
+                load_torque: sums.load_work / (4.0 * PI),
+                friction_torque: sums.friction_work / (4.0 * PI),
+            }),
+        ))
+    }
 }

@@ -545,3 +545,101 @@ proptest::proptest! {
         }
     }
 }
+
+/// The engine stepped by its caller, a real-time loop's way: an idle-speed-style controller
+/// sets the throttle at every step (PI on the speed) to hold 3000 rpm against a 40 N·m brake
+/// that it does not know, from 2800 rpm; the crankshaft free (0.2 kg·m², the pistons' and rods'
+/// J(θ)). The loop holds the speed: over the last 20 of 60 cycles its mean within 0.1% of
+/// the set-point (measured 0.019%), each cycle's within 0.3% (0.22%: the loop still swings),
+/// and the gas torque's mean within 1% of the brake's (0.52%).
+/// Stepping with the load set at every step is `run_traced_engine` with that load, to the
+/// bit; what cannot be set is refused.
+#[test]
+fn a_caller_s_controller_holds_the_speed_through_the_stepped_engine() {
+    let pressures: Vec<f64> = (0..6).map(|k| 3e4 + k as f64 * 1.4e4).collect();
+    let traces = speed_traces(&[2500.0, 3000.0, 3500.0], &pressures, 144);
+    let engine = four();
+    let gas = GasModel::nasa_air();
+    let settings = traced_settings(&gas, 1.8e-3, 7e4);
+    let crankshaft = CrankshaftDynamics {
+        masses: masses(0.2),
+        friction: None,
+        load: Load::Torque(40.0),
+    };
+    let free = TracedSpeed::Free(rpm_to_rad_s(2800.0), crankshaft);
+    let mut stepped = TracedEngine::new(
+        &traces,
+        engine.mechanism(),
+        engine.phases(),
+        &settings,
+        &free,
+    )
+    .unwrap();
+    let target = rpm_to_rad_s(3000.0);
+    let (kp, ki) = (1.5e-5, 5e-5);
+    let mut integral = 0.0;
+    let mut cycles = Vec::new();
+    let mut area = 8e-5;
+    while cycles.len() < 60 {
+        let error = target - stepped.speed();
+        integral += error * 4.0 * PI / 144.0 / stepped.speed();
+        area = (8e-5 + kp * error + ki * integral).clamp(0.0, 5e-4);
+        let (_, cycle) = stepped.step(area).unwrap();
+        cycles.extend(cycle);
+    }
+    // over the last 20 cycles: the speed's mean at the set-point, the gas torque's the brake's
+    // (the crankshaft's energy back where it was)
+    let window = &cycles[cycles.len() - 20..];
+    let speed = window.iter().map(|c| c.mean_speed()).sum::<f64>() / 20.0;
+    let torque = window.iter().map(|c| c.torque).sum::<f64>() / 20.0;
+    let swing = window
+        .iter()
+        .map(|c| (c.mean_speed() / target - 1.0).abs())
+        .fold(0.0, f64::max);
+    assert!((speed / target - 1.0).abs() < 1e-3, "{speed}");
+    assert!((torque / 40.0 - 1.0).abs() < 0.01, "{torque}");
+    assert!(swing < 3e-3, "{swing}");
+    // stepping with a load set at every step is the run with it
+    let mut again = TracedEngine::new(
+        &traces,
+        engine.mechanism(),
+        engine.phases(),
+        &settings,
+        &free,
+    )
+    .unwrap();
+    let mut records = Vec::new();
+    for _ in 0..3 * 144 {
+        again.set_load(Load::Torque(40.0)).unwrap();
+        records.push(again.step(1e-4).unwrap().0);
+    }
+    let mut ran = Vec::new();
+    run_traced_engine(
+        &traces,
+        engine.mechanism(),
+        engine.phases(),
+        &settings,
+        &free,
+        &|_| 1e-4,
+        3,
+        |st| ran.push(*st),
+    )
+    .unwrap();
+    assert_eq!(records, ran);
+    // refused: a load on a held speed, a speed set on a free crankshaft, a throttle area below 0
+    let w = rpm_to_rad_s(3000.0);
+    let mut held = TracedEngine::new(
+        &traces,
+        engine.mechanism(),
+        engine.phases(),
+        &settings,
+        &TracedSpeed::Held(w),
+    )
+    .unwrap();
+    assert!(held.set_load(Load::Torque(1.0)).is_err());
+    assert!(held.set_speed(-1.0).is_err());
+    assert!(held.set_speed(1.1 * w).is_ok());
+    assert!(again.set_speed(w).is_err());
+    assert!(again.set_load(Load::Torque(f64::INFINITY)).is_err());
+    assert!(again.step(-1e-4).is_err());
+}
