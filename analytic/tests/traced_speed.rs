@@ -579,11 +579,10 @@ fn a_caller_s_controller_holds_the_speed_through_the_stepped_engine() {
     let (kp, ki) = (1.5e-5, 5e-5);
     let mut integral = 0.0;
     let mut cycles = Vec::new();
-    let mut area = 8e-5;
     while cycles.len() < 60 {
         let error = target - stepped.speed();
         integral += error * 4.0 * PI / 144.0 / stepped.speed();
-        area = (8e-5 + kp * error + ki * integral).clamp(0.0, 5e-4);
+        let area = (8e-5 + kp * error + ki * integral).clamp(0.0, 5e-4);
         let (_, cycle) = stepped.step(area).unwrap();
         cycles.extend(cycle);
     }
