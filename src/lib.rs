@@ -15,6 +15,7 @@
 //! - [`logs`]: the run-up logs and component files the inertia commands read;
 //! - [`mean_value_file`]: the mean-value engine fitted to a map (`map --fit`, `transient`);
 //! - [`scenario`]: the simulation scenarios `vengine simulate` reads;
+//! - [`traces_file`]: the reduced engine's tables as CSV (`transient --traced-tables`);
 //! - [`valvetrain`]: the engine's valvetrain from its `[cams.*]` and `[valves.*]`.
 #![deny(missing_docs)]
 
@@ -32,4 +33,5 @@ pub mod plot;
 pub mod review;
 pub mod scenario;
 pub mod tables;
+pub mod traces_file;
 pub mod valvetrain;

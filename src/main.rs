@@ -169,6 +169,16 @@ struct TransientArgs {
         allow_negative_numbers = true
     )]
     traced_rpm: Option<Vec<f64>>,
+    /// Write the reduced engine's tables (--traced K) to FILE as CSV, one row per speed,
+    /// manifold pressure and step (`rpm, speed_rad_s, map_pa, step, cycle_angle_deg, trapped,
+    /// work_j, inducted_kg, cylinder_pa`), for a real-time or powertrain model to read.
+    #[arg(long = "traced-tables", value_name = "FILE")]
+    traced_tables: Option<PathBuf>,
+    /// Run the reduced engine from the tables in FILE (as --traced-tables writes them)
+    /// instead of making them: on the run's --steps-per-cycle, at the speeds they hold (the
+    /// conditions they were made in are the file's maker's, not checked against the fit's).
+    #[arg(long = "traced-from", value_name = "FILE", conflicts_with_all = ["traced", "traced_rpm"])]
+    traced_from: Option<PathBuf>,
     /// Port injection through the x–τ wall film (Eq. 2.6–2.8): the fraction X of the fuel
     /// that wets the port wall and the film's time constant τ (s). The ECU of both models
     /// injects for the air its speed–density equation (Eq. 2.5, the fit's η_v) estimates
@@ -4053,6 +4063,37 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
         if !(2..=64).contains(&k) {
             bail!("--traced {k}: the tables need from 2 to 64 manifold pressures");
         }
+    }
+    if args.traced_tables.is_some() && args.traced.is_none() {
+        bail!("--traced-tables: it writes the tables --traced K makes; give --traced K");
+    }
+    // the reduced engine's tables from a file: read before the run is announced, and refused
+    // in one line where the run cannot use them
+    let traced_file = match &args.traced_from {
+        None => None,
+        Some(path) => {
+            let t = vengine::traces_file::read(path).map_err(|e| anyhow!("--traced-from {e}"))?;
+            let steps = t.traces()[0].steps();
+            if steps != steps_per_cycle {
+                bail!(
+                    "--traced-from {}: its tables have {steps} steps a cycle; the run's --steps-per-cycle is {steps_per_cycle}",
+                    path.display()
+                );
+            }
+            if t.traces().len() == 1 {
+                let rpm = t.traces()[0].speed * 30.0 / PI;
+                if args.free_crankshaft || ramp.is_some() || (rpm / args.rpm - 1.0).abs() > 1e-12 {
+                    bail!(
+                        "--traced-from {}: its tables are at one speed ({rpm} rev/min) and run only held at it (--rpm {}); a moving speed needs two or more",
+                        path.display(),
+                        args.rpm
+                    );
+                }
+            }
+            Some(t)
+        }
+    };
+    if args.traced.is_some() || traced_file.is_some() {
         for (flag, given) in [
             ("--exhaust-l", exhaust_volume.is_some()),
             ("--crankcase-l", crankcase.is_some()),
@@ -4413,9 +4454,22 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
     }
     // the reduced engine: its tables over the mean-value model's pressures, then its run over
     // the cycle model's cycles, its window's steps beside the cycle model's
-    let traced: Option<(Vec<[f64; 4]>, Vec<vengine::analytic::TracedCycle>)> = match args.traced {
-        None => None,
-        Some(k) => {
+    // the tables: the file's, else made now (and written where asked)
+    let traced_tables = match (args.traced, traced_file) {
+        (None, None) => None,
+        (_, Some(t)) => {
+            let p = &t.traces()[0].pressures;
+            eprintln!(
+                "vengine transient: the reduced engine: {} tables of the cylinder's cycle ({:.0} to {:.0} kPa) at {} speeds from {}",
+                p.len(),
+                p[0] * 1e-3,
+                p[p.len() - 1] * 1e-3,
+                t.traces().len(),
+                args.traced_from.as_deref().unwrap_or(Path::new("")).display()
+            );
+            Some(t)
+        }
+        (Some(k), None) => {
             let (lo, hi) = mean.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), m| {
                 (lo.min(m.manifold_pressure), hi.max(m.manifold_pressure))
             });
@@ -4457,6 +4511,26 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
             let tables = vengine::analytic::SpeedTraces::new(tables)
                 .map_err(|e| anyhow!("--traced: the tables: {e}"))?;
             let made = made.elapsed().as_secs_f64();
+            eprintln!(
+                "vengine transient: the reduced engine: {k} tables of the cylinder's cycle ({:.0} to {:.0} kPa) at {} speed{} made in {:.0} ms",
+                lo * 1e-3,
+                hi * 1e-3,
+                traced_rpms.len(),
+                if traced_rpms.len() == 1 { "" } else { "s" },
+                made * 1e3,
+            );
+            if let Some(path) = &args.traced_tables {
+                let mut out = Vec::new();
+                vengine::traces_file::write(&mut out, &tables)?;
+                std::fs::write(path, out)
+                    .with_context(|| format!("--traced-tables {}: cannot write", path.display()))?;
+            }
+            Some(tables)
+        }
+    };
+    let traced: Option<(Vec<[f64; 4]>, Vec<vengine::analytic::TracedCycle>)> = match traced_tables {
+        None => None,
+        Some(tables) => {
             let speed = match (settings.crankshaft, settings.ramp) {
                 (Some(d), _) => vengine::analytic::TracedSpeed::Free(omega, d),
                 (None, Some(r)) => vengine::analytic::TracedSpeed::Ramp(omega, r),
@@ -4496,21 +4570,17 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
             let ran = ran.elapsed().as_secs_f64();
             let simulated: f64 = run.iter().map(|r| r.duration).sum();
             eprintln!(
-                "vengine transient: the reduced engine: {k} tables of the cylinder's cycle ({:.0} to {:.0} kPa) at {} speed{} made in {:.0} ms; its {cycles} cycles run in {:.2} ms, {:.0} times faster than real time",
-                lo * 1e-3,
-                hi * 1e-3,
-                traced_rpms.len(),
-                if traced_rpms.len() == 1 { "" } else { "s" },
-                made * 1e3,
+                "vengine transient: the reduced engine: its {cycles} cycles run in {:.2} ms, {:.0} times faster than real time",
                 ran * 1e3,
                 simulated / ran
             );
             // a speed beyond the tables' (by more than 1%): they extrapolate there
-            let (first, last) = (traced_rpms[0], traced_rpms[traced_rpms.len() - 1]);
+            let speeds = tables.speeds();
+            let (first, last) = (speeds[0] * 30.0 / PI, speeds[speeds.len() - 1] * 30.0 / PI);
             let (low, high) = (slowest * 30.0 / PI, fastest * 30.0 / PI);
             if low < 0.99 * first || high > 1.01 * last {
                 eprintln!(
-                    "vengine transient: note: the reduced engine's speed runs from {low:.0} to {high:.0} rev/min, beyond its tables' speeds ({first} to {last}): it extrapolates there; give them with --traced-rpm-list"
+                    "vengine transient: note: the reduced engine's speed runs from {low:.0} to {high:.0} rev/min, beyond its tables' speeds ({first:.0} to {last:.0}): it extrapolates there; give them with --traced-rpm-list"
                 );
             }
             Some((window, run))

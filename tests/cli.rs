@@ -3687,6 +3687,70 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
         (traced_speed / speed - 1.0).abs() < 5e-4 && (traced_dyno / dyno - 1.0).abs() < 0.01,
         "{traced_speed} {speed} {traced_dyno} {dyno}"
     );
+    // the tables written and run from: the same reduced engine, to the bit; the file one row
+    // per speed, pressure and step (3 speeds free, 6 pressures, 720 steps)
+    let tables = dir.join("traced-tables.csv");
+    let tables_arg = tables.to_str().unwrap();
+    let written = throttle_step(
+        &braked_fit,
+        &[
+            "--traced",
+            "6",
+            "--free-crankshaft",
+            "--traced-tables",
+            tables_arg,
+        ],
+    );
+    assert!(written.status.success(), "{}", stderr(&written));
+    assert_eq!(stdout(&written), stdout(&free));
+    let file = std::fs::read_to_string(&tables).unwrap();
+    assert_eq!(file.lines().count(), 1 + 3 * 6 * 720);
+    assert!(file.starts_with(
+        "rpm,speed_rad_s,map_pa,step,cycle_angle_deg,trapped,work_j,inducted_kg,cylinder_pa\n"
+    ));
+    let from = throttle_step(
+        &braked_fit,
+        &["--free-crankshaft", "--traced-from", tables_arg],
+    );
+    assert!(from.status.success(), "{}", stderr(&from));
+    assert_eq!(stdout(&from), stdout(&free));
+    assert!(
+        stderr(&from).contains("at 3 speeds from"),
+        "{}",
+        stderr(&from)
+    );
+    // refused: the file on another grid, at one speed with the crankshaft free, broken
+    let one_speed = dir.join("traced-one-speed.csv");
+    let held = throttle_step(
+        &braked_fit,
+        &[
+            "--traced",
+            "6",
+            "--traced-tables",
+            one_speed.to_str().unwrap(),
+        ],
+    );
+    assert!(held.status.success(), "{}", stderr(&held));
+    let broken = dir.join("traced-broken.csv");
+    std::fs::write(&broken, file.replacen(",0,0,", ",7,0,", 1)).unwrap();
+    for (extra, needle) in [
+        (
+            &["--traced-from", tables_arg, "--steps-per-cycle", "360"][..],
+            "360",
+        ),
+        (
+            &[
+                "--traced-from",
+                one_speed.to_str().unwrap(),
+                "--free-crankshaft",
+            ],
+            "a moving speed needs two or more",
+        ),
+        (&["--traced-from", broken.to_str().unwrap()], "step 7"),
+        (&["--traced-tables", tables_arg], "give --traced K"),
+    ] {
+        rejected(&throttle_step(&braked_fit, extra), &["--traced-", needle]);
+    }
     for (extra, needle) in [
         (&["--traced", "1"][..], "from 2 to 64"),
         (
