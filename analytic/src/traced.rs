@@ -151,8 +151,9 @@ impl CycleTraces {
     }
 
     /// Checks the tables can be run: a positive finite speed; two or more positive finite
-    /// pressures, strictly rising; at each, a finite value at each of the same number of steps
-    /// (at least 4) in every table; the closing and opening steps within the cycle.
+    /// pressures, strictly rising; at each, a finite value within ±1e15 at each of the same
+    /// number of steps (at least 4) in every table (so that a cycle's sums stay finite); the
+    /// closing and opening steps within the cycle.
     pub fn check(&self) -> Result<(), AnalyticError> {
         let refuse = |parameter: &'static str, value: f64, reason: &str| {
             Err(AnalyticError::OutOfRange {
@@ -179,8 +180,16 @@ impl CycleTraces {
                     "needs a row of the same steps (at least 4) at each pressure",
                 );
             }
-            if let Some(v) = table.iter().flatten().find(|v| !v.is_finite()) {
-                return refuse(parameter, *v, "every value must be finite");
+            if let Some(v) = table
+                .iter()
+                .flatten()
+                .find(|v| !(v.is_finite() && v.abs() <= 1e15))
+            {
+                return refuse(
+                    parameter,
+                    *v,
+                    "every value must be finite and within ±1e15 (no engine's work, mass or pressure comes near)",
+                );
             }
         }
         for (parameter, step) in [
