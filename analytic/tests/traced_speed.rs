@@ -179,8 +179,39 @@ fn a_free_crankshaft_turns_as_its_equation_of_motion() {
     eprintln!("speed {worst_speed:e}, step {worst_step:e}, end {end:e}, {low}–{high} rad/s");
 }
 
-/// The full model's cycles beside the reduced engine's: (cycle, torque, MAP, mean speed) of
-/// each, the full model's torque its cylinders' net work over 4π.
+/// `cycles` cycles of the full four-cylinder model under `full_settings` through the built-in
+/// cams, and of the reduced engine from `traces` with its speed as `speed` has it, both behind
+/// the 1.8 L manifold through `throttle` (C_D·A_th, m², at time t), the reduced engine's
+/// manifold from the ambient's pressure as the full model's.
+fn both(
+    traces: &SpeedTraces,
+    full_settings: &EngineSettings,
+    speed: &TracedSpeed,
+    throttle: &dyn Fn(f64) -> f64,
+    cycles: usize,
+) -> (Vec<EngineCycle>, Vec<TracedCycle>) {
+    let full =
+        common::run_four_through_cams(full_settings, throttle, None, cycles, |_| {}).unwrap();
+    let engine = four();
+    let gas = GasModel::nasa_air();
+    let traced = run_traced_engine(
+        traces,
+        engine.mechanism(),
+        engine.phases(),
+        &traced_settings(&gas, 1.8e-3, 1e5),
+        speed,
+        throttle,
+        cycles,
+        |_| {},
+    )
+    .unwrap();
+    (full, traced)
+}
+
+/// The full model's cycles beside the reduced engine's, a row a cycle: [cycle, the full
+/// model's torque, the reduced engine's, the full model's MAP, the reduced engine's, the full
+/// model's mean speed, the reduced engine's], the full model's torque its cylinders' net work
+/// over 4π.
 fn compare(full: &[EngineCycle], traced: &[TracedCycle]) -> Vec<[f64; 7]> {
     let swept = four().mechanism().swept_volume();
     full.iter()
@@ -219,21 +250,8 @@ fn the_traced_engine_follows_the_full_model_along_a_ramp() {
     };
     let mut full_settings = common::fired_settings(3000.0, 720, DEFAULT_TOLERANCE);
     full_settings.ramp = Some(ramp);
-    let throttle = |_t: f64| 1e-4;
-    let full = common::run_four_through_cams(&full_settings, &throttle, None, 14, |_| {}).unwrap();
-    let engine = four();
-    let gas = GasModel::nasa_air();
-    let traced = run_traced_engine(
-        &traces,
-        engine.mechanism(),
-        engine.phases(),
-        &traced_settings(&gas, 1.8e-3, 1e5),
-        &TracedSpeed::Ramp(rpm_to_rad_s(3000.0), ramp),
-        &throttle,
-        14,
-        |_| {},
-    )
-    .unwrap();
+    let speed = TracedSpeed::Ramp(rpm_to_rad_s(3000.0), ramp);
+    let (full, traced) = both(&traces, &full_settings, &speed, &|_| 1e-4, 14);
     let rows = compare(&full, &traced);
     for row in &rows[1..] {
         let (dt, dp) = ((row[2] / row[1] - 1.0).abs(), (row[4] / row[3] - 1.0).abs());
@@ -274,20 +292,8 @@ fn the_free_traced_engine_follows_the_full_model_through_a_throttle_step() {
     let mut full_settings = common::fired_settings(3000.0, 720, DEFAULT_TOLERANCE);
     full_settings.crankshaft = Some(crankshaft);
     let throttle = |t: f64| if t < 0.2 { 6e-5 } else { 1.4e-4 };
-    let full = common::run_four_through_cams(&full_settings, &throttle, None, 16, |_| {}).unwrap();
-    let engine = four();
-    let gas = GasModel::nasa_air();
-    let traced = run_traced_engine(
-        &traces,
-        engine.mechanism(),
-        engine.phases(),
-        &traced_settings(&gas, 1.8e-3, 1e5),
-        &TracedSpeed::Free(rpm_to_rad_s(3000.0), crankshaft),
-        &throttle,
-        16,
-        |_| {},
-    )
-    .unwrap();
+    let speed = TracedSpeed::Free(rpm_to_rad_s(3000.0), crankshaft);
+    let (full, traced) = both(&traces, &full_settings, &speed, &throttle, 16);
     let rows = compare(&full, &traced);
     // the step's cycle: the first whose time spans 0.2 s
     let step = full
