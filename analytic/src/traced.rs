@@ -2,18 +2,23 @@
 //!
 //! The whole engine's cycle-by-cycle model ([`crate::run_engine`]) resolves every cylinder's
 //! gas exchange, and that costs it (see the README's "Speed"). A hardware-in-the-loop or
-//! powertrain model at a held speed asks less of it: the crank-angle-resolved torque and the
-//! manifold's filling. [`CycleTraces`] tabulates the one-cylinder model's settled cycle
-//! against the manifold pressure it breathes (the work the gas does on the piston and the mass
-//! it takes in, over each step of the cycle), and [`run_traced`] runs a whole engine from
-//! those tables: each cylinder at its phase, the manifold filled through the throttle and
+//! powertrain model asks less of it: the crank-angle-resolved torque, the manifold's filling
+//! and the crankshaft's speed. [`CycleTraces`] tabulates the one-cylinder model's settled
+//! cycle against the manifold pressure it breathes (the work the gas does on the piston and
+//! the mass it takes in, over each step of the cycle), and [`run_traced`] runs a whole engine
+//! from those tables: each cylinder at its phase, the manifold filled through the throttle and
 //! emptied by the cylinders' tabulated intake, the charge trapped at its intake's closing at
 //! the pressure of that moment. Its cost is a table lookup per cylinder and step.
 //!
+//! With the tables at several speeds ([`SpeedTraces`]), [`run_traced_engine`] runs it along a
+//! speed ramp or with its crankshaft free ([`TracedSpeed`]), and [`TracedEngine`] one step at
+//! a time, for a real-time loop that sets the throttle and the load at every step.
+//!
 //! What it leaves out, against the full model: the cylinders' breathing is quasi-steady (each
-//! step's intake and work are those of a settled cycle at the pressure of the moment, so the
-//! manifold's pulsation within a cycle and the residual's memory of the cycle before are not
-//! fed back), and between the tabulated pressures the tables are linear.
+//! step's intake and work are those of a settled cycle at the pressure and speed of the
+//! moment, so the manifold's pulsation within a cycle and the residual's memory of the cycle
+//! before are not fed back), and between the tabulated pressures and speeds the tables are
+//! linear.
 
 use crate::dynamics::CylinderDynamics;
 use crate::engine_cycle::{CrankshaftDynamics, Load, SpeedRamp};
@@ -662,8 +667,8 @@ pub fn run_traced_engine(
 #[derive(Debug, Clone)]
 struct FreeCrankshaft {
     dynamics: CrankshaftDynamics,
-    /// J(θ) at each step's start over the cycle (kg·m²): crankshaft, load and every piston
-    /// and rod, the load's part apart.
+    /// J(θ) at each step's start over the cycle (kg·m²): the crankshaft and every piston and
+    /// rod (the load's own is added at each step, as [`TracedEngine::set_load`] may change it).
     inertia: Vec<f64>,
     /// Chen–Flynn's FMEP as a torque per pascal of FMEP: every cylinder's V_d/(4π) (m³/rad).
     friction_scale: f64,
