@@ -289,19 +289,19 @@ pub fn read_lift_file(path: &Path) -> Result<LiftFile, String> {
     Ok(out)
 }
 
-/// Reads named columns of a CSV log (header line naming them, other columns ignored, `#`
+/// Reads named columns of a CSV file (a log, a table; header line naming them, other columns ignored, `#`
 /// lines skipped) as finite numbers. Errors name the file, the line and the reason.
 pub fn read_csv_columns(path: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>, String> {
     let shown = path.display();
     let text =
-        std::fs::read_to_string(path).map_err(|e| format!("{shown}: cannot read the log: {e}"))?;
+        std::fs::read_to_string(path).map_err(|e| format!("{shown}: cannot read the file: {e}"))?;
     let mut lines = text
         .lines()
         .enumerate()
         .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
     let (_, header) = lines
         .next()
-        .ok_or_else(|| format!("{shown}: the log is empty"))?;
+        .ok_or_else(|| format!("{shown}: the file is empty"))?;
     let header: Vec<&str> = header.split(',').map(|s| s.trim()).collect();
     let indices = names
         .iter()
@@ -341,7 +341,7 @@ pub fn read_csv_columns(path: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>, St
         }
     }
     if columns[0].is_empty() {
-        return Err(format!("{shown}: the log has a header but no rows"));
+        return Err(format!("{shown}: the file has a header but no rows"));
     }
     Ok(columns)
 }

@@ -4067,6 +4067,16 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
     if args.traced_tables.is_some() && args.traced.is_none() {
         bail!("--traced-tables: it writes the tables --traced K makes; give --traced K");
     }
+    // the file the tables go to, opened before the run so that a path that cannot be written
+    // is refused in one line
+    let mut traced_tables_out = args
+        .traced_tables
+        .as_ref()
+        .map(|path| {
+            std::fs::File::create(path)
+                .with_context(|| format!("--traced-tables {}: cannot write", path.display()))
+        })
+        .transpose()?;
     // the reduced engine's tables from a file: read before the run is announced, and refused
     // in one line where the run cannot use them
     let traced_file = match &args.traced_from {
@@ -4143,6 +4153,24 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
             None => vec![args.rpm],
         },
     };
+    // the run's speeds (its start and a ramp's end) within the tables' (to 1%): beyond them
+    // the tables extrapolate from the start
+    let table_rpms: Vec<f64> = match &traced_file {
+        Some(t) => t.speeds().iter().map(|w| w * 30.0 / PI).collect(),
+        None => traced_rpms.clone(),
+    };
+    if let (Some(&first), Some(&last)) = (table_rpms.first(), table_rpms.last()) {
+        for (flag, n) in [
+            ("--rpm", Some(args.rpm)),
+            ("--ramp-to-rpm", ramp.map(|r| r.1)),
+        ] {
+            if let Some(n) = n.filter(|&n| n < 0.99 * first || n > 1.01 * last) {
+                bail!(
+                    "{flag} {n}: beyond the reduced engine's tables' speeds ({first:.0} to {last:.0} rev/min), which would extrapolate there; tabulate over it (--traced-rpm-list)"
+                );
+            }
+        }
+    }
     let settings = EngineSettings {
         speed: omega,
         intake: Intake::Manifold {
@@ -4519,10 +4547,10 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
                 if traced_rpms.len() == 1 { "" } else { "s" },
                 made * 1e3,
             );
-            if let Some(path) = &args.traced_tables {
-                let mut out = Vec::new();
-                vengine::traces_file::write(&mut out, &tables)?;
-                std::fs::write(path, out)
+            if let (Some(path), Some(file)) = (&args.traced_tables, traced_tables_out.as_mut()) {
+                let mut out = std::io::BufWriter::new(file);
+                vengine::traces_file::write(&mut out, &tables)
+                    .and_then(|()| out.flush())
                     .with_context(|| format!("--traced-tables {}: cannot write", path.display()))?;
             }
             Some(tables)

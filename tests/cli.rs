@@ -3748,9 +3748,26 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
         ),
         (&["--traced-from", broken.to_str().unwrap()], "step 7"),
         (&["--traced-tables", tables_arg], "give --traced K"),
+        (
+            &["--traced", "6", "--traced-tables", "/nonexistent/dir/t.csv"],
+            "cannot write",
+        ),
     ] {
         rejected(&throttle_step(&braked_fit, extra), &["--traced-", needle]);
     }
+    rejected(
+        &vengine(&[
+            "transient",
+            "--fit",
+            braked_fit.to_str().unwrap(),
+            "--rpm",
+            "3000",
+            "--free-crankshaft",
+            "--traced-from",
+            tables_arg,
+        ]),
+        &["--rpm 3000: beyond the reduced engine's tables' speeds (1800 to 2200"],
+    );
     for (extra, needle) in [
         (&["--traced", "1"][..], "from 2 to 64"),
         (
@@ -3997,28 +4014,54 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
             "{traced_speed:?}"
         );
     }
-    // a ramp beyond the tables' speeds is said: they extrapolate there
+    // a ramp beyond the tables' speeds is refused; a free crankshaft that runs beyond them
+    // (against a soft dynamometer through the step) is said: they extrapolate there
+    rejected(
+        &vengine(&[
+            "transient",
+            "--fit",
+            fit.to_str().unwrap(),
+            "--rpm",
+            "2000",
+            "--ramp-to-rpm",
+            "3000",
+            "--summary",
+            "--traced",
+            "4",
+            "--traced-rpm-list",
+            "2000,2500",
+        ]),
+        &[
+            "--ramp-to-rpm 3000",
+            "beyond the reduced engine's tables' speeds (2000 to 2500",
+        ],
+    );
     let beyond = vengine(&[
         "transient",
         "--fit",
         fit.to_str().unwrap(),
         "--rpm",
         "2000",
-        "--ramp-to-rpm",
-        "3000",
-        "--ramp-rpm-per-s",
-        "5000",
+        "--from-deg",
+        "10",
+        "--to-deg",
+        "30",
+        "--step-at-s",
+        "0.02",
         "--duration-s",
-        "0.2",
+        "0.3",
         "--summary",
+        "--free-crankshaft",
+        "--dyno-gains",
+        "0.5,0",
         "--traced",
         "4",
         "--traced-rpm-list",
-        "2000,2500",
+        "1990,2000",
     ]);
     assert!(beyond.status.success(), "{}", stderr(&beyond));
     assert!(
-        stderr(&beyond).contains("beyond its tables' speeds (2000 to 2500)"),
+        stderr(&beyond).contains("beyond its tables' speeds (1990 to 2000)"),
         "{}",
         stderr(&beyond)
     );
