@@ -4922,8 +4922,14 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
         let run_steps: Vec<vengine::review::EngineRunStep> = steps
             .iter()
             .zip(frames)
-            .map(|(st, (engine_angle, pressures))| {
+            .enumerate()
+            .map(|(j, (st, (engine_angle, pressures)))| {
                 let m = mv_at(st[0]);
+                // the reduced engine's at the same step of the same grid
+                let reduced = match traced.as_ref().and_then(|(window, _)| window.get(j)) {
+                    Some(w) => [w[0], w[1], w[2] * to_rpm],
+                    None => [f64::NAN; 3],
+                };
                 vengine::review::EngineRunStep {
                     time: st[0],
                     engine_angle,
@@ -4941,6 +4947,7 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
                     } else {
                         f64::NAN
                     },
+                    reduced,
                 }
             })
             .collect();

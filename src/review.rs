@@ -323,12 +323,16 @@ pub struct EngineRunStep {
     pub mean_value_speed_rpm: f64,
     /// The exhaust manifold volume's pressure (Pa; NaN at a fixed exhaust, not logged).
     pub exhaust_pressure: f64,
+    /// The reduced engine's manifold pressure (Pa), gas torque (N·m) and speed (rev/min) at
+    /// the same step of the cycle (`transient --traced`; NaN without it, not logged).
+    pub reduced: [f64; 3],
 }
 
 /// Logs a run of the engine: the cranktrain drawn at every step's angle with its curves (the
 /// inertia torque at the step's ω and α), and under [`ENGINE_RUN_VIEWS`] the cylinders'
 /// pressures (with an exhaust volume's, what they blow down into), both models' MAP, the gas,
-/// dynamometer and mean-value torques, and both speeds. The timelines as in
+/// dynamometer and mean-value torques, and both speeds, with the reduced engine's MAP, gas
+/// torque and speed beside them where the run has it. The timelines as in
 /// [`log_simulation`].
 pub fn log_engine_run(
     rec: &RecordingStream,
@@ -363,6 +367,20 @@ pub fn log_engine_run(
     }
     if steps.iter().any(|s| !s.exhaust_pressure.is_nan()) {
         named("plots/cylinder_pressure_bar/exhaust", "exhaust volume")?;
+    }
+    let reduced = [
+        ("plots/manifold_pressure_bar/reduced", 1e-5),
+        ("plots/crankshaft_torque_nm/reduced_gas", 1.0),
+        ("plots/speed_rpm/reduced", 1.0),
+    ];
+    if steps.iter().any(|s| !s.reduced[0].is_nan()) {
+        for (path, name) in reduced.iter().map(|r| r.0).zip([
+            "reduced engine",
+            "reduced engine's gas",
+            "reduced engine",
+        ]) {
+            named(path, name)?;
+        }
     }
     let log = |path: String, v: f64| {
         rec.log(path.as_str(), &rerun::Scalars::single(v))
@@ -402,6 +420,11 @@ pub fn log_engine_run(
                 "plots/cylinder_pressure_bar/exhaust",
                 s.exhaust_pressure * 1e-5,
             ));
+        }
+        for ((path, scale), v) in reduced.iter().zip(s.reduced) {
+            if !v.is_nan() {
+                series.push((path, v * scale));
+            }
         }
         for (path, v) in series {
             log(path.to_string(), v)?;
