@@ -65,7 +65,7 @@ pub fn write(out: &mut dyn Write, traces: &SpeedTraces) -> io::Result<()> {
     Ok(())
 }
 
-/// Reads a file [`write`] wrote (or one laid out the same way) into the tables, checked as
+/// Reads a file [`write()`] wrote (or one laid out the same way) into the tables, checked as
 /// [`SpeedTraces::new`] checks them. Errors name the file and what is wrong, in one line.
 pub fn read(path: &Path) -> Result<SpeedTraces, String> {
     let shown = path.display();
