@@ -643,7 +643,12 @@ fn a_caller_s_controller_holds_the_speed_through_the_stepped_engine() {
     .unwrap();
     assert!(held.set_load(Load::Torque(1.0)).is_err());
     assert!(held.set_speed(-1.0).is_err());
-    assert!(held.set_speed(1.1 * w).is_ok());
+    // a held speed set by the caller: the next step at it, its time Δθ/ω
+    let before = held.time();
+    held.set_speed(1.1 * w).unwrap();
+    let (st, _) = held.step(1e-4).unwrap();
+    assert_eq!(st.speed, 1.1 * w);
+    assert!((st.time - before - 4.0 * PI / 144.0 / (1.1 * w)).abs() < 1e-15);
     assert!(again.set_speed(w).is_err());
     assert!(again.set_load(Load::Torque(f64::INFINITY)).is_err());
     assert!(again.step(-1e-4).is_err());
