@@ -4719,9 +4719,6 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
             write!(out, "cycle,time_s,throttle_deg,map_pa,map_pa_mean_value,air_mass_kg,air_mass_kg_mean_value,torque_nm,torque_nm_mean_value,exhaust_temperature_k")?;
             if traced.is_some() {
                 write!(out, ",map_pa_traced,air_mass_kg_traced,torque_nm_traced")?;
-                if moving {
-                    write!(out, ",speed_rpm_traced")?;
-                }
             }
             if film.is_some() {
                 write!(out, ",lambda,lambda_mean_value")?;
@@ -4731,6 +4728,9 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
             }
             if moving {
                 write!(out, ",speed_rpm,speed_rpm_mean_value")?;
+                if traced.is_some() {
+                    write!(out, ",speed_rpm_traced")?;
+                }
             }
             if exhaust_volume.is_some() {
                 write!(out, ",exhaust_pa")?;
@@ -4812,9 +4812,6 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
                             braked(r),
                         ]
                     }));
-                    if moving {
-                        row.push(r.map_or(f64::NAN, |r| r.mean_speed() * to_rpm));
-                    }
                 }
                 if film.is_some() {
                     // the cycle's events, and the mean-value flows' ratio over the cycle
@@ -4832,6 +4829,14 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
                 if moving {
                     let mv_speed = mv_steps.iter().map(|s| s.speed_rpm).sum::<f64>() / n;
                     row.extend([c.mean_speed() * to_rpm, mv_speed]);
+                    // the reduced engine's after the other models'
+                    if let Some((_, cycles)) = &traced {
+                        row.push(
+                            cycles
+                                .get(args.settle_cycles + w)
+                                .map_or(f64::NAN, |r| r.mean_speed() * to_rpm),
+                        );
+                    }
                 }
                 if exhaust_volume.is_some() {
                     row.push(c.exhaust_pressure);
@@ -4858,12 +4863,6 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
             write!(out, "time_s,throttle_deg,map_pa,map_pa_mean_value,gas_torque_nm,air_flow_kg_s_mean_value,torque_nm_mean_value,inertia_torque_nm")?;
             if traced.is_some() {
                 write!(out, ",map_pa_traced,gas_torque_nm_traced")?;
-                if moving {
-                    write!(out, ",speed_rpm_traced")?;
-                }
-                if free {
-                    write!(out, ",dyno_torque_nm_traced")?;
-                }
             }
             if crankcase.is_some() {
                 write!(out, ",crankcase_pa")?;
@@ -4873,6 +4872,14 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
             }
             if free {
                 write!(out, ",dyno_torque_nm,dyno_torque_nm_mean_value")?;
+            }
+            // the reduced engine's speed and dynamometer after the other models' (the plots'
+            // colours follow the columns: the cycle model's first, the reduced engine's last)
+            if traced.is_some() && moving {
+                write!(out, ",speed_rpm_traced")?;
+            }
+            if traced.is_some() && free {
+                write!(out, ",dyno_torque_nm_traced")?;
             }
             if exhaust_volume.is_some() {
                 write!(out, ",exhaust_pa")?;
@@ -4890,16 +4897,12 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
                     m.torque,
                     train.inertia_torque(st[7], st[5], st[8]),
                 ];
-                if let Some((window, _)) = &traced {
-                    // the same grid of steps at the held speed
-                    let w = window.get(j).copied().unwrap_or([f64::NAN; 4]);
+                // the reduced engine's at the same step of the same grid
+                let w = traced
+                    .as_ref()
+                    .map(|(window, _)| window.get(j).copied().unwrap_or([f64::NAN; 4]));
+                if let Some(w) = w {
                     row.extend([w[0], w[1]]);
-                    if moving {
-                        row.push(w[2] * to_rpm);
-                    }
-                    if free {
-                        row.push(w[3]);
-                    }
                 }
                 if crankcase.is_some() {
                     row.push(st[4]);
@@ -4909,6 +4912,12 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
                 }
                 if free {
                     row.extend([st[6], m.load_torque]);
+                }
+                if let (Some(w), true) = (w, moving) {
+                    row.push(w[2] * to_rpm);
+                }
+                if let (Some(w), true) = (w, free) {
+                    row.push(w[3]);
                 }
                 if exhaust_volume.is_some() {
                     row.push(st[9]);
