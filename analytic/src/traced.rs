@@ -759,6 +759,8 @@ pub struct TracedEngine<'a> {
     flow_area: f64,
     /// Where the speed and the pressure each cylinder's charge was trapped at lie in the tables.
     trapped_at: Vec<Lookup>,
+    /// Where the last step's speed and pressure at its start lay in the tables.
+    last_at: Lookup,
     /// The friction's peak pressure: the cycle before's mean, the ambient's in the first (Pa).
     friction_peak: f64,
     /// Steps taken.
@@ -910,6 +912,7 @@ impl<'a> TracedEngine<'a> {
             flow: f64::NAN,
             flow_area: f64::NAN,
             trapped_at: vec![trapped; phases.len()],
+            last_at: trapped,
             friction_peak: s.ambient.pressure,
             taken: 0,
             sums: CycleSums {
@@ -938,6 +941,29 @@ impl<'a> TracedEngine<'a> {
     /// at 0).
     pub fn engine_angle(&self) -> f64 {
         self.taken as f64 * self.angle
+    }
+
+    /// Cylinder `cylinder`'s pressure (Pa, 0-based index of the phases) at the end of the last
+    /// step: the tables' at its cycle step, at the speed and pressure of its trapping where
+    /// its charge is trapped, else at the step's start's; the ambient's before the first step.
+    /// An index beyond the cylinders is a panic.
+    pub fn cylinder_pressure(&self, cylinder: usize) -> f64 {
+        let Some(last) = self.taken.checked_sub(1) else {
+            return self.settings.ambient.pressure;
+        };
+        let j = (last % self.steps + self.offsets[cylinder]) % self.steps;
+        let at = if self.first.trapped(j) {
+            &self.trapped_at[cylinder]
+        } else {
+            &self.last_at
+        };
+        fn pressure_of(t: &CycleTraces) -> &[Vec<f64>] {
+            &t.cylinder_pressure
+        }
+        match self.tables {
+            TableSet::One(t) => t.value(at, pressure_of, j),
+            TableSet::Several(t) => t.value(at, pressure_of, j),
+        }
     }
 
     /// Sets a free crankshaft's load from the next step on (a vehicle model's road load, a
@@ -1057,6 +1083,7 @@ impl<'a> TracedEngine<'a> {
         let (mut work, mut inducted) = (0.0, 0.0);
         // where the manifold's pressure and the speed lie in the tables, once for the step
         let here = tables.at(self.omega, self.pressure);
+        self.last_at = here;
         let first = self.first;
         for (i, &offset) in self.offsets.iter().enumerate() {
             let j = (k + offset) % n;

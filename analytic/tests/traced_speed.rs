@@ -653,3 +653,52 @@ fn a_caller_s_controller_holds_the_speed_through_the_stepped_engine() {
     assert!(again.set_load(Load::Torque(f64::INFINITY)).is_err());
     assert!(again.step(-1e-4).is_err());
 }
+
+/// Each cylinder's pressure crank degree by crank degree (`TracedEngine::cylinder_pressure`)
+/// against the full four-cylinder model's at the same steps' ends, over a settled cycle at
+/// 3000 rpm behind the throttle of 1e-4 m² (tables at 9 pressures, 30–102 kPa): within 0.5%
+/// of the peak pressure RMS, every cylinder (measured 0.17% of 50 bar); and each cylinder's
+/// peak at the full model's step, within one (1°; measured the same step, each cylinder at
+/// its own phase).
+#[test]
+fn each_cylinder_s_pressure_follows_the_full_model_s() {
+    let pressures: Vec<f64> = (0..9).map(|k| 3e4 + k as f64 * 9e3).collect();
+    let traces = SpeedTraces::new(vec![traces_at(3000.0, &pressures, 720)]).unwrap();
+    let full_settings = common::fired_settings(3000.0, 720, DEFAULT_TOLERANCE);
+    let mut full = vec![Vec::new(); 4];
+    common::run_four_through_cams(&full_settings, &|_| 1e-4, None, 12, |st| {
+        if st.cycle == 11 {
+            for (i, c) in st.cylinders.iter().enumerate() {
+                full[i].push(c.pressure);
+            }
+        }
+    })
+    .unwrap();
+    let engine = four();
+    let gas = GasModel::nasa_air();
+    let settings = traced_settings(&gas, 1.8e-3, 1e5);
+    let mut stepped = TracedEngine::new(
+        &traces,
+        engine.mechanism(),
+        engine.phases(),
+        &settings,
+        &TracedSpeed::Held(rpm_to_rad_s(3000.0)),
+    )
+    .unwrap();
+    let mut reduced = vec![Vec::new(); 4];
+    for k in 0..12 * 720 {
+        stepped.step(1e-4).unwrap();
+        if k >= 11 * 720 {
+            for (i, r) in reduced.iter_mut().enumerate() {
+                r.push(stepped.cylinder_pressure(i));
+            }
+        }
+    }
+    let argmax = |v: &[f64]| (0..v.len()).max_by(|&a, &b| v[a].total_cmp(&v[b])).unwrap();
+    for (i, (f, r)) in full.iter().zip(&reduced).enumerate() {
+        let peak = f.iter().cloned().fold(0.0, f64::max);
+        let rms = (f.iter().zip(r).map(|(a, b)| (a - b).powi(2)).sum::<f64>() / 720.0).sqrt();
+        assert!(rms < 0.005 * peak, "cylinder {i}: {rms} against {peak}");
+        assert!(argmax(f).abs_diff(argmax(r)) <= 1, "cylinder {i}");
+    }
+}
