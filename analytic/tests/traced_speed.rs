@@ -176,7 +176,6 @@ fn a_free_crankshaft_turns_as_its_equation_of_motion() {
         (l.min(st.speed), u.max(st.speed))
     });
     assert!(high - low > 5.0, "{low}–{high} rad/s");
-    eprintln!("speed {worst_speed:e}, step {worst_step:e}, end {end:e}, {low}–{high} rad/s");
 }
 
 /// `cycles` cycles of the full four-cylinder model under `full_settings` through the built-in
@@ -362,7 +361,6 @@ fn between_the_tabulated_speeds_the_tables_are_linear() {
         (between.torque / direct.torque - 1.0).abs(),
         (between.manifold_pressure / direct.manifold_pressure - 1.0).abs(),
     );
-    eprintln!("between the speeds: torque {dt}, MAP {dp}");
     assert!(dt < 0.015 && dp < 0.015, "{dt}, {dp}");
     let among = run(&SpeedTraces::new(vec![low, mid.clone(), high]).unwrap());
     let alone = run_traced(
