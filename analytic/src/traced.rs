@@ -492,6 +492,37 @@ enum TableSet<'a> {
     Several(&'a [CycleTraces]),
 }
 
+impl<'a> TableSet<'a> {
+    /// The first speed's tables: the steps and the valves' events all share.
+    fn first(self) -> &'a CycleTraces {
+        match self {
+            TableSet::One(t) => t,
+            TableSet::Several(t) => &t[0],
+        }
+    }
+
+    /// [`Tables::at`], off the step's hot path.
+    fn at(self, speed: f64, pressure: f64) -> Lookup {
+        match self {
+            TableSet::One(t) => t.at(speed, pressure),
+            TableSet::Several(t) => t.at(speed, pressure),
+        }
+    }
+}
+
+/// The tables [`Tables::value`] picks from.
+fn work_of(t: &CycleTraces) -> &[Vec<f64>] {
+    &t.work
+}
+
+fn inducted_of(t: &CycleTraces) -> &[Vec<f64>] {
+    &t.inducted
+}
+
+fn pressure_of(t: &CycleTraces) -> &[Vec<f64>] {
+    &t.cylinder_pressure
+}
+
 /// How the reduced engine's speed runs, for [`run_traced_engine`]: the two crankshaft
 /// structures of the thesis' SIES framework (Ch. 9), the speed given or the crankshaft free.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -677,6 +708,14 @@ struct FreeCrankshaft {
     error_integral: f64,
 }
 
+/// How a [`TracedEngine`]'s speed runs: [`TracedSpeed`] with a free crankshaft's state.
+#[derive(Debug, Clone)]
+enum Motion {
+    Held(f64),
+    Ramp(f64, SpeedRamp),
+    Free(FreeCrankshaft),
+}
+
 /// What a cycle has summed so far.
 #[derive(Debug, Clone, Default)]
 struct CycleSums {
@@ -738,10 +777,8 @@ struct CycleSums {
 #[derive(Debug, Clone)]
 pub struct TracedEngine<'a> {
     tables: TableSet<'a>,
-    first: &'a CycleTraces,
     settings: TracedSettings<'a>,
-    speed_mode: TracedSpeed,
-    free: Option<FreeCrankshaft>,
+    motion: Motion,
     /// Each cylinder's cycle step at engine step 0.
     offsets: Vec<usize>,
     /// The ambient's work on the piston's underside over each cycle step: p_a·ΔV (J).
@@ -797,9 +834,10 @@ impl<'a> TracedEngine<'a> {
         settings: &TracedSettings<'a>,
         speed: &TracedSpeed,
     ) -> Result<Self, AnalyticError> {
-        let (first, count) = match tables {
-            TableSet::One(t) => (t, 1),
-            TableSet::Several(t) => (&t[0], t.len()),
+        let first = tables.first();
+        let count = match tables {
+            TableSet::One(_) => 1,
+            TableSet::Several(t) => t.len(),
         };
         let n = first.steps();
         let h = 4.0 * PI / n as f64;
@@ -861,7 +899,9 @@ impl<'a> TracedEngine<'a> {
                 }
             })
             .collect::<Result<_, _>>()?;
-        let free = match speed {
+        let motion = match speed {
+            TracedSpeed::Held(w) => Motion::Held(*w),
+            TracedSpeed::Ramp(w, r) => Motion::Ramp(*w, *r),
             TracedSpeed::Free(_, d) => {
                 let d = crate::engine_cycle::check_crankshaft(d)?;
                 let parts = CylinderDynamics::new(*mechanism, d.masses)?;
@@ -874,7 +914,7 @@ impl<'a> TracedEngine<'a> {
                                 .sum::<f64>()
                     })
                     .collect();
-                Some(FreeCrankshaft {
+                Motion::Free(FreeCrankshaft {
                     dynamics: d,
                     inertia,
                     friction_scale: mechanism.swept_volume() * phases.len() as f64 / (4.0 * PI),
@@ -885,22 +925,19 @@ impl<'a> TracedEngine<'a> {
                     },
                 })
             }
-            _ => None,
         };
-        let volume = |k: usize| mechanism.evaluate(k as f64 * h, 1.0, 0.0).volume;
-        let underside = (0..n)
-            .map(|k| s.ambient.pressure * (volume(k + 1) - volume(k)))
+        let volumes: Vec<f64> = (0..=n)
+            .map(|k| mechanism.evaluate(k as f64 * h, 1.0, 0.0).volume)
             .collect();
-        let trapped = match tables {
-            TableSet::One(t) => t.at(omega0, s.start_pressure),
-            TableSet::Several(t) => t.at(omega0, s.start_pressure),
-        };
+        let underside = volumes
+            .windows(2)
+            .map(|v| s.ambient.pressure * (v[1] - v[0]))
+            .collect();
+        let trapped = tables.at(omega0, s.start_pressure);
         Ok(Self {
             tables,
-            first,
             settings: s,
-            speed_mode: *speed,
-            free,
+            motion,
             offsets,
             underside,
             stiffness: s.gas.gas_constant() * s.manifold_temperature / s.manifold_volume,
@@ -952,14 +989,11 @@ impl<'a> TracedEngine<'a> {
             return self.settings.ambient.pressure;
         };
         let j = (last % self.steps + self.offsets[cylinder]) % self.steps;
-        let at = if self.first.trapped(j) {
+        let at = if self.tables.first().trapped(j) {
             &self.trapped_at[cylinder]
         } else {
             &self.last_at
         };
-        fn pressure_of(t: &CycleTraces) -> &[Vec<f64>] {
-            &t.cylinder_pressure
-        }
         match self.tables {
             TableSet::One(t) => t.value(at, pressure_of, j),
             TableSet::Several(t) => t.value(at, pressure_of, j),
@@ -972,7 +1006,7 @@ impl<'a> TracedEngine<'a> {
     /// was a dynamometer, else starts at the new one's `error_integral`. Errors where the
     /// crankshaft is not free or the load is out of range.
     pub fn set_load(&mut self, load: Load) -> Result<(), AnalyticError> {
-        let Some(free) = self.free.as_mut() else {
+        let Motion::Free(free) = &mut self.motion else {
             return Err(AnalyticError::OutOfRange {
                 parameter: "load",
                 value: f64::NAN,
@@ -999,7 +1033,7 @@ impl<'a> TracedEngine<'a> {
                 reason: reason.into(),
             })
         };
-        if !matches!(self.speed_mode, TracedSpeed::Held(_)) {
+        if !matches!(self.motion, Motion::Held(_)) {
             return refuse("only a held speed can be set; this one is ramped or free");
         }
         if !(speed.is_finite() && speed > 0.0) {
@@ -1008,7 +1042,7 @@ impl<'a> TracedEngine<'a> {
         if matches!(self.tables, TableSet::One(_)) && speed != self.omega {
             return refuse("tables at one speed run only held at it");
         }
-        self.speed_mode = TracedSpeed::Held(speed);
+        self.motion = Motion::Held(speed);
         self.omega = speed;
         Ok(())
     }
@@ -1057,15 +1091,6 @@ impl<'a> TracedEngine<'a> {
         tables: &T,
         area: f64,
     ) -> Result<(TracedStep, Option<TracedCycle>), AnalyticError> {
-        fn work_of(t: &CycleTraces) -> &[Vec<f64>] {
-            &t.work
-        }
-        fn inducted_of(t: &CycleTraces) -> &[Vec<f64>] {
-            &t.inducted
-        }
-        fn pressure_of(t: &CycleTraces) -> &[Vec<f64>] {
-            &t.cylinder_pressure
-        }
         let (n, h) = (self.steps, self.angle);
         let (cycle, k) = (self.taken / n, self.taken % n);
         let s = self.settings;
@@ -1084,7 +1109,7 @@ impl<'a> TracedEngine<'a> {
         // where the manifold's pressure and the speed lie in the tables, once for the step
         let here = tables.at(self.omega, self.pressure);
         self.last_at = here;
-        let first = self.first;
+        let first = self.tables.first();
         for (i, &offset) in self.offsets.iter().enumerate() {
             let j = (k + offset) % n;
             if j == first.closing_step {
@@ -1102,14 +1127,13 @@ impl<'a> TracedEngine<'a> {
         }
         // the speed and the time at the step's end
         let omega = self.omega;
-        let (next_omega, dt, next_time, load_torque) = match (&self.speed_mode, self.free.as_mut())
-        {
-            (TracedSpeed::Held(w), _) => (*w, h / w, self.time + h / w, f64::NAN),
-            (TracedSpeed::Ramp(w, r), _) => {
+        let (next_omega, dt, next_time, load_torque) = match &mut self.motion {
+            Motion::Held(w) => (*w, h / *w, self.time + h / *w, f64::NAN),
+            Motion::Ramp(w, r) => {
                 let (t, w1, _) = r.at((self.taken + 1) as f64 * h, *w);
                 (w1, t - self.time, t, f64::NAN)
             }
-            (TracedSpeed::Free(..), Some(c)) => {
+            Motion::Free(c) => {
                 let d = &c.dynamics;
                 let (load, integrating) = d.load.torque(omega, c.error_integral);
                 let friction = d.friction.map_or(0.0, |coefficients| {
@@ -1136,7 +1160,6 @@ impl<'a> TracedEngine<'a> {
                 self.sums.friction_work += friction * h;
                 (w1, dt, self.time + dt, load)
             }
-            (TracedSpeed::Free(..), None) => unreachable!("a free run has its crankshaft"),
         };
         // implicit Euler, the throttle's law linearised about the step's start (its area the
         // step's own)
@@ -1178,29 +1201,28 @@ impl<'a> TracedEngine<'a> {
             return Ok((step, None));
         }
         let cylinders = self.offsets.len() as f64;
-        let sums = std::mem::replace(
-            &mut self.sums,
-            CycleSums {
-                peaks: vec![0.0; self.offsets.len()],
-                start_time: next_time,
-                ..CycleSums::default()
-            },
-        );
+        let sums = &mut self.sums;
         let peak_pressure = sums.peaks.iter().sum::<f64>() / cylinders;
         self.friction_peak = peak_pressure;
-        Ok((
-            step,
-            Some(TracedCycle {
-                cycle,
-                manifold_pressure: sums.pressure / n as f64,
-                torque: sums.work / (4.0 * PI),
-                inducted_mass: sums.inducted / cylinders,
-                peak_pressure,
-                duration: next_time - sums.start_time,
-                end_speed: next_omega,
-                load_torque: sums.load_work / (4.0 * PI),
-                friction_torque: sums.friction_work / (4.0 * PI),
-            }),
-        ))
+        let summary = TracedCycle {
+            cycle,
+            manifold_pressure: sums.pressure / n as f64,
+            torque: sums.work / (4.0 * PI),
+            inducted_mass: sums.inducted / cylinders,
+            peak_pressure,
+            duration: next_time - sums.start_time,
+            end_speed: next_omega,
+            load_torque: sums.load_work / (4.0 * PI),
+            friction_torque: sums.friction_work / (4.0 * PI),
+        };
+        // the next cycle's sums, its peaks' vector kept
+        sums.peaks.fill(0.0);
+        let peaks = std::mem::take(&mut sums.peaks);
+        *sums = CycleSums {
+            peaks,
+            start_time: next_time,
+            ..CycleSums::default()
+        };
+        Ok((step, Some(summary)))
     }
 }
