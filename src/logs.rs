@@ -292,6 +292,15 @@ pub fn read_lift_file(path: &Path) -> Result<LiftFile, String> {
 /// Reads named columns of a CSV file (a log, a table; header line naming them, other columns ignored, `#`
 /// lines skipped) as finite numbers. Errors name the file, the line and the reason.
 pub fn read_csv_columns(path: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>, String> {
+    read_csv_columns_with_lines(path, names).map(|(columns, _)| columns)
+}
+
+/// [`read_csv_columns`], and the file's line number (1-based) of each row, for errors a
+/// reader finds in the rows later.
+pub fn read_csv_columns_with_lines(
+    path: &Path,
+    names: &[&str],
+) -> Result<(Vec<Vec<f64>>, Vec<usize>), String> {
     let shown = path.display();
     let text =
         std::fs::read_to_string(path).map_err(|e| format!("{shown}: cannot read the file: {e}"))?;
@@ -315,7 +324,9 @@ pub fn read_csv_columns(path: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>, St
         })
         .collect::<Result<Vec<usize>, String>>()?;
     let mut columns = vec![Vec::new(); names.len()];
+    let mut numbers = Vec::new();
     for (index, line) in lines {
+        numbers.push(index + 1);
         let fields: Vec<&str> = line.split(',').map(|s| s.trim()).collect();
         if fields.len() != header.len() {
             return Err(format!(
@@ -343,5 +354,5 @@ pub fn read_csv_columns(path: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>, St
     if columns[0].is_empty() {
         return Err(format!("{shown}: the file has a header but no rows"));
     }
-    Ok(columns)
+    Ok((columns, numbers))
 }

@@ -4090,16 +4090,6 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
                     path.display()
                 );
             }
-            if t.traces().len() == 1 {
-                let rpm = t.traces()[0].speed * 30.0 / PI;
-                if args.free_crankshaft || ramp.is_some() || (rpm / args.rpm - 1.0).abs() > 1e-12 {
-                    bail!(
-                        "--traced-from {}: its tables are at one speed ({rpm} rev/min) and run only held at it (--rpm {}); a moving speed needs two or more",
-                        path.display(),
-                        args.rpm
-                    );
-                }
-            }
             Some(t)
         }
     };
@@ -4133,12 +4123,6 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
             {
                 bail!("--traced-rpm-list {list:?}: needs 1 to 64 speeds in (0, 30000] rev/min, strictly rising");
             }
-            if list.len() == 1 && (args.free_crankshaft || ramp.is_some() || list[0] != args.rpm) {
-                bail!(
-                    "--traced-rpm-list {list:?}: tables at one speed run only held at it (--rpm {}); a moving speed needs two or more",
-                    args.rpm
-                );
-            }
             list.clone()
         }
         (None, Some(_)) => match ramp {
@@ -4159,6 +4143,19 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
         Some(t) => t.speeds().iter().map(|w| w * 30.0 / PI).collect(),
         None => traced_rpms.clone(),
     };
+    // tables at one speed run only held at it (the library's rule, said before the run)
+    if let [rpm] = table_rpms[..] {
+        if args.free_crankshaft || ramp.is_some() || (rpm / args.rpm - 1.0).abs() > 1e-12 {
+            let source = match &args.traced_from {
+                Some(path) => format!("--traced-from {}", path.display()),
+                None => format!("--traced-rpm-list {rpm}"),
+            };
+            bail!(
+                "{source}: the reduced engine's tables are at one speed ({rpm} rev/min) and run only held at it (--rpm {}); a moving speed needs two or more",
+                args.rpm
+            );
+        }
+    }
     if let (Some(&first), Some(&last)) = (table_rpms.first(), table_rpms.last()) {
         for (flag, n) in [
             ("--rpm", Some(args.rpm)),

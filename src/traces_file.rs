@@ -69,7 +69,7 @@ pub fn write(out: &mut dyn Write, traces: &SpeedTraces) -> io::Result<()> {
 /// [`SpeedTraces::new`] checks them. Errors name the file and what is wrong, in one line.
 pub fn read(path: &Path) -> Result<SpeedTraces, String> {
     let shown = path.display();
-    let columns = crate::logs::read_csv_columns(path, &COLUMNS)?;
+    let (columns, lines) = crate::logs::read_csv_columns_with_lines(path, &COLUMNS)?;
     let [rpm, speed, map, step, _angle, trapped, work, inducted, cylinder] = &columns[..] else {
         unreachable!("nine columns asked for");
     };
@@ -83,7 +83,7 @@ pub fn read(path: &Path) -> Result<SpeedTraces, String> {
         let n = (r..rows)
             .take_while(|&i| speed[i] == w && map[i] == p)
             .count();
-        let line = |i: usize| i + 2;
+        let line = |i: usize| lines[i];
         if !((rpm[r] * std::f64::consts::PI / 30.0) / w - 1.0)
             .abs()
             .lt(&1e-9)
@@ -215,6 +215,12 @@ mod tests {
             ("rpm", edit(1, 0, "1000"), "disagree"),
             ("nan", edit(4, 6, "nan"), "not a finite number"),
             ("missing", lines[..1].join("\n"), "no rows"),
+            // the line named is the file's, comments and blank lines counted
+            (
+                "commented",
+                format!("# tables\n\n{}", edit(3, 3, "5")),
+                "line 6: step 5",
+            ),
             (
                 "all-trapped",
                 lines
