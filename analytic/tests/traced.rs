@@ -9,10 +9,7 @@ use std::f64::consts::PI;
 use vengine_analytic::sies::Valvetrain;
 use vengine_analytic::*;
 
-fn four() -> Engine {
-    let m = Mechanism::new(common::appendix_a_geometry()).unwrap();
-    Engine::from_firing_order(m, Strokes::Four, &[1, 3, 4, 2]).unwrap()
-}
+use common::{appendix_a_four as four, traced_settings};
 
 /// The built-in cylinder's settings (fired, 3000 rpm, walls at 450 K) on `steps` a cycle.
 fn settings(steps: usize) -> MotoredSettings {
@@ -31,19 +28,6 @@ fn traces(pressures: &[f64], steps: usize) -> CycleTraces {
         4,
     )
     .unwrap()
-}
-
-fn traced_settings(gas: &GasModel, volume: f64, start: f64) -> TracedSettings<'_> {
-    TracedSettings {
-        manifold_volume: volume,
-        manifold_temperature: 300.0,
-        ambient: Reservoir {
-            pressure: 1e5,
-            temperature: 300.0,
-        },
-        gas,
-        start_pressure: start,
-    }
 }
 
 /// Each trace is the model's last cycle at its pressure, step by step: its steps' work sums

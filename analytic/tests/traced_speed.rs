@@ -8,10 +8,7 @@ mod common;
 use std::f64::consts::PI;
 use vengine_analytic::*;
 
-fn four() -> Engine {
-    let m = Mechanism::new(common::appendix_a_geometry()).unwrap();
-    Engine::from_firing_order(m, Strokes::Four, &[1, 3, 4, 2]).unwrap()
-}
+use common::{appendix_a_four as four, traced_settings};
 
 /// The built-in cylinder's cycle (fired, walls at 450 K) at `rpm` on `steps` a cycle,
 /// tabulated at `pressures`.
@@ -37,19 +34,6 @@ fn speed_traces(rpms: &[f64], pressures: &[f64], steps: usize) -> SpeedTraces {
             .collect(),
     )
     .unwrap()
-}
-
-fn traced_settings(gas: &GasModel, volume: f64, start: f64) -> TracedSettings<'_> {
-    TracedSettings {
-        manifold_volume: volume,
-        manifold_temperature: 300.0,
-        ambient: Reservoir {
-            pressure: 1e5,
-            temperature: 300.0,
-        },
-        gas,
-        start_pressure: start,
-    }
 }
 
 /// The test masses of `common::appendix_a_train` with a crankshaft of `crankshaft_inertia`.

@@ -470,6 +470,31 @@ pub fn fired_settings(
     }
 }
 
+/// The Appendix A four-cylinder, firing 1-3-4-2.
+pub fn appendix_a_four() -> Engine {
+    let m = Mechanism::new(appendix_a_geometry()).unwrap();
+    Engine::from_firing_order(m, Strokes::Four, &[1, 3, 4, 2]).unwrap()
+}
+
+/// The reduced engine's manifold of `volume` (m³) at 300 K from `start` (Pa), drawing from
+/// 1 bar and 300 K through the throttle.
+pub fn traced_settings(
+    gas: &vengine_analytic::GasModel,
+    volume: f64,
+    start: f64,
+) -> vengine_analytic::TracedSettings<'_> {
+    vengine_analytic::TracedSettings {
+        manifold_volume: volume,
+        manifold_temperature: 300.0,
+        ambient: vengine_analytic::Reservoir {
+            pressure: 1e5,
+            temperature: 300.0,
+        },
+        gas,
+        start_pressure: start,
+    }
+}
+
 /// `cycles` cycles of the Appendix A four-cylinder (firing 1-3-4-2) through the
 /// [`built_in_valvetrain`] under `settings`, behind the throttle's effective area
 /// `throttle(t)` (m²), fuelled by `ecu` if given, NASA air the fresh charge, `record` called
@@ -481,8 +506,7 @@ pub fn run_four_through_cams(
     cycles: usize,
     record: impl FnMut(&vengine_analytic::EngineStep),
 ) -> Result<Vec<vengine_analytic::EngineCycle>, vengine_analytic::AnalyticError> {
-    let m = Mechanism::new(appendix_a_geometry()).unwrap();
-    let engine = Engine::from_firing_order(m, Strokes::Four, &[1, 3, 4, 2]).unwrap();
+    let engine = appendix_a_four();
     vengine_analytic::run_engine_fueled(
         &vengine_analytic::GasModel::nasa_air(),
         engine.mechanism(),
