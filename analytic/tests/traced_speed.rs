@@ -539,9 +539,9 @@ proptest::proptest! {
 /// that it does not know, from 2800 rpm; the crankshaft free (0.2 kg·m², the pistons' and rods'
 /// J(θ)). The loop holds the speed: over the last 20 of 60 cycles its mean within 0.1% of
 /// the set-point (measured 0.019%), each cycle's within 0.3% (0.22%: the loop still swings),
-/// and the gas torque's mean within 1% of the brake's (0.52%).
-/// Stepping with the load set at every step is `run_traced_engine` with that load, to the
-/// bit; what cannot be set is refused.
+/// and the gas torque's mean within 1% of the brake's (0.52%). Stepping with a dynamometer
+/// set as the load at every step is `run_traced_engine` against it, to the bit (the
+/// integrator carries on); what cannot be set is refused.
 #[test]
 fn a_caller_s_controller_holds_the_speed_through_the_stepped_engine() {
     let pressures: Vec<f64> = (0..6).map(|k| 3e4 + k as f64 * 1.4e4).collect();
@@ -586,18 +586,35 @@ fn a_caller_s_controller_holds_the_speed_through_the_stepped_engine() {
     assert!((speed / target - 1.0).abs() < 1e-3, "{speed}");
     assert!((torque / 40.0 - 1.0).abs() < 0.01, "{torque}");
     assert!(swing < 3e-3, "{swing}");
-    // stepping with a load set at every step is the run with it
+    // stepping with a load set at every step is the run with it: a dynamometer set again
+    // and again keeps its integrator's state (taking the set one's error_integral each step
+    // would fail this)
+    let dynamometer = Load::Dynamometer(sies::Dynamometer {
+        inertia: 0.1,
+        setpoint: target,
+        proportional: 2.0,
+        integral: 20.0,
+        max_torque: 1000.0,
+        error_integral: -1.5,
+    });
+    let against = TracedSpeed::Free(
+        rpm_to_rad_s(2800.0),
+        CrankshaftDynamics {
+            load: dynamometer,
+            ..crankshaft
+        },
+    );
     let mut again = TracedEngine::new(
         &traces,
         engine.mechanism(),
         engine.phases(),
         &settings,
-        &free,
+        &against,
     )
     .unwrap();
     let mut records = Vec::new();
     for _ in 0..3 * 144 {
-        again.set_load(Load::Torque(40.0)).unwrap();
+        again.set_load(dynamometer).unwrap();
         records.push(again.step(1e-4).unwrap().0);
     }
     let mut ran = Vec::new();
@@ -606,7 +623,7 @@ fn a_caller_s_controller_holds_the_speed_through_the_stepped_engine() {
         engine.mechanism(),
         engine.phases(),
         &settings,
-        &free,
+        &against,
         &|_| 1e-4,
         3,
         |st| ran.push(*st),
