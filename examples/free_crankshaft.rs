@@ -43,6 +43,7 @@ fn main() -> anyhow::Result<()> {
             volume: 2.0 * engine.mechanism().swept_volume() * 4.0,
             ambient,
             temperature: Some(300.0),
+            start_pressure: None,
         },
         exhaust: Reservoir {
             pressure: 1.05e5,

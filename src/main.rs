@@ -4176,6 +4176,7 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
             // isothermal at the ambient temperature, as the map's manifold and the mean-value
             // model's are
             temperature: Some(ambient.temperature),
+            start_pressure: None,
         },
         exhaust: Reservoir {
             pressure: c.exhaust_pa,

@@ -4,7 +4,8 @@
 //! One row per speed, manifold pressure and step of the cycle, in that order (speeds rising,
 //! then pressures rising, then steps from 0):
 //!
-//! `rpm, speed_rad_s, map_pa, step, cycle_angle_deg, trapped, work_j, inducted_kg, cylinder_pa`
+//! `rpm, speed_rad_s, map_pa, step, cycle_angle_deg, trapped, work_j, inducted_kg, cylinder_pa,
+//! firing_mean`
 //!
 //! - `rpm` and `speed_rad_s`: the speed the cylinder's cycle was run at (the reader takes
 //!   `speed_rad_s`, exact; `rpm` must agree with it);
@@ -16,17 +17,22 @@
 //!   at), else 0;
 //! - `work_j`: the gas's work on the piston over the step, ∫p·dV (J);
 //! - `inducted_kg`: the net mass in through the intake over the step (kg);
-//! - `cylinder_pa`: the cylinder's pressure at the step's end (Pa).
+//! - `cylinder_pa`: the cylinder's pressure at the step's end (Pa);
+//! - `firing_mean`: 1 where `map_pa` is the whole engine's settled cycle-mean manifold
+//!   pressure and the reduced engine reads the tables at the mean over its last firing
+//!   interval ([`TracesIndex::FiringMean`]), 0 where it is the pressure one cylinder breathed
+//!   from a manifold held there and the tables are read at the pressure of the moment
+//!   ([`TracesIndex::Instantaneous`]); the same in every row.
 //!
 //! Numbers are written in their shortest round-trip form, so a file read back gives the same
 //! tables to the bit.
 
 use std::io::{self, Write};
 use std::path::Path;
-use vengine_analytic::{CycleTraces, SpeedTraces};
+use vengine_analytic::{CycleTraces, SpeedTraces, TracesIndex};
 
 /// The file's columns, in order.
-pub const COLUMNS: [&str; 9] = [
+pub const COLUMNS: [&str; 10] = [
     "rpm",
     "speed_rad_s",
     "map_pa",
@@ -36,6 +42,7 @@ pub const COLUMNS: [&str; 9] = [
     "work_j",
     "inducted_kg",
     "cylinder_pa",
+    "firing_mean",
 ];
 
 /// Writes `traces` as the file's CSV (header and rows) to `out`.
@@ -57,6 +64,11 @@ pub fn write(out: &mut dyn Write, traces: &SpeedTraces) -> io::Result<()> {
                         t.work[j][k],
                         t.inducted[j][k],
                         t.cylinder_pressure[j][k],
+                        if t.index == TracesIndex::FiringMean {
+                            1.0
+                        } else {
+                            0.0
+                        },
                     ],
                 )?;
             }
@@ -70,8 +82,10 @@ pub fn write(out: &mut dyn Write, traces: &SpeedTraces) -> io::Result<()> {
 pub fn read(path: &Path) -> Result<SpeedTraces, String> {
     let shown = path.display();
     let (columns, lines) = crate::logs::read_csv_columns_with_lines(path, &COLUMNS)?;
-    let [rpm, speed, map, step, _angle, trapped, work, inducted, cylinder] = &columns[..] else {
-        unreachable!("nine columns asked for");
+    let [rpm, speed, map, step, _angle, trapped, work, inducted, cylinder, firing_mean] =
+        &columns[..]
+    else {
+        unreachable!("ten columns asked for");
     };
     let rows = rpm.len();
     // the rows' blocks: a run of one speed and pressure
@@ -110,6 +124,17 @@ pub fn read(path: &Path) -> Result<SpeedTraces, String> {
                     trapped[r + k]
                 ));
             }
+            if firing_mean[r + k] != firing_mean[0]
+                || !(firing_mean[0] == 0.0 || firing_mean[0] == 1.0)
+            {
+                return Err(format!(
+                    "{shown}: line {}: firing_mean {} must be 0 or 1, the same in every row (line {} has {})",
+                    line(r + k),
+                    firing_mean[r + k],
+                    line(0),
+                    firing_mean[0]
+                ));
+            }
         }
         let flags: Vec<bool> = trapped[r..r + n].iter().map(|&t| t == 1.0).collect();
         match &trapped_steps {
@@ -139,6 +164,11 @@ pub fn read(path: &Path) -> Result<SpeedTraces, String> {
                 cylinder_pressure: vec![block(cylinder)],
                 closing_step: 0,
                 opening_step: 0,
+                index: if firing_mean[0] == 1.0 {
+                    TracesIndex::FiringMean
+                } else {
+                    TracesIndex::Instantaneous
+                },
             }),
         }
         r += n;
@@ -164,6 +194,10 @@ mod tests {
     use super::*;
 
     fn traces() -> SpeedTraces {
+        traces_indexed(TracesIndex::Instantaneous)
+    }
+
+    fn traces_indexed(index: TracesIndex) -> SpeedTraces {
         let at = |speed: f64, scale: f64| CycleTraces {
             speed,
             pressures: vec![4e4, 8e4],
@@ -175,6 +209,7 @@ mod tests {
             cylinder_pressure: vec![vec![1e5, 2e5, 3e6, 4e5]; 2],
             closing_step: 2,
             opening_step: 3,
+            index,
         };
         SpeedTraces::new(vec![at(200.0, 1.0), at(314.159, 3.0)]).unwrap()
     }
@@ -190,6 +225,12 @@ mod tests {
         assert_eq!(read(&path).unwrap(), traces());
         // 2 speeds × 2 pressures × 4 steps and the header
         assert_eq!(String::from_utf8(out).unwrap().lines().count(), 17);
+        // the whole engine's tables, indexed by the firing interval's mean
+        let whole = traces_indexed(TracesIndex::FiringMean);
+        let mut out = Vec::new();
+        write(&mut out, &whole).unwrap();
+        std::fs::write(&path, &out).unwrap();
+        assert_eq!(read(&path).unwrap(), whole);
     }
 
     #[test]
@@ -213,6 +254,16 @@ mod tests {
             ("trapped", edit(2, 5, "2"), "must be 0 or 1"),
             ("flags", edit(7, 5, "0"), "trapped over other steps"),
             ("rpm", edit(1, 0, "1000"), "disagree"),
+            (
+                "index",
+                edit(6, 9, "1"),
+                "line 7: firing_mean 1 must be 0 or 1, the same in every row (line 2 has 0)",
+            ),
+            (
+                "index-value",
+                edit(1, 9, "2"),
+                "firing_mean 2 must be 0 or 1",
+            ),
             ("nan", edit(4, 6, "nan"), "not a finite number"),
             ("missing", lines[..1].join("\n"), "no rows"),
             // the line named is the file's, comments and blank lines counted

@@ -98,6 +98,7 @@ fn cycle(c: &mut Criterion) {
             volume: 1.8e-3,
             ambient,
             temperature: Some(300.0),
+            start_pressure: None,
         },
         exhaust: settings.exhaust,
         discharge_coefficient: settings.discharge_coefficient,

@@ -45,7 +45,7 @@ pub enum Intake {
     /// quasi-steady map point.
     Fixed(Reservoir),
     /// A filling–emptying manifold volume fed from the ambient through the throttle (whose
-    /// effective area the run is given against time), starting at the ambient pressure.
+    /// effective area the run is given against time), starting at `start_pressure`.
     Manifold {
         /// Manifold volume (m³), > 0.
         volume: f64,
@@ -56,6 +56,9 @@ pub enum Intake {
         /// at a fixed manifold state; `None`: adiabatic, the first law deciding its
         /// temperature (hot gas pushed back from the cylinders then heats it).
         temperature: Option<f64>,
+        /// The manifold's pressure at the start (Pa, > 0; `None`: the ambient's). A run at a
+        /// steady part throttle that starts near where it settles settles in fewer cycles.
+        start_pressure: Option<f64>,
     },
 }
 
@@ -1057,6 +1060,7 @@ impl Model<'_> {
                 volume,
                 ambient,
                 temperature,
+                ..
             } => {
                 let area = (self.throttle)(time);
                 if !(area.is_finite() && area >= 0.0) {
@@ -1676,14 +1680,16 @@ pub fn run_engine_fueled(
             volume,
             ambient,
             temperature,
+            start_pressure,
         } => {
-            if let Some(t) = temperature {
-                if !(t.is_finite() && t > 0.0) {
-                    return Err(bad(
-                        "manifold_temperature",
-                        t,
-                        "must be positive and finite",
-                    ));
+            for (parameter, value) in [
+                ("manifold_temperature", temperature),
+                ("manifold_start_pressure", start_pressure),
+            ] {
+                if let Some(v) = value {
+                    if !(v.is_finite() && v > 0.0) {
+                        return Err(bad(parameter, v, "must be positive and finite"));
+                    }
                 }
             }
             if !(volume.is_finite() && volume > 0.0) {
@@ -1784,10 +1790,12 @@ pub fn run_engine_fueled(
         volume,
         ambient,
         temperature,
+        start_pressure,
     } = s.intake
     {
         let t = temperature.unwrap_or(ambient.temperature);
-        let m = GasState::at_pressure(gas, volume, ambient.pressure, t);
+        let p = start_pressure.unwrap_or(ambient.pressure);
+        let m = GasState::at_pressure(gas, volume, p, t);
         y[..MANIFOLD].copy_from_slice(&[m.mass, m.temperature, 0.0, 0.0, 0.0]);
     }
     if let Some(cc) = s.crankcase {

@@ -111,8 +111,8 @@ pub use throttle::{
     TpsCalibration,
 };
 pub use traced::{
-    run_traced, run_traced_engine, CycleTraces, SpeedTraces, TracedCycle, TracedEngine,
-    TracedSettings, TracedSpeed, TracedStep,
+    run_traced, run_traced_engine, CycleTraces, SpeedTraces, SteadyThrottle, TracedCycle,
+    TracedEngine, TracedSettings, TracedSpeed, TracedStep, TracesIndex, SETTLED_MANIFOLD_CHANGE,
 };
 pub use valves::{Valve, ValveAreaModel, ValveGeometry};
 pub use valvetrain::{

@@ -103,6 +103,7 @@ pub fn breathe(
                 volume: s.manifold_volume,
                 ambient: s.ambient,
                 temperature: None,
+                start_pressure: None,
             },
             exhaust: s.exhaust,
             discharge_coefficient: s.discharge_coefficient,

@@ -14,14 +14,24 @@
 //! speed ramp or with its crankshaft free ([`TracedSpeed`]), and [`TracedEngine`] one step at
 //! a time, for a real-time loop that sets the throttle and the load at every step.
 //!
+//! The tables can be one cylinder's, breathing from a manifold held at each pressure
+//! ([`CycleTraces::from_model`], quick to make), or the whole engine's behind its own
+//! manifold at steady throttles ([`CycleTraces::from_engine`]): these hold the manifold's
+//! coupling between the cylinders (its pulsation, the gas one cylinder's overlap pushes back
+//! for the next), which one cylinder's miss most at light load (there they put the torque
+//! several per cent high), and the reduced engine reads them at the firing interval's mean
+//! manifold pressure ([`TracesIndex`]).
+//!
 //! What it leaves out, against the full model: the cylinders' breathing is quasi-steady (each
 //! step's intake and work are those of a settled cycle at the pressure and speed of the
-//! moment, so the manifold's pulsation within a cycle and the residual's memory of the cycle
-//! before are not fed back), and between the tabulated pressures and speeds the tables are
-//! linear.
+//! moment, so the residual's memory of the cycle before and, with one cylinder's tables, the
+//! manifold's pulsation within a cycle are not fed back), and between the tabulated pressures
+//! and speeds the tables are linear.
 
 use crate::dynamics::CylinderDynamics;
-use crate::engine_cycle::{CrankshaftDynamics, Load, SpeedRamp};
+use crate::engine_cycle::{
+    run_engine_fueled, CrankshaftDynamics, EngineSettings, Fueling, Intake, Load, SpeedRamp,
+};
 use crate::gas_exchange::{port_flow, Port, Reservoir};
 use crate::motored::{chen_flynn_fmep, motored_cycles, MotoredSettings};
 use crate::sies::Valvetrain;
@@ -50,7 +60,41 @@ pub struct CycleTraces {
     pub closing_step: usize,
     /// The first step with exhaust area at its end: the charge's release.
     pub opening_step: usize,
+    /// The manifold pressure the tables are indexed by, and so the one the reduced engine
+    /// reads them at.
+    pub index: TracesIndex,
 }
+
+/// The manifold pressure a reduced engine's tables are indexed by, and so the one
+/// [`TracedEngine`] looks them up at.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TracesIndex {
+    /// The manifold's pressure at each step's start: tables of one cylinder breathing from a
+    /// manifold held at each pressure ([`CycleTraces::from_model`]).
+    #[default]
+    Instantaneous,
+    /// The mean of the manifold's pressures at the starts of the last firing interval's steps
+    /// (n/N steps for N cylinders evenly spaced over the n of the cycle, else the whole
+    /// cycle's n), the present step's included: tables of the whole engine behind its manifold
+    /// against its settled cycle's mean pressure ([`CycleTraces::from_engine`]). Through the
+    /// mean the lookup does not see the pulsation the cylinders make, which the tables hold
+    /// already.
+    FiringMean,
+}
+
+/// A steady throttle to tabulate the whole engine at ([`CycleTraces::from_engine`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SteadyThrottle {
+    /// The throttle's effective area C_D·A_th (m², > 0).
+    pub throttle_area: f64,
+    /// The manifold's pressure the run starts from (Pa, > 0): near where it settles, it
+    /// settles in fewer cycles ([`CycleTraces::throttle_area_at`] gives an area for a pressure).
+    pub start_pressure: f64,
+}
+
+/// The largest change of a point's cycle-mean manifold pressure over its last cycle, as a
+/// fraction of itself, at which [`CycleTraces::from_engine`] takes the point as settled.
+pub const SETTLED_MANIFOLD_CHANGE: f64 = 1e-4;
 
 /// Refuses a list of manifold pressures to tabulate at that is not two or more, positive,
 /// finite and strictly rising.
@@ -66,6 +110,31 @@ fn check_pressures(pressures: &[f64]) -> Result<(), AnalyticError> {
         });
     }
     Ok(())
+}
+
+/// The step in which the intake closes (the first with no intake area at its start after
+/// the intake's open ones) and the first step with exhaust area at its end, on a grid of `n`
+/// steps a cycle at speed ω (rad/s).
+fn valve_events(
+    valves: &dyn Valvetrain,
+    n: usize,
+    speed: f64,
+) -> Result<(usize, usize), AnalyticError> {
+    let h = 4.0 * PI / n as f64;
+    let open = |k: usize, which: usize| {
+        let (a_in, a_ex) = valves.areas((k % n) as f64 * h, speed);
+        [a_in, a_ex][which] > 0.0
+    };
+    let closing_step = (1..=n).find(|&k| open(k - 1, 0) && !open(k, 0));
+    let opening_step = (1..=n).find(|&k| !open(k, 1) && open(k + 1, 1));
+    let (Some(closing_step), Some(opening_step)) = (closing_step, opening_step) else {
+        return Err(AnalyticError::OutOfRange {
+            parameter: "valves",
+            value: f64::NAN,
+            reason: "the intake must close and the exhaust open within the cycle".into(),
+        });
+    };
+    Ok((closing_step % n, opening_step % n))
 }
 
 /// Where a pressure lies in [`CycleTraces::pressures`]: the two tabulated pressures about it
@@ -125,29 +194,263 @@ impl CycleTraces {
             inducted.push(m);
             cylinder_pressure.push(q);
         }
-        let h = 4.0 * PI / n as f64;
-        let open = |k: usize, which: usize| {
-            let (a_in, a_ex) = valves.areas((k % n) as f64 * h, settings.speed);
-            [a_in, a_ex][which] > 0.0
-        };
-        let closing_step = (1..=n).find(|&k| open(k - 1, 0) && !open(k, 0));
-        let opening_step = (1..=n).find(|&k| !open(k, 1) && open(k + 1, 1));
-        let (Some(closing_step), Some(opening_step)) = (closing_step, opening_step) else {
-            return Err(AnalyticError::OutOfRange {
-                parameter: "valves",
-                value: f64::NAN,
-                reason: "the intake must close and the exhaust open within the cycle".into(),
-            });
-        };
+        let (closing_step, opening_step) = valve_events(valves, n, settings.speed)?;
         Ok(Self {
             speed: settings.speed,
             pressures: pressures.to_vec(),
             work,
             inducted,
             cylinder_pressure,
-            closing_step: closing_step % n,
-            opening_step: opening_step % n,
+            closing_step,
+            opening_step,
+            index: TracesIndex::Instantaneous,
         })
+    }
+
+    /// The traces of the whole engine ([`run_engine_fueled`]): its cylinders, each of
+    /// `mechanism` at its phase (`phases`, rad), through `valves` under `settings` (the intake
+    /// a manifold, the speed held: no crankshaft, no ramp; the manifold's start is each
+    /// point's), fuelled by `ecu` where given, at each of `points` a steady throttle for
+    /// `cycles` cycles (at least 2): over the last cycle, the cylinders' mean of each one's
+    /// work, intake and pressure over each step of its own cycle, against that cycle's mean
+    /// manifold pressure ([`TracesIndex::FiringMean`]).
+    ///
+    /// So the tables hold what one cylinder's at a fixed manifold pressure
+    /// ([`CycleTraces::from_model`]) leave out: the manifold's pulsation, the gas one
+    /// cylinder's overlap pushes back into it for the next one's intake, an ECU's spark and
+    /// fuel at the load. A point is settled where its cycle-mean manifold pressure moved by
+    /// no more than [`SETTLED_MANIFOLD_CHANGE`] of itself over the last cycle.
+    ///
+    /// Errors where a point's area or start is not positive and finite or the areas do not
+    /// rise strictly, where the settings' intake is fixed or their speed free or ramped, where
+    /// the model fails, where a point has not settled or the points' pressures do not rise
+    /// with their areas, and where the valves do not both open and close within the cycle.
+    #[allow(clippy::too_many_arguments)]
+    pub fn from_engine(
+        gas: &GasModel,
+        mechanism: &Mechanism,
+        phases: &[f64],
+        valves: &dyn Valvetrain,
+        settings: &EngineSettings,
+        ecu: Option<&dyn Fueling>,
+        points: &[SteadyThrottle],
+        cycles: usize,
+    ) -> Result<Self, AnalyticError> {
+        let refuse = |parameter: &'static str, value: f64, reason: &str| {
+            Err(AnalyticError::OutOfRange {
+                parameter,
+                value,
+                reason: reason.into(),
+            })
+        };
+        if cycles < 2 {
+            return refuse(
+                "cycles",
+                cycles as f64,
+                "the traces are of a settled cycle: at least 2",
+            );
+        }
+        if points.len() < 2 {
+            return refuse(
+                "points",
+                points.len() as f64,
+                "needs two or more steady throttles",
+            );
+        }
+        for p in points {
+            for (parameter, value) in [
+                ("throttle_area", p.throttle_area),
+                ("start_pressure", p.start_pressure),
+            ] {
+                if !(value.is_finite() && value > 0.0) {
+                    return refuse(parameter, value, "must be positive and finite");
+                }
+            }
+        }
+        if let Some(w) = points
+            .windows(2)
+            .find(|w| w[0].throttle_area >= w[1].throttle_area)
+        {
+            return refuse(
+                "throttle_area",
+                w[1].throttle_area,
+                "the points' throttle areas must rise strictly",
+            );
+        }
+        let Intake::Manifold {
+            volume,
+            ambient,
+            temperature,
+            ..
+        } = settings.intake
+        else {
+            return refuse(
+                "intake",
+                f64::NAN,
+                "the whole engine's traces are of its cylinders behind their manifold, not at a fixed intake",
+            );
+        };
+        if settings.crankshaft.is_some() || settings.ramp.is_some() {
+            return refuse(
+                "speed",
+                settings.speed,
+                "the traces are at a held speed: no free crankshaft, no ramp",
+            );
+        }
+        let n = settings.steps_per_cycle;
+        let cylinders = phases.len();
+        let (mut work, mut inducted, mut cylinder_pressure, mut pressures) =
+            (vec![], vec![], vec![], vec![]);
+        for point in points {
+            let s = EngineSettings {
+                intake: Intake::Manifold {
+                    volume,
+                    ambient,
+                    temperature,
+                    start_pressure: Some(point.start_pressure),
+                },
+                ..*settings
+            };
+            let (mut w, mut m, mut q) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+            let mut last = vec![(0.0, 0.0); cylinders];
+            let area = point.throttle_area;
+            let run = run_engine_fueled(
+                gas,
+                mechanism,
+                phases,
+                valves,
+                &s,
+                &|_| area,
+                ecu,
+                cycles,
+                |step| {
+                    if step.cycle + 1 != cycles {
+                        return;
+                    }
+                    // the cylinders' integrals start again at the engine's step 0; each
+                    // cylinder's step of its own cycle ends at its cycle angle
+                    for (i, c) in step.cylinders.iter().enumerate() {
+                        if step.step == 0 {
+                            last[i] = (0.0, 0.0);
+                        }
+                        let k =
+                            ((c.cycle_angle / (4.0 * PI) * n as f64).round() as usize + n - 1) % n;
+                        w[k] += c.work - last[i].0;
+                        m[k] += c.inducted_mass - last[i].1;
+                        q[k] += c.pressure;
+                        last[i] = (c.work, c.inducted_mass);
+                    }
+                },
+            )?;
+            let (end, before) = (&run[cycles - 1], &run[cycles - 2]);
+            let change = end.manifold_pressure / before.manifold_pressure - 1.0;
+            if change.is_nan() || change.abs() > SETTLED_MANIFOLD_CHANGE {
+                return refuse(
+                    "cycles",
+                    cycles as f64,
+                    &format!(
+                        "the engine at a throttle area of {area:e} m² has not settled: its mean manifold pressure moved by {change:.1e} of itself over the last cycle (at most {SETTLED_MANIFOLD_CHANGE:e}); run more cycles or start nearer"
+                    ),
+                );
+            }
+            let mean = |v: Vec<f64>| v.into_iter().map(|x| x / cylinders as f64).collect();
+            work.push(mean(w));
+            inducted.push(mean(m));
+            cylinder_pressure.push(mean(q));
+            pressures.push(end.manifold_pressure);
+        }
+        if let Some(k) = (1..pressures.len()).find(|&k| pressures[k] <= pressures[k - 1]) {
+            return refuse(
+                "throttle_area",
+                points[k].throttle_area,
+                "the engine's manifold pressure must rise with the throttle's area",
+            );
+        }
+        let (closing_step, opening_step) = valve_events(valves, n, settings.speed)?;
+        Ok(Self {
+            speed: settings.speed,
+            pressures,
+            work,
+            inducted,
+            cylinder_pressure,
+            closing_step,
+            opening_step,
+            index: TracesIndex::FiringMean,
+        })
+    }
+
+    /// The throttle's effective area C_D·A_th (m²) at which an engine of `cylinders` of these
+    /// cylinders, at the tables' speed, settles with its manifold at `pressure` (Pa, positive
+    /// and below the ambient's): where the throttle's flow from the ambient of `settings` at
+    /// the manifold's temperature, linear in the area, feeds what the cylinders take in,
+    /// A·ṁ_th(1 m², p) = N·Σ_k Δm_k(p)·ω/(4π). A start for [`CycleTraces::from_engine`]'s
+    /// points.
+    ///
+    /// Errors where the pressure is not positive and below the ambient's or the cylinders
+    /// take nothing in there.
+    ///
+    /// ```
+    /// use vengine_analytic::*;
+    /// // cylinders that take in 0.2 g a cycle at 4π/ω = 40 ms: four of them draw 20 g/s, and
+    /// // the orifice law at 0.5 bar from 1 bar, 300 K gives 234 kg/s per m²
+    /// let t = CycleTraces {
+    ///     speed: 100.0 * std::f64::consts::PI,
+    ///     pressures: vec![4e4, 8e4],
+    ///     work: vec![vec![0.0; 2]; 2],
+    ///     inducted: vec![vec![2e-4, 0.0]; 2],
+    ///     cylinder_pressure: vec![vec![0.0; 2]; 2],
+    ///     closing_step: 1,
+    ///     opening_step: 0,
+    ///     index: TracesIndex::Instantaneous,
+    /// };
+    /// let air = GasModel::nasa_air();
+    /// let ambient = Reservoir { pressure: 1e5, temperature: 300.0 };
+    /// let settings = TracedSettings {
+    ///     manifold_volume: 1e-3, manifold_temperature: 300.0, ambient, gas: &air,
+    ///     start_pressure: 5e4,
+    /// };
+    /// let area = t.throttle_area_at(5e4, &settings, 4)?;
+    /// let unit = port_flow(&air, 300.0, 5e4, &Port { effective_area: 1.0, reservoir: ambient })?;
+    /// assert!((area * unit - 0.02).abs() < 1e-15);
+    /// assert!((unit - 234.0).abs() < 1.0);
+    /// # Ok::<(), AnalyticError>(())
+    /// ```
+    pub fn throttle_area_at(
+        &self,
+        pressure: f64,
+        settings: &TracedSettings,
+        cylinders: usize,
+    ) -> Result<f64, AnalyticError> {
+        let ambient = settings.ambient.pressure;
+        if !(pressure.is_finite() && pressure > 0.0 && pressure < ambient) {
+            return Err(AnalyticError::OutOfRange {
+                parameter: "pressure",
+                value: pressure,
+                reason: format!("a throttled manifold's pressure lies in (0, {ambient}) Pa"),
+            });
+        }
+        let at = self.between(pressure);
+        let cycle: f64 = (0..self.steps())
+            .map(|k| Self::value(&self.inducted, at, k))
+            .sum();
+        let drawn = cylinders as f64 * cycle * self.speed / (4.0 * PI);
+        let unit = port_flow(
+            settings.gas,
+            settings.manifold_temperature,
+            pressure,
+            &Port {
+                effective_area: 1.0,
+                reservoir: settings.ambient,
+            },
+        )?;
+        if !(drawn > 0.0 && unit > 0.0) {
+            return Err(AnalyticError::OutOfRange {
+                parameter: "pressure",
+                value: pressure,
+                reason: "the cylinders take nothing in there".into(),
+            });
+        }
+        Ok(drawn / unit)
     }
 
     /// Steps per cycle.
@@ -227,7 +530,7 @@ impl CycleTraces {
     /// along the end segments beyond them.
     ///
     /// ```
-    /// use vengine_analytic::CycleTraces;
+    /// use vengine_analytic::{CycleTraces, TracesIndex};
     /// let t = CycleTraces {
     ///     speed: 314.0,
     ///     pressures: vec![4e4, 8e4],
@@ -236,6 +539,7 @@ impl CycleTraces {
     ///     cylinder_pressure: vec![vec![0.0; 2], vec![0.0; 2]],
     ///     closing_step: 1,
     ///     opening_step: 0,
+    ///     index: TracesIndex::Instantaneous,
     /// };
     /// // a quarter of the way from 40 to 80 kPa: 2 + (6 − 2)/4 = 3 J
     /// assert_eq!(t.work_at(5e4, 1), 3.0);
@@ -359,14 +663,14 @@ pub struct SpeedTraces {
 
 impl SpeedTraces {
     /// The tables at strictly rising speeds, each passing [`CycleTraces::check`], all on the
-    /// same steps with the same intake closing and exhaust opening (each may have manifold
-    /// pressures of its own).
+    /// same steps with the same intake closing, exhaust opening and [`TracesIndex`] (each may
+    /// have manifold pressures of its own).
     ///
     /// Errors where there are none, where one fails its check, where the speeds do not rise
-    /// and where the steps or the valves' events differ.
+    /// and where the steps, the valves' events or the index differ.
     ///
     /// ```
-    /// use vengine_analytic::{CycleTraces, SpeedTraces};
+    /// use vengine_analytic::{CycleTraces, SpeedTraces, TracesIndex};
     /// let at = |speed: f64| CycleTraces {
     ///     speed,
     ///     pressures: vec![4e4, 8e4],
@@ -375,6 +679,7 @@ impl SpeedTraces {
     ///     cylinder_pressure: vec![vec![1e5; 4]; 2],
     ///     closing_step: 2,
     ///     opening_step: 0,
+    ///     index: TracesIndex::Instantaneous,
     /// };
     /// let t = SpeedTraces::new(vec![at(200.0), at(400.0)]).unwrap();
     /// assert_eq!(t.speeds(), vec![200.0, 400.0]);
@@ -396,11 +701,12 @@ impl SpeedTraces {
             if t.steps() != first.steps()
                 || t.closing_step != first.closing_step
                 || t.opening_step != first.opening_step
+                || t.index != first.index
             {
                 return refuse(
                     "traces",
                     t.speed,
-                    "every speed's tables need the same steps, intake closing and exhaust opening",
+                    "every speed's tables need the same steps, intake closing, exhaust opening and index",
                 );
             }
         }
@@ -555,7 +861,9 @@ impl TracedSpeed {
 /// Over each step of Δθ = 4π/n, Δt = Δθ/ω: each cylinder's intake Δm_i and work W_i are the
 /// traces' at its cycle step, the work at the pressure its charge was trapped at (the
 /// manifold's when it entered [`CycleTraces::closing_step`]) while trapped and at the
-/// manifold's otherwise, the intake at the manifold's; the manifold, isothermal,
+/// manifold's otherwise, the intake at the manifold's — the manifold's pressure as the
+/// tables' [`TracesIndex`] reads it: at the step's start, or the mean over the last firing
+/// interval's starts; the manifold, isothermal,
 /// V·dp/dt = R·T·(ṁ_th − Σṁ_i), steps by implicit Euler in the throttle's flow (its law
 /// linearised about the step's start, so a throttle wide open stays stable at the orifice
 /// law's infinite slope near no pressure drop): p' = p + R·T/V·(ṁ_th(p)·Δt +
@@ -580,6 +888,7 @@ impl TracedSpeed {
 ///     cylinder_pressure: vec![vec![1e5; 4]; 2],
 ///     closing_step: 2,
 ///     opening_step: 0,
+///     index: TracesIndex::Instantaneous,
 /// };
 /// let mechanism = Mechanism::new(CrankGeometry {
 ///     crank_radius: 0.027, rod_length: 0.13, crank_offset: 0.0, pin_offset: 0.0,
@@ -653,6 +962,7 @@ pub fn run_traced(
 ///     cylinder_pressure: vec![vec![1e5; 8]; 2],
 ///     closing_step: 4,
 ///     opening_step: 7,
+///     index: TracesIndex::Instantaneous,
 /// };
 /// let traces = SpeedTraces::new(vec![at(200.0), at(400.0)])?;
 /// let geometry = CrankGeometry {
@@ -747,6 +1057,7 @@ struct CycleSums {
 ///     cylinder_pressure: vec![vec![1e5; 4]; 2],
 ///     closing_step: 2,
 ///     opening_step: 0,
+///     index: TracesIndex::Instantaneous,
 /// };
 /// let traces = SpeedTraces::new(vec![at(300.0)])?;
 /// let mechanism = Mechanism::new(CrankGeometry {
@@ -803,6 +1114,10 @@ pub struct TracedEngine<'a> {
     /// Steps taken.
     taken: usize,
     sums: CycleSums,
+    /// The manifold's pressures at the last steps' starts the tables are read at the mean of
+    /// (one: the present's, for [`TracesIndex::Instantaneous`]), a ring, and their sum.
+    window: Vec<f64>,
+    window_sum: f64,
 }
 
 impl<'a> TracedEngine<'a> {
@@ -926,6 +1241,25 @@ impl<'a> TracedEngine<'a> {
                 })
             }
         };
+        // the firing interval's steps: n/N for N cylinders evenly spaced, else the cycle's
+        let window = match first.index {
+            TracesIndex::Instantaneous => 1,
+            TracesIndex::FiringMean => {
+                let cylinders = offsets.len();
+                let mut sorted = offsets.clone();
+                sorted.sort_unstable();
+                let even = n.is_multiple_of(cylinders)
+                    && (0..cylinders).all(|i| {
+                        (sorted[(i + 1) % cylinders] + n - sorted[i]) % n == n / cylinders
+                            || cylinders == 1
+                    });
+                if even {
+                    n / cylinders
+                } else {
+                    n
+                }
+            }
+        };
         let volumes: Vec<f64> = (0..=n)
             .map(|k| mechanism.evaluate(k as f64 * h, 1.0, 0.0).volume)
             .collect();
@@ -956,6 +1290,8 @@ impl<'a> TracedEngine<'a> {
                 peaks: vec![0.0; phases.len()],
                 ..CycleSums::default()
             },
+            window: vec![s.start_pressure; window],
+            window_sum: s.start_pressure * window as f64,
         })
     }
 
@@ -982,7 +1318,8 @@ impl<'a> TracedEngine<'a> {
 
     /// Cylinder `cylinder`'s pressure (Pa, 0-based index of the phases) at the end of the last
     /// step: the tables' at its cycle step, at the speed and pressure of its trapping where
-    /// its charge is trapped, else at the step's start's; the ambient's before the first step.
+    /// its charge is trapped, else at the step's start's (as the tables' index reads the manifold); the
+    /// ambient's before the first step.
     /// An index beyond the cylinders is a panic.
     pub fn cylinder_pressure(&self, cylinder: usize) -> f64 {
         let Some(last) = self.taken.checked_sub(1) else {
@@ -1106,8 +1443,22 @@ impl<'a> TracedEngine<'a> {
             )
         };
         let (mut work, mut inducted) = (0.0, 0.0);
-        // where the manifold's pressure and the speed lie in the tables, once for the step
-        let here = tables.at(self.omega, self.pressure);
+        // the pressure the tables are read at: the present one, or the firing interval's mean
+        // (its sum summed afresh once a round, so its rounding does not build up)
+        let m = self.window.len();
+        let read_at = if m == 1 {
+            self.pressure
+        } else {
+            let slot = self.taken % m;
+            self.window_sum += self.pressure - self.window[slot];
+            self.window[slot] = self.pressure;
+            if slot + 1 == m {
+                self.window_sum = self.window.iter().sum();
+            }
+            self.window_sum / m as f64
+        };
+        // where that pressure and the speed lie in the tables, once for the step
+        let here = tables.at(self.omega, read_at);
         self.last_at = here;
         let first = self.tables.first();
         for (i, &offset) in self.offsets.iter().enumerate() {

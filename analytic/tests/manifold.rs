@@ -155,6 +155,7 @@ fn fired(manifold_volume: f64) -> EngineSettings {
             temperature: 300.0,
         },
         temperature: None,
+        start_pressure: None,
     };
     s
 }
@@ -477,6 +478,47 @@ fn a_tiny_manifold_is_resolved_by_the_error_control() {
         for cyl in &c.cylinders {
             assert!(cyl.mass_balance < 1e-12, "{cyl:?}");
             assert!(cyl.energy_balance < 5.0 * DEFAULT_TOLERANCE, "{cyl:?}");
+        }
+    }
+}
+
+/// The manifold's start pressure: started at 40 kPa behind a throttle that settles it near
+/// 39 kPa, the engine's first cycle's mean MAP is within 10% of the settled one (measured
+/// 6.8% above: the cylinders start full of exhaust-state gas; from the ambient, more than 30%
+/// above it), and after 40 cycles both runs agree within 1e-6 (the
+/// periodic state does not remember its start); a start not positive and finite is refused
+/// by its name.
+#[test]
+fn the_manifold_starts_at_its_start_pressure() {
+    let with_start = |start: Option<f64>| {
+        let mut s = common::fired_settings(3000.0, 144, DEFAULT_TOLERANCE);
+        if let Intake::Manifold { start_pressure, .. } = &mut s.intake {
+            *start_pressure = start;
+        }
+        s
+    };
+    let run = |start: Option<f64>, cycles: usize| {
+        common::run_four_through_cams(&with_start(start), &|_| 2.8e-5, None, cycles, |_| {})
+    };
+    let (started, ambient) = (run(Some(4e4), 40).unwrap(), run(None, 40).unwrap());
+    let settled = ambient[39].manifold_pressure;
+    assert!(
+        (started[39].manifold_pressure / settled - 1.0).abs() < 1e-6,
+        "{} vs {settled}",
+        started[39].manifold_pressure
+    );
+    assert!(
+        (started[0].manifold_pressure / settled - 1.0).abs() < 0.1,
+        "{} vs {settled}",
+        started[0].manifold_pressure
+    );
+    assert!(ambient[0].manifold_pressure / settled > 1.3);
+    for bad in [0.0, -1e4, f64::NAN, f64::INFINITY] {
+        match run(Some(bad), 1).unwrap_err() {
+            AnalyticError::OutOfRange { parameter, .. } => {
+                assert_eq!(parameter, "manifold_start_pressure")
+            }
+            other => panic!("{other}"),
         }
     }
 }

@@ -364,6 +364,7 @@ proptest::proptest! {
             cylinder_pressure: vec![vec![1e5; steps]; 3],
             closing_step: window.0 % steps,
             opening_step: window.1 % steps,
+            index: TracesIndex::Instantaneous,
         };
         let h = 4.0 * PI / steps as f64;
         let phases: Vec<f64> = phase_steps[..cylinders]

@@ -481,6 +481,7 @@ proptest::proptest! {
             cylinder_pressure: table(shift + 5, 1e6, 2e6),
             closing_step: steps / 2,
             opening_step: steps - 1,
+            index: TracesIndex::Instantaneous,
         };
         let traces = SpeedTraces::new(vec![at(0.8 * omega0, 0), at(1.2 * omega0, 3)]).unwrap();
         let dynamometer = sies::Dynamometer {

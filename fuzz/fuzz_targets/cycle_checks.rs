@@ -30,6 +30,7 @@ pub fn fire_one_cycle(file: &EngineFile, flame: bool) {
                 temperature: 300.0,
             },
             temperature: Some(300.0),
+            start_pressure: None,
         },
         exhaust: Reservoir {
             pressure: 1.05e5,

@@ -451,6 +451,7 @@ pub fn fired_settings(
                 temperature: 300.0,
             },
             temperature: Some(300.0),
+            start_pressure: None,
         },
         exhaust: Reservoir {
             pressure: 1.05e5,
