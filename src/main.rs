@@ -149,15 +149,25 @@ struct TransientArgs {
     /// at each event's speed and manifold pressure) instead of the map's mean spark.
     #[arg(long)]
     spark_map: bool,
-    /// Also run the reduced real-time engine beside the two: the one-cylinder model's settled
-    /// cycle tabulated step by step at K manifold pressures spanning the mean-value model's
-    /// (`CycleTraces`) and at the speeds of --traced-rpm-list, and the whole engine run from
-    /// those tables behind the same manifold (`run_traced_engine`): at a held speed, along the
-    /// ramp or with the crankshaft free as the cycle model is; into the fixed exhaust, without
-    /// a crankcase, a wall film or the spark map; its torque brake where the fit has friction.
-    /// K from 2 to 64.
+    /// Also run the reduced real-time engine beside the two: the cycle model's settled cycle
+    /// tabulated step by step at K manifold pressures spanning the mean-value model's
+    /// (`CycleTraces`; as --traced-source makes them) and at the speeds of --traced-rpm-list,
+    /// and the whole engine run from those tables behind the same manifold
+    /// (`run_traced_engine`): at a held speed, along the ramp or with the crankshaft free as
+    /// the cycle model is; without a crankcase or a wall film (and, from one cylinder's
+    /// tables, into the fixed exhaust without the spark map); its torque brake where the fit
+    /// has friction. K from 2 to 64.
     #[arg(long = "traced", value_name = "K")]
     traced: Option<usize>,
+    /// What the reduced engine's tables (--traced K) are made from: `engine`, the whole
+    /// four-cylinder cycle model behind its manifold at K steady throttles, its ECU's spark
+    /// and fuel and its exhaust as the run's, each settled (`CycleTraces::from_engine`; read
+    /// at the firing interval's mean MAP); `cylinder`, one cylinder breathing from a manifold
+    /// held at each pressure (`CycleTraces::from_model`): quicker to make, but it misses the
+    /// manifold's coupling between the cylinders, which puts its torque several per cent high
+    /// at light load.
+    #[arg(long = "traced-source", value_enum, default_value_t = TracedSource::Engine)]
+    traced_source: TracedSource,
     /// The speeds (rev/min, rising) the reduced engine's tables are made at, with --traced;
     /// between them its tables are linear in the speed. Default: --rpm held; along a ramp
     /// from --rpm to --ramp-to-rpm at most 300 rev/min apart; with --free-crankshaft, --rpm
@@ -171,7 +181,8 @@ struct TransientArgs {
     traced_rpm: Option<Vec<f64>>,
     /// Write the reduced engine's tables (--traced K) to FILE as CSV, one row per speed,
     /// manifold pressure and step (`rpm, speed_rad_s, map_pa, step, cycle_angle_deg, trapped,
-    /// work_j, inducted_kg, cylinder_pa`), for a real-time or powertrain model to read.
+    /// work_j, inducted_kg, cylinder_pa, firing_mean`), for a real-time or powertrain model to
+    /// read.
     #[arg(long = "traced-tables", value_name = "FILE")]
     traced_tables: Option<PathBuf>,
     /// Run the reduced engine from the tables in FILE (as --traced-tables writes them)
@@ -1189,6 +1200,20 @@ fn check_directory_exists(flag: &str, path: &Path) -> anyhow::Result<()> {
 
 /// The largest knock margin `--knock-margin-deg` takes (°): a calibration keeps a few.
 const KNOCK_MARGIN_MAX_DEG: f64 = 20.0;
+
+/// What the reduced engine's tables are made from (`transient --traced-source`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum TracedSource {
+    /// The whole engine behind its manifold at steady throttles.
+    Engine,
+    /// One cylinder breathing from a manifold held at each pressure.
+    Cylinder,
+}
+
+/// The cycles the whole engine runs at each of the reduced engine's steady throttles
+/// (`--traced-source engine`), from where one cylinder's tables have it settle: the manifold
+/// settles to 1e-4 of its pressure in about 16 at light load.
+const TRACED_ENGINE_CYCLES: usize = 30;
 
 /// A fuel of the laminar flame-speed correlation (`--flame-speed`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -4095,14 +4120,28 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
     };
     if args.traced.is_some() || traced_file.is_some() {
         for (flag, given) in [
-            ("--exhaust-l", exhaust_volume.is_some()),
             ("--crankcase-l", crankcase.is_some()),
             ("--wall-wetting", film.is_some()),
-            ("--spark-map", args.spark_map),
         ] {
             if given {
                 bail!(
-                    "--traced: the reduced engine runs into the fixed exhaust, without a crankcase, a wall film or the spark map; not with {flag}"
+                    "--traced: the reduced engine runs without a crankcase or a wall film; not with {flag}"
+                );
+            }
+        }
+        // one cylinder's tables breathed from a held manifold into the fixed exhaust at the
+        // map's mean spark
+        let one_cylinder = match &traced_file {
+            Some(t) => t.traces()[0].index == vengine::analytic::TracesIndex::Instantaneous,
+            None => args.traced_source == TracedSource::Cylinder,
+        };
+        for (flag, given) in [
+            ("--exhaust-l", exhaust_volume.is_some()),
+            ("--spark-map", args.spark_map),
+        ] {
+            if given && one_cylinder {
+                bail!(
+                    "--traced: one cylinder's tables run into the fixed exhaust without the spark map; not with {flag} (the whole engine's, --traced-source engine, hold them)"
                 );
             }
         }
@@ -4486,8 +4525,12 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
         (_, Some(t)) => {
             let p = &t.traces()[0].pressures;
             eprintln!(
-                "vengine transient: the reduced engine: {} tables of the cylinder's cycle ({:.0} to {:.0} kPa) at {} speeds from {}",
+                "vengine transient: the reduced engine: {} tables of {} ({:.0} to {:.0} kPa) at {} speeds from {}",
                 p.len(),
+                match t.traces()[0].index {
+                    vengine::analytic::TracesIndex::Instantaneous => "the cylinder's cycle",
+                    vengine::analytic::TracesIndex::FiringMean => "the whole engine's cycle",
+                },
                 p[0] * 1e-3,
                 p[p.len() - 1] * 1e-3,
                 t.traces().len(),
@@ -4528,19 +4571,89 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
                         combustion: burned,
                         wall_heat: settings.wall_heat,
                     };
-                    vengine::analytic::CycleTraces::from_model(
+                    let failed = |e: vengine::analytic::AnalyticError| {
+                        anyhow!("--traced: the tables at {rpm} rev/min: {e}")
+                    };
+                    let one = vengine::analytic::CycleTraces::from_model(
                         &gas, mechanism, &valves, &cylinder, &pressures, 5,
                     )
-                    .map_err(|e| anyhow!("--traced: the tables at {rpm} rev/min: {e}"))
+                    .map_err(failed)?;
+                    if args.traced_source == TracedSource::Cylinder {
+                        return Ok(one);
+                    }
+                    // the whole engine at K steady throttles: where one cylinder's tables have
+                    // it settle at K pressures over the same span, up to the throttle wide
+                    // open, each run from there
+                    let held = vengine::analytic::TracedSettings {
+                        manifold_volume,
+                        manifold_temperature: ambient.temperature,
+                        ambient,
+                        gas: &gas,
+                        start_pressure: hi,
+                    };
+                    let cylinders = phases.len();
+                    let wide_open = area_of(90.0);
+                    let beyond = |p: f64| {
+                        p >= ambient.pressure
+                            || one
+                                .throttle_area_at(p, &held, cylinders)
+                                .map_or(true, |a| a > wide_open)
+                    };
+                    let top = if beyond(hi) {
+                        let (mut below, mut above) = (lo, hi);
+                        for _ in 0..60 {
+                            let mid = 0.5 * (below + above);
+                            if beyond(mid) {
+                                above = mid;
+                            } else {
+                                below = mid;
+                            }
+                        }
+                        below
+                    } else {
+                        hi
+                    };
+                    let points = (0..k)
+                        .map(|j| {
+                            let p = lo + (top - lo) * j as f64 / (k - 1) as f64;
+                            Ok(vengine::analytic::SteadyThrottle {
+                                throttle_area: one.throttle_area_at(p, &held, cylinders)?,
+                                start_pressure: p,
+                            })
+                        })
+                        .collect::<Result<Vec<_>, vengine::analytic::AnalyticError>>()
+                        .map_err(failed)?;
+                    let engine = EngineSettings {
+                        speed: rpm_to_rad_s(rpm),
+                        crankshaft: None,
+                        ramp: None,
+                        ..settings
+                    };
+                    vengine::analytic::CycleTraces::from_engine(
+                        &gas,
+                        mechanism,
+                        &phases,
+                        &valves,
+                        &engine,
+                        Some(&ecu),
+                        &points,
+                        TRACED_ENGINE_CYCLES,
+                    )
+                    .map_err(failed)
                 })
                 .collect::<anyhow::Result<Vec<_>>>()?;
             let tables = vengine::analytic::SpeedTraces::new(tables)
                 .map_err(|e| anyhow!("--traced: the tables: {e}"))?;
             let made = made.elapsed().as_secs_f64();
+            let p = &tables.traces()[0].pressures;
             eprintln!(
-                "vengine transient: the reduced engine: {k} tables of the cylinder's cycle ({:.0} to {:.0} kPa) at {} speed{} made in {:.0} ms",
-                lo * 1e-3,
-                hi * 1e-3,
+                "vengine transient: the reduced engine: {k} tables of {} ({:.0} to {:.0} kPa) at {} speed{} made in {:.0} ms",
+                match args.traced_source {
+                    TracedSource::Cylinder => "the cylinder's cycle",
+                    TracedSource::Engine => "the whole engine's cycle",
+                },
+                p[0] * 1e-3,
+                p[p.len() - 1] * 1e-3,
                 traced_rpms.len(),
                 if traced_rpms.len() == 1 { "" } else { "s" },
                 made * 1e3,

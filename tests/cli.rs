@@ -3279,6 +3279,23 @@ fn a_transient_follows_the_map_s_sparks() {
         torque_b[last],
         torque_a[last]
     );
+    // the reduced engine's tables, the whole engine's made through the same ECU, hold its
+    // sparks: settled within 1% of the cycle model's torque (measured 0.19%), every cycle
+    // within 1.5% (1.00%, the step's)
+    let traced = throttle_step(&fit, &["--spark-map", "--traced", "6"]);
+    assert!(traced.status.success(), "{}", stderr(&traced));
+    let t = stdout(&traced);
+    let (torque, reduced) = (column(&t, "torque_nm"), column(&t, "torque_nm_traced"));
+    assert_eq!(torque, torque_b);
+    let errors: Vec<f64> = reduced
+        .iter()
+        .zip(&torque)
+        .map(|(r, c)| (r / c - 1.0).abs())
+        .collect();
+    assert!(
+        errors[last] < 0.01 && errors.iter().all(|e| *e < 0.015),
+        "{errors:?}"
+    );
     // a map at a fixed spark keeps no table. Regression: a fixed-spark map with --output
     // read its rows back as points of their own spark, so --fit found none of the run's
     // ("no point of the map fired") and a rerun computed every point again
@@ -3599,9 +3616,10 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
     assert!(o.status.success(), "{}", stderr(&o));
     // 10° to 20° at 2000 rpm stays within the map's pressures (5° to 40°): nothing said
     assert!(!stderr(&o).contains("mapped pressures"), "{}", stderr(&o));
-    // the reduced engine beside them (its tables at 6 pressures): the same cycle model's
-    // columns to the bit, its own settled within 1% of the cycle model's torque and 0.2% of
-    // its MAP (measured 0.60% and 0.09%), and its speed said
+    // the reduced engine beside them (its tables the whole engine's at 6 steady throttles):
+    // the same cycle model's columns to the bit, its own settled within 1% of the cycle
+    // model's torque and 0.2% of its MAP (measured 0.30% and 0.02%), within 1.5% of its
+    // torque at every cycle (0.50%, the step's), and its speed said
     let with_traced = throttle_step(&fit, &["--traced", "6"]);
     assert!(with_traced.status.success(), "{}", stderr(&with_traced));
     assert!(
@@ -3621,8 +3639,56 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
             && (traced_map[last] / map[last] - 1.0).abs() < 0.002,
         "{traced_torque:?} {torque:?} {traced_map:?} {map:?}"
     );
+    let worst = |traced: &[f64], full: &[f64]| {
+        traced
+            .iter()
+            .zip(full)
+            .map(|(a, b)| (a / b - 1.0).abs())
+            .fold(0.0, f64::max)
+    };
+    assert!(
+        worst(&traced_torque, &torque) < 0.015,
+        "{traced_torque:?} {torque:?}"
+    );
+    assert!(
+        stderr(&with_traced).contains("6 tables of the whole engine's cycle"),
+        "{}",
+        stderr(&with_traced)
+    );
+    // from one cylinder's tables at a fixed MAP: settled within 1% and 0.2% (0.60%, 0.09%),
+    // but 5.6% high in torque in the step's cycle, which misses the manifold's coupling
+    let one = throttle_step(&fit, &["--traced", "6", "--traced-source", "cylinder"]);
+    assert!(one.status.success(), "{}", stderr(&one));
+    let r = stdout(&one);
+    let (one_map, one_torque) = (column(&r, "map_pa_traced"), column(&r, "torque_nm_traced"));
+    assert!(
+        (one_torque[last] / torque[last] - 1.0).abs() < 0.01
+            && (one_map[last] / map[last] - 1.0).abs() < 0.002,
+        "{one_torque:?} {torque:?} {one_map:?} {map:?}"
+    );
+    assert!(
+        worst(&one_torque, &torque) > 0.03,
+        "{one_torque:?} {torque:?}"
+    );
+    assert!(
+        stderr(&one).contains("6 tables of the cylinder's cycle"),
+        "{}",
+        stderr(&one)
+    );
+    // into a 3 L exhaust volume, the whole engine's tables made into it: settled within 1%
+    // (0.30%), every cycle within 1.5% (0.50%)
+    let exhausted = throttle_step(&fit, &["--traced", "6", "--exhaust-l", "3"]);
+    assert!(exhausted.status.success(), "{}", stderr(&exhausted));
+    let e = stdout(&exhausted);
+    let (exhaust_torque, exhaust_traced) =
+        (column(&e, "torque_nm"), column(&e, "torque_nm_traced"));
+    assert!(
+        (exhaust_traced[last] / exhaust_torque[last] - 1.0).abs() < 0.01
+            && worst(&exhaust_traced, &exhaust_torque) < 0.015,
+        "{exhaust_traced:?} {exhaust_torque:?}"
+    );
     // a fit with friction: the reduced engine's torque is brake too, within 1% of the cycle
-    // model's settled brake torque (measured 0.65%; the friction is 12% of it, so left out
+    // model's settled brake torque (measured 0.32%; the friction is 12% of it, so left out
     // the check fails)
     let (_, braked_fit, made) = small_map(
         "cli-traced-friction",
@@ -3640,7 +3706,8 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
     );
     // the crankshaft free against the dynamometer, the reduced engine's too, from tables at
     // 1800, 2000 and 2200 rpm: settled within 1% of the cycle model's brake torque (measured
-    // 0.67%) and 0.05% of its speed, its speed and dynamometer's torque written step by step
+    // 0.30%) and 0.05% of its speed (7.5e-7), its speed and dynamometer's torque written step
+    // by step
     let free = throttle_step(&braked_fit, &["--traced", "6", "--free-crankshaft"]);
     assert!(free.status.success(), "{}", stderr(&free));
     let f = stdout(&free);
@@ -3706,7 +3773,7 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
     let file = std::fs::read_to_string(&tables).unwrap();
     assert_eq!(file.lines().count(), 1 + 3 * 6 * 720);
     assert!(file.starts_with(
-        "rpm,speed_rad_s,map_pa,step,cycle_angle_deg,trapped,work_j,inducted_kg,cylinder_pa\n"
+        "rpm,speed_rad_s,map_pa,step,cycle_angle_deg,trapped,work_j,inducted_kg,cylinder_pa,firing_mean\n"
     ));
     let from = throttle_step(
         &braked_fit,
@@ -3790,8 +3857,23 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
         ),
         (&["--traced-rpm-list", "2000"], "need --traced K"),
         (
-            &["--traced", "6", "--exhaust-l", "3"],
-            "not with --exhaust-l",
+            &[
+                "--traced",
+                "6",
+                "--traced-source",
+                "cylinder",
+                "--exhaust-l",
+                "3",
+            ],
+            "one cylinder's tables run into the fixed exhaust without the spark map; not with --exhaust-l",
+        ),
+        (
+            &["--traced", "6", "--traced-source", "cylinder", "--spark-map"],
+            "not with --spark-map",
+        ),
+        (
+            &["--traced", "6", "--wall-wetting", "0.3,0.05"],
+            "not with --wall-wetting",
         ),
     ] {
         rejected(&throttle_step(&fit, extra), &["--traced", needle]);
@@ -3973,7 +4055,10 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
     // a sweep: the speed ramped from 2000 to 4000 rpm at 5000 rpm/s at 20°, both models
     // following it and holding 4000 after it; along it their torques stay together (the
     // mean-value model's tables interpolating the map between its two speeds)
-    let t = ramp_sweep(&fit, &["--traced", "6"]);
+    // (the reduced engine's tables one cylinder's here: the whole engine's at its 8 speeds
+    // would cost the test 20 s; the held and free runs of the throttle step's test are from
+    // the whole engine's)
+    let t = ramp_sweep(&fit, &["--traced", "6", "--traced-source", "cylinder"]);
     let (time, speed, mean_speed) = (
         column(&t, "time_s"),
         column(&t, "speed_rpm"),
@@ -4056,6 +4141,8 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
         "0.5,0",
         "--traced",
         "4",
+        "--traced-source",
+        "cylinder",
         "--traced-rpm-list",
         "1990,2000",
     ]);
