@@ -4613,16 +4613,41 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
                     } else {
                         hi
                     };
+                    // the points evenly spaced in the throttle's angle between those of
+                    // the span's ends (a map's grid: in the pressure, the points crowd the
+                    // light loads and leave few where the torque still climbs near the
+                    // throttle wide open), each started where one cylinder's tables have it
+                    // settle
+                    let area_at = |p: f64| one.throttle_area_at(p, &held, cylinders);
+                    let bisect = |mut below: f64, mut above: f64, under: &dyn Fn(f64) -> bool| {
+                        for _ in 0..60 {
+                            let mid = 0.5 * (below + above);
+                            if under(mid) {
+                                below = mid;
+                            } else {
+                                above = mid;
+                            }
+                        }
+                        0.5 * (below + above)
+                    };
+                    let (low_area, top_area) =
+                        (area_at(lo).map_err(failed)?, area_at(top).map_err(failed)?);
+                    let angle_of = |a: f64| bisect(0.0, 90.0, &|deg| area_of(deg) < a);
+                    let (first, last) = (angle_of(low_area), angle_of(top_area));
                     let points = (0..k)
                         .map(|j| {
-                            let p = lo + (top - lo) * j as f64 / (k - 1) as f64;
-                            Ok(vengine::analytic::SteadyThrottle {
-                                throttle_area: one.throttle_area_at(p, &held, cylinders)?,
-                                start_pressure: p,
-                            })
+                            let area = match j {
+                                0 => low_area,
+                                j if j + 1 == k => top_area,
+                                j => area_of(first + (last - first) * j as f64 / (k - 1) as f64),
+                            };
+                            let start = bisect(lo, top, &|p| area_at(p).is_ok_and(|a| a < area));
+                            vengine::analytic::SteadyThrottle {
+                                throttle_area: area,
+                                start_pressure: start,
+                            }
                         })
-                        .collect::<Result<Vec<_>, vengine::analytic::AnalyticError>>()
-                        .map_err(failed)?;
+                        .collect::<Vec<_>>();
                     let engine = EngineSettings {
                         speed: rpm_to_rad_s(rpm),
                         crankshaft: None,

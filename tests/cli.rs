@@ -3280,8 +3280,8 @@ fn a_transient_follows_the_map_s_sparks() {
         torque_a[last]
     );
     // the reduced engine's tables, the whole engine's made through the same ECU, hold its
-    // sparks: settled within 1% of the cycle model's torque (measured 0.19%), every cycle
-    // within 1.5% (1.00%, the step's)
+    // sparks: settled within 1% of the cycle model's torque (measured 0.03%), every cycle
+    // within 1.5% (1.23%, at 10° before the step, where the spark moves most with the load)
     let traced = throttle_step(&fit, &["--spark-map", "--traced", "6"]);
     assert!(traced.status.success(), "{}", stderr(&traced));
     let t = stdout(&traced);
@@ -3618,8 +3618,8 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
     assert!(!stderr(&o).contains("mapped pressures"), "{}", stderr(&o));
     // the reduced engine beside them (its tables the whole engine's at 6 steady throttles):
     // the same cycle model's columns to the bit, its own settled within 1% of the cycle
-    // model's torque and 0.2% of its MAP (measured 0.30% and 0.02%), within 1.5% of its
-    // torque at every cycle (0.50%, the step's), and its speed said
+    // model's torque and 0.2% of its MAP (measured 0.23% and 0.02%), within 1.5% of its
+    // torque at every cycle (0.88%, the step's), and its speed said
     let with_traced = throttle_step(&fit, &["--traced", "6"]);
     assert!(with_traced.status.success(), "{}", stderr(&with_traced));
     assert!(
@@ -3676,7 +3676,7 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
         stderr(&one)
     );
     // into a 3 L exhaust volume, the whole engine's tables made into it: settled within 1%
-    // (0.30%), every cycle within 1.5% (0.50%)
+    // (0.22%), every cycle within 1.5% (0.78%)
     let exhausted = throttle_step(&fit, &["--traced", "6", "--exhaust-l", "3"]);
     assert!(exhausted.status.success(), "{}", stderr(&exhausted));
     let e = stdout(&exhausted);
@@ -3688,7 +3688,7 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
         "{exhaust_traced:?} {exhaust_torque:?}"
     );
     // a fit with friction: the reduced engine's torque is brake too, within 1% of the cycle
-    // model's settled brake torque (measured 0.32%; the friction is 12% of it, so left out
+    // model's settled brake torque (measured 0.25%; the friction is 12% of it, so left out
     // the check fails)
     let (_, braked_fit, made) = small_map(
         "cli-traced-friction",
@@ -3706,7 +3706,7 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
     );
     // the crankshaft free against the dynamometer, the reduced engine's too, from tables at
     // 1800, 2000 and 2200 rpm: settled within 1% of the cycle model's brake torque (measured
-    // 0.30%) and 0.05% of its speed (7.5e-7), its speed and dynamometer's torque written step
+    // 0.27%) and 0.05% of its speed (5.9e-7), its speed and dynamometer's torque written step
     // by step
     let free = throttle_step(&braked_fit, &["--traced", "6", "--free-crankshaft"]);
     assert!(free.status.success(), "{}", stderr(&free));
@@ -3722,7 +3722,8 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
     assert!(stderr(&free).contains("at 3 speeds"), "{}", stderr(&free));
     // step by step at 20° over a cycle's window: the reduced engine's speed and dynamometer
     // torque over its last cycle, their means within 0.05% and 1% of the cycle model's
-    // (measured 5e-9, the dynamometer's integrator holding both at its set speed, and 0.52%)
+    // (measured 8e-10, the dynamometer's integrator holding both at its set speed, and 0.21%;
+    // from one cylinder's tables 0.52%)
     let by_step = vengine(&[
         "transient",
         "--fit",
