@@ -4826,3 +4826,40 @@ fn ignition_delay_and_burn_maps() {
         &["ignition delay 120"],
     );
 }
+
+/// The committed sample of the reduced engine's tables (`examples/traces/`, the whole
+/// engine's, made from the README's fit `docs/map/mean-value.toml` on a 10° grid at 2500 and
+/// 3500 rpm) reads and runs at 3000 rpm between its speeds: it stays in the file's format, is
+/// said to be the whole engine's, and settles within 1% of the cycle model's torque and MAP
+/// (measured 0.35% and 0.05%).
+#[test]
+fn the_committed_sample_of_the_tables_runs() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let fit = format!("{root}/docs/map/mean-value.toml");
+    let sample = format!("{root}/examples/traces/built-in-2500-3500rpm-72-steps.csv");
+    let o = vengine(&[
+        "transient",
+        "--fit",
+        &fit,
+        "--steps-per-cycle",
+        "72",
+        "--traced-from",
+        &sample,
+        "--summary",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("4 tables of the whole engine's cycle (49 to 95 kPa) at 2 speeds"),
+        "{}",
+        stderr(&o)
+    );
+    let t = stdout(&o);
+    let (torque, traced) = (column(&t, "torque_nm"), column(&t, "torque_nm_traced"));
+    let (map, traced_map) = (column(&t, "map_pa"), column(&t, "map_pa_traced"));
+    let last = torque.len() - 1;
+    assert!(
+        (traced[last] / torque[last] - 1.0).abs() < 0.01
+            && (traced_map[last] / map[last] - 1.0).abs() < 0.01,
+        "{traced:?} {torque:?} {traced_map:?} {map:?}"
+    );
+}
