@@ -236,6 +236,27 @@ fn cycle(c: &mut Criterion) {
             black_box(r.last().unwrap().torque)
         })
     });
+    // the same tables read at the firing interval's mean manifold pressure, as the whole
+    // engine's are: what that lookup costs
+    let firing_mean = CycleTraces {
+        index: TracesIndex::FiringMean,
+        ..traces.clone()
+    };
+    g.bench_function("ten_cycles_720_steps_firing_mean", |b| {
+        b.iter(|| {
+            let r = run_traced(
+                &firing_mean,
+                engine.mechanism(),
+                engine.phases(),
+                &manifold,
+                &|_| 8e-5,
+                CYCLES,
+                |_| {},
+            )
+            .unwrap();
+            black_box(r.last().unwrap().torque)
+        })
+    });
     // the same engine with its crankshaft free against a dynamometer (PI 40 N·m per rad/s
     // and 400 N·m per rad, 0.5 kg·m²) from tables at 2500, 3000 and 3500 rpm
     let at = |rpm: f64| {
