@@ -73,12 +73,16 @@ pub enum TracesIndex {
     /// manifold held at each pressure ([`CycleTraces::from_model`]).
     #[default]
     Instantaneous,
-    /// The mean of the manifold's pressures at the starts of the last firing interval's steps
-    /// (n/N steps for N cylinders evenly spaced over the n of the cycle, else the whole
-    /// cycle's n), the present step's included: tables of the whole engine behind its manifold
-    /// against its settled cycle's mean pressure ([`CycleTraces::from_engine`]). Through the
-    /// mean the lookup does not see the pulsation the cylinders make, which the tables hold
-    /// already.
+    /// The mean p̄ of the manifold's pressures at the starts of the last firing interval's m
+    /// steps (m = n/N for N cylinders evenly spaced over the n of the cycle, else the whole
+    /// cycle's n), the present step's included (the start's where there were fewer): tables
+    /// of the whole engine behind its manifold against its settled cycle's mean pressure
+    /// ([`CycleTraces::from_engine`]). Through the mean the lookup does not see the pulsation
+    /// the cylinders make, which the tables hold already. A charge trapped at a step is
+    /// looked up at p̄ (which, lagging the present pressure by half the window, stands for
+    /// the pressures its intake drew at); every other step at p̄ carried along its trend by
+    /// half the window, p̄ + (p_k − p_k−m)·(m − 1)/(2m): the present pressure exactly along a
+    /// linear ramp, p̄ at a periodic steady state.
     FiringMean,
 }
 
@@ -862,8 +866,8 @@ impl TracedSpeed {
 /// traces' at its cycle step, the work at the pressure its charge was trapped at (the
 /// manifold's when it entered [`CycleTraces::closing_step`]) while trapped and at the
 /// manifold's otherwise, the intake at the manifold's — the manifold's pressure as the
-/// tables' [`TracesIndex`] reads it: at the step's start, or the mean over the last firing
-/// interval's starts; the manifold, isothermal,
+/// tables' [`TracesIndex`] reads it: at the step's start, or from the mean over the last
+/// firing interval's starts; the manifold, isothermal,
 /// V·dp/dt = R·T·(ṁ_th − Σṁ_i), steps by implicit Euler in the throttle's flow (its law
 /// linearised about the step's start, so a throttle wide open stays stable at the orifice
 /// law's infinite slope near no pressure drop): p' = p + R·T/V·(ṁ_th(p)·Δt +
@@ -1443,28 +1447,37 @@ impl<'a> TracedEngine<'a> {
             )
         };
         let (mut work, mut inducted) = (0.0, 0.0);
-        // the pressure the tables are read at: the present one, or the firing interval's mean
-        // (its sum summed afresh once a round, so its rounding does not build up)
+        // the pressures the tables are read at: the present one; or the firing interval's
+        // mean p̄ for a charge trapped now, and p̄ carried along its trend by half the window,
+        // p̄ + (p_k − p_k−m)·(m − 1)/(2m), for the rest (the sum summed afresh once a round,
+        // so that its rounding does not build up)
         let m = self.window.len();
-        let read_at = if m == 1 {
-            self.pressure
+        let (read_at, mean) = if m == 1 {
+            (self.pressure, self.pressure)
         } else {
             let slot = self.taken % m;
-            self.window_sum += self.pressure - self.window[slot];
+            let gone = self.window[slot];
+            self.window_sum += self.pressure - gone;
             self.window[slot] = self.pressure;
             if slot + 1 == m {
                 self.window_sum = self.window.iter().sum();
             }
-            self.window_sum / m as f64
+            let mean = self.window_sum / m as f64;
+            let trend = (self.pressure - gone) * (m - 1) as f64 / (2 * m) as f64;
+            (mean + trend, mean)
         };
-        // where that pressure and the speed lie in the tables, once for the step
+        // where those pressures and the speed lie in the tables, once for the step
         let here = tables.at(self.omega, read_at);
         self.last_at = here;
         let first = self.tables.first();
         for (i, &offset) in self.offsets.iter().enumerate() {
             let j = (k + offset) % n;
             if j == first.closing_step {
-                self.trapped_at[i] = here;
+                self.trapped_at[i] = if m == 1 {
+                    here
+                } else {
+                    tables.at(self.omega, mean)
+                };
             }
             let at = if first.trapped(j) {
                 let peak = tables.value(&self.trapped_at[i], pressure_of, j);

@@ -154,10 +154,12 @@ fn the_tables_are_the_engines_cylinders_settled_cycle_step_by_step() {
 /// load, where the tables' points lie widest apart, 89.6 and 99.0 kPa; within 0.022% below
 /// it) and its MAP within 0.1% (0.073%); at the lightest, one cylinder's tables at a fixed
 /// MAP are 3.8% high in torque and 1.7% in MAP. Through the throttle step of `traced.rs`
-/// (60 → 120 mm² at 0.3 s, from the ambient): within 2.5% in torque (1.76%, the manifold
-/// pulling down from the ambient) and 2.2% in MAP (1.65%) from the second cycle; within 1.5%
-/// in the three cycles of the step (torque 0.93%, MAP 1.08%; one cylinder's tables: 4.0% and
-/// 1.05%); settled, within 0.1% (0.029%) and 0.05% (0.005%).
+/// (60 → 120 mm² at 0.3 s, from the ambient): within 1.2% in torque (0.81%, the manifold
+/// pulling down from the ambient) and MAP (0.83%) from the second cycle; within 0.8% in the
+/// three cycles of the step (torque 0.49%, MAP 0.58%; one cylinder's tables: 4.0% and
+/// 1.05%); settled, within 5e-4 (2.2e-4) and 1e-4 (5.7e-5). (Read at the firing interval's
+/// plain mean everywhere, not carried along its trend, the errors were about twice these:
+/// 1.76% and 1.65% from the second cycle, 0.93% and 1.08% through the step.)
 #[test]
 fn from_the_whole_engines_tables_the_reduced_engine_holds_the_full_models_figures() {
     let steps = 720;
@@ -228,9 +230,9 @@ fn from_the_whole_engines_tables_the_reduced_engine_holds_the_full_models_figure
             error(c.manifold_pressure, f.manifold_pressure),
         );
         let (torque, map) = match f.cycle {
-            7..=9 => (0.015, 0.015),
-            12.. => (1e-3, 5e-4),
-            _ => (0.025, 0.022),
+            7..=9 => (0.008, 0.008),
+            12.. => (5e-4, 1e-4),
+            _ => (0.012, 0.012),
         };
         assert!(dt < torque && dp < map, "cycle {}: {dt}, {dp}", f.cycle);
     }
@@ -238,19 +240,17 @@ fn from_the_whole_engines_tables_the_reduced_engine_holds_the_full_models_figure
 
 /// The firing interval's mean, the lookup of [`TracesIndex::FiringMean`], worked out here from
 /// the steps' records: tables whose work is linear in the pressure, c·p, give away the
-/// pressure each step read them at, which is the mean of the manifold's pressures at the
-/// starts of the last n/N steps (the start's where there were fewer) for N cylinders evenly
-/// spaced, of the last n for others; [`TracesIndex::Instantaneous`] reads the present one.
+/// pressure each step read them at. Over m steps (n/N for N cylinders evenly spaced, n for
+/// others) with p̄ the mean of the manifold's pressures at the starts of the last m (the
+/// start's where there were fewer): a step not trapped reads p̄ + (p_k − p_k−m)·(m − 1)/(2m),
+/// a charge trapped at its step p̄; [`TracesIndex::Instantaneous`] reads the present
+/// pressure for both.
 #[test]
 fn the_firing_mean_is_the_last_firing_intervals_mean_manifold_pressure() {
     let n = 8;
     let c = 1e-4;
-    // work c·p except while trapped (step 1), intake over steps 4 to 6
-    let row = |p: f64| {
-        (0..n)
-            .map(|k| if k == 1 { 0.0 } else { c * p })
-            .collect::<Vec<_>>()
-    };
+    // work c·p at every step, the charge trapped over step 1 alone; intake over steps 4 to 6
+    let row = |p: f64| vec![c * p; n];
     let intake = |k: usize| if (4..7).contains(&k) { 2e-5 } else { 0.0 };
     let tables = |index| CycleTraces {
         speed: 300.0,
@@ -287,34 +287,39 @@ fn the_firing_mean_is_the_last_firing_intervals_mean_manifold_pressure() {
             .iter()
             .map(|z| ((-z / h).rem_euclid(n as f64)).round() as usize % n)
             .collect();
-        let starts: Vec<f64> = (0..steps.len())
-            .map(|k| {
-                if k == 0 {
-                    start
-                } else {
-                    steps[k - 1].manifold_pressure
-                }
-            })
-            .collect();
-        let mut moved = 0.0f64;
+        // the manifold's pressure at each step's start, the start's before the first
+        let at = |k: isize| {
+            if k <= 0 {
+                start
+            } else {
+                steps[k as usize - 1].manifold_pressure
+            }
+        };
+        let (mut moved, mut trend) = (0.0f64, 0.0f64);
         for (k, st) in steps.iter().enumerate() {
-            let own: Vec<usize> = offsets.iter().map(|o| (k + o) % n).collect();
+            let k = k as isize;
+            let w = window as isize;
+            let mean = (0..w).map(|i| at(k - i)).sum::<f64>() / w as f64;
+            let carried = mean + (at(k) - at(k - w)) * (w - 1) as f64 / (2 * w) as f64;
+            let own: Vec<usize> = offsets.iter().map(|o| (k as usize + o) % n).collect();
             let underside: f64 = own.iter().map(|&j| 1e5 * (volume(j + 1) - volume(j))).sum();
-            let free = own.iter().filter(|&&j| j != 1).count() as f64;
-            let read = (st.gas_torque * h + underside) / (c * free);
-            let expected = (0..window)
-                .map(|i| if k >= i { starts[k - i] } else { start })
-                .sum::<f64>()
-                / window as f64;
+            // each cylinder's read: its trapping's where it is trapped (here, at the step it
+            // closed in), else the carried mean
+            let expected: f64 = own
+                .iter()
+                .map(|&j| if j == 1 { c * mean } else { c * carried })
+                .sum();
+            let work = st.gas_torque * h + underside;
             assert!(
-                (read / expected - 1.0).abs() < 1e-9,
-                "{index:?}, window {window}, step {k}: {read} vs {expected}"
+                (work / expected - 1.0).abs() < 1e-9,
+                "{index:?}, window {window}, step {k}: {work} vs {expected}"
             );
-            moved = moved.max((starts[k] / expected - 1.0).abs());
+            moved = moved.max((at(k) / mean - 1.0).abs());
+            trend = trend.max((carried / mean - 1.0).abs());
         }
-        // the pressure moved enough for the means to tell apart
+        // the pressure moved enough for the reads to tell apart
         if window > 1 {
-            assert!(moved > 1e-3, "{moved}");
+            assert!(moved > 1e-3 && trend > 1e-3, "{moved}, {trend}");
         }
     }
 }
