@@ -3619,7 +3619,7 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
     // the reduced engine beside them (its tables the whole engine's at 6 steady throttles):
     // the same cycle model's columns to the bit, its own settled within 1% of the cycle
     // model's torque and 0.2% of its MAP (measured 0.23% and 0.02%), within 1.5% of its
-    // torque at every cycle (0.88%, the step's), and its speed said
+    // torque at every cycle (1.11%, the step's), and its speed said
     let with_traced = throttle_step(&fit, &["--traced", "6"]);
     assert!(with_traced.status.success(), "{}", stderr(&with_traced));
     assert!(
@@ -3676,7 +3676,7 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
         stderr(&one)
     );
     // into a 3 L exhaust volume, the whole engine's tables made into it: settled within 1%
-    // (0.22%), every cycle within 1.5% (0.78%)
+    // (0.22%), every cycle within 1.5% (1.11%)
     let exhausted = throttle_step(&fit, &["--traced", "6", "--exhaust-l", "3"]);
     assert!(exhausted.status.success(), "{}", stderr(&exhausted));
     let e = stdout(&exhausted);
@@ -3706,7 +3706,7 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
     );
     // the crankshaft free against the dynamometer, the reduced engine's too, from tables at
     // 1800, 2000 and 2200 rpm: settled within 1% of the cycle model's brake torque (measured
-    // 0.27%) and 0.05% of its speed (5.9e-7), its speed and dynamometer's torque written step
+    // 0.27%) and 0.05% of its speed (6.7e-7), its speed and dynamometer's torque written step
     // by step
     let free = throttle_step(&braked_fit, &["--traced", "6", "--free-crankshaft"]);
     assert!(free.status.success(), "{}", stderr(&free));
