@@ -365,7 +365,7 @@ fn between_the_tabulated_speeds_the_tables_are_linear() {
 }
 
 /// Refused in one error, never a panic: tables at no speed, at falling speeds, on other
-/// steps; a moving or another speed through tables at one; a ramp that leads nowhere; a
+/// steps, of other indices; a moving or another speed through tables at one; a ramp that leads nowhere; a
 /// crankshaft's load not finite; a load the engine cannot turn (it stalls).
 #[test]
 fn what_the_moving_reduced_engine_cannot_run_is_refused() {
@@ -377,6 +377,13 @@ fn what_the_moving_reduced_engine_cannot_run_is_refused() {
     assert!(SpeedTraces::new(vec![]).is_err());
     assert!(SpeedTraces::new(vec![b.clone(), a.clone()]).is_err());
     assert!(SpeedTraces::new(vec![a.clone(), traces_at(3500.0, &pressures, 72)]).is_err());
+    // one speed's tables read at the pressure of the moment, the other's at the firing mean
+    let other_index = CycleTraces {
+        index: TracesIndex::FiringMean,
+        ..b.clone()
+    };
+    let e = SpeedTraces::new(vec![a.clone(), other_index]).unwrap_err();
+    assert!(e.to_string().contains("and index"), "{e}");
     let engine = four();
     let gas = GasModel::nasa_air();
     let crankshaft = |load: Load| CrankshaftDynamics {
