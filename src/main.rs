@@ -4599,26 +4599,7 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
                                 .throttle_area_at(p, &held, cylinders)
                                 .map_or(true, |a| a > wide_open)
                     };
-                    let top = if beyond(hi) {
-                        let (mut below, mut above) = (lo, hi);
-                        for _ in 0..60 {
-                            let mid = 0.5 * (below + above);
-                            if beyond(mid) {
-                                above = mid;
-                            } else {
-                                below = mid;
-                            }
-                        }
-                        below
-                    } else {
-                        hi
-                    };
-                    // the points evenly spaced in the throttle's angle between those of
-                    // the span's ends (a map's grid: in the pressure, the points crowd the
-                    // light loads and leave few where the torque still climbs near the
-                    // throttle wide open), each started where one cylinder's tables have it
-                    // settle
-                    let area_at = |p: f64| one.throttle_area_at(p, &held, cylinders);
+                    // the highest x in [below, above] found `under` (below is), by bisection
                     let bisect = |mut below: f64, mut above: f64, under: &dyn Fn(f64) -> bool| {
                         for _ in 0..60 {
                             let mid = 0.5 * (below + above);
@@ -4628,8 +4609,19 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
                                 above = mid;
                             }
                         }
-                        0.5 * (below + above)
+                        below
                     };
+                    let top = if beyond(hi) {
+                        bisect(lo, hi, &|p| !beyond(p))
+                    } else {
+                        hi
+                    };
+                    // the points evenly spaced in the throttle's angle between those of
+                    // the span's ends (a map's grid: in the pressure, the points crowd the
+                    // light loads and leave few where the torque still climbs near the
+                    // throttle wide open), each started where one cylinder's tables have it
+                    // settle
+                    let area_at = |p: f64| one.throttle_area_at(p, &held, cylinders);
                     let (low_area, top_area) =
                         (area_at(lo).map_err(failed)?, area_at(top).map_err(failed)?);
                     let angle_of = |a: f64| bisect(0.0, 90.0, &|deg| area_of(deg) < a);
