@@ -19,15 +19,7 @@ fn settings(steps: usize) -> MotoredSettings {
 }
 
 fn traces(pressures: &[f64], steps: usize) -> CycleTraces {
-    CycleTraces::from_model(
-        &GasModel::nasa_air(),
-        four().mechanism(),
-        &common::built_in_valvetrain(),
-        &settings(steps),
-        pressures,
-        4,
-    )
-    .unwrap()
+    common::built_in_traces(3000.0, pressures, steps)
 }
 
 /// Each trace is the model's last cycle at its pressure, step by step: its steps' work sums

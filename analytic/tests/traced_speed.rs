@@ -10,27 +10,10 @@ use vengine_analytic::*;
 
 use common::{appendix_a_four as four, traced_settings};
 
-/// The built-in cylinder's cycle (fired, walls at 450 K) at `rpm` on `steps` a cycle,
-/// tabulated at `pressures`.
-fn traces_at(rpm: f64, pressures: &[f64], steps: usize) -> CycleTraces {
-    let mut s = common::built_in_cylinder_settings(1e5, common::gasoline_burn());
-    s.steps_per_cycle = steps;
-    s.speed = rpm_to_rad_s(rpm);
-    CycleTraces::from_model(
-        &GasModel::nasa_air(),
-        four().mechanism(),
-        &common::built_in_valvetrain(),
-        &s,
-        pressures,
-        4,
-    )
-    .unwrap()
-}
-
 fn speed_traces(rpms: &[f64], pressures: &[f64], steps: usize) -> SpeedTraces {
     SpeedTraces::new(
         rpms.iter()
-            .map(|&n| traces_at(n, pressures, steps))
+            .map(|&n| common::built_in_traces(n, pressures, steps))
             .collect(),
     )
     .unwrap()
@@ -320,9 +303,9 @@ fn the_free_traced_engine_follows_the_full_model_through_a_throttle_step() {
 fn between_the_tabulated_speeds_the_tables_are_linear() {
     let pressures: Vec<f64> = (0..5).map(|k| 4e4 + k as f64 * 1.5e4).collect();
     let (low, mid, high) = (
-        traces_at(2500.0, &pressures, 144),
-        traces_at(3000.0, &pressures, 144),
-        traces_at(3500.0, &pressures, 144),
+        common::built_in_traces(2500.0, &pressures, 144),
+        common::built_in_traces(3000.0, &pressures, 144),
+        common::built_in_traces(3500.0, &pressures, 144),
     );
     let engine = four();
     let gas = GasModel::nasa_air();
@@ -371,12 +354,16 @@ fn between_the_tabulated_speeds_the_tables_are_linear() {
 fn what_the_moving_reduced_engine_cannot_run_is_refused() {
     let pressures = [5e4, 9e4];
     let (a, b) = (
-        traces_at(2500.0, &pressures, 144),
-        traces_at(3500.0, &pressures, 144),
+        common::built_in_traces(2500.0, &pressures, 144),
+        common::built_in_traces(3500.0, &pressures, 144),
     );
     assert!(SpeedTraces::new(vec![]).is_err());
     assert!(SpeedTraces::new(vec![b.clone(), a.clone()]).is_err());
-    assert!(SpeedTraces::new(vec![a.clone(), traces_at(3500.0, &pressures, 72)]).is_err());
+    assert!(SpeedTraces::new(vec![
+        a.clone(),
+        common::built_in_traces(3500.0, &pressures, 72)
+    ])
+    .is_err());
     // one speed's tables read at the pressure of the moment, the other's at the firing mean
     let other_index = CycleTraces {
         index: TracesIndex::FiringMean,
@@ -670,7 +657,7 @@ fn a_caller_s_controller_holds_the_speed_through_the_stepped_engine() {
 #[test]
 fn each_cylinder_s_pressure_follows_the_full_model_s() {
     let pressures: Vec<f64> = (0..9).map(|k| 3e4 + k as f64 * 9e3).collect();
-    let traces = SpeedTraces::new(vec![traces_at(3000.0, &pressures, 720)]).unwrap();
+    let traces = SpeedTraces::new(vec![common::built_in_traces(3000.0, &pressures, 720)]).unwrap();
     let full_settings = common::fired_settings(3000.0, 720, DEFAULT_TOLERANCE);
     let mut full = vec![Vec::new(); 4];
     common::run_four_through_cams(&full_settings, &|_| 1e-4, None, 12, |st| {

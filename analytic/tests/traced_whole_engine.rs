@@ -14,22 +14,6 @@ use common::{appendix_a_four as four, traced_settings};
 
 const RPM: f64 = 3000.0;
 
-/// One cylinder's tables (the built-in cylinder, fired, 3000 rpm, walls at 450 K) at
-/// `pressures` on `steps` a cycle.
-fn one_cylinder(pressures: &[f64], steps: usize) -> CycleTraces {
-    let mut s = common::built_in_cylinder_settings(1e5, common::gasoline_burn());
-    s.steps_per_cycle = steps;
-    CycleTraces::from_model(
-        &GasModel::nasa_air(),
-        four().mechanism(),
-        &common::built_in_valvetrain(),
-        &s,
-        pressures,
-        4,
-    )
-    .unwrap()
-}
-
 /// The points at which the four cylinders settle about `targets` (Pa) by one cylinder's
 /// tables, each starting there.
 fn points(one: &CycleTraces, targets: &[f64]) -> Vec<SteadyThrottle> {
@@ -87,7 +71,7 @@ fn torque_of(c: &EngineCycle) -> f64 {
 #[test]
 fn the_tables_are_the_engines_cylinders_settled_cycle_step_by_step() {
     let steps = 144;
-    let one = one_cylinder(&[2e4, 6e4, 1e5], steps);
+    let one = common::built_in_traces(RPM, &[2e4, 6e4, 1e5], steps);
     let pts = points(&one, &[3e4, 6e4, 9e4]);
     let settings = full_settings(steps, None);
     let t = whole(&settings, &pts, 20).unwrap();
@@ -163,7 +147,8 @@ fn the_tables_are_the_engines_cylinders_settled_cycle_step_by_step() {
 #[test]
 fn from_the_whole_engines_tables_the_reduced_engine_holds_the_full_models_figures() {
     let steps = 720;
-    let one = one_cylinder(
+    let one = common::built_in_traces(
+        RPM,
         &(0..9).map(|k| 2e4 + k as f64 * 1e4).collect::<Vec<_>>(),
         steps,
     );
@@ -393,7 +378,7 @@ fn what_the_whole_engines_tables_cannot_be_made_from_is_refused() {
         let e = whole(s, &pts, cycles).unwrap_err().to_string();
         assert!(e.contains(needle), "{name}: {e}");
     }
-    let one = one_cylinder(&[2e4, 1e5], steps);
+    let one = common::built_in_traces(RPM, &[2e4, 1e5], steps);
     let gas = GasModel::nasa_air();
     let s = traced_settings(&gas, 1.8e-3, 1e5);
     for p in [1e5, 2e5, 0.0, f64::NAN] {

@@ -471,6 +471,25 @@ pub fn fired_settings(
     }
 }
 
+/// The built-in cylinder's cycle (fired by the [`gasoline_burn`], walls at 450 K, as
+/// [`built_in_cylinder_settings`]) at `rpm` on `steps` a cycle, tabulated at `pressures` from
+/// the last of 4 cycles: the reduced engine's tables of one cylinder.
+pub fn built_in_traces(rpm: f64, pressures: &[f64], steps: usize) -> vengine_analytic::CycleTraces {
+    use vengine_analytic::*;
+    let mut s = built_in_cylinder_settings(1e5, gasoline_burn());
+    s.steps_per_cycle = steps;
+    s.speed = rpm_to_rad_s(rpm);
+    CycleTraces::from_model(
+        &GasModel::nasa_air(),
+        appendix_a_four().mechanism(),
+        &built_in_valvetrain(),
+        &s,
+        pressures,
+        4,
+    )
+    .unwrap()
+}
+
 /// The Appendix A four-cylinder, firing 1-3-4-2.
 pub fn appendix_a_four() -> Engine {
     let m = Mechanism::new(appendix_a_geometry()).unwrap();
