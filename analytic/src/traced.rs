@@ -141,6 +141,27 @@ fn valve_events(
     Ok((closing_step % n, opening_step % n))
 }
 
+/// Each cylinder's cycle step at engine step 0, −ζ_i/h on a grid of `n` steps a cycle of
+/// h = 4π/n. Errors where a phase is not a whole number of steps (to 1e-6 of one).
+fn grid_offsets(phases: &[f64], n: usize) -> Result<Vec<usize>, AnalyticError> {
+    let h = 4.0 * PI / n as f64;
+    phases
+        .iter()
+        .map(|&z| {
+            let k = (-z / h).rem_euclid(n as f64);
+            let whole = k.round();
+            if (k - whole).abs() > 1e-6 {
+                Err(AnalyticError::InvalidPhases {
+                    phases: phases.iter().map(|p| p.to_degrees()).collect(),
+                    reason: format!("each must be a whole number of the traces' {n} steps a cycle"),
+                })
+            } else {
+                Ok(whole as usize % n)
+            }
+        })
+        .collect()
+}
+
 /// Where a pressure lies in [`CycleTraces::pressures`]: the two tabulated pressures about it
 /// (the end pair beyond them) and its fraction of the way from the first to the second.
 #[derive(Debug, Clone, Copy)]
@@ -227,7 +248,8 @@ impl CycleTraces {
     ///
     /// Errors where a point's area or start is not positive and finite or the areas do not
     /// rise strictly, where the settings' intake is fixed or their speed free or ramped, where
-    /// the model fails, where a point has not settled or the points' pressures do not rise
+    /// there are no cylinders or a phase is not a whole number of the steps, where the model
+    /// fails, where a point has not settled or the points' pressures do not rise
     /// with their areas, and where the valves do not both open and close within the cycle.
     #[allow(clippy::too_many_arguments)]
     pub fn from_engine(
@@ -303,6 +325,12 @@ impl CycleTraces {
         }
         let n = settings.steps_per_cycle;
         let cylinders = phases.len();
+        // each cylinder's steps of its own cycle on the grid, so that their mean is of the
+        // same steps
+        if cylinders == 0 {
+            return refuse("phases", 0.0, "needs one cylinder or more");
+        }
+        grid_offsets(phases, n)?;
         let (mut work, mut inducted, mut cylinder_pressure, mut pressures) =
             (vec![], vec![], vec![], vec![]);
         for point in points {
@@ -1201,23 +1229,7 @@ impl<'a> TracedEngine<'a> {
         if let TracedSpeed::Ramp(w, r) = speed {
             crate::engine_cycle::check_ramp(r, *w)?;
         }
-        let offsets: Vec<usize> = phases
-            .iter()
-            .map(|&z| {
-                let k = (-z / h).rem_euclid(n as f64);
-                let whole = k.round();
-                if (k - whole).abs() > 1e-6 {
-                    Err(AnalyticError::InvalidPhases {
-                        phases: phases.iter().map(|p| p.to_degrees()).collect(),
-                        reason: format!(
-                            "each must be a whole number of the traces' {n} steps a cycle"
-                        ),
-                    })
-                } else {
-                    Ok(whole as usize % n)
-                }
-            })
-            .collect::<Result<_, _>>()?;
+        let offsets = grid_offsets(phases, n)?;
         let motion = match speed {
             TracedSpeed::Held(w) => Motion::Held(*w),
             TracedSpeed::Ramp(w, r) => Motion::Ramp(*w, *r),

@@ -310,7 +310,8 @@ fn the_firing_mean_is_the_last_firing_intervals_mean_manifold_pressure() {
 }
 
 /// Refused in one error, never a panic: fewer than two points or cycles, an area or start
-/// not positive and finite, areas not rising, a fixed intake, a free or ramped speed; and a
+/// not positive and finite, areas not rising, a fixed intake, a free or ramped speed, a
+/// cylinder off the grid or none; and a
 /// throttle area asked for at the ambient's pressure or above.
 #[test]
 fn what_the_whole_engines_tables_cannot_be_made_from_is_refused() {
@@ -377,6 +378,25 @@ fn what_the_whole_engines_tables_cannot_be_made_from_is_refused() {
     ] {
         let e = whole(s, &pts, cycles).unwrap_err().to_string();
         assert!(e.contains(needle), "{name}: {e}");
+    }
+    // a cylinder off the grid (72 steps of 10°: 5° is half of one), or none
+    let e = four();
+    for (phases, needle) in [
+        (vec![0.0, 5f64.to_radians()], "whole number"),
+        (vec![], "one cylinder or more"),
+    ] {
+        let made = CycleTraces::from_engine(
+            &GasModel::nasa_air(),
+            e.mechanism(),
+            &phases,
+            &common::built_in_valvetrain(),
+            &settings,
+            None,
+            &ok,
+            4,
+        );
+        let e = made.unwrap_err().to_string();
+        assert!(e.contains(needle), "{phases:?}: {e}");
     }
     let one = common::built_in_traces(RPM, &[2e4, 1e5], steps);
     let gas = GasModel::nasa_air();
