@@ -150,8 +150,9 @@ struct TransientArgs {
     #[arg(long)]
     spark_map: bool,
     /// Also run the reduced real-time engine beside the two: the cycle model's settled cycle
-    /// tabulated step by step at K manifold pressures spanning the mean-value model's
-    /// (`CycleTraces`; as --traced-source makes them) and at the speeds of --traced-rpm-list,
+    /// tabulated step by step at K operating points spanning the mean-value model's manifold
+    /// pressures (`CycleTraces`; as --traced-source makes them) and at the speeds of
+    /// --traced-rpm-list,
     /// and the whole engine run from those tables behind the same manifold
     /// (`run_traced_engine`): at a held speed, along the ramp or with the crankshaft free as
     /// the cycle model is; without a crankcase or a wall film (and, from one cylinder's
@@ -160,14 +161,15 @@ struct TransientArgs {
     #[arg(long = "traced", value_name = "K")]
     traced: Option<usize>,
     /// What the reduced engine's tables (--traced K) are made from: `engine`, the whole
-    /// four-cylinder cycle model behind its manifold at K steady throttles, its ECU's spark
-    /// and fuel and its exhaust as the run's, each settled (`CycleTraces::from_engine`; read
-    /// at the firing interval's mean MAP); `cylinder`, one cylinder breathing from a manifold
-    /// held at each pressure (`CycleTraces::from_model`): quicker to make, but it misses the
-    /// manifold's coupling between the cylinders, which puts its torque several per cent high
-    /// at light load.
-    #[arg(long = "traced-source", value_enum, default_value_t = TracedSource::Engine)]
-    traced_source: TracedSource,
+    /// four-cylinder cycle model behind its manifold at K steady throttles evenly spaced in
+    /// the throttle's angle, its ECU's spark and fuel and its exhaust as the run's, each
+    /// settled (`CycleTraces::from_engine`; read at the firing interval's mean MAP);
+    /// `cylinder`, one cylinder breathing from a manifold held at each of K pressures
+    /// (`CycleTraces::from_model`): quicker to make, but it misses the manifold's coupling
+    /// between the cylinders, which puts its torque several per cent high at light load.
+    /// Default: engine.
+    #[arg(long = "traced-source", value_enum)]
+    traced_source: Option<TracedSource>,
     /// The speeds (rev/min, rising) the reduced engine's tables are made at, with --traced;
     /// between them its tables are linear in the speed. Default: --rpm held; along a ramp
     /// from --rpm to --ramp-to-rpm at most 300 rev/min apart; with --free-crankshaft, --rpm
@@ -4092,6 +4094,12 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
     if args.traced_tables.is_some() && args.traced.is_none() {
         bail!("--traced-tables: it writes the tables --traced K makes; give --traced K");
     }
+    if args.traced_source.is_some() && args.traced.is_none() {
+        bail!(
+            "--traced-source: what the tables --traced K makes are made from (a file's tables, --traced-from, say so themselves); give --traced K"
+        );
+    }
+    let traced_source = args.traced_source.unwrap_or(TracedSource::Engine);
     // the file the tables go to, opened before the run so that a path that cannot be written
     // is refused in one line
     let mut traced_tables_out = args
@@ -4133,7 +4141,7 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
         // map's mean spark
         let one_cylinder = match &traced_file {
             Some(t) => t.traces()[0].index == vengine::analytic::TracesIndex::Instantaneous,
-            None => args.traced_source == TracedSource::Cylinder,
+            None => traced_source == TracedSource::Cylinder,
         };
         for (flag, given) in [
             ("--exhaust-l", exhaust_volume.is_some()),
@@ -4578,12 +4586,12 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
                         &gas, mechanism, &valves, &cylinder, &pressures, 5,
                     )
                     .map_err(failed)?;
-                    if args.traced_source == TracedSource::Cylinder {
+                    if traced_source == TracedSource::Cylinder {
                         return Ok(one);
                     }
-                    // the whole engine at K steady throttles: where one cylinder's tables have
-                    // it settle at K pressures over the same span, up to the throttle wide
-                    // open, each run from there
+                    // the whole engine at K steady throttles over the same span of pressures,
+                    // up to the throttle wide open, placed by where one cylinder's tables have
+                    // the engine settle
                     let held = vengine::analytic::TracedSettings {
                         manifold_volume,
                         manifold_temperature: ambient.temperature,
@@ -4665,7 +4673,7 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
             let p = &tables.traces()[0].pressures;
             eprintln!(
                 "vengine transient: the reduced engine: {k} tables of {} ({:.0} to {:.0} kPa) at {} speed{} made in {:.0} ms",
-                match args.traced_source {
+                match traced_source {
                     TracedSource::Cylinder => "the cylinder's cycle",
                     TracedSource::Engine => "the whole engine's cycle",
                 },

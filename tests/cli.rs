@@ -3857,6 +3857,7 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
             "a moving speed needs two or more",
         ),
         (&["--traced-rpm-list", "2000"], "need --traced K"),
+        (&["--traced-source", "cylinder"], "--traced-source: what the tables"),
         (
             &[
                 "--traced",
