@@ -1334,8 +1334,8 @@ impl<'a> TracedEngine<'a> {
 
     /// Cylinder `cylinder`'s pressure (Pa, 0-based index of the phases) at the end of the last
     /// step: the tables' at its cycle step, at the speed and pressure of its trapping where
-    /// its charge is trapped, else at the step's start's (as the tables' index reads the manifold); the
-    /// ambient's before the first step.
+    /// its charge is trapped, else at the step's start's (the manifold's as the tables' index
+    /// reads it); the ambient's before the first step.
     /// An index beyond the cylinders is a panic.
     pub fn cylinder_pressure(&self, cylinder: usize) -> f64 {
         let Some(last) = self.taken.checked_sub(1) else {
