@@ -223,89 +223,168 @@ fn from_the_whole_engines_tables_the_reduced_engine_holds_the_full_models_figure
     }
 }
 
-/// The firing interval's mean, the lookup of [`TracesIndex::FiringMean`], worked out here from
-/// the steps' records: tables whose work is linear in the pressure, c·p, give away the
-/// pressure each step read them at. Over m steps (n/N for N cylinders evenly spaced, n for
-/// others) with p̄ the mean of the manifold's pressures at the starts of the last m (the
-/// start's where there were fewer): a step not trapped reads p̄ + (p_k − p_k−m)·(m − 1)/(2m),
-/// a charge trapped at its step p̄; [`TracesIndex::Instantaneous`] reads the present
-/// pressure for both.
-#[test]
-fn the_firing_mean_is_the_last_firing_intervals_mean_manifold_pressure() {
-    let n = 8;
+/// The pressures a step reads the tables at, worked out from the steps' records: tables
+/// whose work is linear in the pressure, c·p at every step, give away the pressure each
+/// cylinder read them at. For `index`, over `n` steps a cycle, cylinders at `offsets` (their
+/// cycle steps at engine step 0), the charge trapped from `closing` to `opening` and a
+/// throttle of `area` (m²) behind a 1 L manifold from 70 kPa: the largest relative difference
+/// from the reads worked out here, and how far the manifold's pressure and the trend moved
+/// the reads from the window's plain mean. With m steps of the firing interval (n/N for N
+/// cylinders evenly spaced, else n) and p̄ the mean of the manifold's pressures at the starts
+/// of the last m (the start's where there were fewer): a step not trapped reads
+/// p̄ + (p_k − p_k−m)·(m − 1)/(2m), a charge trapped at its intake's closing p̄ of that step
+/// (the start's pressure for one trapped from the start); [`TracesIndex::Instantaneous`]
+/// reads the present pressure for both.
+fn reads(
+    index: TracesIndex,
+    n: usize,
+    offsets: &[usize],
+    (closing, opening): (usize, usize),
+    area: f64,
+) -> (f64, f64, f64) {
     let c = 1e-4;
-    // work c·p at every step, the charge trapped over step 1 alone; intake over steps 4 to 6
     let row = |p: f64| vec![c * p; n];
-    let intake = |k: usize| if (4..7).contains(&k) { 2e-5 } else { 0.0 };
-    let tables = |index| CycleTraces {
+    // intake over the quarter of the steps before the closing, the cylinder's intake stroke
+    // of the grid: 0.08 g a cycle among the cylinders, which a 1 L manifold at 300 K feels as
+    // 7 kPa
+    let stroke = n.div_ceil(4);
+    let intake = |k: usize| {
+        if (k + n - closing) % n >= n - stroke {
+            8e-5 / (stroke * offsets.len()) as f64
+        } else {
+            0.0
+        }
+    };
+    let tables = CycleTraces {
         speed: 300.0,
         pressures: vec![5e4, 1e5],
         work: vec![row(5e4), row(1e5)],
         inducted: vec![(0..n).map(intake).collect(); 2],
         cylinder_pressure: vec![vec![1e5; n]; 2],
-        closing_step: 1,
-        opening_step: 2,
+        closing_step: closing,
+        opening_step: opening,
         index,
     };
     let m = Mechanism::new(common::appendix_a_geometry()).unwrap();
     let h = 4.0 * PI / n as f64;
     let volume = |k: usize| m.evaluate(k as f64 * h, 1.0, 0.0).volume;
+    let phases: Vec<f64> = offsets.iter().map(|&o| -(o as f64) * h).collect();
     let gas = GasModel::nasa_air();
     let start = 7e4;
-    for (phases, index, window) in [
-        (vec![0.0, 2.0 * PI], TracesIndex::FiringMean, n / 2),
-        (vec![0.0, h], TracesIndex::FiringMean, n),
-        (vec![0.0, 2.0 * PI], TracesIndex::Instantaneous, 1),
-    ] {
-        let mut steps = Vec::new();
-        run_traced(
-            &tables(index),
-            &m,
-            &phases,
-            &traced_settings(&gas, 1e-3, start),
-            &|_| 2e-5,
-            3,
-            |st| steps.push(*st),
-        )
-        .unwrap();
-        let offsets: Vec<usize> = phases
-            .iter()
-            .map(|z| ((-z / h).rem_euclid(n as f64)).round() as usize % n)
-            .collect();
-        // the manifold's pressure at each step's start, the start's before the first
-        let at = |k: isize| {
-            if k <= 0 {
-                start
-            } else {
-                steps[k as usize - 1].manifold_pressure
+    let mut steps = Vec::new();
+    run_traced(
+        &tables,
+        &m,
+        &phases,
+        &traced_settings(&gas, 1e-3, start),
+        &|_| area,
+        3,
+        |st| steps.push(*st),
+    )
+    .unwrap();
+    // the window: the firing interval where the cylinders are evenly spaced
+    let cylinders = offsets.len();
+    let mut sorted = offsets.to_vec();
+    sorted.sort_unstable();
+    let even = n % cylinders == 0
+        && (cylinders == 1
+            || (0..cylinders)
+                .all(|i| (sorted[(i + 1) % cylinders] + n - sorted[i]) % n == n / cylinders));
+    let w = match index {
+        TracesIndex::Instantaneous => 1,
+        TracesIndex::FiringMean if even => n / cylinders,
+        TracesIndex::FiringMean => n,
+    } as isize;
+    let at = |k: isize| {
+        if k <= 0 {
+            start
+        } else {
+            steps[k as usize - 1].manifold_pressure
+        }
+    };
+    let trapped = |j: usize| {
+        if closing <= opening {
+            (closing..opening).contains(&j)
+        } else {
+            j >= closing || j < opening
+        }
+    };
+    let mut trapped_at = vec![start; cylinders];
+    let (mut worst, mut moved, mut trend) = (0.0f64, 0.0f64, 0.0f64);
+    for (k, st) in steps.iter().enumerate() {
+        let k = k as isize;
+        let mean = (0..w).map(|i| at(k - i)).sum::<f64>() / w as f64;
+        let carried = mean + (at(k) - at(k - w)) * (w - 1) as f64 / (2 * w) as f64;
+        let own: Vec<usize> = offsets.iter().map(|o| (k as usize + o) % n).collect();
+        let mut expected = 0.0;
+        for (i, &j) in own.iter().enumerate() {
+            if j == closing {
+                trapped_at[i] = mean;
             }
-        };
-        let (mut moved, mut trend) = (0.0f64, 0.0f64);
-        for (k, st) in steps.iter().enumerate() {
-            let k = k as isize;
-            let w = window as isize;
-            let mean = (0..w).map(|i| at(k - i)).sum::<f64>() / w as f64;
-            let carried = mean + (at(k) - at(k - w)) * (w - 1) as f64 / (2 * w) as f64;
-            let own: Vec<usize> = offsets.iter().map(|o| (k as usize + o) % n).collect();
-            let underside: f64 = own.iter().map(|&j| 1e5 * (volume(j + 1) - volume(j))).sum();
-            // each cylinder's read: its trapping's where it is trapped (here, at the step it
-            // closed in), else the carried mean
-            let expected: f64 = own
-                .iter()
-                .map(|&j| if j == 1 { c * mean } else { c * carried })
-                .sum();
-            let work = st.gas_torque * h + underside;
+            expected += c * if trapped(j) { trapped_at[i] } else { carried };
+            expected -= 1e5 * (volume(j + 1) - volume(j));
+        }
+        let work = st.gas_torque * h;
+        worst = worst.max((work - expected).abs() / (c * start * cylinders as f64));
+        moved = moved.max((at(k) / mean - 1.0).abs());
+        trend = trend.max((carried / mean - 1.0).abs());
+    }
+    (worst, moved, trend)
+}
+
+/// The reads of the firing interval's mean on the built-in engine's layout: four cylinders
+/// evenly spaced (a window of n/4), two unevenly (the cycle's n), and the instantaneous
+/// pressure; the manifold's pressure moves enough (more than 1e-3 of the window's mean, and
+/// the trend as much) for the reads to tell apart.
+#[test]
+fn the_firing_mean_is_the_last_firing_intervals_mean_manifold_pressure() {
+    for (index, offsets) in [
+        (TracesIndex::FiringMean, vec![0, 4, 2, 6]),
+        (TracesIndex::FiringMean, vec![0, 1]),
+        (TracesIndex::Instantaneous, vec![0, 4]),
+    ] {
+        let (worst, moved, trend) = reads(index, 8, &offsets, (1, 2), 2e-5);
+        assert!(worst < 1e-9, "{index:?} {offsets:?}: {worst}");
+        if index == TracesIndex::FiringMean {
             assert!(
-                (work / expected - 1.0).abs() < 1e-9,
-                "{index:?}, window {window}, step {k}: {work} vs {expected}"
+                moved > 1e-3 && trend > 1e-3,
+                "{offsets:?}: {moved}, {trend}"
             );
-            moved = moved.max((at(k) / mean - 1.0).abs());
-            trend = trend.max((carried / mean - 1.0).abs());
         }
-        // the pressure moved enough for the reads to tell apart
-        if window > 1 {
-            assert!(moved > 1e-3 && trend > 1e-3, "{moved}, {trend}");
-        }
+    }
+}
+
+proptest::proptest! {
+    #![proptest_config(common::config(48, "../proptest-regressions/analytic-traced-whole.txt"))]
+
+    /// Over random grids, any number of cylinders at random phases on them (evenly spaced or
+    /// not), any trapped window and throttle, both indices: every step's reads are those
+    /// worked out on their own, to 1e-9 of the work.
+    #[test]
+    fn every_step_reads_the_tables_where_its_index_says(
+        steps in 4usize..48,
+        cylinders in 1usize..7,
+        phase_steps in proptest::collection::vec(0usize..1000, 6),
+        even in proptest::bool::ANY,
+        window in (0usize..1000, 0usize..1000),
+        area in 1e-6f64..2e-4,
+        firing_mean in proptest::bool::ANY,
+    ) {
+        let offsets: Vec<usize> = if even && steps % cylinders == 0 {
+            let first = phase_steps[0] % steps;
+            (0..cylinders).map(|i| (first + i * steps / cylinders) % steps).collect()
+        } else {
+            phase_steps[..cylinders].iter().map(|k| k % steps).collect()
+        };
+        let (closing, opening) = (window.0 % steps, window.1 % steps);
+        proptest::prop_assume!(closing != opening);
+        let index = if firing_mean {
+            TracesIndex::FiringMean
+        } else {
+            TracesIndex::Instantaneous
+        };
+        let (worst, _, _) = reads(index, steps, &offsets, (closing, opening), area);
+        proptest::prop_assert!(worst < 1e-9, "{index:?} {offsets:?}: {worst}");
     }
 }
 
