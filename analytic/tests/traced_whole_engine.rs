@@ -286,7 +286,7 @@ fn reads(
     let cylinders = offsets.len();
     let mut sorted = offsets.to_vec();
     sorted.sort_unstable();
-    let even = n % cylinders == 0
+    let even = n.is_multiple_of(cylinders)
         && (cylinders == 1
             || (0..cylinders)
                 .all(|i| (sorted[(i + 1) % cylinders] + n - sorted[i]) % n == n / cylinders));
