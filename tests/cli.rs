@@ -3675,15 +3675,16 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
         "{}",
         stderr(&one)
     );
-    // into a 3 L exhaust volume, the whole engine's tables made into it: settled within 1%
-    // (0.22%), every cycle within 1.5% (1.11%)
+    // into a 3 L exhaust volume, the whole engine's tables made into it: settled within 0.4%
+    // (0.22%; the volume moves the cycle model's torque by 0.32%, so tables made into the
+    // fixed exhaust would be 0.55% off), every cycle within 1.5% (1.11%)
     let exhausted = throttle_step(&fit, &["--traced", "6", "--exhaust-l", "3"]);
     assert!(exhausted.status.success(), "{}", stderr(&exhausted));
     let e = stdout(&exhausted);
     let (exhaust_torque, exhaust_traced) =
         (column(&e, "torque_nm"), column(&e, "torque_nm_traced"));
     assert!(
-        (exhaust_traced[last] / exhaust_torque[last] - 1.0).abs() < 0.01
+        (exhaust_traced[last] / exhaust_torque[last] - 1.0).abs() < 0.004
             && worst(&exhaust_traced, &exhaust_torque) < 0.015,
         "{exhaust_traced:?} {exhaust_torque:?}"
     );
