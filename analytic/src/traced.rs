@@ -39,14 +39,19 @@ use crate::thermo::GasModel;
 use crate::{AnalyticError, Mechanism};
 use std::f64::consts::PI;
 
-/// One cylinder's settled cycle at a held speed, against the manifold pressure it breathed:
-/// over each step k of the cycle (from cycle angle k·4π/n to (k+1)·4π/n, 0 at firing TDC) the
-/// work the gas does on the piston and the net mass it takes in through the intake.
+/// A cylinder's settled cycle at a held speed, against the manifold pressure: over each step
+/// k of the cycle (from cycle angle k·4π/n to (k+1)·4π/n, 0 at firing TDC) the work the gas
+/// does on the piston, the net mass it takes in through the intake and its pressure at the
+/// step's end. One cylinder's against the manifold pressure it breathed
+/// ([`CycleTraces::from_model`]), or the whole engine's cylinders' mean against the settled
+/// cycle's mean manifold pressure ([`CycleTraces::from_engine`]), as [`CycleTraces::index`]
+/// says.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CycleTraces {
     /// Crank speed ω the cycles were run at (rad/s).
     pub speed: f64,
-    /// The manifold pressures (Pa), strictly rising, at least two.
+    /// The manifold pressures (Pa), strictly rising, at least two: those the cylinder
+    /// breathed, or the whole engine's cycle-mean ones.
     pub pressures: Vec<f64>,
     /// At each pressure, the work ∫p·dV over each step (J), n steps.
     pub work: Vec<Vec<f64>>,
