@@ -331,11 +331,11 @@ impl CycleTraces {
         let n = settings.steps_per_cycle;
         let cylinders = phases.len();
         // each cylinder's steps of its own cycle on the grid, so that their mean is of the
-        // same steps
+        // same steps: its own step at the engine's step k is k + its offset
         if cylinders == 0 {
             return refuse("phases", 0.0, "needs one cylinder or more");
         }
-        grid_offsets(phases, n)?;
+        let offsets = grid_offsets(phases, n)?;
         let (mut work, mut inducted, mut cylinder_pressure, mut pressures) =
             (vec![], vec![], vec![], vec![]);
         for point in points {
@@ -364,14 +364,12 @@ impl CycleTraces {
                     if step.cycle + 1 != cycles {
                         return;
                     }
-                    // the cylinders' integrals start again at the engine's step 0; each
-                    // cylinder's step of its own cycle ends at its cycle angle
+                    // the cylinders' integrals start again at the engine's step 0
                     for (i, c) in step.cylinders.iter().enumerate() {
                         if step.step == 0 {
                             last[i] = (0.0, 0.0);
                         }
-                        let k =
-                            ((c.cycle_angle / (4.0 * PI) * n as f64).round() as usize + n - 1) % n;
+                        let k = (step.step + offsets[i]) % n;
                         w[k] += c.work - last[i].0;
                         m[k] += c.inducted_mass - last[i].1;
                         q[k] += c.pressure;

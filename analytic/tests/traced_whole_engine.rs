@@ -65,8 +65,8 @@ fn torque_of(c: &EngineCycle) -> f64 {
 /// Each point's tables are the full model's last cycle there, run on its own: over each
 /// cylinder's own cycle its steps' work sums to the cylinders' mean net work (IMEP·V_s) and
 /// their intake to the mean inducted mass, to rounding; each step's pressure is the
-/// cylinders' mean at that step of their own cycles, found here from their phases (not their
-/// recorded cycle angles); the pressure each is indexed by is the last cycle's mean MAP; the
+/// cylinders' mean at that step of their own cycles, found here from their recorded cycle
+/// angles (the tables' from their phases); the pressure each is indexed by is the last cycle's mean MAP; the
 /// valves' events are those one cylinder's tables find. A point not settled is refused.
 #[test]
 fn the_tables_are_the_engines_cylinders_settled_cycle_step_by_step() {
@@ -84,12 +84,8 @@ fn the_tables_are_the_engines_cylinders_settled_cycle_step_by_step() {
     let e = four();
     let swept = e.mechanism().swept_volume();
     let h = 4.0 * PI / steps as f64;
-    // cylinder i's own step at engine step k: k − ζ_i/h
-    let offsets: Vec<usize> = e
-        .phases()
-        .iter()
-        .map(|z| ((-z / h).rem_euclid(steps as f64)).round() as usize % steps)
-        .collect();
+    // each cylinder's own step from its recorded cycle angle, the step's end
+    let own = |angle: f64| ((angle / h).round() as usize + steps - 1) % steps;
     for (j, p) in pts.iter().enumerate() {
         let mut pressure = vec![0.0; steps];
         let run = common::run_four_through_cams(
@@ -99,8 +95,8 @@ fn the_tables_are_the_engines_cylinders_settled_cycle_step_by_step() {
             20,
             |st| {
                 if st.cycle == 19 {
-                    for (i, c) in st.cylinders.iter().enumerate() {
-                        pressure[(st.step + offsets[i]) % steps] += c.pressure / 4.0;
+                    for c in st.cylinders {
+                        pressure[own(c.cycle_angle)] += c.pressure / 4.0;
                     }
                 }
             },
