@@ -3285,15 +3285,10 @@ fn a_transient_follows_the_map_s_sparks() {
     let traced = throttle_step(&fit, &["--spark-map", "--traced", "6"]);
     assert!(traced.status.success(), "{}", stderr(&traced));
     let t = stdout(&traced);
-    let (torque, reduced) = (column(&t, "torque_nm"), column(&t, "torque_nm_traced"));
-    assert_eq!(torque, torque_b);
-    let errors: Vec<f64> = reduced
-        .iter()
-        .zip(&torque)
-        .map(|(r, c)| (r / c - 1.0).abs())
-        .collect();
+    assert_eq!(column(&t, "torque_nm"), torque_b);
+    let (errors, _) = traced_errors(&t);
     assert!(
-        errors[last] < 0.01 && errors.iter().all(|e| *e < 0.015),
+        errors[last] < 0.01 && largest(&errors) < 0.015,
         "{errors:?}"
     );
     // a map at a fixed spark keeps no table. Regression: a fixed-spark map with --output
@@ -3311,6 +3306,26 @@ fn a_transient_follows_the_map_s_sparks() {
         &throttle_step(&fixed, &["--spark-map"]),
         &["--spark-map", "holds no spark table"],
     );
+}
+
+/// The reduced engine's relative errors against the cycle model, cycle by cycle, in the
+/// output of a `transient --summary --traced` run: |traced/cycle − 1| of the torque
+/// (`torque_nm_traced` against `torque_nm`) and of the MAP.
+fn traced_errors(csv: &str) -> (Vec<f64>, Vec<f64>) {
+    let errors = |name: &str| {
+        let (cycle, traced) = (column(csv, name), column(csv, &format!("{name}_traced")));
+        traced
+            .iter()
+            .zip(&cycle)
+            .map(|(t, c)| (t / c - 1.0).abs())
+            .collect()
+    };
+    (errors("torque_nm"), errors("map_pa"))
+}
+
+/// The largest of `values`.
+fn largest(values: &[f64]) -> f64 {
+    values.iter().copied().fold(0.0, f64::max)
 }
 
 /// The map's manifold pressure (Pa) at `rpm` and `throttle` (°), from its CSV.
@@ -3631,24 +3646,11 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
     for name in ["map_pa", "torque_nm", "map_pa_mean_value", "air_mass_kg"] {
         assert_eq!(column(&r, name), column(&stdout(&o), name), "{name}");
     }
-    let (map, traced_map) = (column(&r, "map_pa"), column(&r, "map_pa_traced"));
-    let (torque, traced_torque) = (column(&r, "torque_nm"), column(&r, "torque_nm_traced"));
-    let last = map.len() - 1;
+    let (torque_error, map_error) = traced_errors(&r);
+    let last = torque_error.len() - 1;
     assert!(
-        (traced_torque[last] / torque[last] - 1.0).abs() < 0.01
-            && (traced_map[last] / map[last] - 1.0).abs() < 0.002,
-        "{traced_torque:?} {torque:?} {traced_map:?} {map:?}"
-    );
-    let worst = |traced: &[f64], full: &[f64]| {
-        traced
-            .iter()
-            .zip(full)
-            .map(|(a, b)| (a / b - 1.0).abs())
-            .fold(0.0, f64::max)
-    };
-    assert!(
-        worst(&traced_torque, &torque) < 0.015,
-        "{traced_torque:?} {torque:?}"
+        torque_error[last] < 0.01 && map_error[last] < 0.002 && largest(&torque_error) < 0.015,
+        "{torque_error:?} {map_error:?}"
     );
     assert!(
         stderr(&with_traced).contains("6 tables of the whole engine's cycle"),
@@ -3659,16 +3661,10 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
     // but 5.6% high in torque in the step's cycle, which misses the manifold's coupling
     let one = throttle_step(&fit, &["--traced", "6", "--traced-source", "cylinder"]);
     assert!(one.status.success(), "{}", stderr(&one));
-    let r = stdout(&one);
-    let (one_map, one_torque) = (column(&r, "map_pa_traced"), column(&r, "torque_nm_traced"));
+    let (torque_error, map_error) = traced_errors(&stdout(&one));
     assert!(
-        (one_torque[last] / torque[last] - 1.0).abs() < 0.01
-            && (one_map[last] / map[last] - 1.0).abs() < 0.002,
-        "{one_torque:?} {torque:?} {one_map:?} {map:?}"
-    );
-    assert!(
-        worst(&one_torque, &torque) > 0.03,
-        "{one_torque:?} {torque:?}"
+        torque_error[last] < 0.01 && map_error[last] < 0.002 && largest(&torque_error) > 0.03,
+        "{torque_error:?} {map_error:?}"
     );
     assert!(
         stderr(&one).contains("6 tables of the cylinder's cycle"),
@@ -3680,13 +3676,10 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
     // fixed exhaust would be 0.55% off), every cycle within 1.5% (1.11%)
     let exhausted = throttle_step(&fit, &["--traced", "6", "--exhaust-l", "3"]);
     assert!(exhausted.status.success(), "{}", stderr(&exhausted));
-    let e = stdout(&exhausted);
-    let (exhaust_torque, exhaust_traced) =
-        (column(&e, "torque_nm"), column(&e, "torque_nm_traced"));
+    let (torque_error, _) = traced_errors(&stdout(&exhausted));
     assert!(
-        (exhaust_traced[last] / exhaust_torque[last] - 1.0).abs() < 0.004
-            && worst(&exhaust_traced, &exhaust_torque) < 0.015,
-        "{exhaust_traced:?} {exhaust_torque:?}"
+        torque_error[last] < 0.004 && largest(&torque_error) < 0.015,
+        "{torque_error:?}"
     );
     // a fit with friction: the reduced engine's torque is brake too, within 1% of the cycle
     // model's settled brake torque (measured 0.25%; the friction is 12% of it, so left out
@@ -3698,13 +3691,9 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
     assert!(made.status.success(), "{}", stderr(&made));
     let braked = throttle_step(&braked_fit, &["--traced", "6"]);
     assert!(braked.status.success(), "{}", stderr(&braked));
-    let b = stdout(&braked);
-    let (brake, traced_brake) = (column(&b, "torque_nm"), column(&b, "torque_nm_traced"));
-    let last = brake.len() - 1;
-    assert!(
-        (traced_brake[last] / brake[last] - 1.0).abs() < 0.01,
-        "{traced_brake:?} {brake:?}"
-    );
+    let (torque_error, _) = traced_errors(&stdout(&braked));
+    let last = torque_error.len() - 1;
+    assert!(torque_error[last] < 0.01, "{torque_error:?}");
     // the crankshaft free against the dynamometer, the reduced engine's too, from tables at
     // 1800, 2000 and 2200 rpm: settled within 1% of the cycle model's brake torque (measured
     // 0.27%) and 0.05% of its speed (6.7e-7), its speed and dynamometer's torque written step
@@ -3712,13 +3701,12 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
     let free = throttle_step(&braked_fit, &["--traced", "6", "--free-crankshaft"]);
     assert!(free.status.success(), "{}", stderr(&free));
     let f = stdout(&free);
-    let (brake, traced_brake) = (column(&f, "torque_nm"), column(&f, "torque_nm_traced"));
+    let (torque_error, _) = traced_errors(&f);
+    let last = torque_error.len() - 1;
     let (speed, traced_speed) = (column(&f, "speed_rpm"), column(&f, "speed_rpm_traced"));
-    let last = brake.len() - 1;
     assert!(
-        (traced_brake[last] / brake[last] - 1.0).abs() < 0.01
-            && (traced_speed[last] / speed[last] - 1.0).abs() < 5e-4,
-        "{traced_brake:?} {brake:?} {traced_speed:?} {speed:?}"
+        torque_error[last] < 0.01 && (traced_speed[last] / speed[last] - 1.0).abs() < 5e-4,
+        "{torque_error:?} {traced_speed:?} {speed:?}"
     );
     assert!(stderr(&free).contains("at 3 speeds"), "{}", stderr(&free));
     // step by step at 20° over a cycle's window: the reduced engine's speed and dynamometer
@@ -4855,13 +4843,10 @@ fn the_committed_sample_of_the_tables_runs() {
         "{}",
         stderr(&o)
     );
-    let t = stdout(&o);
-    let (torque, traced) = (column(&t, "torque_nm"), column(&t, "torque_nm_traced"));
-    let (map, traced_map) = (column(&t, "map_pa"), column(&t, "map_pa_traced"));
-    let last = torque.len() - 1;
+    let (torque_error, map_error) = traced_errors(&stdout(&o));
+    let last = torque_error.len() - 1;
     assert!(
-        (traced[last] / torque[last] - 1.0).abs() < 0.01
-            && (traced_map[last] / map[last] - 1.0).abs() < 0.01,
-        "{traced:?} {torque:?} {traced_map:?} {map:?}"
+        torque_error[last] < 0.01 && map_error[last] < 0.01,
+        "{torque_error:?} {map_error:?}"
     );
 }
