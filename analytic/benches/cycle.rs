@@ -221,42 +221,32 @@ fn cycle(c: &mut Criterion) {
         start_pressure: 7e4,
     };
     g.throughput(Throughput::Elements(CYCLES as u64));
-    g.bench_function("ten_cycles_720_steps", |b| {
-        b.iter(|| {
-            let r = run_traced(
-                &traces,
-                engine.mechanism(),
-                engine.phases(),
-                &manifold,
-                &|_| 8e-5,
-                CYCLES,
-                |_| {},
-            )
-            .unwrap();
-            black_box(r.last().unwrap().torque)
-        })
-    });
-    // the same tables read at the firing interval's mean manifold pressure, as the whole
+    // and the same tables read at the firing interval's mean manifold pressure, as the whole
     // engine's are: what that lookup costs
     let firing_mean = CycleTraces {
         index: TracesIndex::FiringMean,
         ..traces.clone()
     };
-    g.bench_function("ten_cycles_720_steps_firing_mean", |b| {
-        b.iter(|| {
-            let r = run_traced(
-                &firing_mean,
-                engine.mechanism(),
-                engine.phases(),
-                &manifold,
-                &|_| 8e-5,
-                CYCLES,
-                |_| {},
-            )
-            .unwrap();
-            black_box(r.last().unwrap().torque)
-        })
-    });
+    for (name, tables) in [
+        ("ten_cycles_720_steps", &traces),
+        ("ten_cycles_720_steps_firing_mean", &firing_mean),
+    ] {
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                let r = run_traced(
+                    tables,
+                    engine.mechanism(),
+                    engine.phases(),
+                    &manifold,
+                    &|_| 8e-5,
+                    CYCLES,
+                    |_| {},
+                )
+                .unwrap();
+                black_box(r.last().unwrap().torque)
+            })
+        });
+    }
     // the same engine with its crankshaft free against a dynamometer (PI 40 N·m per rad/s
     // and 400 N·m per rad, 0.5 kg·m²) from tables at 2500, 3000 and 3500 rpm
     let at = |rpm: f64| {
