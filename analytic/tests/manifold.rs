@@ -485,7 +485,7 @@ fn a_tiny_manifold_is_resolved_by_the_error_control() {
 /// The manifold's start pressure: started at 40 kPa behind a throttle that settles it near
 /// 39 kPa, the engine's first cycle's mean MAP is within 10% of the settled one (measured
 /// 6.8% above: the cylinders start full of exhaust-state gas; from the ambient, more than 30%
-/// above it), and after 40 cycles both runs agree within 1e-6 (the
+/// above it), and after 40 cycles both runs agree within 5e-7 (1.3e-7; the
 /// periodic state does not remember its start); a start not positive and finite is refused
 /// by its name.
 #[test]
@@ -503,7 +503,7 @@ fn the_manifold_starts_at_its_start_pressure() {
     let (started, ambient) = (run(Some(4e4), 40).unwrap(), run(None, 40).unwrap());
     let settled = ambient[39].manifold_pressure;
     assert!(
-        (started[39].manifold_pressure / settled - 1.0).abs() < 1e-6,
+        (started[39].manifold_pressure / settled - 1.0).abs() < 5e-7,
         "{} vs {settled}",
         started[39].manifold_pressure
     );
