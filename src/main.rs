@@ -183,13 +183,15 @@ struct TransientArgs {
     traced_rpm: Option<Vec<f64>>,
     /// Write the reduced engine's tables (--traced K) to FILE as CSV, one row per speed,
     /// manifold pressure and step (`rpm, speed_rad_s, map_pa, step, cycle_angle_deg, trapped,
-    /// work_j, inducted_kg, cylinder_pa, firing_mean`), for a real-time or powertrain model to
-    /// read.
+    /// work_j, inducted_kg, cylinder_pa, firing_mean, conditions`), for a real-time or
+    /// powertrain model to read; `conditions` is a digest of what they were made from.
     #[arg(long = "traced-tables", value_name = "FILE")]
     traced_tables: Option<PathBuf>,
     /// Run the reduced engine from the tables in FILE (as --traced-tables writes them)
-    /// instead of making them: on the run's --steps-per-cycle, at the speeds they hold (the
-    /// conditions they were made in are the file's maker's, not checked against the fit's).
+    /// instead of making them: on the run's --steps-per-cycle, at the speeds they hold. Tables
+    /// made under other conditions than the run's (engine file, fit, burn and ECU flags,
+    /// manifold, exhaust, grid, tolerance: the file's `conditions` digest) are refused; a file
+    /// whose `conditions` is 0 does not record them and is run unchecked, with a note.
     #[arg(long = "traced-from", value_name = "FILE", conflicts_with_all = ["traced", "traced_rpm"])]
     traced_from: Option<PathBuf>,
     /// Port injection through the x–τ wall film (Eq. 2.6–2.8): the fraction X of the fuel
@@ -4115,16 +4117,21 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
     let traced_file = match &args.traced_from {
         None => None,
         Some(path) => {
-            let t = vengine::traces_file::read(path).map_err(|e| anyhow!("--traced-from {e}"))?;
-            let steps = t.traces()[0].steps();
+            let read =
+                vengine::traces_file::read(path).map_err(|e| anyhow!("--traced-from {e}"))?;
+            let steps = read.traces.traces()[0].steps();
             if steps != steps_per_cycle {
                 bail!(
                     "--traced-from {}: its tables have {steps} steps a cycle; the run's --steps-per-cycle is {steps_per_cycle}",
                     path.display()
                 );
             }
-            Some(t)
+            Some(read)
         }
+    };
+    let (traced_file, traced_file_conditions) = match traced_file {
+        Some(read) => (Some(read.traces), read.conditions),
+        None => (None, vengine::traces_file::UNRECORDED),
     };
     if args.traced.is_some() || traced_file.is_some() {
         for (flag, given) in [
@@ -4300,6 +4307,44 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
     } else {
         None
     };
+    // where the speed moves, the burn follows the fit's maps of it
+    let follows =
+        (args.free_crankshaft || ramp.is_some()) && (c.burn_map.is_some() || c.delay_map.is_some());
+    // what the reduced engine's tables are made from besides the speed and the MAP, as the
+    // tables file records it: the engine, the gas, the run's settings but its speed (the
+    // ambient, manifold, exhaust, valves' C_D, grid, tolerance, burn at --rpm, walls, exhaust
+    // volume), the burn's flags and whether it follows the fit's maps, and the ECU's fuel
+    // and sparks (the fit's mean-value engine, its AFR, the spark map); a file's tables made
+    // under others are refused before the run
+    let conditions = vengine::traces_file::conditions_digest(&format!(
+        "{:?}",
+        (
+            mechanism,
+            &phases,
+            &valves,
+            &gas,
+            EngineSettings {
+                speed: 0.0,
+                ..settings
+            },
+            &burn,
+            follows,
+            (c.afr, &spark_map, &mv),
+        )
+    ));
+    if let Some(path) = args.traced_from.as_deref() {
+        if traced_file_conditions == vengine::traces_file::UNRECORDED {
+            eprintln!(
+                "vengine transient: note: --traced-from {}: the file does not record the conditions its tables were made under (conditions 0), so they are not checked against this run's",
+                path.display()
+            );
+        } else if traced_file_conditions != conditions {
+            bail!(
+                "--traced-from {}: its tables were made under other conditions than this run's (conditions {traced_file_conditions} against {conditions}, a digest of the engine file, the fit's conditions, burn and ECU, the ambient, manifold, exhaust, --steps-per-cycle and --tolerance); make them for this run with --traced K --traced-tables FILE",
+                path.display()
+            );
+        }
+    }
     eprintln!(
         "vengine transient: {}: {} settling cycles at {}°, then {} cycles with the step to {}° at {} s{}",
         file.name,
@@ -4367,9 +4412,6 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
             Some((start, c.duration))
         }
     }
-    // where the speed moves, the burn follows the fit's maps of it
-    let follows =
-        (args.free_crankshaft || ramp.is_some()) && (c.burn_map.is_some() || c.delay_map.is_some());
     let ecu = SpeedDensity {
         engine: &mv,
         cylinders: phases.len() as f64,
@@ -4531,6 +4573,7 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
     let traced_tables = match (args.traced, traced_file) {
         (None, None) => None,
         (_, Some(t)) => {
+            let path = args.traced_from.as_deref().unwrap_or(Path::new(""));
             let p = &t.traces()[0].pressures;
             eprintln!(
                 "vengine transient: the reduced engine: {} tables of {} ({:.0} to {:.0} kPa) at {} speeds from {}",
@@ -4542,7 +4585,7 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
                 p[0] * 1e-3,
                 p[p.len() - 1] * 1e-3,
                 t.traces().len(),
-                args.traced_from.as_deref().unwrap_or(Path::new("")).display()
+                path.display()
             );
             Some(t)
         }
@@ -4685,7 +4728,7 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
             );
             if let (Some(path), Some(file)) = (&args.traced_tables, traced_tables_out.as_mut()) {
                 let mut out = std::io::BufWriter::new(file);
-                vengine::traces_file::write(&mut out, &tables)
+                vengine::traces_file::write(&mut out, &tables, conditions)
                     .and_then(|()| out.flush())
                     .with_context(|| format!("--traced-tables {}: cannot write", path.display()))?;
             }

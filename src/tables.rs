@@ -130,10 +130,11 @@ pub fn write_row(out: &mut dyn Write, values: &[f64]) -> io::Result<()> {
     out.write_all(line.as_bytes())
 }
 
-/// Appends a number in its shortest round-trip form (`ryu`); integral values without ".0"
-/// (an angle column reads 90, not 90.0).
+/// Appends a number in its shortest round-trip form (`ryu`); integral values up to 2^53 (every
+/// whole number there exact in a double) as whole numbers, without ".0" or an exponent (an
+/// angle column reads 90, not 90.0).
 pub fn push_number(line: &mut String, v: f64) {
-    if v == v.trunc() && v.abs() < 1e15 {
+    if v == v.trunc() && v.abs() <= (1u64 << 53) as f64 {
         let _ = std::fmt::Write::write_fmt(line, format_args!("{}", v as i64));
     } else {
         line.push_str(ryu::Buffer::new().format(v));

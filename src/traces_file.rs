@@ -22,7 +22,11 @@
 //!   pressure and the reduced engine reads the tables at the mean over its last firing
 //!   interval ([`TracesIndex::FiringMean`]), 0 where it is the pressure one cylinder breathed
 //!   from a manifold held there and the tables are read at the pressure of the moment
-//!   ([`TracesIndex::Instantaneous`]); the same in every row.
+//!   ([`TracesIndex::Instantaneous`]); the same in every row;
+//! - `conditions`: a digest of everything else the tables were made from (a whole number
+//!   from 1 to 2^53 − 1, exact in a double; [`conditions_digest`]), so that a run can refuse
+//!   tables made under other conditions than its own; 0 where they are not recorded (tables
+//!   made by hand or by another tool); the same in every row.
 //!
 //! Numbers are written in their shortest round-trip form, so a file read back gives the same
 //! tables to the bit.
@@ -32,7 +36,7 @@ use std::path::Path;
 use vengine_analytic::{CycleTraces, SpeedTraces, TracesIndex};
 
 /// The file's columns, in order.
-pub const COLUMNS: [&str; 10] = [
+pub const COLUMNS: [&str; 11] = [
     "rpm",
     "speed_rad_s",
     "map_pa",
@@ -43,10 +47,58 @@ pub const COLUMNS: [&str; 10] = [
     "inducted_kg",
     "cylinder_pa",
     "firing_mean",
+    "conditions",
 ];
 
-/// Writes `traces` as the file's CSV (header and rows) to `out`.
-pub fn write(out: &mut dyn Write, traces: &SpeedTraces) -> io::Result<()> {
+/// The `conditions` of tables whose conditions are not recorded.
+pub const UNRECORDED: u64 = 0;
+
+/// The largest `conditions` a file holds, 2^53 − 1: every whole number up to it is exact in a
+/// double, so the column reads back to the bit.
+pub const LARGEST_CONDITIONS: u64 = (1 << 53) - 1;
+
+/// The digest of a description of what tables were made from, for the file's `conditions`
+/// column: the 64-bit FNV-1a hash of its bytes folded to 53 bits (the top 11 bits XORed into
+/// the rest), 1 where that gives 0 ([`UNRECORDED`]). Equal descriptions give equal digests on
+/// every machine; a different description gives a different digest but for a chance of 1 in
+/// 2^53.
+///
+/// ```
+/// use vengine::traces_file::conditions_digest;
+/// // FNV-1a of "a" is 0xaf63dc4c8601ec8c (the published test vector): its top 11 bits,
+/// // 0x57b, XORed into its low 53, 0x3dc4c8601ec8c, give 0x3dc4c8601e9f7
+/// assert_eq!(conditions_digest("a"), 0x3dc4c8601e9f7);
+/// assert_eq!(conditions_digest("a"), 1_086_646_154_029_559);
+/// ```
+pub fn conditions_digest(description: &str) -> u64 {
+    let hash = description.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+    });
+    match (hash ^ (hash >> 53)) & LARGEST_CONDITIONS {
+        UNRECORDED => 1,
+        d => d,
+    }
+}
+
+/// A tables file read back: the tables and the digest of their conditions
+/// ([`conditions_digest`]; [`UNRECORDED`] where the file does not record them).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TracesFile {
+    /// The tables.
+    pub traces: SpeedTraces,
+    /// The digest of what they were made from, or [`UNRECORDED`].
+    pub conditions: u64,
+}
+
+/// Writes `traces` as the file's CSV (header and rows) to `out`, made under `conditions` (a
+/// [`conditions_digest`], or [`UNRECORDED`]; at most [`LARGEST_CONDITIONS`]).
+pub fn write(out: &mut dyn Write, traces: &SpeedTraces, conditions: u64) -> io::Result<()> {
+    if conditions > LARGEST_CONDITIONS {
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!("conditions {conditions} beyond 2^53 − 1: not exact in the file"),
+        ));
+    }
     writeln!(out, "{}", COLUMNS.join(","))?;
     for t in traces.traces() {
         let n = t.steps();
@@ -69,6 +121,7 @@ pub fn write(out: &mut dyn Write, traces: &SpeedTraces) -> io::Result<()> {
                         } else {
                             0.0
                         },
+                        conditions as f64,
                     ],
                 )?;
             }
@@ -78,14 +131,15 @@ pub fn write(out: &mut dyn Write, traces: &SpeedTraces) -> io::Result<()> {
 }
 
 /// Reads a file [`write()`] wrote (or one laid out the same way) into the tables, checked as
-/// [`SpeedTraces::new`] checks them. Errors name the file and what is wrong, in one line.
-pub fn read(path: &Path) -> Result<SpeedTraces, String> {
+/// [`SpeedTraces::new`] checks them, and the digest of their conditions. Errors name the file
+/// and what is wrong, in one line.
+pub fn read(path: &Path) -> Result<TracesFile, String> {
     let shown = path.display();
     let (columns, lines) = crate::logs::read_csv_columns_with_lines(path, &COLUMNS)?;
-    let [rpm, speed, map, step, _angle, trapped, work, inducted, cylinder, firing_mean] =
+    let [rpm, speed, map, step, _angle, trapped, work, inducted, cylinder, firing_mean, conditions] =
         &columns[..]
     else {
-        unreachable!("ten columns asked for");
+        unreachable!("eleven columns asked for");
     };
     let rows = rpm.len();
     // the rows' blocks: a run of one speed and pressure
@@ -122,6 +176,17 @@ pub fn read(path: &Path) -> Result<SpeedTraces, String> {
                     "{shown}: line {}: trapped {} must be 0 or 1",
                     line(r + k),
                     trapped[r + k]
+                ));
+            }
+            let c = conditions[r + k];
+            if c != conditions[0]
+                || !(c >= 0.0 && c <= LARGEST_CONDITIONS as f64 && c.fract() == 0.0)
+            {
+                return Err(format!(
+                    "{shown}: line {}: conditions {c} must be a whole number from 0 to 2^53 − 1, the same in every row (line {} has {})",
+                    line(r + k),
+                    line(0),
+                    conditions[0]
                 ));
             }
             if firing_mean[r + k] != firing_mean[0]
@@ -186,7 +251,10 @@ pub fn read(path: &Path) -> Result<SpeedTraces, String> {
     for t in &mut traces {
         (t.closing_step, t.opening_step) = (closing_step, opening_step);
     }
-    SpeedTraces::new(traces).map_err(|e| format!("{shown}: {e}"))
+    Ok(TracesFile {
+        traces: SpeedTraces::new(traces).map_err(|e| format!("{shown}: {e}"))?,
+        conditions: conditions[0] as u64,
+    })
 }
 
 #[cfg(test)]
@@ -220,17 +288,55 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("t.csv");
         let mut out = Vec::new();
-        write(&mut out, &traces()).unwrap();
+        // the largest digest the column holds, every bit of it set
+        write(&mut out, &traces(), LARGEST_CONDITIONS).unwrap();
         std::fs::write(&path, &out).unwrap();
-        assert_eq!(read(&path).unwrap(), traces());
-        // 2 speeds × 2 pressures × 4 steps and the header
-        assert_eq!(String::from_utf8(out).unwrap().lines().count(), 17);
-        // the whole engine's tables, indexed by the firing interval's mean
+        assert_eq!(
+            read(&path).unwrap(),
+            TracesFile {
+                traces: traces(),
+                conditions: LARGEST_CONDITIONS
+            }
+        );
+        // 2 speeds × 2 pressures × 4 steps and the header; the digest a whole number
+        let text = String::from_utf8(out).unwrap();
+        assert_eq!(text.lines().count(), 17);
+        assert!(text
+            .lines()
+            .nth(1)
+            .unwrap()
+            .ends_with(",0,9007199254740991"));
+        // the whole engine's tables, indexed by the firing interval's mean, their conditions
+        // unrecorded
         let whole = traces_indexed(TracesIndex::FiringMean);
         let mut out = Vec::new();
-        write(&mut out, &whole).unwrap();
+        write(&mut out, &whole, UNRECORDED).unwrap();
         std::fs::write(&path, &out).unwrap();
-        assert_eq!(read(&path).unwrap(), whole);
+        assert_eq!(
+            read(&path).unwrap(),
+            TracesFile {
+                traces: whole,
+                conditions: UNRECORDED
+            }
+        );
+        // a digest beyond 2^53 − 1 is not written (it would not read back exact)
+        assert!(write(&mut Vec::new(), &traces(), LARGEST_CONDITIONS + 1).is_err());
+    }
+
+    /// The digest against the published FNV-1a test vectors (64 bits) folded by hand, and
+    /// never the unrecorded 0.
+    #[test]
+    fn the_digest_is_fnv_1a_folded_to_53_bits() {
+        for (text, fnv) in [
+            ("", 0xcbf2_9ce4_8422_2325u64),
+            ("a", 0xaf63_dc4c_8601_ec8c),
+            ("foobar", 0x8594_4171_f739_67e8),
+        ] {
+            let folded = (fnv & LARGEST_CONDITIONS) ^ (fnv >> 53);
+            assert_eq!(conditions_digest(text), folded, "{text:?}");
+            assert!(conditions_digest(text) <= LARGEST_CONDITIONS);
+        }
+        assert_ne!(conditions_digest("a"), conditions_digest("b"));
     }
 
     #[test]
@@ -238,7 +344,7 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("vengine-traces-bad-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let mut out = Vec::new();
-        write(&mut out, &traces()).unwrap();
+        write(&mut out, &traces(), 12345).unwrap();
         let text = String::from_utf8(out).unwrap();
         let lines: Vec<&str> = text.lines().collect();
         let edit = |line: usize, column: usize, value: &str| {
@@ -263,6 +369,26 @@ mod tests {
                 "index-value",
                 edit(1, 9, "2"),
                 "firing_mean 2 must be 0 or 1",
+            ),
+            (
+                "conditions",
+                edit(5, 10, "12346"),
+                "line 6: conditions 12346 must be a whole number from 0 to 2^53 − 1, the same in every row (line 2 has 12345)",
+            ),
+            (
+                "conditions-fraction",
+                lines.join("\n").replace(",12345", ",0.5"),
+                "conditions 0.5 must be a whole number",
+            ),
+            (
+                "conditions-beyond",
+                lines.join("\n").replace(",12345", ",9007199254740992"),
+                "conditions 9007199254740992 must be a whole number from 0 to 2^53 − 1",
+            ),
+            (
+                "conditions-negative",
+                lines.join("\n").replace(",12345", ",-1"),
+                "conditions -1 must be",
             ),
             ("nan", edit(4, 6, "nan"), "not a finite number"),
             ("missing", lines[..1].join("\n"), "no rows"),

@@ -3763,8 +3763,17 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
     let file = std::fs::read_to_string(&tables).unwrap();
     assert_eq!(file.lines().count(), 1 + 3 * 6 * 720);
     assert!(file.starts_with(
-        "rpm,speed_rad_s,map_pa,step,cycle_angle_deg,trapped,work_j,inducted_kg,cylinder_pa,firing_mean\n"
+        "rpm,speed_rad_s,map_pa,step,cycle_angle_deg,trapped,work_j,inducted_kg,cylinder_pa,firing_mean,conditions\n"
     ));
+    // the conditions' digest, a whole number, the same in every row
+    let digests: std::collections::BTreeSet<&str> = file
+        .lines()
+        .skip(1)
+        .map(|l| l.rsplit(',').next().unwrap())
+        .collect();
+    assert_eq!(digests.len(), 1, "{digests:?}");
+    let digest: u64 = digests.first().unwrap().parse().unwrap();
+    assert!(digest > 0 && digest < 1 << 53, "{digest}");
     let from = throttle_step(
         &braked_fit,
         &["--free-crankshaft", "--traced-from", tables_arg],
@@ -3804,6 +3813,27 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
             "a moving speed needs two or more",
         ),
         (&["--traced-from", broken.to_str().unwrap()], "step 7"),
+        // made under other conditions than the run's: a tighter tolerance, an exhaust volume
+        (
+            &[
+                "--free-crankshaft",
+                "--traced-from",
+                tables_arg,
+                "--tolerance",
+                "1e-6",
+            ][..],
+            "its tables were made under other conditions than this run's (conditions",
+        ),
+        (
+            &[
+                "--free-crankshaft",
+                "--traced-from",
+                tables_arg,
+                "--exhaust-l",
+                "2",
+            ][..],
+            "make them for this run with --traced K --traced-tables FILE",
+        ),
         (&["--traced-tables", tables_arg], "give --traced K"),
         (
             &["--traced", "6", "--traced-tables", "/nonexistent/dir/t.csv"],
@@ -3812,6 +3842,35 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
     ] {
         rejected(&throttle_step(&braked_fit, extra), &["--traced-", needle]);
     }
+    // a file that does not record its conditions (0: made by hand or by another tool) runs
+    // unchecked, with a note, to the same figures
+    let unrecorded = dir.join("traced-unrecorded.csv");
+    let zeroed: Vec<String> = file
+        .lines()
+        .enumerate()
+        .map(|(i, l)| match i {
+            0 => l.to_string(),
+            _ => format!("{},0", &l[..l.rfind(',').unwrap()]),
+        })
+        .collect();
+    std::fs::write(&unrecorded, zeroed.join("\n")).unwrap();
+    let unchecked = throttle_step(
+        &braked_fit,
+        &[
+            "--free-crankshaft",
+            "--traced-from",
+            unrecorded.to_str().unwrap(),
+        ],
+    );
+    assert!(unchecked.status.success(), "{}", stderr(&unchecked));
+    assert_eq!(stdout(&unchecked), stdout(&free));
+    assert!(
+        stderr(&unchecked).contains(
+            "the file does not record the conditions its tables were made under (conditions 0), so they are not checked"
+        ),
+        "{}",
+        stderr(&unchecked)
+    );
     rejected(
         &vengine(&[
             "transient",

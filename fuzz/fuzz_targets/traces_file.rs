@@ -12,7 +12,7 @@ fuzz_target!(|data: &[u8]| {
     std::fs::write(&path, data).unwrap();
     let one_line = |e: &str| assert!(!e.contains('\n'), "two lines: {e}");
     let traces = match vengine::traces_file::read(&path) {
-        Ok(t) => t,
+        Ok(t) => t.traces,
         Err(e) => return one_line(&e),
     };
     let steps = traces.traces()[0].steps();
