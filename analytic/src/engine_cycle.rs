@@ -35,7 +35,7 @@ use crate::motored::{
 };
 use crate::sies::{Dynamometer, Valvetrain};
 use crate::thermo::{Charge, GasModel};
-use std::cell::Cell;
+use std::cell::{Cell, RefCell};
 use std::f64::consts::PI;
 
 /// What the cylinders draw from.
@@ -680,9 +680,37 @@ struct Model<'a> {
     friction_peak: Cell<f64>,
     /// Evaluations of the rates completed so far.
     evaluations: Cell<u64>,
+    /// What the rates take from the time and speed alone, each cylinder's kinematics and
+    /// valves, kept from the last evaluation: a Runge–Kutta sub-step's stages come in pairs at
+    /// one time (k2 and k3 at its middle, k4 and the end's rates at its end).
+    time_terms: RefCell<TimeTerms>,
     /// The combustion's knock model, if it has one, with its delay factor
     /// ([`KnockModel::delay_factor`]).
     knock: Option<(KnockModel, f64)>,
+}
+
+/// What the rates take from the time and speed alone, at the (time, speed) of `key` (their
+/// bits; `None`: not yet): each cylinder's kinematics, effective valve areas' parts and
+/// discharge coefficients.
+#[derive(Default)]
+struct TimeTerms {
+    key: Option<(u64, u64)>,
+    cylinders: Vec<CylinderTimeTerms>,
+}
+
+/// One cylinder's [`TimeTerms`].
+#[derive(Clone, Copy, Default)]
+struct CylinderTimeTerms {
+    /// Its kinematics (at unit speed for a free crankshaft).
+    state: CylinderState,
+    /// Its intake and exhaust valves' flow areas (m²).
+    areas: (f64, f64),
+    /// Their discharge coefficients.
+    discharge: (f64, f64),
+    /// The burn whose release `burn` holds (NaNs: none yet at this time).
+    event: Event,
+    /// Its heat release rate (W) and hazard (1/s) ([`Model::burn`]).
+    burn: (f64, f64),
 }
 
 /// The crankshaft's torques and acceleration at one state.
@@ -821,7 +849,6 @@ impl Model<'_> {
             inertia: 0.0,
             derivative: 0.0,
         };
-        let cd = self.s.discharge_coefficient;
         let fixed = matches!(self.s.intake, Intake::Fixed(_));
         let (intake, intake_burned) = self.intake_state(y);
         let into_manifold = &mut buffers.manifold;
@@ -864,8 +891,40 @@ impl Model<'_> {
                 x,
             ),
         };
-        let crank = self.mechanism.crank_angle(omega * t);
-        let (crank_sin, crank_cos) = crank.sin_cos();
+        // the cylinders' kinematics and valves, unless this time and speed's are kept
+        let mut terms = self.time_terms.borrow_mut();
+        let key = (t.to_bits(), speed.to_bits());
+        if terms.key != Some(key) {
+            let crank = self.mechanism.crank_angle(omega * t);
+            let (crank_sin, crank_cos) = crank.sin_cos();
+            let cd = self.s.discharge_coefficient;
+            terms.cylinders.clear();
+            for i in 0..self.cylinders() {
+                // sin and cos of the cylinder's crank angle ψ_0 − ζ_i, rotated from ψ_0's
+                let (sin_phase, cos_phase) = self.phase_sin_cos[i];
+                let state = self.mechanism.evaluate_sin_cos(
+                    crank - self.phases[i],
+                    crank_sin * cos_phase - crank_cos * sin_phase,
+                    crank_cos * cos_phase + crank_sin * sin_phase,
+                    kinematics_speed,
+                    0.0,
+                );
+                let cycle_angle = cycle_angle(omega * t - self.phases[i], Strokes::Four);
+                // the valvetrain's C_D(L/D) where it maps it, else the run's constant
+                let discharge = match self.valves.discharge(cycle_angle, speed) {
+                    (None, None) => (cd, cd),
+                    (i, e) => (i.unwrap_or(cd), e.unwrap_or(cd)),
+                };
+                terms.cylinders.push(CylinderTimeTerms {
+                    state,
+                    areas: self.valves.areas(cycle_angle, speed),
+                    discharge,
+                    event: (f64::NAN, f64::NAN, f64::NAN),
+                    burn: (0.0, 0.0),
+                });
+            }
+            terms.key = Some(key);
+        }
         for i in 0..self.cylinders() {
             let c = &y[MANIFOLD + CYLINDER * i..MANIFOLD + CYLINDER * (i + 1)];
             let state = GasState {
@@ -875,16 +934,19 @@ impl Model<'_> {
             let x = (c[8] / c[0]).clamp(0.0, 1.0);
             // the cylinder's gas, mixed once for its pressure, its outflows and its first law
             let gas = self.charge.at(x);
-            let theta = omega * t - self.phases[i];
-            // sin and cos of the cylinder's crank angle ψ_0 − ζ_i, rotated from ψ_0's
-            let (sin_phase, cos_phase) = self.phase_sin_cos[i];
-            let st = self.mechanism.evaluate_sin_cos(
-                crank - self.phases[i],
-                crank_sin * cos_phase - crank_cos * sin_phase,
-                crank_cos * cos_phase + crank_sin * sin_phase,
-                kinematics_speed,
-                0.0,
-            );
+            // the burn's release, unless this time's is kept for the same event
+            let kept = &mut terms.cylinders[i];
+            if kept.event != events[i] {
+                kept.burn = self.burn(t, speed, events[i]);
+                kept.event = events[i];
+            }
+            let CylinderTimeTerms {
+                state: st,
+                areas: (a_in, a_ex),
+                discharge: (cd_in, cd_ex),
+                burn: (heat, hazard),
+                ..
+            } = *kept;
             let p = state.pressure(&gas, st.volume);
             buffers.pressures[i] = p;
             let (volume_rate, piston_velocity) = match &self.dynamics {
@@ -897,14 +959,6 @@ impl Model<'_> {
                     (st.volume_rate * speed, st.piston_velocity * speed)
                 }
             };
-            let cycle_angle = cycle_angle(theta, Strokes::Four);
-            let (a_in, a_ex) = self.valves.areas(cycle_angle, speed);
-            // the valvetrain's C_D(L/D) where it maps it, else the run's constant
-            let (cd_in, cd_ex) = match self.valves.discharge(cycle_angle, speed) {
-                (None, None) => (cd, cd),
-                (i, e) => (i.unwrap_or(cd), e.unwrap_or(cd)),
-            };
-            let (heat, hazard) = self.burn(t, speed, events[i]);
             let burning = hazard * (c[0] - c[8]).max(0.0);
             let wall = self.wall(
                 &st,
@@ -1769,6 +1823,7 @@ pub fn run_engine_fueled(
         ambient_pressure: ambient.pressure,
         friction_peak: Cell::new(ambient.pressure),
         evaluations: Cell::new(0),
+        time_terms: RefCell::new(TimeTerms::default()),
         knock: s
             .combustion
             .and_then(|c| c.knock)
