@@ -1214,9 +1214,10 @@ enum TracedSource {
     Cylinder,
 }
 
-/// The cycles the whole engine runs at each of the reduced engine's steady throttles
-/// (`--traced-source engine`), from where one cylinder's tables have it settle: the manifold
-/// settles to 1e-4 of its pressure in about 16 at light load.
+/// The most cycles the whole engine runs at each of the reduced engine's steady throttles
+/// (`--traced-source engine`), from where one cylinder's tables have it settle, if its MAP and
+/// charge have not stopped moving before (`STOP_CHANGE`): the manifold settles to 1e-4 of its
+/// pressure in about 16 at light load, to 1e-5 in about 20; at higher loads in fewer.
 const TRACED_ENGINE_CYCLES: usize = 30;
 
 /// A fuel of the laminar flame-speed correlation (`--flame-speed`).

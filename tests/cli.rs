@@ -3633,7 +3633,7 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
     assert!(!stderr(&o).contains("mapped pressures"), "{}", stderr(&o));
     // the reduced engine beside them (its tables the whole engine's at 6 steady throttles):
     // the same cycle model's columns to the bit, its own settled within 1% of the cycle
-    // model's torque and 0.2% of its MAP (measured 0.23% and 0.02%), within 1.5% of its
+    // model's torque and 0.2% of its MAP (measured 0.22% and 0.02%), within 1.5% of its
     // torque at every cycle (1.11%, the step's), and its speed said
     let with_traced = throttle_step(&fit, &["--traced", "6"]);
     assert!(with_traced.status.success(), "{}", stderr(&with_traced));
@@ -3682,7 +3682,7 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
         "{torque_error:?}"
     );
     // a fit with friction: the reduced engine's torque is brake too, within 1% of the cycle
-    // model's settled brake torque (measured 0.25%; the friction is 12% of it, so left out
+    // model's settled brake torque (measured 0.24%; the friction is 12% of it, so left out
     // the check fails)
     let (_, braked_fit, made) = small_map(
         "cli-traced-friction",
@@ -3696,7 +3696,7 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
     assert!(torque_error[last] < 0.01, "{torque_error:?}");
     // the crankshaft free against the dynamometer, the reduced engine's too, from tables at
     // 1800, 2000 and 2200 rpm: settled within 1% of the cycle model's brake torque (measured
-    // 0.27%) and 0.05% of its speed (6.7e-7), its speed and dynamometer's torque written step
+    // 0.26%) and 0.05% of its speed (6.7e-7), its speed and dynamometer's torque written step
     // by step
     let free = throttle_step(&braked_fit, &["--traced", "6", "--free-crankshaft"]);
     assert!(free.status.success(), "{}", stderr(&free));
@@ -3711,7 +3711,7 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
     assert!(stderr(&free).contains("at 3 speeds"), "{}", stderr(&free));
     // step by step at 20° over a cycle's window: the reduced engine's speed and dynamometer
     // torque over its last cycle, their means within 0.05% and 1% of the cycle model's
-    // (measured 8e-10, the dynamometer's integrator holding both at its set speed, and 0.21%;
+    // (measured 8e-10, the dynamometer's integrator holding both at its set speed, and 0.20%;
     // from one cylinder's tables 0.52%)
     let by_step = vengine(&[
         "transient",

@@ -1660,7 +1660,36 @@ pub fn run_engine_fueled(
     throttle: &dyn Fn(f64) -> f64,
     fueling: Option<&dyn Fueling>,
     cycles: usize,
+    record: impl FnMut(&EngineStep),
+) -> Result<Vec<EngineCycle>, AnalyticError> {
+    run_engine_until(
+        gas,
+        mechanism,
+        phases,
+        valves,
+        settings,
+        throttle,
+        fueling,
+        cycles,
+        record,
+        |_| false,
+    )
+}
+
+/// [`run_engine_fueled`] that stops after the first cycle at whose end `done` (given the
+/// cycles so far) says so, or after `cycles`.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn run_engine_until(
+    gas: &GasModel,
+    mechanism: &Mechanism,
+    phases: &[f64],
+    valves: &dyn Valvetrain,
+    settings: &EngineSettings,
+    throttle: &dyn Fn(f64) -> f64,
+    fueling: Option<&dyn Fueling>,
+    cycles: usize,
     mut record: impl FnMut(&EngineStep),
+    mut done: impl FnMut(&[EngineCycle]) -> bool,
 ) -> Result<Vec<EngineCycle>, AnalyticError> {
     let s = settings;
     if !(s.speed.is_finite() && s.speed > 0.0) {
@@ -2794,6 +2823,9 @@ pub fn run_engine_fueled(
                 ((y[0] - manifold_start[0]) - (throttle_mass - drawn)).abs() / y[0]
             },
         });
+        if done(&results) {
+            break;
+        }
     }
     Ok(results)
 }

@@ -113,6 +113,7 @@ pub use throttle::{
 pub use traced::{
     run_traced, run_traced_engine, CycleTraces, SpeedTraces, SteadyThrottle, TracedCycle,
     TracedEngine, TracedSettings, TracedSpeed, TracedStep, TracesIndex, SETTLED_MANIFOLD_CHANGE,
+    STOP_CHANGE,
 };
 pub use valves::{Valve, ValveAreaModel, ValveGeometry};
 pub use valvetrain::{

@@ -30,7 +30,7 @@
 
 use crate::dynamics::CylinderDynamics;
 use crate::engine_cycle::{
-    run_engine_fueled, CrankshaftDynamics, EngineSettings, Fueling, Intake, Load, SpeedRamp,
+    run_engine_until, CrankshaftDynamics, EngineSettings, Fueling, Intake, Load, SpeedRamp,
 };
 use crate::gas_exchange::{port_flow, Port, Reservoir};
 use crate::motored::{chen_flynn_fmep, motored_cycles, MotoredSettings};
@@ -104,6 +104,14 @@ pub struct SteadyThrottle {
 /// The largest change of a point's cycle-mean manifold pressure over its last cycle, as a
 /// fraction of itself, at which [`CycleTraces::from_engine`] takes the point as settled.
 pub const SETTLED_MANIFOLD_CHANGE: f64 = 1e-4;
+
+/// The change of a point's cycle-mean manifold pressure and of its cylinders' inducted mass
+/// over a cycle, each as a fraction of itself, at which [`CycleTraces::from_engine`] stops
+/// running it: a tenth of [`SETTLED_MANIFOLD_CHANGE`], so that a point stopped there is
+/// settled with room to spare. The inducted mass too, because the MAP can stand still while
+/// the charge still moves (near full load at 1000 rpm, stopped on the MAP alone, the tables'
+/// torque settled 0.23% low).
+pub const STOP_CHANGE: f64 = 1e-5;
 
 /// Refuses a list of manifold pressures to tabulate at that is not two or more, positive,
 /// finite and strictly rising.
@@ -237,13 +245,17 @@ impl CycleTraces {
         })
     }
 
-    /// The traces of the whole engine ([`run_engine_fueled`]): its cylinders, each of
-    /// `mechanism` at its phase (`phases`, rad), through `valves` under `settings` (the intake
+    /// The traces of the whole engine ([`run_engine_fueled`](crate::run_engine_fueled)): its
+    /// cylinders, each of `mechanism` at its phase (`phases`, rad), through `valves` under
+    /// `settings` (the intake
     /// a manifold, the speed held: no crankshaft, no ramp; the manifold's start is each
-    /// point's), fuelled by `ecu` where given, at each of `points` a steady throttle for
-    /// `cycles` cycles (at least 2): over the last cycle, the cylinders' mean of each one's
-    /// work, intake and pressure over each step of its own cycle, against that cycle's mean
-    /// manifold pressure ([`TracesIndex::FiringMean`]).
+    /// point's), fuelled by `ecu` where given, at each of `points` a steady throttle, each
+    /// until its cycle-mean manifold pressure and its cylinders' inducted mass move by no more
+    /// than [`STOP_CHANGE`] of themselves over a cycle, or for `cycles` cycles (at least 2) if
+    /// that comes first: over
+    /// the last cycle, the cylinders' mean of each one's work, intake and pressure over each
+    /// step of its own cycle, against that cycle's mean manifold pressure
+    /// ([`TracesIndex::FiringMean`]).
     ///
     /// So the tables hold what one cylinder's at a fixed manifold pressure
     /// ([`CycleTraces::from_model`]) leave out: the manifold's pulsation, the gas one
@@ -351,7 +363,7 @@ impl CycleTraces {
             let (mut w, mut m, mut q) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
             let mut last = vec![(0.0, 0.0); cylinders];
             let area = point.throttle_area;
-            let run = run_engine_fueled(
+            let run = run_engine_until(
                 gas,
                 mechanism,
                 phases,
@@ -361,8 +373,11 @@ impl CycleTraces {
                 ecu,
                 cycles,
                 |step| {
-                    if step.cycle + 1 != cycles {
-                        return;
+                    // each cycle's traces, over the cycle before's: the run's last are kept
+                    if step.step == 0 {
+                        w.fill(0.0);
+                        m.fill(0.0);
+                        q.fill(0.0);
                     }
                     // the cylinders' integrals start again at the engine's step 0
                     for (i, c) in step.cylinders.iter().enumerate() {
@@ -376,8 +391,19 @@ impl CycleTraces {
                         last[i] = (c.work, c.inducted_mass);
                     }
                 },
+                |run| match run {
+                    [.., before, end] => {
+                        let inducted = |c: &crate::EngineCycle| {
+                            c.cylinders.iter().map(|c| c.inducted_mass).sum::<f64>()
+                        };
+                        (end.manifold_pressure / before.manifold_pressure - 1.0).abs()
+                            <= STOP_CHANGE
+                            && (inducted(end) / inducted(before) - 1.0).abs() <= STOP_CHANGE
+                    }
+                    _ => false,
+                },
             )?;
-            let (end, before) = (&run[cycles - 1], &run[cycles - 2]);
+            let (end, before) = (&run[run.len() - 1], &run[run.len() - 2]);
             let change = end.manifold_pressure / before.manifold_pressure - 1.0;
             if change.is_nan() || change.abs() > SETTLED_MANIFOLD_CHANGE {
                 return refuse(

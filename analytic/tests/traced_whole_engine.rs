@@ -62,7 +62,9 @@ fn torque_of(c: &EngineCycle) -> f64 {
     c.cylinders.iter().map(|c| c.imep_net * swept).sum::<f64>() / (4.0 * PI)
 }
 
-/// Each point's tables are the full model's last cycle there, run on its own: over each
+/// Each point's tables are the full model's cycle there at which its run stops, run on its own
+/// (the first over which its mean MAP and its cylinders' inducted mass moved by at most
+/// [`STOP_CHANGE`] of themselves): over each
 /// cylinder's own cycle its steps' work sums to the cylinders' mean net work (IMEP·V_s) and
 /// their intake to the mean inducted mass, to 1e-14 (measured 2.2e-16); each step's pressure is the
 /// cylinders' mean at that step of their own cycles, found here from their recorded cycle
@@ -86,23 +88,32 @@ fn the_tables_are_the_engines_cylinders_settled_cycle_step_by_step() {
     let h = 4.0 * PI / steps as f64;
     // each cylinder's own step from its recorded cycle angle, the step's end
     let own = |angle: f64| ((angle / h).round() as usize + steps - 1) % steps;
+    let mut stops = vec![];
     for (j, p) in pts.iter().enumerate() {
-        let mut pressure = vec![0.0; steps];
+        let mut pressures = vec![vec![0.0; steps]; 20];
         let run = common::run_four_through_cams(
             &full_settings(steps, Some(p.start_pressure)),
             &|_| p.throttle_area,
             None,
             20,
             |st| {
-                if st.cycle == 19 {
-                    for c in st.cylinders {
-                        pressure[own(c.cycle_angle)] += c.pressure / 4.0;
-                    }
+                for c in st.cylinders {
+                    pressures[st.cycle][own(c.cycle_angle)] += c.pressure / 4.0;
                 }
             },
         )
         .unwrap();
-        let last = &run[19];
+        // the tables stop at the first cycle over which the mean MAP and the cylinders'
+        // inducted mass moved by at most STOP_CHANGE of themselves, else at the 20th
+        let inducted = |c: &EngineCycle| c.cylinders.iter().map(|c| c.inducted_mass).sum::<f64>();
+        let stop = (1..20)
+            .find(|&c| {
+                (run[c].manifold_pressure / run[c - 1].manifold_pressure - 1.0).abs() <= STOP_CHANGE
+                    && (inducted(&run[c]) / inducted(&run[c - 1]) - 1.0).abs() <= STOP_CHANGE
+            })
+            .unwrap_or(19);
+        stops.push(stop);
+        let (last, pressure) = (&run[stop], &pressures[stop]);
         assert_eq!(t.pressures[j], last.manifold_pressure);
         let work: f64 = t.work[j].iter().sum();
         let net = last.cylinders.iter().map(|c| c.imep_net).sum::<f64>() / 4.0 * swept;
@@ -113,13 +124,15 @@ fn the_tables_are_the_engines_cylinders_settled_cycle_step_by_step() {
             (inducted / taken - 1.0).abs() < 1e-14,
             "{inducted} vs {taken}"
         );
-        for (k, (tabulated, recorded)) in t.cylinder_pressure[j].iter().zip(&pressure).enumerate() {
+        for (k, (tabulated, recorded)) in t.cylinder_pressure[j].iter().zip(pressure).enumerate() {
             assert!(
                 (tabulated / recorded - 1.0).abs() < 1e-14,
                 "step {k}: {tabulated} vs {recorded}"
             );
         }
     }
+    // some points stop before the 20 cycles
+    assert!(stops.iter().any(|&c| c < 19), "{stops:?}");
     // from the ambient, two cycles do not settle a part throttle
     let shut = [pts[0], pts[1]].map(|p| SteadyThrottle {
         start_pressure: 1e5,
@@ -131,13 +144,15 @@ fn the_tables_are_the_engines_cylinders_settled_cycle_step_by_step() {
 
 /// At five steady throttles between the tables' points, settled, the reduced engine from the
 /// whole engine's tables holds the full model's torque within 0.3% (measured 0.21% near full
-/// load, where the tables' points lie widest apart, 89.6 and 99.0 kPa; within 0.022% below
+/// load, where the tables' points lie widest apart, 89.6 and 99.0 kPa; within 0.017% below
 /// it) and its MAP within 0.1% (0.073%); at the lightest, one cylinder's tables at a fixed
 /// MAP are 3.8% high in torque and 1.7% in MAP. Through the throttle step of `traced.rs`
 /// (60 → 120 mm² at 0.3 s, from the ambient): within 1.2% in torque (0.81%, the manifold
 /// pulling down from the ambient) and MAP (0.83%) from the second cycle; within 0.8% in the
 /// three cycles of the step (torque 0.49%, MAP 0.58%; one cylinder's tables: 4.0% and
-/// 1.05%); settled, within 5e-4 (2.2e-4) and 1e-4 (5.7e-5). (Read at the firing interval's
+/// 1.05%); settled, within 5e-4 (1.8e-4) and 1e-4 (5.3e-5). (Measured with the points
+/// stopped once settled; when each ran its 24 cycles, the same but 0.022%, 2.2e-4 and
+/// 5.7e-5.) (Read at the firing interval's
 /// plain mean everywhere, not carried along its trend, the errors were about twice these:
 /// 1.76% and 1.65% from the second cycle, 0.93% and 1.08% through the step.)
 #[test]
