@@ -247,15 +247,13 @@ impl CycleTraces {
 
     /// The traces of the whole engine ([`run_engine_fueled`](crate::run_engine_fueled)): its
     /// cylinders, each of `mechanism` at its phase (`phases`, rad), through `valves` under
-    /// `settings` (the intake
-    /// a manifold, the speed held: no crankshaft, no ramp; the manifold's start is each
-    /// point's), fuelled by `ecu` where given, at each of `points` a steady throttle, each
-    /// until its cycle-mean manifold pressure and its cylinders' inducted mass move by no more
-    /// than [`STOP_CHANGE`] of themselves over a cycle, or for `cycles` cycles (at least 2) if
-    /// that comes first: over
-    /// the last cycle, the cylinders' mean of each one's work, intake and pressure over each
-    /// step of its own cycle, against that cycle's mean manifold pressure
-    /// ([`TracesIndex::FiringMean`]).
+    /// `settings` (the intake a manifold, the speed held: no crankshaft, no ramp; the
+    /// manifold's start is each point's), fuelled by `ecu` where given, at each of `points` a
+    /// steady throttle, each until its cycle-mean manifold pressure and its cylinders' inducted
+    /// mass move by no more than [`STOP_CHANGE`] of themselves over a cycle, or for `cycles`
+    /// cycles (at least 2) if that comes first: over the last cycle, the cylinders' mean of
+    /// each one's work, intake and pressure over each step of its own cycle, against that
+    /// cycle's mean manifold pressure ([`TracesIndex::FiringMean`]).
     ///
     /// So the tables hold what one cylinder's at a fixed manifold pressure
     /// ([`CycleTraces::from_model`]) leave out: the manifold's pulsation, the gas one
@@ -373,7 +371,7 @@ impl CycleTraces {
                 ecu,
                 cycles,
                 |step| {
-                    // each cycle's traces, over the cycle before's: the run's last are kept
+                    // each cycle's traces in place of the cycle before's: the last are kept
                     if step.step == 0 {
                         w.fill(0.0);
                         m.fill(0.0);
