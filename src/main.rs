@@ -4316,23 +4316,28 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
     // ambient, manifold, exhaust, valves' C_D, grid, tolerance, burn at --rpm, walls, exhaust
     // volume), the burn's flags and whether it follows the fit's maps, and the ECU's fuel
     // and sparks (the fit's mean-value engine, its AFR, the spark map); a file's tables made
-    // under others are refused before the run
-    let conditions = vengine::traces_file::conditions_digest(&format!(
-        "{:?}",
-        (
-            mechanism,
-            &phases,
-            &valves,
-            &gas,
-            EngineSettings {
-                speed: 0.0,
-                ..settings
-            },
-            &burn,
-            follows,
-            (c.afr, &spark_map, &mv),
-        )
-    ));
+    // under others are refused before the run (only where a tables file is read or written:
+    // the description holds every lift table)
+    let conditions = if args.traced_from.is_some() || args.traced_tables.is_some() {
+        vengine::traces_file::conditions_digest(&format!(
+            "{:?}",
+            (
+                mechanism,
+                &phases,
+                &valves,
+                &gas,
+                EngineSettings {
+                    speed: 0.0,
+                    ..settings
+                },
+                &burn,
+                follows,
+                (c.afr, &spark_map, &mv),
+            )
+        ))
+    } else {
+        vengine::traces_file::UNRECORDED
+    };
     if let Some(path) = args.traced_from.as_deref() {
         if traced_file_conditions == vengine::traces_file::UNRECORDED {
             eprintln!(
@@ -4341,7 +4346,7 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
             );
         } else if traced_file_conditions != conditions {
             bail!(
-                "--traced-from {}: its tables were made under other conditions than this run's (conditions {traced_file_conditions} against {conditions}, a digest of the engine file, the fit's conditions, burn and ECU, the ambient, manifold, exhaust, --steps-per-cycle and --tolerance); make them for this run with --traced K --traced-tables FILE",
+                "--traced-from {}: its tables were made under other conditions than this run's (conditions {traced_file_conditions} against {conditions}, a digest of the engine file, the fit's conditions, burn and ECU, the ambient, manifold, exhaust, --steps-per-cycle and --tolerance, which a file made by another version of vengine may not match either); make them for this run with --traced K --traced-tables FILE",
                 path.display()
             );
         }
