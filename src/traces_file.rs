@@ -5,7 +5,7 @@
 //! then pressures rising, then steps from 0):
 //!
 //! `rpm, speed_rad_s, map_pa, step, cycle_angle_deg, trapped, work_j, inducted_kg, cylinder_pa,
-//! firing_mean`
+//! firing_mean, conditions`
 //!
 //! - `rpm` and `speed_rad_s`: the speed the cylinder's cycle was run at (the reader takes
 //!   `speed_rad_s`, exact; `rpm` must agree with it);
@@ -135,7 +135,17 @@ pub fn write(out: &mut dyn Write, traces: &SpeedTraces, conditions: u64) -> io::
 /// and what is wrong, in one line.
 pub fn read(path: &Path) -> Result<TracesFile, String> {
     let shown = path.display();
-    let (columns, lines) = crate::logs::read_csv_columns_with_lines(path, &COLUMNS)?;
+    let (columns, lines) =
+        crate::logs::read_csv_columns_with_lines(path, &COLUMNS).map_err(|e| {
+            if e.contains("has no conditions column") {
+                // a file written before the tables recorded their conditions
+                format!(
+                    "{e}: tables written before vengine recorded the conditions they were made under; make them again (--traced K --traced-tables FILE), or add a conditions column of 0 to run them unchecked"
+                )
+            } else {
+                e
+            }
+        })?;
     let [rpm, speed, map, step, _angle, trapped, work, inducted, cylinder, firing_mean, conditions] =
         &columns[..]
     else {
@@ -392,6 +402,16 @@ mod tests {
             ),
             ("nan", edit(4, 6, "nan"), "not a finite number"),
             ("missing", lines[..1].join("\n"), "no rows"),
+            // a file of ten columns, written before the conditions were recorded
+            (
+                "ten-columns",
+                lines
+                    .iter()
+                    .map(|l| l.rsplit_once(',').unwrap().0)
+                    .collect::<Vec<_>>()
+                    .join("\n"),
+                "line 1: the header has no conditions column (it has rpm, speed_rad_s, map_pa, step, cycle_angle_deg, trapped, work_j, inducted_kg, cylinder_pa, firing_mean): tables written before vengine recorded the conditions they were made under; make them again",
+            ),
             // the line named is the file's, comments and blank lines counted
             (
                 "commented",
