@@ -122,13 +122,42 @@ fn cycle(c: &mut Criterion) {
         }),
         ..four
     };
+    // and at looser tolerances, the README's rows of what the error control's tolerance buys
+    let tolerance_1e4 = EngineSettings {
+        tolerance: 1e-4,
+        ..four
+    };
+    let tolerance_1e3 = EngineSettings {
+        tolerance: 1e-3,
+        ..four
+    };
     for (name, valvetrain, settings) in [
         (
             "ten_cycles_144_steps",
             &valves as &dyn sies::Valvetrain,
             &four,
         ),
+        (
+            "ten_cycles_144_steps_tolerance_1e-4",
+            &valves as &dyn sies::Valvetrain,
+            &tolerance_1e4,
+        ),
+        (
+            "ten_cycles_144_steps_tolerance_1e-3",
+            &valves as &dyn sies::Valvetrain,
+            &tolerance_1e3,
+        ),
         ("ten_cycles_144_steps_built_in_cams", &cams, &four),
+        (
+            "ten_cycles_144_steps_built_in_cams_tolerance_1e-4",
+            &cams,
+            &tolerance_1e4,
+        ),
+        (
+            "ten_cycles_144_steps_built_in_cams_tolerance_1e-3",
+            &cams,
+            &tolerance_1e3,
+        ),
         (
             "ten_cycles_144_steps_built_in_cams_exhaust_volume",
             &cams,
