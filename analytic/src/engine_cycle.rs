@@ -680,9 +680,9 @@ struct Model<'a> {
     friction_peak: Cell<f64>,
     /// Evaluations of the rates completed so far.
     evaluations: Cell<u64>,
-    /// What the rates take from the time and speed alone, each cylinder's kinematics and
-    /// valves, kept from the last evaluation: a Runge–Kutta sub-step's stages come in pairs at
-    /// one time (k2 and k3 at its middle, k4 and the end's rates at its end).
+    /// What the rates take from the time and speed alone, each cylinder's kinematics, valves
+    /// and burn, kept from the last evaluation: a Runge–Kutta sub-step's stages come in pairs
+    /// at one time (k2 and k3 at its middle, k4 and the end's rates at its end).
     time_terms: RefCell<TimeTerms>,
     /// The combustion's knock model, if it has one, with its delay factor
     /// ([`KnockModel::delay_factor`]).
@@ -690,8 +690,8 @@ struct Model<'a> {
 }
 
 /// What the rates take from the time and speed alone, at the (time, speed) of `key` (their
-/// bits; `None`: not yet): each cylinder's kinematics, effective valve areas' parts and
-/// discharge coefficients.
+/// bits; `None`: not yet): each cylinder's kinematics, valve flow areas and discharge
+/// coefficients, and its burn's release for the event it was taken for.
 #[derive(Default)]
 struct TimeTerms {
     key: Option<(u64, u64)>,
