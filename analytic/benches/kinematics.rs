@@ -1,6 +1,6 @@
 //! Criterion benchmarks of the crank-mechanism core.
 //!
-//! `cargo bench -p vengine-analytic` — figures are quoted in the README.
+//! `cargo bench -p vengine-analytic` — figures are quoted in the README and docs/speed.md.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use std::hint::black_box;

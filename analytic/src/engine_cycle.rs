@@ -425,7 +425,7 @@ type Event = (f64, f64, f64);
 
 /// The engine's default error control ([`EngineSettings::tolerance`]): 1e-5, which holds the
 /// built-in engine's torque and volumetric efficiency within 2e-4 of a run at 1e-7 (measured
-/// at 45° throttle: 1.5e-4 at 1000 rpm, 2e-5 at 6000 rpm; README, "Speed").
+/// at 45° throttle: 1.5e-4 at 1000 rpm, 2e-5 at 6000 rpm; docs/speed.md).
 pub const DEFAULT_TOLERANCE: f64 = 1e-5;
 
 /// No event burning.

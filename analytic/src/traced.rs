@@ -1,7 +1,7 @@
 //! A reduced engine for real-time use: the full model's own cycles as tables.
 //!
 //! The whole engine's cycle-by-cycle model ([`crate::run_engine`]) resolves every cylinder's
-//! gas exchange, and that costs it (see the README's "Speed"). A hardware-in-the-loop or
+//! gas exchange, and that costs it (see docs/speed.md). A hardware-in-the-loop or
 //! powertrain model asks less of it: the crank-angle-resolved torque, the manifold's filling
 //! and the crankshaft's speed. [`CycleTraces`] tabulates the one-cylinder model's settled
 //! cycle against the manifold pressure it breathes (the work the gas does on the piston and
