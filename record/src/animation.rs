@@ -2,8 +2,12 @@
 
 use crate::drawing::{Scene, Style, ENGINE};
 use crate::error::RecordError;
-use rerun::blueprint::{Blueprint, Grid, Horizontal, Spatial3DView, TimePanel, TimeSeriesView};
-use rerun::{RecordingStream, RecordingStreamBuilder, Scalars, SeriesLines, ViewCoordinates};
+use crate::rerun::blueprint::{
+    Blueprint, Grid, Horizontal, Spatial3DView, TimePanel, TimeSeriesView,
+};
+use crate::rerun::{
+    RecordingStream, RecordingStreamBuilder, Scalars, SeriesLines, ViewCoordinates,
+};
 use std::path::PathBuf;
 
 /// Where a recording goes.

@@ -8,7 +8,7 @@
 //! +z by −a; the viewer looks down −z, so the crank turns clockwise as in the thesis' figures.
 
 use crate::error::RecordError;
-use rerun::{
+use crate::rerun::{
     Boxes3D, Capsules3D, Color, Cylinders3D, FillMode, LineStrips3D, RecordingStream,
     RotationAxisAngle, Transform3D,
 };
@@ -147,7 +147,7 @@ fn p3(x: f64, y: f64, z: f64) -> [f32; 3] {
 fn clockwise(clockwise: f64) -> RotationAxisAngle {
     RotationAxisAngle::new(
         [0.0, 0.0, 1.0],
-        rerun::Angle::from_radians(-clockwise as f32),
+        crate::rerun::Angle::from_radians(-clockwise as f32),
     )
 }
 
@@ -156,7 +156,7 @@ fn clockwise(clockwise: f64) -> RotationAxisAngle {
 fn z_to_y() -> RotationAxisAngle {
     RotationAxisAngle::new(
         [1.0, 0.0, 0.0],
-        rerun::Angle::from_radians(-std::f32::consts::FRAC_PI_2),
+        crate::rerun::Angle::from_radians(-std::f32::consts::FRAC_PI_2),
     )
 }
 
@@ -262,7 +262,7 @@ impl Scene {
         let fill = FillMode::Solid;
         for i in 0..self.train.engine().cylinder_count() {
             let path = Self::cylinder_path(style, i);
-            let log = |sub: &str, what: &dyn rerun::AsComponents| {
+            let log = |sub: &str, what: &dyn crate::rerun::AsComponents| {
                 rec.log_static(format!("{path}/{sub}"), what)
                     .map_err(|e| RecordError::rerun(format!("log {path}/{sub}"), e))
             };

@@ -34,6 +34,16 @@ pub use drawing::{
 };
 pub use error::RecordError;
 
-/// The Rerun SDK this crate records with, re-exported so the binary and the tests use the very
-/// same version.
-pub use rerun;
+/// The Rerun SDK this crate records with, under the `rerun` crate's paths (`rerun::Scalars`,
+/// `rerun::blueprint::Blueprint`, …), re-exported so the binary and the tests use the very same
+/// version. It is what the `rerun` crate's `sdk` feature exports, from that crate's own parts
+/// (`re_sdk` and `re_sdk_types`) without the rest of that crate.
+pub mod rerun {
+    pub use re_sdk::*;
+    pub use re_sdk_types::archetypes::*;
+    pub use re_sdk_types::components::{
+        Color, FillMode, HalfSize3D, LineStrip3D, Position3D, Radius, Scale3D, Text, Vector3D,
+    };
+    pub use re_sdk_types::datatypes::{Angle, Quaternion, Rgba32, RotationAxisAngle, Vec3D};
+    pub use re_sdk_types::{archetypes, components, datatypes};
+}
