@@ -3581,7 +3581,6 @@ fn ramp_sweep(fit: &std::path::Path, extra: &[&str]) -> String {
 #[test]
 fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
     let (map, fit, o) = small_map("cli-transient", &[]);
-    let dir = map.parent().unwrap().to_path_buf();
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
         stderr(&o).contains("mean-value engine of 8 points"),
@@ -3681,14 +3680,151 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
         torque_error[last] < 0.004 && largest(&torque_error) < 0.015,
         "{torque_error:?}"
     );
+    for (extra, needle) in [
+        (&["--traced", "1"][..], "from 2 to 64"),
+        (
+            &["--traced", "6", "--crankcase-l", "1"],
+            "not with --crankcase-l",
+        ),
+        (
+            &["--traced", "6", "--traced-rpm-list", "2200,1800"],
+            "strictly rising",
+        ),
+        (
+            &[
+                "--traced",
+                "6",
+                "--traced-rpm-list",
+                "2000",
+                "--free-crankshaft",
+            ],
+            "a moving speed needs two or more",
+        ),
+        (&["--traced-rpm-list", "2000"], "need --traced K"),
+        (&["--traced-source", "cylinder"], "--traced-source: what the tables"),
+        (
+            &[
+                "--traced",
+                "6",
+                "--traced-source",
+                "cylinder",
+                "--exhaust-l",
+                "3",
+            ],
+            "one cylinder's tables run into the fixed exhaust without the spark map; not with --exhaust-l",
+        ),
+        (
+            &["--traced", "6", "--traced-source", "cylinder", "--spark-map"],
+            "not with --spark-map",
+        ),
+        (
+            &["--traced", "6", "--wall-wetting", "0.3,0.05"],
+            "not with --wall-wetting",
+        ),
+    ] {
+        rejected(&throttle_step(&fit, extra), &["--traced", needle]);
+    }
+    let t = stdout(&o);
+    let (cycle_map, mean_map) = (column(&t, "map_pa"), column(&t, "map_pa_mean_value"));
+    let (torque, mean_torque) = (column(&t, "torque_nm"), column(&t, "torque_nm_mean_value"));
+    assert_eq!(cycle_map.len(), 10);
+    // what the cycle model's integrator did: a sub-step at least per step of its grid (720),
+    // four evaluations of the rates at least per sub-step, accepted or rejected
+    let (sub_steps, retried, evaluations) = (
+        column(&t, "sub_steps"),
+        column(&t, "rejected_sub_steps"),
+        column(&t, "evaluations"),
+    );
+    for k in 0..10 {
+        assert!(sub_steps[k] >= 720.0, "{sub_steps:?}");
+        assert!(
+            evaluations[k] >= 4.0 * (sub_steps[k] + retried[k]),
+            "{evaluations:?}"
+        );
+    }
+    let (before, after) = (map_pa_at(&csv, 2000.0, 10.0), map_pa_at(&csv, 2000.0, 20.0));
+    // the tables hold the map's points: the mean-value balance is the map's, to the map's
+    // 0.5 Pa search and the mean-value model's own
+    for (p, map) in [(mean_map[0], before), (mean_map[9], after)] {
+        assert!((p - map).abs() < 2.0, "{p} vs {map}");
+    }
+    for (p, map) in [(cycle_map[0], before), (cycle_map[9], after)] {
+        assert!((p / map - 1.0).abs() < 0.01, "{p} vs {map}");
+    }
+    // the cycle model's exhausted gas, hotter after the step to the larger load (1274 K to
+    // 1321 K on the built-in engine at 3000 rpm)
+    let exhaust = column(&t, "exhaust_temperature_k");
+    assert!(
+        exhaust.iter().all(|x| x.is_finite() && *x > 900.0) && exhaust[9] > exhaust[0],
+        "{exhaust:?}"
+    );
+    let rise = mean_torque[9] - mean_torque[0];
+    assert!(rise > 10.0, "{mean_torque:?}");
+    // the step falls in cycle 2 (0.06–0.12 s); in cycles 2 and 3 the cycle model lags
+    for k in [1, 2] {
+        assert!(
+            mean_torque[k] - torque[k] > 0.1 * rise,
+            "cycle {}: {} vs {}",
+            k + 1,
+            torque[k],
+            mean_torque[k]
+        );
+    }
+    // with port injection through a wall film (X = 0.3, τ = 0.2 s) both models' ECUs fuel
+    // the speed–density air; before the step the mean-value film is settled, so all that is
+    // injected arrives: λ = AFR/AFR_st = 14.7/14.60 (H/C 1.87); after it both run lean
+    let o = vengine(&[
+        "transient",
+        "--fit",
+        fit.to_str().unwrap(),
+        "--rpm",
+        "2000",
+        "--step-at-s",
+        "0.1",
+        "--duration-s",
+        "0.6",
+        "--summary",
+        "--wall-wetting",
+        "0.3,0.2",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let t = stdout(&o);
+    let (lambda, mean_lambda) = (column(&t, "lambda"), column(&t, "lambda_mean_value"));
+    // dry air's molar mass from its composition (N2, O2, Ar, CO2 by volume), per mole of O2
+    let moles = [
+        (0.78084, 28.0134),
+        (0.20946, 31.9988),
+        (0.00934, 39.948),
+        (0.00042, 44.0095),
+    ];
+    let total: f64 = moles.iter().map(|m| m.0).sum();
+    let air: f64 = moles.iter().map(|m| m.0 * m.1).sum::<f64>() / total;
+    let stoichiometric = (1.0 + 1.87 / 4.0) * air / (0.20946 / total) / (12.011 + 1.87 * 1.008);
+    assert!(
+        (mean_lambda[0] / (14.7 / stoichiometric) - 1.0).abs() < 1e-7, // measured 9e-9
+        "{mean_lambda:?}"
+    );
+    for l in [&lambda, &mean_lambda] {
+        let peak = l.iter().cloned().fold(0.0, f64::max);
+        assert!(peak > 1.05 * l[0], "{l:?}");
+    }
+}
+
+/// The reduced engine behind a fit with friction: its torque brake too, its crankshaft free
+/// against the dynamometer, and its tables written to a file, run from it and refused when
+/// they do not belong to the run. (Split from the throttle step's test so that the CLI
+/// suite's longest test is not most of its run.)
+#[test]
+fn the_reduced_engine_braked_free_and_from_its_tables_file() {
     // a fit with friction: the reduced engine's torque is brake too, within 1% of the cycle
     // model's settled brake torque (measured 0.24%; the friction is 12% of it, so left out
     // the check fails)
-    let (_, braked_fit, made) = small_map(
+    let (braked_map, braked_fit, made) = small_map(
         "cli-traced-friction",
         &["--chen-flynn", "40000,0.005,9000,90"],
     );
     assert!(made.status.success(), "{}", stderr(&made));
+    let dir = braked_map.parent().unwrap().to_path_buf();
     let braked = throttle_step(&braked_fit, &["--traced", "6"]);
     assert!(braked.status.success(), "{}", stderr(&braked));
     let (torque_error, _) = traced_errors(&stdout(&braked));
@@ -3884,134 +4020,16 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
         ]),
         &["--rpm 3000: beyond the reduced engine's tables' speeds (1800 to 2200"],
     );
-    for (extra, needle) in [
-        (&["--traced", "1"][..], "from 2 to 64"),
-        (
-            &["--traced", "6", "--crankcase-l", "1"],
-            "not with --crankcase-l",
-        ),
-        (
-            &["--traced", "6", "--traced-rpm-list", "2200,1800"],
-            "strictly rising",
-        ),
-        (
-            &[
-                "--traced",
-                "6",
-                "--traced-rpm-list",
-                "2000",
-                "--free-crankshaft",
-            ],
-            "a moving speed needs two or more",
-        ),
-        (&["--traced-rpm-list", "2000"], "need --traced K"),
-        (&["--traced-source", "cylinder"], "--traced-source: what the tables"),
-        (
-            &[
-                "--traced",
-                "6",
-                "--traced-source",
-                "cylinder",
-                "--exhaust-l",
-                "3",
-            ],
-            "one cylinder's tables run into the fixed exhaust without the spark map; not with --exhaust-l",
-        ),
-        (
-            &["--traced", "6", "--traced-source", "cylinder", "--spark-map"],
-            "not with --spark-map",
-        ),
-        (
-            &["--traced", "6", "--wall-wetting", "0.3,0.05"],
-            "not with --wall-wetting",
-        ),
-    ] {
-        rejected(&throttle_step(&fit, extra), &["--traced", needle]);
-    }
-    let t = stdout(&o);
-    let (cycle_map, mean_map) = (column(&t, "map_pa"), column(&t, "map_pa_mean_value"));
-    let (torque, mean_torque) = (column(&t, "torque_nm"), column(&t, "torque_nm_mean_value"));
-    assert_eq!(cycle_map.len(), 10);
-    // what the cycle model's integrator did: a sub-step at least per step of its grid (720),
-    // four evaluations of the rates at least per sub-step, accepted or rejected
-    let (sub_steps, retried, evaluations) = (
-        column(&t, "sub_steps"),
-        column(&t, "rejected_sub_steps"),
-        column(&t, "evaluations"),
-    );
-    for k in 0..10 {
-        assert!(sub_steps[k] >= 720.0, "{sub_steps:?}");
-        assert!(
-            evaluations[k] >= 4.0 * (sub_steps[k] + retried[k]),
-            "{evaluations:?}"
-        );
-    }
-    let (before, after) = (map_pa_at(&csv, 2000.0, 10.0), map_pa_at(&csv, 2000.0, 20.0));
-    // the tables hold the map's points: the mean-value balance is the map's, to the map's
-    // 0.5 Pa search and the mean-value model's own
-    for (p, map) in [(mean_map[0], before), (mean_map[9], after)] {
-        assert!((p - map).abs() < 2.0, "{p} vs {map}");
-    }
-    for (p, map) in [(cycle_map[0], before), (cycle_map[9], after)] {
-        assert!((p / map - 1.0).abs() < 0.01, "{p} vs {map}");
-    }
-    // the cycle model's exhausted gas, hotter after the step to the larger load (1274 K to
-    // 1321 K on the built-in engine at 3000 rpm)
-    let exhaust = column(&t, "exhaust_temperature_k");
-    assert!(
-        exhaust.iter().all(|x| x.is_finite() && *x > 900.0) && exhaust[9] > exhaust[0],
-        "{exhaust:?}"
-    );
-    let rise = mean_torque[9] - mean_torque[0];
-    assert!(rise > 10.0, "{mean_torque:?}");
-    // the step falls in cycle 2 (0.06–0.12 s); in cycles 2 and 3 the cycle model lags
-    for k in [1, 2] {
-        assert!(
-            mean_torque[k] - torque[k] > 0.1 * rise,
-            "cycle {}: {} vs {}",
-            k + 1,
-            torque[k],
-            mean_torque[k]
-        );
-    }
-    // with port injection through a wall film (X = 0.3, τ = 0.2 s) both models' ECUs fuel
-    // the speed–density air; before the step the mean-value film is settled, so all that is
-    // injected arrives: λ = AFR/AFR_st = 14.7/14.60 (H/C 1.87); after it both run lean
-    let o = vengine(&[
-        "transient",
-        "--fit",
-        fit.to_str().unwrap(),
-        "--rpm",
-        "2000",
-        "--step-at-s",
-        "0.1",
-        "--duration-s",
-        "0.6",
-        "--summary",
-        "--wall-wetting",
-        "0.3,0.2",
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let t = stdout(&o);
-    let (lambda, mean_lambda) = (column(&t, "lambda"), column(&t, "lambda_mean_value"));
-    // dry air's molar mass from its composition (N2, O2, Ar, CO2 by volume), per mole of O2
-    let moles = [
-        (0.78084, 28.0134),
-        (0.20946, 31.9988),
-        (0.00934, 39.948),
-        (0.00042, 44.0095),
-    ];
-    let total: f64 = moles.iter().map(|m| m.0).sum();
-    let air: f64 = moles.iter().map(|m| m.0 * m.1).sum::<f64>() / total;
-    let stoichiometric = (1.0 + 1.87 / 4.0) * air / (0.20946 / total) / (12.011 + 1.87 * 1.008);
-    assert!(
-        (mean_lambda[0] / (14.7 / stoichiometric) - 1.0).abs() < 1e-7, // measured 9e-9
-        "{mean_lambda:?}"
-    );
-    for l in [&lambda, &mean_lambda] {
-        let peak = l.iter().cloned().fold(0.0, f64::max);
-        assert!(peak > 1.05 * l[0], "{l:?}");
-    }
+}
+
+/// The throttle step with the crankshaft free against the dynamometer, along a speed ramp,
+/// beyond the map's speeds and pressures, into an exhaust volume, and the transient's
+/// refusals. (Split from the throttle step's test, like the one above.)
+#[test]
+fn the_throttle_step_free_ramped_beyond_the_map_and_into_an_exhaust_volume() {
+    let (map, fit, made) = small_map("cli-transient-free", &[]);
+    assert!(made.status.success(), "{}", stderr(&made));
+    let dir = map.parent().unwrap().to_path_buf();
     // the crankshaft free against the dynamometer holding 2000 rpm: the step's torque speeds
     // both models' crankshafts up before the dynamometer takes it, and at the window's end
     // it absorbs the brake torque at the set-point again
@@ -4037,7 +4055,8 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
     };
     let t = free(true, "40,400");
     let (speed, mean_speed) = (column(&t, "speed_rpm"), column(&t, "speed_rpm_mean_value"));
-    let held_map = cycle_map.clone();
+    // the held step's MAP, as the throttle step's test runs it
+    let held_map = column(&stdout(&throttle_step(&fit, &[])), "map_pa");
     let free_map = column(&t, "map_pa");
     assert_eq!(speed.len(), 10);
     let fastest = speed.iter().cloned().fold(0.0, f64::max);
