@@ -122,7 +122,7 @@ fn cycle(c: &mut Criterion) {
         }),
         ..four
     };
-    // and at looser tolerances, the rows in docs/speed.md of what the error control's tolerance buys
+    // and at looser tolerances, docs/speed.md's rows of what the error control's tolerance buys
     let tolerance_1e4 = EngineSettings {
         tolerance: 1e-4,
         ..four

@@ -36,8 +36,9 @@ pub use error::RecordError;
 
 /// The Rerun SDK this crate records with, under the `rerun` crate's paths (`rerun::Scalars`,
 /// `rerun::blueprint::Blueprint`, …), re-exported so the binary and the tests use the very same
-/// version. It is what the `rerun` crate's `sdk` feature exports, from that crate's own parts
-/// (`re_sdk` and `re_sdk_types`) without the rest of that crate.
+/// version: `re_sdk`'s whole API and `re_sdk_types`' archetypes, components and datatypes (every
+/// archetype, and the components and datatypes vengine names, also at the top level), as the
+/// `rerun` crate's `sdk` feature exports them, without the rest of that crate.
 pub mod rerun {
     pub use re_sdk::*;
     pub use re_sdk_types::archetypes::*;
