@@ -130,6 +130,26 @@ pub fn write(out: &mut dyn Write, traces: &SpeedTraces, conditions: u64) -> io::
     Ok(())
 }
 
+/// Whether the file's header (its first line that is neither blank nor a `#` comment, as the
+/// CSV reader takes it) is the ten columns a file was written with before the tables recorded
+/// their conditions: the one file that gets the hint to make them again. Read from the header
+/// itself, not from the reader's error's wording.
+fn written_before_conditions(path: &Path) -> bool {
+    use std::io::BufRead;
+    let Ok(file) = std::fs::File::open(path) else {
+        return false;
+    };
+    let header = std::io::BufReader::new(file)
+        .lines()
+        .map_while(Result::ok)
+        .find(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+    header.is_some_and(|h| {
+        h.split(',')
+            .map(str::trim)
+            .eq(COLUMNS[..10].iter().copied())
+    })
+}
+
 /// Reads a file [`write()`] wrote (or one laid out the same way) into the tables, checked as
 /// [`SpeedTraces::new`] checks them, and the digest of their conditions. Errors name the file
 /// and what is wrong, in one line.
@@ -137,8 +157,7 @@ pub fn read(path: &Path) -> Result<TracesFile, String> {
     let shown = path.display();
     let (columns, lines) =
         crate::logs::read_csv_columns_with_lines(path, &COLUMNS).map_err(|e| {
-            if e.contains("has no conditions column") {
-                // a file written before the tables recorded their conditions
+            if written_before_conditions(path) {
                 format!(
                     "{e}: tables written before vengine recorded the conditions they were made under; make them again (--traced K --traced-tables FILE), or add a conditions column of 0 to run them unchecked"
                 )
@@ -442,6 +461,48 @@ mod tests {
             let e = read(&path).unwrap_err();
             assert!(e.contains(needle) && !e.contains('\n'), "{name}: {e}");
             assert!(e.starts_with(&path.display().to_string()), "{name}: {e}");
+        }
+        // the hint to make the tables again is for the ten columns of before the conditions
+        // alone, found from the header itself: after a comment too, but not for a file that
+        // lacks another column, nor for one without conditions but with other columns besides
+        let hint = "tables written before vengine recorded the conditions";
+        let ten: Vec<&str> = lines
+            .iter()
+            .map(|l| l.rsplit_once(',').unwrap().0)
+            .collect();
+        let drop_column = |k: usize| -> String {
+            lines
+                .iter()
+                .map(|l| {
+                    let mut f: Vec<&str> = l.split(',').collect();
+                    f.remove(k);
+                    f.join(",")
+                })
+                .collect::<Vec<_>>()
+                .join("\n")
+        };
+        for (name, text, hinted) in [
+            (
+                "ten-commented",
+                format!("# old tables\n\n{}", ten.join("\n")),
+                true,
+            ),
+            ("no-firing-mean", drop_column(9), false),
+            (
+                "ten-and-more",
+                ten.iter()
+                    .map(|l| format!("{l},0"))
+                    .collect::<Vec<_>>()
+                    .join("\n")
+                    .replacen("firing_mean,0", "firing_mean,extra", 1),
+                false,
+            ),
+        ] {
+            let path = dir.join(format!("{name}.csv"));
+            std::fs::write(&path, text).unwrap();
+            let e = read(&path).unwrap_err();
+            assert_eq!(e.contains(hint), hinted, "{name}: {e}");
+            assert!(e.contains("column"), "{name}: {e}");
         }
     }
 }
