@@ -295,6 +295,23 @@ pub fn read_csv_columns(path: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>, St
     read_csv_columns_with_lines(path, names).map(|(columns, _)| columns)
 }
 
+/// The lines of a CSV file the readers take, each with its index (0-based): those neither
+/// blank nor a `#` comment. The first is the header.
+fn data_lines(text: &str) -> impl Iterator<Item = (usize, &str)> {
+    text.lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
+}
+
+/// The column names of a CSV file's header as [`read_csv_columns`] takes it (its first line
+/// neither blank nor a `#` comment), trimmed; `None` if the file cannot be read or has no
+/// header.
+pub fn read_csv_header(path: &Path) -> Option<Vec<String>> {
+    let text = std::fs::read_to_string(path).ok()?;
+    let (_, header) = data_lines(&text).next()?;
+    Some(header.split(',').map(|s| s.trim().to_string()).collect())
+}
+
 /// [`read_csv_columns`], and the file's line number (1-based) of each row, for errors a
 /// reader finds in the rows later.
 pub fn read_csv_columns_with_lines(
@@ -304,10 +321,7 @@ pub fn read_csv_columns_with_lines(
     let shown = path.display();
     let text =
         std::fs::read_to_string(path).map_err(|e| format!("{shown}: cannot read the file: {e}"))?;
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+    let mut lines = data_lines(&text);
     let (_, header) = lines
         .next()
         .ok_or_else(|| format!("{shown}: the file is empty"))?;

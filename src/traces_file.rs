@@ -130,22 +130,13 @@ pub fn write(out: &mut dyn Write, traces: &SpeedTraces, conditions: u64) -> io::
     Ok(())
 }
 
-/// Whether the file's header (its first line that is neither blank nor a `#` comment, as the
-/// CSV reader takes it) is the ten columns a file was written with before the tables recorded
-/// their conditions: the one file that gets the hint to make them again. Read from the header
-/// itself, not from the reader's error's wording.
+/// Whether the file's header (as the CSV reader takes it) is the ten columns a file was
+/// written with before the tables recorded their conditions: the one file that gets the hint
+/// to make them again. Read from the header itself, not from the reader's error's wording.
 fn written_before_conditions(path: &Path) -> bool {
-    use std::io::BufRead;
-    let Ok(file) = std::fs::File::open(path) else {
-        return false;
-    };
-    let header = std::io::BufReader::new(file)
-        .lines()
-        .map_while(Result::ok)
-        .find(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-    header.is_some_and(|h| {
-        h.split(',')
-            .map(str::trim)
+    crate::logs::read_csv_header(path).is_some_and(|h| {
+        h.iter()
+            .map(String::as_str)
             .eq(COLUMNS[..10].iter().copied())
     })
 }
