@@ -375,6 +375,11 @@ mod tests {
             l[line] = &joined;
             l.join("\n")
         };
+        // the file as written before the conditions were recorded: their column taken off
+        let ten: Vec<&str> = lines
+            .iter()
+            .map(|l| l.rsplit_once(',').unwrap().0)
+            .collect();
         for (name, text, needle) in [
             ("step", edit(3, 3, "5"), "step 5"),
             ("trapped", edit(2, 5, "2"), "must be 0 or 1"),
@@ -415,11 +420,7 @@ mod tests {
             // a file of ten columns, written before the conditions were recorded
             (
                 "ten-columns",
-                lines
-                    .iter()
-                    .map(|l| l.rsplit_once(',').unwrap().0)
-                    .collect::<Vec<_>>()
-                    .join("\n"),
+                ten.join("\n"),
                 "line 1: the header has no conditions column (it has rpm, speed_rad_s, map_pa, step, cycle_angle_deg, trapped, work_j, inducted_kg, cylinder_pa, firing_mean): tables written before vengine recorded the conditions they were made under; make them again",
             ),
             // the line named is the file's, comments and blank lines counted
@@ -457,10 +458,6 @@ mod tests {
         // alone, found from the header itself: after a comment too, but not for a file that
         // lacks another column, nor for one without conditions but with other columns besides
         let hint = "tables written before vengine recorded the conditions";
-        let ten: Vec<&str> = lines
-            .iter()
-            .map(|l| l.rsplit_once(',').unwrap().0)
-            .collect();
         let drop_column = |k: usize| -> String {
             lines
                 .iter()
