@@ -37,14 +37,12 @@ pub use error::RecordError;
 /// The Rerun SDK this crate records with, under the `rerun` crate's paths (`rerun::Scalars`,
 /// `rerun::blueprint::Blueprint`, …), re-exported so the binary and the tests use the very same
 /// version: `re_sdk`'s whole API and `re_sdk_types`' archetypes, components and datatypes (every
-/// archetype, and the components and datatypes vengine names, also at the top level), as the
+/// archetype, and the components and datatypes vengine uses, also at the top level), as the
 /// `rerun` crate's `sdk` feature exports them, without the rest of that crate.
 pub mod rerun {
     pub use re_sdk::*;
     pub use re_sdk_types::archetypes::*;
-    pub use re_sdk_types::components::{
-        Color, FillMode, HalfSize3D, LineStrip3D, Position3D, Radius, Scale3D, Text, Vector3D,
-    };
-    pub use re_sdk_types::datatypes::{Angle, Quaternion, Rgba32, RotationAxisAngle, Vec3D};
+    pub use re_sdk_types::components::{Color, FillMode};
+    pub use re_sdk_types::datatypes::{Angle, RotationAxisAngle};
     pub use re_sdk_types::{archetypes, components, datatypes};
 }
