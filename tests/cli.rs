@@ -3163,6 +3163,11 @@ fn cycle_and_map_predict_knock_and_pull_the_spark_back_to_it() {
 /// `transient --summary` on `fit`: the throttle step from 10° to 20° at 2000 rpm, 0.1 s into a
 /// 0.6 s window (cycles of 60 ms), with `extra` flags.
 fn throttle_step(fit: &std::path::Path, extra: &[&str]) -> Output {
+    throttle_step_by_step(fit, &[&["--summary"][..], extra].concat())
+}
+
+/// The same throttle step as [`throttle_step`], written step by step (no `--summary`).
+fn throttle_step_by_step(fit: &std::path::Path, extra: &[&str]) -> Output {
     let args = [
         &[
             "transient",
@@ -3178,7 +3183,6 @@ fn throttle_step(fit: &std::path::Path, extra: &[&str]) -> Output {
             "0.1",
             "--duration-s",
             "0.6",
-            "--summary",
         ][..],
         extra,
     ]
@@ -3773,20 +3777,7 @@ fn the_mean_value_fit_and_a_throttle_step_beside_the_cycle_model() {
     // with port injection through a wall film (X = 0.3, τ = 0.2 s) both models' ECUs fuel
     // the speed–density air; before the step the mean-value film is settled, so all that is
     // injected arrives: λ = AFR/AFR_st = 14.7/14.60 (H/C 1.87); after it both run lean
-    let o = vengine(&[
-        "transient",
-        "--fit",
-        fit.to_str().unwrap(),
-        "--rpm",
-        "2000",
-        "--step-at-s",
-        "0.1",
-        "--duration-s",
-        "0.6",
-        "--summary",
-        "--wall-wetting",
-        "0.3,0.2",
-    ]);
+    let o = throttle_step(&fit, &["--wall-wetting", "0.3,0.2"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let t = stdout(&o);
     let (lambda, mean_lambda) = (column(&t, "lambda"), column(&t, "lambda_mean_value"));
@@ -4034,24 +4025,14 @@ fn the_throttle_step_free_ramped_beyond_the_map_and_into_an_exhaust_volume() {
     // both models' crankshafts up before the dynamometer takes it, and at the window's end
     // it absorbs the brake torque at the set-point again
     let free = |summary: bool, gains: &str| {
-        let mut a = vec![
-            "transient",
-            "--fit",
-            fit.to_str().unwrap(),
-            "--rpm",
-            "2000",
-            "--step-at-s",
-            "0.1",
-            "--duration-s",
-            "0.6",
-            "--free-crankshaft",
-            "--dyno-gains",
-            gains,
-        ];
-        if summary {
-            a.push("--summary");
-        }
-        succeeded(&a)
+        let extra = ["--free-crankshaft", "--dyno-gains", gains];
+        let o = if summary {
+            throttle_step(&fit, &extra)
+        } else {
+            throttle_step_by_step(&fit, &extra)
+        };
+        assert!(o.status.success(), "{}", stderr(&o));
+        stdout(&o)
     };
     let t = free(true, "40,400");
     let (speed, mean_speed) = (column(&t, "speed_rpm"), column(&t, "speed_rpm_mean_value"));
