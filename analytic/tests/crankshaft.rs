@@ -367,6 +367,133 @@ mod random_engines {
         "/../proptest-regressions/analytic-free-crankshaft.txt"
     );
 
+    /// What [`energy_balance`] found: the largest |kinetic energy gained − (gas work − load
+    /// work)| at any step since its cycle's start (J), the kinetic energy at the start (J),
+    /// and the least speed over the speed at the start.
+    struct Balance {
+        worst: f64,
+        energy: f64,
+        least_speed: f64,
+    }
+
+    /// Runs two cycles of an inline four of geometry `g` at `piston_speed` (m/s) from a fixed
+    /// intake at `manifold` (Pa), fired or motored, under `load_share` of the torque 10 bar
+    /// would give, on `grid` steps at `tolerance`, its moving parts' masses scaled to the bore
+    /// and its crankshaft heavy enough that two cycles change the kinetic energy by at most a
+    /// tenth — and, with `flywheel`, at least ten times the swing of the pistons' and rods'
+    /// reduced inertia — and balances at every step the kinetic energy of the crankshaft,
+    /// pistons and rods (from the cranktrain, an implementation apart from the run's) against
+    /// the cylinders' p·dV work less the undersides' and the load's.
+    #[allow(clippy::too_many_arguments)]
+    fn energy_balance(
+        g: CrankGeometry,
+        piston_speed: f64,
+        manifold: f64,
+        fired: bool,
+        load_share: f64,
+        grid: usize,
+        tolerance: f64,
+        flywheel: bool,
+    ) -> Result<Balance, AnalyticError> {
+        let m = common::mechanism(g);
+        let engine = Engine::from_firing_order(m, Strokes::Four, &[1, 3, 4, 2]).unwrap();
+        let omega = piston_speed * PI / m.stroke();
+        let scale = (g.bore / 0.072).powi(3);
+        let rod_mass = 0.4 * scale;
+        let torque_scale = 10e5 * 4.0 * m.swept_volume() / (4.0 * PI);
+        let mut masses = MassProperties {
+            piston_mass: 0.3 * scale,
+            rod_mass,
+            rod_inertia: rod_mass * (0.3 * g.rod_length).powi(2),
+            crankshaft_inertia: 20.0 * torque_scale * 8.0 * PI / (omega * omega),
+        };
+        if flywheel {
+            // the swing over a revolution (the inline four's reduced inertia repeats every
+            // half turn), sampled each degree: the crankshaft's own share cancels in it
+            let train = Cranktrain::new(engine.clone(), masses)?;
+            let (least, most) = (0..360)
+                .map(|d| train.reduced_inertia(f64::from(d).to_radians()).inertia)
+                .fold((f64::INFINITY, 0.0f64), |(l, h), j| (l.min(j), h.max(j)));
+            masses.crankshaft_inertia = masses.crankshaft_inertia.max(10.0 * (most - least));
+        }
+        let load = load_share * torque_scale;
+        let valves = common::SineValves {
+            intake: (350f64.to_radians(), 590f64.to_radians()),
+            exhaust: (130f64.to_radians(), 370f64.to_radians()),
+            area: 0.08 * g.bore * g.bore,
+            square: false,
+        };
+        let s = EngineSettings {
+            speed: omega,
+            intake: Intake::Fixed(Reservoir {
+                pressure: manifold,
+                temperature: 300.0,
+            }),
+            exhaust: Reservoir {
+                pressure: 1.05e5,
+                temperature: 900.0,
+            },
+            discharge_coefficient: 0.7,
+            steps_per_cycle: grid,
+            tolerance,
+            combustion: fired.then(common::gasoline_burn),
+            wall_heat: Some(WallHeat {
+                wall_temperature: 450.0,
+            }),
+            crankcase: None,
+            crankshaft: Some(free(masses, None, Load::Torque(load))),
+            ramp: None,
+            exhaust_volume: None,
+        };
+        let train = Cranktrain::new(engine.clone(), masses)?;
+        let kinetic =
+            |angle: f64, speed: f64| 0.5 * train.reduced_inertia(angle).inertia * speed * speed;
+        let step_angle = 4.0 * PI / grid as f64;
+        let start: Vec<f64> = engine
+            .phases()
+            .iter()
+            .map(|z| m.evaluate(-z, 1.0, 0.0).volume)
+            .collect();
+        let mut origin = (0.0, omega, start);
+        let mut worst = 0.0f64;
+        let mut least_speed = f64::INFINITY;
+        run_engine(
+            &GasModel::nasa_air(),
+            engine.mechanism(),
+            engine.phases(),
+            &valves,
+            &s,
+            &|_| 0.0,
+            2,
+            |st| {
+                let angle = (st.cycle * grid + st.step + 1) as f64 * step_angle;
+                let gained = kinetic(angle, st.speed) - kinetic(origin.0, origin.1);
+                let gas: f64 = st.cylinders.iter().map(|c| c.work).sum::<f64>()
+                    - manifold
+                        * st.cylinders
+                            .iter()
+                            .zip(&origin.2)
+                            .map(|(c, v)| c.volume - v)
+                            .sum::<f64>();
+                let residual = gained - (gas - load * (angle - origin.0));
+                worst = worst.max(residual.abs());
+                least_speed = least_speed.min(st.speed / omega);
+                if st.step + 1 == grid {
+                    origin = (
+                        angle,
+                        st.speed,
+                        st.cylinders.iter().map(|c| c.volume).collect(),
+                    );
+                }
+            },
+        )?;
+        Ok(Balance {
+            worst,
+            energy: kinetic(0.0, omega),
+            least_speed,
+        })
+    }
+
     proptest! {
         #![proptest_config(common::config(32, REGRESSIONS))]
 
@@ -374,9 +501,11 @@ mod random_engines {
         /// 3–20 m/s, throttled or boosted, fired or motored, under any load within ±the torque
         /// 10 bar would give, with its moving parts' masses scaled to the bore and a
         /// crankshaft heavy enough that two cycles change the kinetic energy by at most a
-        /// tenth: at every step the kinetic energy of the crankshaft, pistons and rods (from
-        /// the cranktrain) is the cylinders' p·dV work less the undersides' and the load's,
-        /// within the error control's tolerance of the kinetic energy.
+        /// tenth and that the pistons' and rods' reduced inertia swings by at most a tenth
+        /// of its own (a flywheel, as on any engine: the speed varies within a cycle by a
+        /// few per cent): at every step the kinetic energy of the crankshaft, pistons and
+        /// rods is the cylinders' p·dV work less the undersides' and the load's, within
+        /// the error control's tolerance of the kinetic energy.
         #[test]
         fn any_free_engine_balances_its_kinetic_energy(
             g in common::geometry(),
@@ -386,81 +515,74 @@ mod random_engines {
             load_share in -1.0f64..1.0,
             grid in prop::sample::select(vec![144usize, 360]),
         ) {
-            let m = common::mechanism(g);
-            let engine = Engine::from_firing_order(m, Strokes::Four, &[1, 3, 4, 2]).unwrap();
-            let omega = piston_speed * PI / m.stroke();
-            let scale = (g.bore / 0.072).powi(3);
-            let rod_mass = 0.4 * scale;
-            let torque_scale = 10e5 * 4.0 * m.swept_volume() / (4.0 * PI);
-            let crankshaft_inertia = 20.0 * torque_scale * 8.0 * PI / (omega * omega);
-            let masses = MassProperties {
-                piston_mass: 0.3 * scale,
-                rod_mass,
-                rod_inertia: rod_mass * (0.3 * g.rod_length).powi(2),
-                crankshaft_inertia,
-            };
-            let load = load_share * torque_scale;
-            let valves = common::SineValves {
-                intake: (350f64.to_radians(), 590f64.to_radians()),
-                exhaust: (130f64.to_radians(), 370f64.to_radians()),
-                area: 0.08 * g.bore * g.bore,
-                square: false,
-            };
-            let s = EngineSettings {
-                speed: omega,
-                intake: Intake::Fixed(Reservoir { pressure: manifold, temperature: 300.0 }),
-                exhaust: Reservoir { pressure: 1.05e5, temperature: 900.0 },
-                discharge_coefficient: 0.7,
-                steps_per_cycle: grid,
-                tolerance: 1e-6,
-                combustion: fired.then(common::gasoline_burn),
-                wall_heat: Some(WallHeat { wall_temperature: 450.0 }),
-                crankcase: None,
-                crankshaft: Some(free(masses, None, Load::Torque(load))),
-                ramp: None,
-                exhaust_volume: None,
-            };
-            let train = Cranktrain::new(engine.clone(), masses).unwrap();
-            let kinetic =
-                |angle: f64, speed: f64| 0.5 * train.reduced_inertia(angle).inertia * speed * speed;
-            let step_angle = 4.0 * PI / grid as f64;
-            let start: Vec<f64> =
-                engine.phases().iter().map(|z| m.evaluate(-z, 1.0, 0.0).volume).collect();
-            let mut origin = (0.0, omega, start);
-            let mut worst = 0.0f64;
-            let mut largest = 0.0f64;
-            run_engine(
-                &GasModel::nasa_air(),
-                engine.mechanism(),
-                engine.phases(),
-                &valves,
-                &s,
-                &|_| 0.0,
-                2,
-                |st| {
-                    let angle = (st.cycle * grid + st.step + 1) as f64 * step_angle;
-                    let gained = kinetic(angle, st.speed) - kinetic(origin.0, origin.1);
-                    let gas: f64 = st.cylinders.iter().map(|c| c.work).sum::<f64>()
-                        - manifold
-                            * st.cylinders.iter().zip(&origin.2).map(|(c, v)| c.volume - v).sum::<f64>();
-                    let residual = gained - (gas - load * (angle - origin.0));
-                    worst = worst.max(residual.abs());
-                    largest = largest.max(gained.abs()).max(gas.abs());
-                    if st.step + 1 == grid {
-                        origin = (angle, st.speed, st.cylinders.iter().map(|c| c.volume).collect());
-                    }
-                },
-            )
-            .map_err(|e| TestCaseError::fail(format!("refused: {e}")))?;
-            // the speed's error control bounds the kinetic energy's drift: measured up to 0.78
-            // of the tolerance over 300 random engines (the worst a motored pancake engine,
-            // bore 17 strokes, whose pistons' inertia swings the speed), 1e-4 of the work
-            let energy = kinetic(0.0, omega);
+            let tolerance = 1e-6;
+            let b = energy_balance(g, piston_speed, manifold, fired, load_share, grid, tolerance, true)
+                .map_err(|e| TestCaseError::fail(format!("refused: {e}")))?;
+            // the speed's error control bounds the kinetic energy's drift: measured up to
+            // 0.13 of the tolerance over 1500 random engines (at 1e-8 up to 0.33, there
+            // grids of 360 steps, whose error is mostly not the integrator's rate), at most
+            // 7e-5 of the work; without the flywheel see the test below
             prop_assert!(
-                worst <= 3.0 * s.tolerance * energy,
-                "{worst} J of {energy} J ({largest} J of work)"
+                b.worst <= 3.0 * tolerance * b.energy,
+                "{} J of {} J, the speed down to {} of the start",
+                b.worst,
+                b.energy,
+                b.least_speed
             );
         }
+    }
+
+    /// Regression (a case of the property above before it gave every engine a flywheel): a
+    /// pancake engine, its bore 93 strokes and its rod 2.5 cranks, whose 646 kg pistons on a
+    /// crankshaft sized for its torque alone halve its speed twice a revolution. Its kinetic
+    /// energy drifts from the work a little on every sub-step, always the same way (a loss:
+    /// Runge–Kutta's on an oscillation), so over a cycle the drift adds up to 7.5 times the
+    /// tolerance of the kinetic energy on 144 steps, 0.2 times on 360: within what the error
+    /// control promises (each sub-step's local error), past what the property above bounds.
+    /// The balance itself holds: the drift is the integrator's, falling with the tolerance
+    /// (measured: 7.47, 5.83, 6.91 times the tolerance at 1e-6, 1e-7, 1e-8), where a term
+    /// missing from the crankshaft's equation would stay.
+    #[test]
+    fn without_a_flywheel_the_drift_is_the_integrators_and_falls_with_the_tolerance() {
+        let g = CrankGeometry {
+            crank_radius: 0.005,
+            rod_length: 0.0125,
+            crank_offset: 0.0,
+            pin_offset: 0.0,
+            bore: 0.9308931785461775,
+            compression_ratio: 6.0,
+            rod_cg_from_big_end: 0.011413615338656872,
+        };
+        let balance = |tolerance| {
+            energy_balance(
+                g,
+                17.762543463614243,
+                3e4,
+                false,
+                0.0,
+                144,
+                tolerance,
+                false,
+            )
+            .unwrap()
+        };
+        let (loose, tight) = (balance(1e-6), balance(1e-8));
+        // the case is the one it is meant to be: the speed halves
+        assert!(loose.least_speed < 0.55, "{}", loose.least_speed);
+        // a hundredth of the tolerance, about a hundredth of the drift (measured 1/108)
+        assert!(
+            tight.worst <= loose.worst / 30.0,
+            "{} J at 1e-8 against {} J at 1e-6",
+            tight.worst,
+            loose.worst
+        );
+        // and at the tighter tolerance, a small part of the kinetic energy
+        assert!(
+            tight.worst <= 1e-6 * tight.energy,
+            "{} J of {} J",
+            tight.worst,
+            tight.energy
+        );
     }
 }
 
