@@ -519,9 +519,9 @@ mod random_engines {
             let b = energy_balance(g, piston_speed, manifold, fired, load_share, grid, tolerance, true)
                 .map_err(|e| TestCaseError::fail(format!("refused: {e}")))?;
             // the speed's error control bounds the kinetic energy's drift: measured up to
-            // 0.13 of the tolerance over 1500 random engines (at 1e-8 up to 0.33, there
-            // grids of 360 steps, whose error is mostly not the integrator's rate), at most
-            // 7e-5 of the work; without the flywheel see the test below
+            // 0.13 of the tolerance over 1500 random engines, at most 7e-5 of the work (at
+            // 1e-8 up to 0.33 of that tolerance, on 360 steps, whose sub-steps at 1e-6 the
+            // grid rather than the tolerance held); without the flywheel see the test below
             prop_assert!(
                 b.worst <= 3.0 * tolerance * b.energy,
                 "{} J of {} J, the speed down to {} of the start",
