@@ -199,14 +199,10 @@ pub fn read_lift_file(path: &Path) -> Result<LiftFile, String> {
     let shown = path.display();
     let text = std::fs::read_to_string(path)
         .map_err(|e| format!("{shown}: cannot read the lift file: {e}"))?;
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
-        .peekable();
-    let first = lines
+    let mut lines = data_lines(&text).peekable();
+    let (first_index, first) = lines
         .peek()
-        .map(|(_, l)| l.to_string())
+        .map(|(i, l)| (*i, l.to_string()))
         .ok_or_else(|| format!("{shown}: the file is empty"))?;
     let csv = first.chars().any(|c| c.is_alphabetic());
     let (columns, scale) = if csv {
@@ -215,7 +211,7 @@ pub fn read_lift_file(path: &Path) -> Result<LiftFile, String> {
             names
                 .iter()
                 .position(|x| x == n)
-                .ok_or_else(|| format!("{shown}: line 1: no {n} column"))
+                .ok_or_else(|| format!("{shown}: line {}: no {n} column", first_index + 1))
         };
         let cols = (
             find("crank_deg")?,
@@ -322,7 +318,7 @@ pub fn read_csv_columns_with_lines(
     let text =
         std::fs::read_to_string(path).map_err(|e| format!("{shown}: cannot read the file: {e}"))?;
     let mut lines = data_lines(&text);
-    let (_, header) = lines
+    let (header_index, header) = lines
         .next()
         .ok_or_else(|| format!("{shown}: the file is empty"))?;
     let header: Vec<&str> = header.split(',').map(|s| s.trim()).collect();
@@ -331,7 +327,8 @@ pub fn read_csv_columns_with_lines(
         .map(|name| {
             header.iter().position(|n| n == name).ok_or_else(|| {
                 format!(
-                    "{shown}: line 1: the header has no {name} column (it has {})",
+                    "{shown}: line {}: the header has no {name} column (it has {})",
+                    header_index + 1,
                     header.join(", ")
                 )
             })
@@ -369,4 +366,47 @@ pub fn read_csv_columns_with_lines(
         return Err(format!("{shown}: the file has a header but no rows"));
     }
     Ok((columns, numbers))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A file in a fresh directory of the system's temporary one, with `text`.
+    fn file(name: &str, text: &str) -> std::path::PathBuf {
+        let dir = std::env::temp_dir().join(format!("vengine-logs-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join(name);
+        std::fs::write(&path, text).unwrap();
+        path
+    }
+
+    /// Regression: a header missing a column was said to be on line 1 whatever comments and
+    /// blank lines came before it.
+    #[test]
+    fn a_missing_column_is_named_on_the_headers_own_line() {
+        let log = file(
+            "log.csv",
+            "# a run-up\n\n# logged at 1 kHz\ntime_s,rpm\n0,800\n",
+        );
+        let e = read_csv_columns(&log, &["time_s", "speed_rpm"]).unwrap_err();
+        assert!(
+            e.contains("line 4: the header has no speed_rpm column (it has time_s, rpm)"),
+            "{e}"
+        );
+        let bare = file("bare.csv", "time_s,rpm\n0,800\n");
+        let e = read_csv_columns(&bare, &["speed_rpm"]).unwrap_err();
+        assert!(e.contains("line 1: the header"), "{e}");
+        // a row's line is the file's too
+        let row = file("row.csv", "# comment\ntime_s,speed_rpm\n0,800\n1,x\n");
+        let e = read_csv_columns(&row, &["time_s", "speed_rpm"]).unwrap_err();
+        assert!(
+            e.contains("line 4: speed_rpm \"x\" is not a finite number"),
+            "{e}"
+        );
+
+        let lift = file("lift.csv", "# from the cam solver\ncrank_deg,lift_m\n0,0\n");
+        let e = read_lift_file(&lift).unwrap_err();
+        assert!(e.contains("line 2: no effective_radius_m column"), "{e}");
+    }
 }

@@ -469,13 +469,15 @@ mod tests {
                 .collect::<Vec<_>>()
                 .join("\n")
         };
-        for (name, text, hinted) in [
+        // (and the line named is the header's, comments and blank lines counted)
+        for (name, text, hinted, line) in [
             (
                 "ten-commented",
                 format!("# old tables\n\n{}", ten.join("\n")),
                 true,
+                "line 3:",
             ),
-            ("no-firing-mean", drop_column(9), false),
+            ("no-firing-mean", drop_column(9), false, "line 1:"),
             (
                 "ten-and-more",
                 ten.iter()
@@ -484,13 +486,14 @@ mod tests {
                     .join("\n")
                     .replacen("firing_mean,0", "firing_mean,extra", 1),
                 false,
+                "line 1:",
             ),
         ] {
             let path = dir.join(format!("{name}.csv"));
             std::fs::write(&path, text).unwrap();
             let e = read(&path).unwrap_err();
             assert_eq!(e.contains(hint), hinted, "{name}: {e}");
-            assert!(e.contains("column"), "{name}: {e}");
+            assert!(e.contains("column") && e.contains(line), "{name}: {e}");
         }
     }
 }
