@@ -417,12 +417,7 @@ mod random_engines {
             masses.crankshaft_inertia = masses.crankshaft_inertia.max(10.0 * (most - least));
         }
         let load = load_share * torque_scale;
-        let valves = common::SineValves {
-            intake: (350f64.to_radians(), 590f64.to_radians()),
-            exhaust: (130f64.to_radians(), 370f64.to_radians()),
-            area: 0.08 * g.bore * g.bore,
-            square: false,
-        };
+        let valves = common::SineValves::for_bore(g.bore);
         let s = EngineSettings {
             speed: omega,
             intake: Intake::Fixed(Reservoir {

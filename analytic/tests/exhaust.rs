@@ -331,12 +331,7 @@ mod any_engine {
             let m = common::mechanism(g);
             let engine = Engine::from_firing_order(m, Strokes::Four, &[1, 3, 4, 2]).unwrap();
             let omega = piston_speed * PI / m.stroke();
-            let valves = common::SineValves {
-                intake: (350f64.to_radians(), 590f64.to_radians()),
-                exhaust: (130f64.to_radians(), 370f64.to_radians()),
-                area: 0.08 * g.bore * g.bore,
-                square: false,
-            };
+            let valves = common::SineValves::for_bore(g.bore);
             let s = EngineSettings {
                 speed: omega,
                 intake: Intake::Fixed(Reservoir { pressure: manifold, temperature: 300.0 }),

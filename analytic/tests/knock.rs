@@ -324,12 +324,7 @@ mod properties {
         walls: bool,
     ) -> (Mechanism, common::SineValves, MotoredSettings) {
         let m = common::mechanism(g);
-        let v = common::SineValves {
-            intake: (350f64.to_radians(), 590f64.to_radians()),
-            exhaust: (130f64.to_radians(), 370f64.to_radians()),
-            area: 0.08 * g.bore * g.bore,
-            square: false,
-        };
+        let v = common::SineValves::for_bore(g.bore);
         let mut burn = knocking_burn(20.0, octane);
         burn.knock = burn.knock.map(|k| KnockModel {
             prefactor: k.prefactor * 10f64.powf(prefactor_exponent),

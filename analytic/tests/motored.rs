@@ -729,12 +729,7 @@ mod random_engines {
         ) {
             let m = common::mechanism(g);
             let rpm = piston_speed * 30.0 / (2.0 * m.stroke());
-            let v = SineValves {
-                intake: (350f64.to_radians(), 590f64.to_radians()),
-                exhaust: (130f64.to_radians(), 370f64.to_radians()),
-                area: 0.08 * g.bore * g.bore,
-                square: false,
-            };
+            let v = SineValves::for_bore(g.bore);
             let mut s = settings(rpm, manifold, 1.05e5);
             s.steps_per_cycle = grid;
             s.tolerance = 10f64.powf(tolerance_exponent);
@@ -814,12 +809,7 @@ mod random_engines {
         ) {
             let m = common::mechanism(g);
             let rpm = piston_speed * 30.0 / (2.0 * m.stroke());
-            let v = SineValves {
-                intake: (350f64.to_radians(), 590f64.to_radians()),
-                exhaust: (130f64.to_radians(), 370f64.to_radians()),
-                area: 0.08 * g.bore * g.bore,
-                square: false,
-            };
+            let v = SineValves::for_bore(g.bore);
             let mut s = settings(rpm, 1e5, 1.05e5);
             s.steps_per_cycle = 144;
             s.tolerance = 1e-7;

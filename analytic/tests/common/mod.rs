@@ -265,6 +265,17 @@ pub struct SineValves {
 }
 
 impl SineValves {
+    /// The random-engine tests' valves for a bore B (m): intake open 350–590°, exhaust
+    /// 130–370° (20° of overlap), each of 0.08·B² at its widest, sine-shaped.
+    pub fn for_bore(bore: f64) -> Self {
+        Self {
+            intake: (350f64.to_radians(), 590f64.to_radians()),
+            exhaust: (130f64.to_radians(), 370f64.to_radians()),
+            area: 0.08 * bore * bore,
+            square: false,
+        }
+    }
+
     fn shape(&self, angle: f64, (open, close): (f64, f64)) -> f64 {
         if angle > open && angle < close {
             if self.square {
