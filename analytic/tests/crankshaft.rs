@@ -497,8 +497,8 @@ mod random_engines {
         /// 10 bar would give, with its moving parts' masses scaled to the bore and a
         /// crankshaft heavy enough that two cycles change the kinetic energy by at most a
         /// tenth and that the pistons' and rods' reduced inertia swings by at most a tenth
-        /// of its own (a flywheel, as on any engine: the speed varies within a cycle by a
-        /// few per cent): at every step the kinetic energy of the crankshaft, pistons and
+        /// of the crankshaft's own (a flywheel, as on any engine: the speed varies within a
+        /// cycle by a few per cent): at every step the kinetic energy of the crankshaft, pistons and
         /// rods is the cylinders' p·dV work less the undersides' and the load's, within
         /// the error control's tolerance of the kinetic energy.
         #[test]
