@@ -3218,8 +3218,10 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
             );
         }
     }
-    // written after the work, so their directories are checked before it
+    // written after the work (the output row by row, after its resume record), so their
+    // directories are checked before it
     for (flag, path) in [
+        ("--output", &args.common.output),
         ("--fit", &args.fit),
         ("--dcm", &args.dcm),
         ("--plot", &args.plot.plot),

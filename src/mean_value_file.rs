@@ -36,12 +36,12 @@ use std::path::Path;
 #[derive(Debug, thiserror::Error)]
 pub enum FitError {
     /// The file cannot be read.
-    #[error("{path}: cannot read: {source}")]
+    #[error("{path}: cannot read: {reason}")]
     Read {
         /// The file.
         path: String,
-        /// Why.
-        source: std::io::Error,
+        /// Why (in the message, not a `source`: the error's one line says it once).
+        reason: std::io::Error,
     },
     /// The file is not a fit file.
     #[error("{path}: not a vengine mean-value fit: {message}")]
@@ -370,9 +370,9 @@ impl FitFile {
     /// Reads and checks a fit file.
     pub fn read(path: &Path) -> Result<Self, FitError> {
         let name = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| FitError::Read {
+        let text = std::fs::read_to_string(path).map_err(|reason| FitError::Read {
             path: name.clone(),
-            source,
+            reason,
         })?;
         Self::parse(&text, &name)
     }

@@ -2316,6 +2316,7 @@ fn map_of_the_built_in_engine_and_its_resume() {
     );
     // files written after the work, refused before it where their directory does not exist
     for (flag, file) in [
+        ("--output", "/nonexistent/map.csv"),
         ("--fit", "/nonexistent/fit.toml"),
         ("--dcm", "/nonexistent/map.dcm"),
         ("--plot", "/nonexistent/map.svg"),
@@ -4454,6 +4455,21 @@ fn the_throttle_step_free_ramped_beyond_the_map_and_into_an_exhaust_volume() {
     rejected(
         &vengine(&["transient", "--fit", garbage.to_str().unwrap()]),
         &["not a vengine mean-value fit"],
+    );
+    // a fit that is not there: why, said once (regression: the reason came twice)
+    let missing = vengine(&[
+        "transient",
+        "--fit",
+        dir.join("none.toml").to_str().unwrap(),
+    ]);
+    rejected(&missing, &["none.toml: cannot read: "]);
+    let reason = stderr(&missing);
+    let reason = reason.trim_end().rsplit(": ").next().unwrap().to_string();
+    assert_eq!(
+        stderr(&missing).matches(&reason).count(),
+        1,
+        "{}",
+        stderr(&missing)
     );
     rejected(
         &vengine(&["map", "--fit", dir.join("fit.csv").to_str().unwrap()]),
