@@ -2400,9 +2400,9 @@ fn with_output_plotted(
     vengine::plot::check_path(path)?;
     let mut table = Vec::new();
     write(&mut table).context("cannot build the table")?;
-    let code = with_output(common, |out| out.write_all(&table))?;
+    // the plot first: a plot that cannot be drawn leaves no table written either
     vengine::plot::plot_csv(&String::from_utf8_lossy(&table), &spec(), path)?;
-    Ok(code)
+    with_output(common, |out| out.write_all(&table))
 }
 
 /// Opens the recording `name` of a scene into `sink`, laid out as the default blueprint (the

@@ -18,6 +18,14 @@ pub enum PlotError {
         /// The path given.
         path: String,
     },
+    /// The file's directory does not exist.
+    #[error("--plot {path}: no directory {directory} to write it in")]
+    Directory {
+        /// The path given.
+        path: String,
+        /// Its directory.
+        directory: String,
+    },
     /// The table has no column the plot asks for, or no rows.
     #[error("--plot: {reason}")]
     Table {
@@ -135,7 +143,8 @@ fn register_font() {
     });
 }
 
-/// Refuses a `--plot` path whose extension is not `.svg` or `.png` (before any work is done).
+/// Refuses a `--plot` path whose extension is not `.svg` or `.png`, or whose directory does
+/// not exist (before any work is done).
 pub fn check_path(path: &Path) -> Result<(), PlotError> {
     match path
         .extension()
@@ -143,11 +152,24 @@ pub fn check_path(path: &Path) -> Result<(), PlotError> {
         .map(str::to_ascii_lowercase)
         .as_deref()
     {
-        Some("svg" | "png") => Ok(()),
-        _ => Err(PlotError::Format {
-            path: path.display().to_string(),
-        }),
+        Some("svg" | "png") => {}
+        _ => {
+            return Err(PlotError::Format {
+                path: path.display().to_string(),
+            })
+        }
     }
+    let directory = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    if !directory.is_dir() {
+        return Err(PlotError::Directory {
+            path: path.display().to_string(),
+            directory: directory.display().to_string(),
+        });
+    }
+    Ok(())
 }
 
 /// Draws `spec` from the CSV text `csv` into `path` (`.svg` or `.png`), 1000 pixels wide and

@@ -217,6 +217,8 @@ fn map_svg_draws_a_curve_a_throttle_angle_through_every_speed() {
 #[test]
 fn bad_plot_requests_are_refused_in_one_line() {
     let jpg = scratch("k.jpg");
+    let directory_svg = scratch("a-directory.svg");
+    std::fs::create_dir_all(&directory_svg).unwrap();
     for (args, needle) in [
         (
             vec![
@@ -245,6 +247,12 @@ fn bad_plot_requests_are_refused_in_one_line() {
                 "--plot",
                 "/nonexistent/dir/k.svg",
             ],
+            "no directory /nonexistent/dir to write it in",
+        ),
+        // a plot that cannot be written for another reason (the name is a directory's):
+        // refused after the work, and no table written either
+        (
+            vec!["throttle", "--plot", directory_svg.to_str().unwrap()],
             "cannot draw",
         ),
         (
@@ -262,6 +270,7 @@ fn bad_plot_requests_are_refused_in_one_line() {
         assert_eq!(e.trim().lines().count(), 1, "{args:?}: {e}");
         assert!(e.contains(needle), "{args:?}: {e}");
         assert!(!e.contains("panicked"), "{e}");
+        assert!(o.stdout.is_empty(), "{args:?}: a table written on error");
     }
     assert!(!jpg.exists());
 }
