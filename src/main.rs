@@ -3879,6 +3879,10 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
     use vengine::analytic::{
         chen_flynn_fmep, run_engine_fueled, EngineSettings, GasModel, Intake, Reservoir, WallHeat,
     };
+    // the plot's file is refused before the run, not after it
+    if let Some(path) = &args.plot.plot {
+        vengine::plot::check_path(path)?;
+    }
     let fit = vengine::mean_value_file::FitFile::read(&args.fit)?;
     let file = load_engine(&args.common)?;
     if fit.engine != file.name || fit.cylinders != file.cylinder_count() {
@@ -5344,6 +5348,10 @@ fn motored(
 ) -> anyhow::Result<ExitCode> {
     use vengine::analytic::{motored_cycles, GasModel, MotoredSettings, Reservoir};
     let command = if burn.is_some() { "cycle" } else { "motored" };
+    // the plot's file is refused before the cycles are run, not after them
+    if let Some(path) = &args.plot.plot {
+        vengine::plot::check_path(path)?;
+    }
     let omega = check_rpm(args.rpm)?;
     if !(args.rpm > 0.0 && args.rpm <= 30_000.0) {
         bail!("--rpm {}: must be in (0, 30000] rev/min", args.rpm);

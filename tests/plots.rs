@@ -249,6 +249,21 @@ fn bad_plot_requests_are_refused_in_one_line() {
             ],
             "no directory /nonexistent/dir to write it in",
         ),
+        // the commands that run long check it first too (their code; the run takes seconds)
+        (
+            vec![
+                "transient",
+                "--fit",
+                "docs/map/mean-value.toml",
+                "--plot",
+                "/nonexistent/dir/t.svg",
+            ],
+            "no directory /nonexistent/dir",
+        ),
+        (
+            vec!["cycle", "--plot", "/nonexistent/dir/c.svg"],
+            "no directory /nonexistent/dir",
+        ),
         // a plot that cannot be written for another reason (the name is a directory's):
         // refused after the work, and no table written either
         (
