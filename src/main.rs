@@ -5703,22 +5703,34 @@ fn motored(
 
 fn otto(args: OttoArgs) -> anyhow::Result<ExitCode> {
     use vengine::analytic::{otto_cycle, GasModel};
-    for (flag, v, ok) in [
+    for (flag, v, ok, range) in [
         (
             "--compression-ratio",
             args.compression_ratio,
             args.compression_ratio > 1.0 && args.compression_ratio <= 1000.0,
+            "a compression ratio in (1, 1000]",
         ),
-        ("--t1-k", args.t1, args.t1 > 0.0 && args.t1 <= 6000.0),
-        ("--p1-pa", args.p1, args.p1 > 0.0 && args.p1 <= 1e9),
+        (
+            "--t1-k",
+            args.t1,
+            args.t1 > 0.0 && args.t1 <= 6000.0,
+            "a temperature in (0, 6000] K",
+        ),
+        (
+            "--p1-pa",
+            args.p1,
+            args.p1 > 0.0 && args.p1 <= 1e9,
+            "a pressure in (0, 1e9] Pa",
+        ),
         (
             "--heat-kj-kg",
             args.heat,
             args.heat > 0.0 && args.heat <= 1e5,
+            "a heat addition in (0, 1e5] kJ/kg",
         ),
     ] {
         if !(v.is_finite() && ok) {
-            bail!("{flag} {v}: out of range (ratio in (1, 1000], T in (0, 6000] K, p in (0, 1e9] Pa, heat in (0, 1e5] kJ/kg)");
+            bail!("{flag} {v}: must be {range}");
         }
     }
     let gas = match args.properties {

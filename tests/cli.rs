@@ -816,9 +816,12 @@ fn otto_command_states_sweep_and_pv() {
     assert_eq!(stdout(&o).lines().count(), 1 + 100 + 98 + 100 + 99);
     rejected(
         &vengine(&["otto", "--compression-ratio", "1"]),
-        &["--compression-ratio"],
+        &["--compression-ratio 1: must be a compression ratio in (1, 1000]"],
     );
-    rejected(&vengine(&["otto", "--t1-k", "-5"]), &["--t1-k"]);
+    rejected(
+        &vengine(&["otto", "--t1-k", "-5"]),
+        &["--t1-k -5: must be a temperature in (0, 6000] K"],
+    );
     rejected(
         &vengine(&["otto", "--heat-kj-kg", "nan"]),
         &["--heat-kj-kg"],
