@@ -243,7 +243,10 @@ pub const MAX_BINS: usize = 10_000;
 /// side); in speed bins `bin_width` (rad/s) wide over the range both runs cover, each run's
 /// acceleration at the bin centre is a least-squares line α(ω) through its samples in the bin;
 /// then I_e = α_a·I_a/(α_e − α_a). At most [`MAX_BINS`] bins: a range that holds more (an
-/// outlier speed in a log, a bin far too narrow) is refused, naming `bin_width`.
+/// outlier speed in a log, a bin far too narrow) is refused, naming `bin_width`. A bin where
+/// the added inertia does not slow the run (α_a/α_e outside (0, 1), where the estimate would
+/// be infinite or negative: the same log twice, the two swapped, an added inertia the noise
+/// hides) is refused, naming its speed.
 pub fn estimate_inertia(
     baseline: &RunUp,
     added: &RunUp,
@@ -349,6 +352,22 @@ pub fn estimate_inertia(
         let (alpha_a, na) = at_centre(&sa, &aa);
         if ne == 0 || na == 0 {
             continue;
+        }
+        // Eq. 7.12 holds where the added inertia slows the run: α_a/α_e in (0, 1) (a run-up
+        // or a coast-down alike); elsewhere its estimate is infinite or negative
+        let ratio = alpha_a / alpha_e;
+        if !(ratio > 0.0 && ratio < 1.0) {
+            return Err(bad(
+                "added",
+                alpha_a,
+                &format!(
+                    "at {:.0} rpm the run with the added inertia accelerates at {alpha_a:.6} rad/s², \
+                     the baseline at {alpha_e:.6}: the added inertia must slow it (the same sign, \
+                     smaller), or it does not show in the runs (the same log twice, or the two \
+                     swapped?)",
+                    centre * 30.0 / std::f64::consts::PI
+                ),
+            ));
         }
         bins.push(BinEstimate {
             speed: centre,

@@ -167,6 +167,33 @@ fn bad_logs_are_rejected_with_a_reason() {
     let err = estimate_inertia(&slow, &fast, 0.5, 1.0, 3).unwrap_err();
     assert!(err.to_string().contains("share no speed range"), "{err}");
     assert!(estimate_inertia(&slow, &slow, 0.0, 1.0, 3).is_err());
+    // regression: the same log twice (the vengine CLI wrote an inertia of inf with exit 0), or
+    // the two swapped (a negative inertia), where the added inertia does not slow the run
+    let (baseline, added) = runs(1e-3);
+    for (b, a) in [(&baseline, &baseline), (&added, &baseline)] {
+        let err = estimate_inertia(b, a, 0.5, rpm(250.0), 10)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.starts_with("added = ") && err.contains("rpm the run with the added inertia"),
+            "{err}"
+        );
+    }
+    // a coast-down (both decelerating under the same 60 N·m of drag, the heavier less) is as
+    // good as a run-up: ω = ω_0 − 60/I·t, logged at 1 kHz from 7000 to 2000 rpm
+    let coast = |inertia: f64| {
+        let rate = 60.0 / inertia;
+        let n = ((rpm(7000.0) - rpm(2000.0)) / rate / 1e-3) as usize;
+        let time: Vec<f64> = (0..n).map(|i| i as f64 * 1e-3).collect();
+        let speed = time.iter().map(|t| rpm(7000.0) - rate * t).collect();
+        RunUp::new(time, speed).unwrap()
+    };
+    let e = estimate_inertia(&coast(0.3), &coast(0.8), 0.5, rpm(250.0), 10).unwrap();
+    assert!(
+        e.bins.len() >= 15 && (e.mean - 0.3).abs() < 1e-9,
+        "{}",
+        e.mean
+    );
     assert!(estimate_inertia(&slow, &slow, 0.5, 1.0, 1).is_err());
 }
 
