@@ -730,6 +730,8 @@ fn inertia_estimate_rejects_bad_logs() {
             "sample 21: a speed of 2.000e36 rev/min is beyond 100 000 rev/min",
         ),
         ("no/such.csv", "cannot read"),
+        // the same log twice: no inertia shows (it wrote inf with exit 0)
+        (good, "rpm the run with the added inertia accelerates at"),
     ] {
         rejected(&estimate(log, &["--added-inertia-kg-m2", "0.5"]), &[needle]);
     }
