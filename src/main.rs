@@ -6860,7 +6860,8 @@ fn valve_signal(args: ValveSignalArgs) -> anyhow::Result<ExitCode> {
     );
     let cycle = engine.strokes().cycle_angle();
     let signal = |path: &PathBuf,
-                  cylinder: usize|
+                  cylinder: usize,
+                  valves: &vengine::engine_file::ValveSection|
      -> anyhow::Result<vengine::analytic::LiftSignal> {
         let columns = vengine::logs::read_csv_columns(path, &["theta_deg", "volts"])
             .map_err(|e| anyhow!(e))?;
@@ -6879,6 +6880,17 @@ fn valve_signal(args: ValveSignalArgs) -> anyhow::Result<ExitCode> {
         let phase = engine.phases()[cylinder - 1];
         for (&deg, &volts) in columns[0].iter().zip(&columns[1]) {
             let lift = (args.gain_m_per_v * (volts - args.offset_v)).max(0.0);
+            // no valve lifts by more than its head's diameter (L/D of 0.25–0.35 is usual):
+            // beyond it the gain, the offset or the sample is wrong, not the valve
+            if lift > valves.head_diameter {
+                bail!(
+                    "{}: at theta_deg {deg:?}, {volts:?} V is a lift of {lift:?} m (--gain-m-per-v {}, --offset-v {}), beyond the valve head's {} mm diameter",
+                    path.display(),
+                    args.gain_m_per_v,
+                    args.offset_v,
+                    valves.head_diameter * 1e3
+                );
+            }
             s.record(deg.to_radians() - phase, lift);
         }
         if s.coverage() < 1.0 {
@@ -6891,8 +6903,8 @@ fn valve_signal(args: ValveSignalArgs) -> anyhow::Result<ExitCode> {
         }
         Ok(s)
     };
-    let intake = signal(&args.intake, args.intake_cylinder)?;
-    let exhaust = signal(&args.exhaust, args.exhaust_cylinder)?;
+    let intake = signal(&args.intake, args.intake_cylinder, &intake_valves)?;
+    let exhaust = signal(&args.exhaust, args.exhaust_cylinder, &exhaust_valves)?;
     let valve_i = vengine::valvetrain::valve(&intake_valves, "intake").map_err(|e| anyhow!(e))?;
     let valve_e = vengine::valvetrain::valve(&exhaust_valves, "exhaust").map_err(|e| anyhow!(e))?;
     let model = vengine::analytic::ValveAreaModel::Restriction;

@@ -1887,6 +1887,14 @@ fn valve_lift_signal_replicates_one_valve_to_every_cylinder() {
     let missing = dir.join("nope.csv");
     args[2] = missing.to_str().unwrap();
     rejected(&vengine(&args), &["nope.csv", "cannot read"]);
+    // a gain (or a sample) that makes a lift beyond the valve head's diameter: refused, not
+    // written as a lift of 10^297 m (regression)
+    let mut args = base.to_vec();
+    args[10] = "1e300";
+    rejected(
+        &vengine(&args),
+        &["intake.csv: at theta_deg", "beyond the valve head's"],
+    );
 }
 
 /// An eccentric circular cam (r_c = 20 mm, e = 4 mm, nose at cam 0) under the flat follower:
