@@ -5886,9 +5886,37 @@ fn simulate(args: SimulateArgs) -> anyhow::Result<ExitCode> {
     let duration = args.duration_s.or(sim_section.duration_s).ok_or_else(|| {
         anyhow!("{shown}: give the simulated time (--duration-s or [simulation] duration_s)")
     })?;
+    // where each setting came from, for its errors: the flag, or the scenario's key
+    let label = |flag: &str, from_flag: bool, from_file: bool, key: &str| {
+        if from_flag || !from_file {
+            flag.to_string()
+        } else {
+            format!("{shown}: [simulation] {key} =")
+        }
+    };
+    let step_label = label(
+        "--step-s",
+        args.step_s.is_some(),
+        sim_section.step_s.is_some(),
+        "step_s",
+    );
+    let duration_label = label(
+        "--duration-s",
+        args.duration_s.is_some(),
+        sim_section.duration_s.is_some(),
+        "duration_s",
+    );
     let every = args.every.or(sim_section.record_every).unwrap_or(1);
     if every == 0 {
-        bail!("--every 0: must be at least 1");
+        bail!(
+            "{} 0: must be at least 1",
+            label(
+                "--every",
+                args.every.is_some(),
+                sim_section.record_every.is_some(),
+                "record_every"
+            )
+        );
     }
     let integrator = match args.integrator {
         Some(IntegratorChoice::Euler) => Integrator::SemiImplicitEuler,
@@ -6094,10 +6122,10 @@ fn simulate(args: SimulateArgs) -> anyhow::Result<ExitCode> {
         gas,
     };
     if !(step.is_finite() && step > 0.0 && step <= 0.1) {
-        bail!("--step-s {step}: must be in (0, 0.1] s");
+        bail!("{step_label} {step}: must be in (0, 0.1] s");
     }
     if !(duration.is_finite() && duration >= 0.0 && duration / step <= 1e9) {
-        bail!("--duration-s {duration}: must be finite, ≥ 0 and at most 1e9 steps");
+        bail!("{duration_label} {duration}: must be finite, ≥ 0 and at most 1e9 steps");
     }
     let sink = args.rrd.as_deref().map(rrd_sink).transpose()?;
     let scene = match sink {
@@ -6233,14 +6261,12 @@ fn simulate(args: SimulateArgs) -> anyhow::Result<ExitCode> {
             value,
             reason,
         } => {
-            anyhow!(
-                "{}: {value}: {reason}",
-                if parameter == "step" {
-                    "--step-s"
-                } else {
-                    "--duration-s"
-                }
-            )
+            match parameter {
+                "step" => anyhow!("{step_label} {value}: {reason}"),
+                "duration" => anyhow!("{duration_label} {value}: {reason}"),
+                // the run's own state (a runaway crankshaft): the reason says it all
+                _ => anyhow!("{reason}"),
+            }
         }
         other => anyhow!("{other}"),
     })?;

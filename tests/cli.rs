@@ -989,6 +989,68 @@ fn simulate_flags_and_rejections() {
         &vengine(&["simulate", "--scenario", bad.to_str().unwrap()]),
         &["bad-mode", "warp"],
     );
+    // a scenario's own setting is named by its key, not by the flag it did not come from
+    let long = engine_file(
+        "long-step",
+        "[simulation]\nstep_s = 0.5\nduration_s = 1.0\nrecord_every = 0\n[crankshaft]\nmode = \"torque\"\ntorque_nm = 10.0\ninitial_rpm = 1000.0\n",
+    );
+    rejected(
+        &vengine(&["simulate", "--scenario", long.to_str().unwrap()]),
+        &[
+            "long-step",
+            "[simulation] record_every = 0: must be at least 1",
+        ],
+    );
+    rejected(
+        &vengine(&[
+            "simulate",
+            "--scenario",
+            long.to_str().unwrap(),
+            "--every",
+            "1",
+        ]),
+        &[
+            "long-step",
+            "[simulation] step_s = 0.5: must be in (0, 0.1] s",
+        ],
+    );
+    // a runaway crankshaft stops the run with an error (regression: 10⁹ N·m wrote a million
+    // rev/min, then NaN, with exit 0); the steps before it stand
+    for (torque, step, needle) in [
+        (
+            "1e9",
+            "1e-4",
+            "the crankshaft reached 954649 rev/min at t = 0.0001 s",
+        ),
+        (
+            "100",
+            "0.01",
+            "--step-s 0.01: turns the crank 90.1° in a step",
+        ),
+    ] {
+        let o = vengine(&[
+            "simulate",
+            "--mode",
+            "torque",
+            "--torque-nm",
+            torque,
+            "--rpm",
+            if torque == "100" { "3000" } else { "500" },
+            "--duration-s",
+            "2",
+            "--step-s",
+            step,
+        ]);
+        let e = stderr(&o);
+        assert!(!o.status.success(), "accepted: {e}");
+        assert_eq!(e.trim_end().lines().count(), 1, "{e}");
+        assert!(e.contains(needle) && !e.contains("panicked"), "{e}");
+        assert!(
+            !stdout(&o).contains("NaN") && !stdout(&o).contains("inf"),
+            "{}",
+            stdout(&o)
+        );
+    }
 }
 
 #[test]

@@ -18,6 +18,15 @@ use crate::error::AnalyticError;
 use crate::mechanism::CylinderState;
 use crate::throttle::Throttle;
 
+/// The fastest crankshaft a virtual-engine run follows: 30 000 rev/min (rad/s), the limit of
+/// every speed vengine takes. Past it (or at a speed no longer finite) [`Simulation::run`]
+/// stops with an error instead of integrating a runaway.
+pub const MAX_SIMULATED_SPEED: f64 = 30_000.0 * std::f64::consts::PI / 30.0;
+
+/// The largest crank angle a virtual-engine run turns in one step (rad): 90°, where a step
+/// can no longer follow the inertia torque's second order (a half-revolution period).
+pub const MAX_STEP_ANGLE: f64 = std::f64::consts::FRAC_PI_2;
+
 /// How the crankshaft's speed is prescribed in the engine sub-model structure.
 #[derive(Debug, Clone, PartialEq)]
 pub enum SpeedProfile {
@@ -475,6 +484,11 @@ pub struct Simulation {
 
 impl Simulation {
     /// Runs for `duration` (s), calling `record` every `every`-th step (and at t = 0).
+    ///
+    /// A virtual engine whose speed leaves ±[`MAX_SIMULATED_SPEED`] (or stops being finite),
+    /// or that turns more than [`MAX_STEP_ANGLE`] in a step, stops the run with an error
+    /// naming the time and the speed (`speed`, or `step` for the step too long for it); the
+    /// steps recorded before it stand.
     pub fn run(
         &mut self,
         duration: f64,
@@ -501,6 +515,34 @@ impl Simulation {
         let engine = self.cranktrain.engine().clone();
         let n = engine.cylinder_count();
         let connection_inertia = self.connection.as_ref().map_or(0.0, |c| c.inertia());
+        let virtual_engine = matches!(self.crankshaft, Crankshaft::VirtualEngine { .. });
+        // a virtual engine's speed past what it follows, or its step past its crank angle
+        let runaway = |t: f64, omega: f64, turned: f64| -> Result<(), AnalyticError> {
+            let rpm = omega * 30.0 / std::f64::consts::PI;
+            if !(omega.is_finite() && omega.abs() <= MAX_SIMULATED_SPEED) {
+                return Err(bad(
+                    "speed",
+                    rpm,
+                    &format!(
+                        "the crankshaft reached {rpm:.0} rev/min at t = {t} s, beyond the \
+                         ±30 000 rev/min a run follows (a torque too large for the inertia?)"
+                    ),
+                ));
+            }
+            if turned.abs() > MAX_STEP_ANGLE {
+                return Err(bad(
+                    "step",
+                    self.step,
+                    &format!(
+                        "turns the crank {:.1}° in a step at t = {t} s ({rpm:.0} rev/min); at \
+                         most 90° a step follows the inertia torque's second order: give a \
+                         shorter step (a degree or less for accuracy)",
+                        turned.to_degrees()
+                    ),
+                ));
+            }
+            Ok(())
+        };
         let (mut theta, mut omega) = match &self.crankshaft {
             Crankshaft::VirtualEngine { initial_speed, .. } => (0.0, *initial_speed),
             Crankshaft::SubModel(profile) => {
@@ -508,6 +550,9 @@ impl Simulation {
                 (0.0, w)
             }
         };
+        if virtual_engine {
+            runaway(0.0, omega, 0.0)?;
+        }
         let mut rec = StepRecord {
             cylinders: vec![CylinderState::default(); n],
             compression_ratio_equivalence: vec![1.0; n],
@@ -741,6 +786,7 @@ impl Simulation {
                             omega += h / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1);
                         }
                     }
+                    runaway(t + self.step, omega, theta - last_theta)?;
                 }
             }
         }

@@ -454,3 +454,57 @@ fn the_gas_torque_does_the_gas_work_on_the_crankshaft() {
     let mean: f64 = records.iter().map(|r| r.3).sum::<f64>() / records.len() as f64;
     assert!(mean > 0.0 && records.iter().any(|r| r.3 < 0.0), "{mean}");
 }
+
+/// A virtual engine driven past what it can follow stops with an error, its steps before it
+/// standing: 10⁶ N·m on the Appendix A cranktrain passes 30 000 rev/min within a few
+/// milliseconds (regression: `vengine simulate` wrote a million rev/min, then NaN, and exited
+/// 0); a step that turns the crank more than 90° is refused at the step that does it; a run
+/// that stays within both is untouched, to its last step.
+#[test]
+fn a_runaway_virtual_engine_stops_with_an_error() {
+    let run = |torque: f64, initial_rpm: f64, step: f64| {
+        let mut sim = simulation(
+            Crankshaft::VirtualEngine {
+                torque,
+                initial_speed: initial_rpm * PI / 30.0,
+            },
+            step,
+            Integrator::RungeKutta4,
+        );
+        let mut speeds = Vec::new();
+        let result = sim.run(1.0, 1, |r| speeds.push(r.speed));
+        (result, speeds)
+    };
+    for (torque, initial, step, parameter, needle) in [
+        (1e6, 500.0, 1e-5, "speed", "beyond the ±30 000 rev/min"),
+        (
+            0.0,
+            40_000.0,
+            1e-5,
+            "speed",
+            "reached 40000 rev/min at t = 0 s",
+        ),
+        // 3000 rev/min is 18° a millisecond: 6 ms a step turn the crank 108°
+        (0.0, 3000.0, 6e-3, "step", "in a step at t = 0.006 s"),
+    ] {
+        let (result, speeds) = run(torque, initial, step);
+        let e = result.unwrap_err();
+        match &e {
+            AnalyticError::OutOfRange { parameter: p, .. } => assert_eq!(*p, parameter, "{e}"),
+            other => panic!("{other}"),
+        }
+        assert!(e.to_string().contains(needle), "{e}");
+        // what was recorded is finite and within the limit
+        assert!(
+            speeds
+                .iter()
+                .all(|w| w.is_finite() && w.abs() <= MAX_SIMULATED_SPEED),
+            "{speeds:?}"
+        );
+    }
+    // 4.9 ms a step at 3000 rev/min is 88.2° (coasting, the speed is at most its start's,
+    // at TDC, where the reduced inertia is least): run to the end, 204 steps
+    let (result, speeds) = run(0.0, 3000.0, 4.9e-3);
+    result.unwrap();
+    assert_eq!(speeds.len(), 205);
+}
