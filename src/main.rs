@@ -2725,12 +2725,31 @@ fn verify(args: VerifyArgs) -> anyhow::Result<ExitCode> {
     };
     let sink = args.rrd.as_deref().map(rrd_sink).transpose()?;
     let mut recorder = vengine::review::VerifyRecorder::new(train.clone(), VERIFY_FRAMES_PER_REV);
+    // a setting refused is named by its flag
+    let flagged = |e: vengine::verify::VerifyError| match e {
+        vengine::verify::VerifyError::Setting {
+            setting,
+            value,
+            reason,
+        } => {
+            let flag = match setting {
+                "steps_per_revolution" => "--steps-per-rev",
+                "free_torque" => "--free-torque",
+                "revolutions" => "--revolutions",
+                "alpha" => "--alpha",
+                _ => "--rpm",
+            };
+            anyhow!("{flag} {value}: {reason}")
+        }
+        other => anyhow!(other),
+    };
     let report = if sink.is_some() {
         vengine::verify::verify_observed(&train, &mut model, &settings, &mut |o| {
             recorder.observe(o)
-        })?
+        })
+        .map_err(flagged)?
     } else {
-        vengine::verify::verify(&train, &mut model, &settings)?
+        vengine::verify::verify(&train, &mut model, &settings).map_err(flagged)?
     };
     if let Some(sink) = &sink {
         let scene = vengine::review::scene(&file, None, "verify --rrd").map_err(|e| anyhow!(e))?;

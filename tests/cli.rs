@@ -462,13 +462,18 @@ fn verify_the_handwritten_urdf_and_reject_bad_ones() {
         &["no/such.urdf", "cannot read"],
     );
     rejected(&vengine(&["verify", "--rpm", "0"]), &["--rpm"]);
+    // named by their flags, not by the library's settings
     rejected(
         &vengine(&["verify", "--steps-per-rev", "5"]),
-        &["steps_per_revolution"],
+        &["--steps-per-rev 5: must be between 100 and 10 000 000"],
     );
     rejected(
         &vengine(&["verify", "--revolutions", "nan"]),
-        &["revolutions"],
+        &["--revolutions NaN: must be in (0, 1000]"],
+    );
+    rejected(
+        &vengine(&["verify", "--free-torque", "inf"]),
+        &["--free-torque inf: must be finite"],
     );
 }
 

@@ -69,10 +69,12 @@ pub const POSITION_TOLERANCE_OF_STROKE: f64 = 1e-7;
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum VerifyError {
     /// A setting is unusable.
-    #[error("{setting}: {reason}")]
+    #[error("{setting} = {value}: {reason}")]
     Setting {
-        /// The setting.
+        /// The setting (the [`Settings`] field's name).
         setting: &'static str,
+        /// Its value.
+        value: f64,
         /// Why.
         reason: String,
     },
@@ -376,15 +378,16 @@ pub fn verify_observed(
     settings: &Settings,
     observer: &mut dyn FnMut(&Observation<'_>),
 ) -> Result<Report, VerifyError> {
-    let bad = |setting: &'static str, reason: String| VerifyError::Setting { setting, reason };
+    let bad = |setting: &'static str, value: f64, reason: &str| VerifyError::Setting {
+        setting,
+        value,
+        reason: reason.to_string(),
+    };
     if !(settings.rpm.is_finite() && settings.rpm > 0.0) {
-        return Err(bad(
-            "rpm",
-            format!("{} must be a positive speed", settings.rpm),
-        ));
+        return Err(bad("rpm", settings.rpm, "must be a positive speed"));
     }
     if !settings.alpha.is_finite() {
-        return Err(bad("alpha", format!("{} must be finite", settings.alpha)));
+        return Err(bad("alpha", settings.alpha, "must be finite"));
     }
     if !(settings.revolutions.is_finite()
         && settings.revolutions > 0.0
@@ -392,22 +395,21 @@ pub fn verify_observed(
     {
         return Err(bad(
             "revolutions",
-            format!("{} must be in (0, 1000]", settings.revolutions),
+            settings.revolutions,
+            "must be in (0, 1000]",
         ));
     }
     if let Some(steps) = settings.steps_per_revolution {
         if !(100..=10_000_000).contains(&steps) {
             return Err(bad(
                 "steps_per_revolution",
-                format!("{steps} must be between 100 and 10 000 000"),
+                steps as f64,
+                "must be between 100 and 10 000 000",
             ));
         }
     }
     if !settings.free_torque.is_finite() {
-        return Err(bad(
-            "free_torque",
-            format!("{} must be finite", settings.free_torque),
-        ));
+        return Err(bad("free_torque", settings.free_torque, "must be finite"));
     }
     check_match(train, model)?;
     let started = Instant::now();
