@@ -16,10 +16,24 @@ fuzz_target!(|data: &[u8]| {
         0 => match vengine::logs::read_run_up(&path) {
             Ok(r) => {
                 assert!(r.time().iter().chain(r.speed()).all(|v| v.is_finite()));
-                let estimate = vengine::analytic::estimate_inertia(&r, &r, 0.1, 10.0, 3)
-                    .map_err(|e| e.to_string());
-                if let Err(e) = estimate {
-                    one_line(&e);
+                // against a heavier run of the same log: its speed's rise scaled by 0.6, as
+                // I_a = 0.1 on I_e = 0.15 would give (the log against itself is refused: no
+                // inertia shows)
+                let start = r.speed()[0];
+                let heavier = vengine::analytic::RunUp::new(
+                    r.time().to_vec(),
+                    r.speed().iter().map(|w| start + 0.6 * (w - start)).collect(),
+                )
+                .expect("a log scaled towards its start is a log");
+                match vengine::analytic::estimate_inertia(&r, &heavier, 0.1, 10.0, 3) {
+                    Ok(e) => assert!(
+                        e.mean.is_finite() && e.bins.iter().all(|b| b.inertia > 0.0),
+                        "{e:?}"
+                    ),
+                    Err(e) => one_line(&e.to_string()),
+                }
+                if let Err(e) = vengine::analytic::estimate_inertia(&r, &r, 0.1, 10.0, 3) {
+                    one_line(&e.to_string());
                 }
             }
             Err(e) => one_line(&e),
