@@ -2521,12 +2521,18 @@ fn torque(args: TorqueArgs) -> anyhow::Result<ExitCode> {
     let cycle_deg = train.engine().strokes().cycle_angle().to_degrees();
     let rows = tables::row_count(cycle_deg.round(), args.step_deg).map_err(|r| anyhow!(r))?;
     if args.orders {
-        if !(args.max_order.is_finite() && args.max_order >= 0.0) {
-            bail!("--max-order {}: must be a finite order ≥ 0", args.max_order);
+        let revolutions = train.engine().strokes().count() / 2;
+        // the table's samples resolve orders up to half their number a revolution
+        let resolved = (rows / 2) as f64 / revolutions as f64;
+        if !(args.max_order.is_finite() && args.max_order >= 0.0 && args.max_order <= resolved) {
+            bail!(
+                "--max-order {}: must be an order from 0 to {resolved}, the highest a table of {}° steps resolves (a finer --step-deg resolves more)",
+                args.max_order,
+                args.step_deg
+            );
         }
         let table = train.torque_table(args.step_deg.to_radians(), omega, alpha)?;
         let n = train.engine().cylinder_count();
-        let revolutions = train.engine().strokes().count() / 2;
         if args.plot.plot.is_some() {
             bail!("--plot draws the crank-angle tables; --orders writes a list of orders");
         }
@@ -6686,14 +6692,19 @@ fn balance(args: BalanceArgs) -> anyhow::Result<ExitCode> {
             args.counterweight
         );
     }
-    if !(args.max_order.is_finite() && args.max_order >= 0.0) {
-        bail!("--max-order {}: must be a finite order ≥ 0", args.max_order);
+    // 1440 samples a revolution resolve orders up to 720; the table lists from the first
+    let n = 1440;
+    if !(args.max_order.is_finite() && args.max_order >= 1.0 && args.max_order <= (n / 2) as f64) {
+        bail!(
+            "--max-order {}: must be an order from 1 to {}, the highest the {n} samples a revolution resolve",
+            args.max_order,
+            n / 2
+        );
     }
     let file = load_engine(&args.common)?;
     let train = file
         .cranktrain_with_pitch("balance", args.pitch_m)
         .map_err(|e| anyhow!(e))?;
-    let n = 1440;
     let series: Vec<vengine::analytic::ShakingForces> = (0..n)
         .map(|k| {
             train.shaking(

@@ -1339,6 +1339,23 @@ fn torque_orders_and_maps() {
         })
         .collect();
     assert_eq!(totals.len(), 13, "orders 0, 0.5, … 6");
+    // past what the table's steps resolve: refused, not cut short (1° steps: 180)
+    rejected(
+        &vengine(&["torque", "--rpm", "6000", "--orders", "--max-order", "181"]),
+        &[
+            "--max-order 181: must be an order from 0 to 180",
+            "--step-deg",
+        ],
+    );
+    let all = vengine(&["torque", "--rpm", "6000", "--orders", "--max-order", "180"]);
+    assert!(all.status.success(), "{}", stderr(&all));
+    assert_eq!(
+        stdout(&all)
+            .lines()
+            .filter(|l| l.starts_with("total,"))
+            .count(),
+        361
+    );
     let second = totals.iter().find(|(o, _)| *o == 2.0).unwrap().1;
     assert!(totals
         .iter()
@@ -1443,6 +1460,20 @@ fn balance_of_the_example_engines() {
         &["--counterweight"],
     );
     rejected(&vengine(&["balance", "--pitch-m", "0"]), &["--pitch-m"]);
+    // orders the table lists none of, or past what its samples resolve (regressions: an
+    // empty table, or one silently cut at 720, with exit 0)
+    for order in ["0", "720.5", "1e8"] {
+        rejected(
+            &vengine(&["balance", "--max-order", order]),
+            &["--max-order", "must be an order from 1 to 720"],
+        );
+    }
+    assert_eq!(
+        amp("examples/engines/appendix-a.toml", &["--max-order", "720"])
+            .lines()
+            .count(),
+        721
+    );
     // layouts: a counterweighted 90° V-twin's primary force is gone, its secondary horizontal
     let v2 = amp(
         "examples/engines/v-twin-90.toml",
