@@ -6388,15 +6388,16 @@ fn cam_build(args: CamBuildArgs) -> anyhow::Result<ExitCode> {
         vengine::analytic::AnalyticError::OutOfRange {
             parameter, reason, ..
         } => {
-            let flag = match parameter {
-                "base_diameter" => "--base-diameter-m",
-                "max_lift" => "--max-lift-m",
-                "opening_duration" => "--opening-deg",
-                "closing_duration" => "--closing-deg",
-                "smoothing" => "--smoothing",
-                _ => "--dwell-deg",
+            // the flag, and its value as given (degrees where the lobe holds radians)
+            let (flag, value) = match parameter {
+                "base_diameter" => ("--base-diameter-m", args.base_diameter_m),
+                "max_lift" => ("--max-lift-m", args.max_lift_m),
+                "opening_duration" => ("--opening-deg", args.opening_deg),
+                "closing_duration" => ("--closing-deg", args.closing_deg),
+                "smoothing" => ("--smoothing", args.smoothing),
+                _ => ("--dwell-deg", args.dwell_deg),
             };
-            anyhow!("{flag}: {reason}")
+            anyhow!("{flag} {value}: {reason}")
         }
         other => anyhow!("{other}"),
     })?;

@@ -1215,8 +1215,40 @@ fn cam_profile_rejections() {
             "--closing-deg",
             "60",
         ]),
-        &["--base-diameter-m"],
+        &["--base-diameter-m 0: must be in (0, 1] m"],
     );
+    // each refusal names its own flag and the value given (a negative dwell was named
+    // --opening-deg)
+    for (flag, value, needle) in [
+        ("--dwell-deg", "-5", "--dwell-deg -5: must not be negative"),
+        (
+            "--opening-deg",
+            "0",
+            "--opening-deg 0: a ramp must be longer than zero",
+        ),
+        (
+            "--closing-deg",
+            "-1",
+            "--closing-deg -1: a ramp must be longer than zero",
+        ),
+        ("--smoothing", "0.5", "--smoothing 0.5: must be at least 1"),
+    ] {
+        let mut args = vec![
+            "cam",
+            "build",
+            "--base-diameter-m",
+            "0.03",
+            "--max-lift-m",
+            "0.01",
+            "--opening-deg",
+            "60",
+            "--closing-deg",
+            "60",
+        ];
+        args.extend([flag, value]);
+        // a flag given twice takes its last value
+        rejected(&vengine(&args), &[needle]);
+    }
     rejected(
         &vengine(&[
             "cam",

@@ -75,12 +75,16 @@ impl CamLobe {
                 "must be positive and at most the base diameter",
             ));
         }
-        if !(self.opening_duration > 0.0 && self.closing_duration > 0.0 && self.nose_dwell >= 0.0) {
-            return Err(bad(
-                "opening_duration",
-                self.opening_duration,
-                "ramps must be longer than zero and the dwell not negative",
-            ));
+        for (parameter, ramp) in [
+            ("opening_duration", self.opening_duration),
+            ("closing_duration", self.closing_duration),
+        ] {
+            if ramp <= 0.0 {
+                return Err(bad(parameter, ramp, "a ramp must be longer than zero"));
+            }
+        }
+        if self.nose_dwell < 0.0 {
+            return Err(bad("nose_dwell", self.nose_dwell, "must not be negative"));
         }
         if self.opening_duration + self.closing_duration + self.nose_dwell > 2.0 * PI {
             return Err(bad(
