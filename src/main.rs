@@ -432,7 +432,7 @@ struct MapArgs {
     steps_per_cycle: usize,
     #[command(flatten)]
     tolerance: ToleranceArg,
-    /// Worker threads (default: every core).
+    /// Worker threads (default, or 0: every core).
     #[arg(long, value_name = "J")]
     jobs: Option<usize>,
     /// Also fit the mean-value engine (Eq. 2.1, 2.5) to the map's points, and write it to
