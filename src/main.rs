@@ -2277,6 +2277,25 @@ fn check_integration(steps_per_cycle: usize, tolerance: f64) -> anyhow::Result<(
     Ok(())
 }
 
+/// A cycle run's error, its grid or tolerance named by the flag that set it (the library
+/// names its settings' fields: `steps_per_cycle = 720: too few …`).
+fn cycle_error(e: vengine::analytic::AnalyticError) -> anyhow::Error {
+    match e {
+        vengine::analytic::AnalyticError::OutOfRange {
+            parameter: parameter @ ("steps_per_cycle" | "tolerance"),
+            value,
+            reason,
+        } => {
+            if parameter == "tolerance" {
+                anyhow!("--tolerance {value:?}: {reason}")
+            } else {
+                anyhow!("--steps-per-cycle {value}: {reason}")
+            }
+        }
+        other => anyhow!(other),
+    }
+}
+
 fn main() -> ExitCode {
     match run() {
         Ok(code) => code,
@@ -4537,7 +4556,8 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
                 ));
             }
         },
-    )?;
+    )
+    .map_err(cycle_error)?;
     // a speed beyond the map's (by more than 1%): the mean-value model's tables hold their end
     // values there
     let (slowest, fastest) = fit
@@ -5533,7 +5553,8 @@ fn motored(
         if s.cycle == last {
             steps.push(*s);
         }
-    })?;
+    })
+    .map_err(cycle_error)?;
     let (lo, hi) = gas.valid_range();
     let hottest = steps.iter().map(|s| s.temperature).fold(0.0, f64::max);
     if !gas.in_range(hottest) {
@@ -6995,6 +7016,29 @@ fn valve_signal(args: ValveSignalArgs) -> anyhow::Result<ExitCode> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A cycle run's grid and tolerance errors are named by their flags; any other error is
+    /// the library's own.
+    #[test]
+    fn cycle_errors_name_the_flags() {
+        let bad = |parameter, value| vengine::analytic::AnalyticError::OutOfRange {
+            parameter,
+            value,
+            reason: "too few".into(),
+        };
+        assert_eq!(
+            cycle_error(bad("steps_per_cycle", 720.0)).to_string(),
+            "--steps-per-cycle 720: too few"
+        );
+        assert_eq!(
+            cycle_error(bad("tolerance", 1e-30)).to_string(),
+            "--tolerance 1e-30: too few"
+        );
+        assert_eq!(
+            cycle_error(bad("speed", 3.0)).to_string(),
+            "speed = 3: too few"
+        );
+    }
 
     /// A map row (every column NaN) at `rpm`, `throttle` with `map_pa` and `torque_nm`.
     fn row(rpm: f64, throttle: f64, map_pa: f64, torque: f64) -> Vec<f64> {
