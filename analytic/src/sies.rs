@@ -522,7 +522,7 @@ impl Simulation {
             if !(omega.is_finite() && omega.abs() <= MAX_SIMULATED_SPEED) {
                 return Err(bad(
                     "speed",
-                    rpm,
+                    omega,
                     &format!(
                         "the crankshaft reached {rpm:.0} rev/min at t = {t} s, beyond the \
                          ±30 000 rev/min a run follows (a torque too large for the inertia?)"
