@@ -2847,19 +2847,26 @@ fn throttle_from(
         }
         _ => bail!("give all three of --bore-m, --shaft-m and --closed-deg, or none"),
     };
+    // a flag's name and its value as given (the closed angle in degrees); a refusal of the
+    // engine file's [throttle] is the library's own
     let flag = |p: &str| match p {
-        "bore" => "--bore-m",
-        "shaft_diameter" => "--shaft-m",
-        _ => "--closed-deg",
+        "bore" => ("--bore-m", g.bore_m),
+        "shaft_diameter" => ("--shaft-m", g.shaft_m),
+        _ => ("--closed-deg", g.closed_deg),
     };
     Throttle::new(geometry).map_err(|e| match e {
         vengine::analytic::AnalyticError::OutOfRange {
             parameter, reason, ..
-        } => {
-            anyhow!("{}: {reason}", flag(parameter))
+        } if g.bore_m.is_some() => {
+            let (flag, value) = flag(parameter);
+            anyhow!("{flag} {}: {reason}", value.unwrap_or(f64::NAN))
         }
-        vengine::analytic::AnalyticError::NotFinite { parameter, .. } => {
-            anyhow!("{}: must be a finite number", flag(parameter))
+        vengine::analytic::AnalyticError::NotFinite { parameter, .. } if g.bore_m.is_some() => {
+            let (flag, value) = flag(parameter);
+            anyhow!(
+                "{flag} {}: must be a finite number",
+                value.unwrap_or(f64::NAN)
+            )
         }
         other => anyhow!("{other}"),
     })
@@ -2868,6 +2875,12 @@ fn throttle_from(
 fn throttle(args: ThrottleArgs) -> anyhow::Result<ExitCode> {
     let t = throttle_from(&args.common, &args.geometry)?;
     let wot = t.wide_open_angle().to_degrees();
+    if args.step_deg.is_finite() && args.step_deg > wot {
+        bail!(
+            "--step-deg {}: must not exceed the plate's travel from closed to wide open ({wot:.3}°)",
+            args.step_deg
+        );
+    }
     let rows = tables::row_count(wot, args.step_deg).map_err(|r| anyhow!(r))?;
     let spec = || PlotSpec {
         title: format!("Throttle flow area ({:?} model)", args.model),

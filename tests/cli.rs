@@ -536,7 +536,20 @@ fn throttle_command_models_and_overrides() {
             "--closed-deg",
             "0",
         ]),
-        &["--shaft-m", "narrower"],
+        &["--shaft-m 0.07:", "narrower"],
+    );
+    // a step past the plate's travel is said so (it was "one cycle")
+    rejected(
+        &vengine(&[
+            "throttle",
+            "--bore-m",
+            "0.06",
+            "--shaft-m",
+            "0.01",
+            "--closed-deg",
+            "89.9",
+        ]),
+        &["--step-deg 1: must not exceed the plate's travel from closed to wide open (0.100°)"],
     );
     rejected(
         &vengine(&[
@@ -548,7 +561,7 @@ fn throttle_command_models_and_overrides() {
             "--closed-deg",
             "95",
         ]),
-        &["--closed-deg"],
+        &["--closed-deg 95:"],
     );
     rejected(&vengine(&["throttle", "--step-deg", "0"]), &["--step-deg"]);
     let no_throttle = engine_file("no-throttle", &std::fs::read_to_string(TABLE_4_1).unwrap());
