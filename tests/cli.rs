@@ -1258,8 +1258,11 @@ fn cam_profile_rejections() {
             "--closing-deg",
             "60",
         ];
-        args.extend([flag, value]);
-        // a flag given twice takes its last value
+        // the value in place of the base's, or added
+        match args.iter().position(|a| *a == flag) {
+            Some(i) => args[i + 1] = value,
+            None => args.extend([flag, value]),
+        }
         rejected(&vengine(&args), &[needle]);
     }
     rejected(
