@@ -6009,6 +6009,28 @@ fn simulate(args: SimulateArgs) -> anyhow::Result<ExitCode> {
             bail!("{flag} {v}: must be a finite number")
         }
     };
+    // a flag of the other structure would be silently unused: refused, naming the right one
+    let (unused, structure, instead) = match mode {
+        Mode::Torque => (
+            [
+                ("--rpm", args.rpm.is_some()),
+                ("--alpha", args.alpha.is_some()),
+            ],
+            "the virtual engine (torque mode)",
+            "its start is --initial-rpm, its drive --torque-nm",
+        ),
+        Mode::Speed => (
+            [
+                ("--initial-rpm", args.initial_rpm.is_some()),
+                ("--torque-nm", args.torque_nm.is_some()),
+            ],
+            "the engine sub-model (speed mode)",
+            "its speed is --rpm, its ramp --alpha",
+        ),
+    };
+    if let Some((flag, _)) = unused.iter().find(|(_, given)| *given) {
+        bail!("{flag}: not a setting of {structure}: {instead}");
+    }
     let crankshaft = match mode {
         Mode::Torque => {
             let torque = args

@@ -1040,10 +1040,11 @@ fn simulate_flags_and_rejections() {
             "1e-4",
             "the crankshaft reached 954649 rev/min at t = 0.0001 s",
         ),
+        // 3000 rev/min is 180° in 10 ms
         (
             "100",
             "0.01",
-            "--step-s 0.01: turns the crank 90.1° in a step",
+            "--step-s 0.01: turns the crank 180.6° in a step at t = 0.01 s",
         ),
     ] {
         let o = vengine(&[
@@ -1052,7 +1053,7 @@ fn simulate_flags_and_rejections() {
             "torque",
             "--torque-nm",
             torque,
-            "--rpm",
+            "--initial-rpm",
             if torque == "100" { "3000" } else { "500" },
             "--duration-s",
             "2",
@@ -1068,6 +1069,38 @@ fn simulate_flags_and_rejections() {
             "{}",
             stdout(&o)
         );
+    }
+    // a flag of the other structure is refused, not silently unused (--rpm in torque mode
+    // left the start at its default 500 rev/min)
+    for (mode, flag, value, needle) in [
+        ("torque", "--rpm", "3000", "its start is --initial-rpm"),
+        (
+            "torque",
+            "--alpha",
+            "10",
+            "not a setting of the virtual engine",
+        ),
+        (
+            "speed",
+            "--torque-nm",
+            "100",
+            "not a setting of the engine sub-model",
+        ),
+        ("speed", "--initial-rpm", "900", "its speed is --rpm"),
+    ] {
+        let mut args = vec![
+            "simulate",
+            "--mode",
+            mode,
+            "--duration-s",
+            "0.01",
+            flag,
+            value,
+        ];
+        if mode == "speed" {
+            args.extend(["--rpm", "1000"]);
+        }
+        rejected(&vengine(&args), &[flag, needle]);
     }
 }
 
