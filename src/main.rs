@@ -261,6 +261,7 @@ struct TransientArgs {
     #[arg(
         long = "dyno-gains",
         value_name = "KP,KI",
+        requires = "free_crankshaft",
         value_delimiter = ',',
         default_value = "40,400",
         allow_negative_numbers = true
@@ -270,6 +271,7 @@ struct TransientArgs {
     #[arg(
         long = "dyno-inertia-kg-m2",
         value_name = "J",
+        requires = "free_crankshaft",
         default_value_t = 0.5,
         allow_negative_numbers = true
     )]
@@ -278,6 +280,7 @@ struct TransientArgs {
     #[arg(
         long = "dyno-max-nm",
         value_name = "T",
+        requires = "free_crankshaft",
         default_value_t = 1000.0,
         allow_negative_numbers = true
     )]
@@ -291,6 +294,7 @@ struct TransientArgs {
     #[arg(
         long = "ramp-rpm-per-s",
         value_name = "R",
+        requires = "ramp_to",
         default_value_t = 1000.0,
         allow_negative_numbers = true
     )]

@@ -4583,6 +4583,19 @@ fn the_throttle_step_free_ramped_beyond_the_map_and_into_an_exhaust_volume() {
             &["--dyno-gains"],
         );
     }
+    // the dynamometer's and the ramp's settings without what they set are refused, not
+    // silently unused (regression: they ran a held-speed step with exit 0)
+    for (flag, value, needs) in [
+        ("--dyno-gains", "1,1", "--free-crankshaft"),
+        ("--dyno-inertia-kg-m2", "1", "--free-crankshaft"),
+        ("--dyno-max-nm", "100", "--free-crankshaft"),
+        ("--ramp-rpm-per-s", "100", "--ramp-to-rpm"),
+    ] {
+        rejected(
+            &vengine(&["transient", "--fit", fit.to_str().unwrap(), flag, value]),
+            &[needs],
+        );
+    }
     for (flag, value) in [("--dyno-inertia-kg-m2", "-1"), ("--dyno-max-nm", "0")] {
         rejected(
             &vengine(&[
