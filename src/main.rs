@@ -567,10 +567,20 @@ struct BurnArgs {
     ignition_delay: f64,
     /// Burn duration against speed, RPM:DEG pairs (e.g. 1000:40,6000:60), linear between and
     /// held beyond; replaces --burn-deg.
-    #[arg(long = "burn-map", value_name = "RPM:DEG,…", value_delimiter = ',')]
+    #[arg(
+        long = "burn-map",
+        value_name = "RPM:DEG,…",
+        value_delimiter = ',',
+        conflicts_with = "burn"
+    )]
     burn_map: Option<Vec<String>>,
     /// Ignition delay against speed, RPM:DEG pairs; replaces --ignition-delay-deg.
-    #[arg(long = "delay-map", value_name = "RPM:DEG,…", value_delimiter = ',')]
+    #[arg(
+        long = "delay-map",
+        value_name = "RPM:DEG,…",
+        value_delimiter = ',',
+        conflicts_with = "ignition_delay"
+    )]
     delay_map: Option<Vec<String>>,
     /// Scale the ignition delay and burn duration with each cycle's mixture (residual gas,
     /// λ, and the charge's pressure and temperature compressed to TDC) by the laminar flame

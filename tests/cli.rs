@@ -4583,6 +4583,20 @@ fn the_throttle_step_free_ramped_beyond_the_map_and_into_an_exhaust_volume() {
             &["--dyno-gains"],
         );
     }
+    // a map and the single value it replaces, given together, are refused (the single value
+    // was silently unused)
+    for args in [
+        &["cycle", "--burn-deg", "50", "--burn-map", "1000:50"][..],
+        &[
+            "cycle",
+            "--ignition-delay-deg",
+            "5",
+            "--delay-map",
+            "1000:5",
+        ],
+    ] {
+        rejected(&vengine(args), &["cannot be used with"]);
+    }
     // the dynamometer's and the ramp's settings without what they set are refused, not
     // silently unused (regression: they ran a held-speed step with exit 0)
     for (flag, value, needs) in [
