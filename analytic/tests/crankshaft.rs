@@ -418,27 +418,17 @@ mod random_engines {
         }
         let load = load_share * torque_scale;
         let valves = common::SineValves::for_bore(g.bore);
+        // the tests' fired engine (its exhaust, valves' discharge and walls, on this grid at
+        // this tolerance) at its own speed, from a fixed intake, its crankshaft free
         let s = EngineSettings {
             speed: omega,
             intake: Intake::Fixed(Reservoir {
                 pressure: manifold,
                 temperature: 300.0,
             }),
-            exhaust: Reservoir {
-                pressure: 1.05e5,
-                temperature: 900.0,
-            },
-            discharge_coefficient: 0.7,
-            steps_per_cycle: grid,
-            tolerance,
             combustion: fired.then(common::gasoline_burn),
-            wall_heat: Some(WallHeat {
-                wall_temperature: 450.0,
-            }),
-            crankcase: None,
             crankshaft: Some(free(masses, None, Load::Torque(load))),
-            ramp: None,
-            exhaust_volume: None,
+            ..common::fired_settings(3000.0, grid, tolerance)
         };
         let train = Cranktrain::new(engine.clone(), masses)?;
         let kinetic =
