@@ -1202,11 +1202,7 @@ fn map_dcm_tables(
 /// Refuses `path` (given to `flag`) where its directory does not exist: for a file written
 /// only after a long computation, said before it.
 fn check_directory_exists(flag: &str, path: &Path) -> anyhow::Result<()> {
-    let directory = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    if !directory.is_dir() {
+    if let Some(directory) = vengine::tables::missing_directory(path) {
         bail!(
             "{flag} {}: no directory {} to write it in",
             path.display(),
@@ -3290,12 +3286,11 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
         }
     }
     // written after the work (the output row by row, after its resume record), so their
-    // directories are checked before it
+    // directories are checked before it (the plot's with its name, below)
     for (flag, path) in [
         ("--output", &args.common.output),
         ("--fit", &args.fit),
         ("--dcm", &args.dcm),
-        ("--plot", &args.plot.plot),
     ] {
         if let Some(path) = path {
             check_directory_exists(flag, path)?;

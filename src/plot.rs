@@ -159,17 +159,13 @@ pub fn check_path(path: &Path) -> Result<(), PlotError> {
             })
         }
     }
-    let directory = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    if !directory.is_dir() {
-        return Err(PlotError::Directory {
+    match crate::tables::missing_directory(path) {
+        Some(directory) => Err(PlotError::Directory {
             path: path.display().to_string(),
             directory: directory.display().to_string(),
-        });
+        }),
+        None => Ok(()),
     }
-    Ok(())
 }
 
 /// Draws `spec` from the CSV text `csv` into `path` (`.svg` or `.png`), 1000 pixels wide and

@@ -26,6 +26,25 @@ pub const KINEMATICS_COLUMNS: [&str; 18] = [
     "rod_alpha_rad_s2",
 ];
 
+/// The directory a file at `path` would be written in (the working directory for a bare
+/// name), if it does not exist: for refusing an output before the work that makes it.
+///
+/// ```
+/// use std::path::Path;
+/// assert_eq!(vengine::tables::missing_directory(Path::new("out.csv")), None);
+/// assert_eq!(
+///     vengine::tables::missing_directory(Path::new("/nonexistent/out.csv")),
+///     Some(Path::new("/nonexistent"))
+/// );
+/// ```
+pub fn missing_directory(path: &std::path::Path) -> Option<&std::path::Path> {
+    let directory = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(std::path::Path::new("."));
+    (!directory.is_dir()).then_some(directory)
+}
+
 /// The largest table a command writes, in rows (a guard against a mistyped step).
 pub const MAX_ROWS: usize = 10_000_000;
 

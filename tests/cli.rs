@@ -526,43 +526,30 @@ fn throttle_command_models_and_overrides() {
         &vengine(&["throttle", "--bore-m", "0.06"]),
         &["--bore-m", "--shaft-m", "--closed-deg"],
     );
-    rejected(
-        &vengine(&[
-            "throttle",
-            "--bore-m",
-            "0.06",
-            "--shaft-m",
-            "0.07",
-            "--closed-deg",
-            "0",
-        ]),
-        &["--shaft-m 0.07:", "narrower"],
-    );
-    // a step past the plate's travel is said so (it was "one cycle")
-    rejected(
-        &vengine(&[
-            "throttle",
-            "--bore-m",
-            "0.06",
-            "--shaft-m",
+    // a geometry refused names its flag and value; a step past the plate's travel is said so
+    // (it was "one cycle")
+    for (shaft, closed, needles) in [
+        ("0.07", "0", &["--shaft-m 0.07:", "narrower"][..]),
+        (
             "0.01",
-            "--closed-deg",
             "89.9",
-        ]),
-        &["--step-deg 1: must not exceed the plate's travel from closed to wide open (0.100°)"],
-    );
-    rejected(
-        &vengine(&[
-            "throttle",
-            "--bore-m",
-            "0.06",
-            "--shaft-m",
-            "0.01",
-            "--closed-deg",
-            "95",
-        ]),
-        &["--closed-deg 95:"],
-    );
+            &["--step-deg 1: must not exceed the plate's travel from closed to wide open (0.100°)"],
+        ),
+        ("0.01", "95", &["--closed-deg 95:"]),
+    ] {
+        rejected(
+            &vengine(&[
+                "throttle",
+                "--bore-m",
+                "0.06",
+                "--shaft-m",
+                shaft,
+                "--closed-deg",
+                closed,
+            ]),
+            needles,
+        );
+    }
     rejected(&vengine(&["throttle", "--step-deg", "0"]), &["--step-deg"]);
     let no_throttle = engine_file("no-throttle", &std::fs::read_to_string(TABLE_4_1).unwrap());
     rejected(

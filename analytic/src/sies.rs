@@ -517,15 +517,17 @@ impl Simulation {
         let connection_inertia = self.connection.as_ref().map_or(0.0, |c| c.inertia());
         let virtual_engine = matches!(self.crankshaft, Crankshaft::VirtualEngine { .. });
         // a virtual engine's speed past what it follows, or its step past its crank angle
+        // (every step's check is two comparisons; the speed in rev/min only for the message)
         let runaway = |t: f64, omega: f64, turned: f64| -> Result<(), AnalyticError> {
-            let rpm = omega * 30.0 / std::f64::consts::PI;
+            let rpm = || omega * 30.0 / std::f64::consts::PI;
             if !(omega.is_finite() && omega.abs() <= MAX_SIMULATED_SPEED) {
                 return Err(bad(
                     "speed",
                     omega,
                     &format!(
-                        "the crankshaft reached {rpm:.0} rev/min at t = {t} s, beyond the \
-                         ±30 000 rev/min a run follows (a torque too large for the inertia?)"
+                        "the crankshaft reached {:.0} rev/min at t = {t} s, beyond the \
+                         ±30 000 rev/min a run follows (a torque too large for the inertia?)",
+                        rpm()
                     ),
                 ));
             }
@@ -534,10 +536,11 @@ impl Simulation {
                     "step",
                     self.step,
                     &format!(
-                        "turns the crank {:.1}° in a step at t = {t} s ({rpm:.0} rev/min); at \
+                        "turns the crank {:.1}° in a step at t = {t} s ({:.0} rev/min); at \
                          most 90° a step follows the inertia torque's second order: give a \
                          shorter step (a degree or less for accuracy)",
-                        turned.to_degrees()
+                        turned.to_degrees(),
+                        rpm()
                     ),
                 ));
             }
