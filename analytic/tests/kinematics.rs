@@ -149,7 +149,9 @@ proptest! {
         let tol = tolerance(16.0, g.rod_length + g.crank_radius);
         close("stroke", m.stroke(), x(m.obliquity_tdc()) - x(m.obliquity_bdc()), tol)?;
         close("x_pin at TDC", m.pin_position_tdc(), x(m.obliquity_tdc()), tol)?;
-        prop_assert!(x(top) <= m.pin_position_tdc() + tol && x(bottom) >= m.pin_position_bdc() - tol);
+        // the closed forms √((L ± K)² − O_t²) against the searched extremes themselves
+        close("x_pin at the highest found", m.pin_position_tdc(), x(top), tol)?;
+        close("x_pin at the lowest found", m.pin_position_bdc(), x(bottom), tol)?;
         close("durations", m.stroke_duration_down() + m.stroke_duration_up(), 2.0 * PI, 8.0 * f64::EPSILON * 2.0 * PI)?;
         // The piston is at rest at both dead centres.
         let first = g.crank_radius * (1.0 + 1.0);
