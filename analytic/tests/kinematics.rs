@@ -246,6 +246,14 @@ proptest! {
             close("a", got.piston_acceleration, want.piston_acceleration, tolerance(ops, sc.acceleration))?;
             close("rod alpha", got.rod_angular_acceleration, want.rod_angular_acceleration, tolerance(ops, sc.angular_acceleration))?;
             close("cg ay", got.rod_cg_ay, want.rod_cg_ay, tolerance(ops, sc.acceleration))?;
+            // every other field too: ψ itself (its own rounding only), the positions and rates
+            close("psi", got.crank_angle, want.crank_angle, tolerance(8.0, want.crank_angle.abs() + PI))?;
+            close("pin x", got.pin_position, want.pin_position, tolerance(ops, sc.position))?;
+            close("V", got.volume, want.volume, m.piston_area() * tolerance(ops, sc.position))?;
+            close("rod angle", got.rod_angle, want.rod_angle, tolerance(ops, 1.0))?;
+            close("rod omega", got.rod_angular_velocity, want.rod_angular_velocity, tolerance(ops, sc.angular_velocity))?;
+            close("cg x", got.rod_cg_x, want.rod_cg_x, tolerance(ops, sc.position))?;
+            close("cg vx", got.rod_cg_vx, want.rod_cg_vx, tolerance(ops, sc.velocity))?;
         }
     }
 }
