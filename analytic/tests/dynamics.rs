@@ -87,6 +87,36 @@ proptest! {
         prop_assert!((numeric - analytic).abs() <= 1e-7 * scale, "numeric {numeric} analytic {analytic}");
     }
 
+    /// The crankshaft's acceleration under a torque is the energy balance's: along the free
+    /// motion from (θ, ω), ½·J(θ′)·ω(θ′)² = ½·J(θ)·ω² + T·(θ′ − θ), so α = ω·dω/dθ′ =
+    /// d(½ω²)/dθ′ at θ′ = θ, taken here by a Richardson difference of that energy's speed
+    /// (J from the reduced inertia alone, not its derivative).
+    #[test]
+    fn crankshaft_acceleration_is_the_energy_balances(
+        g in geometry(), m in masses(), theta in -30.0f64..30.0, omega in -1600.0f64..1600.0,
+        torque in -500.0f64..500.0
+    ) {
+        let engine = Engine::from_firing_order(mechanism(g), Strokes::Four, &[1, 3, 4, 2]).unwrap();
+        let train = Cranktrain::new(engine, m).unwrap();
+        let energy = 0.5 * train.reduced_inertia(theta).inertia * omega * omega;
+        let half_square = |t: f64| (energy + torque * (t - theta)) / train.reduced_inertia(t).inertia;
+        let h = 1e-3;
+        let d1 = (half_square(theta + h) - half_square(theta - h)) / (2.0 * h);
+        let d2 = (half_square(theta + h / 2.0) - half_square(theta - h / 2.0)) / h;
+        let numeric = (4.0 * d2 - d1) / 3.0;
+        let analytic = train.acceleration(theta, omega, torque);
+        // Richardson leaves O(h⁴) of the terms T/J and ½J′ω²/J (J′ ≤ 4·(m_p + m_r)·K² a
+        // cylinder for L/K ≥ 2.5); the differences' round-off is a few ε·½ω²/h.
+        let j = train.reduced_inertia(theta).inertia;
+        let parts = 16.0 * (m.piston_mass + m.rod_mass) * g.crank_radius.powi(2) + 4.0 * m.rod_inertia;
+        let scale = (torque.abs() + parts * omega * omega) / j;
+        let round_off = 64.0 * f64::EPSILON * (0.5 * omega * omega + torque.abs() * h / j) / h;
+        prop_assert!(
+            (numeric - analytic).abs() <= 1e-7 * scale + round_off,
+            "numeric {numeric} analytic {analytic} scale {scale} round-off {round_off}"
+        );
+    }
+
     /// At constant speed the inertia torque averages to zero over a revolution (it only moves
     /// kinetic energy back and forth). The trapezoid rule is spectrally exact here.
     #[test]
