@@ -71,6 +71,10 @@ pub fn inline_placements(cylinders: usize, pitch: f64) -> Vec<Placement> {
 /// // an inline-4 crank with pins at 0, 180, 180, 0°
 /// let k = tdc_engine_angles(&[0.0; 4], &[0.0, deg(180.0), deg(180.0), 0.0]);
 /// assert!((k[1] - deg(180.0)).abs() < 1e-12 && k[3] == 0.0);
+/// // a bank angle summed in floating point, 0.1 + 0.2 = 0.3 + 5.6e-17, over a pin at 0.3:
+/// // the same TDC as cylinder 1, exactly, either way round
+/// assert_eq!(tdc_engine_angles(&[0.0, 0.1 + 0.2], &[0.0, 0.3])[1], 0.0);
+/// assert_eq!(tdc_engine_angles(&[0.0, 0.3], &[0.0, 0.1 + 0.2])[1], 0.0);
 /// ```
 ///
 /// # Panics
