@@ -303,6 +303,25 @@ fn impossible_states_and_ports_are_refused() {
         ),
         "temperature"
     );
+    // the bounds themselves: no gas, or gas at absolute zero, has no state to balance
+    assert_eq!(
+        name(rates(&GasState { mass: 0.0, ..s }, 1e-3, &[]).unwrap_err()),
+        "mass"
+    );
+    assert_eq!(
+        name(
+            rates(
+                &GasState {
+                    temperature: 0.0,
+                    ..s
+                },
+                1e-3,
+                &[]
+            )
+            .unwrap_err()
+        ),
+        "temperature"
+    );
     assert_eq!(
         name(rates(&s, 1e-3, &[port(-1e-6, 1e5, 300.0)]).unwrap_err()),
         "effective_area"
