@@ -168,35 +168,54 @@ fn prescribed_speeds_integrate_exactly() {
 }
 
 /// The recorded kinematics equal a direct evaluation, and the crankcase plus cylinders keep
-/// their volume.
+/// their volume: on the inline four (1 and 4, 2 and 3 share a throw and are evaluated once),
+/// a three-cylinder firing every 240° (three throws, at 0°, 240° and 120° of the crank) and a
+/// six firing every 120°.
 #[test]
 fn recorded_states_are_the_engine_kinematics() {
-    let mut sim = simulation(
-        Crankshaft::VirtualEngine {
-            torque: 50.0,
-            initial_speed: 200.0,
-        },
-        1e-4,
-        Integrator::SemiImplicitEuler,
-    );
-    let train = appendix_a();
+    for order in [&[1, 3, 4, 2][..], &[1, 2, 3], &[1, 5, 3, 6, 2, 4]] {
+        recorded_states_are_the_kinematics_of(order);
+    }
+}
+
+fn recorded_states_are_the_kinematics_of(firing_order: &[i64]) {
+    let train = appendix_a_train(firing_order);
+    let mut sim = Simulation {
+        cranktrain: train.clone(),
+        ..simulation(
+            Crankshaft::VirtualEngine {
+                torque: 50.0,
+                initial_speed: 200.0,
+            },
+            1e-4,
+            Integrator::SemiImplicitEuler,
+        )
+    };
     let engine = train.engine().clone();
+    let n = engine.cylinder_count();
     sim.run(0.05, 7, |r| {
-        // the reciprocating inertia torque of all four cylinders (1 and 4, 2 and 3 share a throw
-        // and are evaluated once): −(J_recip·α + ½·J′·ω²), J_recip without the crankshaft's 1.0
+        // the reciprocating inertia torque of all cylinders: −(J_recip·α + ½·J′·ω²), J_recip
+        // without the crankshaft's 1.0
         let j = train.reduced_inertia(r.engine_angle);
         let expected =
             -((j.inertia - 1.0) * r.acceleration + 0.5 * j.derivative * r.speed * r.speed);
         assert!(
             (r.inertia_torque - expected).abs() < 1e-9 * expected.abs().max(1.0),
-            "{} vs {expected}",
+            "{firing_order:?}: {} vs {expected}",
             r.inertia_torque
         );
         for (i, s) in r.cylinders.iter().enumerate() {
             let direct = engine.evaluate_cylinder(i, r.engine_angle, r.speed, r.acceleration);
             assert!(
                 (s.piston_acceleration - direct.piston_acceleration).abs()
-                    < 1e-9 * direct.piston_acceleration.abs().max(1.0)
+                    < 1e-9 * direct.piston_acceleration.abs().max(1.0),
+                "{firing_order:?}: cylinder {}",
+                i + 1
+            );
+            assert!(
+                (s.volume - direct.volume).abs() < 1e-15,
+                "{firing_order:?}: cylinder {}",
+                i + 1
             );
             assert!(
                 (r.compression_ratio_equivalence[i] - (1.0 - s.volume_rate * 1e-4 / s.volume))
@@ -208,8 +227,8 @@ fn recorded_states_are_the_engine_kinematics() {
             r.crankcase_volume.unwrap() + r.cylinders.iter().map(|s| s.volume).sum::<f64>();
         let at_zero = 0.004
             + engine.mechanism().piston_area() * engine.total_piston_position(0.0)
-            + 4.0 * engine.mechanism().tdc_volume();
-        assert!((total - at_zero).abs() < 1e-15);
+            + n as f64 * engine.mechanism().tdc_volume();
+        assert!((total - at_zero).abs() < 1e-15, "{firing_order:?}");
     })
     .unwrap();
 }
