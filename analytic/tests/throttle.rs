@@ -148,6 +148,61 @@ fn literature_model_1_departs_from_the_start() {
     assert!(t.literature_area_1(t.wide_open_angle()).is_none());
 }
 
+/// Literature model 1's own limits: closed (α = 0) its area is zero whatever the shaft (the
+/// bracket's a·√(1 − a²) and asin a cancel), and with no shaft it is the textbook ellipse
+/// πD²/4·(1 − cos ψ/cos ψ₀), which the accurate model is there.
+#[test]
+fn literature_model_1_is_closed_at_zero_and_the_ellipse_without_a_shaft() {
+    for t in &table_6_1() {
+        let closed = t.literature_area_1(0.0).unwrap();
+        assert!(closed.abs() < 1e-15, "{closed}");
+    }
+    for closed_deg in [0.0f64, 15.0] {
+        let t = Throttle::new(ThrottleGeometry {
+            bore: 0.06,
+            shaft_diameter: 0.0,
+            closed_angle: closed_deg.to_radians(),
+        })
+        .unwrap();
+        for i in 0..30 {
+            let alpha = i as f64 / 30.0 * t.wide_open_angle();
+            let m1 = t.literature_area_1(alpha).unwrap();
+            assert!(
+                (m1 - t.area(alpha)).abs() < 1e-15,
+                "{closed_deg}° at {alpha}"
+            );
+        }
+    }
+}
+
+/// The approximate rate coefficient (Eq. 6.14–6.15) is the derivative of the approximate area
+/// (Eq. 6.12), by central differences, wherever that area is below A_max, and zero once the
+/// plate hides.
+#[test]
+fn approximate_rate_coefficient_is_the_approximate_areas_derivative() {
+    for t in &table_6_1() {
+        let h = 1e-6;
+        let scale = PI * 0.06 * t.plate_diameter() / 4.0;
+        let mut compared = 0;
+        for i in 1..200 {
+            let alpha = i as f64 / 200.0 * t.wide_open_angle();
+            if t.approximate_area(alpha + h) >= t.max_area() {
+                continue;
+            }
+            let numeric =
+                (t.approximate_area(alpha + h) - t.approximate_area(alpha - h)) / (2.0 * h);
+            let coefficient = t.approximate_rate_coefficient(alpha);
+            assert!(
+                (numeric - coefficient).abs() < 1e-7 * scale,
+                "{alpha}: {numeric} against {coefficient}"
+            );
+            compared += 1;
+        }
+        assert!(compared > 100, "{compared}");
+        assert_eq!(t.approximate_rate_coefficient(t.hidden_angle() + 1e-3), 0.0);
+    }
+}
+
 #[test]
 fn bad_throttles_are_rejected() {
     for (bore, shaft, closed) in [
