@@ -796,8 +796,11 @@ mod random_engines {
         /// point's search returns a pressure where the throttle's flow crosses the cylinders'
         /// draw within its 0.5 Pa, the crossing checked by runs of the cycles either side of
         /// it, 1 Pa away; and MBT is the vertex of the parabola through the IMEP there and
-        /// 0.5° either side (where the search's range leaves room). Held at a tolerance of 1e-7, whose noise in the draw (~1e-6) is
-        /// far below a pascal's change of it (≥ 1e-5 of it).
+        /// 0.5° either side (where the search's range leaves room). Held at a tolerance of
+        /// 1e-9: the IMEP's integration error must stay far below its drop 0.5° from MBT, which
+        /// on a small fast engine is a few 1e-5 of it (see
+        /// `a_flat_mbt_is_found_on_a_small_fast_engine`); the draw's, far below a pascal's
+        /// change of it (≥ 1e-5 of it).
         #[test]
         fn any_operating_point_balances_its_throttle(
             g in common::geometry(),
@@ -807,78 +810,128 @@ mod random_engines {
             fired in any::<bool>(),
             mbt in any::<bool>(),
         ) {
-            let m = common::mechanism(g);
-            let rpm = piston_speed * 30.0 / (2.0 * m.stroke());
-            let v = SineValves::for_bore(g.bore);
-            let mut s = settings(rpm, 1e5, 1.05e5);
-            s.steps_per_cycle = 144;
-            s.tolerance = 1e-7;
-            s.exhaust.temperature = 900.0;
-            if fired {
-                s.combustion = Some(gasoline(700f64.to_radians(), 50f64.to_radians()));
-            }
-            let ambient = Reservoir { pressure: 1e5, temperature: 300.0 };
-            let area = 10f64.powf(throttle_exponent) * g.bore * g.bore;
-            let range = (0.0, 60f64.to_radians());
-            let searched = fired && mbt;
-            let point = steady_operating_point(
-                &GasModel::nasa_air(),
-                &m,
-                &v,
-                &s,
-                area,
-                ambient,
-                cylinders,
-                3,
-                searched.then_some(range),
-            );
-            prop_assert!(point.is_ok(), "{point:?}");
-            let point = point.unwrap();
-            let p = point.manifold_pressure;
-            prop_assert!(p > 1e2 && p < 1e5, "{point:?}");
-            // the throttle's flow less the draw, from runs of the cycles the test makes
-            let mut at_point = s;
-            if let Some(c) = s.combustion {
-                at_point.combustion = Some(c.started_before_tdc(point.spark_before_tdc));
-            }
-            let run = |p: f64, s: &MotoredSettings| {
-                let mut s = *s;
-                s.manifold = Reservoir { pressure: p, temperature: 300.0 };
-                *motored_cycles(&GasModel::nasa_air(), &m, &v, &s, 3, |_| {})
-                    .unwrap()
-                    .last()
-                    .unwrap()
-            };
-            let excess = |p: f64| {
-                let port = Port { effective_area: area, reservoir: ambient };
-                port_flow(&GasModel::nasa_air(), 300.0, p, &port).unwrap()
-                    - cylinders as f64 * run(p, &at_point).inducted_mass * s.speed / (4.0 * PI)
-            };
-            let (below, above) = (excess(p - 1.0), excess((p + 1.0).min(1e5)));
-            prop_assert!(below >= 0.0 && above <= 0.0, "{below} {above} at {point:?}");
-            if searched && point.spark_before_tdc > 1f64.to_radians()
-                && point.spark_before_tdc < range.1 - 1f64.to_radians()
-            {
-                let imep = |before_tdc: f64| {
-                    let mut s = at_point;
-                    s.combustion = s.combustion.map(|c| c.started_before_tdc(before_tdc));
-                    run(p, &s).imep_net
-                };
-                // the parabola through the spark and 0.5° either side: its vertex, MBT as
-                // the test finds it, within the search's 0.05° and as much again for the
-                // curve's skew (its vertex from 1° either side moved by up to 0.023°)
-                let (best, step) = (point.cycle.imep_net, 0.5f64.to_radians());
-                let x = point.spark_before_tdc;
-                let (earlier, later) = (imep(x + step), imep(x - step));
-                prop_assert!(earlier < best && later < best, "{earlier} {later} {best}");
-                let vertex = step * (earlier - later) / (2.0 * (2.0 * best - earlier - later));
-                prop_assert!(
-                    vertex.abs() < 0.1f64.to_radians(),
-                    "MBT {}°, the parabola's {}° from it",
-                    x.to_degrees(),
-                    vertex.to_degrees()
-                );
-            }
+            operating_point_balances_its_throttle(g, piston_speed, throttle_exponent, cylinders, fired, mbt)?;
         }
+    }
+
+    fn operating_point_balances_its_throttle(
+        g: CrankGeometry,
+        piston_speed: f64,
+        throttle_exponent: f64,
+        cylinders: usize,
+        fired: bool,
+        mbt: bool,
+    ) -> Result<(), TestCaseError> {
+        let m = common::mechanism(g);
+        let rpm = piston_speed * 30.0 / (2.0 * m.stroke());
+        let v = SineValves::for_bore(g.bore);
+        let mut s = settings(rpm, 1e5, 1.05e5);
+        s.steps_per_cycle = 144;
+        s.tolerance = 1e-9;
+        s.exhaust.temperature = 900.0;
+        if fired {
+            s.combustion = Some(gasoline(700f64.to_radians(), 50f64.to_radians()));
+        }
+        let ambient = Reservoir {
+            pressure: 1e5,
+            temperature: 300.0,
+        };
+        let area = 10f64.powf(throttle_exponent) * g.bore * g.bore;
+        let range = (0.0, 60f64.to_radians());
+        let searched = fired && mbt;
+        let point = steady_operating_point(
+            &GasModel::nasa_air(),
+            &m,
+            &v,
+            &s,
+            area,
+            ambient,
+            cylinders,
+            3,
+            searched.then_some(range),
+        );
+        prop_assert!(point.is_ok(), "{point:?}");
+        let point = point.unwrap();
+        let p = point.manifold_pressure;
+        prop_assert!(p > 1e2 && p < 1e5, "{point:?}");
+        // the throttle's flow less the draw, from runs of the cycles the test makes
+        let mut at_point = s;
+        if let Some(c) = s.combustion {
+            at_point.combustion = Some(c.started_before_tdc(point.spark_before_tdc));
+        }
+        let run = |p: f64, s: &MotoredSettings| {
+            let mut s = *s;
+            s.manifold = Reservoir {
+                pressure: p,
+                temperature: 300.0,
+            };
+            *motored_cycles(&GasModel::nasa_air(), &m, &v, &s, 3, |_| {})
+                .unwrap()
+                .last()
+                .unwrap()
+        };
+        let excess = |p: f64| {
+            let port = Port {
+                effective_area: area,
+                reservoir: ambient,
+            };
+            port_flow(&GasModel::nasa_air(), 300.0, p, &port).unwrap()
+                - cylinders as f64 * run(p, &at_point).inducted_mass * s.speed / (4.0 * PI)
+        };
+        let (below, above) = (excess(p - 1.0), excess((p + 1.0).min(1e5)));
+        prop_assert!(below >= 0.0 && above <= 0.0, "{below} {above} at {point:?}");
+        if searched
+            && point.spark_before_tdc > 1f64.to_radians()
+            && point.spark_before_tdc < range.1 - 1f64.to_radians()
+        {
+            let imep = |before_tdc: f64| {
+                let mut s = at_point;
+                s.combustion = s.combustion.map(|c| c.started_before_tdc(before_tdc));
+                run(p, &s).imep_net
+            };
+            // the parabola through the spark and 0.5° either side: its vertex, MBT as
+            // the test finds it, within the search's 0.05° and as much again for the
+            // curve's skew (its vertex from 1° either side moved by up to 0.023°)
+            let (best, step) = (point.cycle.imep_net, 0.5f64.to_radians());
+            let x = point.spark_before_tdc;
+            let (earlier, later) = (imep(x + step), imep(x - step));
+            prop_assert!(earlier < best && later < best, "{earlier} {later} {best}");
+            let vertex = step * (earlier - later) / (2.0 * (2.0 * best - earlier - later));
+            prop_assert!(
+                vertex.abs() < 0.1f64.to_radians(),
+                "MBT {}°, the parabola's {}° from it",
+                x.to_degrees(),
+                vertex.to_degrees()
+            );
+        }
+        Ok(())
+    }
+
+    /// A regression, found by the property at a tolerance of 1e-7 (2026-12-21): on a 10 mm
+    /// bore at 24 000 rpm, throttled to 27 kPa, the IMEP falls only 7 Pa of its 151 kPa
+    /// 0.5° from MBT, and its integration error at 1e-7 was 5 Pa (3.5e-5; 0.07 Pa at 1e-9),
+    /// so the parabola through ±0.5° put its vertex 0.11° from the search's MBT while a
+    /// 0.02° scan of the same runs peaked where the search did (to 0.0002°): it measured the
+    /// runs' noise, not the search. At 1e-9 the vertex is 0.003° from it.
+    #[test]
+    fn a_flat_mbt_is_found_on_a_small_fast_engine() {
+        let g = CrankGeometry {
+            crank_radius: 0.005,
+            rod_length: 0.02777781420479869,
+            crank_offset: -0.0,
+            pin_offset: -0.0005359084160203192,
+            bore: 0.01,
+            compression_ratio: 6.3702182923053305,
+            rod_cg_from_big_end: 0.0,
+        };
+        operating_point_balances_its_throttle(
+            g,
+            16.062402744087596,
+            -2.552980102470339,
+            2,
+            true,
+            true,
+        )
+        .unwrap();
     }
 }
