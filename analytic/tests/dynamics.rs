@@ -105,8 +105,8 @@ proptest! {
         let d2 = (half_square(theta + h / 2.0) - half_square(theta - h / 2.0)) / h;
         let numeric = (4.0 * d2 - d1) / 3.0;
         let analytic = train.acceleration(theta, omega, torque);
-        // Richardson leaves O(h⁴) of the terms T/J and ½J′ω²/J (J′ ≤ 4·(m_p + m_r)·K² a
-        // cylinder for L/K ≥ 2.5); the differences' round-off is a few ε·½ω²/h.
+        // Richardson leaves O(h⁴) of the terms T/J and ½J′ω²/J (J′ ≤ 4·(m_p + m_r)·K² + I_rod
+        // a cylinder for L/K ≥ 2.5, four of them); the differences' round-off is a few ε·½ω²/h.
         let j = train.reduced_inertia(theta).inertia;
         let parts = 16.0 * (m.piston_mass + m.rod_mass) * g.crank_radius.powi(2) + 4.0 * m.rod_inertia;
         let scale = (torque.abs() + parts * omega * omega) / j;
