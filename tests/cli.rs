@@ -1220,8 +1220,9 @@ fn cam_profile_rejections() {
         let o = vengine(&["cam", "solve", "--profile", path.to_str().unwrap()]);
         rejected(&o, &[name, needle]);
     }
-    rejected(
-        &vengine(&[
+    // a cam build with each (flag, value) given in place of the base's, or added
+    let cam_build = |changes: &[(&'static str, &'static str)]| {
+        let mut args = vec![
             "cam",
             "build",
             "--base-diameter-m",
@@ -1229,30 +1230,30 @@ fn cam_profile_rejections() {
             "--max-lift-m",
             "0.01",
             "--opening-deg",
-            "200",
+            "60",
             "--closing-deg",
-            "200",
-        ]),
-        &["--closing-deg", "revolution"],
-    );
+            "60",
+        ];
+        for &(flag, value) in changes {
+            match args.iter().position(|a| *a == flag) {
+                Some(i) => args[i + 1] = value,
+                None => args.extend([flag, value]),
+            }
+        }
+        vengine(&args)
+    };
     rejected(
-        &vengine(&[
-            "cam",
-            "build",
-            "--base-diameter-m",
-            "0",
-            "--max-lift-m",
-            "0.01",
-            "--opening-deg",
-            "60",
-            "--closing-deg",
-            "60",
-        ]),
-        &["--base-diameter-m 0: must be in (0, 1] m"],
+        &cam_build(&[("--opening-deg", "200"), ("--closing-deg", "200")]),
+        &["--closing-deg", "revolution"],
     );
     // each refusal names its own flag and the value given (a negative dwell was named
     // --opening-deg)
     for (flag, value, needle) in [
+        (
+            "--base-diameter-m",
+            "0",
+            "--base-diameter-m 0: must be in (0, 1] m",
+        ),
         ("--dwell-deg", "-5", "--dwell-deg -5: must not be negative"),
         (
             "--opening-deg",
@@ -1266,24 +1267,7 @@ fn cam_profile_rejections() {
         ),
         ("--smoothing", "0.5", "--smoothing 0.5: must be at least 1"),
     ] {
-        let mut args = vec![
-            "cam",
-            "build",
-            "--base-diameter-m",
-            "0.03",
-            "--max-lift-m",
-            "0.01",
-            "--opening-deg",
-            "60",
-            "--closing-deg",
-            "60",
-        ];
-        // the value in place of the base's, or added
-        match args.iter().position(|a| *a == flag) {
-            Some(i) => args[i + 1] = value,
-            None => args.extend([flag, value]),
-        }
-        rejected(&vengine(&args), &[needle]);
+        rejected(&cam_build(&[(flag, value)]), &[needle]);
     }
     rejected(
         &vengine(&[
