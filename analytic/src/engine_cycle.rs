@@ -1560,6 +1560,63 @@ impl Track {
 
 /// The vertex (x, y) of the parabola through three points with x0 < x1 < x2 and y1 the
 /// highest; the middle point itself where the three lie on a line.
+/// The first instant in (lo, hi] (s) at which `f` is no longer `before` (its value up to
+/// lo), given it is not at `hi`: bisection to the last bit, so that the instant is where the
+/// change is, not a step of a grid (lo itself, to the last bit, where `f(lo)` has changed
+/// already).
+fn first_change(f: &dyn Fn(f64) -> bool, before: bool, mut lo: f64, mut hi: f64) -> f64 {
+    loop {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            return hi;
+        }
+        if f(mid) == before {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+}
+
+/// A port's fuel under the x–τ wall film: its film and vapour (kg), the clock time (s) up to
+/// which the film's evaporation is counted, and the step's injection (its clock time (s) and
+/// mass (kg)) while the port has not reached it.
+#[derive(Clone, Copy, Default)]
+struct PortFuel {
+    film: f64,
+    vapour: f64,
+    since: f64,
+    pending: Option<(f64, f64)>,
+}
+
+impl PortFuel {
+    /// The port at clock time `until` (s): the film evaporated to it exactly,
+    /// m_ff·(1 − e^(−Δt/τ)) into the vapour, the injection taken in at its time where that
+    /// comes first (or `all`: the step's end, where a free crankshaft's injection time, taken
+    /// at the step's starting speed, may fall a little past it), X of it onto the wall and the
+    /// rest vapour.
+    fn advance(&mut self, until: f64, wetting: &WallWetting, all: bool) {
+        if let Some((at, mass)) = self.pending {
+            if all || at <= until {
+                self.evaporate(at.min(until), wetting.time_constant);
+                self.film += wetting.fraction * mass;
+                self.vapour += (1.0 - wetting.fraction) * mass;
+                self.pending = None;
+            }
+        }
+        self.evaporate(until, wetting.time_constant);
+    }
+
+    fn evaporate(&mut self, until: f64, time_constant: f64) {
+        if until > self.since {
+            let left = self.film * (-(until - self.since) / time_constant).exp();
+            self.vapour += self.film - left;
+            self.film = left;
+            self.since = until;
+        }
+    }
+}
+
 fn parabola_vertex((x0, y0): (f64, f64), (x1, y1): (f64, f64), (x2, y2): (f64, f64)) -> (f64, f64) {
     // about x1: y = y1 + slope·(x − x1) + curvature·(x − x1)², curvature the second divided
     // difference
@@ -1626,16 +1683,19 @@ pub fn run_engine(
 /// time: each cylinder's first law of a two-component charge ([`charge_rates`](crate::charge_rates):
 /// dm/dt = ṁ_in + ṁ_ex, dm_b/dt from the flows and the burn,
 /// m·c_v·dT/dt = Σ ṁ·(h − u) − p·V̇ + Q̇ − m·(u_b − u_f)·dx_b/dt) and the manifold's, with the
-/// cumulative flows, enthalpy and work. A step is split where a burn starts or ends and
-/// where a port's pushed-back gas runs out (the jumps in what the equations are fed), and
-/// into sub-steps under the error control ([`EngineSettings::tolerance`]; the local error
-/// of each is estimated from the rates at its end, which start the next). Each cylinder's
-/// peak pressure is the vertex of the parabola through the sub-steps' ends around it.
+/// cumulative flows, enthalpy and work. A step is split where a burn starts or ends, where a
+/// port's pushed-back gas runs out, where a cylinder's valves all close or one opens (Woschni's
+/// gas velocity changes law) and where its intake closes (the jumps in what the equations are
+/// fed, found to the last bit: by bisection on the angle for the valves), and into sub-steps
+/// under the error control ([`EngineSettings::tolerance`]; the local error of each is
+/// estimated from the rates at its end, which start the next). Each cylinder's peak pressure
+/// is the vertex of the parabola through the sub-steps' ends around it.
 ///
 /// A cylinder's gross work counts the steps that start in its compression and expansion
 /// (cycle angles 540°–180°), exact when its phase is a whole number of steps. A cylinder's
-/// trapped mass, residual and Woschni reference are its state at the end of the step in which
-/// its intake closes.
+/// trapped mass, residual, Woschni reference and knock window's start are its state at its
+/// intake's closing, the first instant its intake area is zero (a closing within 1e-9 of a
+/// step of the step's end is taken there).
 ///
 /// With [`EngineSettings::crankshaft`] (or a [`SpeedRamp`], whose ω and t are known in closed
 /// form instead of integrated) the independent variable is the engine angle's time
@@ -1648,8 +1708,8 @@ pub fn run_engine(
 /// With port injection, `fueling` (required then) gives each injection at the time the
 /// cylinder's cycle angle reaches the injection angle (a free crankshaft's taken at its step's
 /// starting speed); the wall film decays exactly,
-/// m_ff·e^(−Δt/τ), into the port's vapour, which the cylinder takes in whole at the end of
-/// the step in which its intake closes.
+/// m_ff·e^(−Δt/τ), into the port's vapour, which the cylinder takes in whole at its intake's
+/// closing.
 #[allow(clippy::too_many_arguments)]
 pub fn run_engine_fueled(
     gas: &GasModel,
@@ -2030,14 +2090,15 @@ pub(crate) fn run_engine_until(
             })
         })
         .collect();
-    let mut film = vec![0.0; cylinders];
-    // what each port's injection of this step leaves on the wall at the step's end (kg)
-    let mut injected_film = vec![0.0; cylinders];
-    let mut vapour = vec![0.0; cylinders];
+    let mut ports = vec![
+        PortFuel {
+            since: clock(&y, 0.0),
+            ..PortFuel::default()
+        };
+        cylinders
+    ];
     let mut inducted_fuel = vec![0.0; cylinders];
     let mut lambdas = vec![f64::NAN; cylinders];
-    // a film's decay over a step at the held speed (a free crankshaft's from each step's time)
-    let film_decay = injection.map_or(1.0, |(w, _, _)| (-dt / w.time_constant).exp());
     let mut events = vec![NO_EVENT; cylinders];
     let mut references: Vec<Reference> = vec![NO_REFERENCE; cylinders];
     let mut stepper = Stepper {
@@ -2062,7 +2123,9 @@ pub(crate) fn run_engine_until(
     let mut end_valid = false;
     let mut end_events = vec![NO_EVENT; cylinders];
     let mut end_references: Vec<Reference> = vec![NO_REFERENCE; cylinders];
-    let mut cuts: Vec<f64> = Vec::with_capacity(2 + 2 * cylinders);
+    let mut cuts: Vec<f64> = Vec::with_capacity(2 + 3 * cylinders);
+    // each cylinder's intake closing within the step (s)
+    let mut closings: Vec<Option<f64>> = vec![None; cylinders];
     let mut part = vec![0.0; size];
     let mut steps = vec![MotoredStep::default(); cylinders];
     let angle_of = |i: usize, local_step: usize| {
@@ -2208,9 +2271,9 @@ pub(crate) fn run_engine_until(
                     }
                 }
             }
-            // injections within this step, at their time: X onto the wall, which evaporates
-            // over the rest of the step (below), the rest vapour
-            if let Some((w, _, ecu)) = injection {
+            // injections within this step, at their time: the port takes each in when it
+            // reaches it (below), X onto the wall, which evaporates, the rest vapour
+            if let Some((_, _, ecu)) = injection {
                 let (intake, _) = model.intake_state(&y);
                 for i in 0..cylinders {
                     let Some((step, since)) = injection_steps[i] else {
@@ -2229,13 +2292,7 @@ pub(crate) fn run_engine_until(
                             "the fuelling must inject a finite mass of at least 0",
                         ));
                     }
-                    // the vapour is taken in only after the step's end, so what of the film
-                    // evaporates by then can join it now
-                    let on_wall = w.fraction * m;
-                    let rest = (dt * omega / speed_of(&y, t) - since).max(0.0);
-                    let left = on_wall * (-rest / w.time_constant).exp();
-                    injected_film[i] = left;
-                    vapour[i] += m - left;
+                    ports[i].pending = Some((clock(&y, t) + since, m));
                 }
             }
             // the step, split where a burn starts or ends within it
@@ -2254,10 +2311,107 @@ pub(crate) fn run_engine_until(
                 }
             }
             cuts.push(t_end);
+            // the intakes closing within this step, at the first instant their area is zero
+            // (bisection on the angle, at the step's starting speed): a cut there, at whose
+            // start the charge is trapped (below); a closing within the step's last
+            // `tolerance` is the next step's, at its start, so that one on a step's end is
+            // taken there whichever way rounding puts it
+            let speed = speed_of(&y, t);
+            let last = t_end - tolerance;
+            for (i, track) in tracks.iter().enumerate() {
+                closings[i] = None;
+                if track.intake_was_open && !intake_open(i, last, speed) {
+                    let at = first_change(&|at| intake_open(i, at, speed), true, t, last);
+                    let at = if at < t + tolerance { t } else { at };
+                    closings[i] = Some(at);
+                    if at > t {
+                        cuts.push(at);
+                    }
+                }
+                // and where the cylinder's valves all close or one opens, Woschni's gas
+                // velocity jumps (the gas exchange's against the compression's): a cut there,
+                // which the error control (its estimate from the rates at a sub-step's end)
+                // would not see within a sub-step
+                let any_open = |at: f64| {
+                    let (a_in, a_ex) =
+                        valves.areas(cycle_angle(omega * at - phases[i], Strokes::Four), speed);
+                    a_in > 0.0 || a_ex > 0.0
+                };
+                let before = any_open(t);
+                if before != any_open(last) {
+                    let at = first_change(&any_open, before, t, last);
+                    if at > t + tolerance && at < last {
+                        cuts.push(at);
+                    }
+                }
+            }
             cuts.sort_by(f64::total_cmp);
             next.copy_from_slice(&y);
             for pair in cuts.windows(2) {
                 let (mut a, b) = (pair[0], pair[1]);
+                // an intake closing here: the trapped mass, the residual, Woschni's reference
+                for i in 0..cylinders {
+                    if closings[i] != Some(a) {
+                        continue;
+                    }
+                    closings[i] = None;
+                    let track = &mut tracks[i];
+                    track.intake_was_open = false;
+                    let c = cylinder(&next, i);
+                    let g = gas_of(&c);
+                    let v = mechanism.evaluate(omega * a - phases[i], omega, 0.0).volume;
+                    let p = GasState {
+                        mass: c[0],
+                        temperature: c[1],
+                    }
+                    .pressure(&g, v);
+                    track.trapped = c[0];
+                    track.residual = (c[8] / c[0]).clamp(0.0, 1.0);
+                    // the port's vapour goes in with the charge
+                    if let Some((w, _, _)) = injection {
+                        ports[i].advance(clock(&next, a), &w, false);
+                    }
+                    inducted_fuel[i] = std::mem::take(&mut ports[i].vapour);
+                    references[i] = Reference {
+                        woschni: Some((p, v, c[1], g.gamma(c[1]))),
+                        end_gas: if knock { EndGas::Charge } else { EndGas::Gone },
+                    };
+                    // a window still open (nothing burned since the last closing) ends here:
+                    // its end gas was the charge through compression and expansion
+                    if let Some((start, onset, _)) = track.knock_window.take() {
+                        track.knock = (c[KNOCK] - start, onset, track.onset_before_burn);
+                    }
+                    if knock {
+                        track.knock_window = Some((c[KNOCK], f64::NAN, (a, c[KNOCK])));
+                        track.onset_before_burn = false;
+                    }
+                    // the ECU is asked again for the coming burn now that the charge is
+                    // trapped, at this cycle's manifold pressure (placed a cycle ahead, it was
+                    // asked at the MAP of the cycle before): moved by the change in its start,
+                    // where it still falls after this step
+                    if let Some((in_cycle, at, start, _)) = next_burns[i] {
+                        let manifold = model.intake_state(&next).0.pressure;
+                        if let Some((now, now_duration)) =
+                            schedule(i, speed_of(&next, a), manifold)?
+                        {
+                            let moved = now - start;
+                            let later = at + moved - 4.0 * PI * (moved / (4.0 * PI)).round();
+                            let (new_cycle, new_at) = if later >= 4.0 * PI {
+                                (in_cycle + 1, later - 4.0 * PI)
+                            } else if later < 0.0 {
+                                (in_cycle.wrapping_sub(1), later + 4.0 * PI)
+                            } else {
+                                (in_cycle, later)
+                            };
+                            let new_step = ((new_at / step_angle).floor() as usize).min(n - 1);
+                            let ahead = new_cycle != usize::MAX
+                                && (new_cycle > cycle || (new_cycle == cycle && new_step > k));
+                            if ahead {
+                                next_burns[i] = Some((new_cycle, new_at, now, now_duration));
+                            }
+                        }
+                    }
+                }
                 for (i, e) in events.iter().enumerate() {
                     let live = *e != NO_EVENT;
                     let burning =
@@ -2538,86 +2692,22 @@ pub(crate) fn run_engine_until(
                 }
             }
             std::mem::swap(&mut y, &mut next);
-            let t_start = std::mem::replace(&mut t, t_end);
-            // the films evaporate over the step, exactly: m_ff·(1 − e^(−Δt/τ)) into vapour, and
-            // the step's injection from its time
+            t = t_end;
+            // the films evaporate to the step's end, the step's injection taken in at its time
             if let Some((w, _, _)) = injection {
-                let film_decay = if free || s.ramp.is_some() {
-                    (-(clock(&y, t) - clock(&next, t_start)) / w.time_constant).exp()
-                } else {
-                    film_decay
-                };
-                for ((f, v), fresh) in film
-                    .iter_mut()
-                    .zip(vapour.iter_mut())
-                    .zip(injected_film.iter_mut())
-                {
-                    let evaporated = *f * (1.0 - film_decay);
-                    *f += std::mem::take(fresh) - evaporated;
-                    *v += evaporated;
+                let now = clock(&y, t);
+                for port in &mut ports {
+                    port.advance(now, &w, true);
                 }
             }
-            // the state at intake closing: trapped mass, residual, Woschni's reference
-            let mut closed = false;
+            // an intake that opened within the step
             for (i, track) in tracks.iter_mut().enumerate() {
-                let open = intake_open(i, t, speed_of(&y, t));
-                if track.intake_was_open && !open {
-                    closed = true;
-                    let c = cylinder(&y, i);
-                    let g = gas_of(&c);
-                    let v = mechanism.evaluate(omega * t - phases[i], omega, 0.0).volume;
-                    let p = GasState {
-                        mass: c[0],
-                        temperature: c[1],
-                    }
-                    .pressure(&g, v);
-                    track.trapped = c[0];
-                    track.residual = (c[8] / c[0]).clamp(0.0, 1.0);
-                    // the port's vapour goes in with the charge
-                    inducted_fuel[i] = vapour[i];
-                    vapour[i] = 0.0;
-                    references[i] = Reference {
-                        woschni: Some((p, v, c[1], g.gamma(c[1]))),
-                        end_gas: if knock { EndGas::Charge } else { EndGas::Gone },
-                    };
-                    // a window still open (nothing burned since the last closing) ends here:
-                    // its end gas was the charge through compression and expansion
-                    if let Some((start, onset, _)) = track.knock_window.take() {
-                        track.knock = (c[KNOCK] - start, onset, track.onset_before_burn);
-                    }
-                    if knock {
-                        track.knock_window = Some((c[KNOCK], f64::NAN, (t, c[KNOCK])));
-                        track.onset_before_burn = false;
-                    }
-                    // the ECU is asked again for the coming burn now that the charge is
-                    // trapped, at this cycle's manifold pressure (placed a cycle ahead, it was
-                    // asked at the MAP of the cycle before): moved by the change in its start,
-                    // where it still falls after this step
-                    if let Some((in_cycle, at, start, _)) = next_burns[i] {
-                        let manifold = model.intake_state(&y).0.pressure;
-                        if let Some((now, now_duration)) = schedule(i, speed_of(&y, t), manifold)? {
-                            let moved = now - start;
-                            let later = at + moved - 4.0 * PI * (moved / (4.0 * PI)).round();
-                            let (new_cycle, new_at) = if later >= 4.0 * PI {
-                                (in_cycle + 1, later - 4.0 * PI)
-                            } else if later < 0.0 {
-                                (in_cycle.wrapping_sub(1), later + 4.0 * PI)
-                            } else {
-                                (in_cycle, later)
-                            };
-                            let new_step = ((new_at / step_angle).floor() as usize).min(n - 1);
-                            let ahead = new_cycle != usize::MAX
-                                && (new_cycle > cycle || (new_cycle == cycle && new_step > k));
-                            if ahead {
-                                next_burns[i] = Some((new_cycle, new_at, now, now_duration));
-                            }
-                        }
-                    }
+                if !track.intake_was_open {
+                    track.intake_was_open = intake_open(i, t, speed_of(&y, t));
                 }
-                track.intake_was_open = open;
             }
-            // the last sub-step's end rates, unless a burn ended or an intake closed with it
-            if closed || events != sub_events {
+            // the last sub-step's end rates, unless a burn ended with it
+            if events != sub_events {
                 model.rates(
                     t,
                     &y,

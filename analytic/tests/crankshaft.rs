@@ -788,8 +788,10 @@ mod burn_schedule {
 
     /// The ECU is told the manifold's pressure when it schedules a burn (a spark map's load
     /// axis): at the run's start the manifold's first state (ambient), then at each burn's
-    /// start (for the burn a cycle later) and again at each intake's closing (for the coming
-    /// burn, at that cycle's charge) a step's record, to the bit.
+    /// start (for the burn a cycle later) a step's record, to the bit, and at each intake's
+    /// closing (for the coming burn, at that cycle's charge) the manifold's at the closing,
+    /// within its step: between two steps' records, and none of them (the built-in cams
+    /// close off the step grid).
     #[test]
     fn the_ecu_schedules_at_the_manifold_pressure_of_the_time() {
         let s = settings(3000.0, 1e-5, None);
@@ -813,12 +815,21 @@ mod burn_schedule {
                 .all(|&p| (p - ambient).abs() < 1e-12 * ambient),
             "{heard:?}"
         );
+        let mut within_steps = 0;
         for p in &heard[4..] {
+            if recorded.contains(p) {
+                continue;
+            }
             assert!(
-                recorded.contains(p),
-                "{p} Pa is no step's manifold pressure"
+                recorded
+                    .windows(2)
+                    .any(|w| w[0].min(w[1]) <= *p && *p <= w[0].max(w[1])),
+                "{p} Pa is no step's manifold pressure nor between two steps'"
             );
+            within_steps += 1;
         }
+        // one closing a cylinder a cycle, each heard once
+        assert_eq!(within_steps, 4 * 3, "{heard:?}");
         // the manifold empties from ambient towards its throttled state: the last cycle's differ
         let last_cycle = &heard[heard.len() - 8..];
         assert!(last_cycle.iter().all(|&p| p < 0.95 * ambient), "{heard:?}");

@@ -68,11 +68,18 @@ fn the_figures_follow_the_tolerance_and_converge() {
 
 #[test]
 fn a_coarse_grid_keeps_the_peak_pressure() {
+    // at one tolerance, so that the difference is the grid's: at 1e-7 the tolerance's own
+    // error in the peak is some 1e-6 on either grid (measured 9e-7 on 1440 steps, 1.1e-6 on
+    // 72, against 1440 at 1e-10)
     let (fine, fine_angle, _) = figures(1440, 1e-9);
-    let (coarse, coarse_angle, _) = figures(72, 1e-7);
-    // every 10° a step, yet the peak within 1e-6 and its angle within 1e-4° (measured 2.9e-7
-    // and 2.5e-5°)
-    assert!((coarse[2] / fine[2] - 1.0).abs() < 1e-6);
+    let (coarse, coarse_angle, _) = figures(72, 1e-9);
+    // every 10° a step, yet the peak within 1e-6 and its angle within 1e-4° (measured 4.5e-7
+    // and 3.9e-6°)
+    assert!(
+        (coarse[2] / fine[2] - 1.0).abs() < 1e-6,
+        "{}",
+        coarse[2] / fine[2] - 1.0
+    );
     assert!((coarse_angle - fine_angle).to_degrees().abs() < 1e-4);
 }
 

@@ -55,6 +55,37 @@ fn window(steps: &[MotoredStep], end_deg: f64) -> std::ops::RangeInclusive<usize
     first..=last
 }
 
+/// The knock integral from the intake's closing (the window's start, found here by bisection
+/// on the built-in intake's area at 3000 rpm) to the first of `records` (which is the first
+/// step's end after it): 1/τ at that record over the time between, by the rectangle (1/τ is
+/// some 1e-7 of its peak there, so the rule's error is nothing next to the tests' bounds).
+fn before_first(
+    knock: &KnockModel,
+    steps: &[MotoredStep],
+    records: &std::ops::RangeInclusive<usize>,
+    unburned: impl Fn(usize) -> f64,
+) -> f64 {
+    use vengine_analytic::sies::Valvetrain;
+    let valves = common::built_in_valvetrain();
+    let speed = rpm_to_rad_s(3000.0);
+    let (mut open, mut shut) = (470f64.to_radians(), 720f64.to_radians());
+    for _ in 0..60 {
+        let mid = 0.5 * (open + shut);
+        if valves.areas(mid, speed).0 > 0.0 {
+            open = mid;
+        } else {
+            shut = mid;
+        }
+    }
+    let first = *records.start();
+    let gap = (steps[first].cycle_angle - shut) / speed;
+    assert!(
+        gap >= 0.0 && gap < 720f64.to_radians() / STEPS as f64 / speed,
+        "the window's first record is the first step's end after the closing: {gap} s"
+    );
+    gap / knock.autoignition_delay(steps[first].pressure, unburned(first))
+}
+
 /// The quadrature of 1/τ over `records` (a step's time apart) with the end gas's temperature
 /// `unburned(k)` at record k, by Simpson's rule (the 3/8 rule on the first three intervals if
 /// they are odd in number), and the fractional index at which the trapezoids' running sum
@@ -105,12 +136,15 @@ fn an_adiabatic_charge_that_releases_no_heat_knocks_along_its_own_trace() {
     let (summaries, steps) = run(&settings(burn, false));
     let dt = 720f64.to_radians() / STEPS as f64 / rpm_to_rad_s(3000.0);
     let knock = burn.knock.unwrap();
-    let (sum, _) = quadrature(&knock, &steps, window(&steps, 30.0), dt, |k| {
+    let records = window(&steps, 30.0);
+    let (sum, _) = quadrature(&knock, &steps, records.clone(), dt, |k| {
         steps[k].temperature
     });
+    let sum = sum + before_first(&knock, &steps, &records, |k| steps[k].temperature);
     let integral = summaries[2].knock_integral;
-    // measured: 7.8e-9 of 0.118 (2.5e-8 on a 1° grid; the trapezoids alone 7.4e-6, 3.0e-5: their
-    // second order)
+    // measured: 8.4e-9 of 0.118, with the piece from the closing to the first record (without
+    // it 7.8e-8; on a 1° grid, before the window started at the closing itself, 2.5e-8; the
+    // trapezoids alone 7.4e-6, 3.0e-5: their second order)
     assert!(
         (integral - sum).abs() < 3e-8 * sum,
         "{integral} against {sum}"

@@ -236,10 +236,10 @@ impl Fueling for Stepped {
 }
 
 /// The port-injected engine of the wall-film tests: valves whose intake closes at 539.5°,
-/// found at the end of the step to 540° (steps of 1°), and the [`fired`] engine drawing from a
-/// fixed 0.8 bar, 300 K intake, gasoline (43.4 MJ/kg, H/C 1.87) injected at 180.5° (within its
-/// step: the film evaporates for 359.5° into what is taken in) through a film of wall fraction
-/// X and time constant τ (s).
+/// within a step (steps of 1°), and the [`fired`] engine drawing from a fixed 0.8 bar, 300 K
+/// intake, gasoline (43.4 MJ/kg, H/C 1.87) injected at 180.5° (within its step: the film
+/// evaporates for 359° into what is taken in at the closing) through a film of wall fraction X
+/// and time constant τ (s).
 fn port_injected(fraction: f64, time_constant: f64) -> (SineValves, EngineSettings) {
     let v = SineValves {
         intake: (360f64.to_radians(), 539.5f64.to_radians()),
@@ -297,7 +297,7 @@ fn port_injection_through_the_wall_film_follows_the_x_tau_recurrence() {
     .unwrap();
     let (a, b) = (
         (-cycle_time / tau).exp(),
-        (-(359.5f64.to_radians() / s.speed) / tau).exp(),
+        (-(359f64.to_radians() / s.speed) / tau).exp(),
     );
     let mut film = 0.0;
     for (k, c) in run.iter().enumerate() {
@@ -519,6 +519,98 @@ fn the_manifold_starts_at_its_start_pressure() {
                 assert_eq!(parameter, "manifold_start_pressure")
             }
             other => panic!("{other}"),
+        }
+    }
+}
+
+/// `cycles` cycles of cylinders of the Appendix A mechanism at `phases` (rad) through `valves`,
+/// fired at 3000 rpm from a fixed 0.6 bar, 300 K intake on 144 steps (5°) at `tolerance`:
+/// cylinders that cannot interact (the intake and the exhaust both fixed reservoirs).
+fn apart(phases: &[f64], valves: &SineValves, tolerance: f64, cycles: usize) -> Vec<EngineCycle> {
+    let s = EngineSettings {
+        intake: Intake::Fixed(Reservoir {
+            pressure: 0.6e5,
+            temperature: 300.0,
+        }),
+        ..common::fired_settings(3000.0, 144, tolerance)
+    };
+    let e = engine();
+    run_engine(
+        &GasModel::nasa_air(),
+        e.mechanism(),
+        phases,
+        valves,
+        &s,
+        &|_| 0.0,
+        cycles,
+        |_| {},
+    )
+    .unwrap()
+}
+
+/// The largest relative difference between any cylinder's net IMEP, trapped mass and residual
+/// fraction in a cycle and the first cylinder's.
+fn spread(cycle: &EngineCycle) -> [f64; 3] {
+    let figures = |c: &CycleSummary| [c.imep_net, c.trapped_mass, c.residual_fraction];
+    let first = figures(&cycle.cylinders[0]);
+    let mut largest = [0.0f64; 3];
+    for c in &cycle.cylinders {
+        for ((l, x), y) in largest.iter_mut().zip(figures(c)).zip(first) {
+            *l = l.max((x / y - 1.0).abs());
+        }
+    }
+    largest
+}
+
+/// Cylinders alike that do not interact settle to one cycle whatever their phases: an inline
+/// three (240° apart), an odd-firing V-twin (270°), the inline four and a pair 187.3° apart
+/// (off the 5° grid). Each cylinder's crank angle is θ − ζ_i in every rate (the three's and
+/// the twin's phases are where a wrong rotation shows; the four's sines all vanish), and its
+/// charge is trapped at its intake's closing, not at the step's end after it: these valves
+/// close on a step's end (590°), where rounding once put the record there or a step later,
+/// cylinder by cylinder and cycle by cycle (cylinders then differed by 6e-6 in IMEP at any
+/// tolerance). Measured at 1e-11 after 12 cycles: IMEP within 1.5e-7, trapped mass 6.3e-8,
+/// residual 1.7e-6 (a small fraction of the mass: the differences' own amplifier).
+#[test]
+fn alike_cylinders_at_any_phase_settle_to_one_cycle() {
+    let four = engine();
+    let valves = SineValves::for_bore(0.072);
+    for phases in [
+        vec![0.0, 240f64.to_radians(), 480f64.to_radians()],
+        vec![0.0, 270f64.to_radians()],
+        four.phases().to_vec(),
+        vec![0.0, 187.3f64.to_radians()],
+    ] {
+        let run = apart(&phases, &valves, 1e-11, 12);
+        let [imep, trapped, residual] = spread(run.last().unwrap());
+        assert!(
+            imep < 1e-6 && trapped < 1e-6 && residual < 1e-5,
+            "{phases:?}: IMEP {imep:e}, trapped mass {trapped:e}, residual {residual:e}"
+        );
+    }
+}
+
+/// The charge trapped, and the cycle it makes, do not jump as the intake's closing crosses a
+/// step's end: closings at 590° (a step's end) and 1e-6° either side give one cylinder's
+/// figures within the integration's own noise at 1e-11 (measured: IMEP 2.5e-7, trapped mass
+/// 5.3e-9, residual 1.0e-7), where the record's step once flipped by a 6e-6 jump in IMEP.
+#[test]
+fn the_trapped_charge_does_not_jump_where_the_intake_closes_on_a_step() {
+    let figures: Vec<[f64; 3]> = [-1e-6, 0.0, 1e-6]
+        .iter()
+        .map(|delta: &f64| {
+            let base = SineValves::for_bore(0.072);
+            let valves = SineValves {
+                intake: (base.intake.0, base.intake.1 + delta.to_radians()),
+                ..base
+            };
+            let c = apart(&[0.0], &valves, 1e-11, 6)[5].cylinders[0];
+            [c.imep_net, c.trapped_mass, c.residual_fraction]
+        })
+        .collect();
+    for f in &figures[1..] {
+        for ((x, y), bound) in f.iter().zip(&figures[0]).zip([1e-6, 5e-8, 1e-6]) {
+            assert!((x / y - 1.0).abs() < bound, "{figures:?}");
         }
     }
 }
