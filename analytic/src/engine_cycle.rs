@@ -1691,8 +1691,8 @@ pub fn run_engine(
 /// estimated from the rates at its end, which start the next). Each cylinder's peak pressure
 /// is the vertex of the parabola through the sub-steps' ends around it.
 ///
-/// A cylinder's gross work counts the steps that start in its compression and expansion
-/// (cycle angles 540°–180°), exact when its phase is a whole number of steps. A cylinder's
+/// A cylinder's gross work is its work over its compression and expansion (cycle angles
+/// 540°–180°; a step is cut at a BDC within it). A cylinder's
 /// trapped mass, residual, Woschni reference and knock window's start are its state at its
 /// intake's closing, the first instant its intake area is zero (a closing within 1e-9 of a
 /// step of the step's end is taken there).
@@ -2123,9 +2123,10 @@ pub(crate) fn run_engine_until(
     let mut end_valid = false;
     let mut end_events = vec![NO_EVENT; cylinders];
     let mut end_references: Vec<Reference> = vec![NO_REFERENCE; cylinders];
-    let mut cuts: Vec<f64> = Vec::with_capacity(2 + 3 * cylinders);
-    // each cylinder's intake closing within the step (s)
+    let mut cuts: Vec<f64> = Vec::with_capacity(2 + 5 * cylinders);
+    // each cylinder's intake closing within the step (s), and its work at a piece's start (J)
     let mut closings: Vec<Option<f64>> = vec![None; cylinders];
+    let mut work_before = vec![0.0; cylinders];
     let mut part = vec![0.0; size];
     let mut steps = vec![MotoredStep::default(); cylinders];
     let angle_of = |i: usize, local_step: usize| {
@@ -2344,11 +2345,23 @@ pub(crate) fn run_engine_until(
                         cuts.push(at);
                     }
                 }
+                // and at its BDCs, 180° and 540°, which bound the gross work's compression
+                // and expansion: a cut where one falls within the step
+                let angle = cycle_angle(omega * t - phases[i], Strokes::Four);
+                for bdc in [PI, 3.0 * PI] {
+                    let at = t + (bdc - angle).rem_euclid(4.0 * PI) / omega;
+                    if at > t + tolerance && at < last {
+                        cuts.push(at);
+                    }
+                }
             }
             cuts.sort_by(f64::total_cmp);
             next.copy_from_slice(&y);
             for pair in cuts.windows(2) {
                 let (mut a, b) = (pair[0], pair[1]);
+                for (i, w) in work_before.iter_mut().enumerate() {
+                    *w = next[MANIFOLD + CYLINDER * i + 5];
+                }
                 // an intake closing here: the trapped mass, the residual, Woschni's reference
                 for i in 0..cylinders {
                     if closings[i] != Some(a) {
@@ -2646,6 +2659,15 @@ pub(crate) fn run_engine_until(
                         next[port + 1] = 0.0;
                     }
                 }
+                // compression and expansion, [540°, 720°) and [0°, 180°): the work of the
+                // pieces of steps (cut at the BDCs) whose middle lies there
+                for (i, track) in tracks.iter_mut().enumerate() {
+                    let middle =
+                        cycle_angle(omega * 0.5 * (pair[0] + b) - phases[i], Strokes::Four);
+                    if !(PI..3.0 * PI).contains(&middle) {
+                        track.gross_work += next[MANIFOLD + CYLINDER * i + 5] - work_before[i];
+                    }
+                }
             }
             for (i, e) in events.iter_mut().enumerate() {
                 if *e != NO_EVENT && t_end >= e.1 + e.2 / omega - tolerance {
@@ -2682,14 +2704,6 @@ pub(crate) fn run_engine_until(
                     n as f64,
                     "too few: a volume's mass or temperature fell to zero within a step",
                 ));
-            }
-            // compression and expansion: the steps starting in [540°, 720°) or [0°, 180°)
-            for (i, track) in tracks.iter_mut().enumerate() {
-                let quarter = (angle_of(i, k) / PI + 1e-9).floor() as usize % 4;
-                if quarter == 0 || quarter == 3 {
-                    let o = MANIFOLD + CYLINDER * i + 5;
-                    track.gross_work += next[o] - y[o];
-                }
             }
             std::mem::swap(&mut y, &mut next);
             t = t_end;

@@ -548,12 +548,19 @@ fn apart(phases: &[f64], valves: &SineValves, tolerance: f64, cycles: usize) -> 
     .unwrap()
 }
 
-/// The largest relative difference between any cylinder's net IMEP, trapped mass and residual
-/// fraction in a cycle and the first cylinder's.
-fn spread(cycle: &EngineCycle) -> [f64; 3] {
-    let figures = |c: &CycleSummary| [c.imep_net, c.trapped_mass, c.residual_fraction];
+/// The largest relative difference between any cylinder's net IMEP, gross IMEP, trapped mass
+/// and residual fraction in a cycle and the first cylinder's.
+fn spread(cycle: &EngineCycle) -> [f64; 4] {
+    let figures = |c: &CycleSummary| {
+        [
+            c.imep_net,
+            c.imep_gross,
+            c.trapped_mass,
+            c.residual_fraction,
+        ]
+    };
     let first = figures(&cycle.cylinders[0]);
-    let mut largest = [0.0f64; 3];
+    let mut largest = [0.0f64; 4];
     for c in &cycle.cylinders {
         for ((l, x), y) in largest.iter_mut().zip(figures(c)).zip(first) {
             *l = l.max((x / y - 1.0).abs());
@@ -565,12 +572,14 @@ fn spread(cycle: &EngineCycle) -> [f64; 3] {
 /// Cylinders alike that do not interact settle to one cycle whatever their phases: an inline
 /// three (240° apart), an odd-firing V-twin (270°), the inline four and a pair 187.3° apart
 /// (off the 5° grid). Each cylinder's crank angle is θ − ζ_i in every rate (the three's and
-/// the twin's phases are where a wrong rotation shows; the four's sines all vanish), and its
+/// the twin's phases are where a wrong rotation shows; the four's sines all vanish); its
 /// charge is trapped at its intake's closing, not at the step's end after it: these valves
 /// close on a step's end (590°), where rounding once put the record there or a step later,
 /// cylinder by cylinder and cycle by cycle (cylinders then differed by 6e-6 in IMEP at any
-/// tolerance). Measured at 1e-11 after 12 cycles: IMEP within 1.5e-7, trapped mass 6.3e-8,
-/// residual 1.7e-6 (a small fraction of the mass: the differences' own amplifier).
+/// tolerance); and its gross work runs from its own BDC to BDC, not over the steps that start
+/// between them (off the grid, the pair's gross IMEP then differed by 2.4e-5). Measured at
+/// 1e-11 after 12 cycles: IMEP within 1.5e-7, gross IMEP 1.4e-7, trapped mass 6.3e-8, residual
+/// 1.7e-6 (a small fraction of the mass: the differences' own amplifier).
 #[test]
 fn alike_cylinders_at_any_phase_settle_to_one_cycle() {
     let four = engine();
@@ -582,10 +591,11 @@ fn alike_cylinders_at_any_phase_settle_to_one_cycle() {
         vec![0.0, 187.3f64.to_radians()],
     ] {
         let run = apart(&phases, &valves, 1e-11, 12);
-        let [imep, trapped, residual] = spread(run.last().unwrap());
+        let [imep, gross, trapped, residual] = spread(run.last().unwrap());
         assert!(
-            imep < 1e-6 && trapped < 1e-6 && residual < 1e-5,
-            "{phases:?}: IMEP {imep:e}, trapped mass {trapped:e}, residual {residual:e}"
+            imep < 1e-6 && gross < 1e-6 && trapped < 1e-6 && residual < 1e-5,
+            "{phases:?}: IMEP {imep:e}, gross {gross:e}, trapped mass {trapped:e}, residual \
+             {residual:e}"
         );
     }
 }
