@@ -57,12 +57,13 @@ fn the_figures_follow_the_tolerance_and_converge() {
         .iter()
         .map(|&tolerance| largest_difference(&figures(144, tolerance).0, &reference))
         .collect();
-    // the error is of the tolerance's order: a few times it at most (measured 1.25 and 1.3
+    // the error is of the tolerance's order: a few times it at most (measured 1.23 and 1.26
     // times)
     assert!(errors[0] < 5e-3, "{errors:?}");
     assert!(errors[1] < 5e-4, "{errors:?}");
     // and falls about as the tolerance does: a hundredfold tighter, at least twentyfold
-    // smaller (measured 43-fold)
+    // smaller (measured 101-fold; 43-fold while the charge was trapped at the step's end
+    // after the intake's closing)
     assert!(errors[2] < errors[1] / 20.0, "{errors:?}");
 }
 

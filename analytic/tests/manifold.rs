@@ -624,3 +624,33 @@ fn the_trapped_charge_does_not_jump_where_the_intake_closes_on_a_step() {
         }
     }
 }
+
+/// Each step's record counts from its cycle's start: at a cycle's last step the work, the heat
+/// (released and through the walls) and the inducted mass of every cylinder are the cycle's
+/// own (its net IMEP times the swept volume, its heat released plus its wall heat, its
+/// inducted mass), the fired four through the built-in cams, walls at 450 K.
+#[test]
+fn the_step_records_add_up_to_the_cycle() {
+    let s = common::fired_settings(3000.0, 144, DEFAULT_TOLERANCE);
+    let mut last = Vec::new();
+    let run = common::run_four_through_cams(&s, &|_| 8e-5, None, 3, |st| {
+        if st.step == 143 {
+            last.push(st.cylinders.to_vec());
+        }
+    })
+    .unwrap();
+    let swept = engine().mechanism().swept_volume();
+    for (cycle, steps) in run.iter().zip(&last) {
+        for (c, st) in cycle.cylinders.iter().zip(steps) {
+            let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs().max(1e-300);
+            assert!(close(st.work, c.imep_net * swept), "{st:?} {c:?}");
+            assert!(
+                close(st.heat, c.heat_released + c.wall_heat),
+                "{st:?} {c:?}"
+            );
+            assert!(close(st.inducted_mass, c.inducted_mass), "{st:?} {c:?}");
+            // the walls take heat from the burned gas: a loss, a large part of the release
+            assert!(c.wall_heat < -0.05 * c.heat_released, "{c:?}");
+        }
+    }
+}
