@@ -786,6 +786,48 @@ mod burn_schedule {
         }
     }
 
+    /// An ECU whose burn lasts longer the lower the manifold's pressure (40° at 1 bar, 20° more
+    /// a bar less), noting each cylinder's asks: (cylinder, the duration it gave).
+    struct ByPressure(std::cell::RefCell<Vec<(usize, f64)>>);
+
+    impl Fueling for ByPressure {
+        fn injected(&self, _: usize, _: f64, _: f64, _: f64) -> f64 {
+            0.0
+        }
+        fn burn(&self, cylinder: usize, _speed: f64, manifold: f64) -> Option<(f64, f64)> {
+            let duration = (40.0 + 20.0 * (1.0 - manifold / 1e5)).to_radians();
+            self.0.borrow_mut().push((cylinder, duration));
+            Some((700f64.to_radians(), duration))
+        }
+    }
+
+    /// The burn a cylinder makes is the one the ECU gave at its intake's closing, for the
+    /// charge just trapped, not the one it gave when the burn before started: cylinder 1
+    /// (sparked at 700°, closing near 600° of the same engine cycle) asks first at the run's
+    /// start, then in each cycle at its closing and at its burn's start; its burn in cycle k
+    /// lasts what the closing's ask of cycle k gave, as the manifold empties cycle by cycle.
+    #[test]
+    fn a_burn_is_the_one_asked_for_at_its_intake_closing() {
+        let s = settings(3000.0, 1e-5, None);
+        let ecu = ByPressure(Default::default());
+        let run = cycles(&s, Some(&ecu), 4).unwrap();
+        let asked: Vec<f64> = ecu
+            .0
+            .into_inner()
+            .into_iter()
+            .filter(|a| a.0 == 0)
+            .map(|a| a.1)
+            .collect();
+        assert_eq!(asked.len(), 1 + 2 * 4, "{asked:?}");
+        for (k, cycle) in run.iter().enumerate() {
+            let (at_closing, at_burn_before) = (asked[1 + 2 * k], asked[2 * k]);
+            let made = cycle.cylinders[0].burn_duration;
+            assert_eq!(made, at_closing, "cycle {k}: {asked:?}");
+            // the asks differ: the test tells them apart
+            assert!((at_closing - at_burn_before).abs() > 1e-6, "{asked:?}");
+        }
+    }
+
     /// The ECU is told the manifold's pressure when it schedules a burn (a spark map's load
     /// axis): at the run's start the manifold's first state (ambient), then at each burn's
     /// start (for the burn a cycle later) a step's record, to the bit, and at each intake's

@@ -195,13 +195,15 @@ fn a_fired_end_gas_follows_its_isentrope_and_knocks_where_the_quadrature_does() 
         "{integral} against {sum}"
     );
     assert!(sum > 1.0, "the test's burn is meant to knock: {sum}");
-    // where the sum reaches 1, within the record's step either side
+    // where the sum reaches 1, within 1e-3° (measured 3.4e-4°, the trapezoids' own error on
+    // the 0.5° records: the model's onset is linear within its sub-step; found a sub-step
+    // late and extrapolated back, it was 1.9e-3° off, within the half-degree this once asked)
     let onset = onset.unwrap();
     let step_deg = 720.0 / STEPS as f64;
     let expected = (onset + 1.0) * step_deg % 720.0;
     let found = summaries[2].knock_onset_angle.to_degrees();
     assert!(
-        (found - expected).abs() < step_deg,
+        (found - expected).abs() < 1e-3,
         "onset at {found}° against {expected}°"
     );
     // the end gas ahead of the flame is hotter than the charge was at the spark, cooler than
