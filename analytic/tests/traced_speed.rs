@@ -424,8 +424,9 @@ proptest::proptest! {
     /// of motion's, integrated here on its own (`Cranktrain::acceleration`, its analytic J′,
     /// by RK4 in the crank angle, 256 sub-steps a step) under the run's recorded gas and load
     /// torques less the friction at the step's start, to 1e-9. The start's kinetic energy is
-    /// ten times what the ambient's work on the undersides, the tables' work and the load can
-    /// take in a cycle, so the crankshaft never stalls.
+    /// ten times what the ambient's work on the undersides, the tables' work, the load and the
+    /// friction (scaled to at most 1 MPa of FMEP) can take in a cycle, so the crankshaft never
+    /// stalls.
     #[test]
     fn a_free_crankshaft_turns_as_its_equation_of_motion_over_any_geometry(
         g in common::geometry(),
@@ -461,12 +462,27 @@ proptest::proptest! {
                 .collect()
         };
         // the start: kinetic energy ten times what a cycle can take
-        let friction = [friction.0, friction.1, friction.2, friction.3];
         let budget = cylinders as f64 * (1e5 * m.swept_volume() + work_scale * steps as f64)
             + (limit + cylinders as f64 * 1e6 * m.swept_volume()) * 4.0 * PI;
         let parts = CylinderDynamics::new(m, masses).unwrap();
         let j0 = crank + phases.iter().map(|z| parts.reduced_inertia(-z).inertia).sum::<f64>();
         let omega0 = (2.0 * 10.0 * budget / j0).sqrt();
+        // the friction scaled to at most 1 MPa of FMEP at the tables' top speed and highest
+        // peak (3 MPa), within the budget's allowance: the speed terms of a large, fast engine
+        // can otherwise take more than any start's energy (their work grows as ω², as the
+        // energy does; found failing at a 0.94 m bore, the start at 74 000 rad/s)
+        let top = chen_flynn_fmep(
+            [friction.0, friction.1, friction.2, friction.3],
+            3e6,
+            m.stroke() / PI * 1.2 * omega0,
+        );
+        let share = (1e6 / top).min(1.0);
+        let friction = [
+            friction.0 * share,
+            friction.1 * share,
+            friction.2 * share,
+            friction.3 * share,
+        ];
         let at = |speed: f64, shift: usize| CycleTraces {
             speed,
             pressures: vec![5e4, 1e5],
