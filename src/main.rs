@@ -2822,11 +2822,62 @@ fn verify(args: VerifyArgs) -> anyhow::Result<ExitCode> {
         },
         report.run_time
     );
+    if !passed {
+        if let Some(hint) = verify_speed_hint(&settings, &train) {
+            eprintln!("vengine verify: {hint}");
+        }
+    }
     Ok(if passed {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(VERIFY_FAILED)
     })
+}
+
+/// Why a verification may have failed, where its settings say: a run whose speed ends more than
+/// twice or less than half the start's (or reverses), so that the time step set from `--rpm`
+/// covers several times the crank angle per step it was set for. The driven run's end speed is
+/// ω₀ + α·T; the free run's, under `--free-torque` alone, ω₀ + T·torque/J with J the
+/// crankshaft's reduced inertia at θ = 0 (an estimate: J varies about it).
+fn verify_speed_hint(
+    settings: &vengine::verify::Settings,
+    train: &vengine::analytic::Cranktrain,
+) -> Option<String> {
+    let omega0 = settings.rpm * std::f64::consts::PI / 30.0;
+    let duration = settings.revolutions * 2.0 * std::f64::consts::PI / omega0;
+    let inertia = train.reduced_inertia(0.0).inertia;
+    let per_rev = settings
+        .steps_per_revolution
+        .map_or("a larger --steps-per-rev".to_string(), |n| {
+            format!("more than --steps-per-rev {n}")
+        });
+    let far = |end: f64| !(0.5 * omega0..=2.0 * omega0).contains(&end);
+    let rpm = |w: f64| w * 30.0 / std::f64::consts::PI;
+    let driven = omega0 + settings.alpha * duration;
+    let free = omega0 + duration * settings.free_torque / inertia;
+    if far(driven) {
+        Some(format!(
+            "the driven run's speed goes from {} to {:.0} rev/min (--alpha {} over {:.3e} s), \
+             and its time step was set from --rpm: give a smaller --alpha or {per_rev}",
+            settings.rpm,
+            rpm(driven),
+            settings.alpha,
+            duration
+        ))
+    } else if far(free) {
+        Some(format!(
+            "the free run's speed goes from {} to about {:.0} rev/min (--free-torque {} N·m on \
+             {:.3e} kg·m² over {:.3e} s), and its time step was set from --rpm: give a smaller \
+             --free-torque or {per_rev}",
+            settings.rpm,
+            rpm(free),
+            settings.free_torque,
+            inertia,
+            duration
+        ))
+    } else {
+        None
+    }
 }
 
 /// The throttle from the flags, or else from the engine file's [throttle].

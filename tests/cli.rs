@@ -435,6 +435,55 @@ fn verify_exits_3_when_a_quantity_fails() {
     assert!(stdout(&o).contains(",false"));
 }
 
+/// A verification that fails because its settings move the speed far from `--rpm` (the time
+/// step is set from it) says so, and which flag; one that fails at an honest speed (too few
+/// steps, above) does not blame the speed.
+#[test]
+fn verify_says_when_its_speed_ran_away_from_the_step() {
+    for (flag, value, says) in [
+        (
+            "--alpha",
+            "1e6",
+            "the driven run's speed goes from 9000 to 72662 rev/min",
+        ),
+        (
+            "--free-torque",
+            "1e12",
+            "the free run's speed goes from 9000 to about",
+        ),
+    ] {
+        let o = vengine(&[
+            "verify",
+            flag,
+            value,
+            "--steps-per-rev",
+            "200",
+            "--revolutions",
+            "1",
+        ]);
+        assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+        let e = stderr(&o);
+        assert!(e.contains("FAILED") && e.contains(says), "{e}");
+        assert!(
+            e.contains(&format!(
+                "give a smaller {flag} or more than --steps-per-rev 200"
+            )),
+            "{e}"
+        );
+    }
+    let o = vengine(&[
+        "verify",
+        "--engine",
+        TABLE_4_1,
+        "--steps-per-rev",
+        "300",
+        "--revolutions",
+        "1",
+    ]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("speed goes from"), "{}", stderr(&o));
+}
+
 #[test]
 fn verify_the_handwritten_urdf_and_reject_bad_ones() {
     let o = vengine(&[
