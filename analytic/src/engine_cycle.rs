@@ -1499,6 +1499,8 @@ struct Track {
     /// The ignition delay and duration (rad) of the event sparked this cycle (NaN: none).
     burn: (f64, f64),
     intake_was_open: bool,
+    /// Whether any of its valves was open at the last step's end (`None`: not yet known).
+    any_valve_open: Option<bool>,
     inducted_at_event: f64,
     /// The last two pressure samples (time (s), pressure (Pa)), older first.
     samples: [(f64, f64); 2],
@@ -1529,6 +1531,7 @@ impl Track {
             fuel_mass: 0.0,
             burn: (f64::NAN, f64::NAN),
             intake_was_open,
+            any_valve_open: None,
             inducted_at_event: 0.0,
             samples: [(f64::NEG_INFINITY, 0.0); 2],
             knock_window: None,
@@ -2319,9 +2322,13 @@ pub(crate) fn run_engine_until(
             // taken there whichever way rounding puts it
             let speed = speed_of(&y, t);
             let last = t_end - tolerance;
-            for (i, track) in tracks.iter().enumerate() {
+            for (i, track) in tracks.iter_mut().enumerate() {
                 closings[i] = None;
-                if track.intake_was_open && !intake_open(i, last, speed) {
+                // the valves' areas once at the step's end (the start's are the step's before)
+                let (a_in, a_ex) =
+                    valves.areas(cycle_angle(omega * last - phases[i], Strokes::Four), speed);
+                let (intake_at_end, any_at_end) = (a_in > 0.0, a_in > 0.0 || a_ex > 0.0);
+                if track.intake_was_open && !intake_at_end {
                     let at = first_change(&|at| intake_open(i, at, speed), true, t, last);
                     let at = if at < t + tolerance { t } else { at };
                     closings[i] = Some(at);
@@ -2338,12 +2345,19 @@ pub(crate) fn run_engine_until(
                         valves.areas(cycle_angle(omega * at - phases[i], Strokes::Four), speed);
                     a_in > 0.0 || a_ex > 0.0
                 };
-                let before = any_open(t);
-                if before != any_open(last) {
+                let before = track.any_valve_open.unwrap_or_else(|| any_open(t));
+                if before != any_at_end {
+                    // (a change within the last step's final `tolerance` finds its instant
+                    // at this step's start: no cut)
                     let at = first_change(&any_open, before, t, last);
                     if at > t + tolerance && at < last {
                         cuts.push(at);
                     }
+                }
+                track.any_valve_open = Some(any_at_end);
+                // an intake that opens within the step
+                if !track.intake_was_open && intake_at_end {
+                    track.intake_was_open = true;
                 }
                 // and at its BDCs, 180° and 540°, which bound the gross work's compression
                 // and expansion: a cut where one falls within the step
@@ -2712,12 +2726,6 @@ pub(crate) fn run_engine_until(
                 let now = clock(&y, t);
                 for port in &mut ports {
                     port.advance(now, &w, true);
-                }
-            }
-            // an intake that opened within the step
-            for (i, track) in tracks.iter_mut().enumerate() {
-                if !track.intake_was_open {
-                    track.intake_was_open = intake_open(i, t, speed_of(&y, t));
                 }
             }
             // the last sub-step's end rates, unless a burn ended with it
