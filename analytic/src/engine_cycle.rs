@@ -1499,8 +1499,6 @@ struct Track {
     /// The ignition delay and duration (rad) of the event sparked this cycle (NaN: none).
     burn: (f64, f64),
     intake_was_open: bool,
-    /// Whether any of its valves was open at the last step's end (`None`: not yet known).
-    any_valve_open: Option<bool>,
     inducted_at_event: f64,
     /// The last two pressure samples (time (s), pressure (Pa)), older first.
     samples: [(f64, f64); 2],
@@ -1531,7 +1529,6 @@ impl Track {
             fuel_mass: 0.0,
             burn: (f64::NAN, f64::NAN),
             intake_was_open,
-            any_valve_open: None,
             inducted_at_event: 0.0,
             samples: [(f64::NEG_INFINITY, 0.0); 2],
             knock_window: None,
@@ -1563,17 +1560,16 @@ impl Track {
 
 /// The vertex (x, y) of the parabola through three points with x0 < x1 < x2 and y1 the
 /// highest; the middle point itself where the three lie on a line.
-/// The first instant in (lo, hi] (s) at which `f` is no longer `before` (its value up to
-/// lo), given it is not at `hi`: bisection to the last bit, so that the instant is where the
-/// change is, not a step of a grid (lo itself, to the last bit, where `f(lo)` has changed
-/// already).
-fn first_change(f: &dyn Fn(f64) -> bool, before: bool, mut lo: f64, mut hi: f64) -> f64 {
+/// The first instant in (lo, hi] (s) at which `open` is false, given it is at `hi`:
+/// bisection to the last bit, so that the instant is where the closing is, not a step of a
+/// grid (lo itself, to the last bit, where `open(lo)` is false already).
+fn first_closed(open: &dyn Fn(f64) -> bool, mut lo: f64, mut hi: f64) -> f64 {
     loop {
         let mid = 0.5 * (lo + hi);
         if mid <= lo || mid >= hi {
             return hi;
         }
-        if f(mid) == before {
+        if open(mid) {
             lo = mid;
         } else {
             hi = mid;
@@ -1686,10 +1682,10 @@ pub fn run_engine(
 /// time: each cylinder's first law of a two-component charge ([`charge_rates`](crate::charge_rates):
 /// dm/dt = ṁ_in + ṁ_ex, dm_b/dt from the flows and the burn,
 /// m·c_v·dT/dt = Σ ṁ·(h − u) − p·V̇ + Q̇ − m·(u_b − u_f)·dx_b/dt) and the manifold's, with the
-/// cumulative flows, enthalpy and work. A step is split where a burn starts or ends, where a
-/// port's pushed-back gas runs out, where a cylinder's valves all close or one opens (Woschni's
-/// gas velocity changes law) and where its intake closes (the jumps in what the equations are
-/// fed, found to the last bit: by bisection on the angle for the valves), and into sub-steps
+/// cumulative flows, enthalpy and work. A step is split where a burn starts or ends and where
+/// a port's pushed-back gas runs out (the jumps in what the equations are fed), where a
+/// cylinder's intake closes (found to the last bit by bisection on the angle) and at its BDCs,
+/// and into sub-steps
 /// under the error control ([`EngineSettings::tolerance`]; the local error of each is
 /// estimated from the rates at its end, which start the next). Each cylinder's peak pressure
 /// is the vertex of the parabola through the sub-steps' ends around it.
@@ -2324,37 +2320,16 @@ pub(crate) fn run_engine_until(
             let last = t_end - tolerance;
             for (i, track) in tracks.iter_mut().enumerate() {
                 closings[i] = None;
-                // the valves' areas once at the step's end (the start's are the step's before)
-                let (a_in, a_ex) =
-                    valves.areas(cycle_angle(omega * last - phases[i], Strokes::Four), speed);
-                let (intake_at_end, any_at_end) = (a_in > 0.0, a_in > 0.0 || a_ex > 0.0);
+                // the intake's area once at the step's end
+                let intake_at_end = intake_open(i, last, speed);
                 if track.intake_was_open && !intake_at_end {
-                    let at = first_change(&|at| intake_open(i, at, speed), true, t, last);
+                    let at = first_closed(&|at| intake_open(i, at, speed), t, last);
                     let at = if at < t + tolerance { t } else { at };
                     closings[i] = Some(at);
                     if at > t {
                         cuts.push(at);
                     }
                 }
-                // and where the cylinder's valves all close or one opens, Woschni's gas
-                // velocity jumps (the gas exchange's against the compression's): a cut there,
-                // which the error control (its estimate from the rates at a sub-step's end)
-                // would not see within a sub-step
-                let any_open = |at: f64| {
-                    let (a_in, a_ex) =
-                        valves.areas(cycle_angle(omega * at - phases[i], Strokes::Four), speed);
-                    a_in > 0.0 || a_ex > 0.0
-                };
-                let before = track.any_valve_open.unwrap_or_else(|| any_open(t));
-                if before != any_at_end {
-                    // (a change within the last step's final `tolerance` finds its instant
-                    // at this step's start: no cut)
-                    let at = first_change(&any_open, before, t, last);
-                    if at > t + tolerance && at < last {
-                        cuts.push(at);
-                    }
-                }
-                track.any_valve_open = Some(any_at_end);
                 // an intake that opens within the step
                 if !track.intake_was_open && intake_at_end {
                     track.intake_was_open = true;

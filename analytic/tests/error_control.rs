@@ -57,12 +57,12 @@ fn the_figures_follow_the_tolerance_and_converge() {
         .iter()
         .map(|&tolerance| largest_difference(&figures(144, tolerance).0, &reference))
         .collect();
-    // the error is of the tolerance's order: a few times it at most (measured 1.23 and 1.26
+    // the error is of the tolerance's order: a few times it at most (measured 1.25 and 1.34
     // times)
     assert!(errors[0] < 5e-3, "{errors:?}");
     assert!(errors[1] < 5e-4, "{errors:?}");
     // and falls about as the tolerance does: a hundredfold tighter, at least twentyfold
-    // smaller (measured 101-fold; 43-fold while the charge was trapped at the step's end
+    // smaller (measured 240-fold; 43-fold while the charge was trapped at the step's end
     // after the intake's closing)
     assert!(errors[2] < errors[1] / 20.0, "{errors:?}");
 }
@@ -74,8 +74,8 @@ fn a_coarse_grid_keeps_the_peak_pressure() {
     // 72, against 1440 at 1e-10)
     let (fine, fine_angle, _) = figures(1440, 1e-9);
     let (coarse, coarse_angle, _) = figures(72, 1e-9);
-    // every 10° a step, yet the peak within 1e-6 and its angle within 1e-4° (measured 4.5e-7
-    // and 3.9e-6°)
+    // every 10° a step, yet the peak within 1e-6 and its angle within 1e-4° (measured 4.0e-7
+    // and 4.0e-6°)
     assert!(
         (coarse[2] / fine[2] - 1.0).abs() < 1e-6,
         "{}",
