@@ -326,6 +326,72 @@ fn port_injection_through_the_wall_film_follows_the_x_tau_recurrence() {
     assert!(run_engine(&gas, e.mechanism(), e.phases(), &v, &s, &|_| 0.0, 1, |_| {}).is_err());
 }
 
+/// An injection in the same step as its cylinder's intake closing (539.5°, steps of 1°) goes
+/// in with the charge being trapped only if it comes before the closing: at 539.2° it does
+/// (0.3° of evaporation), at 539.8° it waits for the next closing (719.7°). The recurrence of
+/// the test above, with the injection that precedes each closing: F_k = F_{k−1}·e^(−T/τ) +
+/// X·m′_k·e^(−Δ/τ), taken in m′_k + F_{k−1} − F_k, where m′_k is cycle k's injection before the
+/// closing and cycle k − 1's after it (none before the first).
+#[test]
+fn an_injection_in_the_closing_s_step_goes_in_by_its_time() {
+    let gas = GasModel::nasa_air();
+    let e = engine();
+    let (x, tau) = (0.4, 0.05);
+    for (angle, lead, after) in [(539.2f64, 0.3f64, false), (539.8, 719.7, true)] {
+        let (v, mut s) = port_injected(x, tau);
+        if let Some(c) = s.combustion.as_mut() {
+            if let Fuel::PortInjection { wall_wetting, .. } = &mut c.fuel {
+                wall_wetting.injection_angle = angle.to_radians();
+            }
+        }
+        let cycle_time = 4.0 * std::f64::consts::PI / s.speed;
+        let ecu = Stepped {
+            before: 7e-6,
+            after: 1.0e-5,
+            switch: 5.5 * cycle_time,
+        };
+        let run = run_engine_fueled(
+            &gas,
+            e.mechanism(),
+            e.phases(),
+            &v,
+            &s,
+            &|_| 0.0,
+            Some(&ecu),
+            10,
+            |_| {},
+        )
+        .unwrap();
+        let (a, b) = (
+            (-cycle_time / tau).exp(),
+            (-(lead.to_radians() / s.speed) / tau).exp(),
+        );
+        let injected = |k: usize| {
+            if (k as f64 + angle / 720.0) * cycle_time < ecu.switch {
+                ecu.before
+            } else {
+                ecu.after
+            }
+        };
+        let mut film = 0.0;
+        for (k, c) in run.iter().enumerate() {
+            let m = match (after, k) {
+                (false, _) => injected(k),
+                (true, 0) => 0.0,
+                (true, _) => injected(k - 1),
+            };
+            let next = film * a + x * m * b;
+            let expected = m + film - next;
+            film = next;
+            let got = c.cylinders[0].fuel_mass;
+            assert!(
+                (got - expected).abs() <= 1e-9 * expected.max(1e-12),
+                "at {angle}°, cycle {k}: {got} vs {expected}"
+            );
+        }
+    }
+}
+
 /// A fuel cut burns nothing: with no film (X = 0) and the injector shut, each event has no
 /// fuel, and the charge keeps its composition through what would be the burn (a regression
 /// test: the Wiebe hazard of an event without fuel turned the fresh charge into burned gas,
