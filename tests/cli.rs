@@ -5135,7 +5135,7 @@ fn ignition_delay_and_burn_maps() {
 /// engine's, made from the README's fit `docs/map/mean-value.toml` on a 10° grid at 2500 and
 /// 3500 rpm) reads and runs at 3000 rpm between its speeds: it stays in the file's format, is
 /// said to be the whole engine's, and settles within 1% of the cycle model's torque and MAP
-/// (measured 0.35% and 0.05%).
+/// (measured 0.36% and 0.05%).
 #[test]
 fn the_committed_sample_of_the_tables_runs() {
     let root = env!("CARGO_MANIFEST_DIR");
