@@ -1558,8 +1558,6 @@ impl Track {
     }
 }
 
-/// The vertex (x, y) of the parabola through three points with x0 < x1 < x2 and y1 the
-/// highest; the middle point itself where the three lie on a line.
 /// The first instant in (lo, hi] (s) at which `open` is false, given it is at `hi`:
 /// bisection to the last bit, so that the instant is where the closing is, not a step of a
 /// grid (lo itself, to the last bit, where `open(lo)` is false already).
@@ -1606,6 +1604,7 @@ impl PortFuel {
         self.evaporate(until, wetting.time_constant);
     }
 
+    /// The film evaporated from `since` to clock time `until` (s), with time constant τ (s).
     fn evaporate(&mut self, until: f64, time_constant: f64) {
         if until > self.since {
             let left = self.film * (-(until - self.since) / time_constant).exp();
@@ -1616,6 +1615,8 @@ impl PortFuel {
     }
 }
 
+/// The vertex (x, y) of the parabola through three points with x0 < x1 < x2 and y1 the
+/// highest; the middle point itself where the three lie on a line.
 fn parabola_vertex((x0, y0): (f64, f64), (x1, y1): (f64, f64), (x2, y2): (f64, f64)) -> (f64, f64) {
     // about x1: y = y1 + slope·(x − x1) + curvature·(x − x1)², curvature the second divided
     // difference
@@ -1685,16 +1686,15 @@ pub fn run_engine(
 /// cumulative flows, enthalpy and work. A step is split where a burn starts or ends and where
 /// a port's pushed-back gas runs out (the jumps in what the equations are fed), where a
 /// cylinder's intake closes (found to the last bit by bisection on the angle) and at its BDCs,
-/// and into sub-steps
-/// under the error control ([`EngineSettings::tolerance`]; the local error of each is
-/// estimated from the rates at its end, which start the next). Each cylinder's peak pressure
-/// is the vertex of the parabola through the sub-steps' ends around it.
+/// and into sub-steps under the error control ([`EngineSettings::tolerance`]; the local error
+/// of each is estimated from the rates at its end, which start the next). Each cylinder's peak
+/// pressure is the vertex of the parabola through the sub-steps' ends around it.
 ///
 /// A cylinder's gross work is its work over its compression and expansion (cycle angles
-/// 540°–180°; a step is cut at a BDC within it). A cylinder's
-/// trapped mass, residual, Woschni reference and knock window's start are its state at its
-/// intake's closing, the first instant its intake area is zero (a closing within 1e-9 of a
-/// step of the step's end is taken there).
+/// 540°–180°; a step is cut at a BDC within it). A cylinder's trapped mass, residual, Woschni
+/// reference and knock window's start are its state at its intake's closing, the first
+/// instant its intake area is zero (a closing within 1e-9 of a step of the step's end is taken
+/// at the step's end).
 ///
 /// With [`EngineSettings::crankshaft`] (or a [`SpeedRamp`], whose ω and t are known in closed
 /// form instead of integrated) the independent variable is the engine angle's time
