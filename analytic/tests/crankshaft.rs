@@ -828,6 +828,65 @@ mod burn_schedule {
         }
     }
 
+    /// An ECU that answers its asks in turn: for each cylinder, the run's start's and each
+    /// burn's start's first angle (°), each intake closing's second.
+    struct Alternating(std::cell::RefCell<Vec<usize>>, f64, f64);
+
+    impl Fueling for Alternating {
+        fn injected(&self, _: usize, _: f64, _: f64, _: f64) -> f64 {
+            0.0
+        }
+        fn burn(&self, cylinder: usize, _speed: f64, _manifold: f64) -> Option<(f64, f64)> {
+            let mut asks = self.0.borrow_mut();
+            asks[cylinder] += 1;
+            // the first ask is the start's, then a closing's and a burn's in turn
+            let at_closing = asks[cylinder].is_multiple_of(2);
+            let start = if at_closing { self.2 } else { self.1 };
+            Some((f64::to_radians(start), 50f64.to_radians()))
+        }
+    }
+
+    /// A burn moved at its intake's closing across the cylinder's cycle boundary, either way
+    /// (from 719°, asked when the burn before started, to 1°, asked at the closing: into the
+    /// engine cycle after, 2° later, not 718° earlier nor dropped; and from 1° back to 719°,
+    /// into the engine cycle before) follows it: once the first closings have spoken, every
+    /// cycle is the one an ECU answering the closing's angle throughout makes. (The ECU tells
+    /// its asks apart by their order only; cylinder 1 starts at 0°, so its burn at 1° comes
+    /// before its first closing and turns the order round: in the second case it is left out.)
+    #[test]
+    fn a_burn_moved_at_its_closing_across_the_cycle_boundary_follows_it() {
+        // behind a fixed intake, so that one cylinder's burn does not reach the others'
+        let s = EngineSettings {
+            intake: Intake::Fixed(Reservoir {
+                pressure: 0.6e5,
+                temperature: 300.0,
+            }),
+            ..settings(3000.0, 1e-6, None)
+        };
+        let steady = |deg: f64| {
+            let ecu = Alternating(std::cell::RefCell::new(vec![0; 4]), deg, deg);
+            cycles(&s, Some(&ecu), 5).unwrap()
+        };
+        for (asked, at_closing) in [(719.0, 1.0), (1.0, 719.0)] {
+            let ecu = Alternating(std::cell::RefCell::new(vec![0; 4]), asked, at_closing);
+            let moved = cycles(&s, Some(&ecu), 5).unwrap();
+            let held = steady(at_closing);
+            let first = usize::from(asked == 1.0);
+            for (a, b) in moved[2..].iter().zip(&held[2..]) {
+                for (x, y) in a.cylinders.iter().zip(&b.cylinders).skip(first) {
+                    // to the tolerance: the sub-steps are the whole engine's, and cylinder
+                    // 1's burns differ between the runs in the second case (measured 1.5e-8)
+                    assert!(
+                        (x.imep_net / y.imep_net - 1.0).abs() < 1e-6
+                            && (x.heat_released / y.heat_released - 1.0).abs() < 1e-6,
+                        "{asked}° then {at_closing}°, cycle {}: {x:?} against {y:?}",
+                        a.cycle
+                    );
+                }
+            }
+        }
+    }
+
     /// The ECU is told the manifold's pressure when it schedules a burn (a spark map's load
     /// axis): at the run's start the manifold's first state (ambient), then at each burn's
     /// start (for the burn a cycle later) a step's record, to the bit, and at each intake's
