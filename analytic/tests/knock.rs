@@ -57,8 +57,9 @@ fn window(steps: &[MotoredStep], end_deg: f64) -> std::ops::RangeInclusive<usize
 
 /// The knock integral from the intake's closing (the window's start, found here by bisection
 /// on the built-in intake's area at 3000 rpm) to the first of `records` (which is the first
-/// step's end after it): 1/τ at that record over the time between, by the rectangle (1/τ is
-/// some 1e-7 of its peak there, so the rule's error is nothing next to the tests' bounds).
+/// step's end after it): 1/τ at that record over the time between, by the rectangle (the
+/// piece is 7.8e-8 of the adiabatic test's window, so the rule's error, a part of that, stays
+/// inside the test's 3e-8).
 fn before_first(
     knock: &KnockModel,
     steps: &[MotoredStep],
