@@ -433,11 +433,13 @@ fn verify_exits_3_when_a_quantity_fails() {
     assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
     assert!(stderr(&o).contains("FAILED"));
     assert!(stdout(&o).contains(",false"));
+    // failed at an honest speed (too few steps): the speed is not blamed
+    assert!(!stderr(&o).contains("speed goes from"), "{}", stderr(&o));
 }
 
 /// A verification that fails because its settings move the speed far from `--rpm` (the time
-/// step is set from it) says so, and which flag; one that fails at an honest speed (too few
-/// steps, above) does not blame the speed.
+/// step is set from it) says so, and which flag (one that fails at an honest speed, above, does
+/// not blame the speed).
 #[test]
 fn verify_says_when_its_speed_ran_away_from_the_step() {
     for (flag, value, says) in [
@@ -471,17 +473,6 @@ fn verify_says_when_its_speed_ran_away_from_the_step() {
             "{e}"
         );
     }
-    let o = vengine(&[
-        "verify",
-        "--engine",
-        TABLE_4_1,
-        "--steps-per-rev",
-        "300",
-        "--revolutions",
-        "1",
-    ]);
-    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
-    assert!(!stderr(&o).contains("speed goes from"), "{}", stderr(&o));
 }
 
 #[test]

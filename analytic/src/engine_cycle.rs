@@ -2131,6 +2131,18 @@ pub(crate) fn run_engine_until(
     let angle_of = |i: usize, local_step: usize| {
         cycle_angle(local_step as f64 * step_angle - phases[i], Strokes::Four)
     };
+    // cylinder i's state in y at time t: its variables, gas, volume (m³) and pressure (Pa)
+    let state_at = |y: &[f64], i: usize, t: f64| {
+        let c = cylinder(y, i);
+        let g = gas_of(&c);
+        let v = mechanism.evaluate(omega * t - phases[i], omega, 0.0).volume;
+        let p = GasState {
+            mass: c[0],
+            temperature: c[1],
+        }
+        .pressure(&g, v);
+        (c, g, v, p)
+    };
     let intake_open = |i: usize, t: f64, speed: f64| {
         let theta = omega * t - phases[i];
         valves.areas(cycle_angle(theta, Strokes::Four), speed).0 > 0.0
@@ -2359,14 +2371,7 @@ pub(crate) fn run_engine_until(
                     closings[i] = None;
                     let track = &mut tracks[i];
                     track.intake_was_open = false;
-                    let c = cylinder(&next, i);
-                    let g = gas_of(&c);
-                    let v = mechanism.evaluate(omega * a - phases[i], omega, 0.0).volume;
-                    let p = GasState {
-                        mass: c[0],
-                        temperature: c[1],
-                    }
-                    .pressure(&g, v);
+                    let (c, g, v, p) = state_at(&next, i, a);
                     track.trapped = c[0];
                     track.residual = (c[8] / c[0]).clamp(0.0, 1.0);
                     // the port's vapour goes in with the charge
@@ -2421,14 +2426,7 @@ pub(crate) fn run_engine_until(
                     sub_events[i] = if burning { *e } else { NO_EVENT };
                     // the burn starts: the end gas from here is what the flame has not reached
                     if burning && references[i].end_gas == EndGas::Charge {
-                        let c = cylinder(&next, i);
-                        let g = gas_of(&c);
-                        let v = mechanism.evaluate(omega * a - phases[i], omega, 0.0).volume;
-                        let p = GasState {
-                            mass: c[0],
-                            temperature: c[1],
-                        }
-                        .pressure(&g, v);
+                        let (c, g, _, p) = state_at(&next, i, a);
                         let gamma = g.gamma(c[1]);
                         references[i].end_gas = EndGas::Unburned {
                             gas: g,

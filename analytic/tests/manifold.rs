@@ -235,6 +235,34 @@ impl Fueling for Stepped {
     }
 }
 
+/// `cycles` cycles of the four through `valves` under `settings`, fuelled by the wall-film
+/// tests' ECU: 7 mg an injection until 5.5 cycles, 10 mg after.
+fn stepped_run(
+    valves: &SineValves,
+    settings: &EngineSettings,
+    cycles: usize,
+) -> (Stepped, Vec<EngineCycle>) {
+    let e = engine();
+    let ecu = Stepped {
+        before: 7e-6,
+        after: 1.0e-5,
+        switch: 5.5 * 4.0 * std::f64::consts::PI / settings.speed,
+    };
+    let run = run_engine_fueled(
+        &GasModel::nasa_air(),
+        e.mechanism(),
+        e.phases(),
+        valves,
+        settings,
+        &|_| 0.0,
+        Some(&ecu),
+        cycles,
+        |_| {},
+    )
+    .unwrap();
+    (ecu, run)
+}
+
 /// The port-injected engine of the wall-film tests: valves whose intake closes at 539.5°,
 /// within a step (steps of 1°), and the [`fired`] engine drawing from a fixed 0.8 bar, 300 K
 /// intake, gasoline (43.4 MJ/kg, H/C 1.87) injected at 180.5° (within its step: the film
@@ -278,23 +306,7 @@ fn port_injection_through_the_wall_film_follows_the_x_tau_recurrence() {
     let (v, s) = port_injected(x, tau);
     let stoichiometric = stoichiometric_air_fuel_ratio(1.87);
     let cycle_time = 4.0 * std::f64::consts::PI / s.speed;
-    let ecu = Stepped {
-        before: 7e-6,
-        after: 1.0e-5,
-        switch: 5.5 * cycle_time,
-    };
-    let run = run_engine_fueled(
-        &gas,
-        e.mechanism(),
-        e.phases(),
-        &v,
-        &s,
-        &|_| 0.0,
-        Some(&ecu),
-        16,
-        |_| {},
-    )
-    .unwrap();
+    let (ecu, run) = stepped_run(&v, &s, 16);
     let (a, b) = (
         (-cycle_time / tau).exp(),
         (-(359f64.to_radians() / s.speed) / tau).exp(),
@@ -334,8 +346,6 @@ fn port_injection_through_the_wall_film_follows_the_x_tau_recurrence() {
 /// closing and cycle k − 1's after it (none before the first).
 #[test]
 fn an_injection_in_the_closing_s_step_goes_in_by_its_time() {
-    let gas = GasModel::nasa_air();
-    let e = engine();
     let (x, tau) = (0.4, 0.05);
     for (angle, lead, after) in [(539.2f64, 0.3f64, false), (539.8, 719.7, true)] {
         let (v, mut s) = port_injected(x, tau);
@@ -345,23 +355,7 @@ fn an_injection_in_the_closing_s_step_goes_in_by_its_time() {
             }
         }
         let cycle_time = 4.0 * std::f64::consts::PI / s.speed;
-        let ecu = Stepped {
-            before: 7e-6,
-            after: 1.0e-5,
-            switch: 5.5 * cycle_time,
-        };
-        let run = run_engine_fueled(
-            &gas,
-            e.mechanism(),
-            e.phases(),
-            &v,
-            &s,
-            &|_| 0.0,
-            Some(&ecu),
-            10,
-            |_| {},
-        )
-        .unwrap();
+        let (ecu, run) = stepped_run(&v, &s, 10);
         let (a, b) = (
             (-cycle_time / tau).exp(),
             (-(lead.to_radians() / s.speed) / tau).exp(),
