@@ -442,6 +442,8 @@ fn verify_exits_3_when_a_quantity_fails() {
 /// not blame the speed).
 #[test]
 fn verify_says_when_its_speed_ran_away_from_the_step() {
+    // one revolution at 9000 rev/min lasts 60/9000 s, over which 1e6 rad/s² adds
+    // 1e6·(1/150)·30/π = 63 662 rev/min: 72 662 at the end
     for (flag, value, says) in [
         (
             "--alpha",

@@ -1498,6 +1498,8 @@ struct Track {
     fuel_mass: f64,
     /// The ignition delay and duration (rad) of the event sparked this cycle (NaN: none).
     burn: (f64, f64),
+    /// Whether the intake is open: set at the start of the step by whose end it opens, cleared
+    /// at its closing (the closing search of a step looks only where this is set).
     intake_was_open: bool,
     inducted_at_event: f64,
     /// The last two pressure samples (time (s), pressure (Pa)), older first.
