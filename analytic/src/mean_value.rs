@@ -130,11 +130,20 @@ pub fn fit_surface(points: &[(f64, f64, f64)]) -> Result<(Surface, f64), Analyti
             m[a][k] += r[a] * q.2;
         }
     }
+    // each column's largest entry before elimination: a column that is a combination of the
+    // earlier ones is eliminated to its rounding below the diagonal, whatever rows were
+    // swapped, so its largest remaining entry against this scale tells a singular fit (the
+    // built-in engine's map keeps 2.4e-4 of it at least; pressures a millionth apart, 1e-15)
+    let scale: Vec<f64> = (0..k)
+        .map(|col| m.iter().map(|row| row[col].abs()).fold(0.0, f64::max))
+        .collect();
     for col in 0..k {
         let pivot = (col..k)
             .max_by(|&a, &b| m[a][col].abs().total_cmp(&m[b][col].abs()))
             .expect("rows");
-        if m[pivot][col].abs() < 1e-12 * m[col][col].abs().max(1e-300) || m[pivot][col] == 0.0 {
+        let largest = m[pivot][col].abs();
+        // (NaN where squares of huge values overflowed)
+        if largest <= 1e-12 * scale[col] || largest.is_nan() {
             return Err(AnalyticError::OutOfRange {
                 parameter: "points",
                 value: points.len() as f64,

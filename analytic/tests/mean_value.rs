@@ -90,6 +90,27 @@ fn the_fit_uses_the_terms_the_points_span() {
         fit_surface(&pts[..2]).unwrap().0.terms,
         vec![(0, 0), (1, 0)]
     );
+    // refused: points that leave a term undetermined to rounding — at one speed, three
+    // pressures of which two a millionth apart (told apart by surface_terms, so a quadratic,
+    // but its curvature rests on a 0.05 Pa difference: the normal equations' last pivot is
+    // 1e-15 of its column, where the map's fits keep 2e-4) — and the same 1% apart, fitted
+    let near = |gap: f64| {
+        [0.5e5, 0.5e5 * (1.0 + gap), 0.6e5, 0.6e5].map(|p| {
+            (
+                p,
+                2000.0,
+                0.3 + 0.5 * p * 1e-5 - 0.1 * (p * 1e-5f64).powi(2),
+            )
+        })
+    };
+    let refused = fit_surface(&near(1e-6)).unwrap_err().to_string();
+    assert!(refused.contains("singular"), "{refused}");
+    let (s, rms) = fit_surface(&near(1e-2)).unwrap();
+    assert_eq!(s.terms, vec![(0, 0), (1, 0), (2, 0)]);
+    assert!(
+        rms < 1e-12 && (s.coefficients[2] + 0.1).abs() < 1e-6,
+        "{s:?}"
+    );
     // refused: no points, a non-finite one
     assert!(fit_surface(&[]).is_err());
     assert!(fit_surface(&[(f64::NAN, 1.0, 1.0)]).is_err());
@@ -223,6 +244,7 @@ fn a_free_mean_value_crankshaft_settles_where_its_torque_meets_the_load() {
         )
     };
     let run = free(3000.0, crankshaft, 8.0).unwrap();
+    assert!((run[0].speed_rpm - 3000.0).abs() < 1e-9, "{:?}", run[0]);
     let last = run.last().unwrap();
     assert!((last.speed_rpm / 2500.0 - 1.0).abs() < 1e-6, "{last:?}");
     assert!((last.manifold_pressure / steady(2500.0) - 1.0).abs() < 1e-6);
@@ -337,4 +359,126 @@ fn a_step_too_long_for_the_manifold_is_refused_naming_the_step() {
         (last.manifold_pressure / (choked / k) - 1.0).abs() < 1e-9,
         "{last:?}"
     );
+}
+
+/// What a mean-value run cannot start from is refused in one error naming it, rather than run
+/// on a negative or infinite speed, a crankshaft without inertia, a film that is not one or a
+/// step that is not a step; and each check lets the valid run beside it through.
+#[test]
+fn what_the_mean_value_engine_cannot_run_is_refused() {
+    let e = engine(0.8);
+    let fuel = MeanValueFuel {
+        target_ratio: 14.7,
+        wall_fraction: 0.3,
+        time_constant: 0.2,
+    };
+    let run = |speed: MeanValueSpeed, fuel: Option<MeanValueFuel>, duration: f64, step: f64| {
+        e.run_with_speed(speed, (1e5, 300.0), &|_| 1e-4, 0.5e5, duration, step, fuel)
+            .map_err(|e| e.to_string())
+    };
+    let crankshaft = |inertia: f64| MeanValueCrankshaft {
+        inertia,
+        load: Load::Torque(-20.0),
+    };
+    assert!(run(MeanValueSpeed::Held(3000.0), Some(fuel), 0.01, 1e-3).is_ok());
+    assert!(run(
+        MeanValueSpeed::Free(3000.0, crankshaft(0.3)),
+        None,
+        0.01,
+        1e-3
+    )
+    .is_ok());
+    let refused =
+        |speed: MeanValueSpeed, fuel: Option<MeanValueFuel>, d: f64, h: f64, what: &str| {
+            let e = run(speed, fuel, d, h).unwrap_err();
+            assert!(e.contains(what), "{e}");
+        };
+    for n in [-3000.0, 0.0, f64::INFINITY, f64::NAN] {
+        refused(MeanValueSpeed::Held(n), None, 0.01, 1e-3, "positive speed");
+        refused(
+            MeanValueSpeed::Free(n, crankshaft(0.3)),
+            None,
+            0.01,
+            1e-3,
+            "positive speed",
+        );
+    }
+    for j in [-0.3, 0.0, f64::INFINITY, f64::NAN] {
+        refused(
+            MeanValueSpeed::Free(3000.0, crankshaft(j)),
+            None,
+            0.01,
+            1e-3,
+            "inertia",
+        );
+    }
+    for bad in [
+        MeanValueFuel {
+            target_ratio: 0.0,
+            ..fuel
+        },
+        MeanValueFuel {
+            target_ratio: f64::INFINITY,
+            ..fuel
+        },
+        MeanValueFuel {
+            wall_fraction: 1.0,
+            ..fuel
+        },
+        MeanValueFuel {
+            wall_fraction: -0.1,
+            ..fuel
+        },
+        MeanValueFuel {
+            time_constant: 0.0,
+            ..fuel
+        },
+        MeanValueFuel {
+            time_constant: f64::INFINITY,
+            ..fuel
+        },
+    ] {
+        refused(MeanValueSpeed::Held(3000.0), Some(bad), 0.01, 1e-3, "fuel");
+    }
+    for (d, h) in [
+        (0.01, 0.0),
+        (0.01, -1e-3),
+        (0.01, f64::INFINITY),
+        (-0.01, 1e-3),
+        (f64::NAN, 1e-3),
+    ] {
+        refused(MeanValueSpeed::Held(3000.0), None, d, h, "step");
+    }
+}
+
+/// The run is classical Runge–Kutta with each stage at its own time: with a ramped speed and a
+/// throttle opening in time (rates that depend on t), halving the step divides the manifold
+/// pressure's error (against a run of steps 16 times shorter than the coarse one's) by
+/// 2⁴ = 16; a stage taken at the wrong time leaves first or second order, 2 or 4 (measured
+/// 16.1, and 2.1 with the second stage half a step early).
+#[test]
+fn the_mean_value_run_converges_at_fourth_order_with_rates_in_time() {
+    let e = engine(0.8);
+    let ramp = |t: f64| 2000.0 + 5000.0 * t;
+    let pressure_at_end = |step: f64| {
+        let run = e
+            .run_with_speed(
+                MeanValueSpeed::Prescribed(&ramp),
+                (1e5, 300.0),
+                &|t| 2e-5 * (1.0 + 4.0 * t),
+                0.4e5,
+                0.2,
+                step,
+                None,
+            )
+            .unwrap();
+        run.last().unwrap().manifold_pressure
+    };
+    let reference = pressure_at_end(1.25e-4);
+    let (coarse, fine) = (
+        pressure_at_end(2e-3) - reference,
+        pressure_at_end(1e-3) - reference,
+    );
+    let ratio = coarse / fine;
+    assert!(ratio > 12.0 && ratio < 20.0, "{coarse} {fine}: {ratio}");
 }
