@@ -41,7 +41,16 @@ impl RpmMap {
         Ok(Self { speeds, values })
     }
 
-    /// The value at speed ω (rad/s).
+    /// The value at speed ω (rad/s): linear between the two speeds around it, the end value
+    /// beyond the ends.
+    ///
+    /// ```
+    /// use vengine_analytic::RpmMap;
+    /// // 10° of advance at 100 rad/s to 30° at 300: at 250 rad/s, 10 + 20·150/200 = 25°
+    /// let m = RpmMap::new(vec![100.0, 300.0, 500.0], vec![10.0, 30.0, 30.0]).unwrap();
+    /// assert!((m.at(250.0) - 25.0).abs() < 1e-12);
+    /// assert_eq!((m.at(50.0), m.at(400.0), m.at(900.0)), (10.0, 30.0, 30.0));
+    /// ```
     pub fn at(&self, speed: f64) -> f64 {
         let n = self.speeds.len();
         if speed <= self.speeds[0] {
@@ -488,6 +497,10 @@ mod lift_signal_tests {
             let c = cycle * k as f64 / 1000.0 + 0.001;
             assert!((s.lift(c).unwrap() - source(c)).abs() <= bound, "{c}");
         }
+        // an angle a rounding short of the cycle's start, which the remainder rounds to the
+        // cycle's end (one bin past the last), reads the start
+        assert_eq!((-1e-18f64).rem_euclid(cycle), cycle);
+        assert!((s.lift(-1e-18).unwrap() - s.lift(0.0).unwrap()).abs() < 1e-18);
     }
 
     /// Regression: deciding "bin angle ≤ sample angle" by a multiplication in one span and by a
