@@ -440,6 +440,87 @@ mod tests {
         }
     }
 
+    /// Each state the correlation cannot be given is refused naming its value, each check
+    /// holding on its own (a finite value on the wrong side of its bound as well as a NaN or an
+    /// infinity); and the built-in fuels pass the scaling's checks.
+    #[test]
+    fn values_out_of_their_range_are_refused_naming_them() {
+        let fuel = FlameSpeedFuel::GASOLINE;
+        let mixture = |f: fn(&mut FlameMixture)| {
+            let mut m = ROOM_MIXTURE;
+            f(&mut m);
+            laminar_flame_speed(&fuel, &m).unwrap_err().to_string()
+        };
+        for (e, name) in [
+            (mixture(|m| m.pressure = -1e5), "flame_pressure"),
+            (mixture(|m| m.pressure = f64::INFINITY), "flame_pressure"),
+            (mixture(|m| m.temperature = -300.0), "flame_temperature"),
+            (
+                mixture(|m| m.temperature = f64::INFINITY),
+                "flame_temperature",
+            ),
+            (mixture(|m| m.diluent_fraction = 1.0), "diluent_fraction"),
+            (mixture(|m| m.equivalence_ratio = -1.0), "equivalence_ratio"),
+            (
+                mixture(|m| m.equivalence_ratio = f64::INFINITY),
+                "equivalence_ratio",
+            ),
+        ] {
+            assert!(e.starts_with(name), "{e}");
+        }
+        let scaling = FlameSpeedScaling {
+            fuel,
+            reference: FlameSpeedScaling::FULL_LOAD,
+            ignition_delay: 0.1,
+            equivalence_ratio: 1.0,
+        };
+        for f in [
+            FlameSpeedFuel::GASOLINE,
+            FlameSpeedFuel::ISOOCTANE,
+            FlameSpeedFuel::PROPANE,
+            FlameSpeedFuel::METHANOL,
+        ] {
+            assert!(
+                FlameSpeedScaling { fuel: f, ..scaling }.check().is_ok(),
+                "{f:?}"
+            );
+        }
+        let refused = |f: fn(&mut FlameSpeedScaling)| {
+            let mut s = scaling;
+            f(&mut s);
+            s.check().unwrap_err().to_string()
+        };
+        for (e, name) in [
+            (refused(|s| s.fuel.peak_speed = -0.3), "flame_peak_speed"),
+            (
+                refused(|s| s.fuel.peak_speed = f64::INFINITY),
+                "flame_peak_speed",
+            ),
+            (refused(|s| s.fuel.curvature = 0.0), "flame_curvature"),
+            (
+                refused(|s| s.fuel.curvature = f64::NEG_INFINITY),
+                "flame_curvature",
+            ),
+            (
+                refused(|s| s.fuel.peak_equivalence_ratio = -1.1),
+                "flame_peak_equivalence_ratio",
+            ),
+            (
+                refused(|s| s.fuel.peak_equivalence_ratio = f64::INFINITY),
+                "flame_peak_equivalence_ratio",
+            ),
+            (refused(|s| s.ignition_delay = -0.1), "ignition_delay"),
+            (refused(|s| s.ignition_delay = 3.2), "ignition_delay"),
+            (refused(|s| s.equivalence_ratio = 0.0), "equivalence_ratio"),
+            (
+                refused(|s| s.equivalence_ratio = f64::INFINITY),
+                "equivalence_ratio",
+            ),
+        ] {
+            assert!(e.starts_with(name), "{e}");
+        }
+    }
+
     #[test]
     fn more_residual_or_less_density_slows_the_burn() {
         let scaling = FlameSpeedScaling {
