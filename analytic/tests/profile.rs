@@ -44,6 +44,11 @@ fn savitzky_golay_keeps_local_polynomials_and_cuts_noise_as_predicted() {
     }
     assert!(smooth_periodic(&v[..5], 4, 2, 1).is_err());
     assert!(smooth_periodic(&v[..50], 2, 4, 1).is_err());
+    // at their bounds: a span of 2·4 + 1 = 9 samples fits 9 and not 8; on a span of 5 a
+    // cubic (4 coefficients) is determined and a quartic (5, through every point) refused
+    assert!(smooth_periodic(&v[..9], 4, 2, 1).is_ok());
+    assert!(smooth_periodic(&v[..8], 4, 2, 1).is_err());
+    assert!(smooth_periodic(&v[..50], 2, 3, 1).is_ok());
 }
 
 #[test]
@@ -68,5 +73,11 @@ fn pchip_resampling_keeps_data_and_monotony() {
     for (i, v) in rr.iter().enumerate().take(180).skip(20) {
         assert!((v - i as f64 / 10.0).abs() < 1e-12, "{i}");
     }
+    // a strict peak and a strict trough, each steeper on one side (where the secants'
+    // harmonic mean would tilt the tangent and overshoot): level tangents there, so the
+    // resample stays within the data's range
+    let peaked = vec![0.0, 1.0, 3.0, 2.5, 0.5, -1.0, -0.8, 0.0];
+    let rp = resample_periodic(&peaked, 800).unwrap();
+    assert!(rp.iter().all(|v| *v >= -1.0 - 1e-15 && *v <= 3.0 + 1e-15));
     assert!(resample_periodic(&[1.0, 2.0], 10).is_err());
 }
