@@ -3980,7 +3980,11 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
                 "and polynomials with rms residuals {:.2e} in η_v, {:.3} N·m in torque",
                 eta.rms, torque.rms
             ),
-            _ => "no polynomials: the map has fewer points than their terms".into(),
+            (None, _) => format!(
+                "no polynomials: {}",
+                fit.volumetric_efficiency.why_no_surface()
+            ),
+            (_, None) => format!("no polynomials: {}", fit.torque_nm.why_no_surface()),
         };
         eprintln!(
             "vengine map: mean-value engine of {} points to {}: their tables, {surfaces}",

@@ -90,12 +90,32 @@ pub struct MapFit {
     /// The points, (rev/min, MAP (Pa), value).
     pub points: Vec<[f64; 3]>,
     /// Their surface: none where the map has fewer points than the surface's terms
-    /// ([`surface_terms`]), whose tables still make the mean-value engine.
+    /// ([`surface_terms`]) or points that leave one undetermined (pressures too close
+    /// together), whose tables still make the mean-value engine.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub polynomial: Option<SurfaceFit>,
 }
 
 impl MapFit {
+    /// Why the map has no surface, for a message: "its map's N points are fewer than the
+    /// surface's T terms", or "… leave one of the surface's T terms undetermined".
+    pub fn why_no_surface(&self) -> String {
+        let points: Vec<(f64, f64, f64)> = self.points.iter().map(|q| (q[1], q[0], q[2])).collect();
+        let terms = surface_terms(&points).len();
+        if points.len() < terms {
+            format!(
+                "its map's {} points are fewer than the surface's {terms} terms",
+                points.len()
+            )
+        } else {
+            format!(
+                "its map's {} points leave one of the surface's {terms} terms undetermined \
+                 (manifold pressures too close together)",
+                points.len()
+            )
+        }
+    }
+
     /// The map as a table.
     pub fn table(&self) -> Result<MapTable, crate::analytic::AnalyticError> {
         let points: Vec<(f64, f64, f64)> = self.points.iter().map(|q| (q[1], q[0], q[2])).collect();
@@ -272,6 +292,32 @@ pub struct FitContext {
     pub conditions: Conditions,
 }
 
+/// One map's fit from its points (p (Pa), N (rev/min), z): its table, and its surface where
+/// the points determine one. A map too small for the surface keeps its tables alone, and so
+/// does one whose points leave a term undetermined (the only refusal left to
+/// [`fit_surface`] once the table has taken the points as finite and they are as many as the
+/// terms); [`MapFit::why_no_surface`] says which.
+fn map_fit(what: &'static str, pts: &[(f64, f64, f64)]) -> Result<MapFit, FitError> {
+    let refuse = |e: crate::analytic::AnalyticError| FitError::Fit {
+        what,
+        reason: e.to_string(),
+    };
+    MapTable::new(pts).map_err(refuse)?;
+    let polynomial = if pts.len() >= surface_terms(pts).len() {
+        fit_surface(pts).ok().map(|(s, rms)| SurfaceFit {
+            terms: s.terms.iter().map(|&(i, j)| [i, j as i32]).collect(),
+            coefficients: s.coefficients,
+            rms,
+        })
+    } else {
+        None
+    };
+    Ok(MapFit {
+        points: pts.iter().map(|&(p, n, z)| [n, p, z]).collect(),
+        polynomial,
+    })
+}
+
 /// Fits the mean-value engine to a map's points: η_v = m_air/(p_m·V_s/(R·T_m)) per point
 /// (Eq. 2.5 per cylinder and cycle, against the manifold's density) and the torque, each a
 /// least-squares surface in (p_m, N).
@@ -293,28 +339,6 @@ pub fn fit_map(points: &[MapPoint], context: &FitContext) -> Result<FitFile, Fit
         .iter()
         .map(|p| (p.map_pa, p.rpm, p.torque_nm))
         .collect();
-    let fit = |what: &'static str, pts: &[(f64, f64, f64)]| {
-        let refuse = |e: crate::analytic::AnalyticError| FitError::Fit {
-            what,
-            reason: e.to_string(),
-        };
-        MapTable::new(pts).map_err(refuse)?;
-        // a map too small for the surface keeps its tables alone
-        let polynomial = if pts.len() >= surface_terms(pts).len() {
-            let (s, rms) = fit_surface(pts).map_err(refuse)?;
-            Some(SurfaceFit {
-                terms: s.terms.iter().map(|&(i, j)| [i, j as i32]).collect(),
-                coefficients: s.coefficients,
-                rms,
-            })
-        } else {
-            None
-        };
-        Ok::<MapFit, FitError>(MapFit {
-            points: pts.iter().map(|&(p, n, z)| [n, p, z]).collect(),
-            polynomial,
-        })
-    };
     // the mean of the points that fired (a misfiring point has no spark: NaN)
     let fired: Vec<f64> = points
         .iter()
@@ -352,8 +376,8 @@ pub fn fit_map(points: &[MapPoint], context: &FitContext) -> Result<FitFile, Fit
         spark_deg: (spark * 10.0).round() / 10.0,
         spark_table,
         conditions: c.clone(),
-        volumetric_efficiency: fit("volumetric efficiency", &eta)?,
-        torque_nm: fit("torque", &torque)?,
+        volumetric_efficiency: map_fit("volumetric efficiency", &eta)?,
+        torque_nm: map_fit("torque", &torque)?,
     })
 }
 
@@ -495,17 +519,9 @@ impl FitFile {
                         parameter: "polynomial",
                         value: m.points.len() as f64,
                         reason: format!(
-                            "the fit holds no polynomial surfaces: its map's {} points are \
-                             fewer than the surface's {} terms; use its tables (without \
-                             --polynomial) or map more points",
-                            m.points.len(),
-                            surface_terms(
-                                &m.points
-                                    .iter()
-                                    .map(|q| (q[1], q[0], q[2]))
-                                    .collect::<Vec<_>>()
-                            )
-                            .len()
+                            "the fit holds no polynomial surfaces: {}; use its tables \
+                             (without --polynomial) or map more points",
+                            m.why_no_surface()
                         ),
                     })
                 }
@@ -621,5 +637,52 @@ impl MapRun {
             .map_err(|e| format!("{}: cannot read it: {e}", path.display()))?;
         toml::from_str(&text)
             .map_err(|e| format!("{}: not a map run record: {}", path.display(), e.message()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A map's surface where its points determine one; where they are too few or leave a
+    /// term undetermined, its tables alone, and the reason says which.
+    #[test]
+    fn a_map_keeps_its_tables_alone_where_its_points_determine_no_surface() {
+        // one speed, four throttles' pressures: the four terms 1, P, P², 1/P
+        let at = |pressures: [f64; 4]| {
+            pressures.map(|p| (p, 3000.0, 0.2 + 0.6 * p * 1e-5 + 0.05 * 1e5 / p))
+        };
+        let spread = map_fit("torque", &at([0.3e5, 0.5e5, 0.8e5, 0.99e5])).unwrap();
+        let surface = spread.polynomial.as_ref().unwrap();
+        assert_eq!(surface.terms, vec![[0, 0], [1, 0], [2, 0], [-1, 0]]);
+        assert!(surface.rms < 1e-12);
+        // the two widest throttles a tenth of a pascal apart at wide-open throttle: the
+        // table holds them, the surface's curvature would rest on that difference (its last
+        // pivot 1.3e-14 of its column; at 1 Pa apart, 1.3e-12, it is fitted)
+        let close = map_fit("torque", &at([0.3e5, 0.5e5, 99_000.0, 99_000.1])).unwrap();
+        assert!(close.polynomial.is_none());
+        assert_eq!(
+            close.table().unwrap().at(99_000.0, 3000.0),
+            at([99_000.0; 4])[0].2
+        );
+        assert_eq!(
+            close.why_no_surface(),
+            "its map's 4 points leave one of the surface's 4 terms undetermined (manifold \
+             pressures too close together)"
+        );
+        let few = map_fit("torque", &at([0.3e5, 0.5e5, 0.8e5, 0.99e5])[..3]).unwrap();
+        assert!(few.polynomial.is_some());
+        let two_speeds = [
+            (0.3e5, 1000.0, 1.0),
+            (0.5e5, 1000.0, 2.0),
+            (0.4e5, 3000.0, 1.5),
+            (0.6e5, 3000.0, 2.5),
+        ];
+        let too_few = map_fit("torque", &two_speeds).unwrap();
+        assert!(too_few.polynomial.is_none());
+        assert_eq!(
+            too_few.why_no_surface(),
+            "its map's 4 points are fewer than the surface's 6 terms"
+        );
     }
 }

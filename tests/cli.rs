@@ -3572,8 +3572,9 @@ fn a_map_too_small_for_the_polynomials_keeps_its_tables() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
-        stderr(&o)
-            .contains("their tables, no polynomials: the map has fewer points than their terms"),
+        stderr(&o).contains(
+            "their tables, no polynomials: its map's 4 points are fewer than the surface's 6 terms"
+        ),
         "{}",
         stderr(&o)
     );

@@ -142,3 +142,122 @@ impl CamLobe {
             .collect()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An asymmetric lobe — a 1.2 rad opening ramp, a 0.8 rad closing ramp, 0.2 rad of dwell,
+    /// u = 3 — against its construction worked out by hand: the sine step is (1 − cos πx)/2,
+    /// so f = ½ halfway along a ramp and f = (1 − cos(π/4))/2 a quarter along, and H = H_max·f·u^(f−1).
+    #[test]
+    fn the_lobe_follows_its_construction() {
+        let lobe = CamLobe {
+            base_diameter: 0.035,
+            max_lift: 0.008,
+            opening_duration: 1.2,
+            closing_duration: 0.8,
+            nose_dwell: 0.2,
+            smoothing: 3.0,
+        }
+        .validated()
+        .unwrap();
+        let on_ramp = |f: f64| 0.008 * f * 3f64.powf(f - 1.0);
+        // the dwell, both sides of the nose
+        for a in [-0.1, -0.05, 0.0, 0.07, 0.1] {
+            assert_eq!(lobe.height(a), 0.008, "{a}");
+        }
+        // halfway up the opening ramp (−0.1 − 0.6) and down the closing one (0.1 + 0.4):
+        // 0.008·½·3^(−½) = 2.309 401 1 mm
+        assert!((on_ramp(0.5) - 2.309_401_1e-3).abs() < 1e-10);
+        for a in [-0.7, 0.5] {
+            assert!((lobe.height(a) - on_ramp(0.5)).abs() < 1e-15, "{a}");
+        }
+        // a quarter of the closing ramp from its foot (0.9 − 0.2) and of the opening ramp from
+        // its foot (−1.3 + 0.3)
+        let quarter = (1.0 - (PI / 4.0).cos()) / 2.0;
+        assert!((sine_step(0.25, 0.0, 1.0) - quarter).abs() < 1e-15);
+        assert!((sine_step(1.0 / 3.0, 0.0, 1.0) - 0.25).abs() < 1e-15);
+        for a in [0.7, -1.0] {
+            assert!((lobe.height(a) - on_ramp(quarter)).abs() < 1e-15, "{a}");
+        }
+        // the base circle beyond the ramps' feet, and around the back
+        for a in [0.9, 0.95, -1.3, -1.35, 2.0, PI, -PI] {
+            assert_eq!(lobe.height(a), 0.0, "{a}");
+        }
+        // one revolution is one period, either way
+        for a in [-0.7, 0.5, 0.7, 0.05] {
+            for turns in [-2.0, 1.0, 3.0] {
+                let b = a + 2.0 * PI * turns;
+                assert!(
+                    (lobe.height(b) - lobe.height(a)).abs() < 1e-12,
+                    "{a} {turns}"
+                );
+            }
+        }
+        // R = D_b/2 + H, and the profile samples it at 2πk/n
+        assert_eq!(lobe.radius(0.0), 0.0175 + 0.008);
+        assert_eq!(lobe.radius(2.0), 0.0175);
+        let profile = lobe.profile(8);
+        assert_eq!(profile.len(), 8);
+        for (k, &(a, r)) in profile.iter().enumerate() {
+            assert!((a - PI * k as f64 / 4.0).abs() < 1e-15, "{k}");
+            assert_eq!(r, lobe.radius(a));
+        }
+    }
+
+    /// Each of the lobe's bounds refuses a value just past it, names it, and lets the bound
+    /// itself through.
+    #[test]
+    fn a_lobe_past_its_bounds_is_refused_naming_the_value() {
+        let lobe = CamLobe {
+            base_diameter: 0.035,
+            max_lift: 0.008,
+            opening_duration: 1.2,
+            closing_duration: 1.2,
+            nose_dwell: 0.0,
+            smoothing: 1.0,
+        };
+        let refused = |l: CamLobe, name: &str| {
+            let e = l.validated().unwrap_err().to_string();
+            assert!(e.starts_with(name), "{e}");
+        };
+        let with = |f: fn(&mut CamLobe)| {
+            let mut l = lobe;
+            f(&mut l);
+            l
+        };
+        refused(with(|l| l.base_diameter = 0.0), "base_diameter");
+        refused(with(|l| l.base_diameter = 1.0001), "base_diameter");
+        assert!(with(|l| {
+            l.base_diameter = 1.0;
+            l.max_lift = 1.0;
+        })
+        .validated()
+        .is_ok());
+        refused(with(|l| l.max_lift = 0.0), "max_lift");
+        refused(with(|l| l.max_lift = 0.0351), "max_lift");
+        assert!(with(|l| l.max_lift = 0.035).validated().is_ok());
+        refused(with(|l| l.opening_duration = 0.0), "opening_duration");
+        refused(with(|l| l.closing_duration = -0.1), "closing_duration");
+        refused(with(|l| l.nose_dwell = -1e-9), "nose_dwell");
+        // the ramps and the dwell within one revolution: exactly one (π + π) is let through
+        assert!(with(|l| {
+            l.opening_duration = PI;
+            l.closing_duration = PI;
+        })
+        .validated()
+        .is_ok());
+        refused(
+            with(|l| {
+                l.opening_duration = 3.0;
+                l.closing_duration = 3.0;
+                l.nose_dwell = 0.5;
+            }),
+            "closing_duration",
+        );
+        refused(with(|l| l.smoothing = 0.99), "smoothing");
+        refused(with(|l| l.smoothing = f64::NAN), "smoothing");
+        refused(with(|l| l.max_lift = f64::INFINITY), "max_lift");
+    }
+}
