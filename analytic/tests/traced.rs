@@ -62,6 +62,15 @@ fn the_traces_are_the_model_cycle_step_by_step() {
         );
         assert_eq!(recorded.len(), 720);
         assert_eq!(recorded, t.cylinder_pressure[j]);
+        // and read back at the tabulated pressure, and halfway to the next
+        for k in [0, 359, 719] {
+            assert_eq!(t.pressure_at(t.pressures[j], k), t.cylinder_pressure[j][k]);
+            if j + 1 < t.pressures.len() {
+                let half = 0.5 * (t.pressures[j] + t.pressures[j + 1]);
+                let mean = 0.5 * (t.cylinder_pressure[j][k] + t.cylinder_pressure[j + 1][k]);
+                assert!((t.pressure_at(half, k) / mean - 1.0).abs() < 1e-12);
+            }
+        }
         // no intake while trapped
         for k in (0..720).filter(|&k| t.trapped(k)) {
             assert_eq!(t.inducted[j][k], 0.0, "step {k}");
@@ -384,4 +393,45 @@ proptest::proptest! {
             proptest::prop_assert!((c.inducted_mass - inducted).abs() < 1e-12 * steps as f64);
         }
     }
+}
+
+/// The manifold's implicit step: behind a throttle wide open (5e-3 m² of effective area into
+/// the 1.8 L manifold) the throttle's flow has the orifice law's unbounded slope near no
+/// pressure drop, where an explicit step of the manifold's filling rings about the ambient;
+/// linearised about each step's start, the settled cycle's pressure stays within 0.1% of the
+/// ambient (its spread measured 2.7e-4 of it, the tables' pulsation, their backflow at the
+/// overlaps lifting it 0.6 Pa over the ambient; with the slope left out, 5.5%, from 97.0 to
+/// 102.5 kPa).
+#[test]
+fn a_throttle_wide_open_holds_the_manifold_at_the_ambient_without_ringing() {
+    let pressures: Vec<f64> = (0..5).map(|k| 6e4 + k as f64 * 1e4).collect();
+    let t = common::built_in_traces(3000.0, &pressures, 144);
+    let engine = four();
+    let gas = GasModel::nasa_air();
+    let mut steps = Vec::new();
+    let settings = traced_settings(&gas, 1.8e-3, 9e4);
+    let run = run_traced(
+        &t,
+        engine.mechanism(),
+        engine.phases(),
+        &settings,
+        &|_| 5e-3,
+        6,
+        |st| steps.push(*st),
+    )
+    .unwrap();
+    let ambient = settings.ambient.pressure;
+    let last = run.last().unwrap();
+    let settled: Vec<f64> = steps
+        .iter()
+        .filter(|s| s.cycle == last.cycle)
+        .map(|s| s.manifold_pressure)
+        .collect();
+    let (low, high) = settled
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(l, h), &p| (l.min(p), h.max(p)));
+    assert!(
+        high < 1.001 * ambient && low > 0.999 * ambient,
+        "{low} {high} about {ambient}"
+    );
 }

@@ -72,7 +72,8 @@ fn integrated(
 /// integrated on its own in the crank angle under the step's recorded gas and load torques
 /// less the friction at the step's start; the time, whose steps the run takes as
 /// 2·Δθ/(ω_k + ω_k+1), each step's within 5e-6 and the run's end within 3e-8 (measured
-/// 2.7e-6 and 7.6e-9; the speed 8e-15). The speed moved by 8 rad/s.
+/// 2.7e-6 and 7.6e-9; the speed 8e-15); each cycle's friction torque its steps' friction
+/// work over 4π, to rounding. The speed moved by 8 rad/s.
 #[test]
 fn a_free_crankshaft_turns_as_its_equation_of_motion() {
     let pressures = [3e4, 5e4, 7e4, 9e4];
@@ -111,20 +112,33 @@ fn a_free_crankshaft_turns_as_its_equation_of_motion() {
     let swept = engine.mechanism().swept_volume();
     // each step's torque: the recorded gas and load torques less the friction at the step's
     // start, at the cycle before's mean peak pressure (the ambient's in the first)
+    let friction_at = |i: usize, st: &TracedStep| {
+        let omega = if i == 0 { omega0 } else { steps[i - 1].speed };
+        let peak = if st.cycle == 0 {
+            1e5
+        } else {
+            run[st.cycle - 1].peak_pressure
+        };
+        chen_flynn_fmep(friction, peak, stroke_over_pi * omega) * 4.0 * swept / (4.0 * PI)
+    };
     let torques: Vec<f64> = steps
         .iter()
         .enumerate()
-        .map(|(i, st)| {
-            let omega = if i == 0 { omega0 } else { steps[i - 1].speed };
-            let peak = if st.cycle == 0 {
-                1e5
-            } else {
-                run[st.cycle - 1].peak_pressure
-            };
-            let fmep = chen_flynn_fmep(friction, peak, stroke_over_pi * omega);
-            st.gas_torque + st.load_torque - fmep * 4.0 * swept / (4.0 * PI)
-        })
+        .map(|(i, st)| st.gas_torque + st.load_torque - friction_at(i, st))
         .collect();
+    // each cycle's friction torque: its steps' friction work over the cycle's 4π
+    for c in &run {
+        let work: f64 = steps
+            .iter()
+            .enumerate()
+            .filter(|(_, st)| st.cycle == c.cycle)
+            .map(|(i, st)| friction_at(i, st) * h)
+            .sum();
+        assert!(
+            (c.friction_torque / (work / (4.0 * PI)) - 1.0).abs() < 1e-12,
+            "{c:?}"
+        );
+    }
     // the equation's crankshaft: the dynamometer's rotor on the crankshaft's inertia
     let train = Cranktrain::new(engine.clone(), masses(0.2 + 0.1)).unwrap();
     let reference = integrated(&train, omega0, &torques, h, 64);
@@ -298,7 +312,9 @@ fn the_free_traced_engine_follows_the_full_model_through_a_throttle_step() {
 /// Held at 3000 rpm between tables at 2500 and 3500 rpm, the reduced engine runs within 1.5%
 /// of the tables made at 3000 rpm (their torque and MAP over a settled cycle behind the
 /// throttle of 1e-4 m²; measured 0.36% and 0.09%); held at a tabulated speed of several it is that
-/// speed's tables alone, to rounding.
+/// speed's tables alone, to rounding, and between the second and third of three speeds the
+/// two's alone (a lookup that found the pair from the first speed's side read 2500 and 3000
+/// there, 0.5% off).
 #[test]
 fn between_the_tabulated_speeds_the_tables_are_linear() {
     let pressures: Vec<f64> = (0..5).map(|k| 4e4 + k as f64 * 1.5e4).collect();
@@ -329,6 +345,7 @@ fn between_the_tabulated_speeds_the_tables_are_linear() {
         (between.manifold_pressure / direct.manifold_pressure - 1.0).abs(),
     );
     assert!(dt < 0.015 && dp < 0.015, "{dt}, {dp}");
+    let (low_again, high_again) = (low.clone(), high.clone());
     let among = run(&SpeedTraces::new(vec![low, mid.clone(), high]).unwrap());
     let alone = run_traced(
         &mid,
@@ -344,6 +361,27 @@ fn between_the_tabulated_speeds_the_tables_are_linear() {
         assert!((a.torque / b.torque - 1.0).abs() < 1e-12, "{a:?} vs {b:?}");
         assert!((a.manifold_pressure / b.manifold_pressure - 1.0).abs() < 1e-12);
         assert!((a.duration / b.duration - 1.0).abs() < 1e-12);
+    }
+    // between the second and third of three speeds, the tables of those two alone
+    let at_3250 = |traces: &SpeedTraces| {
+        run_traced_engine(
+            traces,
+            engine.mechanism(),
+            engine.phases(),
+            &traced_settings(&gas, 1.8e-3, 8e4),
+            &TracedSpeed::Held(rpm_to_rad_s(3250.0)),
+            &|_| 1e-4,
+            3,
+            |_| {},
+        )
+        .unwrap()
+    };
+    let three =
+        at_3250(&SpeedTraces::new(vec![low_again, mid.clone(), high_again.clone()]).unwrap());
+    let pair = at_3250(&SpeedTraces::new(vec![mid, high_again]).unwrap());
+    for (a, b) in three.iter().zip(&pair) {
+        assert!((a.torque / b.torque - 1.0).abs() < 1e-12, "{a:?} vs {b:?}");
+        assert!((a.manifold_pressure / b.manifold_pressure - 1.0).abs() < 1e-12);
     }
 }
 
