@@ -100,7 +100,7 @@ impl MapFit {
     /// Why the map has no surface, for a message: "its map's N points are fewer than the
     /// surface's T terms", or "… leave one of the surface's T terms undetermined".
     pub fn why_no_surface(&self) -> String {
-        let points: Vec<(f64, f64, f64)> = self.points.iter().map(|q| (q[1], q[0], q[2])).collect();
+        let points = self.triples();
         let terms = surface_terms(&points).len();
         if points.len() < terms {
             format!(
@@ -116,10 +116,14 @@ impl MapFit {
         }
     }
 
+    /// The points as the analytic crate takes them, (p (Pa), N (rev/min), z).
+    fn triples(&self) -> Vec<(f64, f64, f64)> {
+        self.points.iter().map(|q| (q[1], q[0], q[2])).collect()
+    }
+
     /// The map as a table.
     pub fn table(&self) -> Result<MapTable, crate::analytic::AnalyticError> {
-        let points: Vec<(f64, f64, f64)> = self.points.iter().map(|q| (q[1], q[0], q[2])).collect();
-        MapTable::new(&points)
+        MapTable::new(&self.triples())
     }
 }
 
@@ -661,6 +665,8 @@ mod tests {
         // pivot 1.3e-14 of its column; at 1 Pa apart, 1.3e-12, it is fitted)
         let close = map_fit("torque", &at([0.3e5, 0.5e5, 99_000.0, 99_000.1])).unwrap();
         assert!(close.polynomial.is_none());
+        let pascal = map_fit("torque", &at([0.3e5, 0.5e5, 99_000.0, 99_001.0])).unwrap();
+        assert!(pascal.polynomial.is_some());
         assert_eq!(
             close.table().unwrap().at(99_000.0, 3000.0),
             at([99_000.0; 4])[0].2
