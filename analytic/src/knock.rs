@@ -118,6 +118,11 @@ mod tests {
         assert!((slope - 3800.0).abs() < 1e-8);
         let higher = KnockModel::douaud_eyzat(100.0).autoignition_delay(3e6, 900.0);
         assert!(((higher / tau(3e6, 900.0)).ln() / (100f64 / 90.0).ln() - 3.402).abs() < 1e-12);
+        // and its value, away from the references the ratios cancel: ON 90 at 20 atm and
+        // 800 K, 17.68 ms·0.9^3.402·20^−1.7·e^4.75 = 17.68 ms·0.698 768·0.006 141 14·115.584 28
+        // = 8.769 26 ms
+        let tau = tau(20.0 * ATMOSPHERE, 800.0);
+        assert!((tau / 8.769_26e-3 - 1.0).abs() < 1e-6, "{tau}");
     }
 
     #[test]
