@@ -325,19 +325,21 @@ fn between_the_tabulated_speeds_the_tables_are_linear() {
     );
     let engine = four();
     let gas = GasModel::nasa_air();
-    let run = |traces: &SpeedTraces| {
+    // `cycles` cycles held at `rpm`
+    let held = |traces: &SpeedTraces, rpm: f64, cycles: usize| {
         run_traced_engine(
             traces,
             engine.mechanism(),
             engine.phases(),
             &traced_settings(&gas, 1.8e-3, 8e4),
-            &TracedSpeed::Held(rpm_to_rad_s(3000.0)),
+            &TracedSpeed::Held(rpm_to_rad_s(rpm)),
             &|_| 1e-4,
-            8,
+            cycles,
             |_| {},
         )
         .unwrap()
     };
+    let run = |traces: &SpeedTraces| held(traces, 3000.0, 8);
     let between = run(&SpeedTraces::new(vec![low.clone(), high.clone()]).unwrap())[7];
     let direct = run(&SpeedTraces::new(vec![mid.clone()]).unwrap())[7];
     let (dt, dp) = (
@@ -363,19 +365,7 @@ fn between_the_tabulated_speeds_the_tables_are_linear() {
         assert!((a.duration / b.duration - 1.0).abs() < 1e-12);
     }
     // between the second and third of three speeds, the tables of those two alone
-    let at_3250 = |traces: &SpeedTraces| {
-        run_traced_engine(
-            traces,
-            engine.mechanism(),
-            engine.phases(),
-            &traced_settings(&gas, 1.8e-3, 8e4),
-            &TracedSpeed::Held(rpm_to_rad_s(3250.0)),
-            &|_| 1e-4,
-            3,
-            |_| {},
-        )
-        .unwrap()
-    };
+    let at_3250 = |traces: &SpeedTraces| held(traces, 3250.0, 3);
     let three =
         at_3250(&SpeedTraces::new(vec![low_again, mid.clone(), high_again.clone()]).unwrap());
     let pair = at_3250(&SpeedTraces::new(vec![mid, high_again]).unwrap());
