@@ -3980,11 +3980,11 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
                 "and polynomials with rms residuals {:.2e} in η_v, {:.3} N·m in torque",
                 eta.rms, torque.rms
             ),
-            (None, _) => format!(
+            // both maps stand on the same points, so both have a surface or neither
+            _ => format!(
                 "no polynomials: {}",
                 fit.volumetric_efficiency.why_no_surface()
             ),
-            (_, None) => format!("no polynomials: {}", fit.torque_nm.why_no_surface()),
         };
         eprintln!(
             "vengine map: mean-value engine of {} points to {}: their tables, {surfaces}",

@@ -347,8 +347,7 @@ fn between_the_tabulated_speeds_the_tables_are_linear() {
         (between.manifold_pressure / direct.manifold_pressure - 1.0).abs(),
     );
     assert!(dt < 0.015 && dp < 0.015, "{dt}, {dp}");
-    let (low_again, high_again) = (low.clone(), high.clone());
-    let among = run(&SpeedTraces::new(vec![low, mid.clone(), high]).unwrap());
+    let among = run(&SpeedTraces::new(vec![low.clone(), mid.clone(), high.clone()]).unwrap());
     let alone = run_traced(
         &mid,
         engine.mechanism(),
@@ -366,9 +365,8 @@ fn between_the_tabulated_speeds_the_tables_are_linear() {
     }
     // between the second and third of three speeds, the tables of those two alone
     let at_3250 = |traces: &SpeedTraces| held(traces, 3250.0, 3);
-    let three =
-        at_3250(&SpeedTraces::new(vec![low_again, mid.clone(), high_again.clone()]).unwrap());
-    let pair = at_3250(&SpeedTraces::new(vec![mid, high_again]).unwrap());
+    let three = at_3250(&SpeedTraces::new(vec![low, mid.clone(), high.clone()]).unwrap());
+    let pair = at_3250(&SpeedTraces::new(vec![mid, high]).unwrap());
     for (a, b) in three.iter().zip(&pair) {
         assert!((a.torque / b.torque - 1.0).abs() < 1e-12, "{a:?} vs {b:?}");
         assert!((a.manifold_pressure / b.manifold_pressure - 1.0).abs() < 1e-12);
