@@ -120,14 +120,19 @@ struct RawCams {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawCam {
-    base_diameter_m: f64,
-    max_lift_m: f64,
-    opening_deg: f64,
-    closing_deg: f64,
+    base_diameter_m: Option<f64>,
+    max_lift_m: Option<f64>,
+    opening_deg: Option<f64>,
+    closing_deg: Option<f64>,
+    dwell_deg: Option<f64>,
+    smoothing: Option<f64>,
+    profile: Option<String>,
+    resample: Option<usize>,
+    smooth_half_span: Option<usize>,
+    smooth_degree: Option<usize>,
+    smooth_passes: Option<usize>,
     #[serde(default)]
-    dwell_deg: f64,
-    #[serde(default = "one")]
-    smoothing: f64,
+    direction: RawDirection,
     peak_crank_deg: f64,
     #[serde(default)]
     clearance_m: f64,
@@ -143,12 +148,73 @@ fn one() -> f64 {
     1.0
 }
 
+#[derive(Debug, Clone, Copy, Default, Deserialize)]
+#[serde(rename_all = "lowercase")]
+enum RawDirection {
+    #[default]
+    Ccw,
+    Cw,
+}
+
+/// A camshaft's lobe: designed, or a profile read from a file.
+#[derive(Debug, Clone, PartialEq)]
+pub enum LobeShape {
+    /// A designed lobe (Eq. 5.3–5.6), its nose at cam angle 0.
+    Designed(vengine_analytic::CamLobe),
+    /// A lobe profile read from a file (`cam solve`'s format), resampled and smoothed as the
+    /// section asks, then turned so that its centreline (the midpoint of its flanks at half
+    /// its peak lift) is at cam angle 0.
+    Profile {
+        /// The file, as resolved against the engine file's directory.
+        path: String,
+        /// (cam angle (rad), radius (m)) points around the lobe.
+        points: Vec<(f64, f64)>,
+        /// The base circle's radius, lift measured from it (m): half the section's
+        /// `base_diameter_m`, else the profile's smallest radius.
+        base_radius: f64,
+    },
+}
+
+impl LobeShape {
+    /// (cam angle (rad), radius (m)) points around the lobe: `points` of a designed lobe, a
+    /// profile's own.
+    pub fn outline(&self, points: usize) -> Vec<(f64, f64)> {
+        match self {
+            Self::Designed(lobe) => lobe.profile(points),
+            Self::Profile { points, .. } => points.clone(),
+        }
+    }
+
+    /// The base-circle radius lift is measured from (m).
+    pub fn base_radius(&self) -> f64 {
+        match self {
+            Self::Designed(lobe) => 0.5 * lobe.base_diameter,
+            Self::Profile { base_radius, .. } => *base_radius,
+        }
+    }
+
+    /// The follower's peak lift (m): the largest radius less the base radius.
+    pub fn max_lift(&self) -> f64 {
+        match self {
+            Self::Designed(lobe) => lobe.max_lift,
+            Self::Profile {
+                points,
+                base_radius,
+                ..
+            } => points.iter().map(|p| p.1).fold(0.0, f64::max) - base_radius,
+        }
+    }
+}
+
 /// One camshaft's lobe and timing, validated (SI units, radians).
 #[derive(Debug, Clone, PartialEq)]
 pub struct CamSection {
-    /// The designed lobe (Eq. 5.3–5.6).
-    pub lobe: vengine_analytic::CamLobe,
-    /// Crank angle of peak lift in cylinder 1's cycle (rad, 0 = firing TDC).
+    /// The lobe.
+    pub shape: LobeShape,
+    /// The lobe's sense of rotation seen from the follower: counter-clockwise (the default).
+    pub counter_clockwise: bool,
+    /// Crank angle of peak lift in cylinder 1's cycle (rad, 0 = firing TDC); for a profile,
+    /// of its centreline.
     pub peak_angle: f64,
     /// Follower-to-valve clearance (m).
     pub clearance: f64,
@@ -485,15 +551,15 @@ impl EngineFile {
             Some(c) => (
                 match &c.intake {
                     None => None,
-                    Some(x) => {
-                        Some(validate_cam(x, "cams.intake").map_err(|(k, r)| invalid(&k, r))?)
-                    }
+                    Some(x) => Some(
+                        validate_cam(x, "cams.intake", source).map_err(|(k, r)| invalid(&k, r))?,
+                    ),
                 },
                 match &c.exhaust {
                     None => None,
-                    Some(x) => {
-                        Some(validate_cam(x, "cams.exhaust").map_err(|(k, r)| invalid(&k, r))?)
-                    }
+                    Some(x) => Some(
+                        validate_cam(x, "cams.exhaust", source).map_err(|(k, r)| invalid(&k, r))?,
+                    ),
                 },
             ),
         };
@@ -1076,28 +1142,136 @@ fn positive_key(key: &'static str, value: f64) -> Result<(), KeyReason> {
     }
 }
 
-fn validate_cam(c: &RawCam, section: &str) -> Result<CamSection, (String, String)> {
+fn validate_cam(c: &RawCam, section: &str, source: &str) -> Result<CamSection, (String, String)> {
+    use crate::valvetrain::{ConditioningStep, ProfileConditioning};
     use vengine_analytic::{AnalyticError, CamLobe, RpmMap};
     let key = |k: &str| format!("{section}.{k}");
-    let lobe = CamLobe {
-        base_diameter: c.base_diameter_m,
-        max_lift: c.max_lift_m,
-        opening_duration: c.opening_deg.to_radians(),
-        closing_duration: c.closing_deg.to_radians(),
-        nose_dwell: c.dwell_deg.to_radians(),
-        smoothing: c.smoothing,
-    }
-    .validated()
-    .map_err(|e| match e {
-        AnalyticError::OutOfRange {
-            parameter, reason, ..
-        } => (key(cam_key(parameter)), reason),
-        AnalyticError::NotFinite { parameter, value } => (
-            key(cam_key(parameter)),
-            format!("must be a finite number, got {value}"),
-        ),
-        other => (key("base_diameter_m"), other.to_string()),
-    })?;
+    let counter_clockwise = matches!(c.direction, RawDirection::Ccw);
+    let design = [
+        ("base_diameter_m", c.base_diameter_m),
+        ("max_lift_m", c.max_lift_m),
+        ("opening_deg", c.opening_deg),
+        ("closing_deg", c.closing_deg),
+        ("dwell_deg", c.dwell_deg),
+        ("smoothing", c.smoothing),
+    ];
+    let preparation = [
+        ("resample", c.resample),
+        ("smooth_half_span", c.smooth_half_span),
+        ("smooth_degree", c.smooth_degree),
+        ("smooth_passes", c.smooth_passes),
+    ];
+    let shape = match &c.profile {
+        Some(file) => {
+            if let Some((k, _)) = design[1..].iter().find(|(_, v)| v.is_some()) {
+                return Err((
+                    key(k),
+                    format!(
+                        "is a designed lobe's key, beside profile = {file:?}: give the lobe's profile or its design, not both"
+                    ),
+                ));
+            }
+            let path = Path::new(source)
+                .parent()
+                .unwrap_or(Path::new(""))
+                .join(file);
+            let mut points =
+                crate::logs::read_cam_profile(&path).map_err(|e| (key("profile"), e))?;
+            let conditioning = ProfileConditioning {
+                resample: c.resample,
+                smooth_half_span: c.smooth_half_span.unwrap_or(0),
+                smooth_degree: c.smooth_degree.unwrap_or(2),
+                smooth_passes: c.smooth_passes.unwrap_or(1),
+            };
+            if conditioning.smooth_half_span == 0 {
+                for (k, v) in &preparation[2..] {
+                    if v.is_some() {
+                        return Err((
+                            key(k),
+                            "needs smooth_half_span of at least 1 (without it nothing is smoothed)"
+                                .into(),
+                        ));
+                    }
+                }
+            }
+            crate::valvetrain::condition_profile(&mut points, &conditioning).map_err(
+                |(step, reason)| match step {
+                    ConditioningStep::Resample => (
+                        key("resample"),
+                        format!("{}: {reason}", c.resample.unwrap_or(0)),
+                    ),
+                    ConditioningStep::Smooth => (key("smooth_half_span"), reason),
+                },
+            )?;
+            let smallest = points.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+            let base_radius = match c.base_diameter_m {
+                None => smallest,
+                Some(d) if d.is_finite() && d > 0.0 => 0.5 * d,
+                Some(d) => {
+                    return Err((
+                        key("base_diameter_m"),
+                        format!("{d}: must be a positive diameter"),
+                    ))
+                }
+            };
+            // the valve must seat on the base circle: the profile's lowest point no further
+            // above it than the clearance takes up
+            if smallest - base_radius > c.clearance_m.max(0.0) {
+                return Err((
+                    key("base_diameter_m"),
+                    format!(
+                        "{}: the profile's smallest radius, {} mm, is {:.4} mm above the base circle, more than the {} m clearance: the valve would never seat",
+                        2.0 * base_radius,
+                        smallest * 1e3,
+                        (smallest - base_radius) * 1e3,
+                        c.clearance_m
+                    ),
+                ));
+            }
+            let points =
+                crate::valvetrain::centred_profile(&points, base_radius, counter_clockwise)
+                    .map_err(|e| (key("profile"), format!("{}: {e}", path.display())))?;
+            LobeShape::Profile {
+                path: path.display().to_string(),
+                points,
+                base_radius,
+            }
+        }
+        None => {
+            if let Some((k, _)) = preparation.iter().find(|(_, v)| v.is_some()) {
+                return Err((
+                    key(k),
+                    "prepares a lobe profile: it needs profile = \"FILE\" (a designed lobe is smooth as it is)".into(),
+                ));
+            }
+            if let Some((k, _)) = design[..4].iter().find(|(_, v)| v.is_none()) {
+                return Err((
+                    key(k),
+                    "missing: a designed lobe needs base_diameter_m, max_lift_m, opening_deg and closing_deg (or give the lobe's profile = \"FILE\" instead)".into(),
+                ));
+            }
+            let lobe = CamLobe {
+                base_diameter: c.base_diameter_m.unwrap_or_default(),
+                max_lift: c.max_lift_m.unwrap_or_default(),
+                opening_duration: c.opening_deg.unwrap_or_default().to_radians(),
+                closing_duration: c.closing_deg.unwrap_or_default().to_radians(),
+                nose_dwell: c.dwell_deg.unwrap_or(0.0).to_radians(),
+                smoothing: c.smoothing.unwrap_or(1.0),
+            }
+            .validated()
+            .map_err(|e| match e {
+                AnalyticError::OutOfRange {
+                    parameter, reason, ..
+                } => (key(cam_key(parameter)), reason),
+                AnalyticError::NotFinite { parameter, value } => (
+                    key(cam_key(parameter)),
+                    format!("must be a finite number, got {value}"),
+                ),
+                other => (key("base_diameter_m"), other.to_string()),
+            })?;
+            LobeShape::Designed(lobe)
+        }
+    };
     for (k, v) in [
         ("peak_crank_deg", c.peak_crank_deg),
         ("clearance_m", c.clearance_m),
@@ -1113,12 +1287,13 @@ fn validate_cam(c: &RawCam, section: &str) -> Result<CamSection, (String, String
             format!("{}: must be in [0, 720) degrees", c.peak_crank_deg),
         ));
     }
-    if c.clearance_m < 0.0 || c.clearance_m >= c.max_lift_m {
+    if c.clearance_m < 0.0 || c.clearance_m >= shape.max_lift() {
         return Err((
             key("clearance_m"),
             format!(
-                "{}: must be at least 0 and below the lobe's lift",
-                c.clearance_m
+                "{}: must be at least 0 and below the lobe's lift ({} m)",
+                c.clearance_m,
+                shape.max_lift()
             ),
         ));
     }
@@ -1171,7 +1346,8 @@ fn validate_cam(c: &RawCam, section: &str) -> Result<CamSection, (String, String
     )?
     .unwrap_or_else(|| RpmMap::constant(c.rocker_ratio));
     Ok(CamSection {
-        lobe,
+        shape,
+        counter_clockwise,
         peak_angle: c.peak_crank_deg.to_radians(),
         clearance: c.clearance_m,
         rocker_ratio: rocker,

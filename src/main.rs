@@ -6539,42 +6539,25 @@ fn cam_build(args: CamBuildArgs) -> anyhow::Result<ExitCode> {
 }
 
 fn cam_solve(args: CamSolveArgs) -> anyhow::Result<ExitCode> {
-    let mut profile = vengine::logs::read_cam_profile(&args.profile).map_err(|e| anyhow!(e))?;
-    let nose = |p: &[(f64, f64)]| {
-        let lo = p.iter().map(|x| x.1).fold(f64::INFINITY, f64::min);
-        p.iter().map(|x| x.1).fold(0.0, f64::max) - lo
+    use vengine::valvetrain::{
+        condition_profile, nose_lift, ConditioningStep, ProfileConditioning,
     };
-    let raw_nose = nose(&profile);
-    if let Some(n) = args.resample {
-        if !(8..=1_000_000).contains(&n) {
-            bail!("--resample {n}: must be between 8 and 1 000 000 points");
+    let mut profile = vengine::logs::read_cam_profile(&args.profile).map_err(|e| anyhow!(e))?;
+    let raw_nose = nose_lift(&profile);
+    let conditioning = ProfileConditioning {
+        resample: args.resample,
+        smooth_half_span: args.smooth_half_span,
+        smooth_degree: args.smooth_degree,
+        smooth_passes: args.smooth_passes,
+    };
+    condition_profile(&mut profile, &conditioning).map_err(|(step, reason)| match step {
+        ConditioningStep::Resample => {
+            anyhow!("--resample {}: {reason}", args.resample.unwrap_or(0))
         }
-        let radii: Vec<f64> = profile.iter().map(|p| p.1).collect();
-        let r = vengine::analytic::resample_periodic(&radii, n).map_err(|e| anyhow!("{e}"))?;
-        profile = r
-            .into_iter()
-            .enumerate()
-            .map(|(k, v)| (2.0 * std::f64::consts::PI * k as f64 / n as f64, v))
-            .collect();
-    }
+        ConditioningStep::Smooth => anyhow!("--smooth-half-span / --smooth-degree: {reason}"),
+    })?;
     if args.smooth_half_span > 0 {
-        let radii: Vec<f64> = profile.iter().map(|p| p.1).collect();
-        let s = vengine::analytic::smooth_periodic(
-            &radii,
-            args.smooth_half_span,
-            args.smooth_degree,
-            args.smooth_passes,
-        )
-        .map_err(|e| {
-            anyhow!(
-                "--smooth-half-span / --smooth-degree: {}",
-                e.to_string().trim_start_matches("smoothing = NaN: ")
-            )
-        })?;
-        for (p, v) in profile.iter_mut().zip(s) {
-            p.1 = v;
-        }
-        let after = nose(&profile);
+        let after = nose_lift(&profile);
         eprintln!(
             "vengine cam solve: smoothing moved the nose lift from {:.4} mm to {:.4} mm ({:+.2}%)",
             raw_nose * 1e3,

@@ -35,7 +35,7 @@ pub fn scene(file: &EngineFile, pitch: Option<f64>, needed_by: &str) -> Result<S
         let valvetrain = crate::valvetrain::valvetrain(file, needed_by)?;
         let lobe = |cam: &Option<crate::engine_file::CamSection>| {
             cam.as_ref()
-                .map(|c| c.lobe.profile(LOBE_OUTLINE_POINTS))
+                .map(|c| c.shape.outline(LOBE_OUTLINE_POINTS))
                 .unwrap_or_default()
         };
         (

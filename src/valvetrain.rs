@@ -1,5 +1,5 @@
-//! The engine's valvetrain from its engine file: designed lobes solved on parry into follower
-//! lift curves, timed, scaled and turned into valve flow areas.
+//! The engine's valvetrain from its engine file: designed lobes or lobe profiles solved on
+//! parry into follower lift curves, timed, scaled and turned into valve flow areas.
 
 use crate::engine_file::{CamSection, EngineFile, ValveSection};
 use vengine_analytic::{
@@ -9,6 +9,121 @@ use vengine_multibody::cam::FlatFollowerSolver;
 
 /// Crank-angle samples of each follower lift curve over the 720° cycle (0.1°).
 pub const LIFT_SAMPLES: usize = 7200;
+
+/// How a cam profile is prepared before its contact is solved (thesis Ch. 5.1.3): resampled,
+/// then smoothed. The same steps for `vengine cam solve`'s flags and an engine file's
+/// `[cams.*]` keys.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ProfileConditioning {
+    /// Resample to this many points (periodic monotone cubic, PCHIP) first.
+    pub resample: Option<usize>,
+    /// Savitzky–Golay smoothing of the radius: samples each side (0: none).
+    pub smooth_half_span: usize,
+    /// Savitzky–Golay polynomial degree.
+    pub smooth_degree: usize,
+    /// Savitzky–Golay passes.
+    pub smooth_passes: usize,
+}
+
+impl Default for ProfileConditioning {
+    fn default() -> Self {
+        Self {
+            resample: None,
+            smooth_half_span: 0,
+            smooth_degree: 2,
+            smooth_passes: 1,
+        }
+    }
+}
+
+/// Which step of [`ProfileConditioning`] refused a profile.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ConditioningStep {
+    /// The resampling (its point count).
+    Resample,
+    /// The smoothing (its span, degree or passes).
+    Smooth,
+}
+
+/// The nose lift (largest less smallest radius, m) of a profile of (angle, radius) points.
+pub fn nose_lift(profile: &[(f64, f64)]) -> f64 {
+    let lo = profile.iter().map(|x| x.1).fold(f64::INFINITY, f64::min);
+    profile.iter().map(|x| x.1).fold(0.0, f64::max) - lo
+}
+
+/// Resamples and smooths a profile of (angle (rad), radius (m)) points evenly stepped from 0
+/// over one revolution, as `conditioning` says; `Err` names the step and why.
+pub fn condition_profile(
+    profile: &mut Vec<(f64, f64)>,
+    conditioning: &ProfileConditioning,
+) -> Result<(), (ConditioningStep, String)> {
+    if let Some(n) = conditioning.resample {
+        if !(8..=1_000_000).contains(&n) {
+            return Err((
+                ConditioningStep::Resample,
+                "must be between 8 and 1 000 000 points".into(),
+            ));
+        }
+        let radii: Vec<f64> = profile.iter().map(|p| p.1).collect();
+        let r = vengine_analytic::resample_periodic(&radii, n)
+            .map_err(|e| (ConditioningStep::Resample, e.to_string()))?;
+        *profile = r
+            .into_iter()
+            .enumerate()
+            .map(|(k, v)| (2.0 * std::f64::consts::PI * k as f64 / n as f64, v))
+            .collect();
+    }
+    if conditioning.smooth_half_span > 0 {
+        let radii: Vec<f64> = profile.iter().map(|p| p.1).collect();
+        let s = vengine_analytic::smooth_periodic(
+            &radii,
+            conditioning.smooth_half_span,
+            conditioning.smooth_degree,
+            conditioning.smooth_passes,
+        )
+        .map_err(|e| {
+            (
+                ConditioningStep::Smooth,
+                e.to_string()
+                    .trim_start_matches("smoothing = NaN: ")
+                    .to_string(),
+            )
+        })?;
+        for (p, v) in profile.iter_mut().zip(s) {
+            p.1 = v;
+        }
+    }
+    Ok(())
+}
+
+/// A lobe profile turned so that its centreline (the midpoint of its flanks at half its peak
+/// lift above `base_radius` (m), [`FlatFollowerSolver::lobe_centreline`]) sits at cam angle 0, where a designed lobe
+/// has its nose: the same profile with every angle less s_r·φ_c (rad, in [0, 2π), starting from
+/// the smallest), s_r = ±1 the sense of rotation. A flat follower on the turned profile at cam
+/// angle φ meets what it met on the original at φ + φ_c.
+pub fn centred_profile(
+    profile: &[(f64, f64)],
+    base_radius: f64,
+    counter_clockwise: bool,
+) -> Result<Vec<(f64, f64)>, String> {
+    let solver = FlatFollowerSolver::new(profile, base_radius, counter_clockwise)
+        .map_err(|e| e.to_string())?;
+    let centre = solver.lobe_centreline().map_err(|e| e.to_string())?;
+    let turn = if counter_clockwise { centre } else { -centre };
+    let mut turned: Vec<(f64, f64)> = profile
+        .iter()
+        .map(|&(a, r)| ((a - turn).rem_euclid(std::f64::consts::TAU), r))
+        .collect();
+    let first = (0..turned.len()).fold(0, |best, k| {
+        if turned[k].0 < turned[best].0 {
+            k
+        } else {
+            best
+        }
+    });
+    turned.rotate_left(first);
+    Ok(turned)
+}
 
 /// The valve of a `[valves.*]` section; `what` names it in errors.
 pub fn valve(valves: &ValveSection, what: &str) -> Result<Valve, String> {
@@ -22,10 +137,11 @@ pub fn valve(valves: &ValveSection, what: &str) -> Result<Valve, String> {
 }
 
 fn valve_set(cam: &CamSection, valves: &ValveSection, what: &str) -> Result<ValveSet, String> {
-    let base = 0.5 * cam.lobe.base_diameter;
-    let solver = FlatFollowerSolver::new(&cam.lobe.profile(3600), base, true)
+    let base = cam.shape.base_radius();
+    let solver = FlatFollowerSolver::new(&cam.shape.outline(3600), base, cam.counter_clockwise)
         .map_err(|e| format!("{what}: {e}"))?;
-    // cam angle = crank angle / 2 (Eq. 5.8); the lobe's nose is at cam angle 0
+    // cam angle = crank angle / 2 (Eq. 5.8); the lobe's nose (a profile's centreline) is at
+    // cam angle 0
     let lift: Vec<f64> = (0..LIFT_SAMPLES)
         .map(|k| {
             solver

@@ -39,6 +39,8 @@ pub struct FlatFollowerSolver {
     hull: ConvexPolyhedron,
     base_radius: f64,
     direction: f64,
+    /// The outline's largest radius (m): the support distance at the peak, exactly.
+    farthest: f64,
 }
 
 impl std::fmt::Debug for FlatFollowerSolver {
@@ -46,6 +48,7 @@ impl std::fmt::Debug for FlatFollowerSolver {
         f.debug_struct("FlatFollowerSolver")
             .field("base_radius", &self.base_radius)
             .field("direction", &self.direction)
+            .field("farthest", &self.farthest)
             .finish()
     }
 }
@@ -95,6 +98,7 @@ impl FlatFollowerSolver {
             hull,
             base_radius,
             direction: if counter_clockwise { 1.0 } else { -1.0 },
+            farthest: hull2.iter().map(|p| p.0.hypot(p.1)).fold(0.0, f64::max),
         })
     }
 
@@ -113,6 +117,85 @@ impl FlatFollowerSolver {
             lift: world_y - self.base_radius,
             effective_radius: world_x,
         }
+    }
+
+    /// The cam angle of the lobe's centreline (rad, in [0, 2π)): midway between the opening
+    /// and the closing flank where each crosses half the peak lift.
+    ///
+    /// The equal-lift construction of a lobe's centreline on a cam doctor or a degree wheel:
+    /// with h(φ) the follower lift above the base radius and h_max its largest value (the
+    /// outline's farthest point from the cam centre less the base radius, exactly),
+    /// φ_centre = (φ_up + φ_down)/2, where φ_up is the last angle before the peak with
+    /// h = h_max/2 on the way up and φ_down the first after it on the way down (found on a
+    /// 0.25° scan, then by bisection to 1e-13 rad). For a
+    /// lobe symmetric about its nose it is the nose; on a measured lobe, read where the flanks
+    /// are steep, it does not move with the reading noise on the nose as the peak's own angle
+    /// does. Not in the thesis, which times a lobe by its opening and closing (Ch. 5.3).
+    ///
+    /// An error if the scan finds no lift above the base radius, or none below half the peak.
+    ///
+    /// ```
+    /// use vengine_multibody::cam::FlatFollowerSolver;
+    /// // an eccentric circle, radius 20 mm, centred 4 mm from the cam centre along −y of the
+    /// // lobe's frame: the flat-follower lift is e·(1 − cos φ), half its 8 mm peak at
+    /// // φ = π/2 and 3π/2, so the centreline is at φ = π
+    /// let profile: Vec<(f64, f64)> = (0..3600)
+    ///     .map(|i| {
+    ///         let t = 2.0 * std::f64::consts::PI * i as f64 / 3600.0;
+    ///         let (x, y) = (0.02 * t.sin(), -0.004 + 0.02 * t.cos());
+    ///         (x.atan2(y), x.hypot(y))
+    ///     })
+    ///     .collect();
+    /// let solver = FlatFollowerSolver::new(&profile, 0.016, true).unwrap();
+    /// assert!((solver.lobe_centreline().unwrap() - std::f64::consts::PI).abs() < 1e-9);
+    /// ```
+    pub fn lobe_centreline(&self) -> Result<f64, MultibodyError> {
+        use std::f64::consts::TAU;
+        const SCAN: usize = 1440;
+        let bad = |reason: &str| MultibodyError::Setting {
+            setting: "cam profile",
+            reason: reason.to_string(),
+        };
+        let angle = |k: usize| TAU * k as f64 / SCAN as f64;
+        let lift: Vec<f64> = (0..SCAN).map(|k| self.contact(angle(k)).lift).collect();
+        // the peak lift exactly: the farthest outline point is a hull vertex, and the follower
+        // meets it square when it points along the follower's axis
+        let high = self.farthest - self.base_radius;
+        if !(high > 0.0 && high.is_finite()) {
+            return Err(bad("the lobe has no lift: the centreline is undefined"));
+        }
+        let peak_at = (0..SCAN).fold(0, |best, k| if lift[k] > lift[best] { k } else { best });
+        let half = 0.5 * high;
+        // walk from the peak to the first scanned angle below half lift, either way round
+        let below = |step: isize| {
+            (1..=SCAN as isize)
+                .map(|j| (peak_at as isize + step * j).rem_euclid(SCAN as isize) as usize)
+                .find(|&k| lift[k] < half)
+                .ok_or_else(|| {
+                    bad("the lift never falls below half its peak: the centreline is undefined")
+                })
+        };
+        let crossing = |mut lo: f64, mut hi: f64| {
+            // lift(lo) < half ≤ lift(hi), lo and hi one scan step apart (either order)
+            for _ in 0..60 {
+                let mid = 0.5 * (lo + hi);
+                if self.contact(mid).lift < half {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+                if (hi - lo).abs() < 1e-13 {
+                    break;
+                }
+            }
+            0.5 * (lo + hi)
+        };
+        let up = below(-1)?;
+        let down = below(1)?;
+        let opening = crossing(angle(up), angle(up) + TAU / SCAN as f64);
+        let closing = crossing(angle(down), angle(down) - TAU / SCAN as f64);
+        let width = (closing - opening).rem_euclid(TAU);
+        Ok((opening + 0.5 * width).rem_euclid(TAU))
     }
 }
 

@@ -128,6 +128,98 @@ fn lobes_convex_or_not_match_the_brute_force_envelope() {
     assert!(open(0.0003) < open(0.0));
 }
 
+/// An eccentric circle centred `e` from the cam centre towards the outline angle ψ + π
+/// (`eccentric` is ψ = 0): lift e·(1 − cos(s_r·φ − ψ)), so half lift at s_r·φ − ψ = ±π/2
+/// and the centreline at φ = s_r·(ψ + π).
+#[test]
+fn an_eccentric_circles_centreline_is_opposite_its_offset() {
+    let (rc, e, n) = (0.02, 0.004, 3600);
+    for psi in [0.0f64, 0.3, 2.0, 4.5, 6.0] {
+        let profile: Profile = (0..n)
+            .map(|i| {
+                let t = 2.0 * PI * i as f64 / n as f64;
+                let (x, y) = (rc * t.sin() - e * psi.sin(), rc * t.cos() - e * psi.cos());
+                (x.atan2(y), x.hypot(y))
+            })
+            .collect();
+        for ccw in [true, false] {
+            let s = if ccw { 1.0 } else { -1.0 };
+            let expected = (s * (psi + PI)).rem_euclid(2.0 * PI);
+            let found = FlatFollowerSolver::new(&profile, rc - e, ccw)
+                .unwrap()
+                .lobe_centreline()
+                .unwrap();
+            // the circle is a 3600-gon: its support wavers by the sag, rc·(1 − cos(π/n)), about
+            // 1.5e-8 m against a flank slope of e at half lift, so the crossings by 4e-6 rad
+            let gap = (found - expected + PI).rem_euclid(2.0 * PI) - PI;
+            assert!(
+                gap.abs() < 1e-5,
+                "ψ {psi}, ccw {ccw}: {found} against {expected}"
+            );
+        }
+    }
+}
+
+/// An asymmetric lobe (its opening ramp longer than its closing one, so its nose is not its
+/// centreline), turned to any angle: the centreline is the midpoint of the brute-force
+/// envelope's half-lift crossings.
+#[test]
+fn an_asymmetric_lobes_centreline_is_midway_between_its_half_lift_flanks() {
+    let (designed, _) = lobes(1440);
+    let half = 0.5 * 0.009;
+    for turn in [0.0, 1.0, 3.5] {
+        let profile: Profile = designed.iter().map(|&(a, r)| (a - turn, r)).collect();
+        for ccw in [true, false] {
+            let found = FlatFollowerSolver::new(&profile, 0.0175, ccw)
+                .unwrap()
+                .lobe_centreline()
+                .unwrap();
+            let lift = |phi: f64| envelope(&profile, phi, ccw).0 - 0.0175;
+            // the crossings from a fine scan of the envelope, refined by bisection
+            let scan: Vec<f64> = (0..7200)
+                .map(|k| lift(2.0 * PI * k as f64 / 7200.0))
+                .collect();
+            let mut crossings = Vec::new();
+            for k in 0..7200 {
+                let (a, b) = (scan[k], scan[(k + 1) % 7200]);
+                if (a < half) != (b < half) {
+                    let (mut lo, mut hi) = (
+                        2.0 * PI * k as f64 / 7200.0,
+                        2.0 * PI * (k + 1) as f64 / 7200.0,
+                    );
+                    for _ in 0..60 {
+                        let mid = 0.5 * (lo + hi);
+                        if (lift(mid) < half) == (a < half) {
+                            lo = mid;
+                        } else {
+                            hi = mid;
+                        }
+                    }
+                    crossings.push((0.5 * (lo + hi), a < half));
+                }
+            }
+            assert_eq!(crossings.len(), 2, "one lobe, two flanks: {crossings:?}");
+            let up = crossings.iter().find(|c| c.1).unwrap().0;
+            let down = crossings.iter().find(|c| !c.1).unwrap().0;
+            let expected = (up + 0.5 * (down - up).rem_euclid(2.0 * PI)).rem_euclid(2.0 * PI);
+            let gap = (found - expected + PI).rem_euclid(2.0 * PI) - PI;
+            assert!(
+                gap.abs() < 1e-9,
+                "turn {turn}, ccw {ccw}: {found} against {expected}"
+            );
+            // and the nose is not there, the lobe being asymmetric: the nose, at outline angle
+            // −turn, meets the follower at s_r·φ = −turn (1.06° of cam from the centreline,
+            // measured: a fifth of the ramps' 0.2 rad difference)
+            let s = if ccw { 1.0 } else { -1.0 };
+            let nose_gap = (-s * turn - expected + PI).rem_euclid(2.0 * PI) - PI;
+            assert!(
+                nose_gap.abs() > 0.01,
+                "turn {turn}, ccw {ccw}: nose {nose_gap}"
+            );
+        }
+    }
+}
+
 #[test]
 fn bad_profiles_are_refused() {
     assert!(FlatFollowerSolver::new(&[(0.0, 1.0), (1.0, 1.0)], 1.0, true).is_err());

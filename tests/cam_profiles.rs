@@ -1,0 +1,361 @@
+//! Lobe profiles in the engine file (`[cams.*] profile = "FILE"`): the same valvetrain as the
+//! designed lobe they were written from, timed by their centreline, and every wrong key or file
+//! refused with the key and the reason.
+
+use std::f64::consts::PI;
+use std::path::{Path, PathBuf};
+use vengine::analytic::{CamLobe, ValveSet};
+use vengine::engine_file::{EngineFile, LobeShape, BUILTIN_ENGINE_TOML};
+
+/// A fresh directory for one test's files.
+fn scratch(test: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!(
+        "vengine-cam-profiles-{}-{test}",
+        std::process::id()
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// A designed lobe's profile in `cam solve`'s format (degrees, mm), to 15 significant digits.
+fn write_profile(path: &Path, lobe: &CamLobe, points: usize) {
+    let mut text = String::from("cam_deg,radius_mm\n");
+    for (a, r) in lobe.profile(points) {
+        text.push_str(&format!("{:.12},{:.12}\n", a.to_degrees(), r * 1e3));
+    }
+    std::fs::write(path, text).unwrap();
+}
+
+/// The built-in engine file with each `[cams.*]` section's designed-lobe keys replaced by
+/// `replacement` (its lines, as written).
+fn builtin_with_cams(replacement: &str) -> String {
+    let design = [
+        "base_diameter_m",
+        "max_lift_m",
+        "opening_deg",
+        "closing_deg",
+        "dwell_deg",
+        "smoothing",
+    ];
+    let mut out = String::new();
+    let mut in_cams = false;
+    for line in BUILTIN_ENGINE_TOML.lines() {
+        if line.starts_with('[') {
+            in_cams = line.starts_with("[cams.");
+            out.push_str(line);
+            out.push('\n');
+            if in_cams {
+                out.push_str(replacement);
+                out.push('\n');
+            }
+            continue;
+        }
+        if in_cams && design.iter().any(|k| line.starts_with(k)) {
+            continue;
+        }
+        out.push_str(line);
+        out.push('\n');
+    }
+    out
+}
+
+/// The built-in engine's lobe (both camshafts carry it).
+fn builtin_lobe() -> CamLobe {
+    match &EngineFile::builtin().intake_cam.unwrap().shape {
+        LobeShape::Designed(lobe) => *lobe,
+        other => panic!("the built-in lobe is designed: {other:?}"),
+    }
+}
+
+fn parse_in(dir: &Path, text: &str) -> Result<EngineFile, String> {
+    let path = dir.join("engine.toml");
+    std::fs::write(&path, text).unwrap();
+    EngineFile::load(&path).map_err(|e| e.to_string())
+}
+
+fn valve_sets(file: &EngineFile) -> (ValveSet, ValveSet) {
+    let v = vengine::valvetrain::valvetrain(file, "the test").unwrap();
+    (v.intake, v.exhaust)
+}
+
+/// The designed lobe written out at the engine's own 3600 points and read back as a profile
+/// gives the designed lobe's valvetrain: the profile is symmetric about its nose, so its
+/// centreline is the nose, and the same points go to parry. Read at every 0.1° and at two
+/// speeds (the phasing and rocker maps act alike on both).
+#[test]
+fn a_profile_of_the_designed_lobe_gives_the_designed_valvetrain() {
+    let dir = scratch("designed");
+    write_profile(&dir.join("lobe.txt"), &builtin_lobe(), 3600);
+    let file = parse_in(&dir, &builtin_with_cams("profile = \"lobe.txt\"")).unwrap();
+    assert!(matches!(
+        file.intake_cam.as_ref().unwrap().shape,
+        LobeShape::Profile { .. }
+    ));
+    let (intake, exhaust) = valve_sets(&file);
+    let (designed_intake, designed_exhaust) = valve_sets(&EngineFile::builtin());
+    let mut worst: f64 = 0.0;
+    for k in 0..7200 {
+        let angle = (k as f64 * 0.1).to_radians();
+        for speed in [1000.0 * PI / 30.0, 6000.0 * PI / 30.0] {
+            worst = worst
+                .max((intake.lift(angle, speed) - designed_intake.lift(angle, speed)).abs())
+                .max((exhaust.lift(angle, speed) - designed_exhaust.lift(angle, speed)).abs());
+        }
+    }
+    // the file's 12 decimals of a millimetre, and the centreline's bisection (1e-13 rad) on
+    // a flank of 1.2e-2 m/rad: 1e-15 m each
+    assert!(worst < 1e-12, "{worst:e} m");
+    // and the lift is there: the nose at 470° crank, 8.3 mm less the clearance
+    let nose = designed_intake.lift(470f64.to_radians(), 300.0);
+    assert!((nose - (0.0085 - 0.0002)).abs() < 1e-6, "{nose}");
+}
+
+/// The crank angles (rad) where a valve set's lift crosses `level` on its way up and down,
+/// scanned at 0.01° and refined by bisection.
+fn crossings(set: &ValveSet, level: f64) -> (f64, f64) {
+    let lift = |deg: f64| set.lift(deg.to_radians(), 300.0);
+    let refine = |mut below: f64, mut above: f64| {
+        for _ in 0..50 {
+            let mid = 0.5 * (below + above);
+            if lift(mid) < level {
+                below = mid;
+            } else {
+                above = mid;
+            }
+        }
+        0.5 * (below + above)
+    };
+    let (mut up, mut down) = (None, None);
+    for k in 0..72_000 {
+        let (a, b) = (k as f64 * 0.01, (k + 1) as f64 * 0.01);
+        match (lift(a) < level, lift(b) < level) {
+            (true, false) => up = Some(refine(a, b)),
+            (false, true) => down = Some(refine(b, a)),
+            _ => {}
+        }
+    }
+    (up.unwrap().to_radians(), down.unwrap().to_radians())
+}
+
+/// An asymmetric lobe (80 cam degrees up, 55 down) as a profile: the valve's lift at half its
+/// peak is crossed equally either side of `peak_crank_deg`; turning the cam the other way
+/// mirrors the lift curve about that angle (the ramps swap); and the nose is not at the
+/// centreline.
+#[test]
+fn an_asymmetric_profile_is_timed_by_its_centreline() {
+    let dir = scratch("asymmetric");
+    let lobe = CamLobe {
+        base_diameter: 0.035,
+        max_lift: 0.009,
+        opening_duration: 80f64.to_radians(),
+        closing_duration: 55f64.to_radians(),
+        nose_dwell: 0.0,
+        smoothing: 2.0,
+    }
+    .validated()
+    .unwrap();
+    write_profile(&dir.join("lobe.txt"), &lobe, 7200);
+    let mut sets = Vec::new();
+    for direction in ["ccw", "cw"] {
+        let file = parse_in(
+            &dir,
+            &builtin_with_cams(&format!(
+                "profile = \"lobe.txt\"\ndirection = \"{direction}\""
+            ))
+            .replace("clearance_m = 0.00025", "clearance_m = 0.0")
+            .replace("clearance_m = 0.0002", "clearance_m = 0.0"),
+        )
+        .unwrap();
+        let (intake, _) = valve_sets(&file);
+        let (up, down) = crossings(&intake, 0.0045);
+        let centre = 0.5 * (up + down);
+        // 470° by construction, to the lift curve's 0.1° samples (linear between them): a
+        // flank's curvature moves each crossing by under 1e-5°, alike on both sides
+        assert!(
+            (centre.to_degrees() - 470.0).abs() < 1e-4,
+            "{direction}: centreline at {}°",
+            centre.to_degrees()
+        );
+        sets.push((intake, up, down));
+    }
+    let ((ccw, ccw_up, ccw_down), (cw, cw_up, cw_down)) = (&sets[0], &sets[1]);
+    // the other sense of rotation runs the lobe backwards: each flank's half-lift crossing
+    // mirrored about the centreline
+    let centre = 470f64.to_radians();
+    assert!(((centre - ccw_up) - (cw_down - centre)).abs() < 1e-6);
+    assert!(((ccw_down - centre) - (centre - cw_up)).abs() < 1e-6);
+    for k in 0..400 {
+        let x = (k as f64 * 0.5).to_radians();
+        let (a, b) = (ccw.lift(centre + x, 300.0), cw.lift(centre - x, 300.0));
+        assert!((a - b).abs() < 2e-9, "{}°: {a} against {b}", x.to_degrees());
+    }
+    // the lobe is asymmetric about its centreline, 100° either side (else the checks above
+    // would hold for the nose too)
+    let d = 100f64.to_radians();
+    let (before, after) = (ccw.lift(centre - d, 300.0), ccw.lift(centre + d, 300.0));
+    assert!((before - after).abs() > 1e-4, "{before} against {after}"); // 0.31 mm measured
+}
+
+/// The largest difference of two engine files' valve lifts (m), both valve sets, every 0.1°.
+fn worst_lift_difference(a: &EngineFile, b: &EngineFile) -> f64 {
+    let ((ai, ae), (bi, be)) = (valve_sets(a), valve_sets(b));
+    (0..7200)
+        .map(|k| {
+            let angle = (k as f64 * 0.1).to_radians();
+            (ai.lift(angle, 300.0) - bi.lift(angle, 300.0))
+                .abs()
+                .max((ae.lift(angle, 300.0) - be.lift(angle, 300.0)).abs())
+        })
+        .fold(0.0, f64::max)
+}
+
+/// The sample engine with measured cams (examples/engines/appendix-a-measured-cams.toml: the
+/// built-in lobe read on a dial indicator at 1° steps to 0.01 mm, the readings taken 0.05° late
+/// with noise of three uniform draws, up to ±0.06 mm, examples/measured_profile.rs) against
+/// the built-in engine's designed lobes. Resampled alone (PCHIP through the readings, no
+/// overshoot), its lift stays within the readings' own largest error, 0.065 mm (the noise
+/// and half the 0.01 mm resolution); smoothed as the sample is, within half of that and
+/// closer than unsmoothed (measured: 0.050 mm resampled alone, 0.026 mm smoothed).
+#[test]
+fn the_measured_cams_sample_is_close_to_the_designed_lobe() {
+    let sample = "examples/engines/appendix-a-measured-cams.toml";
+    let smoothed = EngineFile::load(sample.as_ref()).unwrap_or_else(|e| panic!("{e}"));
+    let lobe = std::fs::canonicalize("examples/cams/measured-lobe.txt").unwrap();
+    let text = std::fs::read_to_string(sample)
+        .unwrap()
+        .replace("smooth_half_span = 40\n", "")
+        .replace("../cams/measured-lobe.txt", &lobe.display().to_string());
+    let resampled = parse_in(&scratch("resampled"), &text).unwrap();
+    let builtin = EngineFile::builtin();
+    let (raw, fine) = (
+        worst_lift_difference(&resampled, &builtin),
+        worst_lift_difference(&smoothed, &builtin),
+    );
+    assert!(raw < 6.5e-5, "resampled alone: {raw:e} m");
+    assert!(
+        fine < 0.5 * 6.5e-5 && fine < raw,
+        "smoothed: {fine:e} m, resampled alone {raw:e} m"
+    );
+}
+
+fn refused(dir: &Path, cams: &str, key: &str, needle: &str) {
+    let e = parse_in(dir, &builtin_with_cams(cams)).unwrap_err();
+    assert!(
+        e.contains(key) && e.contains(needle) && !e.contains('\n'),
+        "{e}"
+    );
+}
+
+#[test]
+fn wrong_profile_keys_and_files_are_refused_naming_them() {
+    let dir = scratch("refused");
+    write_profile(&dir.join("lobe.txt"), &builtin_lobe(), 360);
+    std::fs::write(dir.join("three.txt"), "0 20\n120 21\n240 20\n").unwrap();
+    std::fs::write(dir.join("text.txt"), "0 20\n1 twenty\n").unwrap();
+    let p = "profile = \"lobe.txt\"";
+    // a design beside the profile, or half a design
+    refused(
+        &dir,
+        &format!("{p}\nmax_lift_m = 0.0085"),
+        "cams.intake.max_lift_m",
+        "not both",
+    );
+    refused(
+        &dir,
+        "base_diameter_m = 0.035\nopening_deg = 70.0\nclosing_deg = 70.0",
+        "cams.intake.max_lift_m",
+        "missing",
+    );
+    // preparation keys without a profile, or smoothing settings without a span
+    refused(
+        &dir,
+        "resample = 3600\nbase_diameter_m = 0.035\nmax_lift_m = 0.0085\nopening_deg = 70.0\nclosing_deg = 70.0",
+        "cams.intake.resample",
+        "needs profile",
+    );
+    refused(
+        &dir,
+        &format!("{p}\nsmooth_degree = 3"),
+        "cams.intake.smooth_degree",
+        "smooth_half_span",
+    );
+    // the files
+    refused(
+        &dir,
+        "profile = \"absent.txt\"",
+        "cams.intake.profile",
+        "absent.txt: cannot read the profile",
+    );
+    refused(
+        &dir,
+        "profile = \"three.txt\"",
+        "cams.intake.profile",
+        "3 points do not describe a lobe",
+    );
+    refused(
+        &dir,
+        "profile = \"text.txt\"",
+        "cams.intake.profile",
+        "line 2: the radius \"twenty\" is not a finite number",
+    );
+    // the preparation's own bounds
+    refused(
+        &dir,
+        &format!("{p}\nresample = 4"),
+        "cams.intake.resample",
+        "4: must be between 8 and 1 000 000 points",
+    );
+    refused(
+        &dir,
+        &format!("{p}\nsmooth_half_span = 400"),
+        "cams.intake.smooth_half_span",
+        "span ≤ 360 samples",
+    );
+    refused(
+        &dir,
+        &format!("{p}\nsmooth_half_span = 10\nsmooth_degree = 30"),
+        "cams.intake.smooth_half_span",
+        "degree 30 needs a span of more than 31 samples",
+    );
+    // the base circle: a diameter, and one the valve seats on (the profile's smallest radius,
+    // 17.5 mm, at most the 0.2 mm clearance above it)
+    refused(
+        &dir,
+        &format!("{p}\nbase_diameter_m = -0.035"),
+        "cams.intake.base_diameter_m",
+        "-0.035: must be a positive diameter",
+    );
+    refused(
+        &dir,
+        &format!("{p}\nbase_diameter_m = 0.0345"),
+        "cams.intake.base_diameter_m",
+        "is 0.2500 mm above the base circle, more than the 0.0002 m clearance: the valve would never seat",
+    );
+    let seated = parse_in(
+        &dir,
+        &builtin_with_cams(&format!("{p}\nbase_diameter_m = 0.0347")),
+    )
+    .unwrap();
+    assert_eq!(seated.intake_cam.unwrap().shape.base_radius(), 0.01735);
+    // the clearance against the profile's own lift (8.5 mm)
+    let e = parse_in(
+        &dir,
+        &builtin_with_cams(p).replace("clearance_m = 0.0002", "clearance_m = 0.009"),
+    )
+    .unwrap_err();
+    assert!(
+        e.contains("cams.intake.clearance_m") && e.contains("below the lobe's lift (0.0085"),
+        "{e}"
+    );
+    // a sense of rotation that is neither
+    let e = parse_in(
+        &dir,
+        &builtin_with_cams(&format!("{p}\ndirection = \"left\"")),
+    )
+    .unwrap_err();
+    assert!(
+        e.contains("unknown variant `left`, expected `ccw` or `cw`"),
+        "{e}"
+    );
+}
