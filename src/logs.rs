@@ -95,9 +95,18 @@ pub fn read_components(path: &Path) -> Result<Components, String> {
 /// (the thesis' contact-solver input format, or CSV with an optional header line). Returns
 /// (angle (rad), radius (m)) points. Errors name the file, the line and the reason.
 pub fn read_cam_profile(path: &Path) -> Result<Vec<(f64, f64)>, String> {
+    use std::io::Read;
     let shown = path.display();
-    let text = std::fs::read_to_string(path)
+    // an engine file names its profiles, so the path may be anything: read no more than a
+    // profile could hold (a million points is some 20 MB), not a device's endless stream
+    const LIMIT: u64 = 64 << 20;
+    let mut text = String::new();
+    std::fs::File::open(path)
+        .and_then(|f| f.take(LIMIT + 1).read_to_string(&mut text))
         .map_err(|e| format!("{shown}: cannot read the profile: {e}"))?;
+    if text.len() as u64 > LIMIT {
+        return Err(format!("{shown}: longer than 64 MiB: not a cam profile"));
+    }
     let mut rows: Vec<(usize, f64, f64)> = Vec::new();
     for (index, line) in text.lines().enumerate() {
         let line_no = index + 1;

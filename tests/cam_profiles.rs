@@ -287,6 +287,15 @@ fn wrong_profile_keys_and_files_are_refused_naming_them() {
         "cams.intake.profile",
         "absent.txt: cannot read the profile",
     );
+    // a device that never ends: read to the limit, not until memory runs out
+    if Path::new("/dev/zero").exists() {
+        refused(
+            &dir,
+            "profile = \"/dev/zero\"",
+            "cams.intake.profile",
+            "/dev/zero: longer than 64 MiB: not a cam profile",
+        );
+    }
     refused(
         &dir,
         "profile = \"three.txt\"",
