@@ -156,6 +156,60 @@ fn name_defaults_to_the_file_stem() {
     assert_eq!(parsed.name, "my-engine");
 }
 
+/// A name of spaces alone is no name.
+#[test]
+fn a_blank_name_is_refused() {
+    for blank in ["", "   ", "\t"] {
+        let text = BUILTIN_ENGINE_TOML.replace(
+            "name = \"thesis-appendix-a\"",
+            &format!("name = \"{blank}\""),
+        );
+        let e = EngineFile::parse(&text, "blank.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("name: must not be empty"), "{blank:?}: {e}");
+    }
+}
+
+/// `--pitch-m` spaces an inline engine's cylinders that far apart along the crankshaft
+/// (Appendix A's four at z = 0, −p, −2p, −3p), within (0, 10] m, and is refused where a
+/// `[[cylinder]]` table places the cylinders itself.
+#[test]
+fn the_cylinder_pitch_spaces_an_inline_engine_within_its_bounds() {
+    let file = EngineFile::builtin();
+    assert_eq!(file.cylinder_count(), 4);
+    for pitch in [0.09, 10.0] {
+        let train = file.cranktrain_with_pitch("the test", Some(pitch)).unwrap();
+        let z: Vec<f64> = train
+            .engine()
+            .placements()
+            .iter()
+            .map(|p| p.axial_position)
+            .collect();
+        // cylinder 1 at the front, the rest behind it (z = −(i − 1)·pitch)
+        for (i, w) in z.windows(2).enumerate() {
+            assert!((w[0] - w[1] - pitch).abs() < 1e-12, "{pitch}: {i}: {z:?}");
+        }
+    }
+    let default = file.cranktrain_with_pitch("the test", None).unwrap();
+    assert_eq!(
+        default.engine(),
+        file.cranktrain("the test").unwrap().engine()
+    );
+    for bad in [0.0, -0.09, 10.000001, f64::NAN, f64::INFINITY] {
+        let e = file
+            .cranktrain_with_pitch("the test", Some(bad))
+            .unwrap_err();
+        assert_eq!(e, format!("--pitch-m {bad}: must be in (0, 10] m"));
+    }
+    let placed = EngineFile::load("examples/engines/v8-crossplane.toml".as_ref()).unwrap();
+    assert_eq!(placed.cylinder_count(), 8);
+    let e = placed
+        .cranktrain_with_pitch("the test", Some(0.1))
+        .unwrap_err();
+    assert!(e.contains("[[cylinder]] table"), "{e}");
+}
+
 const KEYS: [&str; 15] = [
     "crank_radius_m = 0.027",
     "rod_length_m = 0.13",
