@@ -564,6 +564,35 @@ impl EngineFile {
             ),
         };
 
+        // a lobe must not lift its valve further than the valve is wide (a lift in mm where
+        // metres are meant, a rocker ratio too large)
+        for (name, cam, valves) in [
+            ("intake", &intake_cam, &intake_valves),
+            ("exhaust", &exhaust_cam, &exhaust_valves),
+        ] {
+            if let (Some(cam), Some(valves)) = (cam, valves) {
+                let lobe = cam.shape.max_lift();
+                let rocker = cam.rocker_ratio.largest();
+                let lift = rocker * (lobe - cam.clearance);
+                if lift > valves.head_diameter {
+                    let key = match cam.shape {
+                        LobeShape::Designed(_) => "max_lift_m",
+                        LobeShape::Profile { .. } => "profile",
+                    };
+                    return Err(invalid(
+                        &format!("cams.{name}.{key}"),
+                        format!(
+                            "opens the valve {:.2} mm (rocker ratio {rocker} × (lobe lift {:.3} mm − clearance {:.3} mm)), more than the {} m valve head is wide: no valve lifts that far (L/D is 0.25–0.35 at full lift)",
+                            lift * 1e3,
+                            lobe * 1e3,
+                            cam.clearance * 1e3,
+                            valves.head_diameter
+                        ),
+                    ));
+                }
+            }
+        }
+
         let name = match raw.name {
             Some(n) if n.trim().is_empty() => {
                 return Err(invalid("name", "must not be empty".into()))
@@ -1337,6 +1366,17 @@ fn validate_cam(c: &RawCam, section: &str, source: &str) -> Result<CamSection, (
         f64::to_radians,
     )?
     .unwrap_or_else(|| RpmMap::constant(0.0));
+    if let Some(bad) = c
+        .rocker_ratio_map
+        .iter()
+        .flatten()
+        .find(|r| !(**r > 0.0 && **r <= 5.0))
+    {
+        return Err((
+            key("rocker_ratio_map"),
+            format!("holds {bad}: each ratio must be in (0, 5]"),
+        ));
+    }
     let rocker = map(
         &c.rocker_rpm,
         &c.rocker_ratio_map,

@@ -357,6 +357,20 @@ fn wrong_profile_keys_and_files_are_refused_naming_them() {
         e.contains("cams.intake.clearance_m") && e.contains("below the lobe's lift (0.0085"),
         "{e}"
     );
+    // a profile in micrometres read as millimetres: a valve lifted metres
+    let lobe = builtin_lobe();
+    let micrometres: String = lobe
+        .profile(360)
+        .iter()
+        .map(|(a, r)| format!("{} {}\n", a.to_degrees(), r * 1e6))
+        .collect();
+    std::fs::write(dir.join("micrometres.txt"), micrometres).unwrap();
+    refused(
+        &dir,
+        "profile = \"micrometres.txt\"",
+        "cams.intake.profile",
+        "more than the 0.03 m valve head is wide",
+    );
     // a sense of rotation that is neither
     let e = parse_in(
         &dir,

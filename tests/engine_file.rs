@@ -156,6 +156,51 @@ fn name_defaults_to_the_file_stem() {
     assert_eq!(parsed.name, "my-engine");
 }
 
+/// A lobe that would lift its valve further than the valve head is wide is refused (a lift
+/// in mm where metres are meant, a rocker ratio too large), as is a rocker-ratio map with a
+/// ratio outside (0, 5]; the built-in engine's 8.3 mm on 30 mm and 26 mm heads is far inside.
+#[test]
+fn a_valve_lift_wider_than_its_valve_or_a_bad_rocker_map_is_refused() {
+    let refused = |from: &str, to: &str, needle: &str| {
+        let text = BUILTIN_ENGINE_TOML.replacen(from, to, 1);
+        assert_ne!(text, BUILTIN_ENGINE_TOML, "{from}");
+        let e = EngineFile::parse(&text, "lift.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(needle) && !e.contains('\n'), "{e}");
+    };
+    refused(
+        "max_lift_m = 0.0085",
+        "max_lift_m = 0.031",
+        "cams.intake.max_lift_m: opens the valve 30.80 mm (rocker ratio 1 × (lobe lift 31.000 mm − clearance 0.200 mm)), more than the 0.03 m valve head is wide",
+    );
+    // 5 × (8.5 − 0.25) mm = 41.25 mm on the 26 mm exhaust valve: each bound alone passes
+    refused(
+        "clearance_m = 0.00025",
+        "clearance_m = 0.00025\nrocker_ratio = 5.0",
+        "cams.exhaust.max_lift_m: opens the valve 41.25 mm",
+    );
+    // the largest ratio of a map counts: 3.7 × 8.3 mm = 30.71 mm on 30 mm
+    refused(
+        "clearance_m = 0.0002",
+        "clearance_m = 0.0002\nrocker_rpm = [1000.0, 6000.0]\nrocker_ratio_map = [1.0, 3.7]",
+        "cams.intake.max_lift_m: opens the valve 30.71 mm (rocker ratio 3.7",
+    );
+    let fits = BUILTIN_ENGINE_TOML.replacen(
+        "clearance_m = 0.0002",
+        "clearance_m = 0.0002\nrocker_rpm = [1000.0, 6000.0]\nrocker_ratio_map = [1.0, 3.6]",
+        1,
+    );
+    EngineFile::parse(&fits, "fits.toml").unwrap(); // 3.6 × 8.3 = 29.88 mm
+    for bad in ["-0.5", "0.0", "5.5"] {
+        refused(
+            "clearance_m = 0.0002",
+            &format!("clearance_m = 0.0002\nrocker_rpm = [1000.0, 6000.0]\nrocker_ratio_map = [1.0, {bad}]"),
+            &format!("cams.intake.rocker_ratio_map: holds {}: each ratio must be in (0, 5]", bad.parse::<f64>().unwrap()),
+        );
+    }
+}
+
 /// A name of spaces alone is no name.
 #[test]
 fn a_blank_name_is_refused() {

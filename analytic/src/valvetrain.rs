@@ -41,6 +41,22 @@ impl RpmMap {
         Ok(Self { speeds, values })
     }
 
+    /// The largest value the map takes at any speed (the largest of its points: it is linear
+    /// between them and constant beyond).
+    ///
+    /// ```
+    /// use vengine_analytic::RpmMap;
+    /// let m = RpmMap::new(vec![100.0, 300.0, 500.0], vec![0.5, 1.2, 0.7]).unwrap();
+    /// assert_eq!(m.largest(), 1.2);
+    /// assert_eq!(RpmMap::constant(-3.0).largest(), -3.0);
+    /// ```
+    pub fn largest(&self) -> f64 {
+        self.values
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+
     /// The value at speed ω (rad/s): linear between the two speeds around it, the end value
     /// beyond the ends.
     ///
