@@ -220,6 +220,17 @@ fn an_asymmetric_lobes_centreline_is_midway_between_its_half_lift_flanks() {
     }
 }
 
+/// Lift measured from a base circle the whole lobe lies inside: no lift, no centreline.
+#[test]
+fn a_lobe_inside_its_base_circle_has_no_centreline() {
+    let profile = eccentric(0.02, 0.004, 360);
+    for base in [0.03, 0.05] {
+        let solver = FlatFollowerSolver::new(&profile, base, true).unwrap();
+        let e = solver.lobe_centreline().unwrap_err().to_string();
+        assert!(e.contains("no lift"), "{e}");
+    }
+}
+
 #[test]
 fn bad_profiles_are_refused() {
     assert!(FlatFollowerSolver::new(&[(0.0, 1.0), (1.0, 1.0)], 1.0, true).is_err());
