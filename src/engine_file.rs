@@ -1206,11 +1206,12 @@ fn validate_cam(c: &RawCam, section: &str, source: &str) -> Result<CamSection, (
                 .join(file);
             let mut points =
                 crate::logs::read_cam_profile(&path).map_err(|e| (key("profile"), e))?;
+            let defaults = ProfileConditioning::default();
             let conditioning = ProfileConditioning {
                 resample: c.resample,
-                smooth_half_span: c.smooth_half_span.unwrap_or(0),
-                smooth_degree: c.smooth_degree.unwrap_or(2),
-                smooth_passes: c.smooth_passes.unwrap_or(1),
+                smooth_half_span: c.smooth_half_span.unwrap_or(defaults.smooth_half_span),
+                smooth_degree: c.smooth_degree.unwrap_or(defaults.smooth_degree),
+                smooth_passes: c.smooth_passes.unwrap_or(defaults.smooth_passes),
             };
             if conditioning.smooth_half_span == 0 {
                 for (k, v) in &preparation[2..] {

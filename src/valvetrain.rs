@@ -97,10 +97,10 @@ pub fn condition_profile(
 }
 
 /// A lobe profile turned so that its centreline (the midpoint of its flanks at half its peak
-/// lift above `base_radius` (m), [`FlatFollowerSolver::lobe_centreline`]) sits at cam angle 0, where a designed lobe
-/// has its nose: the same profile with every angle less s_r·φ_c (rad, in [0, 2π), starting from
-/// the smallest), s_r = ±1 the sense of rotation. A flat follower on the turned profile at cam
-/// angle φ meets what it met on the original at φ + φ_c.
+/// lift above `base_radius` (m), [`FlatFollowerSolver::lobe_centreline`]) sits at cam angle 0,
+/// where a designed lobe has its nose: the same profile with every angle less s_r·φ_c (rad, in
+/// [0, 2π), starting from the smallest), s_r = ±1 the sense of rotation. A flat follower on the
+/// turned profile at cam angle φ meets what it met on the original at φ + φ_c.
 pub fn centred_profile(
     profile: &[(f64, f64)],
     base_radius: f64,
