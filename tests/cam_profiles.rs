@@ -382,3 +382,136 @@ fn wrong_profile_keys_and_files_are_refused_naming_them() {
         "{e}"
     );
 }
+
+mod any_profile {
+    use super::*;
+    use proptest::prelude::*;
+    use proptest::test_runner::FileFailurePersistence;
+
+    fn config() -> ProptestConfig {
+        ProptestConfig {
+            cases: 24,
+            failure_persistence: Some(Box::new(FileFailurePersistence::Direct(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/proptest-regressions/cam-profiles.txt"
+            )))),
+            ..ProptestConfig::default()
+        }
+    }
+
+    proptest! {
+        #![proptest_config(config())]
+
+        /// Any lobe profile — a designed lobe of any proportions with reading noise and spikes,
+        /// at any resolution — with any preparation, base circle and clearance, named from the
+        /// built-in engine: either refused with one line naming a `[cams.*]` key, or a
+        /// valvetrain whose every lift is finite, seated or open, never past the valve head's
+        /// diameter, and whose follower reaches half its peak equally either side of
+        /// `peak_crank_deg` (470°).
+        #[test]
+        fn any_profile_is_refused_or_a_sound_valvetrain(
+            max_lift in 0.002f64..0.03,
+            opening_deg in 30.0f64..110.0,
+            closing_deg in 30.0f64..110.0,
+            points in 36usize..2000,
+            noise in 0.0f64..2e-4,
+            spikes in proptest::collection::vec((0.0f64..1.0, -2e-3f64..2e-3), 0..3),
+            resample in proptest::option::of(8usize..5000),
+            smooth in proptest::option::of((1usize..60, 1usize..5, 1usize..3)),
+            base_offset in proptest::option::of(-3e-4f64..3e-4),
+            clearance in 0.0f64..5e-4,
+            seed in any::<u64>(),
+        ) {
+            let lobe = CamLobe {
+                base_diameter: 0.035,
+                max_lift,
+                opening_duration: opening_deg.to_radians(),
+                closing_duration: closing_deg.to_radians(),
+                nose_dwell: 0.0,
+                smoothing: 2.0,
+            }
+            .validated();
+            prop_assume!(lobe.is_ok());
+            let lobe = lobe.unwrap();
+            let mut state = seed | 1;
+            let mut uniform = || {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                (state >> 11) as f64 / (1u64 << 53) as f64
+            };
+            let mut profile = lobe.profile(points);
+            for p in profile.iter_mut() {
+                p.1 += noise * (2.0 * uniform() - 1.0);
+            }
+            for (at, height) in &spikes {
+                let k = ((at * points as f64) as usize).min(points - 1);
+                profile[k].1 = (profile[k].1 + height).max(1e-3);
+            }
+            let dir = scratch(&format!("any-{seed}"));
+            let text: String = profile
+                .iter()
+                .map(|(a, r)| format!("{} {}\n", a.to_degrees(), r * 1e3))
+                .collect();
+            std::fs::write(dir.join("lobe.txt"), text).unwrap();
+            let mut keys = String::from("profile = \"lobe.txt\"");
+            if let Some(n) = resample {
+                keys.push_str(&format!("\nresample = {n}"));
+            }
+            if let Some((span, degree, passes)) = smooth {
+                keys.push_str(&format!(
+                    "\nsmooth_half_span = {span}\nsmooth_degree = {degree}\nsmooth_passes = {passes}"
+                ));
+            }
+            if let Some(offset) = base_offset {
+                keys.push_str(&format!("\nbase_diameter_m = {}", 0.035 + 2.0 * offset));
+            }
+            let text = builtin_with_cams(&keys)
+                .replace("clearance_m = 0.00025", &format!("clearance_m = {clearance}"))
+                .replace("clearance_m = 0.0002", &format!("clearance_m = {clearance}"));
+            match parse_in(&dir, &text) {
+                Err(e) => {
+                    prop_assert!(!e.contains('\n'), "{e}");
+                    prop_assert!(e.contains(": cams."), "{e}");
+                }
+                Ok(file) => {
+                    let (intake, exhaust) = valve_sets(&file);
+                    for set in [&intake, &exhaust] {
+                        let head = set.valve.geometry().head_diameter;
+                        for k in 0..1440 {
+                            let lift = set.lift((k as f64 * 0.5).to_radians(), 300.0);
+                            prop_assert!(lift.is_finite() && (0.0..=head).contains(&lift), "{k}: {lift}");
+                        }
+                    }
+                    // the follower's own lift, clearance and rocker aside
+                    let follower = |deg: f64| {
+                        intake.curve.at((deg - 470.0).to_radians())
+                    };
+                    let peak = (0..7200)
+                        .map(|k| follower(k as f64 * 0.1))
+                        .fold(f64::NEG_INFINITY, f64::max);
+                    // the half-lift crossings nearest 470° either side, on the curve's samples
+                    let half = 0.5 * match &file.intake_cam.as_ref().unwrap().shape {
+                        LobeShape::Profile { .. } => file.intake_cam.as_ref().unwrap().shape.max_lift(),
+                        other => panic!("{other:?}"),
+                    };
+                    prop_assert!(peak <= 2.0 * half + 1e-12);
+                    let walk = |sign: f64| {
+                        (0..7200)
+                            .map(|k| 470.0 + sign * k as f64 * 0.1)
+                            .find(|&deg| follower(deg) < half)
+                            .unwrap()
+                    };
+                    let (before, after) = (walk(-1.0), walk(1.0));
+                    // both found within 0.1° of the true crossings (the scan's step), and
+                    // the centring to the lift curve's 0.1° samples: symmetric to 0.25°
+                    prop_assert!(
+                        ((470.0 - before) - (after - 470.0)).abs() <= 0.25,
+                        "half lift {before}° and {after}°"
+                    );
+                }
+            }
+            let _ = std::fs::remove_dir_all(&dir);
+        }
+    }
+}
