@@ -103,7 +103,7 @@ fn a_profile_of_the_designed_lobe_gives_the_designed_valvetrain() {
                 .max((exhaust.lift(angle, speed) - designed_exhaust.lift(angle, speed)).abs());
         }
     }
-    // the file's 12 decimals of a millimetre, and the centreline's bisection (1e-13 rad) on
+    // the file's 12 decimals of a millimetre, and the centreline's bisection (to rounding) on
     // a flank of 1.2e-2 m/rad: 1e-15 m each
     assert!(worst < 1e-12, "{worst:e} m");
     // and the lift is there: the nose at 470° crank, 8.3 mm less the clearance

@@ -127,7 +127,7 @@ impl FlatFollowerSolver {
     /// outline's farthest point from the cam centre less the base radius, exactly),
     /// φ_centre = (φ_up + φ_down)/2, where φ_up is the last angle before the peak with
     /// h = h_max/2 on the way up and φ_down the first after it on the way down (found on a
-    /// 0.25° scan, then by bisection to 1e-13 rad). For a
+    /// 0.25° scan, then by bisection to rounding). For a
     /// lobe symmetric about its nose it is the nose; on a measured lobe, read where the flanks
     /// are steep, it does not move with the reading noise on the nose as the peak's own angle
     /// does. Not in the thesis, which times a lobe by its opening and closing (Ch. 5.3).
@@ -156,7 +156,8 @@ impl FlatFollowerSolver {
             setting: "cam profile",
             reason: reason.to_string(),
         };
-        let angle = |k: usize| TAU * k as f64 / SCAN as f64;
+        let step = TAU / SCAN as f64;
+        let angle = |k: usize| step * k as f64;
         let lift: Vec<f64> = (0..SCAN).map(|k| self.contact(angle(k)).lift).collect();
         // the peak lift exactly: the farthest outline point is a hull vertex, and the follower
         // meets it square when it points along the follower's axis
@@ -176,24 +177,22 @@ impl FlatFollowerSolver {
                 })
         };
         let crossing = |mut lo: f64, mut hi: f64| {
-            // lift(lo) < half ≤ lift(hi), lo and hi one scan step apart (either order)
-            for _ in 0..60 {
+            // lift(lo) < half ≤ lift(hi), lo and hi one scan step apart (either order): 45
+            // halvings take the step's 4.4e-3 rad to 1.2e-16
+            for _ in 0..45 {
                 let mid = 0.5 * (lo + hi);
                 if self.contact(mid).lift < half {
                     lo = mid;
                 } else {
                     hi = mid;
                 }
-                if (hi - lo).abs() < 1e-13 {
-                    break;
-                }
             }
             0.5 * (lo + hi)
         };
         let up = below(-1)?;
         let down = below(1)?;
-        let opening = crossing(angle(up), angle(up) + TAU / SCAN as f64);
-        let closing = crossing(angle(down), angle(down) - TAU / SCAN as f64);
+        let opening = crossing(angle(up), angle(up) + step);
+        let closing = crossing(angle(down), angle(down) - step);
         let width = (closing - opening).rem_euclid(TAU);
         Ok((opening + 0.5 * width).rem_euclid(TAU))
     }
