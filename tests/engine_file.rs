@@ -397,6 +397,41 @@ pin_deg = 0.0
 z_m = -0.022
 "#;
 
+/// A cylinder's given phase is taken when it is one of the cylinder's TDCs to within 1e-9 rad
+/// either side (the other bank's 90°, or 450°, written with a rounding's error above or below
+/// it, the wrap of 360° included), and refused a millionth of a degree off.
+#[test]
+fn a_given_phase_within_rounding_of_a_tdc_is_taken_either_side() {
+    let with_phase = |deg: &str| {
+        V_TWIN
+            .replace("firing_order = [1, 2]\n", "")
+            .replace("z_m = 0.0\n", "z_m = 0.0\nphase_deg = 0.0\n")
+            .replace(
+                "z_m = -0.022\n",
+                &format!("z_m = -0.022\nphase_deg = {deg}\n"),
+            )
+    };
+    for deg in [
+        "90.0",
+        "450.0",
+        "90.0000000001",
+        "89.9999999999",
+        "449.9999999999",
+        "450.0000000001",
+    ] {
+        EngineFile::parse(&with_phase(deg), "v2.toml").unwrap_or_else(|e| panic!("{deg}: {e}"));
+    }
+    for deg in ["90.000001", "89.999999", "449.999999"] {
+        let e = EngineFile::parse(&with_phase(deg), "v2.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("disagrees with the bank and pin angles"),
+            "{deg}: {e}"
+        );
+    }
+}
+
 #[test]
 fn explicit_layout_phases_equal_the_derived_ones() {
     let derived = EngineFile::parse(V_TWIN, "v2.toml").unwrap();
