@@ -6767,6 +6767,19 @@ fn valvetrain(args: ValvetrainArgs) -> anyhow::Result<ExitCode> {
         Ok(())
     })?;
     let cycle = engine.strokes().cycle_angle();
+    for (name, cam) in [("intake", &file.intake_cam), ("exhaust", &file.exhaust_cam)] {
+        if let Some(cam) = cam {
+            if let vengine::engine_file::LobeShape::Profile { path, points, .. } = &cam.shape {
+                eprintln!(
+                    "vengine valvetrain: {name} lobe from {path}: {} points, {:.3} mm of lift above a {:.3} mm base circle, its centreline at {:.1}°",
+                    points.len(),
+                    cam.shape.max_lift() * 1e3,
+                    2e3 * cam.shape.base_radius(),
+                    cam.peak_angle.to_degrees()
+                );
+            }
+        }
+    }
     let fmt = |t: Option<(f64, f64)>| match t {
         Some((o, c)) => format!("{:.1}°–{:.1}°", o.to_degrees(), c.to_degrees()),
         None => "never".into(),

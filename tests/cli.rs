@@ -1339,6 +1339,35 @@ fn valvetrain_and_simulated_valve_areas() {
     // the nose: 8.5 mm lobe less 0.2 mm clearance, at 470°
     assert!((c1[470] - 0.0083).abs() < 1e-6, "{}", c1[470]);
     assert!(stderr(&o).contains("overlap"));
+    assert!(!stderr(&o).contains("lobe from"), "{}", stderr(&o));
+    // an engine on measured lobes says where each came from and how it was placed
+    let measured = vengine(&[
+        "valvetrain",
+        "--rpm",
+        "3000",
+        "--engine",
+        "examples/engines/appendix-a-measured-cams.toml",
+    ]);
+    assert!(measured.status.success(), "{}", stderr(&measured));
+    for needle in [
+        "intake lobe from examples/engines/../cams/measured-lobe.txt: 3600 points",
+        "above a 35.000 mm base circle, its centreline at 470.0°",
+        "exhaust lobe from",
+        "its centreline at 250.0°",
+    ] {
+        assert!(
+            stderr(&measured).contains(needle),
+            "{needle}: {}",
+            stderr(&measured)
+        );
+    }
+    let m1 = column(&stdout(&measured), "cyl1_intake_lift_m");
+    assert!(
+        (m1[470] - c1[470]).abs() < 5e-5,
+        "{} against {}",
+        m1[470],
+        c1[470]
+    );
     // the simulator's valve channel gives the same areas
     let o = vengine(&[
         "simulate",
