@@ -1362,8 +1362,9 @@ fn valvetrain_and_simulated_valve_areas() {
         );
     }
     let m1 = column(&stdout(&measured), "cyl1_intake_lift_m");
+    // at the nose within half the readings' largest error (tests/cam_profiles.rs)
     assert!(
-        (m1[470] - c1[470]).abs() < 5e-5,
+        (m1[470] - c1[470]).abs() < 3.25e-5,
         "{} against {}",
         m1[470],
         c1[470]
