@@ -150,52 +150,60 @@ impl FlatFollowerSolver {
     /// assert!((solver.lobe_centreline().unwrap() - std::f64::consts::PI).abs() < 1e-9);
     /// ```
     pub fn lobe_centreline(&self) -> Result<f64, MultibodyError> {
-        use std::f64::consts::TAU;
-        const SCAN: usize = 1440;
-        let bad = |reason: &str| MultibodyError::Setting {
-            setting: "cam profile",
-            reason: reason.to_string(),
-        };
-        let step = TAU / SCAN as f64;
-        let angle = |k: usize| step * k as f64;
-        let lift: Vec<f64> = (0..SCAN).map(|k| self.contact(angle(k)).lift).collect();
         // the peak lift exactly: the farthest outline point is a hull vertex, and the follower
         // meets it square when it points along the follower's axis
-        let high = self.farthest - self.base_radius;
-        if !(high > 0.0 && high.is_finite()) {
-            return Err(bad("the lobe has no lift: the centreline is undefined"));
-        }
-        let peak_at = (0..SCAN).fold(0, |best, k| if lift[k] > lift[best] { k } else { best });
-        let half = 0.5 * high;
-        // walk from the peak to the first scanned angle below half lift, either way round
-        let below = |step: isize| {
-            (1..=SCAN as isize)
-                .map(|j| (peak_at as isize + step * j).rem_euclid(SCAN as isize) as usize)
-                .find(|&k| lift[k] < half)
-                .ok_or_else(|| {
-                    bad("the lift never falls below half its peak: the centreline is undefined")
-                })
-        };
-        let crossing = |mut lo: f64, mut hi: f64| {
-            // lift(lo) < half ≤ lift(hi), lo and hi one scan step apart (either order): 45
-            // halvings take the step's 4.4e-3 rad to 1.2e-16
-            for _ in 0..45 {
-                let mid = 0.5 * (lo + hi);
-                if self.contact(mid).lift < half {
-                    lo = mid;
-                } else {
-                    hi = mid;
-                }
-            }
-            0.5 * (lo + hi)
-        };
-        let up = below(-1)?;
-        let down = below(1)?;
-        let opening = crossing(angle(up), angle(up) + step);
-        let closing = crossing(angle(down), angle(down) - step);
-        let width = (closing - opening).rem_euclid(TAU);
-        Ok((opening + 0.5 * width).rem_euclid(TAU))
+        centreline(
+            &|phi| self.contact(phi).lift,
+            self.farthest - self.base_radius,
+        )
     }
+}
+
+/// The cam angle midway between a lift curve's flanks where each crosses half of `high`, its
+/// peak lift (m): [`FlatFollowerSolver::lobe_centreline`]'s construction for any follower.
+fn centreline(lift_at: &dyn Fn(f64) -> f64, high: f64) -> Result<f64, MultibodyError> {
+    use std::f64::consts::TAU;
+    const SCAN: usize = 1440;
+    let bad = |reason: &str| MultibodyError::Setting {
+        setting: "cam profile",
+        reason: reason.to_string(),
+    };
+    let step = TAU / SCAN as f64;
+    let angle = |k: usize| step * k as f64;
+    if !(high > 0.0 && high.is_finite()) {
+        return Err(bad("the lobe has no lift: the centreline is undefined"));
+    }
+    let lift: Vec<f64> = (0..SCAN).map(|k| lift_at(angle(k))).collect();
+    let peak_at = (0..SCAN).fold(0, |best, k| if lift[k] > lift[best] { k } else { best });
+    let half = 0.5 * high;
+    // walk from the peak to the first scanned angle below half lift, either way round
+    let below = |step: isize| {
+        (1..=SCAN as isize)
+            .map(|j| (peak_at as isize + step * j).rem_euclid(SCAN as isize) as usize)
+            .find(|&k| lift[k] < half)
+            .ok_or_else(|| {
+                bad("the lift never falls below half its peak: the centreline is undefined")
+            })
+    };
+    let crossing = |mut lo: f64, mut hi: f64| {
+        // lift(lo) < half ≤ lift(hi), lo and hi one scan step apart (either order): 45
+        // halvings take the step's 4.4e-3 rad to 1.2e-16
+        for _ in 0..45 {
+            let mid = 0.5 * (lo + hi);
+            if lift_at(mid) < half {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    };
+    let up = below(-1)?;
+    let down = below(1)?;
+    let opening = crossing(angle(up), angle(up) + step);
+    let closing = crossing(angle(down), angle(down) - step);
+    let width = (closing - opening).rem_euclid(TAU);
+    Ok((opening + 0.5 * width).rem_euclid(TAU))
 }
 
 /// The lobe outline in its own frame (angle measured from +y towards +x), after checking the
@@ -235,6 +243,8 @@ pub struct RollerFollowerSolver {
     roller_radius: f64,
     base_radius: f64,
     direction: f64,
+    /// The outline's largest radius (m).
+    farthest: f64,
 }
 
 impl std::fmt::Debug for RollerFollowerSolver {
@@ -243,6 +253,7 @@ impl std::fmt::Debug for RollerFollowerSolver {
             .field("roller_radius", &self.roller_radius)
             .field("base_radius", &self.base_radius)
             .field("direction", &self.direction)
+            .field("farthest", &self.farthest)
             .finish()
     }
 }
@@ -275,7 +286,38 @@ impl RollerFollowerSolver {
             roller_radius,
             base_radius,
             direction: if counter_clockwise { 1.0 } else { -1.0 },
+            farthest: outline.iter().map(|p| p.0.hypot(p.1)).fold(0.0, f64::max),
         })
+    }
+
+    /// The cam angle of the lobe's centreline (rad, in [0, 2π)) as the roller sees it: midway
+    /// between the roller's lift curve's flanks where each crosses half its peak, the
+    /// construction of [`FlatFollowerSolver::lobe_centreline`]. The peak is exact here too: no
+    /// outline point is farther than r_max from the cam centre, so the roller's centre never
+    /// rises above r_max + r_f, and it rests there (touching the farthest point alone, the
+    /// rest of the outline inside the roller's circle's lower arc) when the axis passes
+    /// through that point: h_max = r_max − r_b.
+    ///
+    /// ```
+    /// use vengine_multibody::cam::RollerFollowerSolver;
+    /// // the eccentric circle of FlatFollowerSolver::lobe_centreline's example under a 10 mm
+    /// // roller: lift −e·cos φ + √((r_c + r_f)² − e²·sin²φ) − (r_c − e) − r_f, even about
+    /// // φ = π, so the centreline is at π
+    /// let profile: Vec<(f64, f64)> = (0..3600)
+    ///     .map(|i| {
+    ///         let t = 2.0 * std::f64::consts::PI * i as f64 / 3600.0;
+    ///         let (x, y) = (0.02 * t.sin(), -0.004 + 0.02 * t.cos());
+    ///         (x.atan2(y), x.hypot(y))
+    ///     })
+    ///     .collect();
+    /// let solver = RollerFollowerSolver::new(&profile, 0.01, 0.016, true).unwrap();
+    /// assert!((solver.lobe_centreline().unwrap() - std::f64::consts::PI).abs() < 1e-6);
+    /// ```
+    pub fn lobe_centreline(&self) -> Result<f64, MultibodyError> {
+        centreline(
+            &|phi| self.contact(phi).lift,
+            self.farthest - self.base_radius,
+        )
     }
 
     /// The contact at cam angle φ (rad). The effective radius is the moment arm of the

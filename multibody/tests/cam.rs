@@ -220,6 +220,59 @@ fn an_asymmetric_lobes_centreline_is_midway_between_its_half_lift_flanks() {
     }
 }
 
+/// Under a roller the eccentric circle's lift is −e·cos(β − ψ) + √((r_c + r_f)² −
+/// e²·sin²(β − ψ)) − (r_c − e) − r_f with β = s_r·φ, even about β − ψ = π: the centreline is at
+/// φ = s_r·(ψ + π) for any roller, as for the flat face.
+#[test]
+fn an_eccentric_circles_centreline_under_a_roller_is_opposite_its_offset() {
+    let (rc, e, n) = (0.02, 0.004, 3600);
+    for psi in [0.0f64, 0.3, 2.0, 4.5] {
+        let profile: Profile = (0..n)
+            .map(|i| {
+                let t = 2.0 * PI * i as f64 / n as f64;
+                let (x, y) = (rc * t.sin() - e * psi.sin(), rc * t.cos() - e * psi.cos());
+                (x.atan2(y), x.hypot(y))
+            })
+            .collect();
+        for (ccw, rf) in [(true, 0.004), (false, 0.012)] {
+            let s = if ccw { 1.0 } else { -1.0 };
+            let expected = (s * (psi + PI)).rem_euclid(2.0 * PI);
+            let found = RollerFollowerSolver::new(&profile, rf, rc - e, ccw)
+                .unwrap()
+                .lobe_centreline()
+                .unwrap();
+            // the 3600-gon's sag again, 1.5e-8 m, on a flank of about e: 4e-6 rad
+            let gap = (found - expected + PI).rem_euclid(2.0 * PI) - PI;
+            assert!(
+                gap.abs() < 1e-5,
+                "ψ {psi}, ccw {ccw}: {found} against {expected}"
+            );
+        }
+    }
+}
+
+/// The roller's peak lift is the outline's farthest radius less the base radius, as the
+/// centreline takes it: no scanned lift exceeds it, and the best of a fine scan comes within
+/// the scan's own resolution of it (the asymmetric lobe, 4 and 12 mm rollers).
+#[test]
+fn a_rollers_peak_lift_is_the_farthest_radius_less_the_base() {
+    let (designed, _) = lobes(1440);
+    let farthest = designed.iter().map(|p| p.1).fold(0.0, f64::max);
+    for rf in [0.004, 0.012] {
+        let solver = RollerFollowerSolver::new(&designed, rf, 0.0175, true).unwrap();
+        let best = (0..20_000)
+            .map(|k| solver.contact(2.0 * PI * k as f64 / 20_000.0).lift)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let exact = farthest - 0.0175;
+        // the nose dwell (0.1 rad) holds the lift within the profile's own 1440-gon sag of the
+        // peak, and the scan lands inside it
+        assert!(
+            best <= exact + 1e-15 && best > exact - 1e-7,
+            "{rf}: {best} against {exact}"
+        );
+    }
+}
+
 /// Lift measured from a base circle the whole lobe lies inside: no lift, no centreline.
 #[test]
 fn a_lobe_inside_its_base_circle_has_no_centreline() {
