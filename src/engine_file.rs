@@ -133,6 +133,9 @@ struct RawCam {
     smooth_passes: Option<usize>,
     #[serde(default)]
     direction: RawDirection,
+    #[serde(default)]
+    follower: RawFollower,
+    roller_radius_m: Option<f64>,
     peak_crank_deg: f64,
     #[serde(default)]
     clearance_m: f64,
@@ -154,6 +157,23 @@ enum RawDirection {
     #[default]
     Ccw,
     Cw,
+}
+
+#[derive(Debug, Clone, Copy, Default, Deserialize)]
+#[serde(rename_all = "lowercase")]
+enum RawFollower {
+    #[default]
+    Flat,
+    Roller,
+}
+
+/// The follower a lobe drives (Ch. 5.2; the roller beyond the thesis).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Follower {
+    /// A flat face (the thesis' follower): it touches the lobe's convex hull.
+    Flat,
+    /// An in-line roller of this radius (m).
+    Roller(f64),
 }
 
 /// A camshaft's lobe: designed, or a profile read from a file.
@@ -213,6 +233,8 @@ pub struct CamSection {
     pub shape: LobeShape,
     /// The lobe's sense of rotation seen from the follower: counter-clockwise (the default).
     pub counter_clockwise: bool,
+    /// The follower it drives.
+    pub follower: Follower,
     /// Crank angle of peak lift in cylinder 1's cycle (rad, 0 = firing TDC); for a profile,
     /// of its centreline.
     pub peak_angle: f64,
@@ -1176,6 +1198,28 @@ fn validate_cam(c: &RawCam, section: &str, source: &str) -> Result<CamSection, (
     use vengine_analytic::{AnalyticError, CamLobe, RpmMap};
     let key = |k: &str| format!("{section}.{k}");
     let counter_clockwise = matches!(c.direction, RawDirection::Ccw);
+    let follower = match (c.follower, c.roller_radius_m) {
+        (RawFollower::Flat, None) => Follower::Flat,
+        (RawFollower::Flat, Some(_)) => {
+            return Err((
+                key("roller_radius_m"),
+                "needs follower = \"roller\" (the follower is a flat face)".into(),
+            ))
+        }
+        (RawFollower::Roller, None) => {
+            return Err((
+                key("roller_radius_m"),
+                "missing: follower = \"roller\" needs the roller's radius".into(),
+            ))
+        }
+        (RawFollower::Roller, Some(r)) if r.is_finite() && r > 0.0 => Follower::Roller(r),
+        (RawFollower::Roller, Some(r)) => {
+            return Err((
+                key("roller_radius_m"),
+                format!("{r}: must be a positive radius"),
+            ))
+        }
+    };
     let design = [
         ("base_diameter_m", c.base_diameter_m),
         ("max_lift_m", c.max_lift_m),
@@ -1258,9 +1302,13 @@ fn validate_cam(c: &RawCam, section: &str, source: &str) -> Result<CamSection, (
                     ),
                 ));
             }
-            let points =
-                crate::valvetrain::centred_profile(&points, base_radius, counter_clockwise)
-                    .map_err(|e| (key("profile"), format!("{}: {e}", path.display())))?;
+            let points = crate::valvetrain::centred_profile(
+                &points,
+                base_radius,
+                follower,
+                counter_clockwise,
+            )
+            .map_err(|e| (key("profile"), format!("{}: {e}", path.display())))?;
             LobeShape::Profile {
                 path: path.display().to_string(),
                 points,
@@ -1389,6 +1437,7 @@ fn validate_cam(c: &RawCam, section: &str, source: &str) -> Result<CamSection, (
     Ok(CamSection {
         shape,
         counter_clockwise,
+        follower,
         peak_angle: c.peak_crank_deg.to_radians(),
         clearance: c.clearance_m,
         rocker_ratio: rocker,

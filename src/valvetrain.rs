@@ -1,11 +1,11 @@
 //! The engine's valvetrain from its engine file: designed lobes or lobe profiles solved on
 //! parry into follower lift curves, timed, scaled and turned into valve flow areas.
 
-use crate::engine_file::{CamSection, EngineFile, ValveSection};
+use crate::engine_file::{CamSection, EngineFile, Follower, ValveSection};
 use vengine_analytic::{
     CamValvetrain, LiftCurve, LiftDischarge, Valve, ValveAreaModel, ValveGeometry, ValveSet,
 };
-use vengine_multibody::cam::FlatFollowerSolver;
+use vengine_multibody::cam::{FlatFollowerSolver, RollerFollowerSolver};
 
 /// Crank-angle samples of each follower lift curve over the 720° cycle (0.1°).
 pub const LIFT_SAMPLES: usize = 7200;
@@ -96,19 +96,27 @@ pub fn condition_profile(
     Ok(())
 }
 
-/// A lobe profile turned so that its centreline (the midpoint of its flanks at half its peak
-/// lift above `base_radius` (m), [`FlatFollowerSolver::lobe_centreline`]) sits at cam angle 0,
+/// A lobe profile turned so that its centreline as `follower` sees it (the midpoint of its
+/// flanks at half its peak lift above `base_radius` (m),
+/// [`FlatFollowerSolver::lobe_centreline`]) sits at cam angle 0,
 /// where a designed lobe has its nose: the same profile with every angle less s_r·φ_c (rad, in
 /// [0, 2π), starting from the smallest), s_r = ±1 the sense of rotation. A flat follower on the
 /// turned profile at cam angle φ meets what it met on the original at φ + φ_c.
 pub fn centred_profile(
     profile: &[(f64, f64)],
     base_radius: f64,
+    follower: Follower,
     counter_clockwise: bool,
 ) -> Result<Vec<(f64, f64)>, String> {
-    let solver = FlatFollowerSolver::new(profile, base_radius, counter_clockwise)
-        .map_err(|e| e.to_string())?;
-    let centre = solver.lobe_centreline().map_err(|e| e.to_string())?;
+    let centre = match follower {
+        Follower::Flat => FlatFollowerSolver::new(profile, base_radius, counter_clockwise)
+            .and_then(|s| s.lobe_centreline()),
+        Follower::Roller(r) => {
+            RollerFollowerSolver::new(profile, r, base_radius, counter_clockwise)
+                .and_then(|s| s.lobe_centreline())
+        }
+    }
+    .map_err(|e| e.to_string())?;
     let turn = if counter_clockwise { centre } else { -centre };
     let mut turned: Vec<(f64, f64)> = profile
         .iter()
@@ -138,18 +146,33 @@ pub fn valve(valves: &ValveSection, what: &str) -> Result<Valve, String> {
 
 fn valve_set(cam: &CamSection, valves: &ValveSection, what: &str) -> Result<ValveSet, String> {
     let base = cam.shape.base_radius();
-    let solver = FlatFollowerSolver::new(&cam.shape.outline(3600), base, cam.counter_clockwise)
-        .map_err(|e| format!("{what}: {e}"))?;
+    let outline = cam.shape.outline(3600);
+    let ccw = cam.counter_clockwise;
+    let contact: Box<dyn Fn(f64) -> f64> = match cam.follower {
+        Follower::Flat => {
+            let solver =
+                FlatFollowerSolver::new(&outline, base, ccw).map_err(|e| format!("{what}: {e}"))?;
+            Box::new(move |phi| solver.contact(phi).lift)
+        }
+        Follower::Roller(r) => {
+            let solver = RollerFollowerSolver::new(&outline, r, base, ccw)
+                .map_err(|e| format!("{what}: {e}"))?;
+            Box::new(move |phi| solver.contact(phi).lift)
+        }
+    };
     // cam angle = crank angle / 2 (Eq. 5.8); the lobe's nose (a profile's centreline) is at
     // cam angle 0
-    let lift: Vec<f64> = (0..LIFT_SAMPLES)
-        .map(|k| {
-            solver
-                .contact(0.5 * 4.0 * std::f64::consts::PI * k as f64 / LIFT_SAMPLES as f64)
-                .lift
-                .max(0.0)
-        })
+    let mut lift: Vec<f64> = (0..LIFT_SAMPLES)
+        .map(|k| contact(0.5 * 4.0 * std::f64::consts::PI * k as f64 / LIFT_SAMPLES as f64))
         .collect();
+    if lift.iter().any(|l| !l.is_finite()) {
+        return Err(format!(
+            "{what}: the follower found no contact at some cam angle (the lobe must surround the cam centre)"
+        ));
+    }
+    for l in lift.iter_mut() {
+        *l = l.max(0.0);
+    }
     let curve =
         LiftCurve::new(lift, 4.0 * std::f64::consts::PI).map_err(|e| format!("{what}: {e}"))?;
     let valve = valve(valves, what)?;

@@ -1,6 +1,7 @@
-//! Lobe profiles in the engine file (`[cams.*] profile = "FILE"`): the same valvetrain as the
-//! designed lobe they were written from, timed by their centreline, and every wrong key or file
-//! refused with the key and the reason.
+//! Lobe profiles and followers in the engine file (`[cams.*] profile = "FILE"`, `follower =
+//! "roller"`): the same valvetrain as the designed lobe they were written from, timed by their
+//! centreline, the roller's contact, and every wrong key or file refused with the key and the
+//! reason.
 
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
@@ -111,6 +112,38 @@ fn a_profile_of_the_designed_lobe_gives_the_designed_valvetrain() {
     assert!((nose - (0.0085 - 0.0002)).abs() < 1e-6, "{nose}");
 }
 
+/// `follower = "roller"` drives the lobe with vengine_multibody's roller solver: the engine's
+/// lift curve is that solver's contact, sample by sample (0.1° of crank, cam angle = crank
+/// angle / 2), and not the flat face's.
+#[test]
+fn a_roller_follower_in_the_engine_file_is_the_roller_contact() {
+    use vengine::multibody::cam::{FlatFollowerSolver, RollerFollowerSolver};
+    let file = EngineFile::parse(
+        &BUILTIN_ENGINE_TOML.replace(
+            "peak_crank_deg = 470.0",
+            "peak_crank_deg = 470.0\nfollower = \"roller\"\nroller_radius_m = 0.01",
+        ),
+        "roller.toml",
+    )
+    .unwrap();
+    let (intake, _) = valve_sets(&file);
+    let lobe = builtin_lobe();
+    let roller = RollerFollowerSolver::new(&lobe.profile(3600), 0.01, 0.0175, true).unwrap();
+    let flat = FlatFollowerSolver::new(&lobe.profile(3600), 0.0175, true).unwrap();
+    let mut apart: f64 = 0.0;
+    for k in 0..7200 {
+        let crank = (k as f64 * 0.1).to_radians();
+        let expected = roller.contact(0.5 * crank).lift.max(0.0);
+        let got = intake.curve.at(crank);
+        assert!(
+            (got - expected).abs() < 1e-15,
+            "{k}: {got} against {expected}"
+        );
+        apart = apart.max((got - flat.contact(0.5 * crank).lift.max(0.0)).abs());
+    }
+    assert!(apart > 1e-4, "{apart}");
+}
+
 /// The crank angles (rad) where a valve set's lift crosses `level` on its way up and down,
 /// scanned at 0.01° and refined by bisection.
 fn crossings(set: &ValveSet, level: f64) -> (f64, f64) {
@@ -157,11 +190,15 @@ fn an_asymmetric_profile_is_timed_by_its_centreline() {
     .unwrap();
     write_profile(&dir.join("lobe.txt"), &lobe, 7200);
     let mut sets = Vec::new();
-    for direction in ["ccw", "cw"] {
+    for (direction, follower) in [
+        ("ccw", ""),
+        ("cw", ""),
+        ("ccw", "\nfollower = \"roller\"\nroller_radius_m = 0.008"),
+    ] {
         let file = parse_in(
             &dir,
             &builtin_with_cams(&format!(
-                "profile = \"lobe.txt\"\ndirection = \"{direction}\""
+                "profile = \"lobe.txt\"\ndirection = \"{direction}\"{follower}"
             ))
             .replace("clearance_m = 0.00025", "clearance_m = 0.0")
             .replace("clearance_m = 0.0002", "clearance_m = 0.0"),
@@ -174,11 +211,19 @@ fn an_asymmetric_profile_is_timed_by_its_centreline() {
         // flank's curvature moves each crossing by under 1e-5°, alike on both sides
         assert!(
             (centre.to_degrees() - 470.0).abs() < 1e-4,
-            "{direction}: centreline at {}°",
+            "{direction}{follower}: centreline at {}°",
             centre.to_degrees()
         );
         sets.push((intake, up, down));
     }
+    // the roller's event is not the flat face's: a roller rides into the flanks' curvature, so
+    // its half-lift crossings lie elsewhere (its centring is its own)
+    assert!(
+        (sets[2].1 - sets[0].1).abs() > 1e-3,
+        "{} {}",
+        sets[2].1,
+        sets[0].1
+    );
     let ((ccw, ccw_up, ccw_down), (cw, cw_up, cw_down)) = (&sets[0], &sets[1]);
     // the other sense of rotation runs the lobe backwards: each flank's half-lift crossing
     // mirrored about the centreline
@@ -371,6 +416,34 @@ fn wrong_profile_keys_and_files_are_refused_naming_them() {
         "cams.intake.profile",
         "more than the 0.03 m valve head is wide",
     );
+    // the follower: a roller needs a radius, a flat face has none
+    refused(
+        &dir,
+        &format!("{p}\nfollower = \"roller\""),
+        "cams.intake.roller_radius_m",
+        "missing: follower = \"roller\" needs the roller's radius",
+    );
+    refused(
+        &dir,
+        &format!("{p}\nroller_radius_m = 0.01"),
+        "cams.intake.roller_radius_m",
+        "needs follower = \"roller\"",
+    );
+    refused(
+        &dir,
+        &format!("{p}\nfollower = \"roller\"\nroller_radius_m = -0.01"),
+        "cams.intake.roller_radius_m",
+        "-0.01: must be a positive radius",
+    );
+    let e = parse_in(
+        &dir,
+        &builtin_with_cams(&format!("{p}\nfollower = \"tappet\"")),
+    )
+    .unwrap_err();
+    assert!(
+        e.contains("unknown variant `tappet`, expected `flat` or `roller`"),
+        "{e}"
+    );
     // a sense of rotation that is neither
     let e = parse_in(
         &dir,
@@ -403,7 +476,8 @@ mod any_profile {
         #![proptest_config(config())]
 
         /// Any lobe profile — a designed lobe of any proportions with reading noise and spikes,
-        /// at any resolution — with any preparation, base circle and clearance, named from the
+        /// at any resolution — with any preparation, base circle, clearance and follower (flat,
+        /// or a roller of 2–20 mm), named from the
         /// built-in engine: either refused with one line naming a `[cams.*]` key, or a
         /// valvetrain whose every lift is finite, seated or open, never past the valve head's
         /// diameter, and whose follower reaches half its peak equally either side of
@@ -420,6 +494,7 @@ mod any_profile {
             smooth in proptest::option::of((1usize..60, 1usize..5, 1usize..3)),
             base_offset in proptest::option::of(-3e-4f64..3e-4),
             clearance in 0.0f64..5e-4,
+            roller in proptest::option::of(0.002f64..0.02),
             seed in any::<u64>(),
         ) {
             let lobe = CamLobe {
@@ -462,6 +537,9 @@ mod any_profile {
                 keys.push_str(&format!(
                     "\nsmooth_half_span = {span}\nsmooth_degree = {degree}\nsmooth_passes = {passes}"
                 ));
+            }
+            if let Some(r) = roller {
+                keys.push_str(&format!("\nfollower = \"roller\"\nroller_radius_m = {r}"));
             }
             if let Some(offset) = base_offset {
                 keys.push_str(&format!("\nbase_diameter_m = {}", 0.035 + 2.0 * offset));
