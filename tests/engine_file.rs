@@ -201,6 +201,107 @@ fn a_valve_lift_wider_than_its_valve_or_a_bad_rocker_map_is_refused() {
     }
 }
 
+/// A syntax error names the line and column of the offending text, counted by hand here: the
+/// value of `strokes` on the file's third line, after its 10 characters `strokes = `.
+#[test]
+fn a_syntax_error_names_its_line_and_column() {
+    let text = "# a comment\nname = \"x\"\nstrokes = \"four\"\n";
+    let e = EngineFile::parse(text, "x.toml").unwrap_err().to_string();
+    assert!(e.starts_with("x.toml:3:11: "), "{e}");
+    // and on the first line, at its first column
+    let e = EngineFile::parse("strokes 4\n", "y.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(e.starts_with("y.toml:1:"), "{e}");
+}
+
+/// The crankcase volume at TDC: positive and at most 1e6 m³ (each bound alone), and large
+/// enough that the pistons never sweep it to nothing.
+#[test]
+fn crankcase_volumes_out_of_bounds_are_refused_each_bound_alone() {
+    let with = |v: &str| {
+        BUILTIN_ENGINE_TOML.replace(
+            "crankcase_volume_tdc_m3 = 0.004",
+            &format!("crankcase_volume_tdc_m3 = {v}"),
+        )
+    };
+    for bad in ["-0.004", "0.0", "2e6"] {
+        let e = EngineFile::parse(&with(bad), "c.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("crank.crankcase_volume_tdc_m3")
+                && e.contains("must be greater than zero and at most 1e6 m³"),
+            "{bad}: {e}"
+        );
+    }
+    EngineFile::parse(&with("1e6"), "c.toml").unwrap();
+    // the four pistons' displacements cancel at first order and add at second: together they
+    // sweep 2·K²/L·A out of the crankcase at most (4.566e-5 m³ for Appendix A, K = 27 mm,
+    // L = 130 mm, a 72 mm bore), so 1e-5 m³ goes to about −3.57e-5 m³ (the offset and the
+    // fourth order, (K/L)²/4 ≈ 1%, aside)
+    let e = EngineFile::parse(&with("1e-5"), "c.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("0.00001 m³ is too small"), "{e}");
+    let swept: f64 = e
+        .split("crankcase volume to ")
+        .nth(1)
+        .and_then(|t| t.split(" m³").next())
+        .unwrap()
+        .parse()
+        .unwrap();
+    let (k, l, bore) = (0.027, 0.13, 0.072);
+    let estimate = 1e-5 - 2.0 * k * k / l * std::f64::consts::PI / 4.0 * bore * bore;
+    assert!(
+        (swept - estimate).abs() < 0.03 * 4.566e-5,
+        "{swept:e} against {estimate:e}"
+    );
+}
+
+/// A mass or inertia the analytic crate refuses is reported under its engine-file key, the
+/// offset that locks the mechanism under the rod length it outgrows.
+#[test]
+fn analytic_refusals_name_the_engine_file_key() {
+    for (from, to, needle) in [
+        (
+            "piston_kg = 0.30",
+            "piston_kg = -0.3",
+            "masses.piston_kg: -0.3: must be greater than zero",
+        ),
+        (
+            "rod_kg = 0.40",
+            "rod_kg = -1.0",
+            "masses.rod_kg: -1: must be greater than zero",
+        ),
+        (
+            "rod_inertia_kg_m2 = 1.5e-3",
+            "rod_inertia_kg_m2 = -1.0",
+            "masses.rod_inertia_kg_m2: -1: must be greater than zero",
+        ),
+        (
+            "crankshaft_inertia_kg_m2 = 1.0",
+            "crankshaft_inertia_kg_m2 = 0.0",
+            "masses.crankshaft_inertia_kg_m2: 0: must be greater than zero",
+        ),
+        (
+            "crank_offset_m = 0.0",
+            "crank_offset_m = 0.2",
+            "crank.rod_length_m: 0.13: must exceed crank_radius + |total offset| = 0.222 m",
+        ),
+    ] {
+        let text = BUILTIN_ENGINE_TOML.replacen(from, to, 1);
+        assert_ne!(text, BUILTIN_ENGINE_TOML, "{from}");
+        let file = EngineFile::parse(&text, "m.toml");
+        // masses are checked when a command needs the cranktrain
+        let e = match file {
+            Err(e) => e.to_string(),
+            Ok(f) => f.cranktrain("the test").unwrap_err().to_string(),
+        };
+        assert!(e.contains(needle), "{e}");
+    }
+}
+
 /// A name of spaces alone is no name.
 #[test]
 fn a_blank_name_is_refused() {
