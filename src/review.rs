@@ -38,14 +38,19 @@ pub fn scene(file: &EngineFile, pitch: Option<f64>, needed_by: &str) -> Result<S
                 .map(|c| c.shape.outline(LOBE_OUTLINE_POINTS))
                 .unwrap_or_default()
         };
+        let ccw = |cam: &Option<crate::engine_file::CamSection>| {
+            cam.as_ref().is_none_or(|c| c.counter_clockwise)
+        };
         (
             Some(ValveDrawing {
                 set: valvetrain.intake,
                 lobe_profile: lobe(&file.intake_cam),
+                counter_clockwise: ccw(&file.intake_cam),
             }),
             Some(ValveDrawing {
                 set: valvetrain.exhaust,
                 lobe_profile: lobe(&file.exhaust_cam),
+                counter_clockwise: ccw(&file.exhaust_cam),
             }),
         )
     } else {

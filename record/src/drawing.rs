@@ -108,6 +108,26 @@ pub struct ValveDrawing {
     pub set: ValveSet,
     /// The lobe's polar profile: (cam angle (rad), radius (m)), the nose at angle 0.
     pub lobe_profile: Vec<(f64, f64)>,
+    /// The cam's sense of rotation seen from the follower, as its lift was solved: drawn
+    /// with the follower below the cam, that frame mirrored, counter-clockwise turns clockwise
+    /// on screen.
+    pub counter_clockwise: bool,
+}
+
+impl ValveDrawing {
+    /// How far the lobe is drawn turned clockwise on screen (rad) at a cylinder's cycle angle
+    /// and the engine speed (rad/s): the cam angle (cycle angle − peak angle + phasing)/2, the
+    /// nose on the follower at peak lift (Eq. 5.8). The lift was solved with the follower above
+    /// the cam; it is drawn below, that frame mirrored, so a counter-clockwise cam turns
+    /// clockwise on screen and a clockwise one the other way.
+    pub fn drawn_cam_turn(&self, cycle_angle: f64, speed: f64) -> f64 {
+        let cam = 0.5 * (cycle_angle - self.set.peak_angle + self.set.phasing.at(speed));
+        if self.counter_clockwise {
+            cam
+        } else {
+            -cam
+        }
+    }
 }
 
 /// Everything needed to draw an engine's cranktrain.
@@ -494,9 +514,7 @@ impl Scene {
                 &format!("{name}_valve"),
                 Transform3D::from_translation(p3(x, self.dims.head - lift, 0.0)),
             )?;
-            // cam angle = (cycle angle − peak angle + phasing)/2: the nose on the follower at
-            // peak lift (Eq. 5.8); the cam turns clockwise with the crank
-            let cam = 0.5 * (cycle - v.set.peak_angle + v.set.phasing.at(omega));
+            let cam = v.drawn_cam_turn(cycle, omega);
             log(
                 &format!("{name}_cam"),
                 Transform3D::from_translation_rotation(
@@ -534,6 +552,90 @@ mod tests {
             crankshaft_inertia: 0.08,
         };
         Scene::new(Cranktrain::new(engine, masses).unwrap(), None, None).unwrap()
+    }
+
+    /// The drawn lobe touches its drawn follower: with the lobe's outline drawn as
+    /// (r·sin a, −r·cos a) about the cam centre and turned clockwise by `drawn_cam_turn`, its
+    /// lowest point lies the base radius plus the follower lift below the centre, the lift
+    /// being the flat face's by brute force in the solver's frame (follower above, the lobe
+    /// turned by s_r·φ counter-clockwise), for an asymmetric lobe turning either way.
+    #[test]
+    fn the_drawn_lobe_touches_the_follower_either_way_round() {
+        use vengine_analytic::{
+            CamLobe, LiftCurve, RpmMap, Valve, ValveAreaModel, ValveGeometry, ValveSet,
+        };
+        let lobe = CamLobe {
+            base_diameter: 0.035,
+            max_lift: 0.009,
+            opening_duration: 1.4,
+            closing_duration: 0.9,
+            nose_dwell: 0.0,
+            smoothing: 2.0,
+        }
+        .validated()
+        .unwrap();
+        let outline = lobe.profile(720);
+        let base = 0.0175;
+        for ccw in [true, false] {
+            let s_r = if ccw { 1.0 } else { -1.0 };
+            // the solver's frame: follower along +y, the lobe turned by β = s_r·φ
+            let lift = |phi: f64| {
+                let (s, c) = (s_r * phi).sin_cos();
+                outline
+                    .iter()
+                    .map(|&(a, r)| {
+                        let (x, y) = (r * a.sin(), r * a.cos());
+                        x * s + y * c
+                    })
+                    .fold(f64::NEG_INFINITY, f64::max)
+                    - base
+            };
+            let samples: Vec<f64> = (0..1440)
+                .map(|k| lift(0.5 * 4.0 * std::f64::consts::PI * k as f64 / 1440.0))
+                .collect();
+            let drawing = ValveDrawing {
+                set: ValveSet {
+                    curve: LiftCurve::new(samples, 4.0 * std::f64::consts::PI).unwrap(),
+                    peak_angle: 470f64.to_radians(),
+                    clearance: 0.0,
+                    rocker_ratio: RpmMap::constant(1.0),
+                    phasing: RpmMap::constant(0.0),
+                    valve: Valve::new(ValveGeometry {
+                        head_diameter: 0.03,
+                        inner_seat_diameter: 0.026,
+                        stem_diameter: 0.006,
+                        seat_angle: 45f64.to_radians(),
+                    })
+                    .unwrap(),
+                    count: 1,
+                    model: ValveAreaModel::Restriction,
+                    discharge: None,
+                },
+                lobe_profile: outline.clone(),
+                counter_clockwise: ccw,
+            };
+            for k in 0..144 {
+                let cycle = (k as f64 * 5.0).to_radians();
+                let turn = drawing.drawn_cam_turn(cycle, 300.0);
+                // clockwise on screen by `turn`: (x, y) → (x cos t + y sin t, −x sin t + y cos t)
+                let (s, c) = turn.sin_cos();
+                let lowest = outline
+                    .iter()
+                    .map(|&(a, r)| {
+                        let (x, y) = (r * a.sin(), -r * a.cos());
+                        -x * s + y * c
+                    })
+                    .fold(f64::INFINITY, f64::min);
+                let follower = drawing.set.curve.at(cycle - drawing.set.peak_angle);
+                assert!(
+                    (-lowest - (base + follower)).abs() < 1e-12,
+                    "ccw {ccw}, {}°: drawn {} against {}",
+                    k * 5,
+                    -lowest,
+                    base + follower
+                );
+            }
+        }
     }
 
     fn close(a: (f64, f64), b: (f64, f64)) -> f64 {
