@@ -374,12 +374,14 @@ fn wrong_profile_keys_and_files_are_refused_naming_them() {
     );
     // the base circle: a diameter, and one the valve seats on (the profile's smallest radius,
     // 17.5 mm, at most the 0.2 mm clearance above it)
-    refused(
-        &dir,
-        &format!("{p}\nbase_diameter_m = -0.035"),
-        "cams.intake.base_diameter_m",
-        "-0.035: must be a positive diameter",
-    );
+    for bad in ["-0.035", "0"] {
+        refused(
+            &dir,
+            &format!("{p}\nbase_diameter_m = {bad}"),
+            "cams.intake.base_diameter_m",
+            &format!("{bad}: must be a positive diameter"),
+        );
+    }
     refused(
         &dir,
         &format!("{p}\nbase_diameter_m = 0.0345"),

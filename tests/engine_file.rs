@@ -302,6 +302,36 @@ fn analytic_refusals_name_the_engine_file_key() {
     }
 }
 
+/// The throttle's bounds each alone: a bore up to 1000 m (a typo's guard, 1000 itself taken),
+/// a shaft of no width taken and a negative one refused.
+#[test]
+fn throttle_bounds_are_refused_each_alone() {
+    let with = |from: &str, to: &str| BUILTIN_ENGINE_TOML.replacen(from, to, 1);
+    let bore = |v: &str| with("bore_m = 0.050", &format!("bore_m = {v}"));
+    let e = EngineFile::parse(&bore("1000.5"), "t.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("throttle.bore_m: 1000.5: must not exceed 1000 m"),
+        "{e}"
+    );
+    EngineFile::parse(&bore("1000.0"), "t.toml").unwrap();
+    let shaft = |v: &str| {
+        with(
+            "shaft_diameter_m = 0.006",
+            &format!("shaft_diameter_m = {v}"),
+        )
+    };
+    let e = EngineFile::parse(&shaft("-0.001"), "t.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("throttle.shaft_diameter_m: -0.001: must not be negative"),
+        "{e}"
+    );
+    EngineFile::parse(&shaft("0.0"), "t.toml").unwrap();
+}
+
 /// A name of spaces alone is no name.
 #[test]
 fn a_blank_name_is_refused() {
