@@ -332,6 +332,36 @@ fn throttle_bounds_are_refused_each_alone() {
     EngineFile::parse(&shaft("0.0"), "t.toml").unwrap();
 }
 
+/// Valves per cylinder: 1 to 16 (sixteen 9 mm intake heads fit the 72 mm bore beside the
+/// two exhausts, 51% of its area), 0 and 17 refused.
+#[test]
+fn valve_counts_from_1_to_16_are_taken() {
+    let with = |count: u32| {
+        BUILTIN_ENGINE_TOML.replacen(
+            "count_per_cylinder = 2\nhead_diameter_m = 0.030\ninner_seat_diameter_m = 0.026\nstem_diameter_m = 0.005",
+            &format!("count_per_cylinder = {count}\nhead_diameter_m = 0.009\ninner_seat_diameter_m = 0.007\nstem_diameter_m = 0.002"),
+            1,
+        )
+    };
+    assert_ne!(with(2), BUILTIN_ENGINE_TOML);
+    for count in [1, 16] {
+        let file =
+            EngineFile::parse(&with(count), "v.toml").unwrap_or_else(|e| panic!("{count}: {e}"));
+        assert_eq!(file.intake_valves.unwrap().count_per_cylinder, count);
+    }
+    for count in [0, 17] {
+        let e = EngineFile::parse(&with(count), "v.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains(&format!(
+                "valves.intake.count_per_cylinder: {count}: must be between 1 and 16"
+            )),
+            "{e}"
+        );
+    }
+}
+
 /// A name of spaces alone is no name.
 #[test]
 fn a_blank_name_is_refused() {
