@@ -362,6 +362,35 @@ fn valve_counts_from_1_to_16_are_taken() {
     }
 }
 
+/// A valve's stem and seat angle, each bound alone: a stem of no width taken and a negative
+/// one refused; a seat angle strictly between 0° and 90°.
+#[test]
+fn valve_stem_and_seat_bounds_are_refused_each_alone() {
+    let with = |from: &str, to: &str| BUILTIN_ENGINE_TOML.replacen(from, to, 1);
+    let stem = |v: &str| with("stem_diameter_m = 0.005", &format!("stem_diameter_m = {v}"));
+    EngineFile::parse(&stem("0.0"), "s.toml").unwrap();
+    let e = EngineFile::parse(&stem("-0.001"), "s.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("valves.intake.stem_diameter_m: -0.001 m: the stem must be at least 0"),
+        "{e}"
+    );
+    let seat = |v: &str| with("seat_angle_deg = 45.0", &format!("seat_angle_deg = {v}"));
+    EngineFile::parse(&seat("89.9"), "s.toml").unwrap();
+    EngineFile::parse(&seat("0.1"), "s.toml").unwrap();
+    for bad in ["0.0", "90.0", "95.0", "-10.0"] {
+        let e = EngineFile::parse(&seat(bad), "s.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("valves.intake.seat_angle_deg")
+                && e.contains("must be between 0 and 90 degrees"),
+            "{bad}: {e}"
+        );
+    }
+}
+
 /// A name of spaces alone is no name.
 #[test]
 fn a_blank_name_is_refused() {
