@@ -99,8 +99,8 @@ pub fn condition_profile(
 /// A lobe profile turned so that its centreline as `follower` sees it (the midpoint of its
 /// flanks at half its peak lift above `base_radius` (m),
 /// [`FlatFollowerSolver::lobe_centreline`]) sits at cam angle 0,
-/// where a designed lobe has its nose: the same profile with every angle less s_r·φ_c (rad, in
-/// [0, 2π), starting from the smallest), s_r = ±1 the sense of rotation. A flat follower on the
+/// where a designed lobe has its nose: the same profile with every angle less s_r·φ_c (rad,
+/// wrapped into [0, 2π)), s_r = ±1 the sense of rotation. A flat follower on the
 /// turned profile at cam angle φ meets what it met on the original at φ + φ_c.
 pub fn centred_profile(
     profile: &[(f64, f64)],
@@ -118,18 +118,12 @@ pub fn centred_profile(
     }
     .map_err(|e| e.to_string())?;
     let turn = if counter_clockwise { centre } else { -centre };
-    let mut turned: Vec<(f64, f64)> = profile
+    // the points keep their order round the lobe (only the angles move), which is all the
+    // solvers and the drawing need of an outline
+    let turned = profile
         .iter()
         .map(|&(a, r)| ((a - turn).rem_euclid(std::f64::consts::TAU), r))
         .collect();
-    let first = (0..turned.len()).fold(0, |best, k| {
-        if turned[k].0 < turned[best].0 {
-            k
-        } else {
-            best
-        }
-    });
-    turned.rotate_left(first);
     Ok(turned)
 }
 

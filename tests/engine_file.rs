@@ -377,6 +377,8 @@ fn valve_stem_and_seat_bounds_are_refused_each_alone() {
         "{e}"
     );
     let seat = |v: &str| with("seat_angle_deg = 45.0", &format!("seat_angle_deg = {v}"));
+    let thirty = EngineFile::parse(&seat("30.0"), "s.toml").unwrap();
+    assert!((thirty.intake_valves.unwrap().seat_angle - PI / 6.0).abs() < 1e-15);
     EngineFile::parse(&seat("89.9"), "s.toml").unwrap();
     EngineFile::parse(&seat("0.1"), "s.toml").unwrap();
     for bad in ["0.0", "90.0", "95.0", "-10.0"] {
@@ -389,6 +391,22 @@ fn valve_stem_and_seat_bounds_are_refused_each_alone() {
             "{bad}: {e}"
         );
     }
+    // a head diameter must be a finite number, and positive
+    let head = |v: &str| with("head_diameter_m = 0.030", &format!("head_diameter_m = {v}"));
+    let e = EngineFile::parse(&head("nan"), "s.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("valves.intake.head_diameter_m: must be a finite number, got NaN"),
+        "{e}"
+    );
+    let e = EngineFile::parse(&head("0.0"), "s.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("valves.intake.head_diameter_m: 0: must be greater than zero"),
+        "{e}"
+    );
 }
 
 /// A name of spaces alone is no name.
