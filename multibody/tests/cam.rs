@@ -129,8 +129,9 @@ fn lobes_convex_or_not_match_the_brute_force_envelope() {
 }
 
 /// An eccentric circle centred `e` from the cam centre towards the outline angle ψ + π
-/// (`eccentric` is ψ = 0): lift e·(1 − cos(s_r·φ − ψ)), so half lift at s_r·φ − ψ = ±π/2
-/// and the centreline at φ = s_r·(ψ + π).
+/// (`eccentric` is ψ = 0). Its flat-face lift is e·(1 − cos(s_r·φ − ψ)), its lift under a
+/// roller −e·cos(β − ψ) + √((r_c + r_f)² − e²·sin²(β − ψ)) − (r_c − e) − r_f with β = s_r·φ:
+/// both even about β − ψ = π, so the centreline is at φ = s_r·(ψ + π) for either follower.
 #[test]
 fn an_eccentric_circles_centreline_is_opposite_its_offset() {
     let (rc, e, n) = (0.02, 0.004, 3600);
@@ -145,17 +146,23 @@ fn an_eccentric_circles_centreline_is_opposite_its_offset() {
         for ccw in [true, false] {
             let s = if ccw { 1.0 } else { -1.0 };
             let expected = (s * (psi + PI)).rem_euclid(2.0 * PI);
-            let found = FlatFollowerSolver::new(&profile, rc - e, ccw)
-                .unwrap()
-                .lobe_centreline()
-                .unwrap();
-            // the circle is a 3600-gon: its support wavers by the sag, rc·(1 − cos(π/n)), about
-            // 1.5e-8 m against a flank slope of e at half lift, so the crossings by 4e-6 rad
-            let gap = (found - expected + PI).rem_euclid(2.0 * PI) - PI;
-            assert!(
-                gap.abs() < 1e-5,
-                "ψ {psi}, ccw {ccw}: {found} against {expected}"
-            );
+            let flat = FlatFollowerSolver::new(&profile, rc - e, ccw).unwrap();
+            let small = RollerFollowerSolver::new(&profile, 0.004, rc - e, ccw).unwrap();
+            let large = RollerFollowerSolver::new(&profile, 0.012, rc - e, ccw).unwrap();
+            for (follower, found) in [
+                ("flat", flat.lobe_centreline().unwrap()),
+                ("4 mm roller", small.lobe_centreline().unwrap()),
+                ("12 mm roller", large.lobe_centreline().unwrap()),
+            ] {
+                // the circle is a 3600-gon: its support wavers by the sag, rc·(1 − cos(π/n)),
+                // about 1.5e-8 m against a flank slope of about e at half lift, so the
+                // crossings by 4e-6 rad
+                let gap = (found - expected + PI).rem_euclid(2.0 * PI) - PI;
+                assert!(
+                    gap.abs() < 1e-5,
+                    "{follower}, ψ {psi}, ccw {ccw}: {found} against {expected}"
+                );
+            }
         }
     }
 }
@@ -215,37 +222,6 @@ fn an_asymmetric_lobes_centreline_is_midway_between_its_half_lift_flanks() {
             assert!(
                 nose_gap.abs() > 0.01,
                 "turn {turn}, ccw {ccw}: nose {nose_gap}"
-            );
-        }
-    }
-}
-
-/// Under a roller the eccentric circle's lift is −e·cos(β − ψ) + √((r_c + r_f)² −
-/// e²·sin²(β − ψ)) − (r_c − e) − r_f with β = s_r·φ, even about β − ψ = π: the centreline is at
-/// φ = s_r·(ψ + π) for any roller, as for the flat face.
-#[test]
-fn an_eccentric_circles_centreline_under_a_roller_is_opposite_its_offset() {
-    let (rc, e, n) = (0.02, 0.004, 3600);
-    for psi in [0.0f64, 0.3, 2.0, 4.5] {
-        let profile: Profile = (0..n)
-            .map(|i| {
-                let t = 2.0 * PI * i as f64 / n as f64;
-                let (x, y) = (rc * t.sin() - e * psi.sin(), rc * t.cos() - e * psi.cos());
-                (x.atan2(y), x.hypot(y))
-            })
-            .collect();
-        for (ccw, rf) in [(true, 0.004), (false, 0.012)] {
-            let s = if ccw { 1.0 } else { -1.0 };
-            let expected = (s * (psi + PI)).rem_euclid(2.0 * PI);
-            let found = RollerFollowerSolver::new(&profile, rf, rc - e, ccw)
-                .unwrap()
-                .lobe_centreline()
-                .unwrap();
-            // the 3600-gon's sag again, 1.5e-8 m, on a flank of about e: 4e-6 rad
-            let gap = (found - expected + PI).rem_euclid(2.0 * PI) - PI;
-            assert!(
-                gap.abs() < 1e-5,
-                "ψ {psi}, ccw {ccw}: {found} against {expected}"
             );
         }
     }
