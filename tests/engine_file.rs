@@ -409,6 +409,73 @@ fn valve_stem_and_seat_bounds_are_refused_each_alone() {
     );
 }
 
+/// A cam section's timing keys, each bound alone: the peak in [0, 720)°, the clearance at
+/// least 0, the rocker ratio in (0, 5], the phasing and rocker maps given whole, their speeds
+/// increasing, the phasing read in degrees and the speeds in rpm.
+#[test]
+fn cam_timing_keys_are_refused_each_bound_alone() {
+    let with = |to: &str| {
+        BUILTIN_ENGINE_TOML.replacen(
+            "peak_crank_deg = 470.0\nclearance_m = 0.0002",
+            &format!("peak_crank_deg = 470.0\nclearance_m = 0.0002\n{to}"),
+            1,
+        )
+    };
+    let peak = |v: &str| {
+        BUILTIN_ENGINE_TOML.replacen(
+            "peak_crank_deg = 470.0",
+            &format!("peak_crank_deg = {v}"),
+            1,
+        )
+    };
+    let clearance = |v: &str| {
+        BUILTIN_ENGINE_TOML.replacen("clearance_m = 0.0002", &format!("clearance_m = {v}"), 1)
+    };
+    assert_ne!(peak("1.0"), BUILTIN_ENGINE_TOML);
+    assert_ne!(clearance("0.0"), BUILTIN_ENGINE_TOML);
+    let refused = |text: String, needle: &str| {
+        let e = EngineFile::parse(&text, "c.toml").unwrap_err().to_string();
+        assert!(e.contains(needle), "{e}");
+    };
+    for ok in ["0.0", "719.9"] {
+        EngineFile::parse(&peak(ok), "c.toml").unwrap_or_else(|e| panic!("{ok}: {e}"));
+    }
+    for bad in ["-1.0", "720.0"] {
+        refused(peak(bad), "cams.intake.peak_crank_deg");
+    }
+    EngineFile::parse(&clearance("0.0"), "c.toml").unwrap();
+    refused(
+        clearance("-0.0001"),
+        "cams.intake.clearance_m: -0.0001: must be at least 0",
+    );
+    EngineFile::parse(&with("rocker_ratio = 3.0"), "c.toml").unwrap();
+    for bad in ["0.0", "5.01"] {
+        refused(
+            with(&format!("rocker_ratio = {bad}")),
+            &format!(
+                "cams.intake.rocker_ratio: {}: must be in (0, 5]",
+                bad.parse::<f64>().unwrap()
+            ),
+        );
+    }
+    refused(
+        with("phasing_rpm = [1000.0, 6000.0]"),
+        "cams.intake.phasing_deg: give both phasing_rpm and phasing_deg, or neither",
+    );
+    refused(
+        with("phasing_rpm = [6000.0, 1000.0]\nphasing_deg = [0.0, 10.0]"),
+        "cams.intake.phasing_rpm: its speeds must increase",
+    );
+    let phased = EngineFile::parse(
+        &with("phasing_rpm = [1000.0, 3000.0]\nphasing_deg = [0.0, 10.0]"),
+        "c.toml",
+    )
+    .unwrap();
+    let phasing = phased.intake_cam.unwrap().phasing;
+    // halfway in speed (2000 rpm), halfway in advance: 5°
+    assert!((phasing.at(2000.0 * PI / 30.0) - 5f64.to_radians()).abs() < 1e-15);
+}
+
 /// A name of spaces alone is no name.
 #[test]
 fn a_blank_name_is_refused() {
