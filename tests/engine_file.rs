@@ -17,6 +17,13 @@ fn config(cases: u32) -> ProptestConfig {
     }
 }
 
+/// Why an engine file's text is refused, as the one line a user sees.
+fn refusal(text: &str) -> String {
+    EngineFile::parse(text, "test.toml")
+        .expect_err("the text is refused")
+        .to_string()
+}
+
 #[test]
 fn builtin_engine_is_appendix_a() {
     let builtin = EngineFile::builtin();
@@ -140,9 +147,7 @@ fn valve_heads_that_do_not_fit_the_bore_are_refused() {
         .next()
         .unwrap()
         .replace("bore_m = 0.072 ", "bore_m = 0.04 ");
-    let e = EngineFile::parse(&intake_only, "one.toml")
-        .unwrap_err()
-        .to_string();
+    let e = refusal(&intake_only);
     assert!(
         e.contains("valves.intake.head_diameter_m") && e.contains("2 × 0.03 m intake valve heads"),
         "{e}"
@@ -164,9 +169,7 @@ fn a_valve_lift_wider_than_its_valve_or_a_bad_rocker_map_is_refused() {
     let refused = |from: &str, to: &str, needle: &str| {
         let text = BUILTIN_ENGINE_TOML.replacen(from, to, 1);
         assert_ne!(text, BUILTIN_ENGINE_TOML, "{from}");
-        let e = EngineFile::parse(&text, "lift.toml")
-            .unwrap_err()
-            .to_string();
+        let e = refusal(&text);
         assert!(e.contains(needle) && !e.contains('\n'), "{e}");
     };
     refused(
@@ -226,9 +229,7 @@ fn crankcase_volumes_out_of_bounds_are_refused_each_bound_alone() {
         )
     };
     for bad in ["-0.004", "0.0", "2e6"] {
-        let e = EngineFile::parse(&with(bad), "c.toml")
-            .unwrap_err()
-            .to_string();
+        let e = refusal(&with(bad));
         assert!(
             e.contains("crank.crankcase_volume_tdc_m3")
                 && e.contains("must be greater than zero and at most 1e6 m³"),
@@ -240,9 +241,7 @@ fn crankcase_volumes_out_of_bounds_are_refused_each_bound_alone() {
     // sweep 2·K²/L·A out of the crankcase at most (4.566e-5 m³ for Appendix A, K = 27 mm,
     // L = 130 mm, a 72 mm bore), so 1e-5 m³ goes to about −3.57e-5 m³ (the offset and the
     // fourth order, (K/L)²/4 ≈ 1%, aside)
-    let e = EngineFile::parse(&with("1e-5"), "c.toml")
-        .unwrap_err()
-        .to_string();
+    let e = refusal(&with("1e-5"));
     assert!(e.contains("0.00001 m³ is too small"), "{e}");
     let swept: f64 = e
         .split("crankcase volume to ")
@@ -308,9 +307,7 @@ fn analytic_refusals_name_the_engine_file_key() {
 fn throttle_bounds_are_refused_each_alone() {
     let with = |from: &str, to: &str| BUILTIN_ENGINE_TOML.replacen(from, to, 1);
     let bore = |v: &str| with("bore_m = 0.050", &format!("bore_m = {v}"));
-    let e = EngineFile::parse(&bore("1000.5"), "t.toml")
-        .unwrap_err()
-        .to_string();
+    let e = refusal(&bore("1000.5"));
     assert!(
         e.contains("throttle.bore_m: 1000.5: must not exceed 1000 m"),
         "{e}"
@@ -322,9 +319,7 @@ fn throttle_bounds_are_refused_each_alone() {
             &format!("shaft_diameter_m = {v}"),
         )
     };
-    let e = EngineFile::parse(&shaft("-0.001"), "t.toml")
-        .unwrap_err()
-        .to_string();
+    let e = refusal(&shaft("-0.001"));
     assert!(
         e.contains("throttle.shaft_diameter_m: -0.001: must not be negative"),
         "{e}"
@@ -350,9 +345,7 @@ fn valve_counts_from_1_to_16_are_taken() {
         assert_eq!(file.intake_valves.unwrap().count_per_cylinder, count);
     }
     for count in [0, 17] {
-        let e = EngineFile::parse(&with(count), "v.toml")
-            .unwrap_err()
-            .to_string();
+        let e = refusal(&with(count));
         assert!(
             e.contains(&format!(
                 "valves.intake.count_per_cylinder: {count}: must be between 1 and 16"
@@ -369,9 +362,7 @@ fn valve_stem_and_seat_bounds_are_refused_each_alone() {
     let with = |from: &str, to: &str| BUILTIN_ENGINE_TOML.replacen(from, to, 1);
     let stem = |v: &str| with("stem_diameter_m = 0.005", &format!("stem_diameter_m = {v}"));
     EngineFile::parse(&stem("0.0"), "s.toml").unwrap();
-    let e = EngineFile::parse(&stem("-0.001"), "s.toml")
-        .unwrap_err()
-        .to_string();
+    let e = refusal(&stem("-0.001"));
     assert!(
         e.contains("valves.intake.stem_diameter_m: -0.001 m: the stem must be at least 0"),
         "{e}"
@@ -382,9 +373,7 @@ fn valve_stem_and_seat_bounds_are_refused_each_alone() {
     EngineFile::parse(&seat("89.9"), "s.toml").unwrap();
     EngineFile::parse(&seat("0.1"), "s.toml").unwrap();
     for bad in ["0.0", "90.0", "95.0", "-10.0"] {
-        let e = EngineFile::parse(&seat(bad), "s.toml")
-            .unwrap_err()
-            .to_string();
+        let e = refusal(&seat(bad));
         assert!(
             e.contains("valves.intake.seat_angle_deg")
                 && e.contains("must be between 0 and 90 degrees"),
@@ -393,16 +382,12 @@ fn valve_stem_and_seat_bounds_are_refused_each_alone() {
     }
     // a head diameter must be a finite number, and positive
     let head = |v: &str| with("head_diameter_m = 0.030", &format!("head_diameter_m = {v}"));
-    let e = EngineFile::parse(&head("nan"), "s.toml")
-        .unwrap_err()
-        .to_string();
+    let e = refusal(&head("nan"));
     assert!(
         e.contains("valves.intake.head_diameter_m: must be a finite number, got NaN"),
         "{e}"
     );
-    let e = EngineFile::parse(&head("0.0"), "s.toml")
-        .unwrap_err()
-        .to_string();
+    let e = refusal(&head("0.0"));
     assert!(
         e.contains("valves.intake.head_diameter_m: 0: must be greater than zero"),
         "{e}"
@@ -434,7 +419,7 @@ fn cam_timing_keys_are_refused_each_bound_alone() {
     assert_ne!(peak("1.0"), BUILTIN_ENGINE_TOML);
     assert_ne!(clearance("0.0"), BUILTIN_ENGINE_TOML);
     let refused = |text: String, needle: &str| {
-        let e = EngineFile::parse(&text, "c.toml").unwrap_err().to_string();
+        let e = refusal(&text);
         assert!(e.contains(needle), "{e}");
     };
     for ok in ["0.0", "719.9"] {
@@ -484,9 +469,7 @@ fn a_blank_name_is_refused() {
             "name = \"thesis-appendix-a\"",
             &format!("name = \"{blank}\""),
         );
-        let e = EngineFile::parse(&text, "blank.toml")
-            .unwrap_err()
-            .to_string();
+        let e = refusal(&text);
         assert!(e.contains("name: must not be empty"), "{blank:?}: {e}");
     }
 }
@@ -697,9 +680,7 @@ fn a_given_phase_within_rounding_of_a_tdc_is_taken_either_side() {
         EngineFile::parse(&with_phase(deg), "v2.toml").unwrap_or_else(|e| panic!("{deg}: {e}"));
     }
     for deg in ["90.000001", "89.999999", "449.999999"] {
-        let e = EngineFile::parse(&with_phase(deg), "v2.toml")
-            .unwrap_err()
-            .to_string();
+        let e = refusal(&with_phase(deg));
         assert!(
             e.contains("disagrees with the bank and pin angles"),
             "{deg}: {e}"
@@ -805,9 +786,7 @@ fn bad_layouts_are_refused_with_the_key_and_the_reason() {
     for (i, pin) in [0.0, 60.0, 160.0, 260.0].iter().enumerate() {
         four += &format!("[[cylinder]]\npin_deg = {pin}\nz_m = {}\n", -0.1 * i as f64);
     }
-    let e = EngineFile::parse(&four, "four.toml")
-        .unwrap_err()
-        .to_string();
+    let e = refusal(&four);
     assert!(
         e.contains("firing_order: [1, 2, 3, 4] cannot be fired by this layout"),
         "{e}"
@@ -819,7 +798,7 @@ fn bad_layouts_are_refused_with_the_key_and_the_reason() {
         .replace("pin_deg = 60", "pin_deg = 240")
         .replace("pin_deg = 160", "pin_deg = 120")
         .replace("pin_deg = 260", "pin_deg = 0.5");
-    let e = EngineFile::parse(&two, "two.toml").unwrap_err().to_string();
+    let e = refusal(&two);
     assert!(e.contains("a two-stroke fires at every TDC"), "{e}");
 }
 
@@ -890,9 +869,7 @@ fn valve_discharge_tables_parse_or_are_refused() {
         "[[0.1, 0.3], [0.1, 0.5]]",
         "[[0.0, 0.3], [0.2, 1.5]]",
     ] {
-        let e = EngineFile::parse(&with(bad), "cd.toml")
-            .unwrap_err()
-            .to_string();
+        let e = refusal(&with(bad));
         assert!(e.contains("valves.intake.discharge"), "{e}");
         assert!(!e.contains('\n'), "{e}");
     }
@@ -927,9 +904,7 @@ fn manifold_volumes_parse_or_are_refused() {
         ("tailpipe_area_m2 = 0.001", "manifolds.exhaust_volume_m3"),
         ("plenum_m3 = 0.003", "plenum_m3"),
     ] {
-        let e = EngineFile::parse(&with(bad), "m.toml")
-            .unwrap_err()
-            .to_string();
+        let e = refusal(&with(bad));
         assert!(e.contains(key) && !e.contains('\n'), "{bad}: {e}");
     }
 }
