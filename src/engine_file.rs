@@ -3,6 +3,7 @@
 //! Parsing is strict: unknown keys are errors (they are typos), every value is checked for
 //! physical sense, and every message names the file, the key and the reason.
 
+use crate::logs::{read_text, INPUT_LIMIT_BYTES};
 use serde::Deserialize;
 use std::f64::consts::PI;
 use std::path::Path;
@@ -390,7 +391,7 @@ impl EngineFile {
     /// Reads and validates the engine file at `path`.
     pub fn load(path: &Path) -> Result<Self, EngineFileError> {
         let shown = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|error| EngineFileError::Read {
+        let text = read_text(path, INPUT_LIMIT_BYTES).map_err(|error| EngineFileError::Read {
             path: shown.clone(),
             error,
         })?;

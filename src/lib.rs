@@ -32,6 +32,8 @@ pub mod mean_value_file;
 pub mod plot;
 pub mod review;
 pub mod scenario;
+#[cfg(test)]
+mod scratch;
 pub mod tables;
 pub mod traces_file;
 pub mod valvetrain;

@@ -64,7 +64,8 @@ pub struct Components {
 /// `[[component]] name, inertia_kg_m2, speed_ratio`.
 pub fn read_components(path: &Path) -> Result<Components, String> {
     let shown = path.display();
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{shown}: cannot read: {e}"))?;
+    let text =
+        read_text(path, INPUT_LIMIT_BYTES).map_err(|e| format!("{shown}: cannot read: {e}"))?;
     let raw: RawComponents = toml::from_str(&text).map_err(|e| {
         let line = e
             .span()
@@ -90,23 +91,44 @@ pub fn read_components(path: &Path) -> Result<Components, String> {
     })
 }
 
+/// The most a hand-written or tool-written input (an engine file, a scenario, a cam
+/// profile, a fit, a URDF) is read to: 64 MiB, some hundred times the largest a real one is.
+pub const INPUT_LIMIT_BYTES: u64 = 64 << 20;
+
+/// The most a log or a table (a test-bed log, a lift file, a pressure trace, a map being
+/// resumed) is read to: 1 GiB.
+pub const LOG_LIMIT_BYTES: u64 = 1 << 30;
+
+/// Reads a whole text file, refusing one longer than `limit` bytes.
+///
+/// Every reader here goes through this: a file may name another (an engine file its cam
+/// profiles, a scenario its engine), so a path may be a device's endless stream such as
+/// `/dev/zero`, which `read_to_string` would read until memory ran out. Past the limit the
+/// error (kind `InvalidData`) says "longer than N MiB".
+pub fn read_text(path: &Path, limit: u64) -> std::io::Result<String> {
+    use std::io::Read;
+    let mut text = String::new();
+    std::fs::File::open(path)?
+        .take(limit + 1)
+        .read_to_string(&mut text)?;
+    if text.len() as u64 > limit {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!("longer than {} MiB", limit >> 20),
+        ));
+    }
+    Ok(text)
+}
+
 /// Reads a cam profile: two columns, cam angle (degrees, evenly stepped from 0 over one
 /// revolution; a closing 360 is allowed) and radius (mm), separated by tabs, commas or spaces
 /// (the thesis' contact-solver input format, or CSV with an optional header line). Returns
 /// (angle (rad), radius (m)) points. Errors name the file, the line and the reason.
 pub fn read_cam_profile(path: &Path) -> Result<Vec<(f64, f64)>, String> {
-    use std::io::Read;
     let shown = path.display();
-    // an engine file names its profiles, so the path may be anything: read no more than a
-    // profile could hold (a million points is some 20 MB), not a device's endless stream
-    const LIMIT: u64 = 64 << 20;
-    let mut text = String::new();
-    std::fs::File::open(path)
-        .and_then(|f| f.take(LIMIT + 1).read_to_string(&mut text))
+    // a million points is some 20 MB
+    let text = read_text(path, INPUT_LIMIT_BYTES)
         .map_err(|e| format!("{shown}: cannot read the profile: {e}"))?;
-    if text.len() as u64 > LIMIT {
-        return Err(format!("{shown}: longer than 64 MiB: not a cam profile"));
-    }
     let mut rows: Vec<(usize, f64, f64)> = Vec::new();
     for (index, line) in text.lines().enumerate() {
         let line_no = index + 1;
@@ -206,7 +228,7 @@ pub struct LiftFile {
 /// …, effective_radius_m`). Angles must start at 0 and step evenly to cover 720°.
 pub fn read_lift_file(path: &Path) -> Result<LiftFile, String> {
     let shown = path.display();
-    let text = std::fs::read_to_string(path)
+    let text = read_text(path, LOG_LIMIT_BYTES)
         .map_err(|e| format!("{shown}: cannot read the lift file: {e}"))?;
     let mut lines = data_lines(&text).peekable();
     let (first_index, first) = lines
@@ -312,7 +334,7 @@ fn data_lines(text: &str) -> impl Iterator<Item = (usize, &str)> {
 /// neither blank nor a `#` comment), trimmed; `None` if the file cannot be read or has no
 /// header.
 pub fn read_csv_header(path: &Path) -> Option<Vec<String>> {
-    let text = std::fs::read_to_string(path).ok()?;
+    let text = read_text(path, LOG_LIMIT_BYTES).ok()?;
     let (_, header) = data_lines(&text).next()?;
     Some(header.split(',').map(|s| s.trim().to_string()).collect())
 }
@@ -324,8 +346,8 @@ pub fn read_csv_columns_with_lines(
     names: &[&str],
 ) -> Result<(Vec<Vec<f64>>, Vec<usize>), String> {
     let shown = path.display();
-    let text =
-        std::fs::read_to_string(path).map_err(|e| format!("{shown}: cannot read the file: {e}"))?;
+    let text = read_text(path, LOG_LIMIT_BYTES)
+        .map_err(|e| format!("{shown}: cannot read the file: {e}"))?;
     let mut lines = data_lines(&text);
     let (header_index, header) = lines
         .next()
@@ -381,20 +403,44 @@ pub fn read_csv_columns_with_lines(
 mod tests {
     use super::*;
 
-    /// A file in a fresh directory of the system's temporary one, with `text`.
-    fn file(name: &str, text: &str) -> std::path::PathBuf {
-        let dir = std::env::temp_dir().join(format!("vengine-logs-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+    use crate::scratch::ScratchDir;
+
+    /// A file with `text` in `dir`.
+    fn file(dir: &ScratchDir, name: &str, text: &str) -> std::path::PathBuf {
         let path = dir.join(name);
         std::fs::write(&path, text).unwrap();
         path
+    }
+
+    /// A file is read up to its limit and refused one byte past it, the refusal saying how
+    /// long it may be; an endless device stops at the limit.
+    #[test]
+    fn a_file_is_read_to_its_limit_and_no_further() {
+        let dir = ScratchDir::new("logs-limit");
+        let limit = 3 << 20;
+        let exact = file(&dir, "exact.txt", &"x".repeat(limit as usize));
+        assert_eq!(read_text(&exact, limit).unwrap().len() as u64, limit);
+        let over = file(&dir, "over.txt", &"x".repeat(limit as usize + 1));
+        let e = read_text(&over, limit).unwrap_err();
+        assert_eq!(e.kind(), std::io::ErrorKind::InvalidData);
+        assert_eq!(e.to_string(), "longer than 3 MiB");
+        if Path::new("/dev/zero").exists() {
+            assert_eq!(
+                read_text(Path::new("/dev/zero"), limit)
+                    .unwrap_err()
+                    .to_string(),
+                "longer than 3 MiB"
+            );
+        }
     }
 
     /// Regression: a header missing a column was said to be on line 1 whatever comments and
     /// blank lines came before it.
     #[test]
     fn a_missing_column_is_named_on_the_headers_own_line() {
+        let dir = ScratchDir::new("logs-missing-column");
         let log = file(
+            &dir,
             "log.csv",
             "# a run-up\n\n# logged at 1 kHz\ntime_s,rpm\n0,800\n",
         );
@@ -403,18 +449,22 @@ mod tests {
             e.contains("line 4: the header has no speed_rpm column (it has time_s, rpm)"),
             "{e}"
         );
-        let bare = file("bare.csv", "time_s,rpm\n0,800\n");
+        let bare = file(&dir, "bare.csv", "time_s,rpm\n0,800\n");
         let e = read_csv_columns(&bare, &["speed_rpm"]).unwrap_err();
         assert!(e.contains("line 1: the header"), "{e}");
         // a row's line is the file's too
-        let row = file("row.csv", "# comment\ntime_s,speed_rpm\n0,800\n1,x\n");
+        let row = file(&dir, "row.csv", "# comment\ntime_s,speed_rpm\n0,800\n1,x\n");
         let e = read_csv_columns(&row, &["time_s", "speed_rpm"]).unwrap_err();
         assert!(
             e.contains("line 4: speed_rpm \"x\" is not a finite number"),
             "{e}"
         );
 
-        let lift = file("lift.csv", "# from the cam solver\ncrank_deg,lift_m\n0,0\n");
+        let lift = file(
+            &dir,
+            "lift.csv",
+            "# from the cam solver\ncrank_deg,lift_m\n0,0\n",
+        );
         let e = read_lift_file(&lift).unwrap_err();
         assert!(e.contains("line 2: no effective_radius_m column"), "{e}");
     }

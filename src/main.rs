@@ -2738,7 +2738,7 @@ fn verify(args: VerifyArgs) -> anyhow::Result<ExitCode> {
     let train = file.cranktrain("verify")?;
     let mut model = match &args.urdf {
         Some(path) => {
-            let text = std::fs::read_to_string(path)
+            let text = vengine::logs::read_text(path, vengine::logs::INPUT_LIMIT_BYTES)
                 .with_context(|| format!("{}: cannot read the URDF", path.display()))?;
             vengine::urdf::load_cranktrain(&text).with_context(|| path.display().to_string())?
         }
@@ -3472,7 +3472,7 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
         tolerance: args.tolerance.tolerance,
     };
     let engine_text = match &args.common.engine {
-        Some(p) => std::fs::read_to_string(p)
+        Some(p) => vengine::logs::read_text(p, vengine::logs::INPUT_LIMIT_BYTES)
             .with_context(|| format!("--engine {}: cannot read it", p.display()))?,
         None => vengine::engine_file::BUILTIN_ENGINE_TOML.to_string(),
     };
@@ -3507,7 +3507,7 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
                 .with_context(|| format!("cannot write {}", record.display()))?;
         }
         if path.exists() {
-            let text = std::fs::read_to_string(path)
+            let text = vengine::logs::read_text(path, vengine::logs::LOG_LIMIT_BYTES)
                 .with_context(|| format!("cannot read {} to resume it", path.display()))?;
             let mut lines = text.lines();
             if lines.next() != Some(MAP_HEADER) {
@@ -3723,7 +3723,7 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
             }
             // the fit, the DCM tables and the plot take the file's rows of this run's points,
             // resumed ones too (rows of other sparks or phasings an earlier run wrote stay out)
-            let text = std::fs::read_to_string(path)
+            let text = vengine::logs::read_text(path, vengine::logs::LOG_LIMIT_BYTES)
                 .with_context(|| format!("cannot read {} back", path.display()))?;
             let mut rows = Vec::new();
             for l in text.lines().skip(1).filter(|l| !l.trim().is_empty()) {

@@ -29,6 +29,7 @@
 use crate::analytic::{
     fit_surface, surface_terms, Calibration, MapTable, MeanValueEngine, OrificeGas, Surface,
 };
+use crate::logs::{read_text, INPUT_LIMIT_BYTES};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -398,7 +399,7 @@ impl FitFile {
     /// Reads and checks a fit file.
     pub fn read(path: &Path) -> Result<Self, FitError> {
         let name = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|reason| FitError::Read {
+        let text = read_text(path, INPUT_LIMIT_BYTES).map_err(|reason| FitError::Read {
             path: name.clone(),
             reason,
         })?;
@@ -637,7 +638,7 @@ impl MapRun {
 
     /// Reads a record, or says in one line why it cannot.
     pub fn read(path: &Path) -> Result<Self, String> {
-        let text = std::fs::read_to_string(path)
+        let text = read_text(path, INPUT_LIMIT_BYTES)
             .map_err(|e| format!("{}: cannot read it: {e}", path.display()))?;
         toml::from_str(&text)
             .map_err(|e| format!("{}: not a map run record: {}", path.display(), e.message()))

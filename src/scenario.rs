@@ -35,6 +35,7 @@
 //! crankcase_pa = 100000.0        # relative to this file; every cylinder alike, at its phase
 //! ```
 
+use crate::logs::{read_text, INPUT_LIMIT_BYTES, LOG_LIMIT_BYTES};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -150,7 +151,7 @@ impl Scenario {
     /// Reads a scenario file; a relative `engine` path is resolved against the file's folder.
     pub fn load(path: &Path) -> Result<Self, String> {
         let shown = path.display();
-        let text = std::fs::read_to_string(path)
+        let text = read_text(path, INPUT_LIMIT_BYTES)
             .map_err(|e| format!("{shown}: cannot read the scenario: {e}"))?;
         let mut s: Scenario = toml::from_str(&text).map_err(|e| {
             let line = e
@@ -183,7 +184,7 @@ impl Scenario {
 /// step ends, from one step to 720°). Returns the pressures at 0, Δ, 2Δ, … (Pa).
 pub fn read_pressure_trace(path: &Path, cycle_deg: f64) -> Result<Vec<f64>, String> {
     let shown = path.display();
-    let text = std::fs::read_to_string(path)
+    let text = read_text(path, LOG_LIMIT_BYTES)
         .map_err(|e| format!("{shown}: cannot read the pressure trace: {e}"))?;
     parse_pressure_trace(&text, &shown.to_string(), cycle_deg)
 }

@@ -304,8 +304,7 @@ mod tests {
 
     #[test]
     fn a_file_written_reads_back_to_the_bit() {
-        let dir = std::env::temp_dir().join(format!("vengine-traces-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let dir = crate::scratch::ScratchDir::new("traces-read-back");
         let path = dir.join("t.csv");
         let mut out = Vec::new();
         // the largest digest the column holds, every bit of it set
@@ -361,8 +360,7 @@ mod tests {
 
     #[test]
     fn a_broken_file_is_refused_in_one_line() {
-        let dir = std::env::temp_dir().join(format!("vengine-traces-bad-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let dir = crate::scratch::ScratchDir::new("traces-refused");
         let mut out = Vec::new();
         write(&mut out, &traces(), 12345).unwrap();
         let text = String::from_utf8(out).unwrap();

@@ -8,12 +8,12 @@ use std::path::{Path, PathBuf};
 use vengine::analytic::{CamLobe, ValveSet};
 use vengine::engine_file::{EngineFile, LobeShape, BUILTIN_ENGINE_TOML};
 
-/// A fresh directory for one test's files.
+/// A fresh directory for one test's files, in the target directory's scratch space (each
+/// run's replaces the last's, as the CLI tests' do).
 fn scratch(test: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!(
-        "vengine-cam-profiles-{}-{test}",
-        std::process::id()
-    ));
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join("cam-profiles")
+        .join(test);
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir
@@ -338,7 +338,7 @@ fn wrong_profile_keys_and_files_are_refused_naming_them() {
             &dir,
             "profile = \"/dev/zero\"",
             "cams.intake.profile",
-            "/dev/zero: longer than 64 MiB: not a cam profile",
+            "/dev/zero: cannot read the profile: longer than 64 MiB",
         );
     }
     refused(

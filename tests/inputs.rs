@@ -173,3 +173,38 @@ proptest! {
         }
     }
 }
+
+/// Every reader stops at its limit: given an endless device (which an engine file, a scenario
+/// or a map run can name as a path) each is refused in one line saying the file is too long,
+/// instead of reading until memory runs out.
+#[test]
+fn every_reader_refuses_an_endless_file() {
+    use std::path::Path;
+    let zero = Path::new("/dev/zero");
+    if !zero.exists() {
+        return;
+    }
+    let refusals = [
+        vengine::engine_file::EngineFile::load(zero)
+            .unwrap_err()
+            .to_string(),
+        vengine::scenario::Scenario::load(zero).unwrap_err(),
+        vengine::scenario::read_pressure_trace(zero, 720.0).unwrap_err(),
+        FitFile::read(zero).unwrap_err().to_string(),
+        vengine::mean_value_file::MapRun::read(zero).unwrap_err(),
+        vengine::logs::read_cam_profile(zero).unwrap_err(),
+        vengine::logs::read_lift_file(zero).unwrap_err(),
+        vengine::logs::read_run_up(zero).unwrap_err(),
+        vengine::logs::read_components(zero).unwrap_err(),
+        vengine::logs::read_csv_columns(zero, &["time_s"]).unwrap_err(),
+        vengine::traces_file::read(zero).unwrap_err(),
+    ];
+    for (reader, e) in refusals.iter().enumerate() {
+        assert!(e.starts_with("/dev/zero"), "reader {reader}: {e}");
+        assert!(
+            e.ends_with("longer than 64 MiB") || e.ends_with("longer than 1024 MiB"),
+            "reader {reader}: {e}"
+        );
+        assert!(!e.contains('\n'), "reader {reader}: {e}");
+    }
+}
