@@ -1275,7 +1275,9 @@ fn validate_cam(c: &RawCam, section: &str, source: &str) -> Result<CamSection, (
                         key("resample"),
                         format!("{}: {reason}", c.resample.unwrap_or(0)),
                     ),
-                    ConditioningStep::Smooth => (key("smooth_half_span"), reason),
+                    ConditioningStep::SmoothHalfSpan => (key("smooth_half_span"), reason),
+                    ConditioningStep::SmoothDegree => (key("smooth_degree"), reason),
+                    ConditioningStep::SmoothPasses => (key("smooth_passes"), reason),
                 },
             )?;
             let smallest = points.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);

@@ -1696,13 +1696,14 @@ struct CamSolveArgs {
     /// Resample the profile to N points (periodic monotone cubic, PCHIP) before anything else.
     #[arg(long, value_name = "N")]
     resample: Option<usize>,
-    /// Savitzky–Golay smoothing of the radius: samples each side (0: none).
+    /// Savitzky–Golay smoothing of the radius: samples each side (0: none; the window of
+    /// 2·H + 1 samples at most a quarter of the profile's).
     #[arg(long, value_name = "H", default_value_t = 0)]
     smooth_half_span: usize,
-    /// Savitzky–Golay polynomial degree.
+    /// Savitzky–Golay polynomial degree (below 2·H).
     #[arg(long, value_name = "D", default_value_t = 2)]
     smooth_degree: usize,
-    /// Savitzky–Golay passes.
+    /// Savitzky–Golay passes (1 to 100).
     #[arg(long, value_name = "P", default_value_t = 1)]
     smooth_passes: usize,
     /// Output format.
@@ -6554,7 +6555,9 @@ fn cam_solve(args: CamSolveArgs) -> anyhow::Result<ExitCode> {
         ConditioningStep::Resample => {
             anyhow!("--resample {}: {reason}", args.resample.unwrap_or(0))
         }
-        ConditioningStep::Smooth => anyhow!("--smooth-half-span / --smooth-degree: {reason}"),
+        ConditioningStep::SmoothHalfSpan => anyhow!("--smooth-half-span {reason}"),
+        ConditioningStep::SmoothDegree => anyhow!("--smooth-degree {reason}"),
+        ConditioningStep::SmoothPasses => anyhow!("--smooth-passes {reason}"),
     })?;
     if args.smooth_half_span > 0 {
         let after = nose_lift(&profile);

@@ -41,8 +41,12 @@ impl Default for ProfileConditioning {
 pub enum ConditioningStep {
     /// The resampling (its point count).
     Resample,
-    /// The smoothing (its span, degree or passes).
-    Smooth,
+    /// The smoothing's half span.
+    SmoothHalfSpan,
+    /// The smoothing's polynomial degree.
+    SmoothDegree,
+    /// The smoothing's passes.
+    SmoothPasses,
 }
 
 /// The nose lift (largest less smallest radius, m) of a profile of (angle, radius) points.
@@ -74,6 +78,40 @@ pub fn condition_profile(
             .collect();
     }
     if conditioning.smooth_half_span > 0 {
+        let (half_span, degree, passes) = (
+            conditioning.smooth_half_span,
+            conditioning.smooth_degree,
+            conditioning.smooth_passes,
+        );
+        let points = profile.len();
+        // a window past a quarter of the revolution smooths the lobe away (and costs
+        // points × window × passes multiply-adds)
+        if 4 * (2 * half_span + 1) > points {
+            return Err((
+                ConditioningStep::SmoothHalfSpan,
+                format!(
+                    "{half_span}: a window of {} samples is more than a quarter of the profile's {points} (at most {} samples a side): it would smooth the lobe away",
+                    2 * half_span + 1,
+                    (points / 4).saturating_sub(1) / 2
+                ),
+            ));
+        }
+        if degree >= 2 * half_span {
+            return Err((
+                ConditioningStep::SmoothDegree,
+                format!(
+                    "{degree}: a polynomial of degree {degree} needs a window of more than {} samples (smooth half span {half_span} gives {})",
+                    degree + 1,
+                    2 * half_span + 1
+                ),
+            ));
+        }
+        if !(1..=100).contains(&passes) {
+            return Err((
+                ConditioningStep::SmoothPasses,
+                format!("{passes}: must be between 1 and 100 passes"),
+            ));
+        }
         let radii: Vec<f64> = profile.iter().map(|p| p.1).collect();
         let s = vengine_analytic::smooth_periodic(
             &radii,
@@ -83,7 +121,7 @@ pub fn condition_profile(
         )
         .map_err(|e| {
             (
-                ConditioningStep::Smooth,
+                ConditioningStep::SmoothHalfSpan,
                 e.to_string()
                     .trim_start_matches("smoothing = NaN: ")
                     .to_string(),

@@ -360,18 +360,55 @@ fn wrong_profile_keys_and_files_are_refused_naming_them() {
         "cams.intake.resample",
         "4: must be between 8 and 1 000 000 points",
     );
+    // the smoothing window at most a quarter of the 360 points (89 samples, 44 a side)
     refused(
         &dir,
         &format!("{p}\nsmooth_half_span = 400"),
         "cams.intake.smooth_half_span",
-        "span ≤ 360 samples",
+        "400: a window of 801 samples is more than a quarter of the profile's 360 (at most 44 samples a side)",
     );
     refused(
         &dir,
-        &format!("{p}\nsmooth_half_span = 10\nsmooth_degree = 30"),
+        &format!("{p}\nsmooth_half_span = 45"),
         "cams.intake.smooth_half_span",
-        "degree 30 needs a span of more than 31 samples",
+        "a window of 91 samples",
     );
+    assert!(parse_in(
+        &dir,
+        &builtin_with_cams(&format!("{p}\nsmooth_half_span = 44"))
+    )
+    .is_ok());
+    // the degree below the window's 2·half span + 1 samples, named as the degree's fault
+    refused(
+        &dir,
+        &format!("{p}\nsmooth_half_span = 10\nsmooth_degree = 30"),
+        "cams.intake.smooth_degree",
+        "30: a polynomial of degree 30 needs a window of more than 31 samples (smooth half span 10 gives 21)",
+    );
+    refused(
+        &dir,
+        &format!("{p}\nsmooth_half_span = 10\nsmooth_degree = 20"),
+        "cams.intake.smooth_degree",
+        "needs a window of more than 21 samples",
+    );
+    let top = format!("{p}\nsmooth_half_span = 10\nsmooth_degree = 19");
+    assert!(parse_in(&dir, &builtin_with_cams(&top)).is_ok());
+    // passes from 1 to 100
+    for passes in [0, 101] {
+        refused(
+            &dir,
+            &format!("{p}\nsmooth_half_span = 3\nsmooth_passes = {passes}"),
+            "cams.intake.smooth_passes",
+            &format!("{passes}: must be between 1 and 100 passes"),
+        );
+    }
+    for passes in [1, 100] {
+        let keys = format!("{p}\nsmooth_half_span = 3\nsmooth_passes = {passes}");
+        assert!(
+            parse_in(&dir, &builtin_with_cams(&keys)).is_ok(),
+            "{passes}"
+        );
+    }
     // the base circle: a diameter, and one the valve seats on (the profile's smallest radius,
     // 17.5 mm, at most the 0.2 mm clearance above it)
     for bad in ["-0.035", "0"] {

@@ -1432,6 +1432,29 @@ fn measured_profile_smoothing_reports_the_nose_change() {
         ]),
         &["--smooth-half-span"],
     );
+    // the degree's fault and the passes' named as theirs
+    for (flags, named) in [
+        (
+            ["--smooth-degree", "30"],
+            "--smooth-degree 30: a polynomial of degree 30",
+        ),
+        (
+            ["--smooth-passes", "0"],
+            "--smooth-passes 0: must be between 1 and 100",
+        ),
+    ] {
+        let o = vengine(&[
+            "cam",
+            "solve",
+            "--profile",
+            "examples/cams/measured-lobe.txt",
+            "--smooth-half-span",
+            "10",
+            flags[0],
+            flags[1],
+        ]);
+        rejected(&o, &[named]);
+    }
     rejected(
         &vengine(&[
             "cam",

@@ -99,7 +99,7 @@ pub use motored::{
     WallWetting,
 };
 pub use orders::{harmonic_orders, Order};
-pub use profile::{resample_periodic, smooth_periodic};
+pub use profile::{resample_periodic, savitzky_golay_weights, smooth_periodic};
 pub use thermo::{
     combustion_products, isentropic_step, otto_cycle, stoichiometric_air_fuel_ratio, Charge,
     GasModel, NasaMixture, NasaSpecies, OttoCycle, State, ARGON, CARBON_DIOXIDE, CARBON_MONOXIDE,

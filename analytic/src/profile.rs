@@ -37,33 +37,7 @@ pub fn smooth_periodic(
             "a span of {span} samples needs 1 ≤ half span and span ≤ {n} samples"
         )));
     }
-    if degree + 1 >= span {
-        return Err(bad(format!(
-            "degree {degree} needs a span of more than {} samples",
-            degree + 1
-        )));
-    }
-    // convolution weights: first row of (AᵀA)⁻¹Aᵀ, A_jp = j^p
-    let m = degree + 1;
-    let mut ata = vec![vec![0.0f64; m]; m];
-    for j in -(half_span as i64)..=half_span as i64 {
-        for (r, row) in ata.iter_mut().enumerate() {
-            for (c, cell) in row.iter_mut().enumerate() {
-                *cell += (j as f64).powi((r + c) as i32);
-            }
-        }
-    }
-    // solve (AᵀA)·x = e₀ for the first row of its inverse (symmetric)
-    let mut rhs = vec![0.0; m];
-    rhs[0] = 1.0;
-    let first_row = solve_dense(ata, rhs);
-    let weights: Vec<f64> = (-(half_span as i64)..=half_span as i64)
-        .map(|j| {
-            (0..m)
-                .map(|p| first_row[p] * (j as f64).powi(p as i32))
-                .sum()
-        })
-        .collect();
+    let weights = savitzky_golay_weights(half_span, degree)?;
     let mut current = values.to_vec();
     for _ in 0..passes {
         current = (0..n)
@@ -79,29 +53,74 @@ pub fn smooth_periodic(
     Ok(current)
 }
 
-fn solve_dense(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Vec<f64> {
-    let m = b.len();
-    for col in 0..m {
-        let pivot = (col..m)
-            .max_by(|&x, &y| a[x][col].abs().total_cmp(&a[y][col].abs()))
-            .unwrap_or(col);
-        a.swap(col, pivot);
-        b.swap(col, pivot);
-        for row in col + 1..m {
-            let f = a[row][col] / a[col][col];
-            let pivot_row = a[col].clone();
-            for (x, p) in a[row][col..].iter_mut().zip(&pivot_row[col..]) {
-                *x -= f * p;
+/// The Savitzky–Golay smoothing weights: the value at its centre of the least-squares
+/// polynomial of `degree` through `2·half_span + 1` evenly spaced samples, as weights on the
+/// samples (from the first to the last).
+///
+/// `w_j = Σ_k p_k(0)·p_k(x_j) / Σ_i p_k(x_i)²` over `k = 0 … degree`, where `x_j = j/half_span`
+/// for `j = −half_span … half_span` and the `p_k` are the polynomials orthogonal on those points
+/// (Gram's), built by multiplying the last by `x` and orthogonalising it against all before it
+/// twice (Gram–Schmidt with re-orthogonalisation). This is the least-squares projection
+/// (Savitzky and Golay 1964; the thesis smooths its measured profiles with it, Ch. 5.1.3)
+/// written so that it stays exact to rounding at any degree below the span: the normal
+/// equations in the powers of `j`, solved directly, have a condition number of 10¹⁵ at
+/// degree 4 on 201 samples and lost 6% of a weight at degree 28 on 61.
+///
+/// Arguments: `half_span` (samples either side, at least 1), `degree` (below `2·half_span`).
+///
+/// ```
+/// use vengine_analytic::savitzky_golay_weights;
+/// // the 5-point quadratic filter of Savitzky and Golay's first table: (−3, 12, 17, 12, −3)/35
+/// let w = savitzky_golay_weights(2, 2).unwrap();
+/// for (w, table) in w.iter().zip([-3.0, 12.0, 17.0, 12.0, -3.0]) {
+///     assert!((w - table / 35.0).abs() < 1e-15);
+/// }
+/// // degree 0 is the moving average
+/// assert!(savitzky_golay_weights(3, 0).unwrap().iter().all(|w| (w - 1.0 / 7.0).abs() < 1e-15));
+/// ```
+pub fn savitzky_golay_weights(half_span: usize, degree: usize) -> Result<Vec<f64>, AnalyticError> {
+    let span = 2 * half_span + 1;
+    let bad = |reason: String| AnalyticError::OutOfRange {
+        parameter: "smoothing",
+        value: f64::NAN,
+        reason,
+    };
+    if half_span == 0 {
+        return Err(bad("a half span of 0 samples smooths nothing".into()));
+    }
+    if degree + 1 >= span {
+        return Err(bad(format!(
+            "degree {degree} needs a span of more than {} samples",
+            degree + 1
+        )));
+    }
+    let x: Vec<f64> = (0..span)
+        .map(|i| (i as f64 - half_span as f64) / half_span as f64)
+        .collect();
+    let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(a, b)| a * b).sum::<f64>();
+    // each polynomial's values on the samples and at the centre, x = 0
+    let mut basis: Vec<(Vec<f64>, f64)> = Vec::with_capacity(degree + 1);
+    let mut weights = vec![0.0; span];
+    let (mut next, mut next_at_centre) = (vec![1.0; span], 1.0);
+    for _ in 0..=degree {
+        for _ in 0..2 {
+            for (p, p_centre) in &basis {
+                let c = dot(&next, p) / dot(p, p);
+                for (v, p) in next.iter_mut().zip(p) {
+                    *v -= c * p;
+                }
+                next_at_centre -= c * p_centre;
             }
-            b[row] -= f * b[col];
         }
+        let norm = dot(&next, &next);
+        for (w, p) in weights.iter_mut().zip(&next) {
+            *w += next_at_centre * p / norm;
+        }
+        let times_x: Vec<f64> = next.iter().zip(&x).map(|(p, x)| p * x).collect();
+        basis.push((std::mem::replace(&mut next, times_x), next_at_centre));
+        next_at_centre = 0.0;
     }
-    let mut x = vec![0.0; m];
-    for row in (0..m).rev() {
-        let s: f64 = (row + 1..m).map(|k| a[row][k] * x[k]).sum();
-        x[row] = (b[row] - s) / a[row][row];
-    }
-    x
+    Ok(weights)
 }
 
 /// Periodic monotone cubic (PCHIP, Fritsch–Carlson) resampling of `values`, evenly spaced over

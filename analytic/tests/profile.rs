@@ -81,3 +81,105 @@ fn pchip_resampling_keeps_data_and_monotony() {
     assert!(rp.iter().all(|v| *v >= -1.0 - 1e-15 && *v <= 3.0 + 1e-15));
     assert!(resample_periodic(&[1.0, 2.0], 10).is_err());
 }
+
+/// The weights against the published closed forms for every span up to 1001 samples
+/// (quadratic = cubic and quartic = quintic, Savitzky and Golay 1964, in Madden's 1978
+/// closed form for half span m).
+#[test]
+fn savitzky_golay_weights_are_the_closed_forms() {
+    for m in 2..=500usize {
+        let mf = m as f64;
+        let quadratic = |j: f64| {
+            3.0 * (3.0 * mf * mf + 3.0 * mf - 1.0 - 5.0 * j * j)
+                / ((2.0 * mf + 3.0) * (2.0 * mf + 1.0) * (2.0 * mf - 1.0))
+        };
+        let quartic = |j: f64| {
+            15.0 / 4.0
+                * ((15.0 * mf.powi(4) + 30.0 * mf.powi(3) - 35.0 * mf * mf - 50.0 * mf + 12.0)
+                    - 35.0 * (2.0 * mf * mf + 2.0 * mf - 3.0) * j * j
+                    + 63.0 * j.powi(4))
+                / ((2.0 * mf + 5.0)
+                    * (2.0 * mf + 3.0)
+                    * (2.0 * mf + 1.0)
+                    * (2.0 * mf - 1.0)
+                    * (2.0 * mf - 3.0))
+        };
+        for (degree, form) in [
+            (2, &quadratic as &dyn Fn(f64) -> f64),
+            (3, &quadratic),
+            (4, &quartic),
+            (5, &quartic),
+        ] {
+            if degree >= 2 * m {
+                continue;
+            }
+            let w = savitzky_golay_weights(m, degree).unwrap();
+            let centre = form(0.0);
+            for (i, w) in w.iter().enumerate() {
+                let j = i as f64 - mf;
+                assert!(
+                    (w - form(j)).abs() <= 1e-13 * centre,
+                    "m {m}, degree {degree}, j {j}: {w} against {}",
+                    form(j)
+                );
+            }
+        }
+    }
+}
+
+/// Any degree below the span: the weights pass every polynomial up to their degree
+/// (Σ w_j·x_jᵖ = 1 for p = 0, else 0, on x_j = j/m) and are symmetric. The normal equations in
+/// the powers of j, solved directly as the smoothing did before, missed a weight by 6% at
+/// degree 28 on 61 samples (measured against 200-digit arithmetic; a regression). At the
+/// highest degree, 2m − 1 on 2m + 1 samples, the least-squares projection is fixed by a
+/// construction of its own: the polynomials are then everything orthogonal to the 2m-th
+/// difference d, so the weights are e_m − d_m·d/‖d‖².
+#[test]
+fn savitzky_golay_weights_pass_polynomials_at_any_degree() {
+    for m in 1..=40usize {
+        for degree in 0..2 * m {
+            let w = savitzky_golay_weights(m, degree).unwrap();
+            let x: Vec<f64> = (0..=2 * m)
+                .map(|i| (i as f64 - m as f64) / m as f64)
+                .collect();
+            for p in 0..=degree {
+                let moment: f64 = w.iter().zip(&x).map(|(w, x)| w * x.powi(p as i32)).sum();
+                let expected = if p == 0 { 1.0 } else { 0.0 };
+                assert!(
+                    (moment - expected).abs() < 1e-12,
+                    "m {m}, degree {degree}, power {p}: moment {moment}"
+                );
+            }
+            // symmetric (the samples are)
+            for i in 0..=m {
+                assert!(
+                    (w[i] - w[2 * m - i]).abs() < 1e-13,
+                    "m {m}, degree {degree}"
+                );
+            }
+        }
+    }
+    // degree 2m − 1: the projection away from the 2m-th difference
+    for m in 1..=12usize {
+        let w = savitzky_golay_weights(m, 2 * m - 1).unwrap();
+        let n = 2 * m;
+        // the 2m-th difference's weights, (−1)^(i+m)·C(2m, i), normalised to unit length
+        let mut binomial = vec![1.0f64; n + 1];
+        for i in 1..=n {
+            binomial[i] = binomial[i - 1] * (n + 1 - i) as f64 / i as f64;
+        }
+        let d: Vec<f64> = binomial
+            .iter()
+            .enumerate()
+            .map(|(i, b)| if (i + m) % 2 == 0 { *b } else { -b })
+            .collect();
+        let norm2: f64 = d.iter().map(|v| v * v).sum();
+        for (i, w) in w.iter().enumerate() {
+            let expected = if i == m { 1.0 } else { 0.0 } - d[m] * d[i] / norm2;
+            assert!(
+                (w - expected).abs() < 1e-13,
+                "m {m}, sample {i}: {w} against {expected}"
+            );
+        }
+    }
+}
