@@ -106,6 +106,97 @@ fn zero_configuration_is_assembled_at_tdc_of_cylinder_1() {
     }
 }
 
+/// The drawing is the mechanism: at engine angle 0, each crank web's box runs from the crank
+/// axis to its pin, each rod's box from that pin to its piston's (a geometric construction on
+/// the loaded model's poses, independent of how the writer placed them), every box as long as
+/// the part it draws (K, L), and each piston's cylinder drawn a bore across.
+#[test]
+fn the_visuals_draw_the_parts_where_they_are() {
+    use vengine_multibody::rapier::math::Vector;
+    let train = appendix_a();
+    let g = *train.engine().mechanism().geometry();
+    let text = written();
+    let robot = urdf_rs::read_from_string(&text).unwrap();
+    let model = load_model(&text).unwrap();
+    // a box's two ends along its own y axis, in the world, and its length
+    let ends = |link: &str, visual: &urdf_rs::Visual| {
+        let urdf_rs::Geometry::Box { size } = &visual.geometry else {
+            panic!("{link}: not a box")
+        };
+        let (c, yaw) = (visual.origin.xyz.0, visual.origin.rpy.0[2]);
+        assert_eq!(&visual.origin.rpy.0[..2], &[0.0, 0.0]);
+        let half = 0.5 * size.0[1];
+        let pose = model.body(model.link(link).unwrap()).position();
+        let at = |sign: f64| {
+            let p = pose.transform_point(Vector::new(
+                c[0] - sign * half * yaw.sin(),
+                c[1] + sign * half * yaw.cos(),
+                c[2],
+            ));
+            Vector3::new(p.x, p.y, p.z)
+        };
+        (at(-1.0), at(1.0), size.0[1])
+    };
+    let link = |name: &str| robot.links.iter().find(|l| l.name == name).unwrap();
+    let webs = &link("crankshaft").visual;
+    assert_eq!(webs.len(), 4);
+    for i in 0..4 {
+        let n = i + 1;
+        let (axis_end, pin, web) = ends("crankshaft", &webs[i]);
+        let rods = &link(&format!("rod_{n}")).visual;
+        assert_eq!(rods.len(), 1);
+        let (big_end, small_end, rod) = ends(&format!("rod_{n}"), &rods[0]);
+        let piston = model
+            .body(model.link(&format!("piston_{n}")).unwrap())
+            .position();
+        let piston = Vector3::new(
+            piston.translation.x,
+            piston.translation.y,
+            piston.translation.z,
+        );
+        let z = train.engine().placements()[i].axial_position;
+        assert!(
+            (axis_end - Vector3::new(0.0, 0.0, z)).norm() < 1e-15,
+            "web {n} {axis_end}"
+        );
+        assert!(
+            (pin - big_end).norm() < 1e-15,
+            "cylinder {n}: web {pin}, rod {big_end}"
+        );
+        assert!(
+            (small_end - piston).norm() < 1e-15,
+            "cylinder {n}: rod {small_end}, pin {piston}"
+        );
+        assert_eq!((web, rod), (g.crank_radius, g.rod_length));
+        let bore = &link(&format!("piston_{n}")).visual;
+        let urdf_rs::Geometry::Cylinder { radius, .. } = bore[0].geometry else {
+            panic!("piston {n}: not a cylinder")
+        };
+        assert_eq!(radius, 0.5 * g.bore);
+    }
+}
+
+/// The header comment names the engine (its "--" broken up, which would end the comment)
+/// and its dimensions, read back to the bit.
+#[test]
+fn the_header_says_what_engine_it_is() {
+    let text = write_cranktrain(&CranktrainUrdf {
+        name: "v--8",
+        cranktrain: &appendix_a(),
+    });
+    let comment = &text[text.find("<!--").unwrap() + 4..text.find("-->").unwrap()];
+    assert!(!comment.contains("--"), "{comment}");
+    assert!(comment.contains("engine \"v- -8\""), "{comment}");
+    let value = |symbol: &str| -> f64 {
+        let from = comment.find(&format!("{symbol} = ")).unwrap() + symbol.len() + 3;
+        comment[from..].split(' ').next().unwrap().parse().unwrap()
+    };
+    assert_eq!(value("K"), 0.027);
+    assert_eq!(value("L"), 0.13);
+    assert_eq!(value("O_t"), -0.005);
+    assert_eq!(value("L_c"), 0.04);
+}
+
 /// The inertial origin's rpy is honoured: a tensor given in a frame turned 90° about z is the
 /// rod's tensor with x and y swapped.
 #[test]
@@ -220,6 +311,28 @@ fn rejections_name_what_and_why() {
         ),
         "finite",
     );
+    // each pose's numbers alone: the loader names the element (the model builder's own check,
+    // behind it, would name only the rapier body)
+    let link = |origin: &str| {
+        format!(
+            r#"<robot name="r"><link name="g"/><link name="a"><inertial><origin {origin}/><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>{joint}</robot>"#
+        )
+    };
+    for origin in [r#"xyz="0 inf 0""#, r#"rpy="0 0 nan""#] {
+        rejected(&link(origin), "link a: inertial origin must be finite");
+    }
+    for (origin, axis) in [
+        (r#"xyz="0 0 -inf""#, "0 0 1"),
+        (r#"rpy="nan 0 0""#, "0 0 1"),
+        ("", "0 nan 1"),
+    ] {
+        rejected(
+            &format!(
+                r#"{head}<joint name="j" type="continuous"><origin {origin}/><parent link="g"/><child link="a"/><axis xyz="{axis}"/></joint></robot>"#
+            ),
+            "joint j: origin and axis must be finite",
+        );
+    }
     // a moving link without mass
     rejected(
         r#"<robot name="r"><link name="g"/><link name="a"/><joint name="j" type="continuous"><parent link="g"/><child link="a"/><axis xyz="0 0 1"/></joint></robot>"#,
