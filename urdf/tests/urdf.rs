@@ -140,9 +140,9 @@ fn the_visuals_draw_the_parts_where_they_are() {
     let link = |name: &str| robot.links.iter().find(|l| l.name == name).unwrap();
     let webs = &link("crankshaft").visual;
     assert_eq!(webs.len(), 4);
-    for i in 0..4 {
+    for (i, web) in webs.iter().enumerate() {
         let n = i + 1;
-        let (axis_end, pin, web) = ends("crankshaft", &webs[i]);
+        let (axis_end, pin, web) = ends("crankshaft", web);
         let rods = &link(&format!("rod_{n}")).visual;
         assert_eq!(rods.len(), 1);
         let (big_end, small_end, rod) = ends(&format!("rod_{n}"), &rods[0]);
