@@ -1312,6 +1312,22 @@ fn validate_cam(c: &RawCam, section: &str, source: &str) -> Result<CamSection, (
                 counter_clockwise,
             )
             .map_err(|e| (key("profile"), format!("{}: {e}", path.display())))?;
+            // and where the follower itself rests: off the smallest radius if the base is
+            // not round there
+            let resting =
+                crate::valvetrain::lowest_lift(&points, base_radius, follower, counter_clockwise)
+                    .map_err(|e| (key("profile"), format!("{}: {e}", path.display())))?;
+            if resting > c.clearance_m.max(0.0) {
+                return Err((
+                    key("profile"),
+                    format!(
+                        "{}: the follower rests {:.4} mm above the base circle at its lowest (the base is not round where the profile is lowest), more than the {} m clearance: the valve would never seat",
+                        path.display(),
+                        resting * 1e3,
+                        c.clearance_m
+                    ),
+                ));
+            }
             LobeShape::Profile {
                 path: path.display().to_string(),
                 points,

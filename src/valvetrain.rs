@@ -165,6 +165,34 @@ pub fn centred_profile(
     Ok(turned)
 }
 
+/// The lowest lift (m) `follower` takes on a lobe `profile` of (angle (rad), radius (m))
+/// points above `base_radius` (m), over 1440 cam angles (0.25°): where it rests on the base
+/// circle. A profile whose smallest radius is on the base circle can still hold a flat face
+/// off it, where the base is not round (a dent the face bridges); the valve then never
+/// seats if this is more than the clearance.
+pub fn lowest_lift(
+    profile: &[(f64, f64)],
+    base_radius: f64,
+    follower: Follower,
+    counter_clockwise: bool,
+) -> Result<f64, String> {
+    let contact: Box<dyn Fn(f64) -> f64> = match follower {
+        Follower::Flat => {
+            let solver = FlatFollowerSolver::new(profile, base_radius, counter_clockwise)
+                .map_err(|e| e.to_string())?;
+            Box::new(move |phi| solver.contact(phi).lift)
+        }
+        Follower::Roller(r) => {
+            let solver = RollerFollowerSolver::new(profile, r, base_radius, counter_clockwise)
+                .map_err(|e| e.to_string())?;
+            Box::new(move |phi| solver.contact(phi).lift)
+        }
+    };
+    Ok((0..1440)
+        .map(|k| contact(std::f64::consts::TAU * k as f64 / 1440.0))
+        .fold(f64::INFINITY, f64::min))
+}
+
 /// The valve of a `[valves.*]` section; `what` names it in errors.
 pub fn valve(valves: &ValveSection, what: &str) -> Result<Valve, String> {
     Valve::new(ValveGeometry {

@@ -431,6 +431,40 @@ fn wrong_profile_keys_and_files_are_refused_naming_them() {
     )
     .unwrap();
     assert_eq!(seated.intake_cam.unwrap().shape.base_radius(), 0.01735);
+    // a base that is not round: the whole reading 0.4 mm proud of the 17.5 mm base circle but
+    // for one point opposite the nose that touches it. The smallest radius is on the base
+    // circle, but the follower bridges the dent, resting on its neighbours 1° either side: a
+    // flat face at 17.9·cos 1° − 17.5 = 0.3973 mm, a 12 mm roller (its centre 12 mm from
+    // both) at 17.9·cos 1° + √(12² − (17.9·sin 1°)²) − 29.5 = 0.3932 mm. With 0.2 mm of
+    // clearance the valve never seats
+    let dented: String = builtin_lobe()
+        .profile(360)
+        .iter()
+        .enumerate()
+        .map(|(k, (a, r))| {
+            let r = if k == 180 { *r } else { r + 0.0004 };
+            format!("{} {}\n", a.to_degrees(), r * 1e3)
+        })
+        .collect();
+    std::fs::write(dir.join("dented.txt"), dented).unwrap();
+    let dent = "profile = \"dented.txt\"\nbase_diameter_m = 0.035";
+    for (follower, rests) in [
+        ("", "0.3973"),
+        ("\nfollower = \"roller\"\nroller_radius_m = 0.012", "0.3932"),
+    ] {
+        let e = parse_in(&dir, &builtin_with_cams(&format!("{dent}{follower}"))).unwrap_err();
+        assert!(
+            e.contains("cams.intake.profile")
+                && e.contains(&format!(
+                    "dented.txt: the follower rests {rests} mm above the base circle"
+                ))
+                && e.contains("more than the 0.0002 m clearance: the valve would never seat"),
+            "{follower}: {e}"
+        );
+    }
+    // with the clearance to take it up, it seats
+    let taken_up = builtin_with_cams(dent).replace("clearance_m = 0.0002", "clearance_m = 0.0004");
+    assert!(parse_in(&dir, &taken_up).is_ok());
     // the clearance against the profile's own lift (8.5 mm)
     let e = parse_in(
         &dir,
