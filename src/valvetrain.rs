@@ -176,21 +176,32 @@ pub fn lowest_lift(
     follower: Follower,
     counter_clockwise: bool,
 ) -> Result<f64, String> {
-    let contact: Box<dyn Fn(f64) -> f64> = match follower {
+    let contact = follower_lift(profile, base_radius, follower, counter_clockwise)?;
+    Ok((0..1440)
+        .map(|k| contact(std::f64::consts::TAU * k as f64 / 1440.0))
+        .fold(f64::INFINITY, f64::min))
+}
+
+/// The follower's lift (m) against cam angle (rad) on a lobe outline of (angle (rad),
+/// radius (m)) points, solved by parry for a flat face or a roller.
+fn follower_lift(
+    outline: &[(f64, f64)],
+    base_radius: f64,
+    follower: Follower,
+    counter_clockwise: bool,
+) -> Result<Box<dyn Fn(f64) -> f64>, String> {
+    Ok(match follower {
         Follower::Flat => {
-            let solver = FlatFollowerSolver::new(profile, base_radius, counter_clockwise)
+            let solver = FlatFollowerSolver::new(outline, base_radius, counter_clockwise)
                 .map_err(|e| e.to_string())?;
             Box::new(move |phi| solver.contact(phi).lift)
         }
         Follower::Roller(r) => {
-            let solver = RollerFollowerSolver::new(profile, r, base_radius, counter_clockwise)
+            let solver = RollerFollowerSolver::new(outline, r, base_radius, counter_clockwise)
                 .map_err(|e| e.to_string())?;
             Box::new(move |phi| solver.contact(phi).lift)
         }
-    };
-    Ok((0..1440)
-        .map(|k| contact(std::f64::consts::TAU * k as f64 / 1440.0))
-        .fold(f64::INFINITY, f64::min))
+    })
 }
 
 /// The valve of a `[valves.*]` section; `what` names it in errors.
@@ -208,18 +219,8 @@ fn valve_set(cam: &CamSection, valves: &ValveSection, what: &str) -> Result<Valv
     let base = cam.shape.base_radius();
     let outline = cam.shape.outline(3600);
     let ccw = cam.counter_clockwise;
-    let contact: Box<dyn Fn(f64) -> f64> = match cam.follower {
-        Follower::Flat => {
-            let solver =
-                FlatFollowerSolver::new(&outline, base, ccw).map_err(|e| format!("{what}: {e}"))?;
-            Box::new(move |phi| solver.contact(phi).lift)
-        }
-        Follower::Roller(r) => {
-            let solver = RollerFollowerSolver::new(&outline, r, base, ccw)
-                .map_err(|e| format!("{what}: {e}"))?;
-            Box::new(move |phi| solver.contact(phi).lift)
-        }
-    };
+    let contact =
+        follower_lift(&outline, base, cam.follower, ccw).map_err(|e| format!("{what}: {e}"))?;
     // cam angle = crank angle / 2 (Eq. 5.8); the lobe's nose (a profile's centreline) is at
     // cam angle 0
     let mut lift: Vec<f64> = (0..LIFT_SAMPLES)
