@@ -6,8 +6,8 @@ use std::collections::BTreeMap;
 use vengine_analytic::Cranktrain;
 use vengine_record::rerun::{self, RecordingStream};
 use vengine_record::{
-    log_mechanism_series, log_scene_static, set_step, CylinderPose, RecordError, Scene,
-    ValveDrawing, ANALYTIC_GHOST, ENGINE, RAPIER,
+    log_mechanism_series, log_scene_static, set_step, CylinderPose, DrawnFollower, RecordError,
+    Scene, ValveDrawing, ANALYTIC_GHOST, ENGINE, RAPIER,
 };
 use vengine_verify::{Observation, Phase, Report};
 
@@ -33,25 +33,22 @@ pub fn scene(file: &EngineFile, pitch: Option<f64>, needed_by: &str) -> Result<S
         && file.exhaust_valves.is_some();
     let (intake, exhaust) = if has_valvetrain {
         let valvetrain = crate::valvetrain::valvetrain(file, needed_by)?;
-        let lobe = |cam: &Option<crate::engine_file::CamSection>| {
-            cam.as_ref()
-                .map(|c| c.shape.outline(LOBE_OUTLINE_POINTS))
-                .unwrap_or_default()
-        };
-        let ccw = |cam: &Option<crate::engine_file::CamSection>| {
-            cam.as_ref().is_none_or(|c| c.counter_clockwise)
+        let drawing = |set, cam: &Option<crate::engine_file::CamSection>| {
+            let cam = cam.as_ref().expect("a valvetrain has both cams");
+            ValveDrawing {
+                set,
+                lobe_profile: cam.shape.outline(LOBE_OUTLINE_POINTS),
+                base_radius: cam.shape.base_radius(),
+                follower: match cam.follower {
+                    crate::engine_file::Follower::Flat => DrawnFollower::Flat,
+                    crate::engine_file::Follower::Roller(r) => DrawnFollower::Roller(r),
+                },
+                counter_clockwise: cam.counter_clockwise,
+            }
         };
         (
-            Some(ValveDrawing {
-                set: valvetrain.intake,
-                lobe_profile: lobe(&file.intake_cam),
-                counter_clockwise: ccw(&file.intake_cam),
-            }),
-            Some(ValveDrawing {
-                set: valvetrain.exhaust,
-                lobe_profile: lobe(&file.exhaust_cam),
-                counter_clockwise: ccw(&file.exhaust_cam),
-            }),
+            Some(drawing(valvetrain.intake, &file.intake_cam)),
+            Some(drawing(valvetrain.exhaust, &file.exhaust_cam)),
         )
     } else {
         (None, None)

@@ -212,12 +212,18 @@ pub struct ValveSet {
 }
 
 impl ValveSet {
+    /// The follower's lift (m) at a cylinder's cycle angle (rad) and the engine speed
+    /// (rad/s): the lift curve read at the cycle angle less the peak's, advanced by the
+    /// phasing, `curve(θ − θ_peak + φ(ω))` (Eq. 5.8 with the cam phaser).
+    pub fn follower_lift(&self, cycle_angle: f64, speed: f64) -> f64 {
+        self.curve
+            .at(cycle_angle - self.peak_angle + self.phasing.at(speed))
+    }
+
     /// Valve lift (m) at a cylinder's cycle angle (rad) and the engine speed (rad/s):
     /// rocker ratio × (follower lift − clearance), never negative.
     pub fn lift(&self, cycle_angle: f64, speed: f64) -> f64 {
-        let follower = self
-            .curve
-            .at(cycle_angle - self.peak_angle + self.phasing.at(speed));
+        let follower = self.follower_lift(cycle_angle, speed);
         self.rocker_ratio.at(speed) * (follower - self.clearance).max(0.0)
     }
 

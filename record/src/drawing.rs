@@ -101,6 +101,33 @@ pub const ENGINE: Style = Style {
     frame: true,
 };
 
+/// The follower a lobe drives, as drawn.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum DrawnFollower {
+    /// A flat-faced (bucket) tappet, its face the base circle's width.
+    Flat,
+    /// A roller of this radius (m) in its carrier.
+    Roller(f64),
+}
+
+/// Where a valve set's moving parts are drawn at one moment, in the cylinder's frame (m,
+/// rad): see [`Scene::valve_pose`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ValvePose {
+    /// Across the bore (x) of the valve, follower and cam centre.
+    pub x: f64,
+    /// The valve head's face (y): the head's height less the valve lift.
+    pub valve: f64,
+    /// The follower's bottom (y), over the valve stem's end: it moves with the follower lift.
+    pub follower: f64,
+    /// The follower's contact reference (y): the flat face, or the roller's centre.
+    pub contact: f64,
+    /// The cam's centre (y).
+    pub cam_centre: f64,
+    /// The lobe's turn, clockwise on screen ([`ValveDrawing::drawn_cam_turn`]).
+    pub cam_turn: f64,
+}
+
 /// One valve set to draw: its lift law and its lobe's profile.
 #[derive(Debug, Clone)]
 pub struct ValveDrawing {
@@ -108,6 +135,10 @@ pub struct ValveDrawing {
     pub set: ValveSet,
     /// The lobe's polar profile: (cam angle (rad), radius (m)), the nose at angle 0.
     pub lobe_profile: Vec<(f64, f64)>,
+    /// The base circle's radius (m), which the follower lift is measured from.
+    pub base_radius: f64,
+    /// The follower, as its lift was solved.
+    pub follower: DrawnFollower,
     /// The cam's sense of rotation seen from the follower, as its lift was solved: drawn
     /// with the follower below the cam, that frame mirrored, counter-clockwise turns clockwise
     /// on screen.
@@ -180,6 +211,12 @@ fn z_to_y() -> RotationAxisAngle {
     )
 }
 
+/// The follower's body height (m) under a valve of head diameter `head_diameter` (m): the
+/// bucket's height, or the roller's centre above its carrier's foot.
+fn follower_body(head_diameter: f64) -> f64 {
+    0.5 * head_diameter
+}
+
 const CRANK: [u8; 4] = [150, 150, 165, 255];
 const ROD: [u8; 4] = [70, 110, 200, 255];
 const PISTON: [u8; 4] = [205, 125, 60, 255];
@@ -208,6 +245,18 @@ impl Scene {
                     return Err(RecordError::Scene {
                         reason: format!(
                             "the {name} lobe profile needs at least 3 points of positive radius"
+                        ),
+                    });
+                }
+                let roller = match v.follower {
+                    DrawnFollower::Flat => 1.0,
+                    DrawnFollower::Roller(r) => r,
+                };
+                let positive = |x: f64| x.is_finite() && x > 0.0;
+                if !(positive(v.base_radius) && positive(roller)) {
+                    return Err(RecordError::Scene {
+                        reason: format!(
+                            "the {name} lobe's base radius and roller radius must be positive"
                         ),
                     });
                 }
@@ -433,26 +482,69 @@ impl Scene {
                         .with_colors([tint(colour)])
                         .with_radii([(0.004 * g.bore) as f32]),
                 )?;
+                // the follower, its bottom at its frame's origin
+                let body = follower_body(gv.head_diameter);
+                match v.follower {
+                    DrawnFollower::Flat => log(
+                        &format!("{name}_follower/bucket"),
+                        &Cylinders3D::from_lengths_and_radii([body as f32], [v.base_radius as f32])
+                            .with_centers([p3(0.0, 0.5 * body, 0.0)])
+                            .with_rotation_axis_angles([z_to_y()])
+                            .with_colors([tint(CRANK)]),
+                    )?,
+                    DrawnFollower::Roller(r) => {
+                        log(
+                            &format!("{name}_follower/carrier"),
+                            &Boxes3D::from_centers_and_sizes(
+                                [p3(0.0, 0.5 * body, 0.0)],
+                                [p3(0.6 * gv.head_diameter, body, 0.3 * gv.head_diameter)],
+                            )
+                            .with_colors([tint(CRANK)]),
+                        )?;
+                        log(
+                            &format!("{name}_follower/roller"),
+                            &Cylinders3D::from_lengths_and_radii(
+                                [(0.25 * gv.head_diameter) as f32],
+                                [r as f32],
+                            )
+                            .with_centers([p3(0.0, body, 0.0)])
+                            .with_colors([tint(CRANK)]),
+                        )?;
+                    }
+                }
             }
         }
         Ok(())
     }
 
-    /// Where a valve set's valve sits across the bore (x, m) and the height of its cam's
-    /// centre above its seat (m).
-    fn valve_station(&self, exhaust: bool, v: &ValveDrawing) -> (f64, f64) {
+    /// Where a valve set's parts are drawn at a cylinder's cycle angle (rad) and the engine
+    /// speed ω (rad/s). The valve, a stem 2.5 head diameters long, sits a quarter bore off the
+    /// axis (intake to −x, exhaust to +x) and drops by the valve lift; the follower sits on the
+    /// stem's end, the clearance above it, and drops by the follower lift; the cam's centre is
+    /// the base radius (and a roller's radius) above the follower's contact at rest. So the
+    /// lobe touches the follower at every angle, and with a rocker ratio of 1 the follower
+    /// meets the stem once the clearance is taken up (a ratio other than 1 would need the
+    /// rocker, which is not drawn).
+    pub fn valve_pose(&self, exhaust: bool, v: &ValveDrawing, cycle: f64, omega: f64) -> ValvePose {
         let g = self.train.engine().mechanism().geometry();
         let side = if exhaust { 1.0 } else { -1.0 };
-        let gv = v.set.valve.geometry();
-        let base = v
-            .lobe_profile
-            .iter()
-            .map(|&(_, r)| r)
-            .fold(f64::INFINITY, f64::min);
-        (
-            -g.crank_offset + side * 0.25 * g.bore,
-            2.5 * gv.head_diameter + base,
-        )
+        let head_diameter = v.set.valve.geometry().head_diameter;
+        let stem_end = self.dims.head + 2.5 * head_diameter;
+        let follower = stem_end + v.set.clearance - v.set.follower_lift(cycle, omega);
+        let contact = follower + follower_body(head_diameter);
+        let above = match v.follower {
+            DrawnFollower::Flat => v.base_radius,
+            DrawnFollower::Roller(r) => v.base_radius + r,
+        };
+        let at_rest = stem_end + v.set.clearance + follower_body(head_diameter);
+        ValvePose {
+            x: -g.crank_offset + side * 0.25 * g.bore,
+            valve: self.dims.head - v.set.lift(cycle, omega),
+            follower,
+            contact,
+            cam_centre: at_rest + above,
+            cam_turn: v.drawn_cam_turn(cycle, omega),
+        }
     }
 
     /// Where the moving bodies' frames are for `pose`, in the cylinder's frame (m, rad).
@@ -508,18 +600,20 @@ impl Scene {
             ("exhaust", &self.exhaust, true),
         ] {
             let Some(v) = valve else { continue };
-            let lift = v.set.lift(cycle, omega);
-            let (x, cam_height) = self.valve_station(exhaust, v);
+            let at = self.valve_pose(exhaust, v, cycle, omega);
             log(
                 &format!("{name}_valve"),
-                Transform3D::from_translation(p3(x, self.dims.head - lift, 0.0)),
+                Transform3D::from_translation(p3(at.x, at.valve, 0.0)),
             )?;
-            let cam = v.drawn_cam_turn(cycle, omega);
+            log(
+                &format!("{name}_follower"),
+                Transform3D::from_translation(p3(at.x, at.follower, 0.0)),
+            )?;
             log(
                 &format!("{name}_cam"),
                 Transform3D::from_translation_rotation(
-                    p3(x, self.dims.head + cam_height, 0.0),
-                    clockwise(cam),
+                    p3(at.x, at.cam_centre, 0.0),
+                    clockwise(at.cam_turn),
                 ),
             )?;
         }
@@ -552,6 +646,174 @@ mod tests {
             crankshaft_inertia: 0.08,
         };
         Scene::new(Cranktrain::new(engine, masses).unwrap(), None, None).unwrap()
+    }
+
+    /// A base or roller radius that is not positive is refused, naming the lobe.
+    #[test]
+    fn a_follower_without_size_is_refused() {
+        let train = scene(0.0, 0.0, 0.13).train().clone();
+        let valve = vengine_analytic::Valve::new(vengine_analytic::ValveGeometry {
+            head_diameter: 0.03,
+            inner_seat_diameter: 0.026,
+            stem_diameter: 0.006,
+            seat_angle: 0.7,
+        })
+        .unwrap();
+        let drawing = |base_radius, follower| ValveDrawing {
+            set: vengine_analytic::ValveSet {
+                curve: vengine_analytic::LiftCurve::new(vec![0.0; 8], 1.0).unwrap(),
+                peak_angle: 0.0,
+                clearance: 0.0,
+                rocker_ratio: vengine_analytic::RpmMap::constant(1.0),
+                phasing: vengine_analytic::RpmMap::constant(0.0),
+                valve,
+                count: 1,
+                model: vengine_analytic::ValveAreaModel::Restriction,
+                discharge: None,
+            },
+            lobe_profile: vec![(0.0, 0.02), (2.0, 0.02), (4.0, 0.02)],
+            base_radius,
+            follower,
+            counter_clockwise: true,
+        };
+        for (base, follower) in [
+            (0.0, DrawnFollower::Flat),
+            (f64::NAN, DrawnFollower::Flat),
+            (0.02, DrawnFollower::Roller(0.0)),
+            (0.02, DrawnFollower::Roller(f64::INFINITY)),
+        ] {
+            let e = Scene::new(train.clone(), None, Some(drawing(base, follower)))
+                .err()
+                .unwrap_or_else(|| panic!("{base} {follower:?} accepted"))
+                .to_string();
+            assert!(
+                e.contains("the exhaust lobe's base radius and roller radius"),
+                "{e}"
+            );
+        }
+        assert!(Scene::new(
+            train,
+            Some(drawing(0.02, DrawnFollower::Roller(0.01))),
+            None
+        )
+        .is_ok());
+    }
+
+    /// The drawn follower touches the drawn lobe, at every angle, either way round, for a flat
+    /// face and a roller whose lifts parry solved: the lobe's outline placed as logged (about
+    /// the cam centre, turned clockwise by the cam turn), its lowest point is the flat face;
+    /// its nearest point to the roller's centre (over its edges, a construction of the
+    /// test's own) is the roller's radius away. And the follower meets the valve stem's end
+    /// once the clearance is taken up (rocker ratio 1), never below it.
+    #[test]
+    fn the_drawn_follower_touches_the_drawn_lobe() {
+        use std::f64::consts::PI;
+        use vengine_analytic::{
+            CamLobe, LiftCurve, RpmMap, Valve, ValveAreaModel, ValveGeometry, ValveSet,
+        };
+        use vengine_multibody::cam::{FlatFollowerSolver, RollerFollowerSolver};
+        let lobe = CamLobe {
+            base_diameter: 0.035,
+            max_lift: 0.009,
+            opening_duration: 1.4,
+            closing_duration: 0.9,
+            nose_dwell: 0.0,
+            smoothing: 2.0,
+        }
+        .validated()
+        .unwrap();
+        let outline = lobe.profile(720);
+        let base = 0.0175;
+        let samples = 1440;
+        let step = 4.0 * PI / samples as f64;
+        for follower in [DrawnFollower::Flat, DrawnFollower::Roller(0.012)] {
+            for ccw in [true, false] {
+                let contact: Box<dyn Fn(f64) -> f64> = match follower {
+                    DrawnFollower::Flat => {
+                        let s = FlatFollowerSolver::new(&outline, base, ccw).unwrap();
+                        Box::new(move |phi| s.contact(phi).lift)
+                    }
+                    DrawnFollower::Roller(r) => {
+                        let s = RollerFollowerSolver::new(&outline, r, base, ccw).unwrap();
+                        Box::new(move |phi| s.contact(phi).lift)
+                    }
+                };
+                // unclamped: on the base circle the polygon's edges sit up to 1.7e-7 m inside
+                // it, which the engine's curves round up to 0
+                let curve: Vec<f64> = (0..samples)
+                    .map(|k| contact(0.5 * step * k as f64))
+                    .collect();
+                let drawing = ValveDrawing {
+                    set: ValveSet {
+                        curve: LiftCurve::new(curve, 4.0 * PI).unwrap(),
+                        peak_angle: 470f64.to_radians(),
+                        clearance: 0.0002,
+                        rocker_ratio: RpmMap::constant(1.0),
+                        // a whole number of the curve's steps, so every angle below is a sample
+                        phasing: RpmMap::constant(10.0 * step),
+                        valve: Valve::new(ValveGeometry {
+                            head_diameter: 0.03,
+                            inner_seat_diameter: 0.026,
+                            stem_diameter: 0.006,
+                            seat_angle: 45f64.to_radians(),
+                        })
+                        .unwrap(),
+                        count: 1,
+                        model: ValveAreaModel::Restriction,
+                        discharge: None,
+                    },
+                    lobe_profile: outline.clone(),
+                    base_radius: base,
+                    follower,
+                    counter_clockwise: ccw,
+                };
+                let train = scene(0.0, 0.0, 0.13).train().clone();
+                let drawn = Scene::new(train, Some(drawing.clone()), None).unwrap();
+                for k in (0..samples).step_by(7) {
+                    let cycle = step * k as f64;
+                    let at = drawn.valve_pose(false, &drawing, cycle, 300.0);
+                    let (s, c) = at.cam_turn.sin_cos();
+                    let lobe: Vec<(f64, f64)> = outline
+                        .iter()
+                        .map(|&(a, r)| {
+                            let (x, y) = (r * a.sin(), -r * a.cos());
+                            (at.x + x * c + y * s, at.cam_centre - x * s + y * c)
+                        })
+                        .collect();
+                    let what = format!("{follower:?}, ccw {ccw}, sample {k}");
+                    match follower {
+                        DrawnFollower::Flat => {
+                            let lowest = lobe.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+                            assert!((lowest - at.contact).abs() < 1e-12, "{what}");
+                        }
+                        DrawnFollower::Roller(r) => {
+                            let centre = (at.x, at.contact);
+                            let nearest = (0..lobe.len())
+                                .map(|i| {
+                                    let (a, b) = (lobe[i], lobe[(i + 1) % lobe.len()]);
+                                    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+                                    let t = (((centre.0 - a.0) * dx + (centre.1 - a.1) * dy)
+                                        / (dx * dx + dy * dy))
+                                        .clamp(0.0, 1.0);
+                                    (centre.0 - a.0 - t * dx).hypot(centre.1 - a.1 - t * dy)
+                                })
+                                .fold(f64::INFINITY, f64::min);
+                            assert!((nearest - r).abs() < 1e-9, "{what}: {nearest}");
+                        }
+                    }
+                    // the follower on the stem's end (2.5 head diameters above the valve's
+                    // face) once the clearance is taken up, the clearance's gap before
+                    let stem_end = at.valve + 2.5 * 0.03;
+                    let gap = at.follower - stem_end;
+                    let lift = drawing.set.follower_lift(cycle, 300.0);
+                    if lift >= 0.0002 {
+                        assert!(gap.abs() < 1e-15, "{what}: gap {gap}");
+                    } else {
+                        assert!((gap - (0.0002 - lift)).abs() < 1e-15, "{what}: gap {gap}");
+                    }
+                }
+            }
+        }
     }
 
     /// The drawn lobe touches its drawn follower: with the lobe's outline drawn as
@@ -612,6 +874,8 @@ mod tests {
                     discharge: None,
                 },
                 lobe_profile: outline.clone(),
+                base_radius: base,
+                follower: DrawnFollower::Flat,
                 counter_clockwise: ccw,
             };
             for k in 0..144 {

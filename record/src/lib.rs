@@ -30,7 +30,8 @@ pub use animation::{
     AnimationSummary, Sink, SERIES, VALVE_SERIES,
 };
 pub use drawing::{
-    BodyFrames, CylinderPose, Scene, Style, ValveDrawing, ANALYTIC_GHOST, ENGINE, RAPIER,
+    BodyFrames, CylinderPose, DrawnFollower, Scene, Style, ValveDrawing, ValvePose, ANALYTIC_GHOST,
+    ENGINE, RAPIER,
 };
 pub use error::RecordError;
 
