@@ -6,6 +6,11 @@ use vengine_multibody::na::Vector3;
 use vengine_urdf::*;
 
 fn appendix_a() -> Cranktrain {
+    with_firing_order(&[1, 3, 4, 2])
+}
+
+/// The appendix A cylinder in an engine of this firing order (four-stroke, evenly fired).
+fn with_firing_order(order: &[i64]) -> Cranktrain {
     let m = Mechanism::new(CrankGeometry {
         crank_radius: 0.027,
         rod_length: 0.13,
@@ -16,7 +21,7 @@ fn appendix_a() -> Cranktrain {
         rod_cg_from_big_end: 0.04,
     })
     .unwrap();
-    let e = Engine::from_firing_order(m, Strokes::Four, &[1, 3, 4, 2]).unwrap();
+    let e = Engine::from_firing_order(m, Strokes::Four, order).unwrap();
     Cranktrain::new(
         e,
         MassProperties {
@@ -106,73 +111,80 @@ fn zero_configuration_is_assembled_at_tdc_of_cylinder_1() {
     }
 }
 
-/// The drawing is the mechanism: at engine angle 0, each crank web's box runs from the crank
+/// The drawing is the mechanism: at engine angle 0, in an inline four and three, each crank web's box runs from the crank
 /// axis to its pin, each rod's box from that pin to its piston's (a geometric construction on
 /// the loaded model's poses, independent of how the writer placed them), every box as long as
 /// the part it draws (K, L), and each piston's cylinder drawn a bore across.
 #[test]
 fn the_visuals_draw_the_parts_where_they_are() {
     use vengine_multibody::rapier::math::Vector;
-    let train = appendix_a();
-    let g = *train.engine().mechanism().geometry();
-    let text = written();
-    let robot = urdf_rs::read_from_string(&text).unwrap();
-    let model = load_model(&text).unwrap();
-    // a box's two ends along its own y axis, in the world, and its length
-    let ends = |link: &str, visual: &urdf_rs::Visual| {
-        let urdf_rs::Geometry::Box { size } = &visual.geometry else {
-            panic!("{link}: not a box")
+    // an inline three's pins at 120° too (an inline four's at 0° and 180° hide a web turned
+    // the wrong way)
+    for order in [&[1, 3, 4, 2][..], &[1, 2, 3]] {
+        let train = with_firing_order(order);
+        let g = *train.engine().mechanism().geometry();
+        let text = write_cranktrain(&CranktrainUrdf {
+            name: "train",
+            cranktrain: &train,
+        });
+        let robot = urdf_rs::read_from_string(&text).unwrap();
+        let model = load_model(&text).unwrap();
+        // a box's two ends along its own y axis, in the world, and its length
+        let ends = |link: &str, visual: &urdf_rs::Visual| {
+            let urdf_rs::Geometry::Box { size } = &visual.geometry else {
+                panic!("{link}: not a box")
+            };
+            let (c, yaw) = (visual.origin.xyz.0, visual.origin.rpy.0[2]);
+            assert_eq!(&visual.origin.rpy.0[..2], &[0.0, 0.0]);
+            let half = 0.5 * size.0[1];
+            let pose = model.body(model.link(link).unwrap()).position();
+            let at = |sign: f64| {
+                let p = pose.transform_point(Vector::new(
+                    c[0] - sign * half * yaw.sin(),
+                    c[1] + sign * half * yaw.cos(),
+                    c[2],
+                ));
+                Vector3::new(p.x, p.y, p.z)
+            };
+            (at(-1.0), at(1.0), size.0[1])
         };
-        let (c, yaw) = (visual.origin.xyz.0, visual.origin.rpy.0[2]);
-        assert_eq!(&visual.origin.rpy.0[..2], &[0.0, 0.0]);
-        let half = 0.5 * size.0[1];
-        let pose = model.body(model.link(link).unwrap()).position();
-        let at = |sign: f64| {
-            let p = pose.transform_point(Vector::new(
-                c[0] - sign * half * yaw.sin(),
-                c[1] + sign * half * yaw.cos(),
-                c[2],
-            ));
-            Vector3::new(p.x, p.y, p.z)
-        };
-        (at(-1.0), at(1.0), size.0[1])
-    };
-    let link = |name: &str| robot.links.iter().find(|l| l.name == name).unwrap();
-    let webs = &link("crankshaft").visual;
-    assert_eq!(webs.len(), 4);
-    for (i, web) in webs.iter().enumerate() {
-        let n = i + 1;
-        let (axis_end, pin, web) = ends("crankshaft", web);
-        let rods = &link(&format!("rod_{n}")).visual;
-        assert_eq!(rods.len(), 1);
-        let (big_end, small_end, rod) = ends(&format!("rod_{n}"), &rods[0]);
-        let piston = model
-            .body(model.link(&format!("piston_{n}")).unwrap())
-            .position();
-        let piston = Vector3::new(
-            piston.translation.x,
-            piston.translation.y,
-            piston.translation.z,
-        );
-        let z = train.engine().placements()[i].axial_position;
-        assert!(
-            (axis_end - Vector3::new(0.0, 0.0, z)).norm() < 1e-15,
-            "web {n} {axis_end}"
-        );
-        assert!(
-            (pin - big_end).norm() < 1e-15,
-            "cylinder {n}: web {pin}, rod {big_end}"
-        );
-        assert!(
-            (small_end - piston).norm() < 1e-15,
-            "cylinder {n}: rod {small_end}, pin {piston}"
-        );
-        assert_eq!((web, rod), (g.crank_radius, g.rod_length));
-        let bore = &link(&format!("piston_{n}")).visual;
-        let urdf_rs::Geometry::Cylinder { radius, .. } = bore[0].geometry else {
-            panic!("piston {n}: not a cylinder")
-        };
-        assert_eq!(radius, 0.5 * g.bore);
+        let link = |name: &str| robot.links.iter().find(|l| l.name == name).unwrap();
+        let webs = &link("crankshaft").visual;
+        assert_eq!(webs.len(), order.len());
+        for (i, web) in webs.iter().enumerate() {
+            let n = i + 1;
+            let (axis_end, pin, web) = ends("crankshaft", web);
+            let rods = &link(&format!("rod_{n}")).visual;
+            assert_eq!(rods.len(), 1);
+            let (big_end, small_end, rod) = ends(&format!("rod_{n}"), &rods[0]);
+            let piston = model
+                .body(model.link(&format!("piston_{n}")).unwrap())
+                .position();
+            let piston = Vector3::new(
+                piston.translation.x,
+                piston.translation.y,
+                piston.translation.z,
+            );
+            let z = train.engine().placements()[i].axial_position;
+            assert!(
+                (axis_end - Vector3::new(0.0, 0.0, z)).norm() < 1e-15,
+                "web {n} {axis_end}"
+            );
+            assert!(
+                (pin - big_end).norm() < 1e-15,
+                "cylinder {n}: web {pin}, rod {big_end}"
+            );
+            assert!(
+                (small_end - piston).norm() < 1e-15,
+                "cylinder {n}: rod {small_end}, pin {piston}"
+            );
+            assert_eq!((web, rod), (g.crank_radius, g.rod_length));
+            let bore = &link(&format!("piston_{n}")).visual;
+            let urdf_rs::Geometry::Cylinder { radius, .. } = bore[0].geometry else {
+                panic!("piston {n}: not a cylinder")
+            };
+            assert_eq!(radius, 0.5 * g.bore);
+        }
     }
 }
 
