@@ -54,6 +54,9 @@ fn standard_readers_see_a_tree_and_ignore_the_closures() {
     assert_eq!(rod.inertial.mass.value, 0.4);
     assert_eq!(rod.inertial.origin.xyz.0, [0.0, 0.04, 0.0]);
     assert_eq!(rod.inertial.inertia.izz, 1.5e-3);
+    // the slender rod's assumed tensor about its other axes, as write_cranktrain documents
+    assert_eq!(rod.inertial.inertia.ixx, 1.5e-3);
+    assert_eq!(rod.inertial.inertia.iyy, 1.5e-3 / 20.0);
     // and urdf-rs writes it back without the closures (they are not URDF)
     let again = urdf_rs::write_to_string(&robot).unwrap();
     assert!(!again.contains("loop_joint"));
