@@ -128,6 +128,7 @@ struct RawCam {
     dwell_deg: Option<f64>,
     smoothing: Option<f64>,
     profile: Option<String>,
+    lift: Option<String>,
     resample: Option<usize>,
     smooth_half_span: Option<usize>,
     smooth_degree: Option<usize>,
@@ -194,6 +195,22 @@ pub enum LobeShape {
         /// `base_diameter_m`, else the profile's smallest radius.
         base_radius: f64,
     },
+    /// A follower lift curve read from a lift file (`cam time`'s format: the thesis' contact
+    /// solver's output or `cam solve`'s CSV), over the 720° cycle, used as it is.
+    Lift {
+        /// The file, as resolved against the engine file's directory.
+        path: String,
+        /// The follower's lift (m) at the file's evenly stepped crank angles from 0 to 720°.
+        lift: Vec<f64>,
+        /// The crank angle of the curve's centreline in the file (rad): the midpoint of its
+        /// flanks at half its peak lift.
+        centre: f64,
+        /// The base circle of the lobe drawn for it (m): one on which a flat face makes this
+        /// lift with a convex lobe (see [`lift_drawing_base`]).
+        base_radius: f64,
+        /// The drawn lobe's sense of rotation.
+        counter_clockwise: bool,
+    },
 }
 
 impl LobeShape {
@@ -203,6 +220,22 @@ impl LobeShape {
         match self {
             Self::Designed(lobe) => lobe.profile(points),
             Self::Profile { points, .. } => points.clone(),
+            Self::Lift {
+                lift,
+                centre,
+                base_radius,
+                counter_clockwise,
+                ..
+            } => lift_outline(lift, *centre, *base_radius, *counter_clockwise, points),
+        }
+    }
+
+    /// The follower's lift (m) at cam angle `cam_angle` (rad) from the lobe's centreline, for
+    /// a lobe given as its lift curve (`None` for a lobe whose lift is solved from its shape).
+    pub fn given_lift(&self, cam_angle: f64) -> Option<f64> {
+        match self {
+            Self::Lift { lift, centre, .. } => Some(periodic_at(lift, centre + 2.0 * cam_angle)),
+            _ => None,
         }
     }
 
@@ -210,7 +243,7 @@ impl LobeShape {
     pub fn base_radius(&self) -> f64 {
         match self {
             Self::Designed(lobe) => 0.5 * lobe.base_diameter,
-            Self::Profile { base_radius, .. } => *base_radius,
+            Self::Profile { base_radius, .. } | Self::Lift { base_radius, .. } => *base_radius,
         }
     }
 
@@ -223,8 +256,100 @@ impl LobeShape {
                 base_radius,
                 ..
             } => points.iter().map(|p| p.1).fold(0.0, f64::max) - base_radius,
+            Self::Lift { lift, .. } => lift.iter().cloned().fold(0.0, f64::max),
         }
     }
+}
+
+/// A lift curve's value (m) at crank angle `angle` (rad), its samples evenly stepped over the
+/// 720° cycle from 0 and joined by straight lines, the cycle wrapping.
+fn periodic_at(lift: &[f64], angle: f64) -> f64 {
+    let n = lift.len();
+    let x = angle.rem_euclid(4.0 * PI) / (4.0 * PI) * n as f64;
+    let i = (x.floor() as usize).min(n - 1);
+    let t = x - i as f64;
+    lift[i] + t * (lift[(i + 1) % n] - lift[i])
+}
+
+/// The centreline of a lift curve sampled evenly over the 720° cycle: the crank angle (rad)
+/// midway between its flanks where each crosses half its peak lift, each crossing between
+/// two samples by a straight line (the degree wheel's equal-lift construction). `None` if the
+/// curve never falls to half its peak or has no lift.
+fn lift_centreline(lift: &[f64]) -> Option<f64> {
+    let n = lift.len();
+    let (top, peak) = lift
+        .iter()
+        .enumerate()
+        .fold((0, f64::NEG_INFINITY), |best, (k, &l)| {
+            if l > best.1 {
+                (k, l)
+            } else {
+                best
+            }
+        });
+    if peak <= 0.0 {
+        return None;
+    }
+    let half = 0.5 * peak;
+    let step = 4.0 * PI / n as f64;
+    // from the peak, the last sample at or above half lift each way, and the crossing beyond it
+    let crossing = |direction: isize| -> Option<f64> {
+        (1..n as isize).find_map(|d| {
+            let k = (top as isize + direction * d).rem_euclid(n as isize) as usize;
+            let inner = (top as isize + direction * (d - 1)).rem_euclid(n as isize) as usize;
+            (lift[k] < half).then(|| {
+                let t = (lift[inner] - half) / (lift[inner] - lift[k]);
+                (top as f64 + direction as f64 * (d as f64 - 1.0 + t)) * step
+            })
+        })
+    };
+    let (opening, closing) = (crossing(-1)?, crossing(1)?);
+    Some((0.5 * (opening + closing)).rem_euclid(4.0 * PI))
+}
+
+/// The base circle (m) of the lobe drawn for a lift curve: twice its peak lift, or more where a
+/// flat face needs it to make the curve with a convex lobe. A flat face's lobe has the radius of
+/// curvature h + h″ at the contact (h = base + lift, against cam angle), which must not be
+/// negative; so the base is at least the largest −(lift + lift″) at the drawing's 0.5° of cam
+/// angle, and a tenth of the peak more.
+pub fn lift_drawing_base(lift: &[f64], centre: f64) -> f64 {
+    let peak = lift.iter().cloned().fold(0.0, f64::max);
+    let d = PI / 360.0;
+    let at = |phi: f64| periodic_at(lift, centre + 2.0 * phi);
+    let needed = (0..720)
+        .map(|k| {
+            let phi = k as f64 * d;
+            let curvature = (at(phi + d) - 2.0 * at(phi) + at(phi - d)) / (d * d);
+            -(at(phi) + curvature)
+        })
+        .fold(0.0, f64::max);
+    (2.0 * peak).max(needed + 0.1 * peak)
+}
+
+/// The lobe drawn for a lift curve: the outline on which a flat face makes it, the envelope of
+/// the face's lines, `p(β) = h(β)·u(β) + h′(β)·u′(β)` with `u(β) = (sin β, cos β)` the face's
+/// normal, `h(β) = base + lift(s_r·β)` its distance from the cam centre (s_r = ±1 the sense of
+/// rotation; the flat-follower solver's frame) and h′ by central differences at the outline's
+/// step. As (cam angle, radius) points, `points` of them, in order round the lobe.
+fn lift_outline(
+    lift: &[f64],
+    centre: f64,
+    base_radius: f64,
+    counter_clockwise: bool,
+    points: usize,
+) -> Vec<(f64, f64)> {
+    let s_r = if counter_clockwise { 1.0 } else { -1.0 };
+    let d = 2.0 * PI / points as f64;
+    let h = |beta: f64| base_radius + periodic_at(lift, centre + 2.0 * s_r * beta);
+    (0..points)
+        .map(|k| {
+            let beta = k as f64 * d;
+            let slope = (h(beta + d) - h(beta - d)) / (2.0 * d);
+            let (s, c) = beta.sin_cos();
+            let (x, y) = (h(beta) * s + slope * c, h(beta) * c - slope * s);
+            (x.atan2(y).rem_euclid(2.0 * PI), x.hypot(y))
+        })
+        .collect()
 }
 
 /// One camshaft's lobe and timing, validated (SI units, radians).
@@ -601,6 +726,7 @@ impl EngineFile {
                     let key = match cam.shape {
                         LobeShape::Designed(_) => "max_lift_m",
                         LobeShape::Profile { .. } => "profile",
+                        LobeShape::Lift { .. } => "lift",
                     };
                     return Err(invalid(
                         &format!("cams.{name}.{key}"),
@@ -1194,6 +1320,72 @@ fn positive_key(key: &'static str, value: f64) -> Result<(), KeyReason> {
     }
 }
 
+/// A `[cams.*]` section's lobe given as a lift file (`lift = "FILE"`): read, checked and
+/// centred. `key` names a key of the section in errors.
+fn lift_lobe(
+    c: &RawCam,
+    file: &str,
+    source: &str,
+    counter_clockwise: bool,
+    key: &dyn Fn(&str) -> String,
+) -> Result<LobeShape, (String, String)> {
+    let beside = [
+        ("profile", c.profile.is_some()),
+        ("base_diameter_m", c.base_diameter_m.is_some()),
+        ("max_lift_m", c.max_lift_m.is_some()),
+        ("opening_deg", c.opening_deg.is_some()),
+        ("closing_deg", c.closing_deg.is_some()),
+        ("dwell_deg", c.dwell_deg.is_some()),
+        ("smoothing", c.smoothing.is_some()),
+        ("resample", c.resample.is_some()),
+        ("smooth_half_span", c.smooth_half_span.is_some()),
+        ("smooth_degree", c.smooth_degree.is_some()),
+        ("smooth_passes", c.smooth_passes.is_some()),
+        ("follower", matches!(c.follower, RawFollower::Roller)),
+        ("roller_radius_m", c.roller_radius_m.is_some()),
+    ];
+    if let Some((k, _)) = beside.iter().find(|(_, given)| *given) {
+        return Err((
+            key(k),
+            format!(
+                "does not apply beside lift = {file:?}: a lift file is the follower's lift itself, its lobe and follower already solved"
+            ),
+        ));
+    }
+    let path = Path::new(source)
+        .parent()
+        .unwrap_or(Path::new(""))
+        .join(file);
+    let read = crate::logs::read_lift_file(&path).map_err(|e| (key("lift"), e))?;
+    let shown = path.display().to_string();
+    let lift = read.lift;
+    let centre = lift_centreline(&lift).ok_or_else(|| {
+        (
+            key("lift"),
+            format!("{shown}: the lift never rises and falls back through half its peak: not a lobe's lift"),
+        )
+    })?;
+    let lowest = lift.iter().cloned().fold(f64::INFINITY, f64::min);
+    if lowest > c.clearance_m.max(0.0) {
+        return Err((
+            key("lift"),
+            format!(
+                "{shown}: the lift is never below {:.4} mm, more than the {} m clearance: the valve would never seat",
+                lowest * 1e3,
+                c.clearance_m
+            ),
+        ));
+    }
+    let base_radius = lift_drawing_base(&lift, centre);
+    Ok(LobeShape::Lift {
+        path: shown,
+        lift,
+        centre,
+        base_radius,
+        counter_clockwise,
+    })
+}
+
 fn validate_cam(c: &RawCam, section: &str, source: &str) -> Result<CamSection, (String, String)> {
     use crate::valvetrain::{ConditioningStep, ProfileConditioning};
     use vengine_analytic::{AnalyticError, CamLobe, RpmMap};
@@ -1235,66 +1427,69 @@ fn validate_cam(c: &RawCam, section: &str, source: &str) -> Result<CamSection, (
         ("smooth_degree", c.smooth_degree),
         ("smooth_passes", c.smooth_passes),
     ];
-    let shape = match &c.profile {
-        Some(file) => {
-            if let Some((k, _)) = design[1..].iter().find(|(_, v)| v.is_some()) {
-                return Err((
+    let shape = if let Some(file) = &c.lift {
+        lift_lobe(c, file, source, counter_clockwise, &key)?
+    } else {
+        match &c.profile {
+            Some(file) => {
+                if let Some((k, _)) = design[1..].iter().find(|(_, v)| v.is_some()) {
+                    return Err((
                     key(k),
                     format!(
                         "is a designed lobe's key, beside profile = {file:?}: give the lobe's profile or its design, not both"
                     ),
                 ));
-            }
-            let path = Path::new(source)
-                .parent()
-                .unwrap_or(Path::new(""))
-                .join(file);
-            let mut points =
-                crate::logs::read_cam_profile(&path).map_err(|e| (key("profile"), e))?;
-            let defaults = ProfileConditioning::default();
-            let conditioning = ProfileConditioning {
-                resample: c.resample,
-                smooth_half_span: c.smooth_half_span.unwrap_or(defaults.smooth_half_span),
-                smooth_degree: c.smooth_degree.unwrap_or(defaults.smooth_degree),
-                smooth_passes: c.smooth_passes.unwrap_or(defaults.smooth_passes),
-            };
-            if conditioning.smooth_half_span == 0 {
-                for (k, v) in &preparation[2..] {
-                    if v.is_some() {
-                        return Err((
+                }
+                let path = Path::new(source)
+                    .parent()
+                    .unwrap_or(Path::new(""))
+                    .join(file);
+                let mut points =
+                    crate::logs::read_cam_profile(&path).map_err(|e| (key("profile"), e))?;
+                let defaults = ProfileConditioning::default();
+                let conditioning = ProfileConditioning {
+                    resample: c.resample,
+                    smooth_half_span: c.smooth_half_span.unwrap_or(defaults.smooth_half_span),
+                    smooth_degree: c.smooth_degree.unwrap_or(defaults.smooth_degree),
+                    smooth_passes: c.smooth_passes.unwrap_or(defaults.smooth_passes),
+                };
+                if conditioning.smooth_half_span == 0 {
+                    for (k, v) in &preparation[2..] {
+                        if v.is_some() {
+                            return Err((
                             key(k),
                             "needs smooth_half_span of at least 1 (without it nothing is smoothed)"
                                 .into(),
                         ));
+                        }
                     }
                 }
-            }
-            crate::valvetrain::condition_profile(&mut points, &conditioning).map_err(
-                |(step, reason)| match step {
-                    ConditioningStep::Resample => (
-                        key("resample"),
-                        format!("{}: {reason}", c.resample.unwrap_or(0)),
-                    ),
-                    ConditioningStep::SmoothHalfSpan => (key("smooth_half_span"), reason),
-                    ConditioningStep::SmoothDegree => (key("smooth_degree"), reason),
-                    ConditioningStep::SmoothPasses => (key("smooth_passes"), reason),
-                },
-            )?;
-            let smallest = points.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
-            let base_radius = match c.base_diameter_m {
-                None => smallest,
-                Some(d) if d.is_finite() && d > 0.0 => 0.5 * d,
-                Some(d) => {
+                crate::valvetrain::condition_profile(&mut points, &conditioning).map_err(
+                    |(step, reason)| match step {
+                        ConditioningStep::Resample => (
+                            key("resample"),
+                            format!("{}: {reason}", c.resample.unwrap_or(0)),
+                        ),
+                        ConditioningStep::SmoothHalfSpan => (key("smooth_half_span"), reason),
+                        ConditioningStep::SmoothDegree => (key("smooth_degree"), reason),
+                        ConditioningStep::SmoothPasses => (key("smooth_passes"), reason),
+                    },
+                )?;
+                let smallest = points.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+                let base_radius = match c.base_diameter_m {
+                    None => smallest,
+                    Some(d) if d.is_finite() && d > 0.0 => 0.5 * d,
+                    Some(d) => {
+                        return Err((
+                            key("base_diameter_m"),
+                            format!("{d}: must be a positive diameter"),
+                        ))
+                    }
+                };
+                // the valve must seat on the base circle: the profile's lowest point no further
+                // above it than the clearance takes up
+                if smallest - base_radius > c.clearance_m.max(0.0) {
                     return Err((
-                        key("base_diameter_m"),
-                        format!("{d}: must be a positive diameter"),
-                    ))
-                }
-            };
-            // the valve must seat on the base circle: the profile's lowest point no further
-            // above it than the clearance takes up
-            if smallest - base_radius > c.clearance_m.max(0.0) {
-                return Err((
                     key("base_diameter_m"),
                     format!(
                         "{}: the profile's smallest radius, {} mm, is {:.4} mm above the base circle, more than the {} m clearance: the valve would never seat",
@@ -1304,21 +1499,25 @@ fn validate_cam(c: &RawCam, section: &str, source: &str) -> Result<CamSection, (
                         c.clearance_m
                     ),
                 ));
-            }
-            let points = crate::valvetrain::centred_profile(
-                &points,
-                base_radius,
-                follower,
-                counter_clockwise,
-            )
-            .map_err(|e| (key("profile"), format!("{}: {e}", path.display())))?;
-            // and where the follower itself rests: off the smallest radius if the base is
-            // not round there
-            let resting =
-                crate::valvetrain::lowest_lift(&points, base_radius, follower, counter_clockwise)
-                    .map_err(|e| (key("profile"), format!("{}: {e}", path.display())))?;
-            if resting > c.clearance_m.max(0.0) {
-                return Err((
+                }
+                let points = crate::valvetrain::centred_profile(
+                    &points,
+                    base_radius,
+                    follower,
+                    counter_clockwise,
+                )
+                .map_err(|e| (key("profile"), format!("{}: {e}", path.display())))?;
+                // and where the follower itself rests: off the smallest radius if the base is
+                // not round there
+                let resting = crate::valvetrain::lowest_lift(
+                    &points,
+                    base_radius,
+                    follower,
+                    counter_clockwise,
+                )
+                .map_err(|e| (key("profile"), format!("{}: {e}", path.display())))?;
+                if resting > c.clearance_m.max(0.0) {
+                    return Err((
                     key("profile"),
                     format!(
                         "{}: the follower rests {:.4} mm above the base circle at its lowest (the base is not round where the profile is lowest), more than the {} m clearance: the valve would never seat",
@@ -1327,46 +1526,47 @@ fn validate_cam(c: &RawCam, section: &str, source: &str) -> Result<CamSection, (
                         c.clearance_m
                     ),
                 ));
+                }
+                LobeShape::Profile {
+                    path: path.display().to_string(),
+                    points,
+                    base_radius,
+                }
             }
-            LobeShape::Profile {
-                path: path.display().to_string(),
-                points,
-                base_radius,
-            }
-        }
-        None => {
-            if let Some((k, _)) = preparation.iter().find(|(_, v)| v.is_some()) {
-                return Err((
+            None => {
+                if let Some((k, _)) = preparation.iter().find(|(_, v)| v.is_some()) {
+                    return Err((
                     key(k),
                     "prepares a lobe profile: it needs profile = \"FILE\" (a designed lobe is smooth as it is)".into(),
                 ));
-            }
-            if let Some((k, _)) = design[..4].iter().find(|(_, v)| v.is_none()) {
-                return Err((
+                }
+                if let Some((k, _)) = design[..4].iter().find(|(_, v)| v.is_none()) {
+                    return Err((
                     key(k),
                     "missing: a designed lobe needs base_diameter_m, max_lift_m, opening_deg and closing_deg (or give the lobe's profile = \"FILE\" instead)".into(),
                 ));
+                }
+                let lobe = CamLobe {
+                    base_diameter: c.base_diameter_m.unwrap_or_default(),
+                    max_lift: c.max_lift_m.unwrap_or_default(),
+                    opening_duration: c.opening_deg.unwrap_or_default().to_radians(),
+                    closing_duration: c.closing_deg.unwrap_or_default().to_radians(),
+                    nose_dwell: c.dwell_deg.unwrap_or(0.0).to_radians(),
+                    smoothing: c.smoothing.unwrap_or(1.0),
+                }
+                .validated()
+                .map_err(|e| match e {
+                    AnalyticError::OutOfRange {
+                        parameter, reason, ..
+                    } => (key(cam_key(parameter)), reason),
+                    AnalyticError::NotFinite { parameter, value } => (
+                        key(cam_key(parameter)),
+                        format!("must be a finite number, got {value}"),
+                    ),
+                    other => (key("base_diameter_m"), other.to_string()),
+                })?;
+                LobeShape::Designed(lobe)
             }
-            let lobe = CamLobe {
-                base_diameter: c.base_diameter_m.unwrap_or_default(),
-                max_lift: c.max_lift_m.unwrap_or_default(),
-                opening_duration: c.opening_deg.unwrap_or_default().to_radians(),
-                closing_duration: c.closing_deg.unwrap_or_default().to_radians(),
-                nose_dwell: c.dwell_deg.unwrap_or(0.0).to_radians(),
-                smoothing: c.smoothing.unwrap_or(1.0),
-            }
-            .validated()
-            .map_err(|e| match e {
-                AnalyticError::OutOfRange {
-                    parameter, reason, ..
-                } => (key(cam_key(parameter)), reason),
-                AnalyticError::NotFinite { parameter, value } => (
-                    key(cam_key(parameter)),
-                    format!("must be a finite number, got {value}"),
-                ),
-                other => (key("base_diameter_m"), other.to_string()),
-            })?;
-            LobeShape::Designed(lobe)
         }
     };
     for (k, v) in [

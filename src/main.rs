@@ -6772,14 +6772,21 @@ fn valvetrain(args: ValvetrainArgs) -> anyhow::Result<ExitCode> {
     let cycle = engine.strokes().cycle_angle();
     for (name, cam) in [("intake", &file.intake_cam), ("exhaust", &file.exhaust_cam)] {
         if let Some(cam) = cam {
-            if let vengine::engine_file::LobeShape::Profile { path, points, .. } = &cam.shape {
-                eprintln!(
+            match &cam.shape {
+                vengine::engine_file::LobeShape::Profile { path, points, .. } => eprintln!(
                     "vengine valvetrain: {name} lobe from {path}: {} points, {:.3} mm of lift above a {:.3} mm base circle, its centreline at {:.1}°",
                     points.len(),
                     cam.shape.max_lift() * 1e3,
                     2e3 * cam.shape.base_radius(),
                     cam.peak_angle.to_degrees()
-                );
+                ),
+                vengine::engine_file::LobeShape::Lift { path, lift, .. } => eprintln!(
+                    "vengine valvetrain: {name} follower lift from {path}: {} points, {:.3} mm of lift, its centreline at {:.1}°",
+                    lift.len(),
+                    cam.shape.max_lift() * 1e3,
+                    cam.peak_angle.to_degrees()
+                ),
+                vengine::engine_file::LobeShape::Designed(_) => {}
             }
         }
     }

@@ -216,11 +216,16 @@ pub fn valve(valves: &ValveSection, what: &str) -> Result<Valve, String> {
 }
 
 fn valve_set(cam: &CamSection, valves: &ValveSection, what: &str) -> Result<ValveSet, String> {
-    let base = cam.shape.base_radius();
-    let outline = cam.shape.outline(3600);
-    let ccw = cam.counter_clockwise;
-    let contact =
-        follower_lift(&outline, base, cam.follower, ccw).map_err(|e| format!("{what}: {e}"))?;
+    let contact: Box<dyn Fn(f64) -> f64> = if cam.shape.given_lift(0.0).is_some() {
+        // a lift file: the follower's lift as given
+        let shape = cam.shape.clone();
+        Box::new(move |phi| shape.given_lift(phi).unwrap_or(f64::NAN))
+    } else {
+        let base = cam.shape.base_radius();
+        let outline = cam.shape.outline(3600);
+        follower_lift(&outline, base, cam.follower, cam.counter_clockwise)
+            .map_err(|e| format!("{what}: {e}"))?
+    };
     // cam angle = crank angle / 2 (Eq. 5.8); the lobe's nose (a profile's centreline) is at
     // cam angle 0
     let mut lift: Vec<f64> = (0..LIFT_SAMPLES)
