@@ -5,55 +5,16 @@
 
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
-use vengine::engine_file::{EngineFile, LobeShape, BUILTIN_ENGINE_TOML};
+use vengine::engine_file::{EngineFile, LobeShape};
 use vengine_multibody::cam::FlatFollowerSolver;
 
-/// A fresh directory for one test's files, in the target directory's scratch space.
+#[path = "support/cams.rs"]
+mod cams;
+use cams::{builtin_with_cams, parse_in};
+
+/// A fresh directory for one test's files.
 fn scratch(test: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
-        .join("cam-lift-files")
-        .join(test);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-/// The built-in engine file with each `[cams.*]` section's designed-lobe keys replaced by
-/// `replacement` (its lines, as written).
-fn builtin_with_cams(replacement: &str) -> String {
-    let design = [
-        "base_diameter_m",
-        "max_lift_m",
-        "opening_deg",
-        "closing_deg",
-        "dwell_deg",
-        "smoothing",
-    ];
-    let mut out = String::new();
-    let mut in_cams = false;
-    for line in BUILTIN_ENGINE_TOML.lines() {
-        if line.starts_with('[') {
-            in_cams = line.starts_with("[cams.");
-            out.push_str(line);
-            out.push('\n');
-            if in_cams {
-                out.push_str(replacement);
-                out.push('\n');
-            }
-            continue;
-        }
-        if !(in_cams && design.iter().any(|k| line.starts_with(k))) {
-            out.push_str(line);
-            out.push('\n');
-        }
-    }
-    out
-}
-
-fn parse_in(dir: &Path, text: &str) -> Result<EngineFile, String> {
-    let path = dir.join("engine.toml");
-    std::fs::write(&path, text).unwrap();
-    EngineFile::load(&path).map_err(|e| e.to_string())
+    cams::scratch("cam-lift-files", test)
 }
 
 /// A lift file in `cam solve`'s columns: `lift(k)` at crank angle `k·720°/n`.

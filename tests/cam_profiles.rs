@@ -8,15 +8,13 @@ use std::path::{Path, PathBuf};
 use vengine::analytic::{CamLobe, ValveSet};
 use vengine::engine_file::{EngineFile, LobeShape, BUILTIN_ENGINE_TOML};
 
-/// A fresh directory for one test's files, in the target directory's scratch space (each
-/// run's replaces the last's, as the CLI tests' do).
+#[path = "support/cams.rs"]
+mod cams;
+use cams::{builtin_with_cams, parse_in};
+
+/// A fresh directory for one test's files.
 fn scratch(test: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
-        .join("cam-profiles")
-        .join(test);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    cams::scratch("cam-profiles", test)
 }
 
 /// A designed lobe's profile in `cam solve`'s format (degrees, mm), to 15 significant digits.
@@ -28,51 +26,12 @@ fn write_profile(path: &Path, lobe: &CamLobe, points: usize) {
     std::fs::write(path, text).unwrap();
 }
 
-/// The built-in engine file with each `[cams.*]` section's designed-lobe keys replaced by
-/// `replacement` (its lines, as written).
-fn builtin_with_cams(replacement: &str) -> String {
-    let design = [
-        "base_diameter_m",
-        "max_lift_m",
-        "opening_deg",
-        "closing_deg",
-        "dwell_deg",
-        "smoothing",
-    ];
-    let mut out = String::new();
-    let mut in_cams = false;
-    for line in BUILTIN_ENGINE_TOML.lines() {
-        if line.starts_with('[') {
-            in_cams = line.starts_with("[cams.");
-            out.push_str(line);
-            out.push('\n');
-            if in_cams {
-                out.push_str(replacement);
-                out.push('\n');
-            }
-            continue;
-        }
-        if in_cams && design.iter().any(|k| line.starts_with(k)) {
-            continue;
-        }
-        out.push_str(line);
-        out.push('\n');
-    }
-    out
-}
-
 /// The built-in engine's lobe (both camshafts carry it).
 fn builtin_lobe() -> CamLobe {
     match &EngineFile::builtin().intake_cam.unwrap().shape {
         LobeShape::Designed(lobe) => *lobe,
         other => panic!("the built-in lobe is designed: {other:?}"),
     }
-}
-
-fn parse_in(dir: &Path, text: &str) -> Result<EngineFile, String> {
-    let path = dir.join("engine.toml");
-    std::fs::write(&path, text).unwrap();
-    EngineFile::load(&path).map_err(|e| e.to_string())
 }
 
 fn valve_sets(file: &EngineFile) -> (ValveSet, ValveSet) {

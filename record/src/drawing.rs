@@ -648,29 +648,35 @@ mod tests {
         Scene::new(Cranktrain::new(engine, masses).unwrap(), None, None).unwrap()
     }
 
+    /// A set of one 30 mm valve on the follower lift `curve` over the 720° cycle (its sample
+    /// 0 at 470°), with `clearance` (m) and a constant `phasing` (crank rad), rocker ratio 1.
+    fn valve_set(curve: Vec<f64>, clearance: f64, phasing: f64) -> ValveSet {
+        use vengine_analytic::{LiftCurve, RpmMap, Valve, ValveAreaModel, ValveGeometry};
+        ValveSet {
+            curve: LiftCurve::new(curve, 4.0 * std::f64::consts::PI).unwrap(),
+            peak_angle: 470f64.to_radians(),
+            clearance,
+            rocker_ratio: RpmMap::constant(1.0),
+            phasing: RpmMap::constant(phasing),
+            valve: Valve::new(ValveGeometry {
+                head_diameter: 0.03,
+                inner_seat_diameter: 0.026,
+                stem_diameter: 0.006,
+                seat_angle: 45f64.to_radians(),
+            })
+            .unwrap(),
+            count: 1,
+            model: ValveAreaModel::Restriction,
+            discharge: None,
+        }
+    }
+
     /// A base or roller radius that is not positive is refused, naming the lobe.
     #[test]
     fn a_follower_without_size_is_refused() {
         let train = scene(0.0, 0.0, 0.13).train().clone();
-        let valve = vengine_analytic::Valve::new(vengine_analytic::ValveGeometry {
-            head_diameter: 0.03,
-            inner_seat_diameter: 0.026,
-            stem_diameter: 0.006,
-            seat_angle: 0.7,
-        })
-        .unwrap();
         let drawing = |base_radius, follower| ValveDrawing {
-            set: vengine_analytic::ValveSet {
-                curve: vengine_analytic::LiftCurve::new(vec![0.0; 8], 1.0).unwrap(),
-                peak_angle: 0.0,
-                clearance: 0.0,
-                rocker_ratio: vengine_analytic::RpmMap::constant(1.0),
-                phasing: vengine_analytic::RpmMap::constant(0.0),
-                valve,
-                count: 1,
-                model: vengine_analytic::ValveAreaModel::Restriction,
-                discharge: None,
-            },
+            set: valve_set(vec![0.0; 8], 0.0, 0.0),
             lobe_profile: vec![(0.0, 0.02), (2.0, 0.02), (4.0, 0.02)],
             base_radius,
             follower,
@@ -708,9 +714,7 @@ mod tests {
     #[test]
     fn the_drawn_follower_touches_the_drawn_lobe() {
         use std::f64::consts::PI;
-        use vengine_analytic::{
-            CamLobe, LiftCurve, RpmMap, Valve, ValveAreaModel, ValveGeometry, ValveSet,
-        };
+        use vengine_analytic::CamLobe;
         use vengine_multibody::cam::{FlatFollowerSolver, RollerFollowerSolver};
         let lobe = CamLobe {
             base_diameter: 0.035,
@@ -744,24 +748,9 @@ mod tests {
                     .map(|k| contact(0.5 * step * k as f64))
                     .collect();
                 let drawing = ValveDrawing {
-                    set: ValveSet {
-                        curve: LiftCurve::new(curve, 4.0 * PI).unwrap(),
-                        peak_angle: 470f64.to_radians(),
-                        clearance: 0.0002,
-                        rocker_ratio: RpmMap::constant(1.0),
-                        // a whole number of the curve's steps, so every angle below is a sample
-                        phasing: RpmMap::constant(10.0 * step),
-                        valve: Valve::new(ValveGeometry {
-                            head_diameter: 0.03,
-                            inner_seat_diameter: 0.026,
-                            stem_diameter: 0.006,
-                            seat_angle: 45f64.to_radians(),
-                        })
-                        .unwrap(),
-                        count: 1,
-                        model: ValveAreaModel::Restriction,
-                        discharge: None,
-                    },
+                    // the phasing a whole number of the curve's steps, so every angle below is
+                    // a sample
+                    set: valve_set(curve, 0.0002, 10.0 * step),
                     lobe_profile: outline.clone(),
                     base_radius: base,
                     follower,
@@ -823,9 +812,7 @@ mod tests {
     /// turned by s_r·φ counter-clockwise), for an asymmetric lobe turning either way.
     #[test]
     fn the_drawn_lobe_touches_the_follower_either_way_round() {
-        use vengine_analytic::{
-            CamLobe, LiftCurve, RpmMap, Valve, ValveAreaModel, ValveGeometry, ValveSet,
-        };
+        use vengine_analytic::CamLobe;
         let lobe = CamLobe {
             base_diameter: 0.035,
             max_lift: 0.009,
@@ -856,23 +843,7 @@ mod tests {
                 .map(|k| lift(0.5 * 4.0 * std::f64::consts::PI * k as f64 / 1440.0))
                 .collect();
             let drawing = ValveDrawing {
-                set: ValveSet {
-                    curve: LiftCurve::new(samples, 4.0 * std::f64::consts::PI).unwrap(),
-                    peak_angle: 470f64.to_radians(),
-                    clearance: 0.0,
-                    rocker_ratio: RpmMap::constant(1.0),
-                    phasing: RpmMap::constant(0.0),
-                    valve: Valve::new(ValveGeometry {
-                        head_diameter: 0.03,
-                        inner_seat_diameter: 0.026,
-                        stem_diameter: 0.006,
-                        seat_angle: 45f64.to_radians(),
-                    })
-                    .unwrap(),
-                    count: 1,
-                    model: ValveAreaModel::Restriction,
-                    discharge: None,
-                },
+                set: valve_set(samples, 0.0, 0.0),
                 lobe_profile: outline.clone(),
                 base_radius: base,
                 follower: DrawnFollower::Flat,
