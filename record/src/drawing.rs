@@ -648,6 +648,22 @@ mod tests {
         Scene::new(Cranktrain::new(engine, masses).unwrap(), None, None).unwrap()
     }
 
+    /// An asymmetric lobe (opening over 1.4 rad, closing over 0.9, 9 mm on a 35 mm base
+    /// circle) as 720 outline points, and its base radius (m).
+    fn asymmetric_lobe() -> (Vec<(f64, f64)>, f64) {
+        let lobe = vengine_analytic::CamLobe {
+            base_diameter: 0.035,
+            max_lift: 0.009,
+            opening_duration: 1.4,
+            closing_duration: 0.9,
+            nose_dwell: 0.0,
+            smoothing: 2.0,
+        }
+        .validated()
+        .unwrap();
+        (lobe.profile(720), 0.0175)
+    }
+
     /// A set of one 30 mm valve on the follower lift `curve` over the 720° cycle (its sample
     /// 0 at 470°), with `clearance` (m) and a constant `phasing` (crank rad), rocker ratio 1.
     fn valve_set(curve: Vec<f64>, clearance: f64, phasing: f64) -> ValveSet {
@@ -714,20 +730,8 @@ mod tests {
     #[test]
     fn the_drawn_follower_touches_the_drawn_lobe() {
         use std::f64::consts::PI;
-        use vengine_analytic::CamLobe;
         use vengine_multibody::cam::{FlatFollowerSolver, RollerFollowerSolver};
-        let lobe = CamLobe {
-            base_diameter: 0.035,
-            max_lift: 0.009,
-            opening_duration: 1.4,
-            closing_duration: 0.9,
-            nose_dwell: 0.0,
-            smoothing: 2.0,
-        }
-        .validated()
-        .unwrap();
-        let outline = lobe.profile(720);
-        let base = 0.0175;
+        let (outline, base) = asymmetric_lobe();
         let samples = 1440;
         let step = 4.0 * PI / samples as f64;
         for follower in [DrawnFollower::Flat, DrawnFollower::Roller(0.012)] {
@@ -812,19 +816,7 @@ mod tests {
     /// turned by s_r·φ counter-clockwise), for an asymmetric lobe turning either way.
     #[test]
     fn the_drawn_lobe_touches_the_follower_either_way_round() {
-        use vengine_analytic::CamLobe;
-        let lobe = CamLobe {
-            base_diameter: 0.035,
-            max_lift: 0.009,
-            opening_duration: 1.4,
-            closing_duration: 0.9,
-            nose_dwell: 0.0,
-            smoothing: 2.0,
-        }
-        .validated()
-        .unwrap();
-        let outline = lobe.profile(720);
-        let base = 0.0175;
+        let (outline, base) = asymmetric_lobe();
         for ccw in [true, false] {
             let s_r = if ccw { 1.0 } else { -1.0 };
             // the solver's frame: follower along +y, the lobe turned by β = s_r·φ
