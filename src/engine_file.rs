@@ -1322,7 +1322,7 @@ fn positive_key(key: &'static str, value: f64) -> Result<(), KeyReason> {
 
 /// A file an engine file names, `file`, as read from the engine file `source`'s directory (an
 /// absolute path as it is).
-fn beside(source: &str, file: &str) -> std::path::PathBuf {
+fn named_file(source: &str, file: &str) -> std::path::PathBuf {
     Path::new(source)
         .parent()
         .unwrap_or(Path::new(""))
@@ -1361,7 +1361,7 @@ fn lift_lobe(
             ),
         ));
     }
-    let path = beside(source, file);
+    let path = named_file(source, file);
     let read = crate::logs::read_lift_file(&path).map_err(|e| (key("lift"), e))?;
     let shown = path.display().to_string();
     let lift = read.lift;
@@ -1446,7 +1446,7 @@ fn validate_cam(c: &RawCam, section: &str, source: &str) -> Result<CamSection, (
                     ),
                 ));
                 }
-                let path = beside(source, file);
+                let path = named_file(source, file);
                 let mut points =
                     crate::logs::read_cam_profile(&path).map_err(|e| (key("profile"), e))?;
                 let defaults = ProfileConditioning::default();
