@@ -1679,6 +1679,10 @@ struct CamSolveArgs {
     /// Roller radius (m), with `--follower roller`.
     #[arg(long, value_name = "R", allow_negative_numbers = true)]
     roller_radius_m: Option<f64>,
+    /// The base circle's diameter (m), lift measured from it (by micrometer, say); without
+    /// it, from the profile's smallest radius (on a noisy reading, its lowest).
+    #[arg(long, value_name = "D", allow_negative_numbers = true)]
+    base_diameter_m: Option<f64>,
     /// Valve-spring preload (N) at zero lift: adds `spring_force_n, cam_torque_nm` columns.
     #[arg(long, value_name = "N", allow_negative_numbers = true)]
     spring_preload_n: Option<f64>,
@@ -6575,7 +6579,15 @@ fn cam_solve(args: CamSolveArgs) -> anyhow::Result<ExitCode> {
         );
     }
     let rows = tables::row_count(720.0, args.step_deg).map_err(|r| anyhow!(r))?;
-    let base = profile.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+    let largest = profile.iter().map(|p| p.1).fold(0.0, f64::max);
+    let base = match args.base_diameter_m {
+        None => profile.iter().map(|p| p.1).fold(f64::INFINITY, f64::min),
+        Some(d) if d.is_finite() && d > 0.0 && 0.5 * d < largest => 0.5 * d,
+        Some(d) => bail!(
+            "--base-diameter-m {d}: must be a positive diameter below the profile's largest, {} mm",
+            2e3 * largest
+        ),
+    };
     let ccw = args.direction == Direction::Ccw;
     let shown = args.profile.display();
     // cam angle = crank angle / 2 (Eq. 5.8)

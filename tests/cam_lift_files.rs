@@ -276,3 +276,37 @@ fn an_asymmetric_lift_is_centred_on_its_half_lift_crossings() {
     let half_width = |w: f64| w * (1.0 - 0.5f64.sqrt()).sqrt();
     assert!(((closing - opening) - (half_width(30.0) + half_width(90.0))).abs() < 1e-3);
 }
+
+/// The sample engine on `cam solve`'s lift of the measured lobe (`--base-diameter-m 0.035`, the
+/// same preparation) runs the measured-cams engine's valvetrain: every valve lift within twice
+/// the file's straight-line interpolation error, max|L″|·h²/8 at its 0.5° step (L″ its own
+/// acceleration column) — once in the lift itself, once through the centreline found between
+/// its samples (measured 2026-12-24: 2.3e-6 m at 0.1° steps against the bound's 2.7e-6 m).
+#[test]
+fn the_lift_file_sample_runs_the_measured_cams_valvetrain() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let load = |name: &str| {
+        let file = EngineFile::load(&root.join("examples/engines").join(name)).unwrap();
+        vengine::valvetrain::valvetrain(&file, "the test").unwrap()
+    };
+    let lifts = load("appendix-a-lift-files.toml");
+    let profiles = load("appendix-a-measured-cams.toml");
+    let columns = vengine::logs::read_csv_columns(
+        &root.join("examples/cams/measured-lobe-lift.csv"),
+        &["acceleration_m_rad2"],
+    )
+    .unwrap();
+    let largest = columns[0].iter().fold(0.0f64, |m, a| m.max(a.abs()));
+    let bound = 2.0 * largest * 0.5f64.to_radians().powi(2) / 8.0;
+    let mut worst: f64 = 0.0;
+    for k in 0..7200 {
+        let theta = 4.0 * PI * k as f64 / 7200.0;
+        for (a, b) in [
+            (&lifts.intake, &profiles.intake),
+            (&lifts.exhaust, &profiles.exhaust),
+        ] {
+            worst = worst.max((a.lift(theta, 300.0) - b.lift(theta, 300.0)).abs());
+        }
+    }
+    assert!(worst < bound, "{worst} against {bound}");
+}

@@ -1432,6 +1432,39 @@ fn measured_profile_smoothing_reports_the_nose_change() {
         ]),
         &["--smooth-half-span"],
     );
+    // a base diameter: positive and below the profile's largest (52.02 mm)
+    for bad in ["0", "-0.035", "0.06", "nan"] {
+        rejected(
+            &vengine(&[
+                "cam",
+                "solve",
+                "--profile",
+                "examples/cams/measured-lobe.txt",
+                "--base-diameter-m",
+                bad,
+            ]),
+            &["--base-diameter-m", "below the profile's largest, 52.02 mm"],
+        );
+    }
+    // measured from it, the lift is the radius less half of it: the largest radius 26.01 mm
+    // less 17.5 mm at the nose, against 26.01 − 17.45 (the noisy reading's lowest) without it
+    let peak = |extra: &[&str]| {
+        let mut args = vec![
+            "cam",
+            "solve",
+            "--profile",
+            "examples/cams/measured-lobe.txt",
+        ];
+        args.extend_from_slice(extra);
+        let o = vengine(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        column(&stdout(&o), "lift_m")
+            .into_iter()
+            .fold(0.0, f64::max)
+    };
+    let (from_base, from_lowest) = (peak(&["--base-diameter-m", "0.035"]), peak(&[]));
+    assert!((from_base - (0.02601 - 0.0175)).abs() < 1e-9, "{from_base}");
+    assert!((from_lowest - (0.02601 - 0.01745)).abs() < 1e-9, "{from_lowest}");
     // the degree's fault and the passes' named as theirs
     for (flags, named) in [
         (
