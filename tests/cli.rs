@@ -1464,7 +1464,10 @@ fn measured_profile_smoothing_reports_the_nose_change() {
     };
     let (from_base, from_lowest) = (peak(&["--base-diameter-m", "0.035"]), peak(&[]));
     assert!((from_base - (0.02601 - 0.0175)).abs() < 1e-9, "{from_base}");
-    assert!((from_lowest - (0.02601 - 0.01745)).abs() < 1e-9, "{from_lowest}");
+    assert!(
+        (from_lowest - (0.02601 - 0.01745)).abs() < 1e-9,
+        "{from_lowest}"
+    );
     // the degree's fault and the passes' named as theirs
     for (flags, named) in [
         (

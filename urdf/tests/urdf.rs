@@ -359,3 +359,75 @@ fn rejections_name_what_and_why() {
         .to_string();
     assert!(err.contains("not a vengine cranktrain"), "{err}");
 }
+
+/// A URDF that loads but is not a cranktrain is refused, each of the structure's conditions
+/// alone: the crank joint fixed, or turning a link other than the crankshaft; its axis off the
+/// crankshaft's; a big end fixed, or hung off another link.
+#[test]
+fn a_urdf_not_shaped_as_a_cranktrain_is_refused() {
+    let text = written();
+    let refused = |urdf: String, needle: &str| {
+        let e = load_cranktrain(&urdf).unwrap_err().to_string();
+        assert!(
+            e.contains(needle) && !e.contains('\n'),
+            "'{needle}' not in: {e}"
+        );
+    };
+    let once = |from: &str, to: &str| {
+        assert_eq!(text.matches(from).count(), 1, "{from}");
+        text.replace(from, to)
+    };
+    assert!(load_cranktrain(&text).is_ok());
+    refused(
+        once(
+            r#"<joint name="crank" type="continuous">"#,
+            r#"<joint name="crank" type="fixed">"#,
+        ),
+        "joint crank must turn link crankshaft",
+    );
+    // a flywheel between the crank joint and the crankshaft
+    let flywheel = r#"<link name="flywheel"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+  <joint name="flywheel_mount" type="fixed"><parent link="flywheel"/><child link="crankshaft"/></joint>
+  <link name="world"/>"#;
+    let crank_child = "    <parent link=\"world\"/>\n    <child link=\"crankshaft\"/>";
+    refused(
+        once(
+            crank_child,
+            "    <parent link=\"world\"/>\n    <child link=\"flywheel\"/>",
+        )
+        .replace("<link name=\"world\"/>", flywheel),
+        "joint crank must turn link crankshaft",
+    );
+    // the crank's axis tilted off the crankshaft's z by 0.1 rad: in the world its z stays
+    // −1/√1.01 and its y, 0.1/√1.01 turned by the crank frame's small yaw, rounds to 0.0995
+    let tilted = {
+        let at = text.find(r#"<joint name="crank""#).unwrap();
+        let axis = at + text[at..].find(r#"<axis xyz="0 0 -1"/>"#).unwrap();
+        format!(
+            "{}<axis xyz=\"0 0.1 -1\"/>{}",
+            &text[..axis],
+            &text[axis + 21..]
+        )
+    };
+    refused(tilted, "0.0995, -0.9950) must be parallel to (0, 0, 1)");
+    refused(
+        once(
+            r#"<joint name="big_end_2" type="continuous">"#,
+            r#"<joint name="big_end_2" type="fixed">"#,
+        ),
+        "joint big_end_2 must hinge rod_2 on the crankshaft",
+    );
+    // big end 2 hung off a counterweight fixed to the crankshaft instead of the crankshaft
+    let at = text.find(r#"<joint name="big_end_2""#).unwrap();
+    let parent = at + text[at..].find(r#"<parent link="crankshaft"/>"#).unwrap();
+    let counterweight = r#"<link name="counterweight"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+  <joint name="counterweight_mount" type="fixed"><parent link="crankshaft"/><child link="counterweight"/></joint>
+  "#;
+    let hung = format!(
+        "{}{counterweight}{}<parent link=\"counterweight\"/>{}",
+        &text[..at],
+        &text[at..parent],
+        &text[parent + r#"<parent link="crankshaft"/>"#.len()..]
+    );
+    refused(hung, "joint big_end_2 must hinge rod_2 on the crankshaft");
+}
