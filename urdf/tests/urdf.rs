@@ -430,4 +430,36 @@ fn a_urdf_not_shaped_as_a_cranktrain_is_refused() {
         &text[parent + r#"<parent link="crankshaft"/>"#.len()..]
     );
     refused(hung, "joint big_end_2 must hinge rod_2 on the crankshaft");
+    // within one element (the first after `element`), `from` replaced by `to`
+    let within = |element: &str, from: &str, to: &str| {
+        let at = text.find(element).unwrap();
+        let here = at + text[at..].find(from).unwrap();
+        format!("{}{to}{}", &text[..here], &text[here + from.len()..])
+    };
+    let slider = r#"<joint name="slider_2""#;
+    refused(
+        within(slider, r#"type="prismatic""#, r#"type="revolute""#),
+        "joint slider_2 must slide piston_2 on the fixed root",
+    );
+    refused(
+        within(
+            slider,
+            r#"<parent link="world"/>"#,
+            r#"<parent link="crankshaft"/>"#,
+        ),
+        "joint slider_2 must slide piston_2 on the fixed root",
+    );
+    refused(
+        within(slider, r#"<axis xyz="0 1 0"/>"#, r#"<axis xyz="0 1 0.1"/>"#),
+        "joint slider_2 axis (0.0000, 0.9950, 0.0995) must be normal to the crank axis z",
+    );
+    // the loop closure from rod 2 to piston 3
+    refused(
+        within(
+            r#"<loop_joint name="small_end_2""#,
+            r#"link="piston_2""#,
+            r#"link="piston_3""#,
+        ),
+        "loop closure small_end_2 must join rod_2 (first) to piston_2 (second)",
+    );
 }
