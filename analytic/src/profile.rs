@@ -63,8 +63,8 @@ pub fn smooth_periodic(
 /// twice (Gram–Schmidt with re-orthogonalisation). This is the least-squares projection
 /// (Savitzky and Golay 1964; the thesis smooths its measured profiles with it, Ch. 5.1.3)
 /// written so that it stays exact to rounding at any degree below the span: the normal
-/// equations in the powers of `j`, solved directly, have a condition number of 10¹⁵ at
-/// degree 4 on 201 samples and lost 6% of a weight at degree 28 on 61.
+/// equations in the powers of `j`, solved directly, lose accuracy as the degree grows (a
+/// weight 2e-5 off at degree 20, and 0.06 off one of 0.32 at degree 28, on 61 samples).
 ///
 /// Arguments: `half_span` (samples either side, at least 1), `degree` (below `2·half_span`).
 ///

@@ -129,8 +129,8 @@ fn savitzky_golay_weights_are_the_closed_forms() {
 
 /// Any degree below the span: the weights pass every polynomial up to their degree
 /// (Σ w_j·x_jᵖ = 1 for p = 0, else 0, on x_j = j/m) and are symmetric. The normal equations in
-/// the powers of j, solved directly as the smoothing did before, missed a weight by 6% at
-/// degree 28 on 61 samples (measured against 200-digit arithmetic; a regression). At the
+/// the powers of j, solved directly as the smoothing did before, missed a weight by 0.06 (of
+/// 0.32) at degree 28 on 61 samples (measured against 200-digit arithmetic; a regression). At the
 /// highest degree, 2m − 1 on 2m + 1 samples, the least-squares projection is fixed by a
 /// construction of its own: the polynomials are then everything orthogonal to the 2m-th
 /// difference d, so the weights are e_m − d_m·d/‖d‖².
