@@ -200,8 +200,9 @@ pub enum LobeShape {
     Lift {
         /// The file, as resolved against the engine file's directory.
         path: String,
-        /// The follower's lift (m) at the file's evenly stepped crank angles from 0 to 720°.
-        lift: Vec<f64>,
+        /// The follower's lift (m) at the file's evenly stepped crank angles from 0 to 720°,
+        /// read between them by straight lines.
+        curve: vengine_analytic::LiftCurve,
         /// The crank angle of the curve's centreline in the file (rad): the midpoint of its
         /// flanks at half its peak lift.
         centre: f64,
@@ -221,12 +222,12 @@ impl LobeShape {
             Self::Designed(lobe) => lobe.profile(points),
             Self::Profile { points, .. } => points.clone(),
             Self::Lift {
-                lift,
+                curve,
                 centre,
                 base_radius,
                 counter_clockwise,
                 ..
-            } => lift_outline(lift, *centre, *base_radius, *counter_clockwise, points),
+            } => lift_outline(curve, *centre, *base_radius, *counter_clockwise, points),
         }
     }
 
@@ -234,7 +235,7 @@ impl LobeShape {
     /// a lobe given as its lift curve (`None` for a lobe whose lift is solved from its shape).
     pub fn given_lift(&self, cam_angle: f64) -> Option<f64> {
         match self {
-            Self::Lift { lift, centre, .. } => Some(periodic_at(lift, centre + 2.0 * cam_angle)),
+            Self::Lift { curve, centre, .. } => Some(curve.at(centre + 2.0 * cam_angle)),
             _ => None,
         }
     }
@@ -256,19 +257,9 @@ impl LobeShape {
                 base_radius,
                 ..
             } => points.iter().map(|p| p.1).fold(0.0, f64::max) - base_radius,
-            Self::Lift { lift, .. } => lift.iter().cloned().fold(0.0, f64::max),
+            Self::Lift { curve, .. } => curve.samples().iter().cloned().fold(0.0, f64::max),
         }
     }
-}
-
-/// A lift curve's value (m) at crank angle `angle` (rad), its samples evenly stepped over the
-/// 720° cycle from 0 and joined by straight lines, the cycle wrapping.
-fn periodic_at(lift: &[f64], angle: f64) -> f64 {
-    let n = lift.len();
-    let x = angle.rem_euclid(4.0 * PI) / (4.0 * PI) * n as f64;
-    let i = (x.floor() as usize).min(n - 1);
-    let t = x - i as f64;
-    lift[i] + t * (lift[(i + 1) % n] - lift[i])
 }
 
 /// The centreline of a lift curve sampled evenly over the 720° cycle: the crank angle (rad)
@@ -312,10 +303,10 @@ fn lift_centreline(lift: &[f64]) -> Option<f64> {
 /// curvature h + h″ at the contact (h = base + lift, against cam angle), which must not be
 /// negative; so the base is at least the largest −(lift + lift″) at the drawing's 0.5° of cam
 /// angle, and a tenth of the peak more.
-pub fn lift_drawing_base(lift: &[f64], centre: f64) -> f64 {
-    let peak = lift.iter().cloned().fold(0.0, f64::max);
+pub fn lift_drawing_base(curve: &vengine_analytic::LiftCurve, centre: f64) -> f64 {
+    let peak = curve.samples().iter().cloned().fold(0.0, f64::max);
     let d = PI / 360.0;
-    let at = |phi: f64| periodic_at(lift, centre + 2.0 * phi);
+    let at = |phi: f64| curve.at(centre + 2.0 * phi);
     let needed = (0..720)
         .map(|k| {
             let phi = k as f64 * d;
@@ -332,7 +323,7 @@ pub fn lift_drawing_base(lift: &[f64], centre: f64) -> f64 {
 /// rotation; the flat-follower solver's frame) and h′ by central differences at the outline's
 /// step. As (cam angle, radius) points, `points` of them, in order round the lobe.
 fn lift_outline(
-    lift: &[f64],
+    curve: &vengine_analytic::LiftCurve,
     centre: f64,
     base_radius: f64,
     counter_clockwise: bool,
@@ -340,7 +331,7 @@ fn lift_outline(
 ) -> Vec<(f64, f64)> {
     let s_r = if counter_clockwise { 1.0 } else { -1.0 };
     let d = 2.0 * PI / points as f64;
-    let h = |beta: f64| base_radius + periodic_at(lift, centre + 2.0 * s_r * beta);
+    let h = |beta: f64| base_radius + curve.at(centre + 2.0 * s_r * beta);
     (0..points)
         .map(|k| {
             let beta = k as f64 * d;
@@ -1371,7 +1362,13 @@ fn lift_lobe(
             format!("{shown}: the lift never rises and falls back through half its peak: not a lobe's lift"),
         )
     })?;
-    let lowest = lift.iter().cloned().fold(f64::INFINITY, f64::min);
+    let curve = vengine_analytic::LiftCurve::new(lift, 4.0 * PI)
+        .map_err(|e| (key("lift"), format!("{shown}: {e}")))?;
+    let lowest = curve
+        .samples()
+        .iter()
+        .cloned()
+        .fold(f64::INFINITY, f64::min);
     if lowest > c.clearance_m.max(0.0) {
         return Err((
             key("lift"),
@@ -1382,10 +1379,10 @@ fn lift_lobe(
             ),
         ));
     }
-    let base_radius = lift_drawing_base(&lift, centre);
+    let base_radius = lift_drawing_base(&curve, centre);
     Ok(LobeShape::Lift {
         path: shown,
-        lift,
+        curve,
         centre,
         base_radius,
         counter_clockwise,

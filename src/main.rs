@@ -6792,9 +6792,9 @@ fn valvetrain(args: ValvetrainArgs) -> anyhow::Result<ExitCode> {
                     2e3 * cam.shape.base_radius(),
                     cam.peak_angle.to_degrees()
                 ),
-                vengine::engine_file::LobeShape::Lift { path, lift, .. } => eprintln!(
+                vengine::engine_file::LobeShape::Lift { path, curve, .. } => eprintln!(
                     "vengine valvetrain: {name} follower lift from {path}: {} points, {:.3} mm of lift, its centreline at {:.1}°",
-                    lift.len(),
+                    curve.samples().len(),
                     cam.shape.max_lift() * 1e3,
                     cam.peak_angle.to_degrees()
                 ),

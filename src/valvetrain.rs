@@ -1,7 +1,7 @@
 //! The engine's valvetrain from its engine file: designed lobes or lobe profiles solved on
 //! parry into follower lift curves, timed, scaled and turned into valve flow areas.
 
-use crate::engine_file::{CamSection, EngineFile, Follower, ValveSection};
+use crate::engine_file::{CamSection, EngineFile, Follower, LobeShape, ValveSection};
 use vengine_analytic::{
     CamValvetrain, LiftCurve, LiftDischarge, Valve, ValveAreaModel, ValveGeometry, ValveSet,
 };
@@ -216,10 +216,10 @@ pub fn valve(valves: &ValveSection, what: &str) -> Result<Valve, String> {
 }
 
 fn valve_set(cam: &CamSection, valves: &ValveSection, what: &str) -> Result<ValveSet, String> {
-    let contact: Box<dyn Fn(f64) -> f64> = if cam.shape.given_lift(0.0).is_some() {
+    let contact: Box<dyn Fn(f64) -> f64> = if let LobeShape::Lift { .. } = cam.shape {
         // a lift file: the follower's lift as given
         let shape = cam.shape.clone();
-        Box::new(move |phi| shape.given_lift(phi).unwrap_or(f64::NAN))
+        Box::new(move |phi| shape.given_lift(phi).expect("a lift lobe"))
     } else {
         let base = cam.shape.base_radius();
         let outline = cam.shape.outline(3600);

@@ -108,6 +108,11 @@ impl LiftCurve {
         Ok(Self { lift, step, cycle })
     }
 
+    /// The lifts (m) it was made from, at crank angles k·cycle/n from the reference.
+    pub fn samples(&self) -> &[f64] {
+        &self.lift
+    }
+
     /// Follower lift (m) at crank angle `angle` (rad) from the reference.
     pub fn at(&self, angle: f64) -> f64 {
         // the sample interval by whole samples, wrapped in integers (no floating remainder)
