@@ -726,7 +726,9 @@ mod tests {
     /// the cam centre, turned clockwise by the cam turn), its lowest point is the flat face;
     /// its nearest point to the roller's centre (over its edges, a construction of the
     /// test's own) is the roller's radius away. And the follower meets the valve stem's end
-    /// once the clearance is taken up (rocker ratio 1), never below it.
+    /// once the clearance is taken up (rocker ratio 1), never below it. To 1e-15 m: the drawing
+    /// places the same polygon parry solved on (measured 2026-12-24: 5.6e-17 m flat, 9.0e-17 m
+    /// roller).
     #[test]
     fn the_drawn_follower_touches_the_drawn_lobe() {
         use std::f64::consts::PI;
@@ -777,7 +779,7 @@ mod tests {
                     match follower {
                         DrawnFollower::Flat => {
                             let lowest = lobe.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
-                            assert!((lowest - at.contact).abs() < 1e-12, "{what}");
+                            assert!((lowest - at.contact).abs() < 1e-15, "{what}");
                         }
                         DrawnFollower::Roller(r) => {
                             let centre = (at.x, at.contact);
@@ -791,7 +793,7 @@ mod tests {
                                     (centre.0 - a.0 - t * dx).hypot(centre.1 - a.1 - t * dy)
                                 })
                                 .fold(f64::INFINITY, f64::min);
-                            assert!((nearest - r).abs() < 1e-9, "{what}: {nearest}");
+                            assert!((nearest - r).abs() < 1e-15, "{what}: {nearest}");
                         }
                     }
                     // the follower on the stem's end (2.5 head diameters above the valve's
