@@ -1456,11 +1456,7 @@ fn measured_profile_smoothing_reports_the_nose_change() {
             "examples/cams/measured-lobe.txt",
         ];
         args.extend_from_slice(extra);
-        let o = vengine(&args);
-        assert!(o.status.success(), "{}", stderr(&o));
-        column(&stdout(&o), "lift_m")
-            .into_iter()
-            .fold(0.0, f64::max)
+        largest(&column(&succeeded(&args), "lift_m"))
     };
     let (from_base, from_lowest) = (peak(&["--base-diameter-m", "0.035"]), peak(&[]));
     assert!((from_base - (0.02601 - 0.0175)).abs() < 1e-9, "{from_base}");
