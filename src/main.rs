@@ -6909,6 +6909,23 @@ fn events(lift: &[f64], step: f64, check: f64) -> Option<(f64, f64)> {
         .map(|(open, close)| (open as f64 * step, close as f64 * step))
 }
 
+/// Why a lift curve has no opening and closing at `check` (m): it never rises above it, or it
+/// never falls back to it (the valve never seats).
+fn no_event(lift: &[f64], check: f64) -> String {
+    let (lowest, highest) = lift
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {
+            (l.min(v), h.max(v))
+        });
+    if highest <= check.max(1e-9) {
+        format!("the lift never exceeds the check lift {check} m (its peak is {highest} m)")
+    } else {
+        format!(
+            "the lift never falls back to the check lift {check} m (it is never below {lowest} m): the valve never seats"
+        )
+    }
+}
+
 fn cam_time(args: CamTimeArgs) -> anyhow::Result<ExitCode> {
     let intake = vengine::logs::read_lift_file(&args.intake).map_err(|e| anyhow!(e))?;
     let exhaust = vengine::logs::read_lift_file(&args.exhaust).map_err(|e| anyhow!(e))?;
@@ -6945,12 +6962,8 @@ fn cam_time(args: CamTimeArgs) -> anyhow::Result<ExitCode> {
         if index == 0 {
             return Ok(value);
         }
-        let (open, close) = events(&file.lift, step, args.check_lift_m).ok_or_else(|| {
-            anyhow!(
-                "{flag}: the lift never exceeds the check lift {} m",
-                args.check_lift_m
-            )
-        })?;
+        let (open, close) = events(&file.lift, step, args.check_lift_m)
+            .ok_or_else(|| anyhow!("{flag}: {}", no_event(&file.lift, args.check_lift_m)))?;
         Ok(value - if index == 1 { open } else { close })
     };
     let si = shift_for(
@@ -6998,9 +7011,9 @@ fn cam_time(args: CamTimeArgs) -> anyhow::Result<ExitCode> {
         events(&il, step, args.check_lift_m),
         events(&el, step, args.check_lift_m),
     );
-    let fmt = |t: Option<(f64, f64)>, a: &str, b: &str| match t {
+    let fmt = |t: Option<(f64, f64)>, lift: &[f64], a: &str, b: &str| match t {
         Some((o, c)) => format!("{a} {o:.1}°, {b} {c:.1}°"),
-        None => format!("{a}/{b}: never above the check lift"),
+        None => format!("{a}/{b}: {}", no_event(lift, args.check_lift_m)),
     };
     let lap = match (i, e) {
         (Some(i), Some(e)) => vengine::analytic::overlap(
@@ -7014,8 +7027,8 @@ fn cam_time(args: CamTimeArgs) -> anyhow::Result<ExitCode> {
     eprintln!(
         "vengine cam time: at {} m: {}; {}; overlap {lap:.1}° (intake shifted {si:.2}°, exhaust {se:.2}°)",
         args.check_lift_m,
-        fmt(i, "IVO", "IVC"),
-        fmt(e, "EVO", "EVC")
+        fmt(i, &il, "IVO", "IVC"),
+        fmt(e, &el, "EVO", "EVC")
     );
     Ok(ExitCode::SUCCESS)
 }

@@ -1900,6 +1900,36 @@ fn cam_time_places_the_events_and_reports_the_overlap() {
         "1",
     ]);
     rejected(&o, &["--ivo-deg", "never exceeds"]);
+    // a lift held 1 mm off zero never seats: refused as that, not as a lift that never rises
+    let held = dir.join("held.csv");
+    let text = std::fs::read_to_string(&csv_lift).unwrap();
+    let mut lines = text.lines();
+    let mut written = format!("{}\n", lines.next().unwrap());
+    for line in lines {
+        let mut fields: Vec<String> = line.split(',').map(str::to_string).collect();
+        fields[1] = (fields[1].parse::<f64>().unwrap() + 1e-3).to_string();
+        written += &(fields.join(",") + "\n");
+    }
+    std::fs::write(&held, written).unwrap();
+    let held = held.to_str().unwrap();
+    let o = vengine(&[
+        "cam",
+        "time",
+        "--intake",
+        held,
+        "--exhaust",
+        held,
+        "--evo-deg",
+        "130",
+    ]);
+    rejected(&o, &["--evo-deg", "never falls back", "never seats"]);
+    let o = vengine(&["cam", "time", "--intake", held, "--exhaust", held]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("IVO/IVC: the lift never falls back to the check lift 0 m"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 #[test]

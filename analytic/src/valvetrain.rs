@@ -252,7 +252,8 @@ impl ValveSet {
 
     /// Opening and closing crank angles (rad, in [0, cycle)) at which the valve lift crosses
     /// `check_lift` (m) at speed ω, scanned at `resolution` points (the thesis' timing
-    /// application reads IVO/IVC/EVO/EVC this way). `None` if it never exceeds it.
+    /// application reads IVO/IVC/EVO/EVC this way), of the event around the highest lift (see
+    /// [`lift_events`]). `None` if it never exceeds it, or never falls back to it.
     pub fn timing(&self, check_lift: f64, speed: f64, resolution: usize) -> Option<(f64, f64)> {
         let cycle = self.curve.cycle;
         let n = resolution.max(16);
@@ -264,10 +265,12 @@ impl ValveSet {
     }
 }
 
-/// Opening and closing of a periodic, evenly sampled lift curve at `check_lift` (m): the
-/// sample indices of the first sample above it after one at or below it, and of the first at
-/// or below it after one above it (the last such of each over the cycle). `None` if the lift
-/// never crosses it.
+/// Opening and closing of a periodic, evenly sampled lift curve at `check_lift` (m), of the
+/// lift event that holds its highest sample: the index of the first sample above the check lift
+/// after one at or below it, walking back from the peak, and of the first at or below it
+/// walking on from the peak. A second lobe's event (a secondary lift, a valve's bounce) is
+/// not this one's opening or closing. `None` if the lift never rises above the check lift, or
+/// never falls back to it (a valve that never seats).
 ///
 /// ```
 /// use vengine_analytic::lift_events;
@@ -275,20 +278,24 @@ impl ValveSet {
 /// assert_eq!(lift_events(&lift, 0.0), Some((2, 5)));
 /// assert_eq!(lift_events(&lift, 1.5e-3), Some((3, 4)));
 /// assert_eq!(lift_events(&lift, 5e-3), None);
+/// // a small second event wrapping round the cycle's end is not the main one's opening
+/// let two = [0.5e-3, 0.0, 1e-3, 3e-3, 1e-3, 0.0, 0.5e-3];
+/// assert_eq!(lift_events(&two, 0.0), Some((2, 5)));
 /// ```
 pub fn lift_events(lifts: &[f64], check_lift: f64) -> Option<(usize, usize)> {
     let n = lifts.len();
-    let (mut open, mut close) = (None, None);
-    for k in 0..n {
-        let (now, next) = (lifts[k] > check_lift, lifts[(k + 1) % n] > check_lift);
-        if !now && next {
-            open = Some((k + 1) % n);
-        }
-        if now && !next {
-            close = Some((k + 1) % n);
-        }
+    let peak = (0..n).max_by(|&a, &b| lifts[a].total_cmp(&lifts[b]))?;
+    if lifts[peak] <= check_lift {
+        return None;
     }
-    open.zip(close)
+    // the first sample at or below the check lift `d` samples from the peak, each way
+    let seated = |direction: isize| {
+        (1..n as isize)
+            .map(|d| (peak as isize + direction * d).rem_euclid(n as isize) as usize)
+            .find(|&k| lifts[k] <= check_lift)
+    };
+    let (before, after) = (seated(-1)?, seated(1)?);
+    Some(((before + 1) % n, after))
 }
 
 /// The engine's valvetrain: an intake and an exhaust set, phased per cylinder by the engine.

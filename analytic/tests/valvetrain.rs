@@ -1,5 +1,9 @@
 //! The variable valvetrain: maps, phasing, rocker ratio, clearance, timing and overlap.
 
+mod common;
+
+use common::config;
+use proptest::prelude::*;
 use std::f64::consts::PI;
 use vengine_analytic::*;
 
@@ -198,4 +202,74 @@ fn discharge_mapped_against_lift_over_diameter() {
         inducted(&valvetrain(None), 0.7),
     );
     assert!(low < rising && rising < high, "{low} {rising} {high}");
+}
+
+/// A raised-cosine hump of `height` (m) centred on sample `centre` of `n`, `half_width` samples
+/// either side of it to zero lift, at sample `k` (periodic).
+fn hump(k: usize, n: usize, centre: usize, half_width: usize, height: f64) -> f64 {
+    let d = (k as isize - centre as isize).rem_euclid(n as isize);
+    let d = d.min(n as isize - d) as f64;
+    if d < half_width as f64 {
+        0.5 * height * (1.0 + (PI * d / half_width as f64).cos())
+    } else {
+        0.0
+    }
+}
+
+#[test]
+fn lift_events_time_the_highest_event_not_a_second_one() {
+    // a 3 mm event over samples 10–30 and a 1 mm one wrapping round the end, 95–5 (of 100):
+    // the old scan (the last opening, the last closing) paired the small event's opening (95)
+    // with the large one's closing (30)
+    let n = 100;
+    let lift: Vec<f64> = (0..n)
+        .map(|k| hump(k, n, 20, 10, 3e-3) + hump(k, n, 0, 5, 1e-3))
+        .collect();
+    // the main hump is above zero lift at samples 11..=29, the small at 96..=99, 0..=4
+    assert_eq!(lift_events(&lift, 0.0), Some((11, 30)));
+    // above the small event's peak, the same event at its own crossings: cos(π d/10) > 1/3
+    // for d ≤ 3, so samples 17..=23
+    assert_eq!(lift_events(&lift, 2e-3), Some((17, 24)));
+    // a lift that never falls back to the check lift never seats
+    let lifted: Vec<f64> = lift.iter().map(|l| l + 0.5e-3).collect();
+    assert_eq!(lift_events(&lifted, 0.1e-3), None);
+    assert_eq!(lift_events(&lift, 3e-3), None);
+}
+
+proptest! {
+    #![proptest_config(config(500, concat!(env!("CARGO_MANIFEST_DIR"), "/../proptest-regressions/analytic-valvetrain.txt")))]
+
+    /// On a curve of two separate humps, the events are the higher hump's, read off the set of
+    /// its own samples above the check lift (the hump alone, without the other): its first
+    /// such sample and the one after its last.
+    #[test]
+    fn lift_events_are_the_higher_humps_crossings(
+        n in 64usize..2000,
+        centre_fraction in 0.0..1.0f64,
+        width_fraction in 0.02..0.2f64,
+        second_width_fraction in 0.01..0.1f64,
+        second_height in 0.0..0.95f64,
+        check_fraction in 0.0..0.99f64,
+    ) {
+        let centre = (centre_fraction * n as f64) as usize % n;
+        let half_width = ((width_fraction * n as f64) as usize).max(2);
+        let second_half_width = ((second_width_fraction * n as f64) as usize).max(1);
+        // the second hump opposite the first: they never overlap (the widths sum below n/2)
+        let second_centre = (centre + n / 2) % n;
+        let height = 8e-3;
+        let main = |k: usize| hump(k, n, centre, half_width, height);
+        let lift: Vec<f64> = (0..n)
+            .map(|k| main(k) + hump(k, n, second_centre, second_half_width, second_height * height))
+            .collect();
+        let check = check_fraction * height;
+        // the main hump's samples above the check lift, in order round the cycle from its start
+        let start = (centre + n - half_width) % n;
+        let above: Vec<usize> = (0..2 * half_width)
+            .map(|d| (start + d) % n)
+            .filter(|&k| main(k) > check)
+            .collect();
+        prop_assume!(!above.is_empty());
+        let expected = (above[0], (above[above.len() - 1] + 1) % n);
+        prop_assert_eq!(lift_events(&lift, check), Some(expected));
+    }
 }
