@@ -270,7 +270,7 @@ impl ValveSet {
 /// after one at or below it, walking back from the peak, and of the first at or below it
 /// walking on from the peak. A second lobe's event (a secondary lift, a valve's bounce) is
 /// not this one's opening or closing. `None` if the lift never rises above the check lift, or
-/// never falls back to it (a valve that never seats).
+/// never falls back to it (a valve that never seats). A NaN sample counts as closed.
 ///
 /// ```
 /// use vengine_analytic::lift_events;
@@ -284,15 +284,19 @@ impl ValveSet {
 /// ```
 pub fn lift_events(lifts: &[f64], check_lift: f64) -> Option<(usize, usize)> {
     let n = lifts.len();
-    let peak = (0..n).max_by(|&a, &b| lifts[a].total_cmp(&lifts[b]))?;
-    if lifts[peak] <= check_lift {
+    // a NaN sample counts as closed, as a lift not above the check lift
+    let closed = |k: usize| lifts[k].is_nan() || lifts[k] <= check_lift;
+    let peak = (0..n)
+        .filter(|&k| !lifts[k].is_nan())
+        .max_by(|&a, &b| lifts[a].total_cmp(&lifts[b]))?;
+    if closed(peak) {
         return None;
     }
-    // the first sample at or below the check lift `d` samples from the peak, each way
+    // the first closed sample from the peak, each way
     let seated = |direction: isize| {
         (1..n as isize)
             .map(|d| (peak as isize + direction * d).rem_euclid(n as isize) as usize)
-            .find(|&k| lifts[k] <= check_lift)
+            .find(|&k| closed(k))
     };
     let (before, after) = (seated(-1)?, seated(1)?);
     Some(((before + 1) % n, after))

@@ -234,6 +234,12 @@ fn lift_events_time_the_highest_event_not_a_second_one() {
     let lifted: Vec<f64> = lift.iter().map(|l| l + 0.5e-3).collect();
     assert_eq!(lift_events(&lifted, 0.1e-3), None);
     assert_eq!(lift_events(&lift, 3e-3), None);
+    // a NaN sample is closed: not the peak, and an event's end
+    let mut gapped = lift.clone();
+    gapped[25] = f64::NAN;
+    assert_eq!(lift_events(&gapped, 0.0), Some((11, 25)));
+    assert_eq!(lift_events(&[f64::NAN; 8], 0.0), None);
+    assert_eq!(lift_events(&[], 0.0), None);
 }
 
 proptest! {
