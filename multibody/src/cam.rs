@@ -155,13 +155,16 @@ impl FlatFollowerSolver {
         centreline(
             &|phi| self.contact(phi).lift,
             self.farthest - self.base_radius,
+            self.farthest,
         )
     }
 }
 
 /// The cam angle midway between a lift curve's flanks where each crosses half of `high`, its
 /// peak lift (m): [`FlatFollowerSolver::lobe_centreline`]'s construction for any follower.
-fn centreline(lift_at: &dyn Fn(f64) -> f64, high: f64) -> Result<f64, MultibodyError> {
+/// `radius` is the lobe's farthest radius (m): a peak lift below 1e-9 of it is the rounding of
+/// a round lobe's points, not a lift, and its centreline is undefined.
+fn centreline(lift_at: &dyn Fn(f64) -> f64, high: f64, radius: f64) -> Result<f64, MultibodyError> {
     use std::f64::consts::TAU;
     const SCAN: usize = 1440;
     let bad = |reason: &str| MultibodyError::Setting {
@@ -170,7 +173,7 @@ fn centreline(lift_at: &dyn Fn(f64) -> f64, high: f64) -> Result<f64, MultibodyE
     };
     let step = TAU / SCAN as f64;
     let angle = |k: usize| step * k as f64;
-    if !(high > 0.0 && high.is_finite()) {
+    if !(high > 1e-9 * radius && high.is_finite()) {
         return Err(bad("the lobe has no lift: the centreline is undefined"));
     }
     let lift: Vec<f64> = (0..SCAN).map(|k| lift_at(angle(k))).collect();
@@ -317,6 +320,7 @@ impl RollerFollowerSolver {
         centreline(
             &|phi| self.contact(phi).lift,
             self.farthest - self.base_radius,
+            self.farthest,
         )
     }
 

@@ -167,6 +167,31 @@ fn an_eccentric_circles_centreline_is_opposite_its_offset() {
     }
 }
 
+/// A round lobe (a circle on the cam centre, its radius the base circle's) lifts nothing: its
+/// centreline is refused as undefined for that reason, by either follower, not as a lift that
+/// never falls to half its (zero) peak.
+#[test]
+fn a_round_lobes_centreline_is_refused_for_having_no_lift() {
+    let (rc, n) = (0.02, 720);
+    let profile: Profile = (0..n)
+        .map(|i| (2.0 * PI * i as f64 / n as f64, rc))
+        .collect();
+    for ccw in [true, false] {
+        let flat = FlatFollowerSolver::new(&profile, rc, ccw).unwrap();
+        let roller = RollerFollowerSolver::new(&profile, 0.006, rc, ccw).unwrap();
+        for (follower, refused) in [
+            ("flat", flat.lobe_centreline()),
+            ("roller", roller.lobe_centreline()),
+        ] {
+            let message = refused.expect_err(follower).to_string();
+            assert!(
+                message.contains("the lobe has no lift"),
+                "{follower}, ccw {ccw}: {message}"
+            );
+        }
+    }
+}
+
 /// An asymmetric lobe (its opening ramp longer than its closing one, so its nose is not its
 /// centreline), turned to any angle: the centreline is the midpoint of the brute-force
 /// envelope's half-lift crossings.
