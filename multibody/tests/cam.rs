@@ -167,6 +167,45 @@ fn an_eccentric_circles_centreline_is_opposite_its_offset() {
     }
 }
 
+/// The fewest points that outline a lobe, three (a triangle on the cam centre, vertices at
+/// radius R): a flat face meets its highest vertex, R·max cos(a_i − s_r·φ) from the centre
+/// (the brute-force envelope), resting on an edge at R/2; two points are refused.
+#[test]
+fn a_triangle_is_the_smallest_lobe_and_two_points_are_refused() {
+    let r = 0.02;
+    let triangle: Profile = (0..3).map(|i| (2.0 * PI * i as f64 / 3.0, r)).collect();
+    for ccw in [true, false] {
+        let solver = FlatFollowerSolver::new(&triangle, 0.5 * r, ccw).unwrap();
+        for i in 0..360 {
+            let phi = 2.0 * PI * i as f64 / 360.0;
+            let expected = envelope(&triangle, phi, ccw).0 - 0.5 * r;
+            let lift = solver.contact(phi).lift;
+            assert!(
+                (lift - expected).abs() < 1e-15,
+                "ccw {ccw}, φ {phi}: {lift} vs {expected}"
+            );
+        }
+        // the face flat on the edge opposite a vertex, at φ = π from it
+        assert!(solver.contact(PI).lift.abs() < 1e-15);
+    }
+    for (follower, refused) in [
+        (
+            "flat",
+            FlatFollowerSolver::new(&triangle[..2], 0.5 * r, true).err(),
+        ),
+        (
+            "roller",
+            RollerFollowerSolver::new(&triangle[..2], 0.005, 0.5 * r, true).err(),
+        ),
+    ] {
+        let message = refused.expect(follower).to_string();
+        assert!(
+            message.contains("2 points cannot outline a lobe"),
+            "{follower}: {message}"
+        );
+    }
+}
+
 /// A round lobe (a circle on the cam centre, its radius the base circle's) lifts nothing: its
 /// centreline is refused as undefined for that reason, by either follower, not as a lift that
 /// never falls to half its (zero) peak.
