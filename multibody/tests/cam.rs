@@ -156,10 +156,11 @@ fn an_eccentric_circles_centreline_is_opposite_its_offset() {
             ] {
                 // the circle is a 3600-gon: its support wavers by the sag, rc·(1 − cos(π/n)),
                 // about 1.5e-8 m against a flank slope of about e at half lift, so the
-                // crossings by 4e-6 rad
+                // crossings by 1.5e-8/0.004 < 4e-6 rad (measured: at most 8.8e-7, the 4 mm
+                // roller at ψ = 6)
                 let gap = (found - expected + PI).rem_euclid(2.0 * PI) - PI;
                 assert!(
-                    gap.abs() < 1e-5,
+                    gap.abs() < 4e-6,
                     "{follower}, ψ {psi}, ccw {ccw}: {found} against {expected}"
                 );
             }
