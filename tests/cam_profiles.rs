@@ -64,8 +64,8 @@ fn a_profile_of_the_designed_lobe_gives_the_designed_valvetrain() {
         }
     }
     // the file's 12 decimals of a millimetre, and the centreline's bisection (to rounding) on
-    // a flank of 1.2e-2 m/rad: 1e-15 m each
-    assert!(worst < 1e-12, "{worst:e} m");
+    // a flank of 1.2e-2 m/rad: 1e-15 m each (measured: 4.8e-16 m at worst)
+    assert!(worst < 1e-14, "{worst:e} m");
     // and the lift is there: the nose at 470° crank, 8.3 mm less the clearance
     let nose = designed_intake.lift(470f64.to_radians(), 300.0);
     assert!((nose - (0.0085 - 0.0002)).abs() < 1e-6, "{nose}");
