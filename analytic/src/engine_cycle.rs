@@ -419,9 +419,10 @@ pub struct EngineStep<'a> {
     pub cylinders: &'a [MotoredStep],
 }
 
-/// A combustion event: the energy it releases (J), the time it starts (s) and its duration
-/// (rad).
-type Event = (f64, f64, f64);
+/// A combustion event: the energy it releases (J), the time it starts (s), its duration (rad)
+/// and the energy (J) each kilogram of the cylinder's fresh charge releases as it burns — 0
+/// for a fixed heat ([`Fuel::Heat`]), released on the Wiebe schedule whatever the charge does.
+type Event = (f64, f64, f64, f64);
 
 /// The engine's default error control ([`EngineSettings::tolerance`]): 1e-5, which holds the
 /// built-in engine's torque and volumetric efficiency within 2e-4 of a run at 1e-7 (measured
@@ -429,7 +430,7 @@ type Event = (f64, f64, f64);
 pub const DEFAULT_TOLERANCE: f64 = 1e-5;
 
 /// No event burning.
-const NO_EVENT: Event = (0.0, f64::NEG_INFINITY, 0.0);
+const NO_EVENT: Event = (0.0, f64::NEG_INFINITY, 0.0, 0.0);
 
 /// What a cylinder's rates take from its cycle so far besides its state.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -737,10 +738,13 @@ impl Model<'_> {
     /// ẋ_b/(1 − x_b) = ω·a·(m + 1)/Δθ·(φ/Δθ)^m, so that with no gas leaving the unburned mass
     /// follows m_u0·(1 − x_b) exactly (a fraction e^−a of it unburned at Δθ, as of the fuel's
     /// heat), and gas that leaves during the burn takes its share of the fresh with it. The
-    /// caller passes an event only where it burns, so the angle is clamped into the burn (a
-    /// stage at its very end takes the release's last value, whatever the rounding).
+    /// heat rate is the Wiebe release's, used as it is for a fixed heat ([`Fuel::Heat`]); a
+    /// fuel's is the fresh charge's conversion times its energy per kilogram (the rates), which
+    /// is this release when no gas leaves. The caller passes an event only where it burns, so
+    /// the angle is clamped into the burn (a stage at its very end takes the release's last
+    /// value, whatever the rounding).
     fn burn(&self, t: f64, speed: f64, event: Event) -> (f64, f64) {
-        let (energy, start, duration) = event;
+        let (energy, start, duration, _) = event;
         match &self.s.combustion {
             Some(c) if event != NO_EVENT => {
                 // t runs with the engine angle (θ = ω_0·t), the rates are per second at ω
@@ -919,7 +923,7 @@ impl Model<'_> {
                     state,
                     areas: self.valves.areas(cycle_angle, speed),
                     discharge,
-                    event: (f64::NAN, f64::NAN, f64::NAN),
+                    event: (f64::NAN, f64::NAN, f64::NAN, f64::NAN),
                     burn: (0.0, 0.0),
                 });
             }
@@ -960,6 +964,15 @@ impl Model<'_> {
                 }
             };
             let burning = hazard * (c[0] - c[8]).max(0.0);
+            // a fuel's heat is what the fresh charge burning releases, so that gas leaving
+            // during the burn (an open valve, blow-by) takes its fuel's heat with it; with
+            // none leaving it is the Wiebe release exactly (the fresh follows m_u0·(1 − x_b))
+            let per_fresh_kg = events[i].3;
+            let heat = if per_fresh_kg > 0.0 {
+                per_fresh_kg * burning
+            } else {
+                heat
+            };
             let wall = self.wall(
                 &st,
                 speed,
@@ -2218,6 +2231,14 @@ pub(crate) fn run_engine_until(
                             fuel.min(fresh / stoichiometric_ratio) * lower_heating_value
                         }
                     };
+                    // a fuel's energy per kilogram of the fresh charge it is mixed into (no
+                    // fresh charge, nothing to burn); a fixed heat's is released as given
+                    let fresh = (cyl[0] - cyl[8]).max(0.0);
+                    let (energy, per_fresh_kg) = match c.fuel {
+                        Fuel::Heat(_) => (energy, 0.0),
+                        _ if fresh > 0.0 => (energy, energy / fresh),
+                        _ => (0.0, 0.0),
+                    };
                     let since_step = (at - k as f64 * step_angle) / omega;
                     let (delay, duration) = match &c.flame_speed {
                         // nothing to burn (a fuel cut, no air taken in): no event, the charge
@@ -2265,7 +2286,12 @@ pub(crate) fn run_engine_until(
                     events[i] = if duration.is_nan() {
                         NO_EVENT
                     } else {
-                        (energy, t + since_step + delay / omega, duration)
+                        (
+                            energy,
+                            t + since_step + delay / omega,
+                            duration,
+                            per_fresh_kg,
+                        )
                     };
                     tracks[i].burn = (delay, duration);
                     tracks[i].inducted_at_event = cyl[2];

@@ -105,7 +105,8 @@ pub enum Fuel {
     Heat(f64),
     /// Fuel for the air inducted since the previous event at an air–fuel mass ratio, releasing
     /// its lower heating value (J/kg) times the fraction burned by Δθ (the combustion
-    /// efficiency, 1 − e^−a).
+    /// efficiency, 1 − e^−a). The heat goes with the fresh charge as it burns: gas that leaves
+    /// the cylinder during the burn takes its fuel's heat with it.
     AirFuelRatio {
         /// Air–fuel mass ratio (14.7 stoichiometric for gasoline), > 0.
         ratio: f64,
@@ -115,7 +116,8 @@ pub enum Fuel {
     /// Port injection through a wall film ([`WallWetting`]): each cylinder burns the fuel it
     /// inducted (what reached its port as vapour since its previous intake closing), as much
     /// of it as the air can burn (fresh mass / stoichiometric ratio), releasing the lower
-    /// heating value times the fraction burned by Δθ. The fuel injected is what the
+    /// heating value times the fraction burned by Δθ, with the fresh charge as it burns (as
+    /// [`Fuel::AirFuelRatio`]). The fuel injected is what the
     /// run's [`crate::Fueling`] decides (the ECU). Only [`crate::run_engine_fueled`] runs it.
     PortInjection {
         /// Lower heating value (J/kg), > 0.

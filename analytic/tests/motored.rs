@@ -309,6 +309,87 @@ fn a_short_burn_at_tdc_is_the_ideal_otto_cycle() {
     }
 }
 
+/// Gas that leaves during the burn takes its fuel's heat with it (a regression: the fuzzing of
+/// lift files found a cylinder whose intake stood open through its burn heated to 7700 K, the
+/// whole charge's heat released into the quarter of it left). With the exhaust opening at
+/// 10° after TDC, mid-burn, and only outflow while it burns, the fresh charge goes as
+/// m_u = m_u0·e^−H·m/m0 (H the Wiebe hazard's integral: the burn takes its share, the outflow
+/// its share m_u/m of what leaves), so the heat released is E·∫ẋ_b·m/m0 dθ with E the fuel's
+/// heating value, summed here by the trapezoid rule over the recorded 0.5° steps. The same
+/// cylinder with its exhaust opening after the burn releases E·x_b(Δθ).
+#[test]
+fn gas_leaving_during_the_burn_takes_its_fuels_heat() {
+    let (start, duration) = (700f64.to_radians(), 50f64.to_radians());
+    let leaking = SineValves {
+        intake: (2.0 * PI, 3.0 * PI),
+        exhaust: (10f64.to_radians(), 2.0 * PI),
+        area: 1e-4,
+        square: true,
+    };
+    let mut s = settings(3000.0, 1e5, 1.05e5);
+    s.exhaust.temperature = 900.0;
+    s.combustion = Some(gasoline(start, duration));
+    let (fired, steps) = run(&leaking, &s, 6);
+    let n = s.steps_per_cycle;
+    let (c, prev) = (fired[5], fired[4]);
+    let x_b = |angle: f64| {
+        let since = ((angle - start).rem_euclid(4.0 * PI)).min(duration);
+        wiebe_fraction(since, duration, 5.0, 2.0)
+    };
+    // the mass at a cycle's burn start (the valves shut from the intake's closing to 10°)
+    let mass_at_start = |cycle: usize| {
+        let at = cycle * n + (n as f64 * start / (4.0 * PI)).round() as usize - 1;
+        assert!((steps[at].cycle_angle - start).abs() < 1e-9);
+        assert!(steps[at - 10..at]
+            .iter()
+            .all(|st| st.mass == steps[at].mass));
+        steps[at].mass
+    };
+    // the cycle holds the end of the previous cycle's event, from 0° to 30°, where gas leaves
+    // from 10°, and the start of its own, from 700° to 720°, shut
+    let m0 = mass_at_start(4);
+    let mut tail = 0.0;
+    for k in 0..n / 24 {
+        let (a, b) = (&steps[5 * n + k - 1], &steps[5 * n + k]);
+        let from = if k == 0 { 0.0 } else { a.cycle_angle };
+        assert!(
+            b.exhaust_flow <= 0.0,
+            "nothing flows back in while it burns: {b:?}"
+        );
+        tail += (x_b(b.cycle_angle) - x_b(from)) * 0.5 * (a.mass + b.mass) / m0;
+    }
+    assert!((x_b(steps[5 * n + n / 24 - 1].cycle_angle) - x_b(start + duration)).abs() < 1e-12);
+    let head = x_b(0.0);
+    let lhv = 43.4e6;
+    let expected = prev.fuel_mass * lhv * tail + c.fuel_mass * lhv * head;
+    let _ = mass_at_start(5);
+    let error = (c.heat_released / expected - 1.0).abs();
+    let energy = prev.fuel_mass * lhv;
+    // the trapezoid rule on the blowdown's 0.5° steps and the run's tolerance, 1e-5 (measured
+    // 2.7e-5; 1.5e-5 on 0.25° steps)
+    assert!(error < 1e-4, "{} vs {expected}: {error:e}", c.heat_released);
+    // a good part of the charge left unburned: the old release (E·x_b(Δθ)) is far off
+    assert!(
+        c.heat_released < 0.9 * energy * x_b(start + duration),
+        "{c:?}"
+    );
+    assert!(c.energy_balance < 5.0 * s.tolerance, "{c:?}");
+    // and no hotter than the same burn with the exhaust shut until after it
+    let (_, shut) = run(&square_valves(1e-4), &s, 6);
+    let hottest = |steps: &[MotoredStep]| {
+        steps[5 * n..]
+            .iter()
+            .map(|st| st.temperature)
+            .fold(0.0, f64::max)
+    };
+    assert!(
+        hottest(&steps) <= hottest(&shut),
+        "{} vs {}",
+        hottest(&steps),
+        hottest(&shut)
+    );
+}
+
 /// A fired engine at full load: the fuel of each event is the air inducted before it over the
 /// air–fuel ratio, the heat it releases is that fuel's heating value times the fraction burned
 /// (1 − e^−a), the cycle closes its energy balance with the heat in it, and it makes work.
@@ -327,9 +408,11 @@ fn a_fired_engine_burns_its_inducted_air() {
     );
     // in the periodic state a cycle holds the end of one event and the start of the next
     let released = prev.fuel_mass * 43.4e6 * (1.0 - (-5.0f64).exp());
-    // (measured 3.4e-10)
+    // the heat follows the fresh charge as it burns, integrated under the error control
+    // (measured 4.3e-8 at its 1e-5; 3.4e-10 while the release was a quadrature of the Wiebe
+    // law alone, before gas leaving during the burn took its fuel's heat with it)
     assert!(
-        (c.heat_released / released - 1.0).abs() < 1e-8,
+        (c.heat_released / released - 1.0).abs() < 1e-6,
         "{} vs {released}",
         c.heat_released
     );
