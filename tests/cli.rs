@@ -2359,7 +2359,9 @@ fn fired_cycle_of_the_built_in_engine() {
     }
     let heat = *column(&csv, "heat_released_j").last().unwrap();
     let released = fuel[3] * 43.4e6 * (1.0 - (-5.0f64).exp());
-    assert!((heat / released - 1.0).abs() < 1e-8, "{heat} vs {released}");
+    // the heat follows the fresh charge as it burns, integrated under the error control
+    // (measured 4.5e-8 at its 1e-5)
+    assert!((heat / released - 1.0).abs() < 1e-6, "{heat} vs {released}");
     // burned gas left from the previous cycle: a few per cent at wide-open throttle
     let residual = *column(&csv, "residual_fraction").last().unwrap();
     assert!(residual > 0.01 && residual < 0.15, "{residual}");
@@ -5153,10 +5155,35 @@ fn the_flame_speed_scaling_follows_the_mixture() {
         "{mean}: {fitted}"
     );
     assert!(fitted.contains("flame_speed = \"gasoline\""), "{fitted}");
-    // at 1000 rpm and 5° it fires, but only sparked at the MBT search's limit: said so
+    // at 1000 rpm and 5° the burn runs past the exhaust's opening (159° from its spark) and
+    // the gas blown down takes its fuel's heat with it: a strong cycle then a weak one, the
+    // point does not settle, and the map and the fit say so, naming it
+    let err = stderr(&o);
+    assert!(
+        err.contains("warning: at 1000 rev/min, 5°: the point did not settle")
+            && err.contains("the fit takes 1 point(s) that did not settle")
+            && err.contains("1000 rev/min, 5° ("),
+        "{err}"
+    );
+    // a burn too slow for the MBT search's earliest spark is sparked there, and said so
+    let limit = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("slow-burn-map.csv");
+    let _ = std::fs::remove_file(&limit);
+    let _ = std::fs::remove_file(limit.with_extension("csv.run.toml"));
+    let o = vengine(&[
+        "map",
+        "--rpm-list",
+        "3000",
+        "--throttle-list",
+        "80",
+        "--burn-deg",
+        "160",
+        "--output",
+        limit.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
     assert!(
         stderr(&o).contains(
-            "at 1000 rev/min, 5°: the best spark is at the search's limit (the burn starting 60° before TDC"
+            "at 3000 rev/min, 80°: the best spark is at the search's limit (the burn starting 60° before TDC, over 160°)"
         ),
         "{}",
         stderr(&o)
