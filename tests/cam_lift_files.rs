@@ -310,3 +310,108 @@ fn the_lift_file_sample_runs_the_measured_cams_valvetrain() {
     }
     assert!(worst < bound, "{worst} against {bound}");
 }
+
+/// A lift curve the fuzzing found (fuzz/fuzz_targets/lift_file.rs; its samples of the 8.66 mm
+/// scale, 241 over the cycle): one of its Runge–Kutta stages took a cylinder's mass through
+/// zero, where the burned mass was clamped into [0, a negative mass] and the run panicked
+/// ("min > max") instead of cutting the step. Fired as the fuzz target fires it (four
+/// cylinders behind a 1.8 L manifold, 3000 rpm, 72 steps, 1e-3), it runs or refuses in one
+/// line, and a run closes every cylinder's mass balance.
+#[test]
+fn a_stage_through_zero_mass_cuts_the_step_instead_of_panicking() {
+    use vengine::analytic::*;
+    const SAMPLES: [u16; 241] = [
+        64318, 64284, 64258, 64192, 64087, 63945, 63789, 63622, 63419, 63178, 62898, 62576, 62208,
+        61794, 61333, 60828, 60285, 59705, 59086, 58425, 57724, 56987, 56217, 55406, 54553, 53706,
+        11462, 16066, 11709, 64185, 42677, 11696, 36779, 53414, 65442, 6301, 7576, 8339, 3725,
+        58760, 46211, 27774, 2168, 34930, 60525, 12647, 22625, 25435, 25685, 40527, 55370, 5444,
+        15934, 20793, 22834, 28460, 41511, 4641, 38172, 2326, 31761, 28940, 52744, 46341, 60932,
+        1026, 33025, 41216, 55040, 22016, 6656, 11520, 16128, 16640, 12800, 1280, 11008, 13568,
+        12288, 20992, 23040, 18432, 14848, 27904, 33024, 29952, 18688, 14592, 4096, 0, 768, 0, 0,
+        0, 0, 0, 0, 5888, 5120, 0, 0, 0, 0, 0, 0, 0, 0, 1280, 5376, 1792, 0, 0, 0, 0, 0, 0, 0, 768,
+        1024, 0, 0, 0, 7424, 19200, 22784, 18176, 7168, 0, 8960, 25088, 35328, 37888, 32256, 18944,
+        0, 0, 0, 0, 0, 0, 0, 65023, 65535, 0, 0, 0, 0, 50, 99, 153, 177, 171, 134, 86, 74, 45, 44,
+        34, 35, 20, 0, 0, 0, 6, 105, 414, 786, 1166, 1529, 2312, 3309, 4505, 5898, 7280, 8717,
+        10201, 11676, 14643, 17500, 7134, 16037, 19090, 20627, 22146, 23644, 25122, 26587, 28051,
+        29511, 30955, 32380, 33782, 35165, 36537, 37889, 39208, 40491, 41740, 42953, 44131, 45279,
+        46413, 47531, 48623, 49691, 50729, 51730, 52691, 53611, 54491, 55338, 56161, 56955, 57708,
+        0, 0, 0, 50, 99, 153, 131, 62258, 62651, 63004, 63315, 63489, 0, 0, 2, 30813, 63802, 63980,
+        64119, 64224, 64295, 30583, 30583, 30583, 30583, 10491, 18171,
+    ];
+    let dir = scratch("zero-mass-stage");
+    let path = dir.join("fuzzed-lift.csv");
+    let scale = 1e-3 * 10f64.powf((f64::from(158u8) - 128.0) / 32.0);
+    write_lift(&path, SAMPLES.len(), |k| {
+        scale * f64::from(SAMPLES[k]) / 65535.0
+    });
+    let text = include_str!("../examples/engines/appendix-a-lift-files.toml").replacen(
+        "lift = \"../cams/measured-lobe-lift.csv\"",
+        &format!("lift = {:?}", path.display().to_string()),
+        1,
+    );
+    let file = EngineFile::parse(&text, "examples/engines/fuzzed.toml").unwrap();
+    let engine = file.engine("the test").unwrap();
+    let valves = vengine::valvetrain::valvetrain(&file, "the test").unwrap();
+    let settings = EngineSettings {
+        speed: rpm_to_rad_s(3000.0),
+        intake: Intake::Manifold {
+            volume: 1.8e-3,
+            ambient: Reservoir {
+                pressure: 1e5,
+                temperature: 300.0,
+            },
+            temperature: Some(300.0),
+            start_pressure: None,
+        },
+        exhaust: Reservoir {
+            pressure: 1.05e5,
+            temperature: 900.0,
+        },
+        discharge_coefficient: 0.7,
+        steps_per_cycle: 72,
+        tolerance: 1e-3,
+        combustion: Some(Combustion {
+            start: 700f64.to_radians(),
+            duration: 50f64.to_radians(),
+            wiebe_a: 5.0,
+            wiebe_m: 2.0,
+            fuel: Fuel::AirFuelRatio {
+                ratio: 14.7,
+                lower_heating_value: 43.4e6,
+            },
+            products: GasModel::burned_gas(1.87, 14.7 / stoichiometric_air_fuel_ratio(1.87))
+                .unwrap(),
+            flame_speed: false.then_some(FlameSpeedScaling {
+                fuel: FlameSpeedFuel::GASOLINE,
+                reference: FlameSpeedScaling::FULL_LOAD,
+                ignition_delay: 5f64.to_radians(),
+                equivalence_ratio: 1.0,
+            }),
+            knock: Some(KnockModel::douaud_eyzat(95.0)),
+        }),
+        wall_heat: Some(WallHeat {
+            wall_temperature: 450.0,
+        }),
+        crankcase: None,
+        crankshaft: None,
+        ramp: None,
+        exhaust_volume: None,
+    };
+    match run_engine(
+        &GasModel::nasa_air(),
+        engine.mechanism(),
+        engine.phases(),
+        &valves,
+        &settings,
+        &|_| 3e-4,
+        1,
+        |_| {},
+    ) {
+        Ok(cycles) => {
+            for c in &cycles[0].cylinders {
+                assert!(c.mass_balance < 1e-9, "{c:?}");
+            }
+        }
+        Err(e) => assert!(!e.to_string().contains('\n'), "{e}"),
+    }
+}

@@ -966,7 +966,8 @@ impl Model<'_> {
             let burning = hazard * (c[0] - c[8]).max(0.0);
             // a fuel's heat is what the fresh charge burning releases, so that gas leaving
             // during the burn (an open valve, blow-by) takes its fuel's heat with it; with
-            // none leaving it is the Wiebe release exactly (the fresh follows m_u0·(1 − x_b))
+            // none leaving it is the Wiebe release (the fresh follows m_u0·(1 − x_b)), to the
+            // integration's error
             let per_fresh_kg = events[i].3;
             let heat = if per_fresh_kg > 0.0 {
                 per_fresh_kg * burning
@@ -1032,7 +1033,7 @@ impl Model<'_> {
                 &self.charge,
                 &gas,
                 &state,
-                c[8].clamp(0.0, c[0]),
+                burned_within(c[8], c[0]),
                 st.volume,
                 volume_rate,
                 &[
@@ -1162,7 +1163,7 @@ impl Model<'_> {
                     &self.charge,
                     &manifold_gas,
                     &state,
-                    y[2].clamp(0.0, y[0]),
+                    burned_within(y[2], y[0]),
                     volume,
                     0.0,
                     into_manifold,
@@ -1287,7 +1288,7 @@ impl Model<'_> {
             &self.charge,
             gas,
             state,
-            burned_mass.clamp(0.0, state.mass),
+            burned_within(burned_mass, state.mass),
             volume,
             volume_rate,
             flows,
@@ -1424,6 +1425,13 @@ impl Model<'_> {
         }
         worst / self.s.tolerance
     }
+}
+
+/// A volume's burned mass (kg) held within [0, its mass]: 0 for a stage whose mass has gone
+/// through zero (`clamp` would panic there), which the first law then refuses as past what
+/// the gas can do, and the step is cut.
+fn burned_within(burned: f64, mass: f64) -> f64 {
+    burned.min(mass).max(0.0)
 }
 
 /// The temperature (K) that gas of `mass` (kg) holding `burned` (kg) of burned gas and
