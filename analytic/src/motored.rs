@@ -101,7 +101,8 @@ pub struct WallHeat {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Fuel {
     /// A fixed heat released per event (J), > 0: the Wiebe release scaled so that its
-    /// fraction burned at Δθ releases exactly this.
+    /// fraction burned at Δθ releases exactly this, whatever gas leaves during the burn (the
+    /// Otto comparisons' prescribed heat; a fuel's heat goes with the charge instead).
     Heat(f64),
     /// Fuel for the air inducted since the previous event at an air–fuel mass ratio, releasing
     /// its lower heating value (J/kg) times the fraction burned by Δθ (the combustion
