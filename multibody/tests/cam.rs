@@ -168,6 +168,37 @@ fn an_eccentric_circles_centreline_is_opposite_its_offset() {
     }
 }
 
+/// A profile with every point written twice (a reader's or a digitiser's repeat, a closing
+/// point equal to the first) outlines the same lobe: a roller on it has the same lift, to
+/// rounding, and a finite effective radius of the same value, whichever of the segments (some
+/// of them now of zero length) the search finds it on.
+#[test]
+fn repeated_points_give_the_same_roller_contact() {
+    let (designed, _) = lobes(720);
+    let repeated: Profile = designed.iter().flat_map(|&p| [p, p]).collect();
+    for ccw in [true, false] {
+        let once = RollerFollowerSolver::new(&designed, 0.008, 0.0175, ccw).unwrap();
+        let twice = RollerFollowerSolver::new(&repeated, 0.008, 0.0175, ccw).unwrap();
+        for i in 0..1440 {
+            let phi = 2.0 * PI * i as f64 / 1440.0;
+            let (a, b) = (once.contact(phi), twice.contact(phi));
+            assert!(
+                (a.lift - b.lift).abs() < 1e-15,
+                "ccw {ccw}, φ {phi}: {} vs {}",
+                a.lift,
+                b.lift
+            );
+            assert!(
+                b.effective_radius.is_finite()
+                    && (a.effective_radius - b.effective_radius).abs() < 1e-12,
+                "ccw {ccw}, φ {phi}: {} vs {}",
+                a.effective_radius,
+                b.effective_radius
+            );
+        }
+    }
+}
+
 /// The fewest points that outline a lobe, three (a triangle on the cam centre, vertices at
 /// radius R): a flat face meets its highest vertex, R·max cos(a_i − s_r·φ) from the centre
 /// (the brute-force envelope), resting on an edge at R/2; two points are refused.
