@@ -359,10 +359,11 @@ fn gas_leaving_during_the_burn_takes_its_fuels_heat() {
         tail += (x_b(b.cycle_angle) - x_b(from)) * 0.5 * (a.mass + b.mass) / m0;
     }
     assert!((x_b(steps[5 * n + n / 24 - 1].cycle_angle) - x_b(start + duration)).abs() < 1e-12);
+    // this cycle's own event, from 700° to 720°, burns shut at its start's mass
+    mass_at_start(5);
     let head = x_b(0.0);
     let lhv = 43.4e6;
     let expected = prev.fuel_mass * lhv * tail + c.fuel_mass * lhv * head;
-    let _ = mass_at_start(5);
     let error = (c.heat_released / expected - 1.0).abs();
     let energy = prev.fuel_mass * lhv;
     // the trapezoid rule on the blowdown's 0.5° steps and the run's tolerance, 1e-5 (measured
@@ -374,8 +375,18 @@ fn gas_leaving_during_the_burn_takes_its_fuels_heat() {
         "{c:?}"
     );
     assert!(c.energy_balance < 5.0 * s.tolerance, "{c:?}");
-    // and no hotter than the same burn with the exhaust shut until after it
-    let (_, shut) = run(&square_valves(1e-4), &s, 6);
+    // the same cylinder with its exhaust shut until after the burn releases E·x_b(Δθ) (each
+    // event's own share of the cycle), to the integration's error as the closed burn of
+    // a_fired_engine_burns_its_inducted_air (measured 4.3e-8), and is no cooler
+    let (shut_cycles, shut) = run(&square_valves(1e-4), &s, 6);
+    let (c_shut, prev_shut) = (shut_cycles[5], shut_cycles[4]);
+    let whole = x_b(start + duration);
+    let closed = lhv * (prev_shut.fuel_mass * (whole - head) + c_shut.fuel_mass * head);
+    assert!(
+        (c_shut.heat_released / closed - 1.0).abs() < 1e-6,
+        "{} vs {closed}",
+        c_shut.heat_released
+    );
     let hottest = |steps: &[MotoredStep]| {
         steps[5 * n..]
             .iter()
