@@ -168,6 +168,36 @@ fn an_eccentric_circles_centreline_is_opposite_its_offset() {
     }
 }
 
+/// A square lobe (vertices at radius R on the diagonals) under a roller of radius r_f: turned
+/// by β from a flat top, the top edge lies at R/√2 from the centre with its normal at β, so
+/// while the roller touches it inside the edge its centre is on the axis at
+/// (R/√2 + r_f)/cos β (the capsule's offset line, not an end cap).
+#[test]
+fn a_roller_on_a_square_lobes_edge_sits_at_the_offset_lines_height() {
+    let (r, rf) = (0.02, 0.01);
+    let square: Profile = (0..4)
+        .map(|i| (PI / 4.0 + PI / 2.0 * i as f64, r))
+        .collect();
+    let base = r / 2f64.sqrt();
+    for ccw in [true, false] {
+        let solver = RollerFollowerSolver::new(&square, rf, base, ccw).unwrap();
+        for beta_deg in [-20.0f64, -7.0, 3.0, 11.0, 25.0] {
+            let beta = beta_deg.to_radians();
+            // the foot of the perpendicular from the centre to the edge is (y_c·sin β·cos β,
+            // ...) along it: within the edge's half length R/√2 for these angles
+            let centre = (base + rf) / beta.cos();
+            assert!((centre * beta.sin()).abs() < base);
+            let phi = if ccw { beta } else { -beta };
+            let lift = solver.contact(phi).lift;
+            let expected = centre - base - rf;
+            assert!(
+                (lift - expected).abs() < 1e-15,
+                "ccw {ccw}, β {beta_deg}°: {lift} vs {expected}"
+            );
+        }
+    }
+}
+
 /// A profile with every point written twice (a reader's or a digitiser's repeat, a closing
 /// point equal to the first) outlines the same lobe: a roller on it has the same lift, to
 /// rounding, and a finite effective radius of the same value, whichever of the segments (some
