@@ -10,6 +10,8 @@ use vengine_multibody::cam::FlatFollowerSolver;
 
 #[path = "support/cams.rs"]
 mod cams;
+#[path = "../fuzz/fuzz_targets/cycle_checks.rs"]
+mod cycle_checks;
 use cams::{builtin_with_cams, parse_in};
 
 /// A fresh directory for one test's files.
@@ -314,12 +316,11 @@ fn the_lift_file_sample_runs_the_measured_cams_valvetrain() {
 /// A lift curve the fuzzing found (fuzz/fuzz_targets/lift_file.rs; its samples of the 8.66 mm
 /// scale, 241 over the cycle): one of its Runge–Kutta stages took a cylinder's mass through
 /// zero, where the burned mass was clamped into [0, a negative mass] and the run panicked
-/// ("min > max") instead of cutting the step. Fired as the fuzz target fires it (four
-/// cylinders behind a 1.8 L manifold, 3000 rpm, 72 steps, 1e-3), it runs or refuses in one
-/// line, and a run closes every cylinder's mass balance.
+/// ("min > max") instead of cutting the step. Fired by the fuzz target's own
+/// `fire_one_cycle` (four cylinders behind a 1.8 L manifold, 3000 rpm, 72 steps, 1e-3), it
+/// runs and passes its checks or refuses in one line.
 #[test]
 fn a_stage_through_zero_mass_cuts_the_step_instead_of_panicking() {
-    use vengine::analytic::*;
     const SAMPLES: [u16; 241] = [
         64318, 64284, 64258, 64192, 64087, 63945, 63789, 63622, 63419, 63178, 62898, 62576, 62208,
         61794, 61333, 60828, 60285, 59705, 59086, 58425, 57724, 56987, 56217, 55406, 54553, 53706,
@@ -350,68 +351,6 @@ fn a_stage_through_zero_mass_cuts_the_step_instead_of_panicking() {
         1,
     );
     let file = EngineFile::parse(&text, "examples/engines/fuzzed.toml").unwrap();
-    let engine = file.engine("the test").unwrap();
-    let valves = vengine::valvetrain::valvetrain(&file, "the test").unwrap();
-    let settings = EngineSettings {
-        speed: rpm_to_rad_s(3000.0),
-        intake: Intake::Manifold {
-            volume: 1.8e-3,
-            ambient: Reservoir {
-                pressure: 1e5,
-                temperature: 300.0,
-            },
-            temperature: Some(300.0),
-            start_pressure: None,
-        },
-        exhaust: Reservoir {
-            pressure: 1.05e5,
-            temperature: 900.0,
-        },
-        discharge_coefficient: 0.7,
-        steps_per_cycle: 72,
-        tolerance: 1e-3,
-        combustion: Some(Combustion {
-            start: 700f64.to_radians(),
-            duration: 50f64.to_radians(),
-            wiebe_a: 5.0,
-            wiebe_m: 2.0,
-            fuel: Fuel::AirFuelRatio {
-                ratio: 14.7,
-                lower_heating_value: 43.4e6,
-            },
-            products: GasModel::burned_gas(1.87, 14.7 / stoichiometric_air_fuel_ratio(1.87))
-                .unwrap(),
-            flame_speed: false.then_some(FlameSpeedScaling {
-                fuel: FlameSpeedFuel::GASOLINE,
-                reference: FlameSpeedScaling::FULL_LOAD,
-                ignition_delay: 5f64.to_radians(),
-                equivalence_ratio: 1.0,
-            }),
-            knock: Some(KnockModel::douaud_eyzat(95.0)),
-        }),
-        wall_heat: Some(WallHeat {
-            wall_temperature: 450.0,
-        }),
-        crankcase: None,
-        crankshaft: None,
-        ramp: None,
-        exhaust_volume: None,
-    };
-    match run_engine(
-        &GasModel::nasa_air(),
-        engine.mechanism(),
-        engine.phases(),
-        &valves,
-        &settings,
-        &|_| 3e-4,
-        1,
-        |_| {},
-    ) {
-        Ok(cycles) => {
-            for c in &cycles[0].cylinders {
-                assert!(c.mass_balance < 1e-9, "{c:?}");
-            }
-        }
-        Err(e) => assert!(!e.to_string().contains('\n'), "{e}"),
-    }
+    // the fuzz target's own run and checks (balances, finite figures, the burn's end)
+    cycle_checks::fire_one_cycle(&file, false);
 }
