@@ -3618,6 +3618,9 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
         if let Some(what) = autoignition_before_burn(&c) {
             warn(what);
         }
+        if let Some(what) = loose_energy_balance(&c, args.tolerance.tolerance) {
+            warn(what);
+        }
         if operating.convergence > MAP_CONVERGENCE {
             warn(format!(
                 "the point did not settle: its inducted mass changed by {:.2e} from the cycle before the last (more than {MAP_CONVERGENCE:.0e}); more --cycles may settle it",
@@ -4657,6 +4660,21 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
             "vengine transient: note: the speed runs from {low:.0} to {high:.0} rev/min, beyond the fit's map speeds ({slowest} to {fastest}): the mean-value model extrapolates there"
         );
     }
+    // the worst cylinder's energy balance over the compared cycles, warned of once
+    if let Some((w, k, what)) = run[args.settle_cycles..]
+        .iter()
+        .enumerate()
+        .flat_map(|(w, c)| c.cylinders.iter().enumerate().map(move |(k, s)| (w, k, s)))
+        .filter(|(_, _, s)| !s.energy_balance.is_nan())
+        .max_by(|a, b| a.2.energy_balance.total_cmp(&b.2.energy_balance))
+        .and_then(|(w, k, s)| loose_energy_balance(s, tolerance).map(|what| (w, k, what)))
+    {
+        eprintln!(
+            "vengine transient: warning: cylinder {} in cycle {} of the comparison: {what}",
+            k + 1,
+            w + 1
+        );
+    }
     // the mean-value engine over the same time (a free crankshaft's may run past the held
     // window), on the cycle's mean inertia
     let mv_crankshaft = match dynamometer {
@@ -5068,8 +5086,12 @@ fn transient(args: TransientArgs) -> anyhow::Result<ExitCode> {
                     steps[w * steps_per_cycle - 1][0]
                 };
                 let end = steps[(w + 1) * steps_per_cycle - 1][0];
-                let j0 = ((start / dt).round().max(0.0) as usize).min(mean.len() - 1);
-                let j1 = ((end / dt).round() as usize).clamp(j0 + 1, mean.len() - 1);
+                // (the mean-value run ends a step or more past the cycle model's last; the
+                // window keeps at least one step whatever the rounding)
+                let j0 = ((start / dt).round().max(0.0) as usize).min(mean.len().saturating_sub(2));
+                let j1 = ((end / dt).round() as usize)
+                    .max(j0 + 1)
+                    .min(mean.len() - 1);
                 let mv_steps = &mean[j0 + 1..=j1];
                 let n = mv_steps.len() as f64;
                 let mv_map = mv_steps.iter().map(|s| s.manifold_pressure).sum::<f64>() / n;
@@ -5296,6 +5318,25 @@ const MBT_SEARCH: (f64, f64) = (0.0, 60.0 * std::f64::consts::PI / 180.0);
 /// this far (relative) from the one before's. The built-in engine's points settle to 1e-6 or
 /// less in the default 5 cycles.
 const MAP_CONVERGENCE: f64 = 1e-3;
+
+/// How far a cycle's energy balance ([`vengine::analytic::CycleSummary::energy_balance`]) may
+/// be, in multiples of the integrator's tolerance, before a command warns of it: the bound the
+/// tests hold every engine to. The tolerance bounds each sub-step's local error; on an extreme
+/// valve schedule (flow reversing through a valve open at odd places) the cycle's balance can
+/// go past it at a loose tolerance, and a tighter one closes it.
+const ENERGY_BALANCE_TOLERANCES: f64 = 5.0;
+
+/// The warning (without its prefix) for a cycle whose energy balance is more than
+/// [`ENERGY_BALANCE_TOLERANCES`] times the tolerance `tolerance`: its figures carry an
+/// integration error larger than the tolerance suggests; `None` otherwise.
+fn loose_energy_balance(c: &vengine::analytic::CycleSummary, tolerance: f64) -> Option<String> {
+    (c.energy_balance > ENERGY_BALANCE_TOLERANCES * tolerance).then(|| {
+        format!(
+            "the cycle's energy balance is out by {:.1e} of its largest m·c_v·T, more than {ENERGY_BALANCE_TOLERANCES}× the tolerance {tolerance:e}: the integration error is large for this engine here; a tighter --tolerance gives figures nearer the converged ones",
+            c.energy_balance
+        )
+    })
+}
 
 /// Whether an MBT search, which ends within 0.05° of the best, ended at its earliest bound:
 /// the best spark then lies earlier than the search can go.
@@ -5670,6 +5711,12 @@ fn motored(
         );
     }
     if let Some(what) = summaries.last().and_then(autoignition_before_burn) {
+        eprintln!("vengine {command}: warning: {what}");
+    }
+    if let Some(what) = summaries
+        .last()
+        .and_then(|c| loose_energy_balance(c, settings.tolerance))
+    {
         eprintln!("vengine {command}: warning: {what}");
     }
     if let Some(c) = summaries.last().filter(|c| c.inducted_mass < 0.0) {

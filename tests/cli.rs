@@ -2341,6 +2341,173 @@ fn motored_built_in_engine() {
 
 /// The built-in engine fired: fuel for the inducted air, its heat released, positive work, and
 /// clear refusals of impossible combustion settings.
+/// The lift-file engine with its intake cam on `tests/data/{lift}.csv`, a follower lift from
+/// the `lift_file` fuzz target (open at odd places around the cycle, the flow reversing
+/// through the valve), its exhaust on the measured lobe's lift.
+fn fuzzed_lift_engine(lift: &str) -> PathBuf {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let text = std::fs::read_to_string(format!(
+        "{root}/examples/engines/appendix-a-lift-files.toml"
+    ))
+    .unwrap();
+    let relative = "lift = \"../cams/measured-lobe-lift.csv\"";
+    assert_eq!(text.matches(relative).count(), 2);
+    let text = text
+        .replacen(
+            relative,
+            &format!("lift = {:?}", format!("{root}/tests/data/{lift}.csv")),
+            1,
+        )
+        .replacen(
+            relative,
+            &format!(
+                "lift = {:?}",
+                format!("{root}/examples/cams/measured-lobe-lift.csv")
+            ),
+            1,
+        );
+    engine_file(lift, &text)
+}
+
+/// A cycle whose energy balance is more than five times the tolerance (the bound the tests
+/// hold every engine to) is warned of by `cycle` and by `map`, and a tighter tolerance that
+/// closes it gives no warning. The fuzzed lift at 1e-3 on 72 steps: its balance past the bound,
+/// and its IMEP more than 1% from a converged run's (at 1e-7), which is what the warning is for.
+#[test]
+fn a_loose_energy_balance_is_warned_of() {
+    let engine = fuzzed_lift_engine("fuzzed-intake-lift");
+    let engine = engine.to_str().unwrap();
+    let warning = "energy balance is out by";
+    let cycle = |tolerance: &str| {
+        let o = vengine(&[
+            "cycle",
+            "--engine",
+            engine,
+            "--summary",
+            "--steps-per-cycle",
+            "72",
+            "--tolerance",
+            tolerance,
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let csv = stdout(&o);
+        let last = |name: &str| *column(&csv, name).last().unwrap();
+        (stderr(&o), last("energy_balance"), last("imep_net_pa"))
+    };
+    let (loose, loose_balance, loose_imep) = cycle("1e-3");
+    assert!(loose_balance > 5e-3, "{loose_balance}");
+    assert!(
+        loose.contains(&format!(
+            "vengine cycle: warning: the cycle's energy balance is out by {loose_balance:.1e} of its largest m·c_v·T, more than 5× the tolerance 1e-3"
+        )),
+        "{loose}"
+    );
+    let (tight, tight_balance, _) = cycle("1e-5");
+    assert!(tight_balance < 5e-5, "{tight_balance}");
+    assert!(!tight.contains(warning), "{tight}");
+    let (_, converged_balance, converged_imep) = cycle("1e-7");
+    assert!(converged_balance < 5e-7, "{converged_balance}");
+    assert!(
+        (loose_imep - converged_imep).abs() > 0.01 * converged_imep.abs(),
+        "{loose_imep} against {converged_imep}"
+    );
+    // the map, a point at a time
+    let map = |tolerance: &str| {
+        let output = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+            .join(format!("fuzzed-lift-map-{tolerance}.csv"));
+        let _ = std::fs::remove_file(&output);
+        let _ = std::fs::remove_file(output.with_extension("csv.run.toml"));
+        let o = vengine(&[
+            "map",
+            "--engine",
+            engine,
+            "--rpm-list",
+            "3000",
+            "--throttle-list",
+            "80",
+            "--fixed-spark",
+            "--steps-per-cycle",
+            "72",
+            "--tolerance",
+            tolerance,
+            "--output",
+            output.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        stderr(&o)
+    };
+    let loose = map("1e-3");
+    assert!(
+        loose.contains(
+            "vengine map: warning: at 3000 rev/min, 80°: the cycle's energy balance is out by"
+        ),
+        "{loose}"
+    );
+    let tight = map("1e-5");
+    assert!(!tight.contains(warning), "{tight}");
+    // the transient, its worst cylinder over the compared cycles: another fuzzed lift (which
+    // pushes more out through the intake than it draws, so it has no steady map point) at
+    // 6000 rpm, beside the mean-value model fitted to the first engine's map (the same engine
+    // file but for the intake's lift: the fit gives the mean-value side only)
+    let fit = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("fuzzed-lift-fit.toml");
+    let output = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("fuzzed-lift-fit-map.csv");
+    let _ = std::fs::remove_file(&output);
+    let _ = std::fs::remove_file(output.with_extension("csv.run.toml"));
+    succeeded(&[
+        "map",
+        "--engine",
+        engine,
+        "--rpm-list",
+        "2000,3000",
+        "--throttle-list",
+        "10,40",
+        "--output",
+        output.to_str().unwrap(),
+        "--fit",
+        fit.to_str().unwrap(),
+    ]);
+    let reversing = fuzzed_lift_engine("fuzzed-reversing-intake-lift");
+    let transient = |tolerance: &str| {
+        let o = vengine(&[
+            "transient",
+            "--engine",
+            reversing.to_str().unwrap(),
+            "--fit",
+            fit.to_str().unwrap(),
+            "--rpm",
+            "6000",
+            "--from-deg",
+            "10",
+            "--to-deg",
+            "80",
+            "--step-at-s",
+            "0.05",
+            "--duration-s",
+            "0.2",
+            "--summary",
+            "--settle-cycles",
+            "3",
+            "--steps-per-cycle",
+            "72",
+            "--tolerance",
+            tolerance,
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        stderr(&o)
+    };
+    let loose = transient("1e-3");
+    let said: Vec<&str> = loose.lines().filter(|l| l.contains(warning)).collect();
+    assert!(
+        said.len() == 1
+            && said[0].starts_with("vengine transient: warning: cylinder ")
+            && said[0].contains(" of the comparison: the cycle's energy balance is out by ")
+            && said[0].contains("more than 5× the tolerance 1e-3"),
+        "{loose}"
+    );
+    let tight = transient("1e-5");
+    assert!(!tight.contains(warning), "{tight}");
+}
+
 #[test]
 fn fired_cycle_of_the_built_in_engine() {
     let o = vengine(&["cycle", "--summary", "--exhaust-k", "900", "--cycles", "5"]);
