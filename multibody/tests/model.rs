@@ -1,8 +1,10 @@
 //! The rapier model on textbook cases, and every rejection path of the builder.
 
 use vengine_multibody::cranktrain::pose_xyz_rpy;
-use vengine_multibody::model::{JointKind, LinkInertia, ModelBuilder};
-use vengine_multibody::na::{Matrix3, Vector3};
+use vengine_multibody::model::{JointKind, LinkId, LinkInertia, ModelBuilder};
+use vengine_multibody::na::{
+    Isometry3, Matrix3, Quaternion, Translation3, UnitQuaternion, Vector3,
+};
 use vengine_multibody::MultibodyError;
 
 fn inertia(mass: f64, diag: [f64; 3]) -> Option<LinkInertia> {
@@ -102,6 +104,51 @@ fn builder_rejections_name_the_part() {
             err.to_string().contains(needle) && err.to_string().contains("bad"),
             "{err}"
         );
+    }
+    // duplicate joint and loop-closure names (each kind its own namespace, as in URDF: a
+    // joint may share a link's name)
+    let mut b = ModelBuilder::new();
+    let g = b.add_link("g", None).unwrap();
+    let w = b.add_link("w", inertia(1.0, [1.0, 1.0, 1.0])).unwrap();
+    let v = b.add_link("v", inertia(1.0, [1.0, 1.0, 1.0])).unwrap();
+    b.add_joint("w", JointKind::Revolute, g, w, unit, Vector3::z())
+        .unwrap();
+    let err = b
+        .add_joint("w", JointKind::Revolute, g, v, unit, Vector3::z())
+        .unwrap_err();
+    assert_eq!(err.to_string(), "two joints are named w");
+    b.add_loop_closure("w", w, unit, v, unit, Vector3::z())
+        .unwrap();
+    let err = b
+        .add_loop_closure("w", w, unit, v, unit, Vector3::z())
+        .unwrap_err();
+    assert_eq!(err.to_string(), "two loop closures are named w");
+    // a link index the builder did not give
+    let err = b
+        .add_joint("x", JointKind::Revolute, g, LinkId(9), unit, Vector3::z())
+        .unwrap_err();
+    assert_eq!(err.to_string(), "joint x: refers to link index 9 of 3");
+    let err = b
+        .add_loop_closure("y", LinkId(3), unit, v, unit, Vector3::z())
+        .unwrap_err();
+    assert_eq!(err.to_string(), "joint y: refers to link index 3 of 3");
+    // a joint origin or closure frame not finite, in its translation or its rotation
+    let nan_rotation = Isometry3::from_parts(
+        Translation3::identity(),
+        UnitQuaternion::new_unchecked(Quaternion::new(f64::NAN, 0.0, 0.0, 0.0)),
+    );
+    let far = Isometry3::translation(0.0, f64::INFINITY, 0.0);
+    for bad in [nan_rotation, far] {
+        let err = b
+            .add_joint("o", JointKind::Revolute, w, v, bad, Vector3::z())
+            .unwrap_err();
+        assert_eq!(err.to_string(), "joint o: origin must be finite");
+        for (frame1, frame2) in [(bad, unit), (unit, bad)] {
+            let err = b
+                .add_loop_closure("f", w, frame1, v, frame2, Vector3::z())
+                .unwrap_err();
+            assert_eq!(err.to_string(), "joint f: closure frames must be finite");
+        }
     }
     // zero axis
     let mut b = ModelBuilder::new();
