@@ -47,7 +47,10 @@ fuzz_target!(|data: &[u8]| {
     );
     // resolved against examples/engines, run from the repository root
     let source = "examples/engines/fuzz.toml";
-    let file = match EngineFile::parse(&text, source) {
+    let parsed = EngineFile::parse(&text, source);
+    // read by the parse: removed now, not left behind by every forked run
+    let _ = std::fs::remove_file(&path);
+    let file = match parsed {
         Ok(file) => file,
         Err(e) => {
             let message = e.to_string();
