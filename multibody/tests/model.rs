@@ -150,6 +150,40 @@ fn builder_rejections_name_the_part() {
             assert_eq!(err.to_string(), "joint f: closure frames must be finite");
         }
     }
+    // the principal moments checked in any order they come, and the symmetry against the
+    // tensor's own scale (a crank's 1e-4 kg·m² or a flywheel's 1e3)
+    let refused = |m: Matrix3<f64>| {
+        ModelBuilder::new()
+            .add_link(
+                "l",
+                Some(LinkInertia {
+                    mass: 1.0,
+                    center_of_mass: Vector3::zeros(),
+                    inertia: m,
+                }),
+            )
+            .err()
+            .map(|e| e.to_string())
+    };
+    for diag in [[3.0, 1.0, 1.0], [1.0, 3.0, 1.0], [1.0, 1.0, 3.0]] {
+        let err = refused(Matrix3::from_diagonal(&Vector3::from(diag))).unwrap();
+        assert!(err.contains("triangle"), "{diag:?}: {err}");
+    }
+    for diag in [
+        [0.0, 1.0, 1.0],
+        [1.0, 0.0, 1.0],
+        [1.0, 1.0, 0.0],
+        [1.0, -1.0, 1.0],
+    ] {
+        let err = refused(Matrix3::from_diagonal(&Vector3::from(diag))).unwrap();
+        assert!(err.contains("positive definite"), "{diag:?}: {err}");
+    }
+    let mut small = Matrix3::from_diagonal(&Vector3::new(1e-4, 1e-4, 1e-4));
+    small[(0, 1)] = 1e-10;
+    assert!(refused(small).unwrap().contains("symmetric"));
+    let mut large = Matrix3::from_diagonal(&Vector3::new(1e3, 1e3, 1e3));
+    large[(0, 1)] = 1e-10;
+    assert_eq!(refused(large), None);
     // zero axis
     let mut b = ModelBuilder::new();
     let g = b.add_link("g", None).unwrap();
