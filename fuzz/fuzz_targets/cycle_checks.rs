@@ -3,7 +3,8 @@
 //! rpm, 72 steps, tolerance 1e-3), with the burn fixed or (`flame`) following the mixture, and
 //! either refuses in one line or closes every cylinder's mass balance to rounding and its
 //! energy balance within five times the tolerance (the bound the library's property tests
-//! hold over random geometries), every figure finite (the exhausted gas's temperature wherever
+//! hold over random geometries) or, past it, converging: run again at a tolerance a hundred
+//! times tighter, at least ten times smaller; every figure finite (the exhausted gas's temperature wherever
 //! gas left, the knock integral of ON 95 wherever a window ended), each burn done by the
 //! expansion's BDC or (scaled, or without fuel) none.
 
@@ -67,17 +68,49 @@ pub fn fire_one_cycle(file: &EngineFile, flame: bool) {
         exhaust_volume: None,
     };
     let gas = GasModel::nasa_air();
-    match run_engine(
-        &gas,
-        engine.mechanism(),
-        engine.phases(),
-        &valves,
-        &settings,
-        &|_| 3e-4,
-        1,
-        |_| {},
-    ) {
+    let run = |settings: &EngineSettings| {
+        run_engine(
+            &gas,
+            engine.mechanism(),
+            engine.phases(),
+            &valves,
+            settings,
+            &|_| 3e-4,
+            1,
+            |_| {},
+        )
+    };
+    match run(&settings) {
         Ok(cycles) => {
+            // the energy balance within five times the tolerance, or, where an extreme valve
+            // schedule's local errors add up past it (the error control bounds each
+            // sub-step's, not the cycle's: one such engine stays 12–15 times its tolerance
+            // from 1e-3 to 1e-8), converging: at a tolerance a hundred times tighter at least
+            // ten times smaller. A defect of the model (heat put into gas that had left, 17%
+            // out) does not converge.
+            let worst = |cycles: &[EngineCycle]| {
+                cycles
+                    .iter()
+                    .flat_map(|c| &c.cylinders)
+                    .map(|cyl| cyl.energy_balance)
+                    .fold(0.0f64, |w, b| if b.is_nan() { f64::INFINITY } else { w.max(b) })
+            };
+            let loose = worst(&cycles);
+            assert!(loose.is_finite(), "energy balance NaN: {cycles:?}");
+            if loose >= 5.0 * settings.tolerance {
+                let tight = EngineSettings {
+                    tolerance: settings.tolerance / 100.0,
+                    ..settings
+                };
+                let again = run(&tight).expect("the same engine at a tighter tolerance");
+                assert!(
+                    worst(&again) < 0.1 * loose,
+                    "energy balance {loose:e} at {:e}, {:e} at {:e}: {again:?}",
+                    settings.tolerance,
+                    worst(&again),
+                    tight.tolerance
+                );
+            }
             for c in &cycles {
                 assert!(
                     c.manifold_pressure.is_finite() && c.manifold_pressure > 0.0,
@@ -90,7 +123,6 @@ pub fn fire_one_cycle(file: &EngineFile, flame: bool) {
                         "{cyl:?}"
                     );
                     assert!(cyl.mass_balance.abs() < 1e-9, "{cyl:?}");
-                    assert!(cyl.energy_balance < 5.0 * settings.tolerance, "{cyl:?}");
                     // the exhausted gas has a temperature wherever gas left
                     assert!(
                         cyl.exhausted_mass <= 0.0
