@@ -93,7 +93,10 @@ pub fn fire_one_cycle(file: &EngineFile, flame: bool) {
                     .iter()
                     .flat_map(|c| &c.cylinders)
                     .map(|cyl| cyl.energy_balance)
-                    .fold(0.0f64, |w, b| if b.is_nan() { f64::INFINITY } else { w.max(b) })
+                    .fold(
+                        0.0f64,
+                        |w, b| if b.is_nan() { f64::INFINITY } else { w.max(b) },
+                    )
             };
             let loose = worst(&cycles);
             assert!(loose.is_finite(), "energy balance NaN: {cycles:?}");
