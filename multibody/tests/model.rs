@@ -320,9 +320,11 @@ fn parallelogram_about(axis: Vector3<f64>, omega: f64) -> vengine_multibody::mod
 /// over 300 steps about z, x and (1, 0, 1)/√2: the crank within 1.3e-13 rad of θ_n and the
 /// rocker within 8.1e-13 of it, held to 1e-9; the coupler's turn grows to 6.4e-7 rad and the
 /// closure's residual to 1.9e-7 m (the soft closure under the load it carries), held to 1e-5
-/// and 1e-6. (An axis with no frame axis in its plane, (0.3, −0.5, 0.8) normalised, errs by
-/// 1.2e-6 rad in the first step, the rocker from the crank: left, the cranktrain's axes being
-/// z.)
+/// and 1e-6. (About (0.3, −0.5, 0.8) normalised the rocker falls 1.2e-6 rad behind the crank
+/// in the first step; with the closure's frame turned so that its two constrained rows lie
+/// along the four-bar's sides, 9e-19. `precise_step`'s one Gauss–Seidel pass solves the rows
+/// in turn, exact where they do not couple, as on the axes above. Left: the cranktrain's
+/// closures are about z.)
 #[test]
 fn a_loop_closure_holds_about_axes_other_than_z() {
     let (omega, torque, crank_length) = (20.0, 5.0, 0.1f64);
