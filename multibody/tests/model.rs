@@ -311,6 +311,44 @@ fn parallelogram_about(axis: Vector3<f64>, omega: f64) -> vengine_multibody::mod
     model
 }
 
+/// The built model's names, joints and closures read back as the builder was given them, and
+/// a joint state that is not finite is refused, naming the joint.
+fn the_built_four_bar_reads_back(model: &mut vengine_multibody::model::Model) {
+    assert_eq!(model.link_count(), 4);
+    for (k, name) in ["ground", "crank", "coupler", "rocker"].iter().enumerate() {
+        assert_eq!(model.link(name), Some(LinkId(k)));
+        assert_eq!(model.link_name(LinkId(k)), *name);
+    }
+    // (in the tree's order, which need not be the builder's)
+    let mut joints: Vec<(&str, usize, usize)> = model
+        .joints()
+        .iter()
+        .map(|j| (j.name.as_str(), j.parent.0, j.child.0))
+        .collect();
+    joints.sort();
+    assert_eq!(
+        joints,
+        [("coupler", 1, 2), ("crank", 0, 1), ("rocker", 0, 3)]
+    );
+    assert!(model
+        .joints()
+        .iter()
+        .all(|j| j.kind == JointKind::Continuous && j.dof.is_some()));
+    let closures: Vec<(&str, usize, usize)> = model
+        .closures()
+        .iter()
+        .map(|c| (c.name.as_str(), c.link1.0, c.link2.0))
+        .collect();
+    assert_eq!(closures, [("loop", 2, 3)]);
+    for (q, qd) in [(0.0, f64::NAN), (f64::INFINITY, 0.0)] {
+        let err = model.set_joint_states(&[("rocker", q, qd)]).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            format!("joint rocker: state ({q}, {qd}) must be finite")
+        );
+    }
+}
+
 /// A loop closure about x, y or an oblique axis holds its loop as about z: a parallelogram
 /// four-bar under a constant torque T on its crank, whose effective inertia is the same at
 /// every angle (the coupler translates on a circle: J = J_crank + J_rocker + m_coupler·L²),
@@ -335,6 +373,9 @@ fn a_loop_closure_holds_about_axes_other_than_z() {
         Vector3::new(1.0, 0.0, 1.0).normalize(),
     ] {
         let mut model = parallelogram_about(axis, omega);
+        if axis == Vector3::z() {
+            the_built_four_bar_reads_back(&mut model);
+        }
         let about = |name: &str| {
             let id = model.link(name).unwrap();
             model.inertia_about(id, axis)
