@@ -250,7 +250,8 @@ fn builder_rejections_name_the_part() {
 /// `axis` (unit) with the loop closed at the coupler's far end: its joint origins are the
 /// z-axis layout turned by the rotation taking z onto `axis` (translations only, so each
 /// joint's axis is given as `axis` itself in its frame). Returns the model with the crank and
-/// rocker turning at `omega` (rad/s) and the coupler not turning.
+/// rocker turning at `omega` (rad/s) and the coupler not turning. The closure's frame on the
+/// rocker lies 5 cm along the axis from the coupler's.
 fn parallelogram_about(axis: Vector3<f64>, omega: f64) -> vengine_multibody::model::Model {
     let turn = UnitQuaternion::rotation_between(&Vector3::z(), &axis)
         .unwrap_or_else(UnitQuaternion::identity);
@@ -298,7 +299,10 @@ fn parallelogram_about(axis: Vector3<f64>, omega: f64) -> vengine_multibody::mod
         axis,
     )
     .unwrap();
-    b.add_loop_closure("loop", coupler, at(0.3, 0.0), rocker, at(0.0, 0.1), axis)
+    // the rocker's frame 5 cm along the axis from the coupler's: the closure holds the plane
+    // normal to its axis only
+    let beside = Isometry3::translation(0.05 * axis.x, 0.05 * axis.y, 0.05 * axis.z) * at(0.0, 0.1);
+    b.add_loop_closure("loop", coupler, at(0.3, 0.0), rocker, beside, axis)
         .unwrap();
     let mut model = b.build().unwrap();
     model
@@ -340,6 +344,12 @@ fn the_built_four_bar_reads_back(model: &mut vengine_multibody::model::Model) {
         .map(|c| (c.name.as_str(), c.link1.0, c.link2.0))
         .collect();
     assert_eq!(closures, [("loop", 2, 3)]);
+    // closed at the start, whatever lies between the frames along the axis
+    assert!(
+        model.closure_residual() < 1e-15,
+        "{}",
+        model.closure_residual()
+    );
     for (q, qd) in [(0.0, f64::NAN), (f64::INFINITY, 0.0)] {
         let err = model.set_joint_states(&[("rocker", q, qd)]).unwrap_err();
         assert_eq!(
