@@ -4,9 +4,9 @@
 //! either refuses in one line or closes every cylinder's mass balance to rounding and its
 //! energy balance within five times the tolerance (the bound the library's property tests
 //! hold over random geometries) or, past it, converging: run again at a tolerance a hundred
-//! times tighter, at least ten times smaller; every figure finite (the exhausted gas's temperature wherever
-//! gas left, the knock integral of ON 95 wherever a window ended), each burn done by the
-//! expansion's BDC or (scaled, or without fuel) none.
+//! times tighter, at least ten times smaller; every figure finite (the exhausted gas's
+//! temperature wherever gas left, the knock integral of ON 95 wherever a window ended), each
+//! burn done by the expansion's BDC or (scaled, or without fuel) none.
 
 use vengine::analytic::*;
 use vengine::engine_file::EngineFile;
@@ -87,7 +87,7 @@ pub fn fire_one_cycle(file: &EngineFile, flame: bool) {
             // sub-step's, not the cycle's: one such engine stays 12–15 times its tolerance
             // from 1e-3 to 1e-8), converging: at a tolerance a hundred times tighter at least
             // ten times smaller. A defect of the model (heat put into gas that had left, 17%
-            // out) does not converge.
+            // out) would not shrink with the tolerance.
             let worst = |cycles: &[EngineCycle]| {
                 cycles
                     .iter()
