@@ -2339,8 +2339,6 @@ fn motored_built_in_engine() {
     assert!(column(&shut, "imep_net_pa").iter().all(|p| p.abs() < 1.0));
 }
 
-/// The built-in engine fired: fuel for the inducted air, its heat released, positive work, and
-/// clear refusals of impossible combustion settings.
 /// The lift-file engine with its intake cam on `tests/data/{lift}.csv`, a follower lift from
 /// the `lift_file` fuzz target (open at odd places around the cycle, the flow reversing
 /// through the valve), its exhaust on the measured lobe's lift.
@@ -2370,9 +2368,10 @@ fn fuzzed_lift_engine(lift: &str) -> PathBuf {
 }
 
 /// A cycle whose energy balance is more than five times the tolerance (the bound the tests
-/// hold every engine to) is warned of by `cycle` and by `map`, and a tighter tolerance that
-/// closes it gives no warning. The fuzzed lift at 1e-3 on 72 steps: its balance past the bound,
-/// and its IMEP more than 1% from a converged run's (at 1e-7), which is what the warning is for.
+/// hold every engine to) is warned of by `cycle`, `map` and `transient`, and a tighter
+/// tolerance that closes it gives no warning. The fuzzed lift at 1e-3 on 72 steps: its balance
+/// past the bound, and its IMEP more than 1% from a converged run's (at 1e-7), which is what
+/// the warning is for.
 #[test]
 fn a_loose_energy_balance_is_warned_of() {
     let engine = fuzzed_lift_engine("fuzzed-intake-lift");
@@ -2508,6 +2507,8 @@ fn a_loose_energy_balance_is_warned_of() {
     assert!(!tight.contains(warning), "{tight}");
 }
 
+/// The built-in engine fired: fuel for the inducted air, its heat released, positive work, and
+/// clear refusals of impossible combustion settings.
 #[test]
 fn fired_cycle_of_the_built_in_engine() {
     let o = vengine(&["cycle", "--summary", "--exhaust-k", "900", "--cycles", "5"]);
