@@ -649,3 +649,43 @@ fn run_once(
         run_time: 0.0,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A comparison that meets a NaN anywhere fails, whatever came before or after it; a
+    /// finite one reports its largest difference over the reference's peak.
+    #[test]
+    fn a_nan_anywhere_fails_the_quantity() {
+        for vector in [false, true] {
+            let add = |t: &mut Tracker, rapier: f64, analytic: f64| {
+                if vector {
+                    t.add_vector((rapier, 0.0), (analytic, 0.0));
+                } else {
+                    t.add(rapier, analytic);
+                }
+            };
+            // the NaN after finite differences, and before them
+            let mut late = Tracker::default();
+            add(&mut late, 1.0, 1.5);
+            add(&mut late, f64::NAN, 2.0);
+            let mut early = Tracker::default();
+            add(&mut early, f64::NAN, 2.0);
+            add(&mut early, 1.0, 1.5);
+            for t in [late, early] {
+                let q = t.finish("x", None, 1.0);
+                assert!(q.max_abs_error.is_nan() && !q.passed(), "{vector}: {q:?}");
+            }
+            // finite: 0.5 off a peak of 2, against tolerances either side of 0.25
+            let mut t = Tracker::default();
+            add(&mut t, 1.0, 1.5);
+            add(&mut t, -2.0, -2.0);
+            let q = t.finish("x", None, 0.25);
+            assert_eq!((q.max_abs_error, q.scale, q.max_rel_error), (0.5, 2.0, 0.25));
+            assert!(q.passed());
+            assert!(!t.finish("x", None, 0.2499).passed());
+            assert_eq!(t.finish("x", Some(5.0), 0.1).max_rel_error, 0.1);
+        }
+    }
+}
