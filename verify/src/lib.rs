@@ -682,7 +682,10 @@ mod tests {
             add(&mut t, 1.0, 1.5);
             add(&mut t, -2.0, -2.0);
             let q = t.finish("x", None, 0.25);
-            assert_eq!((q.max_abs_error, q.scale, q.max_rel_error), (0.5, 2.0, 0.25));
+            assert_eq!(
+                (q.max_abs_error, q.scale, q.max_rel_error),
+                (0.5, 2.0, 0.25)
+            );
             assert!(q.passed());
             assert!(!t.finish("x", None, 0.2499).passed());
             assert_eq!(t.finish("x", Some(5.0), 0.1).max_rel_error, 0.1);
