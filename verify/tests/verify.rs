@@ -5,7 +5,7 @@ use proptest::prelude::*;
 use proptest::test_runner::FileFailurePersistence;
 use vengine_analytic::{CrankGeometry, Cranktrain, Engine, MassProperties, Mechanism, Strokes};
 use vengine_urdf::{load_cranktrain, write_cranktrain, CranktrainUrdf};
-use vengine_verify::{verify, Report, Settings, VerifyError};
+use vengine_verify::{verify, verify_observed, Phase, Report, Settings, VerifyError};
 
 fn train(geometry: CrankGeometry, order: &[i64], masses: MassProperties) -> Cranktrain {
     let e =
@@ -385,4 +385,51 @@ fn a_model_in_the_wrong_banks_is_refused() {
     });
     let err = run(&v, Some(&urdf), &Settings::default()).unwrap_err();
     assert!(err.to_string().contains("bank angle"), "{err}");
+}
+
+/// What `verify_observed` shows step by step is what the report sums up: over the reported
+/// attempt's steps, each quantity's largest per-step error is its `max_abs_error`, to the bit,
+/// the driven run's and the free run's alike, and every step is seen once.
+#[test]
+fn the_observed_steps_add_up_to_the_report() {
+    let t = train(table_4_1_geometry(), &[1], table_4_1_masses());
+    let text = write_cranktrain(&CranktrainUrdf {
+        name: "test",
+        cranktrain: &t,
+    });
+    let mut model = load_cranktrain(&text).unwrap();
+    let settings = Settings {
+        revolutions: 1.0,
+        ..Settings::default()
+    };
+    let mut largest: std::collections::BTreeMap<&'static str, f64> = Default::default();
+    let mut steps = [0usize; 2];
+    let mut last_time = [f64::NEG_INFINITY; 2];
+    let report = verify_observed(&t, &mut model, &settings, &mut |o| {
+        let run = match o.phase {
+            Phase::Driven => 0,
+            Phase::Free => 1,
+        };
+        assert!(
+            o.time > last_time[run],
+            "{} after {}",
+            o.time,
+            last_time[run]
+        );
+        last_time[run] = o.time;
+        steps[run] += 1;
+        for &(name, e) in o.errors {
+            assert!(e >= 0.0, "{name}: {e}");
+            let m = largest.entry(name).or_insert(0.0);
+            *m = m.max(e);
+        }
+    })
+    .unwrap();
+    assert!(report.passed(), "{}", show(&report));
+    assert_eq!(report.attempts.len(), 1, "{:?}", report.attempts);
+    assert_eq!(steps, [report.steps, report.steps]);
+    assert_eq!(largest.len(), report.quantities.len());
+    for q in &report.quantities {
+        assert_eq!(largest[q.name.as_str()], q.max_abs_error, "{}", q.name);
+    }
 }
