@@ -5323,7 +5323,8 @@ const MAP_CONVERGENCE: f64 = 1e-3;
 /// be, in multiples of the integrator's tolerance, before a command warns of it: the bound the
 /// tests hold every engine to. The tolerance bounds each sub-step's local error; on an extreme
 /// valve schedule (flow reversing through a valve open at odd places) the cycle's balance can
-/// go past it at a loose tolerance, and a tighter one closes it.
+/// go past it, and a tighter tolerance shrinks it about in proportion (one fuzzed engine stays
+/// 12–15 times its tolerance from 1e-3 to 1e-8).
 const ENERGY_BALANCE_TOLERANCES: f64 = 5.0;
 
 /// The warning (without its prefix) for a cycle whose energy balance is more than

@@ -317,7 +317,9 @@ fn parallelogram_about(axis: Vector3<f64>, omega: f64) -> vengine_multibody::mod
 
 /// The built model's names, joints and closures read back as the builder was given them, and
 /// a joint state that is not finite is refused, naming the joint.
-fn the_built_four_bar_reads_back(model: &mut vengine_multibody::model::Model) {
+#[test]
+fn a_built_four_bar_reads_back_as_given() {
+    let model = &mut parallelogram_about(Vector3::z(), 2.0);
     assert_eq!(model.link_count(), 4);
     for (k, name) in ["ground", "crank", "coupler", "rocker"].iter().enumerate() {
         assert_eq!(model.link(name), Some(LinkId(k)));
@@ -366,9 +368,9 @@ fn the_built_four_bar_reads_back(model: &mut vengine_multibody::model::Model) {
 /// symplectic Euler, and its coupler not at all (the closure's constrained directions are
 /// those normal to its axis, however the axis lies to the frames' x). Measured at dt = 1e-4 s
 /// over 300 steps about z, x and (1, 0, 1)/√2: the crank within 1.3e-13 rad of θ_n and the
-/// rocker within 8.1e-13 of it, held to 1e-9; the coupler's turn grows to 6.4e-7 rad and the
-/// closure's residual to 1.9e-7 m (the soft closure under the load it carries), held to 1e-5
-/// and 1e-6. (About (0.3, −0.5, 0.8) normalised the rocker falls 1.2e-6 rad behind the crank
+/// rocker within 8.1e-13 of it, held to 1e-11; the coupler's turn grows to 6.4e-7 rad and the
+/// closure's residual to 1.9e-7 m (the soft closure under the load it carries), held to 1e-6
+/// and 5e-7. (About (0.3, −0.5, 0.8) normalised the rocker falls 1.2e-6 rad behind the crank
 /// in the first step; with the closure's frame turned so that its two constrained rows lie
 /// along the four-bar's sides, 9e-19. `precise_step`'s one Gauss–Seidel pass solves the rows
 /// in turn, exact where they do not couple, as on the axes above. Left: the cranktrain's
@@ -383,9 +385,6 @@ fn a_loop_closure_holds_about_axes_other_than_z() {
         Vector3::new(1.0, 0.0, 1.0).normalize(),
     ] {
         let mut model = parallelogram_about(axis, omega);
-        if axis == Vector3::z() {
-            the_built_four_bar_reads_back(&mut model);
-        }
         let about = |name: &str| {
             let id = model.link(name).unwrap();
             model.inertia_about(id, axis)
@@ -406,7 +405,7 @@ fn a_loop_closure_holds_about_axes_other_than_z() {
             let rocker = model.joint_position("rocker").unwrap();
             let coupler = model.joint_position("coupler").unwrap();
             assert!(
-                (crank - expected).abs() < 1e-9 && (rocker - crank).abs() < 1e-9,
+                (crank - expected).abs() < 1e-11 && (rocker - crank).abs() < 1e-11,
                 "{axis:?} step {n}: crank {crank}, rocker {rocker}, expected {expected}"
             );
             assert!(
@@ -414,6 +413,6 @@ fn a_loop_closure_holds_about_axes_other_than_z() {
                 "{axis:?} step {n}: coupler {coupler}"
             );
         }
-        assert!(model.closure_residual() < 1e-6, "{axis:?}");
+        assert!(model.closure_residual() < 5e-7, "{axis:?}");
     }
 }

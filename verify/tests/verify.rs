@@ -34,19 +34,20 @@ fn table_4_1_masses() -> MassProperties {
     }
 }
 
+/// The rapier model of `train`, through the URDF vengine writes for it.
+fn model_of(train: &Cranktrain) -> vengine_multibody::cranktrain::CranktrainModel {
+    load_cranktrain(&write_cranktrain(&CranktrainUrdf {
+        name: "test",
+        cranktrain: train,
+    }))
+    .unwrap()
+}
+
 fn run(train: &Cranktrain, urdf: Option<&str>, settings: &Settings) -> Result<Report, VerifyError> {
-    let written;
-    let text = match urdf {
-        Some(t) => t,
-        None => {
-            written = write_cranktrain(&CranktrainUrdf {
-                name: "test",
-                cranktrain: train,
-            });
-            &written
-        }
+    let mut model = match urdf {
+        Some(text) => load_cranktrain(text).unwrap(),
+        None => model_of(train),
     };
-    let mut model = load_cranktrain(text).unwrap();
     verify(train, &mut model, settings)
 }
 
@@ -288,11 +289,7 @@ proptest! {
 #[test]
 fn a_model_verifies_twice_in_a_row() {
     let t = train(table_4_1_geometry(), &[1], table_4_1_masses());
-    let urdf = write_cranktrain(&CranktrainUrdf {
-        name: "x",
-        cranktrain: &t,
-    });
-    let mut model = load_cranktrain(&urdf).unwrap();
+    let mut model = model_of(&t);
     let settings = Settings {
         revolutions: 0.5,
         free_torque: 50.0,
@@ -393,11 +390,7 @@ fn a_model_in_the_wrong_banks_is_refused() {
 #[test]
 fn the_observed_steps_add_up_to_the_report() {
     let t = train(table_4_1_geometry(), &[1], table_4_1_masses());
-    let text = write_cranktrain(&CranktrainUrdf {
-        name: "test",
-        cranktrain: &t,
-    });
-    let mut model = load_cranktrain(&text).unwrap();
+    let mut model = model_of(&t);
     let settings = Settings {
         revolutions: 1.0,
         ..Settings::default()
