@@ -714,6 +714,44 @@ struct CylinderTimeTerms {
     burn: (f64, f64),
 }
 
+/// What one cylinder's rates take from the rest of the engine at one state
+/// ([`Model::cylinder_rates`]).
+#[derive(Clone, Copy)]
+struct Surroundings {
+    /// The crank speed (rad/s).
+    speed: f64,
+    /// Whether the intake is fixed (gas pushed back into its port returns first).
+    fixed: bool,
+    /// The intake the intake valves open to, and its burned fraction.
+    intake: Reservoir,
+    intake_burned: f64,
+    /// The exhaust the exhaust valves open to, and its burned fraction.
+    exhaust: Reservoir,
+    exhaust_burned: f64,
+    /// The crankcase's settings, temperature (K), burned fraction and pressure (Pa), if the
+    /// engine has one.
+    crankcase: Option<(Crankcase, f64, f64, f64)>,
+    /// The pressure under the pistons (Pa).
+    under: f64,
+}
+
+/// What one cylinder's rates give the rest of the engine ([`Model::cylinder_rates`]).
+struct CylinderExchange {
+    /// Its pressure (Pa).
+    pressure: f64,
+    /// The flows out of it, at its temperature and burned fraction, into the intake, the
+    /// exhaust and the crankcase (kg/s, negative: into the cylinder).
+    into_intake: ChargeFlow,
+    into_exhaust: ChargeFlow,
+    into_crankcase: ChargeFlow,
+    /// With a free crankshaft, its moving parts' reduced inertia (at unit speed).
+    inertia: Option<ReducedInertia>,
+    /// With a free crankshaft, its gas torque per unit speed, (p − p_under)·A·dx/dθ (N·m).
+    gas_torque: f64,
+    /// Its piston's swept volume's rate, A·dx/dt (m³/s), with a crankcase.
+    crankcase_rate: f64,
+}
+
 /// The crankshaft's torques and acceleration at one state.
 struct CrankshaftRates {
     /// Load torque (N·m, with rotation).
@@ -929,197 +967,42 @@ impl Model<'_> {
             }
             terms.key = Some(key);
         }
+        let around = Surroundings {
+            speed,
+            fixed,
+            intake,
+            intake_burned,
+            exhaust: exhaust_side,
+            exhaust_burned,
+            crankcase: crankcase.map(|(cc, state, x, _, p, _)| (cc, state.temperature, x, p)),
+            under,
+        };
         for i in 0..self.cylinders() {
-            let c = &y[MANIFOLD + CYLINDER * i..MANIFOLD + CYLINDER * (i + 1)];
-            let state = GasState {
-                mass: c[0],
-                temperature: c[1],
-            };
-            let x = (c[8] / c[0]).clamp(0.0, 1.0);
-            // the cylinder's gas, mixed once for its pressure, its outflows and its first law
-            let gas = self.charge.at(x);
-            // the burn's release, unless this time's is kept for the same event
-            let kept = &mut terms.cylinders[i];
-            if kept.event != events[i] {
-                kept.burn = self.burn(t, speed, events[i]);
-                kept.event = events[i];
-            }
-            let CylinderTimeTerms {
-                state: st,
-                areas: (a_in, a_ex),
-                discharge: (cd_in, cd_ex),
-                burn: (heat, hazard),
-                ..
-            } = *kept;
-            let p = state.pressure(&gas, st.volume);
-            buffers.pressures[i] = p;
-            let (volume_rate, piston_velocity) = match &self.dynamics {
-                None => (st.volume_rate, st.piston_velocity),
-                Some((parts, _)) => {
-                    let j = parts.reduced_inertia_of(&st);
-                    inertia.inertia += j.inertia;
-                    inertia.derivative += j.derivative;
-                    gas_torque += (p - under) * self.mechanism.piston_area() * st.piston_velocity;
-                    (st.volume_rate * speed, st.piston_velocity * speed)
-                }
-            };
-            let burning = hazard * (c[0] - c[8]).max(0.0);
-            // a fuel's heat is what the fresh charge burning releases, so that gas leaving
-            // during the burn (an open valve, blow-by) takes its fuel's heat with it; with
-            // none leaving it is the Wiebe release (the fresh follows m_u0·(1 − x_b)), to the
-            // integration's error
-            let per_fresh_kg = events[i].3;
-            let heat = if per_fresh_kg > 0.0 {
-                per_fresh_kg * burning
-            } else {
-                heat
-            };
-            let wall = self.wall(
-                &st,
-                speed,
-                a_in > 0.0 || a_ex > 0.0,
-                state.temperature,
-                p,
+            let at = MANIFOLD + CYLINDER * i;
+            let x = self.cylinder_rates(
+                t,
+                &y[at..at + CYLINDER],
+                events[i],
                 references[i],
-            );
-            // gas pushed back into a fixed intake's port returns first (plug flow), with the
-            // burned fraction it left with; a manifold volume mixes it in instead
-            let returning = if !fixed {
-                intake_burned
-            } else if c[9] > 0.0 {
-                (c[10] / c[9]).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            let flow = |area: f64, reservoir: Reservoir, source: f64| {
-                let port = Port {
-                    effective_area: area,
-                    reservoir,
-                };
-                charge_port_flow(&self.charge, &gas, state.temperature, p, &port, source)
-            };
-            let inflow = flow(cd_in * a_in, intake, returning)?;
-            let exhaust = flow(cd_ex * a_ex, exhaust_side, exhaust_burned)?;
-            // blow-by past the rings, either way, and the crankcase's volume change
-            let (blow_by, crankcase_gas) = match crankcase {
-                None => (0.0, (0.0, 0.0)),
-                Some((cc, cc_state, x_cc, _, p_cc, _)) => {
-                    crankcase_rate -= self.mechanism.piston_area() * piston_velocity;
-                    let port = Port {
-                        effective_area: cc.blow_by_area,
-                        reservoir: Reservoir {
-                            pressure: p_cc,
-                            temperature: cc_state.temperature,
-                        },
-                    };
-                    let f =
-                        charge_port_flow(&self.charge, &gas, state.temperature, p, &port, x_cc)?;
-                    (f, (cc_state.temperature, x_cc))
-                }
-            };
-            let (port, port_burned) = if !fixed {
-                (0.0, 0.0)
-            } else if inflow < 0.0 {
-                (-inflow, -inflow * x)
-            } else if c[9] > 0.0 {
-                (-inflow, -inflow * returning)
-            } else {
-                (0.0, 0.0)
-            };
-            // what the intake and exhaust valves carry in (ṁ·h, ṁ·x; negative out), as the
-            // first law takes them: the exhaust's for the exhausted gas's temperature
-            let mut carried = [(0.0, 0.0); 2];
-            let r = charge_rates_in(
-                &self.charge,
-                &gas,
-                &state,
-                burned_within(c[8], c[0]),
-                st.volume,
-                volume_rate,
-                &[
-                    ChargeFlow {
-                        mass_flow: inflow,
-                        temperature: intake.temperature,
-                        burned_fraction: returning,
-                    },
-                    ChargeFlow {
-                        mass_flow: exhaust,
-                        temperature: exhaust_side.temperature,
-                        burned_fraction: exhaust_burned,
-                    },
-                    ChargeFlow {
-                        mass_flow: blow_by,
-                        temperature: crankcase_gas.0,
-                        burned_fraction: crankcase_gas.1,
-                    },
-                ],
-                heat + wall,
-                burning,
-                &mut carried,
+                &mut terms.cylinders[i],
+                &around,
+                &mut out[at..at + CYLINDER],
             )?;
+            buffers.pressures[i] = x.pressure;
+            if let Some(j) = x.inertia {
+                inertia.inertia += j.inertia;
+                inertia.derivative += j.derivative;
+                gas_torque += x.gas_torque;
+            }
             if crankcase.is_some() {
-                buffers.crankcase.push(ChargeFlow {
-                    mass_flow: -blow_by,
-                    temperature: state.temperature,
-                    burned_fraction: x,
-                });
+                crankcase_rate -= x.crankcase_rate;
+                buffers.crankcase.push(x.into_crankcase);
             }
             if exhaust_volume.is_some() {
-                buffers.exhaust.push(ChargeFlow {
-                    mass_flow: -exhaust,
-                    temperature: state.temperature,
-                    burned_fraction: x,
-                });
+                buffers.exhaust.push(x.into_exhaust);
             }
-            let (exhaust_enthalpy, exhaust_burned_flow) = carried[1];
-            // the end gas's autoignition, while the valves are shut: the charge until the burn
-            // starts, then the gas ahead of the flame until it ends
-            let knock_rate = match (&self.knock, &references[i].end_gas) {
-                (Some((k, factor)), end_gas) if a_in == 0.0 && a_ex == 0.0 => match end_gas {
-                    EndGas::Charge if events[i] == NO_EVENT => {
-                        1.0 / k.delay_with_factor(*factor, p, state.temperature)
-                    }
-                    EndGas::Unburned {
-                        gas,
-                        entropy,
-                        temperature,
-                        exponent,
-                        pressure,
-                    } if events[i] != NO_EVENT => {
-                        // s°(T_u) = s°(T₀) + R·ln(p/p₀)
-                        let unburned = gas.temperature_at_entropy(
-                            entropy + gas.gas_constant() * p.ln(),
-                            temperature * (p / pressure).powf(*exponent),
-                        );
-                        1.0 / k.delay_with_factor(*factor, p, unburned)
-                    }
-                    _ => 0.0,
-                },
-                _ => 0.0,
-            };
-            out[MANIFOLD + CYLINDER * i..MANIFOLD + CYLINDER * (i + 1)].copy_from_slice(&[
-                r.mass,
-                r.temperature,
-                inflow,
-                exhaust,
-                r.enthalpy_flow,
-                r.work,
-                heat,
-                wall,
-                r.burned_mass,
-                port,
-                port_burned,
-                -blow_by,
-                exhaust_enthalpy,
-                exhaust_burned_flow,
-                knock_rate,
-            ]);
             if !fixed {
-                into_manifold.push(ChargeFlow {
-                    mass_flow: -inflow,
-                    temperature: state.temperature,
-                    burned_fraction: x,
-                });
+                into_manifold.push(x.into_intake);
             }
         }
         match self.s.intake {
@@ -1251,6 +1134,217 @@ impl Model<'_> {
         }
         self.evaluations.set(self.evaluations.get() + 1);
         Ok(())
+    }
+
+    /// One cylinder's rates at time t: `out` gets dy/dt of its state `c` (its
+    /// [`CYLINDER`] entries) with the burn `event` and the intake-closing `reference`, its
+    /// kinematics, valves and burn from `kept` (the burn's release taken again if kept for
+    /// another event), the rest of the engine as `around` sees it. Returns what it gives the
+    /// rest of the engine back.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn cylinder_rates(
+        &self,
+        t: f64,
+        c: &[f64],
+        event: Event,
+        reference: Reference,
+        kept: &mut CylinderTimeTerms,
+        around: &Surroundings,
+        out: &mut [f64],
+    ) -> Result<CylinderExchange, AnalyticError> {
+        let Surroundings {
+            speed,
+            fixed,
+            intake,
+            intake_burned,
+            exhaust: exhaust_side,
+            exhaust_burned,
+            crankcase,
+            under,
+        } = *around;
+        let state = GasState {
+            mass: c[0],
+            temperature: c[1],
+        };
+        let x = (c[8] / c[0]).clamp(0.0, 1.0);
+        // the cylinder's gas, mixed once for its pressure, its outflows and its first law
+        let gas = self.charge.at(x);
+        // the burn's release, unless this time's is kept for the same event
+        if kept.event != event {
+            kept.burn = self.burn(t, speed, event);
+            kept.event = event;
+        }
+        let CylinderTimeTerms {
+            state: st,
+            areas: (a_in, a_ex),
+            discharge: (cd_in, cd_ex),
+            burn: (heat, hazard),
+            ..
+        } = *kept;
+        let p = state.pressure(&gas, st.volume);
+        let (volume_rate, piston_velocity, inertia, gas_torque) = match &self.dynamics {
+            None => (st.volume_rate, st.piston_velocity, None, 0.0),
+            Some((parts, _)) => (
+                st.volume_rate * speed,
+                st.piston_velocity * speed,
+                Some(parts.reduced_inertia_of(&st)),
+                (p - under) * self.mechanism.piston_area() * st.piston_velocity,
+            ),
+        };
+        let burning = hazard * (c[0] - c[8]).max(0.0);
+        // a fuel's heat is what the fresh charge burning releases, so that gas leaving
+        // during the burn (an open valve, blow-by) takes its fuel's heat with it; with
+        // none leaving it is the Wiebe release (the fresh follows m_u0·(1 − x_b)), to the
+        // integration's error
+        let per_fresh_kg = event.3;
+        let heat = if per_fresh_kg > 0.0 {
+            per_fresh_kg * burning
+        } else {
+            heat
+        };
+        let wall = self.wall(
+            &st,
+            speed,
+            a_in > 0.0 || a_ex > 0.0,
+            state.temperature,
+            p,
+            reference,
+        );
+        // gas pushed back into a fixed intake's port returns first (plug flow), with the
+        // burned fraction it left with; a manifold volume mixes it in instead
+        let returning = if !fixed {
+            intake_burned
+        } else if c[9] > 0.0 {
+            (c[10] / c[9]).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let flow = |area: f64, reservoir: Reservoir, source: f64| {
+            let port = Port {
+                effective_area: area,
+                reservoir,
+            };
+            charge_port_flow(&self.charge, &gas, state.temperature, p, &port, source)
+        };
+        let inflow = flow(cd_in * a_in, intake, returning)?;
+        let exhaust = flow(cd_ex * a_ex, exhaust_side, exhaust_burned)?;
+        // blow-by past the rings, either way, and the crankcase's volume change
+        let (blow_by, crankcase_gas, crankcase_rate) = match crankcase {
+            None => (0.0, (0.0, 0.0), 0.0),
+            Some((cc, t_cc, x_cc, p_cc)) => {
+                let port = Port {
+                    effective_area: cc.blow_by_area,
+                    reservoir: Reservoir {
+                        pressure: p_cc,
+                        temperature: t_cc,
+                    },
+                };
+                let f = charge_port_flow(&self.charge, &gas, state.temperature, p, &port, x_cc)?;
+                (
+                    f,
+                    (t_cc, x_cc),
+                    self.mechanism.piston_area() * piston_velocity,
+                )
+            }
+        };
+        let (port, port_burned) = if !fixed {
+            (0.0, 0.0)
+        } else if inflow < 0.0 {
+            (-inflow, -inflow * x)
+        } else if c[9] > 0.0 {
+            (-inflow, -inflow * returning)
+        } else {
+            (0.0, 0.0)
+        };
+        // what the intake and exhaust valves carry in (ṁ·h, ṁ·x; negative out), as the
+        // first law takes them: the exhaust's for the exhausted gas's temperature
+        let mut carried = [(0.0, 0.0); 2];
+        let r = charge_rates_in(
+            &self.charge,
+            &gas,
+            &state,
+            burned_within(c[8], c[0]),
+            st.volume,
+            volume_rate,
+            &[
+                ChargeFlow {
+                    mass_flow: inflow,
+                    temperature: intake.temperature,
+                    burned_fraction: returning,
+                },
+                ChargeFlow {
+                    mass_flow: exhaust,
+                    temperature: exhaust_side.temperature,
+                    burned_fraction: exhaust_burned,
+                },
+                ChargeFlow {
+                    mass_flow: blow_by,
+                    temperature: crankcase_gas.0,
+                    burned_fraction: crankcase_gas.1,
+                },
+            ],
+            heat + wall,
+            burning,
+            &mut carried,
+        )?;
+        let (exhaust_enthalpy, exhaust_burned_flow) = carried[1];
+        // the end gas's autoignition, while the valves are shut: the charge until the burn
+        // starts, then the gas ahead of the flame until it ends
+        let knock_rate = match (&self.knock, &reference.end_gas) {
+            (Some((k, factor)), end_gas) if a_in == 0.0 && a_ex == 0.0 => match end_gas {
+                EndGas::Charge if event == NO_EVENT => {
+                    1.0 / k.delay_with_factor(*factor, p, state.temperature)
+                }
+                EndGas::Unburned {
+                    gas,
+                    entropy,
+                    temperature,
+                    exponent,
+                    pressure,
+                } if event != NO_EVENT => {
+                    // s°(T_u) = s°(T₀) + R·ln(p/p₀)
+                    let unburned = gas.temperature_at_entropy(
+                        entropy + gas.gas_constant() * p.ln(),
+                        temperature * (p / pressure).powf(*exponent),
+                    );
+                    1.0 / k.delay_with_factor(*factor, p, unburned)
+                }
+                _ => 0.0,
+            },
+            _ => 0.0,
+        };
+        out.copy_from_slice(&[
+            r.mass,
+            r.temperature,
+            inflow,
+            exhaust,
+            r.enthalpy_flow,
+            r.work,
+            heat,
+            wall,
+            r.burned_mass,
+            port,
+            port_burned,
+            -blow_by,
+            exhaust_enthalpy,
+            exhaust_burned_flow,
+            knock_rate,
+        ]);
+        let out_of = |mass_flow: f64| ChargeFlow {
+            mass_flow,
+            temperature: state.temperature,
+            burned_fraction: x,
+        };
+        Ok(CylinderExchange {
+            pressure: p,
+            into_intake: out_of(-inflow),
+            into_exhaust: out_of(-exhaust),
+            into_crankcase: out_of(-blow_by),
+            inertia,
+            gas_torque,
+            crankcase_rate,
+        })
     }
 
     /// The rates of a volume of the charge vented through one port — the crankcase through
