@@ -746,7 +746,7 @@ struct CylinderExchange {
     into_crankcase: ChargeFlow,
     /// With a free crankshaft, its moving parts' reduced inertia (at unit speed).
     inertia: Option<ReducedInertia>,
-    /// With a free crankshaft, its gas torque per unit speed, (p − p_under)·A·dx/dθ (N·m).
+    /// With a free crankshaft, its gas torque (N·m), (p − p_under)·A·dx/dθ.
     gas_torque: f64,
     /// Its piston's swept volume's rate, A·dx/dt (m³/s), with a crankcase.
     crankcase_rate: f64,
@@ -979,7 +979,7 @@ impl Model<'_> {
         };
         for i in 0..self.cylinders() {
             let at = MANIFOLD + CYLINDER * i;
-            let x = self.cylinder_rates(
+            let exchange = self.cylinder_rates(
                 t,
                 &y[at..at + CYLINDER],
                 events[i],
@@ -988,21 +988,21 @@ impl Model<'_> {
                 &around,
                 &mut out[at..at + CYLINDER],
             )?;
-            buffers.pressures[i] = x.pressure;
-            if let Some(j) = x.inertia {
+            buffers.pressures[i] = exchange.pressure;
+            if let Some(j) = exchange.inertia {
                 inertia.inertia += j.inertia;
                 inertia.derivative += j.derivative;
-                gas_torque += x.gas_torque;
+                gas_torque += exchange.gas_torque;
             }
             if crankcase.is_some() {
-                crankcase_rate -= x.crankcase_rate;
-                buffers.crankcase.push(x.into_crankcase);
+                crankcase_rate -= exchange.crankcase_rate;
+                buffers.crankcase.push(exchange.into_crankcase);
             }
             if exhaust_volume.is_some() {
-                buffers.exhaust.push(x.into_exhaust);
+                buffers.exhaust.push(exchange.into_exhaust);
             }
             if !fixed {
-                into_manifold.push(x.into_intake);
+                into_manifold.push(exchange.into_intake);
             }
         }
         match self.s.intake {
