@@ -120,6 +120,51 @@ fn the_kinetic_energy_is_the_gas_work_less_the_load_at_every_step() {
     assert!(worst < 1e-10 * largest, "{worst} J of {largest} J");
 }
 
+/// A sealed crankcase under a free crankshaft (no blow-by, no breather): its gas follows the
+/// exact variable-cp isentrope of its volume at every step, as behind a held speed
+/// (`manifold.rs`), while the crankshaft speeds up under a light load; the pistons'
+/// undersides sweep it at the crankshaft's own speed (a mutant that scaled their speed wrongly
+/// with the crankshaft free went unseen: no test had both).
+#[test]
+fn a_sealed_crankcase_follows_its_isentrope_under_a_free_crankshaft() {
+    let mut s = settings(3000.0, 1e-7, Some(free(masses(), None, Load::Torque(10.0))));
+    let v0 = 3e-3;
+    s.crankcase = Some(Crankcase {
+        volume_at_tdc: v0,
+        blow_by_area: 0.0,
+        breather_area: 0.0,
+        ambient: Reservoir {
+            pressure: 1e5,
+            temperature: 300.0,
+        },
+        temperature: None,
+    });
+    let mut trace = Vec::new();
+    let cycles = common::run_four_through_cams(&s, &|_| 8e-5, None, 2, |st| {
+        trace.push((st.crankcase_volume, st.crankcase_pressure, st.speed))
+    })
+    .unwrap();
+    assert!(
+        cycles[1].end_speed > s.speed + 1.0,
+        "{}",
+        cycles[1].end_speed
+    );
+    let gas = GasModel::nasa_air();
+    let mass = 1e5 * v0 / (gas.gas_constant() * 300.0);
+    let mut worst = 0.0f64;
+    for &(volume, pressure, _) in &trace {
+        let t = gas.isentropic_temperature(300.0, v0 / volume);
+        let exact = mass * gas.gas_constant() * t / volume;
+        worst = worst.max((pressure / exact - 1.0).abs());
+    }
+    // the four pistons' sum swings the volume by second-order terms only, yet it swings
+    let swing = trace.iter().map(|t| t.0).fold(0.0, f64::max)
+        - trace.iter().map(|t| t.0).fold(f64::INFINITY, f64::min);
+    // measured 7.1e-13 over a swing of 4.6e-5 m³
+    assert!(swing > 1e-5, "{swing}");
+    assert!(worst < 1e-11, "{worst}");
+}
+
 /// The crankshaft's own equation at every step: what the crank pins pass to it — the gas
 /// torque and the pistons' and rods' inertia torque at the recorded (θ, ω, α), from the
 /// cranktrain (T = −(J_eq·α + ½·J_eq′·ω²) per cylinder) — with the load's accelerates the
