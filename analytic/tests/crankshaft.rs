@@ -141,7 +141,7 @@ fn a_sealed_crankcase_follows_its_isentrope_under_a_free_crankshaft() {
     });
     let mut trace = Vec::new();
     let cycles = common::run_four_through_cams(&s, &|_| 8e-5, None, 2, |st| {
-        trace.push((st.crankcase_volume, st.crankcase_pressure, st.speed))
+        trace.push((st.crankcase_volume, st.crankcase_pressure))
     })
     .unwrap();
     assert!(
@@ -152,7 +152,7 @@ fn a_sealed_crankcase_follows_its_isentrope_under_a_free_crankshaft() {
     let gas = GasModel::nasa_air();
     let mass = 1e5 * v0 / (gas.gas_constant() * 300.0);
     let mut worst = 0.0f64;
-    for &(volume, pressure, _) in &trace {
+    for &(volume, pressure) in &trace {
         let t = gas.isentropic_temperature(300.0, v0 / volume);
         let exact = mass * gas.gas_constant() * t / volume;
         worst = worst.max((pressure / exact - 1.0).abs());

@@ -373,8 +373,10 @@ fn a_built_four_bar_reads_back_as_given() {
 /// and 5e-7. (About (0.3, −0.5, 0.8) normalised the rocker falls 1.2e-6 rad behind the crank
 /// in the first step; with the closure's frame turned so that its two constrained rows lie
 /// along the four-bar's sides, 9e-19. `precise_step`'s one Gauss–Seidel pass solves the rows
-/// in turn, exact where they do not couple, as on the axes above. Left: the cranktrain's
-/// closures are about z.)
+/// in turn, exact where they do not couple, as on the axes above. Not a cold start: a first
+/// step of 64 passes, as the cranktrain takes, leaves the rocker 1.5e-16 behind after it, yet
+/// over 300 steps the lag still reaches 3.1e-6, as with one pass: the rows couple at every
+/// step. Left: the cranktrain's closures are about z.)
 #[test]
 fn a_loop_closure_holds_about_axes_other_than_z() {
     let (omega, torque, crank_length) = (20.0, 5.0, 0.1f64);
