@@ -1029,3 +1029,90 @@ mod random_engines {
         .unwrap();
     }
 }
+
+/// The walls' heat at every step is Woschni's, Q̇ = h·A·(T_w − T) with
+/// h = 3.26·B^−0.2·p^0.8·T^−0.55·w^0.8 (p in kPa) written out here, its velocity
+/// w = C₁·S̄_p + C₂·(V_s·T_r/(p_r·V_r))·max(p − p_r·(V_r/V)^γ(T_r), 0) taken by the valves:
+/// C₁ = 6.18 and no C₂ term while a valve is open; C₁ = 2.28 and C₂ = 3.24e-3 with the state at
+/// the last intake closing while both are shut; C₁ = 2.28 alone in a cylinder whose valves never
+/// open (it has no intake closing). The heat the run integrates over each step against the
+/// trapezoid of that rate at the records, whose error over a step is third order in it:
+/// measured 6.2e-5 and 5.5e-5 of the largest step's heat at 1440 steps a cycle, held to 2e-4,
+/// and 8 times less at 2880, held to 4 times. (6.18 for 2.28 alone would be 2.2 times the
+/// heat.)
+#[test]
+fn the_walls_heat_is_woschnis_with_the_valves_velocity() {
+    let m = mechanism();
+    let gas = GasModel::nasa_air();
+    let bore = common::appendix_a_geometry().bore;
+    let wall = 450.0;
+    let check = |v: &SineValves, open_area: f64, steps: usize| {
+        let mut s = settings(3000.0, 1e5, 1e5);
+        s.steps_per_cycle = steps;
+        s.wall_heat = Some(WallHeat {
+            wall_temperature: wall,
+        });
+        let n = s.steps_per_cycle;
+        let omega = s.speed;
+        let dt = 4.0 * PI / n as f64 / omega;
+        let mean_piston_speed = m.stroke() * omega / PI;
+        let (_, records) = run(v, &s, 3);
+        let open = |angle: f64| {
+            open_area > 0.0
+                && ((angle > v.intake.0 && angle < v.intake.1)
+                    || (angle > v.exhaust.0 && angle < v.exhaust.1))
+        };
+        // the state at intake closing (540°, on a step's end), as (p, V, T)
+        let closing = |cycle: usize| {
+            let r = &records[cycle * n + n * 3 / 4 - 1];
+            assert!((r.cycle_angle - v.intake.1).abs() < 1e-9);
+            (r.pressure, r.volume, r.temperature)
+        };
+        let rate = |k: usize| {
+            let r = &records[k];
+            let mut velocity = if open(r.cycle_angle) { 6.18 } else { 2.28 } * mean_piston_speed;
+            if open_area > 0.0 && !open(r.cycle_angle) {
+                // the closing this cycle's at 540° or the last cycle's
+                let cycle = if r.cycle_angle >= v.intake.1 {
+                    r.cycle
+                } else {
+                    r.cycle - 1
+                };
+                let (p_r, v_r, t_r) = closing(cycle);
+                let motored = p_r * (v_r / r.volume).powf(gas.gamma(t_r));
+                velocity += 3.24e-3 * m.swept_volume() * t_r / (p_r * v_r)
+                    * (r.pressure - motored).max(0.0);
+            }
+            let h = 3.26
+                * bore.powf(-0.2)
+                * (r.pressure / 1e3).powf(0.8)
+                * r.temperature.powf(-0.55)
+                * velocity.powf(0.8);
+            h * m.evaluate(r.cycle_angle, omega, 0.0).area * (wall - r.temperature)
+        };
+        // every step of the last two cycles but the first of each (the heat restarts there)
+        // and those that start or end at a valve's event: the rate jumps there, and which side
+        // of it a Runge–Kutta stage at the event sees is rounding's
+        let events = [v.intake.0, v.intake.1, v.exhaust.0, v.exhaust.1];
+        let (mut worst, mut scale) = (0.0f64, 0.0f64);
+        for k in n + 1..3 * n {
+            let (a, b) = (&records[k - 1], &records[k]);
+            let at_event = events
+                .iter()
+                .any(|e| (a.cycle_angle - e).abs() < 1e-9 || (b.cycle_angle - e).abs() < 1e-9);
+            if b.cycle != a.cycle || at_event {
+                continue;
+            }
+            let by_trapezoid = 0.5 * (rate(k - 1) + rate(k)) * dt;
+            worst = worst.max((b.heat - a.heat - by_trapezoid).abs());
+            scale = scale.max(by_trapezoid.abs());
+        }
+        (worst, scale)
+    };
+    for (v, area) in [(valves(0.0), 0.0), (valves(4e-4), 4e-4)] {
+        let (coarse, scale) = check(&v, area, 1440);
+        let (fine, _) = check(&v, area, 2880);
+        assert!(coarse < 2e-4 * scale, "{area}: {coarse} of {scale}");
+        assert!(fine < 0.25 * coarse, "{area}: {coarse} then {fine}");
+    }
+}
