@@ -508,3 +508,57 @@ mod properties {
         }
     }
 }
+
+/// The knock integral counts only while both valves are shut: a burn that runs on past the
+/// exhaust's opening (20° before TDC for 200°, to 180° after it) ends its window at that
+/// opening, not at its own end. An adiabatic charge releasing no heat (its recorded
+/// temperature the end gas's), against the quadrature from the intake's closing to the
+/// exhaust's opening (found here by bisection on the built-in exhaust's area): Simpson's rule
+/// on the records, the rectangle from the closing to the first and from the last to the
+/// opening.
+#[test]
+fn the_knock_integral_stops_where_the_exhaust_opens() {
+    use vengine_analytic::sies::Valvetrain;
+    let burn = Combustion {
+        fuel: Fuel::Heat(1e-6),
+        products: GasModel::nasa_air(),
+        duration: 200f64.to_radians(),
+        ..knocking_burn(20.0, 95.0)
+    };
+    let (summaries, steps) = run(&settings(burn, false));
+    let speed = rpm_to_rad_s(3000.0);
+    let dt = 720f64.to_radians() / STEPS as f64 / speed;
+    let knock = burn.knock.unwrap();
+    // the exhaust's opening: the first angle with an area, between TDC and its peak at 250°
+    let valves = common::built_in_valvetrain();
+    let (mut shut, mut open) = (0.0, 250f64.to_radians());
+    for _ in 0..60 {
+        let mid = 0.5 * (shut + open);
+        if valves.areas(mid, speed).1 > 0.0 {
+            open = mid;
+        } else {
+            shut = mid;
+        }
+    }
+    let step_deg = 720.0 / STEPS as f64;
+    let last_deg = (open.to_degrees() / step_deg).floor() * step_deg;
+    let records = window(&steps, last_deg);
+    let last = *records.end();
+    assert!((steps[last].cycle_angle.to_degrees() - last_deg).abs() < 1e-9);
+    assert!(steps[last + 1].exhaust_flow != 0.0 && steps[last].exhaust_flow == 0.0);
+    let temperature = |k: usize| steps[k].temperature;
+    let (sum, _) = quadrature(&knock, &steps, records.clone(), dt, temperature);
+    let after_last = (open - steps[last].cycle_angle)
+        / speed
+        / knock.autoignition_delay(steps[last].pressure, steps[last].temperature);
+    let sum = sum + before_first(&knock, &steps, &records, temperature) + after_last;
+    // what the burn's last 70° with the exhaust open would have added
+    let (beyond, _) = quadrature(&knock, &steps, last..=last + 140, dt, temperature);
+    let integral = summaries[2].knock_integral;
+    // measured 3.8e-8 of 0.121, where the exhaust's 70° would add 2.8e-5
+    assert!(
+        (integral - sum).abs() < 1e-7 * sum,
+        "{integral} against {sum}"
+    );
+    assert!(beyond > 1e-5 * sum, "{beyond} of {sum}");
+}
