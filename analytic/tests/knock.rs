@@ -562,3 +562,42 @@ fn the_knock_integral_stops_where_the_exhaust_opens() {
     );
     assert!(beyond > 1e-5 * sum, "{beyond} of {sum}");
 }
+
+/// A burn that ends within a step ends the knock integral's window there, not at the step's
+/// end: the adiabatic charge that releases no heat, its burn 50.25° long so that it ends
+/// halfway through the step from 30° to 30.5° after TDC, against the quadrature to the record
+/// at 30° and Simpson's rule on to 30.25°.
+#[test]
+fn the_knock_window_ends_with_a_burn_that_ends_within_a_step() {
+    let burn = Combustion {
+        fuel: Fuel::Heat(1e-6),
+        products: GasModel::nasa_air(),
+        duration: 50.25f64.to_radians(),
+        ..knocking_burn(20.0, 95.0)
+    };
+    let (summaries, steps) = run(&settings(burn, false));
+    let speed = rpm_to_rad_s(3000.0);
+    let dt = 720f64.to_radians() / STEPS as f64 / speed;
+    let knock = burn.knock.unwrap();
+    let records = window(&steps, 30.0);
+    let last = *records.end();
+    let temperature = |k: usize| steps[k].temperature;
+    let (sum, _) = quadrature(&knock, &steps, records.clone(), dt, temperature);
+    let rate = |k: usize| 1.0 / knock.autoignition_delay(steps[k].pressure, steps[k].temperature);
+    // Simpson's rule over the half step, the rate at its middle and end extrapolated by the
+    // parabola through the last three records
+    let (r0, r1, r2) = (rate(last), rate(last - 1), rate(last - 2));
+    let middle = 1.40625 * r0 - 0.5625 * r1 + 0.15625 * r2;
+    let end = 1.875 * r0 - 1.25 * r1 + 0.375 * r2;
+    let half = 0.5 * dt / 6.0 * (r0 + 4.0 * middle + end);
+    let sum = sum + before_first(&knock, &steps, &records, temperature) + half;
+    let integral = summaries[2].knock_integral;
+    // measured 2.6e-8 of 0.119 (4.4e-7 with a trapezoid over the half step, 1.1e-5 with a
+    // rectangle: the quadrature's error, not the model's); the half step past the burn's end
+    // would add 6.9e-4
+    assert!(half > 1e-4 * sum, "{half} of {sum}");
+    assert!(
+        (integral - sum).abs() < 1e-7 * sum,
+        "{integral} against {sum}"
+    );
+}
