@@ -108,6 +108,51 @@ fn each_cylinder_of_the_builtin_engine_is_at_tdc_at_its_phase() {
     }
 }
 
+/// A table longer than the block the kinematics are evaluated in (4096 angles) is one table:
+/// every row of a 0.1° table (7200 rows, two blocks) at an even index is the 0.2° table's row
+/// (3600 rows, one block) at half that index, a cylinder with a phase and an acceleration
+/// given: measured within 2.4e-15 of each column's largest value, held to 1e-13.
+#[test]
+fn a_kinematics_table_longer_than_a_block_is_one_table() {
+    let run = |step: &str| {
+        succeeded(&[
+            "kinematics",
+            "--rpm",
+            "3000",
+            "--alpha",
+            "800",
+            "--cylinder",
+            "3",
+            "--step-deg",
+            step,
+        ])
+    };
+    let (fine, coarse) = (run("0.1"), run("0.2"));
+    let header: Vec<String> = fine
+        .lines()
+        .next()
+        .unwrap()
+        .split(',')
+        .map(String::from)
+        .collect();
+    for name in &header {
+        let (f, c) = (column(&fine, name), column(&coarse, name));
+        assert_eq!((f.len(), c.len()), (7200, 3600), "{name}");
+        let scale = c.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for (k, value) in c.iter().enumerate() {
+            let mut difference = (f[2 * k] - value).abs();
+            if name == "psi_deg" {
+                difference = difference.min(360.0 - difference);
+            }
+            assert!(
+                difference <= 1e-13 * scale,
+                "{name} at row {k}: {} against {value}",
+                f[2 * k]
+            );
+        }
+    }
+}
+
 #[test]
 fn output_file_and_two_stroke_rows() {
     let engine = engine_file(
