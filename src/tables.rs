@@ -273,3 +273,79 @@ pub fn verify_json(
     })
     .to_string()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_step_that_divides_the_cycle_gives_its_quotient_of_rows_and_no_more() {
+        // 720/1, 720/0.5; 360/0.1 is 3599.9999999999995 in doubles, still 3600 rows
+        assert_eq!(row_count(720.0, 1.0), Ok(720));
+        assert_eq!(row_count(720.0, 0.5), Ok(1440));
+        assert_eq!(row_count(360.0, 0.1), Ok(3600));
+        assert_eq!(row_count(720.0, 720.0), Ok(1));
+        // 720/0.7 = 1028.57…: θ = 0 … 1028·0.7 = 719.6°, 1029 rows
+        assert_eq!(row_count(720.0, 0.7), Ok(1029));
+    }
+
+    #[test]
+    fn a_step_that_is_not_a_positive_number_or_makes_too_many_rows_is_refused() {
+        for step in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            let reason = row_count(720.0, step).unwrap_err();
+            assert!(reason.starts_with(&format!("--step-deg {step}: must be a positive")));
+        }
+        assert!(row_count(720.0, 721.0)
+            .unwrap_err()
+            .contains("must not exceed one cycle (720°)"));
+        // 720/7.2e-5 = 1e7 rows, the limit itself, is allowed; 720/7e-5 is not
+        assert_eq!(row_count(720.0, 7.2e-5), Ok(MAX_ROWS));
+        assert!(row_count(720.0, 7e-5)
+            .unwrap_err()
+            .contains("would write 10285715 rows, more than the limit of 10000000"));
+    }
+
+    #[test]
+    fn an_angle_wraps_into_0_to_360_and_never_to_360_itself() {
+        assert_eq!(wrap_degrees(725.0), 5.0);
+        assert_eq!(wrap_degrees(-90.0), 270.0);
+        assert_eq!(wrap_degrees(360.0), 0.0);
+        // −1e-14 + 360 rounds to 360 in doubles (its ulp is 5.7e-14)
+        assert_eq!((-1e-14f64).rem_euclid(360.0), 360.0);
+        assert_eq!(wrap_degrees(-1e-14), 0.0);
+    }
+
+    #[test]
+    fn numbers_are_written_whole_where_whole_and_round_trip_otherwise() {
+        let written = |v: f64| {
+            let mut line = String::new();
+            push_number(&mut line, v);
+            line
+        };
+        assert_eq!(written(90.0), "90");
+        assert_eq!(written(-3.0), "-3");
+        assert_eq!(written(0.0), "0");
+        assert_eq!(written(9007199254740992.0), "9007199254740992");
+        assert_eq!(written(0.1), "0.1");
+        assert_eq!(written(-2.5e-7), "-2.5e-7");
+        // past 2^53 a double is no longer every whole number: the shortest round trip
+        let big = 2f64.powi(60);
+        assert_eq!(written(big).parse::<f64>(), Ok(big));
+        assert!(written(big).contains('e'));
+        assert_eq!(written(f64::NAN), "NaN");
+        assert_eq!(written(f64::NEG_INFINITY), "-inf");
+    }
+
+    #[test]
+    fn rows_are_comma_separated_lines_and_a_missing_value_an_empty_cell() {
+        let mut out = Vec::new();
+        write_row(&mut out, &[1.0, 0.25, -4.0]).unwrap();
+        write_optional_row(&mut out, &[Some(1.0), None, Some(2.5)]).unwrap();
+        write_optional_row(&mut out, &[None, None]).unwrap();
+        assert_eq!(String::from_utf8(out).unwrap(), "1,0.25,-4\n1,,2.5\n,\n");
+        assert_eq!(
+            torque_columns(3),
+            ["theta_deg", "cyl1_nm", "cyl2_nm", "cyl3_nm", "total_nm"]
+        );
+    }
+}
