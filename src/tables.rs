@@ -280,10 +280,13 @@ mod tests {
 
     #[test]
     fn a_step_that_divides_the_cycle_gives_its_quotient_of_rows_and_no_more() {
-        // 720/1, 720/0.5; 360/0.1 is 3599.9999999999995 in doubles, still 3600 rows
         assert_eq!(row_count(720.0, 1.0), Ok(720));
         assert_eq!(row_count(720.0, 0.5), Ok(1440));
         assert_eq!(row_count(360.0, 0.1), Ok(3600));
+        // a step of 360°/161 written as a double: 360 over it is 161.00000000000003, still
+        // 161 rows (the 162nd would be θ = 360° again)
+        assert_eq!(360.0 / 2.2360248447204967, 161.00000000000003);
+        assert_eq!(row_count(360.0, 2.2360248447204967), Ok(161));
         assert_eq!(row_count(720.0, 720.0), Ok(1));
         // 720/0.7 = 1028.57…: θ = 0 … 1028·0.7 = 719.6°, 1029 rows
         assert_eq!(row_count(720.0, 0.7), Ok(1029));
