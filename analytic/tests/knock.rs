@@ -552,10 +552,13 @@ fn the_knock_integral_stops_where_the_exhaust_opens() {
         / speed
         / knock.autoignition_delay(steps[last].pressure, steps[last].temperature);
     let sum = sum + before_first(&knock, &steps, &records, temperature) + after_last;
-    // what the burn's last 70° with the exhaust open would have added
-    let (beyond, _) = quadrature(&knock, &steps, last..=last + 140, dt, temperature);
+    // what the rest of the burn, with the exhaust open, would have added
+    let burn_end = 2 * STEPS + (180.0 / step_deg) as usize - 1;
+    assert!((steps[burn_end].cycle_angle.to_degrees() - 180.0).abs() < 1e-9);
+    let (beyond, _) = quadrature(&knock, &steps, last..=burn_end, dt, temperature);
     let integral = summaries[2].knock_integral;
-    // measured 3.8e-8 of 0.121, where the exhaust's 70° would add 2.8e-5
+    // measured 3.8e-8 of 0.121, where the burn's 59° after the opening (at 121.3°) would add
+    // 2.2e-5
     assert!(
         (integral - sum).abs() < 1e-7 * sum,
         "{integral} against {sum}"
