@@ -35,6 +35,18 @@ fn knocking_burn(spark_deg: f64, octane: f64) -> Combustion {
     .started_before_tdc(spark_deg.to_radians())
 }
 
+/// The knocking burn's timing and knock model with a micro-joule released into air, so that
+/// the single-zone charge is its own end gas, compressed and expanded isentropically: over
+/// `duration_deg` from 20° before TDC.
+fn releasing_no_heat(duration_deg: f64) -> Combustion {
+    Combustion {
+        fuel: Fuel::Heat(1e-6),
+        products: GasModel::nasa_air(),
+        duration: duration_deg.to_radians(),
+        ..knocking_burn(20.0, 95.0)
+    }
+}
+
 /// Three cycles of the built-in cylinder: their summaries and every step's record.
 fn run(s: &MotoredSettings) -> (Vec<CycleSummary>, Vec<MotoredStep>) {
     common::run_built_in_cylinder(s, 3)
@@ -129,11 +141,7 @@ fn an_adiabatic_charge_that_releases_no_heat_knocks_along_its_own_trace() {
     // single-zone charge is the end gas, compressed and expanded isentropically by the first
     // law, while the knock integral takes the end gas along the exact isentrope from the
     // burn's start
-    let burn = Combustion {
-        fuel: Fuel::Heat(1e-6),
-        products: GasModel::nasa_air(),
-        ..knocking_burn(20.0, 95.0)
-    };
+    let burn = releasing_no_heat(50.0);
     let (summaries, steps) = run(&settings(burn, false));
     let dt = 720f64.to_radians() / STEPS as f64 / rpm_to_rad_s(3000.0);
     let knock = burn.knock.unwrap();
@@ -519,12 +527,7 @@ mod properties {
 #[test]
 fn the_knock_integral_stops_where_the_exhaust_opens() {
     use vengine_analytic::sies::Valvetrain;
-    let burn = Combustion {
-        fuel: Fuel::Heat(1e-6),
-        products: GasModel::nasa_air(),
-        duration: 200f64.to_radians(),
-        ..knocking_burn(20.0, 95.0)
-    };
+    let burn = releasing_no_heat(200.0);
     let (summaries, steps) = run(&settings(burn, false));
     let speed = rpm_to_rad_s(3000.0);
     let dt = 720f64.to_radians() / STEPS as f64 / speed;
@@ -572,12 +575,7 @@ fn the_knock_integral_stops_where_the_exhaust_opens() {
 /// at 30° and Simpson's rule on to 30.25°.
 #[test]
 fn the_knock_window_ends_with_a_burn_that_ends_within_a_step() {
-    let burn = Combustion {
-        fuel: Fuel::Heat(1e-6),
-        products: GasModel::nasa_air(),
-        duration: 50.25f64.to_radians(),
-        ..knocking_burn(20.0, 95.0)
-    };
+    let burn = releasing_no_heat(50.25);
     let (summaries, steps) = run(&settings(burn, false));
     let speed = rpm_to_rad_s(3000.0);
     let dt = 720f64.to_radians() / STEPS as f64 / speed;

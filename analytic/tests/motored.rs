@@ -1042,11 +1042,12 @@ mod random_engines {
 /// heat.)
 #[test]
 fn the_walls_heat_is_woschnis_with_the_valves_velocity() {
+    use vengine_analytic::sies::Valvetrain;
     let m = mechanism();
     let gas = GasModel::nasa_air();
     let bore = common::appendix_a_geometry().bore;
     let wall = 450.0;
-    let check = |v: &SineValves, open_area: f64, steps: usize| {
+    let check = |v: &SineValves, steps: usize| {
         let mut s = settings(3000.0, 1e5, 1e5);
         s.steps_per_cycle = steps;
         s.wall_heat = Some(WallHeat {
@@ -1058,9 +1059,8 @@ fn the_walls_heat_is_woschnis_with_the_valves_velocity() {
         let mean_piston_speed = m.stroke() * omega / PI;
         let (_, records) = run(v, &s, 3);
         let open = |angle: f64| {
-            open_area > 0.0
-                && ((angle > v.intake.0 && angle < v.intake.1)
-                    || (angle > v.exhaust.0 && angle < v.exhaust.1))
+            let (intake, exhaust) = v.areas(angle, omega);
+            intake > 0.0 || exhaust > 0.0
         };
         // the state at intake closing (540°, on a step's end), as (p, V, T)
         let closing = |cycle: usize| {
@@ -1071,7 +1071,7 @@ fn the_walls_heat_is_woschnis_with_the_valves_velocity() {
         let rate = |k: usize| {
             let r = &records[k];
             let mut velocity = if open(r.cycle_angle) { 6.18 } else { 2.28 } * mean_piston_speed;
-            if open_area > 0.0 && !open(r.cycle_angle) {
+            if v.area > 0.0 && !open(r.cycle_angle) {
                 // the closing this cycle's at 540° or the last cycle's
                 let cycle = if r.cycle_angle >= v.intake.1 {
                     r.cycle
@@ -1109,9 +1109,10 @@ fn the_walls_heat_is_woschnis_with_the_valves_velocity() {
         }
         (worst, scale)
     };
-    for (v, area) in [(valves(0.0), 0.0), (valves(4e-4), 4e-4)] {
-        let (coarse, scale) = check(&v, area, 1440);
-        let (fine, _) = check(&v, area, 2880);
+    for v in [valves(0.0), valves(4e-4)] {
+        let (coarse, scale) = check(&v, 1440);
+        let (fine, _) = check(&v, 2880);
+        let area = v.area;
         assert!(coarse < 2e-4 * scale, "{area}: {coarse} of {scale}");
         assert!(fine < 0.25 * coarse, "{area}: {coarse} then {fine}");
     }
