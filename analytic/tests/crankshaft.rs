@@ -149,17 +149,8 @@ fn a_sealed_crankcase_follows_its_isentrope_under_a_free_crankshaft() {
         "{}",
         cycles[1].end_speed
     );
-    let gas = GasModel::nasa_air();
-    let mass = 1e5 * v0 / (gas.gas_constant() * 300.0);
-    let mut worst = 0.0f64;
-    for &(volume, pressure) in &trace {
-        let t = gas.isentropic_temperature(300.0, v0 / volume);
-        let exact = mass * gas.gas_constant() * t / volume;
-        worst = worst.max((pressure / exact - 1.0).abs());
-    }
     // the four pistons' sum swings the volume by second-order terms only, yet it swings
-    let swing = trace.iter().map(|t| t.0).fold(0.0, f64::max)
-        - trace.iter().map(|t| t.0).fold(f64::INFINITY, f64::min);
+    let (worst, swing) = common::crankcase_off_its_isentrope(&trace, v0);
     // measured 7.1e-13 over a swing of 4.6e-5 m³
     assert!(swing > 1e-5, "{swing}");
     assert!(worst < 1e-11, "{worst}");

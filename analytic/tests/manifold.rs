@@ -474,18 +474,8 @@ fn the_crankcase_breathes_what_blows_by() {
         trace.push((st.crankcase_volume, st.crankcase_pressure))
     })
     .unwrap();
-    let v0 = 3e-3;
-    let mass = 1e5 * v0 / (gas.gas_constant() * 300.0);
-    for &(volume, pressure) in &trace {
-        let t = gas.isentropic_temperature(300.0, v0 / volume);
-        let exact = mass * gas.gas_constant() * t / volume;
-        assert!(
-            (pressure / exact - 1.0).abs() < 1e-9,
-            "{volume}: {pressure} vs {exact}"
-        );
-    }
-    let swing = trace.iter().map(|t| t.0).fold(0.0, f64::max)
-        - trace.iter().map(|t| t.0).fold(f64::INFINITY, f64::min);
+    let (worst, swing) = common::crankcase_off_its_isentrope(&trace, 3e-3);
+    assert!(worst < 1e-9, "{worst}");
     assert!((swing / m.swept_volume() - 1.0).abs() < 1e-3, "{swing}");
     // four cylinders blowing by into a vented crankcase
     let e = engine();

@@ -550,3 +550,19 @@ pub fn run_four_through_cams(
         record,
     )
 }
+
+/// A sealed crankcase's trace of (volume (m³), pressure (Pa)) against the exact variable-cp
+/// isentrope of air from 1 bar and 300 K at `volume_at_tdc`: the largest relative deviation of
+/// its pressure, and the swing of its volume (m³).
+pub fn crankcase_off_its_isentrope(trace: &[(f64, f64)], volume_at_tdc: f64) -> (f64, f64) {
+    let gas = vengine_analytic::GasModel::nasa_air();
+    let mass = 1e5 * volume_at_tdc / (gas.gas_constant() * 300.0);
+    let worst = trace.iter().fold(0.0f64, |worst, &(volume, pressure)| {
+        let t = gas.isentropic_temperature(300.0, volume_at_tdc / volume);
+        let exact = mass * gas.gas_constant() * t / volume;
+        worst.max((pressure / exact - 1.0).abs())
+    });
+    let swing = trace.iter().map(|t| t.0).fold(0.0, f64::max)
+        - trace.iter().map(|t| t.0).fold(f64::INFINITY, f64::min);
+    (worst, swing)
+}
