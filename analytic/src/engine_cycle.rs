@@ -744,10 +744,9 @@ struct CylinderExchange {
     into_intake: ChargeFlow,
     into_exhaust: ChargeFlow,
     into_crankcase: ChargeFlow,
-    /// With a free crankshaft, its moving parts' reduced inertia (at unit speed).
-    inertia: Option<ReducedInertia>,
-    /// With a free crankshaft, its gas torque (N·m), (p − p_under)·A·dx/dθ.
-    gas_torque: f64,
+    /// With a free crankshaft, its moving parts' reduced inertia (at unit speed) and its gas
+    /// torque (N·m), (p − p_under)·A·dx/dθ.
+    crankshaft: Option<(ReducedInertia, f64)>,
     /// Its piston's swept volume's rate, A·dx/dt (m³/s), with a crankcase.
     crankcase_rate: f64,
 }
@@ -989,10 +988,10 @@ impl Model<'_> {
                 &mut out[at..at + CYLINDER],
             )?;
             buffers.pressures[i] = exchange.pressure;
-            if let Some(j) = exchange.inertia {
+            if let Some((j, torque)) = exchange.crankshaft {
                 inertia.inertia += j.inertia;
                 inertia.derivative += j.derivative;
-                gas_torque += exchange.gas_torque;
+                gas_torque += torque;
             }
             if crankcase.is_some() {
                 crankcase_rate -= exchange.crankcase_rate;
@@ -1183,13 +1182,15 @@ impl Model<'_> {
             ..
         } = *kept;
         let p = state.pressure(&gas, st.volume);
-        let (volume_rate, piston_velocity, inertia, gas_torque) = match &self.dynamics {
-            None => (st.volume_rate, st.piston_velocity, None, 0.0),
+        let (volume_rate, piston_velocity, crankshaft) = match &self.dynamics {
+            None => (st.volume_rate, st.piston_velocity, None),
             Some((parts, _)) => (
                 st.volume_rate * speed,
                 st.piston_velocity * speed,
-                Some(parts.reduced_inertia_of(&st)),
-                (p - under) * self.mechanism.piston_area() * st.piston_velocity,
+                Some((
+                    parts.reduced_inertia_of(&st),
+                    (p - under) * self.mechanism.piston_area() * st.piston_velocity,
+                )),
             ),
         };
         let burning = hazard * (c[0] - c[8]).max(0.0);
@@ -1341,8 +1342,7 @@ impl Model<'_> {
             into_intake: out_of(-inflow),
             into_exhaust: out_of(-exhaust),
             into_crankcase: out_of(-blow_by),
-            inertia,
-            gas_torque,
+            crankshaft,
             crankcase_rate,
         })
     }
