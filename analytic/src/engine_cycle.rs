@@ -685,6 +685,9 @@ struct Model<'a> {
     /// and burn, kept from the last evaluation: a Runge–Kutta sub-step's stages come in pairs
     /// at one time (k2 and k3 at its middle, k4 and the end's rates at its end).
     time_terms: RefCell<TimeTerms>,
+    /// How far either side of a sub-step's end its valves are taken (s, [`Within`]): the
+    /// stepping's time tolerance, 1e-9 of a step.
+    valve_side: f64,
     /// The combustion's knock model, if it has one, with its delay factor
     /// ([`KnockModel::delay_factor`]).
     knock: Option<(KnockModel, f64)>,
@@ -692,11 +695,32 @@ struct Model<'a> {
 
 /// What the rates take from the time and speed alone, at the (time, speed) of `key` (their
 /// bits; `None`: not yet): each cylinder's kinematics, valve flow areas and discharge
-/// coefficients, and its burn's release for the event it was taken for.
+/// coefficients, whether its valves are open either side of the time (where `sided`), and its
+/// burn's release for the event it was taken for.
 #[derive(Default)]
 struct TimeTerms {
     key: Option<(u64, u64)>,
+    sided: bool,
     cylinders: Vec<CylinderTimeTerms>,
+}
+
+/// Where in a sub-step the rates are taken. Woschni's velocity and the knock integral switch
+/// where a valve opens or closes; one that does so where the step is cut (a step's end, an
+/// intake's closing, found where its area is first 0) is on one side of it for the sub-step
+/// before and on the other for the one after, whatever area rounding leaves at the instant
+/// itself (0, or a sine-shaped area's 5e-33 m² at its closing). So at a cut the rates take
+/// the valves as they are the stepping's time tolerance (1e-9 of a step) after it for the
+/// sub-step that starts there, and before it for the one that ends there; elsewhere, as they
+/// are (the adaptive stepping's own pieces fall where they fall, and a valve's event on one
+/// is chance, its error one stage's).
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+enum Within {
+    /// The first stage of a sub-step that starts at a cut: the valves just after it.
+    Start,
+    /// Any other stage: the valves at the instant.
+    Middle,
+    /// The last stage of a sub-step that ends at a cut: the valves just before it.
+    End,
 }
 
 /// One cylinder's [`TimeTerms`].
@@ -708,6 +732,8 @@ struct CylinderTimeTerms {
     areas: (f64, f64),
     /// Their discharge coefficients.
     discharge: (f64, f64),
+    /// Whether a valve (either) is open just before and just after the time ([`Within`]).
+    open: (bool, bool),
     /// The burn whose release `burn` holds (NaNs: none yet at this time).
     event: Event,
     /// Its heat release rate (W) and hazard (1/s) ([`Model::burn`]).
@@ -825,6 +851,13 @@ impl Model<'_> {
             * (w.wall_temperature - temperature)
     }
 
+    /// Whether, at the time of the last evaluation at a sub-step's end, a valve opens or
+    /// closes: the rates there are not the next sub-step's first ([`Within`]).
+    fn valves_switch(&self) -> bool {
+        let terms = self.time_terms.borrow();
+        terms.sided && terms.cylinders.iter().any(|c| c.open.0 != c.open.1)
+    }
+
     /// The manifold's pressure, temperature and burned fraction as the cylinders see it.
     fn intake_state(&self, y: &[f64]) -> (Reservoir, f64) {
         match self.s.intake {
@@ -849,9 +882,12 @@ impl Model<'_> {
     /// Every rate at time t: `out` gets dy/dt of the whole state `y`. A volume's burned mass is
     /// taken within [0, m]: a Runge–Kutta stage can overshoot it by rounding-sized amounts
     /// where a volume holds almost none (the manifold, as burned gas it took back returns).
+    /// `within`: where in its sub-step the time is, for the valves at a cut ([`Within`]).
+    #[allow(clippy::too_many_arguments)]
     fn rates(
         &self,
         t: f64,
+        within: Within,
         y: &[f64],
         events: &[Event],
         references: &[Reference],
@@ -935,7 +971,8 @@ impl Model<'_> {
         // the cylinders' kinematics and valves, unless this time and speed's are kept
         let mut terms = self.time_terms.borrow_mut();
         let key = (t.to_bits(), speed.to_bits());
-        if terms.key != Some(key) {
+        let sided = within != Within::Middle;
+        if terms.key != Some(key) || (sided && !terms.sided) {
             let crank = self.mechanism.crank_angle(omega * t);
             let (crank_sin, crank_cos) = crank.sin_cos();
             let cd = self.s.discharge_coefficient;
@@ -950,21 +987,35 @@ impl Model<'_> {
                     kinematics_speed,
                     0.0,
                 );
+                let open_at = |t: f64| {
+                    let angle = cycle_angle(omega * t - self.phases[i], Strokes::Four);
+                    let (a_in, a_ex) = self.valves.areas(angle, speed);
+                    a_in > 0.0 || a_ex > 0.0
+                };
                 let cycle_angle = cycle_angle(omega * t - self.phases[i], Strokes::Four);
                 // the valvetrain's C_D(L/D) where it maps it, else the run's constant
                 let discharge = match self.valves.discharge(cycle_angle, speed) {
                     (None, None) => (cd, cd),
                     (i, e) => (i.unwrap_or(cd), e.unwrap_or(cd)),
                 };
+                let areas = self.valves.areas(cycle_angle, speed);
+                let open = if sided {
+                    (open_at(t - self.valve_side), open_at(t + self.valve_side))
+                } else {
+                    let open = areas.0 > 0.0 || areas.1 > 0.0;
+                    (open, open)
+                };
                 terms.cylinders.push(CylinderTimeTerms {
                     state,
-                    areas: self.valves.areas(cycle_angle, speed),
+                    areas,
                     discharge,
+                    open,
                     event: (f64::NAN, f64::NAN, f64::NAN, f64::NAN),
                     burn: (0.0, 0.0),
                 });
             }
             terms.key = Some(key);
+            terms.sided = sided;
         }
         let around = Surroundings {
             speed,
@@ -980,6 +1031,7 @@ impl Model<'_> {
             let at = MANIFOLD + CYLINDER * i;
             let exchange = self.cylinder_rates(
                 t,
+                within,
                 &y[at..at + CYLINDER],
                 events[i],
                 references[i],
@@ -1138,13 +1190,14 @@ impl Model<'_> {
     /// One cylinder's rates at time t: `out` gets dy/dt of its state `c` (its
     /// [`CYLINDER`] entries) with the burn `event` and the intake-closing `reference`, its
     /// kinematics, valves and burn from `kept` (the burn's release taken again if kept for
-    /// another event), the rest of the engine as `around` sees it. Returns what it gives the
-    /// rest of the engine back.
+    /// another event), the rest of the engine as `around` sees it, its valves at a cut on the
+    /// side `within` says ([`Within`]). Returns what it gives the rest of the engine back.
     #[allow(clippy::too_many_arguments)]
     #[inline]
     fn cylinder_rates(
         &self,
         t: f64,
+        within: Within,
         c: &[f64],
         event: Event,
         reference: Reference,
@@ -1178,9 +1231,17 @@ impl Model<'_> {
             state: st,
             areas: (a_in, a_ex),
             discharge: (cd_in, cd_ex),
+            open: (open_before, open_after),
             burn: (heat, hazard),
             ..
         } = *kept;
+        // whether a valve is open, for Woschni's velocity and the knock integral: at a
+        // sub-step's ends, on its side ([`Within`])
+        let open = match within {
+            Within::Start => open_after,
+            Within::Middle => a_in > 0.0 || a_ex > 0.0,
+            Within::End => open_before,
+        };
         let p = state.pressure(&gas, st.volume);
         let (volume_rate, piston_velocity, crankshaft) = match &self.dynamics {
             None => (st.volume_rate, st.piston_velocity, None),
@@ -1204,14 +1265,7 @@ impl Model<'_> {
         } else {
             heat
         };
-        let wall = self.wall(
-            &st,
-            speed,
-            a_in > 0.0 || a_ex > 0.0,
-            state.temperature,
-            p,
-            reference,
-        );
+        let wall = self.wall(&st, speed, open, state.temperature, p, reference);
         // gas pushed back into a fixed intake's port returns first (plug flow), with the
         // burned fraction it left with; a manifold volume mixes it in instead
         let returning = if !fixed {
@@ -1293,7 +1347,7 @@ impl Model<'_> {
         // the end gas's autoignition, while the valves are shut: the charge until the burn
         // starts, then the gas ahead of the flame until it ends
         let knock_rate = match (&self.knock, &reference.end_gas) {
-            (Some((k, factor)), end_gas) if a_in == 0.0 && a_ex == 0.0 => match end_gas {
+            (Some((k, factor)), end_gas) if !open => match end_gas {
                 EndGas::Charge if event == NO_EVENT => {
                     1.0 / k.delay_with_factor(*factor, p, state.temperature)
                 }
@@ -1558,7 +1612,9 @@ struct Stepper {
 }
 
 impl Stepper {
-    /// One classical Runge–Kutta step of length h from (t, y) with first stage k1, into `out`.
+    /// One classical Runge–Kutta step of length h from (t, y) with first stage k1, into `out`;
+    /// its last stage `end` ([`Within::End`] where it ends at a cut or a step's end, else
+    /// [`Within::Middle`]).
     #[allow(clippy::too_many_arguments)]
     fn step(
         &mut self,
@@ -1566,6 +1622,7 @@ impl Stepper {
         t: f64,
         y: &[f64],
         h: f64,
+        end: Within,
         k1: &[f64],
         events: &[Event],
         references: &[Reference],
@@ -1575,6 +1632,7 @@ impl Stepper {
         along(&mut self.stage, y, 0.5 * h, k1);
         model.rates(
             t + 0.5 * h,
+            Within::Middle,
             &self.stage,
             events,
             references,
@@ -1584,6 +1642,7 @@ impl Stepper {
         along(&mut self.stage, y, 0.5 * h, &self.k2);
         model.rates(
             t + 0.5 * h,
+            Within::Middle,
             &self.stage,
             events,
             references,
@@ -1591,7 +1650,7 @@ impl Stepper {
             m,
         )?;
         along(&mut self.stage, y, h, &self.k3);
-        model.rates(t + h, &self.stage, events, references, &mut self.k4, m)?;
+        model.rates(t + h, end, &self.stage, events, references, &mut self.k4, m)?;
         for (j, o) in out.iter_mut().enumerate() {
             *o = y[j] + h / 6.0 * (k1[j] + 2.0 * self.k2[j] + 2.0 * self.k3[j] + self.k4[j]);
         }
@@ -2029,6 +2088,7 @@ pub(crate) fn run_engine_until(
         friction_peak: Cell::new(ambient.pressure),
         evaluations: Cell::new(0),
         time_terms: RefCell::new(TimeTerms::default()),
+        valve_side: 1e-9 * 4.0 * PI / (s.steps_per_cycle as f64 * s.speed),
         knock: s
             .combustion
             .and_then(|c| c.knock)
@@ -2576,6 +2636,7 @@ pub(crate) fn run_engine_until(
                 } else {
                     model.rates(
                         a,
+                        Within::Start,
                         &next,
                         &sub_events,
                         &references,
@@ -2589,6 +2650,16 @@ pub(crate) fn run_engine_until(
                     let proposal = h_next;
                     let mut h = proposal.min(b - a);
                     let mut rejected = false;
+                    // a sub-step that ends at the cut or the step's end takes the valves
+                    // there on its side ([`Within`]); one within the adaptive stepping's
+                    // pieces, as they are (a valve's event on such an end is chance)
+                    let end_of = |h: f64| {
+                        if b - (a + h) <= tolerance {
+                            Within::End
+                        } else {
+                            Within::Middle
+                        }
+                    };
                     let error = loop {
                         let attempt = stepper
                             .step(
@@ -2596,6 +2667,7 @@ pub(crate) fn run_engine_until(
                                 a,
                                 &next,
                                 h,
+                                end_of(h),
                                 &k1,
                                 &sub_events,
                                 &references,
@@ -2604,6 +2676,7 @@ pub(crate) fn run_engine_until(
                             .and_then(|()| {
                                 model.rates(
                                     a + h,
+                                    end_of(h),
                                     &trial,
                                     &sub_events,
                                     &references,
@@ -2690,8 +2763,21 @@ pub(crate) fn run_engine_until(
                     let taken = match emptied {
                         None => {
                             std::mem::swap(&mut next, &mut trial);
-                            // the rates at the sub-step's end start the next (first same as last)
-                            std::mem::swap(&mut k1, &mut k5);
+                            // the rates at the sub-step's end start the next (first same as
+                            // last), unless a valve opens or closes there ([`Within`])
+                            if end_of(h) == Within::End && model.valves_switch() {
+                                model.rates(
+                                    a + h,
+                                    Within::Start,
+                                    &next,
+                                    &sub_events,
+                                    &references,
+                                    &mut k1,
+                                    &mut stepper.into_manifold,
+                                )?;
+                            } else {
+                                std::mem::swap(&mut k1, &mut k5);
+                            }
                             h
                         }
                         Some((_, j)) => {
@@ -2707,6 +2793,7 @@ pub(crate) fn run_engine_until(
                                     a,
                                     &next,
                                     cut,
+                                    end_of(cut),
                                     &k1,
                                     &sub_events,
                                     &references,
@@ -2734,6 +2821,7 @@ pub(crate) fn run_engine_until(
                             next.copy_from_slice(&part);
                             model.rates(
                                 a + cut,
+                                Within::Start,
                                 &next,
                                 &sub_events,
                                 &references,
@@ -2835,6 +2923,7 @@ pub(crate) fn run_engine_until(
             if events != sub_events {
                 model.rates(
                     t,
+                    Within::Start,
                     &y,
                     &events,
                     &references,

@@ -1039,7 +1039,15 @@ mod random_engines {
 /// trapezoid of that rate at the records, whose error over a step is third order in it:
 /// measured 6.2e-5 and 5.5e-5 of the largest step's heat at 1440 steps a cycle, held to 2e-4,
 /// and 8 times less at 2880, held to 4 times. (6.18 for 2.28 alone would be 2.2 times the
-/// heat.)
+/// heat.) The test valves' events all fall on steps' ends, and a step that starts or ends at
+/// one is checked with the valves as they are within it, its side of the event. A regression:
+/// until 2026-12-25 the run's rates at a sub-step's ends took the valves as they were at the
+/// instant, where the area is 0 or, as rounding puts the angle, 5e-33 m², so every step at
+/// an event took the wrong side's velocity in its first or last stage: 9% too little heat in
+/// the steps after the exhaust's opening at 180°, either side of 360° (where the exhaust
+/// closes as the intake opens, both areas 0) and before the intake's closing at 540°, or 20%
+/// too much after it, where rounding left it open: 2.5e-2 of the largest step's heat, first
+/// order in the step (half at 2880).
 #[test]
 fn the_walls_heat_is_woschnis_with_the_valves_velocity() {
     use vengine_analytic::sies::Valvetrain;
@@ -1068,12 +1076,14 @@ fn the_walls_heat_is_woschnis_with_the_valves_velocity() {
             assert!((r.cycle_angle - v.intake.1).abs() < 1e-9);
             (r.pressure, r.volume, r.temperature)
         };
-        let rate = |k: usize| {
+        // the rate at record k with the valves as they are at `within`, the middle of the step
+        // it ends or starts: at an event on a step's end, the side of it that step is on
+        let rate = |k: usize, within: f64| {
             let r = &records[k];
-            let mut velocity = if open(r.cycle_angle) { 6.18 } else { 2.28 } * mean_piston_speed;
-            if v.area > 0.0 && !open(r.cycle_angle) {
+            let mut velocity = if open(within) { 6.18 } else { 2.28 } * mean_piston_speed;
+            if v.area > 0.0 && !open(within) {
                 // the closing this cycle's at 540° or the last cycle's
-                let cycle = if r.cycle_angle >= v.intake.1 {
+                let cycle = if within >= v.intake.1 {
                     r.cycle
                 } else {
                     r.cycle - 1
@@ -1090,20 +1100,16 @@ fn the_walls_heat_is_woschnis_with_the_valves_velocity() {
                 * velocity.powf(0.8);
             h * m.evaluate(r.cycle_angle, omega, 0.0).area * (wall - r.temperature)
         };
-        // every step of the last two cycles but the first of each (the heat restarts there)
-        // and those that start or end at a valve's event: the rate jumps there, and which side
-        // of it a Runge–Kutta stage at the event sees is rounding's
-        let events = [v.intake.0, v.intake.1, v.exhaust.0, v.exhaust.1];
+        // every step of the last two cycles but the first of each (the heat restarts there),
+        // the steps that start or end at a valve's event among them
         let (mut worst, mut scale) = (0.0f64, 0.0f64);
         for k in n + 1..3 * n {
             let (a, b) = (&records[k - 1], &records[k]);
-            let at_event = events
-                .iter()
-                .any(|e| (a.cycle_angle - e).abs() < 1e-9 || (b.cycle_angle - e).abs() < 1e-9);
-            if b.cycle != a.cycle || at_event {
+            if b.cycle != a.cycle {
                 continue;
             }
-            let by_trapezoid = 0.5 * (rate(k - 1) + rate(k)) * dt;
+            let middle = a.cycle_angle + 2.0 * PI / n as f64;
+            let by_trapezoid = 0.5 * (rate(k - 1, middle) + rate(k, middle)) * dt;
             worst = worst.max((b.heat - a.heat - by_trapezoid).abs());
             scale = scale.max(by_trapezoid.abs());
         }
