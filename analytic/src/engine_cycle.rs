@@ -704,15 +704,17 @@ struct TimeTerms {
     cylinders: Vec<CylinderTimeTerms>,
 }
 
-/// Where in a sub-step the rates are taken. Woschni's velocity and the knock integral switch
-/// where a valve opens or closes; one that does so where the step is cut (a step's end, an
+/// Where in a sub-step the rates are taken. A valve's event on a cut (a step's end, or an
 /// intake's closing, found where its area is first 0) is on one side of it for the sub-step
-/// before and on the other for the one after, whatever area rounding leaves at the instant
-/// itself (0, or a sine-shaped area's 5e-33 m² at its closing). So at a cut the rates take
-/// the valves as they are the stepping's time tolerance (1e-9 of a step) after it for the
-/// sub-step that starts there, and before it for the one that ends there; elsewhere, as they
-/// are (the adaptive stepping's own pieces fall where they fall, and a valve's event on one
-/// is chance, its error one stage's).
+/// before and on the other for the one after, and the valves at the instant itself are
+/// neither: area 0 or, as rounding puts the angle, a sine-shaped area's 5e-33 m² at its
+/// closing, and a valve whose area jumps (the tests' square valves) has either. Woschni's
+/// velocity and the knock integral switch with whether a valve is open, and a jumping area
+/// takes its flow with it. So at a cut the rates take the valves (areas, discharge
+/// coefficients, open or shut) as they are the stepping's time tolerance (1e-9 of a step)
+/// after it for the sub-step that starts there, and before it for the one that ends there;
+/// elsewhere, as they are (the adaptive stepping's own pieces fall where they fall, and a
+/// valve's event on one is chance, its error one stage's).
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 enum Within {
     /// The first stage of a sub-step that starts at a cut: the valves just after it.
@@ -728,16 +730,29 @@ enum Within {
 struct CylinderTimeTerms {
     /// Its kinematics (at unit speed for a free crankshaft).
     state: CylinderState,
-    /// Its intake and exhaust valves' flow areas (m²).
-    areas: (f64, f64),
-    /// Their discharge coefficients.
-    discharge: (f64, f64),
-    /// Whether a valve (either) is open just before and just after the time ([`Within`]).
-    open: (bool, bool),
+    /// Its valves just before and just after the time where the terms are sided ([`Within`]),
+    /// else both at the instant.
+    valves: [ValveTerms; 2],
     /// The burn whose release `burn` holds (NaNs: none yet at this time).
     event: Event,
     /// Its heat release rate (W) and hazard (1/s) ([`Model::burn`]).
     burn: (f64, f64),
+}
+
+/// One cylinder's valves at one time.
+#[derive(Clone, Copy, Default)]
+struct ValveTerms {
+    /// Its intake and exhaust valves' flow areas (m²).
+    areas: (f64, f64),
+    /// Their discharge coefficients.
+    discharge: (f64, f64),
+}
+
+impl ValveTerms {
+    /// Whether a valve (either) is open.
+    fn open(&self) -> bool {
+        self.areas.0 > 0.0 || self.areas.1 > 0.0
+    }
 }
 
 /// What one cylinder's rates take from the rest of the engine at one state
@@ -852,10 +867,17 @@ impl Model<'_> {
     }
 
     /// Whether, at the time of the last evaluation at a sub-step's end, a valve opens or
-    /// closes: the rates there are not the next sub-step's first ([`Within`]).
+    /// closes: the rates there are not the next sub-step's first ([`Within`]). Where none
+    /// does they are reused, though the areas either side differ by their rate over 2e-9 of
+    /// a step (and an area that jumps while open would be missed: no valvetrain here has
+    /// one).
     fn valves_switch(&self) -> bool {
         let terms = self.time_terms.borrow();
-        terms.sided && terms.cylinders.iter().any(|c| c.open.0 != c.open.1)
+        terms.sided
+            && terms
+                .cylinders
+                .iter()
+                .any(|c| c.valves[0].open() != c.valves[1].open())
     }
 
     /// The manifold's pressure, temperature and burned fraction as the cylinders see it.
@@ -972,7 +994,7 @@ impl Model<'_> {
         let mut terms = self.time_terms.borrow_mut();
         let key = (t.to_bits(), speed.to_bits());
         let sided = within != Within::Middle;
-        if terms.key != Some(key) || (sided && !terms.sided) {
+        if terms.key != Some(key) || terms.sided != sided {
             let crank = self.mechanism.crank_angle(omega * t);
             let (crank_sin, crank_cos) = crank.sin_cos();
             let cd = self.s.discharge_coefficient;
@@ -987,29 +1009,29 @@ impl Model<'_> {
                     kinematics_speed,
                     0.0,
                 );
-                let open_at = |t: f64| {
-                    let angle = cycle_angle(omega * t - self.phases[i], Strokes::Four);
-                    let (a_in, a_ex) = self.valves.areas(angle, speed);
-                    a_in > 0.0 || a_ex > 0.0
+                // its valves at time t: the valvetrain's C_D(L/D) where it maps it, else the
+                // run's constant
+                let valves_at = |t: f64| {
+                    let cycle_angle = cycle_angle(omega * t - self.phases[i], Strokes::Four);
+                    ValveTerms {
+                        areas: self.valves.areas(cycle_angle, speed),
+                        discharge: match self.valves.discharge(cycle_angle, speed) {
+                            (None, None) => (cd, cd),
+                            (i, e) => (i.unwrap_or(cd), e.unwrap_or(cd)),
+                        },
+                    }
                 };
-                let cycle_angle = cycle_angle(omega * t - self.phases[i], Strokes::Four);
-                // the valvetrain's C_D(L/D) where it maps it, else the run's constant
-                let discharge = match self.valves.discharge(cycle_angle, speed) {
-                    (None, None) => (cd, cd),
-                    (i, e) => (i.unwrap_or(cd), e.unwrap_or(cd)),
-                };
-                let areas = self.valves.areas(cycle_angle, speed);
-                let open = if sided {
-                    (open_at(t - self.valve_side), open_at(t + self.valve_side))
+                let valves = if sided {
+                    [
+                        valves_at(t - self.valve_side),
+                        valves_at(t + self.valve_side),
+                    ]
                 } else {
-                    let open = areas.0 > 0.0 || areas.1 > 0.0;
-                    (open, open)
+                    [valves_at(t); 2]
                 };
                 terms.cylinders.push(CylinderTimeTerms {
                     state,
-                    areas,
-                    discharge,
-                    open,
+                    valves,
                     event: (f64::NAN, f64::NAN, f64::NAN, f64::NAN),
                     burn: (0.0, 0.0),
                 });
@@ -1229,19 +1251,22 @@ impl Model<'_> {
         }
         let CylinderTimeTerms {
             state: st,
-            areas: (a_in, a_ex),
-            discharge: (cd_in, cd_ex),
-            open: (open_before, open_after),
+            valves: [before, after],
             burn: (heat, hazard),
             ..
         } = *kept;
-        // whether a valve is open, for Woschni's velocity and the knock integral: at a
-        // sub-step's ends, on its side ([`Within`])
-        let open = match within {
-            Within::Start => open_after,
-            Within::Middle => a_in > 0.0 || a_ex > 0.0,
-            Within::End => open_before,
+        // its valves; at a cut, on the sub-step's side of it ([`Within`])
+        let valves = if within == Within::Start {
+            after
+        } else {
+            before
         };
+        let ValveTerms {
+            areas: (a_in, a_ex),
+            discharge: (cd_in, cd_ex),
+        } = valves;
+        // whether a valve is open, for Woschni's velocity and the knock integral
+        let open = valves.open();
         let p = state.pressure(&gas, st.volume);
         let (volume_rate, piston_velocity, crankshaft) = match &self.dynamics {
             None => (st.volume_rate, st.piston_velocity, None),

@@ -329,46 +329,59 @@ fn gas_leaving_during_the_burn_takes_its_fuels_heat() {
     let mut s = settings(3000.0, 1e5, 1.05e5);
     s.exhaust.temperature = 900.0;
     s.combustion = Some(gasoline(start, duration));
-    let (fired, steps) = run(&leaking, &s, 6);
-    let n = s.steps_per_cycle;
-    let (c, prev) = (fired[5], fired[4]);
     let x_b = |angle: f64| {
         let since = ((angle - start).rem_euclid(4.0 * PI)).min(duration);
         wiebe_fraction(since, duration, 5.0, 2.0)
     };
-    // the mass at a cycle's burn start (the valves shut from the intake's closing to 10°)
-    let mass_at_start = |cycle: usize| {
-        let at = cycle * n + (n as f64 * start / (4.0 * PI)).round() as usize - 1;
-        assert!((steps[at].cycle_angle - start).abs() < 1e-9);
-        assert!(steps[at - 10..at]
-            .iter()
-            .all(|st| st.mass == steps[at].mass));
-        steps[at].mass
-    };
-    // the cycle holds the end of the previous cycle's event, from 0° to 30°, where gas leaves
-    // from 10°, and the start of its own, from 700° to 720°, shut
-    let m0 = mass_at_start(4);
-    let mut tail = 0.0;
-    for k in 0..n / 24 {
-        let (a, b) = (&steps[5 * n + k - 1], &steps[5 * n + k]);
-        let from = if k == 0 { 0.0 } else { a.cycle_angle };
-        assert!(
-            b.exhaust_flow <= 0.0,
-            "nothing flows back in while it burns: {b:?}"
-        );
-        tail += (x_b(b.cycle_angle) - x_b(from)) * 0.5 * (a.mass + b.mass) / m0;
-    }
-    assert!((x_b(steps[5 * n + n / 24 - 1].cycle_angle) - x_b(start + duration)).abs() < 1e-12);
-    // this cycle's own event, from 700° to 720°, burns shut at its start's mass
-    mass_at_start(5);
     let head = x_b(0.0);
     let lhv = 43.4e6;
-    let expected = prev.fuel_mass * lhv * tail + c.fuel_mass * lhv * head;
-    let error = (c.heat_released / expected - 1.0).abs();
+    // the heat the last of six cycles released on `n` steps a cycle against E·∫ẋ_b·m/m0 dθ:
+    // its error, the cycle and the one before, and the steps
+    let released = |n: usize| {
+        let s = MotoredSettings {
+            steps_per_cycle: n,
+            ..s
+        };
+        let (fired, steps) = run(&leaking, &s, 6);
+        let (c, prev) = (fired[5], fired[4]);
+        // the mass at a cycle's burn start (the valves shut from the intake's closing to 10°)
+        let mass_at_start = |cycle: usize| {
+            let at = cycle * n + (n as f64 * start / (4.0 * PI)).round() as usize - 1;
+            assert!((steps[at].cycle_angle - start).abs() < 1e-9);
+            assert!(steps[at - 10..at]
+                .iter()
+                .all(|st| st.mass == steps[at].mass));
+            steps[at].mass
+        };
+        // the cycle holds the end of the previous cycle's event, from 0° to 30°, where gas
+        // leaves from 10°, and the start of its own, from 700° to 720°, shut
+        let m0 = mass_at_start(4);
+        let mut tail = 0.0;
+        for k in 0..n / 24 {
+            let (a, b) = (&steps[5 * n + k - 1], &steps[5 * n + k]);
+            let from = if k == 0 { 0.0 } else { a.cycle_angle };
+            assert!(
+                b.exhaust_flow <= 0.0,
+                "nothing flows back in while it burns: {b:?}"
+            );
+            tail += (x_b(b.cycle_angle) - x_b(from)) * 0.5 * (a.mass + b.mass) / m0;
+        }
+        assert!((x_b(steps[5 * n + n / 24 - 1].cycle_angle) - x_b(start + duration)).abs() < 1e-12);
+        // this cycle's own event, from 700° to 720°, burns shut at its start's mass
+        mass_at_start(5);
+        let expected = prev.fuel_mass * lhv * tail + c.fuel_mass * lhv * head;
+        ((c.heat_released / expected - 1.0).abs(), c, prev, steps)
+    };
+    let n = s.steps_per_cycle;
+    let (error, c, prev, steps) = released(n);
     let energy = prev.fuel_mass * lhv;
-    // the trapezoid rule on the blowdown's 0.5° steps and the run's tolerance, 1e-5 (measured
-    // 2.7e-5; 1.5e-5 on 0.25° steps)
-    assert!(error < 1e-4, "{} vs {expected}: {error:e}", c.heat_released);
+    // the trapezoid rule on the blowdown's 0.5° steps, second order: measured 4.1e-6, and
+    // 1.0e-6 on 0.25° steps. A regression: until 2026-12-25 2.7e-5 and 1.5e-5, first order,
+    // as the first stage of the step after the exhaust's opening at 10° (on a step's end)
+    // took the square valve shut, whose area jumps there ([`Within`] in engine_cycle.rs)
+    assert!(error < 1e-5, "{} : {error:e}", c.heat_released);
+    let (finer, _, _, _) = released(2 * n);
+    assert!(finer < error / 3.0, "{error:e} then {finer:e}");
     // a good part of the charge left unburned: the old release (E·x_b(Δθ)) is far off
     assert!(
         c.heat_released < 0.9 * energy * x_b(start + duration),
