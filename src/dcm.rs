@@ -253,6 +253,37 @@ mod tests {
         }
     }
 
+    /// Each of the label's two rules and each of an axis' three refuses alone: a label of
+    /// valid characters that starts with a digit, one that starts with a letter and holds a
+    /// space; an axis empty, one increasing to an infinity, one not increasing.
+    #[test]
+    fn each_rule_of_a_label_and_an_axis_refuses_alone() {
+        let named = |name: &str| CharacteristicMap {
+            name: name.into(),
+            ..two_by_three()
+        };
+        let mut empty = two_by_three();
+        empty.x.clear();
+        empty.values = vec![Vec::new(); 3];
+        let mut infinite = two_by_three();
+        infinite.x[1] = f64::INFINITY;
+        let mut falling = two_by_three();
+        falling.x = vec![2000.0, 1000.0];
+        for (m, says) in [
+            (named("2torque"), "label"),
+            (named("torque nm"), "label"),
+            (named(""), "label"),
+            (empty, "x axis"),
+            (infinite, "x axis"),
+            (falling, "x axis"),
+        ] {
+            let e = m.to_dcm().unwrap_err();
+            assert!(e.contains(says), "{e}");
+        }
+        // and what they allow: a label of every kind of character it may hold
+        assert!(named("t.orque_2").to_dcm().is_ok());
+    }
+
     #[test]
     fn a_file_has_its_comments_the_format_line_and_its_maps() {
         let text = file(&["one\ntwo".into()], &[two_by_three()]).unwrap();
