@@ -695,8 +695,8 @@ struct Model<'a> {
 
 /// What the rates take from the time and speed alone, at the (time, speed) of `key` (their
 /// bits; `None`: not yet): each cylinder's kinematics, valve flow areas and discharge
-/// coefficients, whether its valves are open either side of the time (where `sided`), and its
-/// burn's release for the event it was taken for.
+/// coefficients (either side of the time where `sided`, [`Within`]), and its burn's release
+/// for the event it was taken for.
 #[derive(Default)]
 struct TimeTerms {
     key: Option<(u64, u64)>,
@@ -2113,7 +2113,9 @@ pub(crate) fn run_engine_until(
         friction_peak: Cell::new(ambient.pressure),
         evaluations: Cell::new(0),
         time_terms: RefCell::new(TimeTerms::default()),
-        valve_side: 1e-9 * 4.0 * PI / (s.steps_per_cycle as f64 * s.speed),
+        // the stepping's `tolerance`, 1e-9·dt, to the bit: a closing snapped back to a step's
+        // start lies within it
+        valve_side: 1e-9 * (CYCLE / s.steps_per_cycle as f64 / s.speed),
         knock: s
             .combustion
             .and_then(|c| c.knock)
