@@ -243,9 +243,12 @@ pub struct MotoredStep {
     pub temperature: f64,
     /// Gas mass (kg).
     pub mass: f64,
-    /// Flow in through the intake valves (kg/s; negative: back into the manifold).
+    /// Flow in through the intake valves (kg/s; negative: back into the manifold); where a
+    /// valve opens or closes at the step's end, as it flows just after it (the next step's
+    /// first stage).
     pub intake_flow: f64,
-    /// Flow in through the exhaust valves (kg/s; negative: out to the exhaust, as usual).
+    /// Flow in through the exhaust valves (kg/s; negative: out to the exhaust, as usual), as
+    /// the intake's is taken.
     pub exhaust_flow: f64,
     /// Net mass in through the intake valves since the cycle began, ∫ṁ_in·dt (kg).
     pub inducted_mass: f64,
