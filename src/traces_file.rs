@@ -325,6 +325,19 @@ mod tests {
             .nth(1)
             .unwrap()
             .ends_with(",0,9007199254740991"));
+        // what the reader leaves out or only checks: each step's start, k·720°/4 (0, 180,
+        // 360, 540 in every block), and the rpm, 30·ω/π (1909.8593171027442 for 200 rad/s,
+        // 2999.997466008405 for 314.159, in their shortest round-trip decimals)
+        for (row, line) in text.lines().skip(1).enumerate() {
+            let cells: Vec<&str> = line.split(',').collect();
+            assert_eq!(cells[4], ["0", "180", "360", "540"][row % 4], "{line}");
+            let rpm = if row < 8 {
+                "1909.8593171027442"
+            } else {
+                "2999.997466008405"
+            };
+            assert_eq!(cells[0], rpm, "{line}");
+        }
         // the whole engine's tables, indexed by the firing interval's mean, their conditions
         // unrecorded
         let whole = traces_indexed(TracesIndex::FiringMean);
