@@ -685,9 +685,10 @@ struct Model<'a> {
     /// and burn, kept from the last evaluation: a Runge–Kutta sub-step's stages come in pairs
     /// at one time (k2 and k3 at its middle, k4 and the end's rates at its end).
     time_terms: RefCell<TimeTerms>,
-    /// How far either side of a sub-step's end its valves are taken (s, [`Within`]): the
-    /// stepping's time tolerance, 1e-9 of a step.
-    valve_side: f64,
+    /// The stepping's time tolerance (s), 1e-9 of a step: an event or a sub-step's end within
+    /// it of a step's or a cut's is taken there, and a cut's valves are taken this far either
+    /// side of it ([`Within`]).
+    time_tolerance: f64,
     /// The combustion's knock model, if it has one, with its delay factor
     /// ([`KnockModel::delay_factor`]).
     knock: Option<(KnockModel, f64)>,
@@ -1023,8 +1024,8 @@ impl Model<'_> {
                 };
                 let valves = if sided {
                     [
-                        valves_at(t - self.valve_side),
-                        valves_at(t + self.valve_side),
+                        valves_at(t - self.time_tolerance),
+                        valves_at(t + self.time_tolerance),
                     ]
                 } else {
                     [valves_at(t); 2]
@@ -2113,9 +2114,8 @@ pub(crate) fn run_engine_until(
         friction_peak: Cell::new(ambient.pressure),
         evaluations: Cell::new(0),
         time_terms: RefCell::new(TimeTerms::default()),
-        // the stepping's `tolerance`, 1e-9·dt, to the bit: a closing snapped back to a step's
-        // start lies within it
-        valve_side: 1e-9 * (CYCLE / s.steps_per_cycle as f64 / s.speed),
+        // 1e-9·dt, dt = (4π/n)/ω as the stepping has it below
+        time_tolerance: 1e-9 * (CYCLE / s.steps_per_cycle as f64 / s.speed),
         knock: s
             .combustion
             .and_then(|c| c.knock)
@@ -2526,7 +2526,9 @@ pub(crate) fn run_engine_until(
             }
             // the step, split where a burn starts or ends within it
             let t_end = (cycle * n + k + 1) as f64 * dt;
-            let tolerance = 1e-9 * dt;
+            // one tolerance for the cuts and the valves beside them: a closing snapped back to
+            // a step's start is shut a tolerance after it
+            let tolerance = model.time_tolerance;
             cuts.clear();
             cuts.push(t);
             for e in &events {
