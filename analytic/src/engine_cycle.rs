@@ -456,7 +456,8 @@ enum EndGas {
     /// The whole charge, from intake closing until its burn starts: T_u = T.
     Charge,
     /// The gas ahead of the flame, compressed isentropically by the cylinder's pressure from
-    /// its state at the burn's start, taken once there: the charge's gas then (fresh and
+    /// its state at the burn's start (before the intake's closing too, for a burn sparked that
+    /// early; kept through the closing), taken once there: the charge's gas then (fresh and
     /// residual), its s°(T₀) − R·ln p₀ (J/(kg·K)), and T₀ (K), (γ₀ − 1)/γ₀ and p₀ (Pa) for
     /// Newton's first guess, T₀·(p/p₀)^((γ₀ − 1)/γ₀).
     Unburned {
@@ -2598,9 +2599,15 @@ pub(crate) fn run_engine_until(
                         ports[i].advance(clock(&next, a), &w, false);
                     }
                     inducted_fuel[i] = std::mem::take(&mut ports[i].vapour);
+                    // a burn begun before the closing keeps its end gas, taken at its start
+                    let end_gas = match references[i].end_gas {
+                        _ if !knock => EndGas::Gone,
+                        burning @ EndGas::Unburned { .. } => burning,
+                        _ => EndGas::Charge,
+                    };
                     references[i] = Reference {
                         woschni: Some((p, v, c[1], g.gamma(c[1]))),
-                        end_gas: if knock { EndGas::Charge } else { EndGas::Gone },
+                        end_gas,
                     };
                     // a window still open (nothing burned since the last closing) ends here:
                     // its end gas was the charge through compression and expansion
@@ -2644,7 +2651,10 @@ pub(crate) fn run_engine_until(
                         live && a >= e.1 - tolerance && b <= e.1 + e.2 / omega + tolerance;
                     sub_events[i] = if burning { *e } else { NO_EVENT };
                     // the burn starts: the end gas from here is what the flame has not reached
-                    if burning && references[i].end_gas == EndGas::Charge {
+                    // (also where it starts before the intake closes, the end gas then the
+                    // gas in the cylinder at the start, its integral counted once shut)
+                    if burning && knock && !matches!(references[i].end_gas, EndGas::Unburned { .. })
+                    {
                         let (c, g, _, p) = state_at(&next, i, a);
                         let gamma = g.gamma(c[1]);
                         references[i].end_gas = EndGas::Unburned {

@@ -321,12 +321,13 @@ pub struct CycleSummary {
     /// adiabatically downstream (the enthalpy-averaged, or cup-mixing, exhaust temperature).
     pub exhaust_temperature: f64,
     /// The knock integral ∫dt/τ(p, T_u) of the end gas (with [`Combustion::knock`]) over the
-    /// window that ended in this cycle: from the step in which the intake valves closed to the
-    /// burn's end (to the next closing if nothing burned), τ the knock model's autoignition
-    /// delay at the cylinder's pressure and the end gas's temperature T_u (the charge's until
-    /// the burn starts, then its isentropic compression from there). At 1 or more the end gas
-    /// autoignites before the flame consumes it: knock (Livengood and Wu). NaN without a knock
-    /// model or a window ending in this cycle.
+    /// window that ended in this cycle: from the intake valves' closing to the burn's end (to
+    /// the next closing if nothing burned), τ the knock model's autoignition delay at the
+    /// cylinder's pressure and the end gas's temperature T_u (the charge's until the burn
+    /// starts, then its isentropic compression from there; a burn begun before the intake
+    /// closes counts from the closing, its end gas compressed from the burn's start). At 1 or
+    /// more the end gas autoignites before the flame consumes it: knock (Livengood and Wu).
+    /// NaN without a knock model or a window ending in this cycle.
     pub knock_integral: f64,
     /// Cycle angle at which that window's knock integral reached 1 (rad): the knock's onset;
     /// NaN if it did not.

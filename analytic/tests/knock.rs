@@ -602,3 +602,74 @@ fn the_knock_window_ends_with_a_burn_that_ends_within_a_step() {
         "{integral} against {sum}"
     );
 }
+
+/// A burn sparked before the intake closes (10° before, for as long as to end 30° after TDC)
+/// counts its knock integral from the closing, its end gas compressed isentropically from the
+/// cylinder's state at the burn's start: the fired burn with walls, against the quadrature
+/// along the isentrope from the record at the spark (by classical Runge–Kutta in ln p, as for
+/// the fired end gas in the test above). Before, the end gas of a burn already begun was taken
+/// at the closing, the burning charge's mean state: 9.51 against 9.17, 3.7% high.
+#[test]
+fn a_burn_begun_before_the_intake_closes_counts_from_the_closing() {
+    use vengine_analytic::sies::Valvetrain;
+    let speed = rpm_to_rad_s(3000.0);
+    let valves = common::built_in_valvetrain();
+    let (mut open, mut shut) = (470f64.to_radians(), 720f64.to_radians());
+    for _ in 0..60 {
+        let mid = 0.5 * (open + shut);
+        if valves.areas(mid, speed).0 > 0.0 {
+            open = mid;
+        } else {
+            shut = mid;
+        }
+    }
+    let step_deg = 720.0 / STEPS as f64;
+    let start_deg = ((shut.to_degrees() - 10.0) / step_deg).floor() * step_deg;
+    let burn = Combustion {
+        start: start_deg.to_radians(),
+        duration: (750.0 - start_deg).to_radians(),
+        ..knocking_burn(20.0, 95.0)
+    };
+    let (summaries, steps) = run(&settings(burn, true));
+    let dt = 720f64.to_radians() / STEPS as f64 / speed;
+    let knock = burn.knock.unwrap();
+    let records = window(&steps, 30.0);
+    // the burn starts at the end of the second cycle's step `spark`, the intake still open
+    let spark = STEPS + (start_deg / step_deg).round() as usize - 1;
+    assert!((steps[spark].cycle_angle.to_degrees() - start_deg).abs() < 1e-9);
+    assert!(steps[spark].intake_flow != 0.0 && spark < *records.start());
+    let charge = Charge::new(&GasModel::nasa_air(), &burn.products).unwrap();
+    // the end gas's isentrope dT/d(ln p) = R·T/cp(T) from record `from` to pressure `p`
+    let isentrope = |from: usize, p: f64| {
+        let gas = charge.at(steps[from].burned_fraction);
+        let (p0, mut t) = (steps[from].pressure, steps[from].temperature);
+        let n = 200;
+        let h = (p / p0).ln() / n as f64;
+        let f = |t: f64| gas.gas_constant() * t / gas.cp(t);
+        for _ in 0..n {
+            let k1 = f(t);
+            let k2 = f(t + 0.5 * h * k1);
+            let k3 = f(t + 0.5 * h * k2);
+            let k4 = f(t + h * k3);
+            t += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+        }
+        t
+    };
+    let from_spark = |k: usize| isentrope(spark, steps[k].pressure);
+    let (sum, _) = quadrature(&knock, &steps, records.clone(), dt, from_spark);
+    let sum = sum + before_first(&knock, &steps, &records, from_spark);
+    let integral = summaries[2].knock_integral;
+    // measured: 1.1e-6 of 9.17 (the states' own error at the 1e-7 tolerance, as for the burn
+    // sparked with the valves shut)
+    assert!(
+        (integral - sum).abs() < 2e-6 * sum,
+        "{integral} against {sum}"
+    );
+    assert!(sum > 0.05, "a window with next to nothing in it: {sum}");
+    // an end gas taken at the closing instead (the burning charge's state at the first record
+    // after it) is hotter: measured 3.9% more, which the test tells apart
+    let first = *records.start();
+    let from_closing = |k: usize| isentrope(first, steps[k].pressure);
+    let (later, _) = quadrature(&knock, &steps, records.clone(), dt, from_closing);
+    assert!(later > 1.02 * sum, "{later} against {sum}");
+}
