@@ -288,3 +288,90 @@ pub fn valvetrain(file: &EngineFile, needed_by: &str) -> Result<CamValvetrain, S
         )?,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_nose_lift_is_the_largest_radius_less_the_smallest() {
+        // radii 5/256, 3/128 and 1/64 m (exact in binary), the smallest last: 3/128 − 1/64 =
+        // 1/128 m
+        let profile = [(0.0, 0.01953125), (2.0, 0.0234375), (4.0, 0.015625)];
+        assert_eq!(nose_lift(&profile), 0.0078125);
+    }
+
+    /// A 20 mm base circle with two 5 mm cosine-squared lobes 90° wide, at 0° and 180°, in
+    /// `points` points from 0°.
+    fn lobe(points: usize) -> Vec<(f64, f64)> {
+        (0..points)
+            .map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / points as f64;
+                let lobe = (2.0 * a).cos().max(0.0).powi(2);
+                (a, 0.02 + 0.005 * lobe)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_smoothing_window_of_a_quarter_of_the_profile_is_the_widest_taken() {
+        // 36 points: a window of 9 (4 a side) is a quarter, 11 (5 a side) more
+        let smoothing = |half_span| ProfileConditioning {
+            resample: None,
+            smooth_half_span: half_span,
+            smooth_degree: 2,
+            smooth_passes: 1,
+        };
+        let mut profile = lobe(36);
+        assert!(condition_profile(&mut profile, &smoothing(4)).is_ok());
+        let (step, why) = condition_profile(&mut lobe(36), &smoothing(5)).unwrap_err();
+        assert_eq!(step, ConditioningStep::SmoothHalfSpan);
+        assert!(why.contains("at most 4 samples a side"), "{why}");
+        // the degree needs more samples than its terms: 7 in a window of 9, not 8
+        let degree = |d| ProfileConditioning {
+            smooth_degree: d,
+            ..smoothing(4)
+        };
+        assert!(condition_profile(&mut lobe(36), &degree(7)).is_ok());
+        let (step, _) = condition_profile(&mut lobe(36), &degree(8)).unwrap_err();
+        assert_eq!(step, ConditioningStep::SmoothDegree);
+        // passes from 1 to 100
+        let passes = |n| ProfileConditioning {
+            smooth_passes: n,
+            ..smoothing(4)
+        };
+        for n in [1, 100] {
+            assert!(condition_profile(&mut lobe(36), &passes(n)).is_ok(), "{n}");
+        }
+        for n in [0, 101] {
+            let (step, _) = condition_profile(&mut lobe(36), &passes(n)).unwrap_err();
+            assert_eq!(step, ConditioningStep::SmoothPasses, "{n}");
+        }
+    }
+
+    #[test]
+    fn a_profile_is_resampled_to_8_to_a_million_points_evenly_from_0() {
+        let resample = |n| ProfileConditioning {
+            resample: Some(n),
+            smooth_half_span: 0,
+            ..ProfileConditioning::default()
+        };
+        for n in [7, 1_000_001] {
+            let (step, _) = condition_profile(&mut lobe(36), &resample(n)).unwrap_err();
+            assert_eq!(step, ConditioningStep::Resample, "{n}");
+        }
+        let mut profile = lobe(36);
+        condition_profile(&mut profile, &resample(8)).unwrap();
+        assert_eq!(profile.len(), 8);
+        for (k, &(a, r)) in profile.iter().enumerate() {
+            // every 45°; the resampling passes through the points it keeps (0°, 90°, ...:
+            // every ninth of the 36), the lobe's 25 mm at 0° and 180°, the base's 20 mm at
+            // 90° and 270°
+            assert_eq!(a, std::f64::consts::TAU * k as f64 / 8.0);
+            if k % 2 == 0 {
+                let expected = if k % 4 == 0 { 0.025 } else { 0.02 };
+                assert!((r - expected).abs() < 1e-15, "{k}: {r}");
+            }
+        }
+    }
+}
