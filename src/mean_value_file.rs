@@ -441,6 +441,14 @@ impl FitFile {
                 return Err(invalid(key, value, "must be positive and finite"));
             }
         }
+        // the transient repeats the map's error control: inf is fixed steps
+        if c.tolerance.is_nan() || c.tolerance <= 0.0 {
+            return Err(invalid(
+                "conditions.tolerance",
+                c.tolerance,
+                "must be positive (inf: fixed steps)",
+            ));
+        }
         if !(file.gamma.is_finite() && file.gamma > 1.0 && file.gamma < 2.0) {
             return Err(invalid("gamma", file.gamma, "must be in (1, 2)"));
         }
@@ -648,6 +656,94 @@ impl MapRun {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Four points of a 2 L four, R·T_m = 287·300 = 86 100 J/kg: at 86 100 Pa the manifold
+    /// holds 1 kg/m³, at 43 050 Pa 0.5, so η_v = m_air/(ρ·V_s) with V_s = 0.5 L is 0.8, 0.7,
+    /// 0.9, 0.8 for 0.4, 0.175, 0.45, 0.2 g a cycle. The spark the transient runs at is the
+    /// mean of the points that fired (10, 20 and 15.04°: 15.0133, to 0.1°), its table the
+    /// sparks the map searched and fired (the first two; the third misfired, the fourth was
+    /// given).
+    #[test]
+    fn a_fit_takes_each_point_s_volumetric_efficiency_against_the_manifold_s_density() {
+        let conditions = FitFile::parse(include_str!("../docs/map/mean-value.toml"), "fit")
+            .unwrap()
+            .conditions;
+        let context = |chen_flynn| FitContext {
+            engine: "four".into(),
+            cylinders: 4,
+            swept_volume: 0.5e-3,
+            gas_constant: 287.0,
+            gamma: 1.4,
+            chen_flynn,
+            conditions: Conditions {
+                ambient_k: 300.0,
+                ..conditions.clone()
+            },
+        };
+        let point = |rpm, map_pa, grams: f64, torque_nm, spark_deg, spark_searched| MapPoint {
+            rpm,
+            map_pa,
+            air_mass_kg_per_cycle: grams * 1e-3,
+            torque_nm,
+            spark_deg,
+            spark_searched,
+        };
+        let points = [
+            point(1000.0, 86_100.0, 0.4, 50.0, 10.0, true),
+            point(1000.0, 43_050.0, 0.175, 20.0, 20.0, true),
+            point(2000.0, 86_100.0, 0.45, 60.0, f64::NAN, true),
+            point(2000.0, 43_050.0, 0.2, 25.0, 15.04, false),
+        ];
+        let fit = fit_map(&points, &context(None)).unwrap();
+        let expected = [0.8, 0.7, 0.9, 0.8];
+        for (k, (q, p)) in fit
+            .volumetric_efficiency
+            .points
+            .iter()
+            .zip(&points)
+            .enumerate()
+        {
+            assert_eq!((q[0], q[1]), (p.rpm, p.map_pa), "{k}");
+            assert!((q[2] - expected[k]).abs() < 1e-15, "{k}: {}", q[2]);
+        }
+        let torques: Vec<[f64; 3]> = points
+            .iter()
+            .map(|p| [p.rpm, p.map_pa, p.torque_nm])
+            .collect();
+        assert_eq!(fit.torque_nm.points, torques);
+        assert_eq!(fit.spark_deg, 15.0);
+        assert_eq!(
+            fit.spark_table,
+            Some(vec![[1000.0, 86_100.0, 10.0], [1000.0, 43_050.0, 20.0]])
+        );
+        assert_eq!((fit.points, fit.cylinders), (4, 4));
+        assert!((fit.displacement_m3 - 2e-3).abs() < 1e-18);
+        assert_eq!(fit.manifold_temperature_k, 300.0);
+        assert_eq!(fit.torque, "indicated");
+        // brake torque with its friction's coefficients
+        let brake = fit_map(&points, &context(Some([1e5, 0.005, 400.0, 0.1]))).unwrap();
+        assert_eq!(brake.torque, "brake");
+        // one searched spark makes no table (a speed needs two pressures): none is kept
+        let lone = [
+            points[0],
+            MapPoint {
+                spark_searched: false,
+                ..points[1]
+            },
+            points[2],
+            points[3],
+        ];
+        assert_eq!(fit_map(&lone, &context(None)).unwrap().spark_table, None);
+        // a map no point of which fired has no spark to run at
+        let misfired = points.map(|p| MapPoint {
+            spark_deg: f64::NAN,
+            ..p
+        });
+        assert_eq!(
+            fit_map(&misfired, &context(None)).unwrap_err().to_string(),
+            "cannot fit the map's spark: no point of the map fired (every one misfired)"
+        );
+    }
 
     /// A map's surface where its points determine one; where they are too few or leave a
     /// term undetermined, its tables alone, and the reason says which.

@@ -52,6 +52,45 @@ fn a_fit_file_with_a_speed_at_one_pressure_is_refused_naming_it() {
     );
 }
 
+/// The fit's error control, which the transient repeats: a fit written before it was kept
+/// reads as the default, 1e-5; one that is not positive is refused naming the key, not left
+/// for the transient to report as a `--tolerance` the user never gave.
+#[test]
+fn a_fit_s_tolerance_defaults_to_1e_5_and_must_be_positive() {
+    let fit = FitFile::parse(FIT, "mean-value.toml").unwrap();
+    let text = fit.to_toml();
+    let line = text
+        .lines()
+        .find(|l| l.starts_with("tolerance = "))
+        .expect("the fit keeps its tolerance");
+    let old = text.replace(&format!("{line}\n"), "");
+    assert!(!old.contains("tolerance"));
+    assert_eq!(
+        FitFile::parse(&old, "old.toml")
+            .unwrap()
+            .conditions
+            .tolerance,
+        1e-5
+    );
+    for (value, shown) in [("0.0", "0"), ("-1e-5", "-0.00001"), ("nan", "NaN")] {
+        let bad = text.replace(line, &format!("tolerance = {value}"));
+        assert_eq!(
+            FitFile::parse(&bad, "bad.toml").unwrap_err().to_string(),
+            format!(
+                "bad.toml: conditions.tolerance = {shown}: must be positive (inf: fixed steps)"
+            )
+        );
+    }
+    let fixed = text.replace(line, "tolerance = inf");
+    assert_eq!(
+        FitFile::parse(&fixed, "fixed.toml")
+            .unwrap()
+            .conditions
+            .tolerance,
+        f64::INFINITY
+    );
+}
+
 /// The committed fit keeps the map's searched sparks as its spark table, one per point (every
 /// point of the default map fires), each the map's own; a spark past 90° of TDC, or a table a
 /// speed of which has one pressure, is refused naming the key, on one line.
