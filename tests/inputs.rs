@@ -91,6 +91,50 @@ fn a_fit_s_tolerance_defaults_to_1e_5_and_must_be_positive() {
     );
 }
 
+/// Each of the fit's positive quantities is refused at 0, below it, at an infinity and at NaN,
+/// naming its key, and γ outside (1, 2), one rule at a time (found by mutation: the tests
+/// refused values that broke both halves of a rule at once).
+#[test]
+fn each_of_a_fit_s_quantities_is_refused_alone_naming_its_key() {
+    let fit = FitFile::parse(FIT, "mean-value.toml").unwrap();
+    let refused = |set: &dyn Fn(&mut FitFile)| {
+        let mut bad = fit.clone();
+        set(&mut bad);
+        FitFile::parse(&bad.to_toml(), "bad.toml").map(|_| ())
+    };
+    type Field = fn(&mut FitFile) -> &mut f64;
+    let positive: [(&str, Field); 10] = [
+        ("displacement_m3", |f| &mut f.displacement_m3),
+        ("manifold_temperature_k", |f| &mut f.manifold_temperature_k),
+        ("gas_constant", |f| &mut f.gas_constant),
+        ("conditions.ambient_pa", |f| &mut f.conditions.ambient_pa),
+        ("conditions.ambient_k", |f| &mut f.conditions.ambient_k),
+        ("conditions.exhaust_pa", |f| &mut f.conditions.exhaust_pa),
+        ("conditions.exhaust_k", |f| &mut f.conditions.exhaust_k),
+        ("conditions.wall_k", |f| &mut f.conditions.wall_k),
+        ("conditions.throttle_cd", |f| &mut f.conditions.throttle_cd),
+        ("conditions.valve_cd", |f| &mut f.conditions.valve_cd),
+    ];
+    for (key, field) in positive {
+        for value in [0.0, -1.0, f64::INFINITY, f64::NAN] {
+            let e = refused(&|f| *field(f) = value).unwrap_err().to_string();
+            assert!(
+                e.starts_with(&format!("bad.toml: {key} = "))
+                    && e.ends_with(": must be positive and finite"),
+                "{key} = {value}: {e}"
+            );
+        }
+    }
+    for gamma in [1.0, 2.0, 0.5, 2.5, f64::INFINITY, f64::NAN] {
+        let e = refused(&|f| f.gamma = gamma).unwrap_err().to_string();
+        assert!(
+            e.starts_with("bad.toml: gamma = ") && e.ends_with(": must be in (1, 2)"),
+            "{gamma}: {e}"
+        );
+    }
+    assert!(refused(&|f| f.gamma = 1.999).is_ok());
+}
+
 /// The committed fit keeps the map's searched sparks as its spark table, one per point (every
 /// point of the default map fires), each the map's own; a spark past 90° of TDC, or a table a
 /// speed of which has one pressure, is refused naming the key, on one line.
