@@ -135,6 +135,67 @@ fn each_of_a_fit_s_quantities_is_refused_alone_naming_its_key() {
     assert!(refused(&|f| f.gamma = 1.999).is_ok());
 }
 
+/// Each rule of a fitted surface refused alone, for either map, naming it (a surface of no
+/// terms; fewer coefficients than terms; a coefficient that is not finite; a power of p below
+/// -1 or above 4, of N above 4), and a table too small named by its map's key (found by
+/// mutation).
+#[test]
+fn each_rule_of_a_fit_s_surfaces_is_refused_alone() {
+    let fit = FitFile::parse(FIT, "mean-value.toml").unwrap();
+    type Map = fn(&mut FitFile) -> &mut vengine::mean_value_file::MapFit;
+    let maps: [(&str, Map); 2] = [
+        ("volumetric_efficiency", |f| &mut f.volumetric_efficiency),
+        ("torque_nm", |f| &mut f.torque_nm),
+    ];
+    for (key, map) in maps {
+        let parse = |f: &FitFile| FitFile::parse(&f.to_toml(), "bad.toml").map(|_| ());
+        type Damage = fn(&mut vengine::mean_value_file::SurfaceFit);
+        let damages: [(Damage, usize); 7] = [
+            (
+                |s| {
+                    s.terms.clear();
+                    s.coefficients.clear()
+                },
+                0,
+            ),
+            (
+                |s| {
+                    s.coefficients.pop();
+                },
+                7,
+            ),
+            (|s| s.coefficients[3] = f64::INFINITY, 7),
+            (|s| s.terms[6] = [-2, 0], 7),
+            (|s| s.terms[5] = [5, 0], 7),
+            (|s| s.terms[2] = [0, 5], 7),
+            (|s| s.terms[2] = [0, -1], 7),
+        ];
+        for (k, (damage, terms)) in damages.into_iter().enumerate() {
+            let mut bad = fit.clone();
+            damage(map(&mut bad).polynomial.as_mut().unwrap());
+            assert_eq!(
+                parse(&bad).unwrap_err().to_string(),
+                format!(
+                    "bad.toml: {key} = {terms}: needs as many finite coefficients as terms, \
+                     powers from -1 (of p) or 0 to 4"
+                ),
+                "{key}, damage {k}"
+            );
+        }
+        // the powers' ends are taken
+        let mut ends = fit.clone();
+        let s = map(&mut ends).polynomial.as_mut().unwrap();
+        s.terms[5] = [4, 0];
+        s.terms[2] = [0, 4];
+        assert!(parse(&ends).is_ok(), "{key}");
+        // a table of one point
+        let mut lone = fit.clone();
+        map(&mut lone).points.truncate(1);
+        let e = parse(&lone).unwrap_err().to_string();
+        assert!(e.starts_with(&format!("bad.toml: {key}.points: ")), "{e}");
+    }
+}
+
 /// The committed fit keeps the map's searched sparks as its spark table, one per point (every
 /// point of the default map fires), each the map's own; a spark past 90° of TDC, or a table a
 /// speed of which has one pressure, is refused naming the key, on one line.
