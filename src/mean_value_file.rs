@@ -657,6 +657,57 @@ impl MapRun {
 mod tests {
     use super::*;
 
+    /// A map's run record: its digest FNV-1a's (the published 64-bit vector for "foobar",
+    /// 85944171f73967e8), its file beside the output, written and read back whole, and the
+    /// keys two records differ in, dotted, each once, including one only one of them has.
+    #[test]
+    fn a_map_run_record_reads_back_and_names_what_differs() {
+        assert_eq!(MapRun::digest("foobar"), "85944171f73967e8");
+        assert_eq!(
+            MapRun::path_for(Path::new("maps/map.csv")),
+            Path::new("maps/map.csv.run.toml")
+        );
+        let conditions = FitFile::parse(include_str!("../docs/map/mean-value.toml"), "fit")
+            .unwrap()
+            .conditions;
+        let run = MapRun {
+            engine: "thesis-appendix-a".into(),
+            engine_digest: MapRun::digest("an engine file"),
+            cycles: 5,
+            fixed_spark: false,
+            chen_flynn: None,
+            conditions,
+        };
+        let dir = crate::scratch::ScratchDir::new("map-run-record");
+        let path = MapRun::path_for(&dir.join("map.csv"));
+        std::fs::write(&path, run.to_toml()).unwrap();
+        assert_eq!(MapRun::read(&path).unwrap(), run);
+        assert!(run.differences(&run.clone()).is_empty());
+        let mut other = run.clone();
+        other.cycles = 6;
+        other.conditions.afr = 13.0;
+        other.conditions.octane = Some(95.0);
+        other.chen_flynn = Some([1e5, 0.005, 400.0, 0.1]);
+        assert_eq!(
+            run.differences(&other),
+            [
+                "chen_flynn",
+                "conditions.afr",
+                "conditions.octane",
+                "cycles"
+            ]
+        );
+        assert_eq!(other.differences(&run), run.differences(&other));
+        // not a record: one line naming the file
+        std::fs::write(&path, "engine = 3").unwrap();
+        let e = MapRun::read(&path).unwrap_err();
+        assert!(
+            e.starts_with(&format!("{}: not a map run record: ", path.display()))
+                && !e.contains('\n'),
+            "{e}"
+        );
+    }
+
     /// Four points of a 2 L four, R·T_m = 287·300 = 86 100 J/kg: at 86 100 Pa the manifold
     /// holds 1 kg/m³, at 43 050 Pa 0.5, so η_v = m_air/(ρ·V_s) with V_s = 0.5 L is 0.8, 0.7,
     /// 0.9, 0.8 for 0.4, 0.175, 0.45, 0.2 g a cycle. The spark the transient runs at is the
