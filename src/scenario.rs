@@ -206,6 +206,8 @@ pub fn parse_pressure_trace(text: &str, shown: &str, cycle_deg: f64) -> Result<V
     };
     let (ia, ip) = (column("cycle_deg")?, column("pressure_pa")?);
     let mut points = Vec::new();
+    // each point's line in the file (blank lines skipped), for the errors
+    let mut lines_of = Vec::new();
     for (k, line) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
         let fields: Vec<&str> = line.split(',').collect();
         let value = |i: usize, name: &str| -> Result<f64, String> {
@@ -216,6 +218,7 @@ pub fn parse_pressure_trace(text: &str, shown: &str, cycle_deg: f64) -> Result<V
                 .ok_or_else(|| format!("{shown}: line {}: {name} is not a finite number", k + 2))
         };
         points.push((value(ia, "cycle_deg")?, value(ip, "pressure_pa")?));
+        lines_of.push(k + 2);
     }
     let n = points.len();
     if n < 4 {
@@ -226,12 +229,15 @@ pub fn parse_pressure_trace(text: &str, shown: &str, cycle_deg: f64) -> Result<V
         if ((w[1].0 - w[0].0) - step).abs() > 1e-6 * step {
             return Err(format!(
                 "{shown}: line {}: the angles must step by {step}° through one {cycle_deg}° cycle",
-                k + 3
+                lines_of[k + 1]
             ));
         }
     }
-    if let Some((_, p)) = points.iter().find(|(_, p)| *p <= 0.0) {
-        return Err(format!("{shown}: pressure {p} Pa: must be positive"));
+    if let Some(k) = points.iter().position(|(_, p)| *p <= 0.0) {
+        return Err(format!(
+            "{shown}: line {}: pressure {} Pa: must be positive",
+            lines_of[k], points[k].1
+        ));
     }
     // rotate to start at 0°
     let first = points[0].0.rem_euclid(cycle_deg) / step;
@@ -246,4 +252,86 @@ pub fn parse_pressure_trace(text: &str, shown: &str, cycle_deg: f64) -> Result<V
         pressures[(k + offset) % n] = *p;
     }
     Ok(pressures)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_trace_is_rotated_to_start_at_0_whatever_its_first_row() {
+        // vengine cycle's rows are the step ends, from one step to the cycle's end
+        let ends = "cycle_deg,pressure_pa\n180,2\n360,3\n540,4\n720,1\n";
+        assert_eq!(
+            parse_pressure_trace(ends, "t", 720.0).unwrap(),
+            [1.0, 2.0, 3.0, 4.0]
+        );
+        // from 0, the columns in another order and one more; a blank line skipped; a
+        // two-stroke's 360°
+        let other = "p,pressure_pa,cycle_deg\n9,1,0\n\n9,2,90\n9,3,180\n9,4,270\n";
+        assert_eq!(
+            parse_pressure_trace(other, "t", 360.0).unwrap(),
+            [1.0, 2.0, 3.0, 4.0]
+        );
+        // starting halfway round, and at a whole cycle before 0
+        let half = "cycle_deg,pressure_pa\n360,3\n540,4\n720,1\n900,2\n";
+        assert_eq!(
+            parse_pressure_trace(half, "t", 720.0).unwrap(),
+            [1.0, 2.0, 3.0, 4.0]
+        );
+        let before = "cycle_deg,pressure_pa\n-720,1\n-540,2\n-360,3\n-180,4\n";
+        assert_eq!(
+            parse_pressure_trace(before, "t", 720.0).unwrap(),
+            [1.0, 2.0, 3.0, 4.0]
+        );
+    }
+
+    /// Each refusal in one line naming the file and, where it is one row's, that row's line
+    /// in the file, blank lines counted. Regression: the angles' and the pressures' errors
+    /// counted rows, not lines (one line early after a blank line), or named none.
+    #[test]
+    fn a_bad_trace_is_refused_naming_its_line() {
+        let refused = |text: &str| parse_pressure_trace(text, "t.csv", 720.0).unwrap_err();
+        assert_eq!(refused(""), "t.csv: empty");
+        assert_eq!(
+            refused("cycle_deg,p\n0,1\n180,1\n360,1\n540,1\n"),
+            "t.csv: no pressure_pa column"
+        );
+        assert_eq!(
+            refused("angle,pressure_pa\n0,1\n180,1\n360,1\n540,1\n"),
+            "t.csv: no cycle_deg column"
+        );
+        assert_eq!(
+            refused("cycle_deg,pressure_pa\n0,1\n180,1\n\n360,x\n540,1\n"),
+            "t.csv: line 5: pressure_pa is not a finite number"
+        );
+        assert_eq!(
+            refused("cycle_deg,pressure_pa\n0,1\n180,1\n360,1\n540\n"),
+            "t.csv: line 5: pressure_pa is not a finite number"
+        );
+        assert_eq!(
+            refused("cycle_deg,pressure_pa\n0,1\ninf,1\n360,1\n540,1\n"),
+            "t.csv: line 3: cycle_deg is not a finite number"
+        );
+        assert_eq!(
+            refused("cycle_deg,pressure_pa\n0,1\n240,1\n480,1\n"),
+            "t.csv: needs at least 4 rows, has 3"
+        );
+        assert_eq!(
+            refused("cycle_deg,pressure_pa\n0,1\n\n180,1\n370,1\n540,1\n"),
+            "t.csv: line 5: the angles must step by 180° through one 720° cycle"
+        );
+        assert_eq!(
+            refused("cycle_deg,pressure_pa\n0,1\n\n180,-1\n360,1\n540,1\n"),
+            "t.csv: line 4: pressure -1 Pa: must be positive"
+        );
+        assert_eq!(
+            refused("cycle_deg,pressure_pa\n0,1\n180,1\n360,0\n540,1\n"),
+            "t.csv: line 4: pressure 0 Pa: must be positive"
+        );
+        assert_eq!(
+            refused("cycle_deg,pressure_pa\n10,1\n190,1\n370,1\n550,1\n"),
+            "t.csv: the angles must fall on multiples of 180°"
+        );
+    }
 }
