@@ -258,6 +258,47 @@ pub fn parse_pressure_trace(text: &str, shown: &str, cycle_deg: f64) -> Result<V
 mod tests {
     use super::*;
 
+    /// A scenario's engine and gas trace, when relative, are its folder's; absolute ones are
+    /// kept. A key the scenario does not have is refused naming the file and its line.
+    #[test]
+    fn a_scenario_s_paths_are_its_folder_s_and_its_errors_name_the_line() {
+        let dir = crate::scratch::ScratchDir::new("scenario-load");
+        let path = dir.join("run.toml");
+        std::fs::write(
+            &path,
+            "engine = \"engines/a.toml\"\n[simulation]\nstep_s = 1e-4\n\n[gas]\ntrace = \"p.csv\"\n",
+        )
+        .unwrap();
+        let s = Scenario::load(&path).unwrap();
+        assert_eq!(s.engine.unwrap(), dir.join("engines/a.toml"));
+        assert_eq!(s.gas.unwrap().trace, dir.join("p.csv"));
+        assert_eq!(s.simulation.step_s, Some(1e-4));
+        let absolute = dir.join("elsewhere.toml");
+        std::fs::write(
+            &path,
+            format!(
+                "engine = {:?}\n[gas]\ntrace = {:?}\n",
+                absolute.display().to_string(),
+                absolute.display().to_string()
+            ),
+        )
+        .unwrap();
+        let s = Scenario::load(&path).unwrap();
+        assert_eq!(s.engine.unwrap(), absolute);
+        assert_eq!(s.gas.unwrap().trace, absolute);
+        // an unknown key on the third line
+        std::fs::write(&path, "[simulation]\nstep_s = 1e-4\nstep = 2\n").unwrap();
+        let e = Scenario::load(&path).unwrap_err();
+        assert!(
+            e.starts_with(&format!("{}:3: unknown field `step`", path.display()))
+                && !e.contains('\n'),
+            "{e}"
+        );
+        // no file
+        let e = Scenario::load(&dir.join("none.toml")).unwrap_err();
+        assert!(e.contains("none.toml: cannot read the scenario: "), "{e}");
+    }
+
     #[test]
     fn a_trace_is_rotated_to_start_at_0_whatever_its_first_row() {
         // vengine cycle's rows are the step ends, from one step to the cycle's end
