@@ -197,8 +197,11 @@ fn a_fired_end_gas_follows_its_isentrope_and_knocks_where_the_quadrature_does() 
         }
     });
     let integral = summaries[2].knock_integral;
-    // measured: 7.1e-7 of 2.33 (6.0e-7 on a 1° grid: the states' own error at the 1e-7
-    // tolerance, not the quadrature's; the trapezoids alone 2.8e-5, 1.1e-4)
+    // measured: 7.1e-7 of 2.33 (6.0e-7 on a 1° grid; 7.1e-7 still at a 1e-9 tolerance: not
+    // the states' error but the NASA data's: the test integrates cp/T, the model solves
+    // s°(T_u), and the data's two ranges' s° do not meet ∫cp/T exactly at 1000 K, which the
+    // end gas crosses, moving T_u some 4e-4 K above it; with the data's own s° the sum agrees
+    // to 8.0e-8; the trapezoids alone 2.8e-5, 1.1e-4)
     assert!(
         (integral - sum).abs() < 2e-6 * sum,
         "{integral} against {sum}"
@@ -659,8 +662,10 @@ fn a_burn_begun_before_the_intake_closes_counts_from_the_closing() {
     let (sum, _) = quadrature(&knock, &steps, records.clone(), dt, from_spark);
     let sum = sum + before_first(&knock, &steps, &records, from_spark);
     let integral = summaries[2].knock_integral;
-    // measured: 1.1e-6 of 9.17 (the states' own error at the 1e-7 tolerance, as for the burn
-    // sparked with the valves shut)
+    // measured: 1.1e-6 of 9.17, the same at a 1e-9 tolerance and on a 0.25° grid: the NASA
+    // data's s° against the test's ∫cp/T across 1000 K, as for the burn sparked with the
+    // valves shut (T_u 3.9e-4 K apart at 1122 K, 3.6e-9 K at 943 K; with the data's own s°
+    // the sum agrees to 3.3e-9)
     assert!(
         (integral - sum).abs() < 2e-6 * sum,
         "{integral} against {sum}"
