@@ -320,6 +320,12 @@ mod tests {
             parse_pressure_trace(half, "t", 720.0).unwrap(),
             [1.0, 2.0, 3.0, 4.0]
         );
+        // angles written to fewer digits: within a millionth of the step (1.8e-4° here)
+        let rounded = "cycle_deg,pressure_pa\n0,1\n180.0001,2\n360,3\n539.9999,4\n";
+        assert_eq!(
+            parse_pressure_trace(rounded, "t", 720.0).unwrap(),
+            [1.0, 2.0, 3.0, 4.0]
+        );
         let before = "cycle_deg,pressure_pa\n-720,1\n-540,2\n-360,3\n-180,4\n";
         assert_eq!(
             parse_pressure_trace(before, "t", 720.0).unwrap(),
@@ -369,6 +375,10 @@ mod tests {
         assert_eq!(
             refused("cycle_deg,pressure_pa\n0,1\n180,1\n360,0\n540,1\n"),
             "t.csv: line 4: pressure 0 Pa: must be positive"
+        );
+        assert_eq!(
+            refused("cycle_deg,pressure_pa\n0,1\n180.0002,1\n360,1\n540,1\n"),
+            "t.csv: line 3: the angles must step by 180° through one 720° cycle"
         );
         assert_eq!(
             refused("cycle_deg,pressure_pa\n10,1\n190,1\n370,1\n550,1\n"),
