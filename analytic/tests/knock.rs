@@ -67,17 +67,9 @@ fn window(steps: &[MotoredStep], end_deg: f64) -> std::ops::RangeInclusive<usize
     first..=last
 }
 
-/// The knock integral from the intake's closing (the window's start, found here by bisection
-/// on the built-in intake's area at 3000 rpm) to the first of `records` (which is the first
-/// step's end after it): 1/τ at that record over the time between, by the rectangle (the
-/// piece is 7.8e-8 of the adiabatic test's window, so the rule's error, a part of that, stays
-/// inside the test's 3e-8).
-fn before_first(
-    knock: &KnockModel,
-    steps: &[MotoredStep],
-    records: &std::ops::RangeInclusive<usize>,
-    unburned: impl Fn(usize) -> f64,
-) -> f64 {
+/// The built-in intake's closing at 3000 rpm (cycle angle, rad): the first angle without
+/// area after its peak, by bisection on the area.
+fn intake_closing() -> f64 {
     use vengine_analytic::sies::Valvetrain;
     let valves = common::built_in_valvetrain();
     let speed = rpm_to_rad_s(3000.0);
@@ -90,6 +82,40 @@ fn before_first(
             shut = mid;
         }
     }
+    shut
+}
+
+/// The end gas's temperature (K) compressed isentropically from (`p0` (Pa), `t0` (K)) to
+/// `p` (Pa): dT/d(ln p) = R·T/cp(T) for `gas`, by classical Runge–Kutta in 200 steps of ln p
+/// (the differential form, apart from the model's s°(T) route).
+fn isentrope(gas: &GasModel, p0: f64, t0: f64, p: f64) -> f64 {
+    let n = 200;
+    let h = (p / p0).ln() / n as f64;
+    let f = |t: f64| gas.gas_constant() * t / gas.cp(t);
+    let mut t = t0;
+    for _ in 0..n {
+        let k1 = f(t);
+        let k2 = f(t + 0.5 * h * k1);
+        let k3 = f(t + 0.5 * h * k2);
+        let k4 = f(t + h * k3);
+        t += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    }
+    t
+}
+
+/// The knock integral from the intake's closing (the window's start, [`intake_closing`]) to
+/// the first of `records` (which is the first
+/// step's end after it): 1/τ at that record over the time between, by the rectangle (the
+/// piece is 7.8e-8 of the adiabatic test's window, so the rule's error, a part of that, stays
+/// inside the test's 3e-8).
+fn before_first(
+    knock: &KnockModel,
+    steps: &[MotoredStep],
+    records: &std::ops::RangeInclusive<usize>,
+    unburned: impl Fn(usize) -> f64,
+) -> f64 {
+    let speed = rpm_to_rad_s(3000.0);
+    let shut = intake_closing();
     let first = *records.start();
     let gap = (steps[first].cycle_angle - shut) / speed;
     assert!(
@@ -172,21 +198,10 @@ fn a_fired_end_gas_follows_its_isentrope_and_knocks_where_the_quadrature_does() 
     assert!((steps[spark].cycle_angle.to_degrees() - 700.0).abs() < 1e-9);
     let charge = Charge::new(&GasModel::nasa_air(), &burn.products).unwrap();
     let unburned_gas = charge.at(steps[spark].burned_fraction);
-    // the end gas's isentrope dT/d(ln p) = R·T/cp(T), by classical Runge–Kutta in ln p from
-    // the burn's start to each record's pressure
+    // the end gas's isentrope from the burn's start to each record's pressure
     let isentrope = |p: f64| {
-        let (p0, mut t) = (steps[spark].pressure, steps[spark].temperature);
-        let n = 200;
-        let h = (p / p0).ln() / n as f64;
-        let f = |t: f64| unburned_gas.gas_constant() * t / unburned_gas.cp(t);
-        for _ in 0..n {
-            let k1 = f(t);
-            let k2 = f(t + 0.5 * h * k1);
-            let k3 = f(t + 0.5 * h * k2);
-            let k4 = f(t + h * k3);
-            t += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-        }
-        t
+        let (p0, t0) = (steps[spark].pressure, steps[spark].temperature);
+        isentrope(&unburned_gas, p0, t0, p)
     };
     let knock = burn.knock.unwrap();
     let (sum, onset) = quadrature(&knock, &steps, records, dt, |k| {
@@ -614,18 +629,8 @@ fn the_knock_window_ends_with_a_burn_that_ends_within_a_step() {
 /// at the closing, the burning charge's mean state: 9.51 against 9.17, 3.7% high.
 #[test]
 fn a_burn_begun_before_the_intake_closes_counts_from_the_closing() {
-    use vengine_analytic::sies::Valvetrain;
     let speed = rpm_to_rad_s(3000.0);
-    let valves = common::built_in_valvetrain();
-    let (mut open, mut shut) = (470f64.to_radians(), 720f64.to_radians());
-    for _ in 0..60 {
-        let mid = 0.5 * (open + shut);
-        if valves.areas(mid, speed).0 > 0.0 {
-            open = mid;
-        } else {
-            shut = mid;
-        }
-    }
+    let shut = intake_closing();
     let step_deg = 720.0 / STEPS as f64;
     let start_deg = ((shut.to_degrees() - 10.0) / step_deg).floor() * step_deg;
     let burn = Combustion {
@@ -642,21 +647,10 @@ fn a_burn_begun_before_the_intake_closes_counts_from_the_closing() {
     assert!((steps[spark].cycle_angle.to_degrees() - start_deg).abs() < 1e-9);
     assert!(steps[spark].intake_flow != 0.0 && spark < *records.start());
     let charge = Charge::new(&GasModel::nasa_air(), &burn.products).unwrap();
-    // the end gas's isentrope dT/d(ln p) = R·T/cp(T) from record `from` to pressure `p`
+    // the end gas's isentrope from record `from` to pressure `p`
     let isentrope = |from: usize, p: f64| {
         let gas = charge.at(steps[from].burned_fraction);
-        let (p0, mut t) = (steps[from].pressure, steps[from].temperature);
-        let n = 200;
-        let h = (p / p0).ln() / n as f64;
-        let f = |t: f64| gas.gas_constant() * t / gas.cp(t);
-        for _ in 0..n {
-            let k1 = f(t);
-            let k2 = f(t + 0.5 * h * k1);
-            let k3 = f(t + 0.5 * h * k2);
-            let k4 = f(t + h * k3);
-            t += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-        }
-        t
+        isentrope(&gas, steps[from].pressure, steps[from].temperature, p)
     };
     let from_spark = |k: usize| isentrope(spark, steps[k].pressure);
     let (sum, _) = quadrature(&knock, &steps, records.clone(), dt, from_spark);
