@@ -205,9 +205,8 @@ pub fn parse_pressure_trace(text: &str, shown: &str, cycle_deg: f64) -> Result<V
             .ok_or_else(|| format!("{shown}: no {name} column"))
     };
     let (ia, ip) = (column("cycle_deg")?, column("pressure_pa")?);
+    // (angle (°), pressure (Pa), its line in the file for the errors; blank lines skipped)
     let mut points = Vec::new();
-    // each point's line in the file (blank lines skipped), for the errors
-    let mut lines_of = Vec::new();
     for (k, line) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
         let fields: Vec<&str> = line.split(',').collect();
         let value = |i: usize, name: &str| -> Result<f64, String> {
@@ -217,26 +216,24 @@ pub fn parse_pressure_trace(text: &str, shown: &str, cycle_deg: f64) -> Result<V
                 .filter(|v| v.is_finite())
                 .ok_or_else(|| format!("{shown}: line {}: {name} is not a finite number", k + 2))
         };
-        points.push((value(ia, "cycle_deg")?, value(ip, "pressure_pa")?));
-        lines_of.push(k + 2);
+        points.push((value(ia, "cycle_deg")?, value(ip, "pressure_pa")?, k + 2));
     }
     let n = points.len();
     if n < 4 {
         return Err(format!("{shown}: needs at least 4 rows, has {n}"));
     }
     let step = cycle_deg / n as f64;
-    for (k, w) in points.windows(2).enumerate() {
+    for w in points.windows(2) {
         if ((w[1].0 - w[0].0) - step).abs() > 1e-6 * step {
             return Err(format!(
                 "{shown}: line {}: the angles must step by {step}° through one {cycle_deg}° cycle",
-                lines_of[k + 1]
+                w[1].2
             ));
         }
     }
-    if let Some(k) = points.iter().position(|(_, p)| *p <= 0.0) {
+    if let Some((_, p, line)) = points.iter().find(|(_, p, _)| *p <= 0.0) {
         return Err(format!(
-            "{shown}: line {}: pressure {} Pa: must be positive",
-            lines_of[k], points[k].1
+            "{shown}: line {line}: pressure {p} Pa: must be positive"
         ));
     }
     // rotate to start at 0°
@@ -248,7 +245,7 @@ pub fn parse_pressure_trace(text: &str, shown: &str, cycle_deg: f64) -> Result<V
     }
     let offset = first.round() as usize % n;
     let mut pressures = vec![0.0; n];
-    for (k, (_, p)) in points.iter().enumerate() {
+    for (k, (_, p, _)) in points.iter().enumerate() {
         pressures[(k + offset) % n] = *p;
     }
     Ok(pressures)
