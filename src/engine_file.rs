@@ -1123,6 +1123,12 @@ fn analytic_to_file(source: &str, e: AnalyticError) -> EngineFileError {
         AnalyticError::InvalidStrokes { strokes } => {
             ("strokes".into(), format!("is {strokes}; it must be 2 or 4"))
         }
+        // a sampled series (a run-up) is no engine file's
+        AnalyticError::InvalidSample {
+            series,
+            sample,
+            reason,
+        } => (series.to_string(), format!("sample {sample}: {reason}")),
     };
     EngineFileError::Invalid {
         path: source.to_string(),

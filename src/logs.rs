@@ -2,13 +2,13 @@
 
 use serde::Deserialize;
 use std::path::Path;
-use vengine_analytic::{DrivenComponent, RunUp};
+use vengine_analytic::{AnalyticError, DrivenComponent, RunUp};
 
 /// Reads a run-up log: CSV with a header naming `time_s` and `speed_rpm` (other columns
 /// ignored, `#` lines skipped). Errors name the file, the line and the reason.
 pub fn read_run_up(path: &Path) -> Result<RunUp, String> {
     let shown = path.display();
-    let mut columns = read_csv_columns(path, &["time_s", "speed_rpm"])?;
+    let (mut columns, lines) = read_csv_columns_with_lines(path, &["time_s", "speed_rpm"])?;
     let speed: Vec<f64> = columns
         .pop()
         .expect("two columns")
@@ -16,11 +16,12 @@ pub fn read_run_up(path: &Path) -> Result<RunUp, String> {
         .map(|rpm| rpm * std::f64::consts::PI / 30.0)
         .collect();
     let time = columns.pop().expect("two columns");
-    RunUp::new(time, speed).map_err(|e| {
-        format!(
-            "{shown}: {}",
-            e.to_string().trim_start_matches("run_up = NaN: ")
-        )
+    RunUp::new(time, speed).map_err(|e| match e {
+        AnalyticError::InvalidSample { sample, reason, .. } => {
+            format!("{shown}: line {}: {reason}", lines[sample - 1])
+        }
+        AnalyticError::OutOfRange { reason, .. } => format!("{shown}: {reason}"),
+        e => format!("{shown}: {e}"),
     })
 }
 

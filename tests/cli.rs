@@ -811,7 +811,7 @@ fn inertia_estimate_rejects_bad_logs() {
         (short.to_str().unwrap(), "too short"),
         (
             backwards.to_str().unwrap(),
-            "does not increase at sample 10",
+            "backwards-log.toml: line 11: the time 0 s does not increase (the sample before is at 0.8 s)",
         ),
         (no_column.to_str().unwrap(), "no time_s column"),
         (garbage.to_str().unwrap(), "line 2: speed_rpm \"fast\""),
@@ -819,7 +819,7 @@ fn inertia_estimate_rejects_bad_logs() {
         (fast.to_str().unwrap(), "share no speed range"),
         (
             glitch.to_str().unwrap(),
-            "sample 21: a speed of 2.000e36 rev/min is beyond 100 000 rev/min",
+            "line 22: a speed of 2.000e36 rev/min is beyond 100 000 rev/min",
         ),
         ("no/such.csv", "cannot read"),
         // the same log twice: no inertia shows (it wrote inf with exit 0)

@@ -26,6 +26,16 @@ pub enum AnalyticError {
         /// What the range is and why.
         reason: String,
     },
+    /// One sample of a sampled series (a logged run-up) is unusable.
+    #[error("{series} sample {sample}: {reason}")]
+    InvalidSample {
+        /// The series' name (e.g. `run_up`).
+        series: &'static str,
+        /// The sample's number in the series, from 1.
+        sample: usize,
+        /// What is wrong with it.
+        reason: String,
+    },
     /// The firing order is not a permutation of the cylinder numbers 1..=n.
     #[error("firing_order {order:?}: {reason}")]
     InvalidFiringOrder {

@@ -74,6 +74,10 @@ pub struct RunUp {
 impl RunUp {
     /// Checks the log: at least 2·`MIN_HALF_WINDOW` + 1 samples, finite, time strictly
     /// increasing, every speed within ±[`MAX_RUN_UP_SPEED`].
+    ///
+    /// A bad sample is refused as [`AnalyticError::InvalidSample`] naming the first one (from
+    /// 1), so that a reader can name its line; a log too short or of two lengths as
+    /// [`AnalyticError::OutOfRange`].
     pub fn new(time: Vec<f64>, speed: Vec<f64>) -> Result<Self, AnalyticError> {
         let bad = |reason: String| AnalyticError::OutOfRange {
             parameter: "run_up",
@@ -90,21 +94,34 @@ impl RunUp {
                 2 * MIN_HALF_WINDOW + 1
             )));
         }
+        let bad_sample = |index: usize, reason: String| AnalyticError::InvalidSample {
+            series: "run_up",
+            sample: index + 1,
+            reason,
+        };
         if let Some(i) = time.iter().chain(&speed).position(|v| !v.is_finite()) {
-            return Err(bad(format!(
-                "sample {} is not a finite number",
-                i % time.len() + 1
-            )));
+            let i = i % time.len();
+            let what = if time[i].is_finite() { "speed" } else { "time" };
+            return Err(bad_sample(i, format!("the {what} is not a finite number")));
         }
         if let Some(i) = time.windows(2).position(|w| w[1] <= w[0]) {
-            return Err(bad(format!("time does not increase at sample {}", i + 2)));
+            return Err(bad_sample(
+                i + 1,
+                format!(
+                    "the time {} s does not increase (the sample before is at {} s)",
+                    time[i + 1],
+                    time[i]
+                ),
+            ));
         }
         if let Some(i) = speed.iter().position(|w| w.abs() > MAX_RUN_UP_SPEED) {
-            return Err(bad(format!(
-                "sample {}: a speed of {:.3e} rev/min is beyond 100 000 rev/min, no crankshaft's (a logging glitch?)",
-                i + 1,
-                speed[i] * 30.0 / std::f64::consts::PI
-            )));
+            return Err(bad_sample(
+                i,
+                format!(
+                    "a speed of {:.3e} rev/min is beyond 100 000 rev/min, no crankshaft's (a logging glitch?)",
+                    speed[i] * 30.0 / std::f64::consts::PI
+                ),
+            ));
         }
         Ok(Self { time, speed })
     }

@@ -152,15 +152,22 @@ fn bad_logs_are_rejected_with_a_reason() {
     back[7] = 3.0;
     let err = RunUp::new(back, vec![1.0; 20]).unwrap_err();
     assert!(
-        err.to_string().contains("does not increase at sample 8"),
+        err.to_string()
+            == "run_up sample 8: the time 3 s does not increase (the sample before is at 6 s)",
         "{err}"
     );
     let mut nan = vec![1.0; 20];
     nan[4] = f64::NAN;
-    assert!(RunUp::new(t.clone(), nan)
-        .unwrap_err()
-        .to_string()
-        .contains("finite"));
+    assert_eq!(
+        RunUp::new(t.clone(), nan).unwrap_err().to_string(),
+        "run_up sample 5: the speed is not a finite number"
+    );
+    let mut inf = t.clone();
+    inf[11] = f64::INFINITY;
+    assert_eq!(
+        RunUp::new(inf, vec![1.0; 20]).unwrap_err().to_string(),
+        "run_up sample 12: the time is not a finite number"
+    );
     // no common speed range
     let slow = RunUp::new(t.clone(), t.iter().map(|x| 100.0 + x).collect()).unwrap();
     let fast = RunUp::new(t.clone(), t.iter().map(|x| 500.0 + x).collect()).unwrap();
@@ -225,7 +232,7 @@ fn more_bins_than_the_limit_are_refused() {
             .unwrap_err()
             .to_string();
         assert!(
-            err.contains(&format!("sample {}: a speed of", middle + 1))
+            err.starts_with(&format!("run_up sample {}: a speed of", middle + 1))
                 && err.contains("beyond 100 000 rev/min"),
             "{err}"
         );
