@@ -469,4 +469,411 @@ mod tests {
         let e = read_lift_file(&lift).unwrap_err();
         assert!(e.contains("line 2: no effective_radius_m column"), "{e}");
     }
+
+    /// `read` of `text` written as `name` in a fresh directory; its error with the directory
+    /// taken out (so that the messages compare whole).
+    fn read_as<T>(
+        name: &str,
+        text: &str,
+        read: impl Fn(&Path) -> Result<T, String>,
+    ) -> Result<T, String> {
+        // a directory of its own for each call: the tests run at once in one process
+        static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+        let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let dir = ScratchDir::new(&format!("logs-read-{call}"));
+        let path = file(&dir, name, text);
+        read(&path).map_err(|e| e.replace(&format!("{}/", dir.path().display()), ""))
+    }
+
+    /// A run-up's speeds are read in rev/min and kept in rad/s (3000 rev/min is 100π rad/s),
+    /// its other columns ignored and in any order; a bad sample is named by its line in the
+    /// file, comments and blank lines counted. Regression: the errors named the sample, one
+    /// line early after the header and more after comments.
+    #[test]
+    fn a_run_up_is_kept_in_radians_per_second_and_its_bad_samples_named_by_line() {
+        let rows = "0,0.5,3000\n0.1,0.5,3030\n0.2,0.5,3060\n0.3,0.5,3090\n0.4,0.5,3120\n";
+        let header = "# logged at 10 Hz\nspeed_rpm,x,time_s\n";
+        let swapped: String = rows
+            .lines()
+            .map(|l| {
+                let f: Vec<&str> = l.split(',').collect();
+                format!("{},{},{}\n", f[2], f[1], f[0])
+            })
+            .collect();
+        let run = read_as("run.csv", &format!("{header}{swapped}"), read_run_up).unwrap();
+        assert_eq!(run.time(), &[0.0, 0.1, 0.2, 0.3, 0.4]);
+        let pi = std::f64::consts::PI;
+        for (w, rpm) in run
+            .speed()
+            .iter()
+            .zip([3000.0, 3030.0, 3060.0, 3090.0, 3120.0])
+        {
+            // 1 rev/min = 2π rad / 60 s
+            assert!((w - rpm / 60.0 * 2.0 * pi).abs() < 1e-12 * w, "{w}");
+        }
+        assert!((run.speed()[0] - 100.0 * pi).abs() < 1e-12);
+
+        let log = |body: &str| read_as("log.csv", body, read_run_up).map(|_| ());
+        // the third sample is on line 7: two comments, a blank line and the header before it
+        let backwards = "# a run-up\n\ntime_s,speed_rpm\n0,1000\n0.1,1100\n# a gap\n0.1,1200\n0.3,1300\n0.4,1400\n";
+        assert_eq!(
+            log(backwards).unwrap_err(),
+            "log.csv: line 7: the time 0.1 s does not increase (the sample before is at 0.1 s)"
+        );
+        let glitch = "time_s,speed_rpm\n0,1000\n\n0.1,1100\n0.2,2e36\n0.3,1300\n0.4,1400\n";
+        assert_eq!(
+            log(glitch).unwrap_err(),
+            "log.csv: line 5: a speed of 2.000e36 rev/min is beyond 100 000 rev/min, no crankshaft's (a logging glitch?)"
+        );
+        assert_eq!(
+            log("time_s,speed_rpm\n0,1000\n0.1,1100\n").unwrap_err(),
+            "log.csv: 2 samples is too short (at least 5 are needed)"
+        );
+        assert_eq!(
+            log("time_s,rpm\n0,1000\n").unwrap_err(),
+            "log.csv: line 1: the header has no speed_rpm column (it has time_s, rpm)"
+        );
+    }
+
+    /// A components file's crankshaft, chain and components are read as written; without a
+    /// chain or components there are none; a TOML error names its line.
+    #[test]
+    fn a_components_file_is_read_as_written() {
+        let text = "crankshaft_inertia_kg_m2 = 0.15\n\n[chain]\nmass_kg = 0.4\ncrank_sprocket_radius_m = 0.02\n\n[[component]]\nname = \"camshaft\"\ninertia_kg_m2 = 0.002\nspeed_ratio = 0.5\n\n[[component]]\nname = \"alternator\"\ninertia_kg_m2 = 0.0003\nspeed_ratio = 2.5\n";
+        let c = read_as("parts.toml", text, read_components).unwrap();
+        assert_eq!(
+            c,
+            Components {
+                crankshaft_inertia: 0.15,
+                chain: Some((0.4, 0.02)),
+                components: vec![
+                    DrivenComponent {
+                        name: "camshaft".into(),
+                        inertia: 0.002,
+                        speed_ratio: 0.5,
+                    },
+                    DrivenComponent {
+                        name: "alternator".into(),
+                        inertia: 0.0003,
+                        speed_ratio: 2.5,
+                    },
+                ],
+            }
+        );
+        let bare = read_as(
+            "bare.toml",
+            "crankshaft_inertia_kg_m2 = 0.1\n",
+            read_components,
+        );
+        assert_eq!(
+            bare.unwrap(),
+            Components {
+                crankshaft_inertia: 0.1,
+                chain: None,
+                components: vec![],
+            }
+        );
+        let e = read_as(
+            "typo.toml",
+            "crankshaft_inertia_kg_m2 = 0.1\n\n[chain]\nmass = 0.4\n",
+            read_components,
+        )
+        .unwrap_err();
+        assert!(e.starts_with("typo.toml:4: unknown field `mass`"), "{e}");
+        assert!(!e.contains('\n'), "{e}");
+        let e = read_as("none.toml", "", read_components).unwrap_err();
+        assert!(
+            e.starts_with("none.toml:1: missing field `crankshaft_inertia_kg_m2`"),
+            "{e}"
+        );
+    }
+
+    /// Eight points every 45° from 0 (the fewest the reader takes), radii in mm.
+    const EIGHT: [(f64, f64); 8] = [
+        (0.0, 20.0),
+        (45.0, 21.0),
+        (90.0, 24.0),
+        (135.0, 21.0),
+        (180.0, 20.0),
+        (225.0, 20.0),
+        (270.0, 20.0),
+        (315.0, 20.0),
+    ];
+
+    /// `EIGHT` written with `separator`, one point a line.
+    fn eight(separator: &str) -> String {
+        EIGHT
+            .iter()
+            .map(|(a, r)| format!("{a}{separator}{r}\n"))
+            .collect()
+    }
+
+    /// A cam profile is read in radians and metres from tab-, comma- or space-separated
+    /// columns, after comments and a header line, a closing 360° dropped (it repeats 0°).
+    #[test]
+    fn a_cam_profile_is_read_in_any_of_its_layouts() {
+        let expected: Vec<(f64, f64)> = EIGHT
+            .iter()
+            .enumerate()
+            .map(|(k, &(_, r))| (k as f64 * std::f64::consts::FRAC_PI_4, r / 1000.0))
+            .collect();
+        let profile = |text: &str| read_as("cam.txt", text, read_cam_profile);
+        for text in [
+            eight("\t"),
+            eight(","),
+            eight("  "),
+            format!("# from the drawing\n\ncam_deg,radius_mm\n{}", eight(", ")),
+            format!("angle radius\n{}360 20\n", eight(" ")),
+        ] {
+            let points = profile(&text).unwrap();
+            assert_eq!(points.len(), 8, "{text}");
+            for (&(a, r), &(ea, er)) in points.iter().zip(&expected) {
+                assert!(
+                    (a - ea).abs() < 4e-15 && (r - er).abs() < 1e-17,
+                    "{text}: {a} {r}"
+                );
+            }
+        }
+    }
+
+    /// Each of a cam profile's rules refused alone, naming the line where it has one.
+    #[test]
+    fn each_rule_of_a_cam_profile_is_refused_alone() {
+        let refused = |text: String| read_as("cam.txt", &text, read_cam_profile).unwrap_err();
+        let with = |line: usize, row: &str| {
+            let mut rows: Vec<String> = eight(" ").lines().map(String::from).collect();
+            rows[line - 1] = row.to_string();
+            rows.join("\n") + "\n"
+        };
+        assert_eq!(
+            refused(with(3, "90 24 1")),
+            "cam.txt: line 3: 3 columns, a profile has 2 (cam angle in degrees, radius in mm)"
+        );
+        assert_eq!(
+            refused(with(3, "90")),
+            "cam.txt: line 3: 1 columns, a profile has 2 (cam angle in degrees, radius in mm)"
+        );
+        assert_eq!(
+            refused(with(4, "inf 21")),
+            "cam.txt: line 4: the angle \"inf\" is not a finite number"
+        );
+        assert_eq!(
+            refused(with(4, "135 NaN")),
+            "cam.txt: line 4: the radius \"NaN\" is not a finite number"
+        );
+        // a header only before the first point: after it, a word is a bad number
+        assert_eq!(
+            refused(with(2, "angle radius")),
+            "cam.txt: line 2: the angle \"angle\" is not a finite number"
+        );
+        // one number among words is not a header
+        assert_eq!(
+            refused(format!("0 twenty\n{}", eight(" "))),
+            "cam.txt: line 1: the radius \"twenty\" is not a finite number"
+        );
+        for radius in ["0", "-20"] {
+            assert_eq!(
+                refused(with(5, &format!("180 {radius}"))),
+                format!("cam.txt: line 5: the radius {radius} mm must be positive")
+            );
+        }
+        let seven: String = eight(" ")
+            .lines()
+            .take(7)
+            .map(|l| format!("{l}\n"))
+            .collect();
+        assert_eq!(
+            refused(format!("# seven\n{seven}")),
+            "cam.txt: 7 points do not describe a lobe (at least 8 are needed)"
+        );
+        assert_eq!(
+            refused(format!("# c\n{}", with(1, "1e-8 20"))),
+            "cam.txt: line 2: the first angle is 0.00000001°, the profile must start at 0°"
+        );
+        // within 1e-9° of 0 is 0
+        assert!(read_as("cam.txt", &with(1, "1e-10 20"), read_cam_profile).is_ok());
+        assert_eq!(
+            refused(with(2, "0 21")),
+            "cam.txt: line 2: the angles must increase"
+        );
+        assert_eq!(
+            refused(with(2, "-45 21")),
+            "cam.txt: line 2: the angles must increase"
+        );
+        assert_eq!(
+            refused(with(6, "226 20")),
+            "cam.txt: line 6: the angle steps by 46° where the profile steps by 45° (the steps must be constant)"
+        );
+        // the steps' slack is a millionth of the step (of a degree on a step below 1°)
+        assert!(read_as("cam.txt", &with(6, "225.00004 20"), read_cam_profile).is_ok());
+        assert!(read_as("cam.txt", &with(6, "225.00005 20"), read_cam_profile).is_err());
+        let fine: String = (0..720)
+            .map(|k| format!("{} 20\n", k as f64 * 0.5))
+            .collect();
+        assert!(read_as("fine.txt", &fine, read_cam_profile).is_ok());
+        let off = fine.replace("\n100 20\n", "\n100.0000015 20\n");
+        assert!(read_as("fine.txt", &off, read_cam_profile).is_err());
+        let off = fine.replace("\n100 20\n", "\n100.0000008 20\n");
+        assert!(read_as("fine.txt", &off, read_cam_profile).is_ok());
+        // a closing angle past 315° that is not 360°, or a profile short of one turn
+        assert_eq!(
+            refused(format!("{}360.5 20\n", eight(" "))),
+            "cam.txt: line 9: the angle steps by 45.5° where the profile steps by 45° (the steps must be constant)"
+        );
+        let twelve: String = (0..12).map(|k| format!("{} 20\n", k * 45)).collect();
+        assert_eq!(
+            refused(twelve),
+            "cam.txt: line 12: the profile ends at 495°; with its 45° step it must end at 315° to cover one revolution"
+        );
+        let short: String = (0..9).map(|k| format!("{} 20\n", k * 30)).collect();
+        assert_eq!(
+            refused(short),
+            "cam.txt: line 9: the profile ends at 240°; with its 30° step it must end at 330° to cover one revolution"
+        );
+    }
+
+    /// Eight points every 90° of the 720° cycle in the contact solver's layout (tabs; lift and
+    /// radius in mm).
+    fn solver_lift() -> String {
+        (0..8)
+            .map(|k| format!("{}\t{}\t{}\n", k * 90, [0, 2, 8, 2, 0, 0, 0, 0][k], 17 + k))
+            .collect()
+    }
+
+    /// A lift file is read from the contact solver's layout (mm) or from `vengine cam solve`'s
+    /// CSV (m, its columns found by name in any order, others ignored).
+    #[test]
+    fn a_lift_file_is_read_in_either_layout() {
+        let lifts = [0.0, 0.002, 0.008, 0.002, 0.0, 0.0, 0.0, 0.0];
+        let radii: Vec<f64> = (0..8).map(|k| (17 + k) as f64 / 1000.0).collect();
+        let angles: Vec<f64> = (0..8).map(|k| k as f64 * 90.0).collect();
+        let check = |l: LiftFile| {
+            assert_eq!(l.crank_deg, angles);
+            for ((a, b), (c, d)) in l.lift.iter().zip(lifts).zip(l.radius.iter().zip(&radii)) {
+                assert!((a - b).abs() < 1e-18 && (c - d).abs() < 1e-17, "{a} {c}");
+            }
+        };
+        check(read_as("lift.txt", &solver_lift(), read_lift_file).unwrap());
+        let spaced = format!("# solver output\n\n{}", solver_lift().replace('\t', "  "));
+        check(read_as("lift.txt", &spaced, read_lift_file).unwrap());
+        let csv: String = (0..8)
+            .map(|k| format!("{},9,{},{}\n", radii[k], lifts[k], angles[k]))
+            .collect();
+        let csv =
+            format!("# from vengine cam solve\neffective_radius_m, x, lift_m, crank_deg\n{csv}");
+        check(read_as("lift.csv", &csv, read_lift_file).unwrap());
+    }
+
+    /// Each of a lift file's rules refused alone.
+    #[test]
+    fn each_rule_of_a_lift_file_is_refused_alone() {
+        let refused = |text: &str| read_as("lift.txt", text, read_lift_file).unwrap_err();
+        let with = |line: usize, row: &str| {
+            let mut rows: Vec<String> = solver_lift().lines().map(String::from).collect();
+            rows[line - 1] = row.to_string();
+            rows.join("\n") + "\n"
+        };
+        assert_eq!(refused("# nothing\n\n"), "lift.txt: the file is empty");
+        assert_eq!(
+            refused(&with(3, "180\t8")),
+            "lift.txt: line 3: 2 columns, expected 3"
+        );
+        assert_eq!(
+            refused("lift_m,crank_deg,effective_radius_m\n0,0\n"),
+            "lift.txt: line 2: 2 columns, expected 3"
+        );
+        assert_eq!(
+            refused(&with(4, "270\tinf\t20")),
+            "lift.txt: line 4: \"inf\" is not a finite number"
+        );
+        assert_eq!(
+            refused(&with(4, "270\t2\tNaN")),
+            "lift.txt: line 4: \"NaN\" is not a finite number"
+        );
+        let seven: String = solver_lift()
+            .lines()
+            .take(7)
+            .map(|l| format!("{l}\n"))
+            .collect();
+        assert_eq!(
+            refused(&seven),
+            "lift.txt: 7 points do not describe a lift curve"
+        );
+        let uneven = "lift.txt: the crank angles must start at 0 and step evenly";
+        assert_eq!(refused(&with(1, "0.5\t0\t17")), uneven);
+        assert_eq!(refused(&with(2, "0\t2\t18")), uneven);
+        assert_eq!(refused(&with(5, "361\t0\t21")), uneven);
+        // the steps' slack is 1e-6°
+        assert!(read_as("lift.txt", &with(5, "360.0000009\t0\t21"), read_lift_file).is_ok());
+        assert_eq!(refused(&with(5, "360.0000011\t0\t21")), uneven);
+        let backwards: String = (0..8).map(|k| format!("{}\t0\t17\n", -90 * k)).collect();
+        assert_eq!(refused(&backwards), uneven);
+        let nine: String = (0..9).map(|k| format!("{}\t0\t17\n", 90 * k)).collect();
+        assert_eq!(
+            refused(&nine),
+            "lift.txt: 9 points of 90° do not cover the 720° cycle"
+        );
+        let ten: String = (0..10).map(|k| format!("{}\t0\t17\n", 80 * k)).collect();
+        assert_eq!(
+            refused(&ten),
+            "lift.txt: 10 points of 80° do not cover the 720° cycle"
+        );
+        let nine_of_80: String = (0..9).map(|k| format!("{}\t0\t17\n", 80 * k)).collect();
+        assert!(read_as("lift.txt", &nine_of_80, read_lift_file).is_ok());
+        assert_eq!(
+            refused(&with(3, "180\t-0.001\t19")),
+            "lift.txt: a lift is negative"
+        );
+        // a lift of nothing is a lift
+        assert!(read_as("lift.txt", &with(3, "180\t0\t19"), read_lift_file).is_ok());
+    }
+
+    /// The named columns of a CSV file, with each row's line in the file; each refusal names
+    /// the line; the header alone as the readers take it.
+    #[test]
+    fn csv_columns_are_read_by_name_with_their_lines() {
+        let text = "# a table\n\nb, a ,c\n1,2,3\n# between\n4,5,6\n\n7,8,9\n";
+        let dir = ScratchDir::new("logs-csv-columns");
+        let path = file(&dir, "t.csv", text);
+        let (columns, lines) = read_csv_columns_with_lines(&path, &["a", "c"]).unwrap();
+        assert_eq!(columns, vec![vec![2.0, 5.0, 8.0], vec![3.0, 6.0, 9.0]]);
+        assert_eq!(lines, vec![4, 6, 8]);
+        assert_eq!(
+            read_csv_columns(&path, &["c", "b"]).unwrap(),
+            vec![vec![3.0, 6.0, 9.0], vec![1.0, 4.0, 7.0]]
+        );
+        assert_eq!(
+            read_csv_header(&path).unwrap(),
+            vec!["b".to_string(), "a".into(), "c".into()]
+        );
+        assert_eq!(read_csv_header(&dir.join("absent.csv")), None);
+        assert_eq!(
+            read_csv_header(&file(&dir, "blank.csv", "# only\n\n")),
+            None
+        );
+
+        let columns = |text: &str| read_as("t.csv", text, |p| read_csv_columns(p, &["a"]));
+        assert_eq!(
+            columns("# only\n \n").unwrap_err(),
+            "t.csv: the file is empty"
+        );
+        assert_eq!(
+            columns("a,b\n# none\n").unwrap_err(),
+            "t.csv: the file has a header but no rows"
+        );
+        assert_eq!(
+            columns("a,b\n1,2\n\n3\n").unwrap_err(),
+            "t.csv: line 4: 1 fields, the header has 2"
+        );
+        assert_eq!(
+            columns("a,b\n1,2\n3,4,5\n").unwrap_err(),
+            "t.csv: line 3: 3 fields, the header has 2"
+        );
+        assert_eq!(
+            columns("b,a\n1,2\n3,-inf\n").unwrap_err(),
+            "t.csv: line 3: a \"-inf\" is not a finite number"
+        );
+        // a column not asked for is not read
+        assert_eq!(columns("b,a\n1,2\nx,4\n").unwrap(), vec![vec![2.0, 4.0]]);
+    }
 }
