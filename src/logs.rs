@@ -236,7 +236,12 @@ pub fn read_lift_file(path: &Path) -> Result<LiftFile, String> {
         .peek()
         .map(|(i, l)| (*i, l.to_string()))
         .ok_or_else(|| format!("{shown}: the file is empty"))?;
-    let csv = first.chars().any(|c| c.is_alphabetic());
+    // a header is a line with a field that is not a number (a letter alone would take a
+    // row written with exponents, `0.000000e+00`, for one)
+    let csv = first
+        .split([',', '\t', ' '])
+        .filter(|s| !s.is_empty())
+        .any(|f| f.parse::<f64>().is_err());
     let (columns, scale) = if csv {
         let names: Vec<String> = first.split(',').map(|s| s.trim().to_string()).collect();
         let find = |n: &str| {
@@ -756,6 +761,20 @@ mod tests {
         check(read_as("lift.txt", &solver_lift(), read_lift_file).unwrap());
         let spaced = format!("# solver output\n\n{}", solver_lift().replace('\t', "  "));
         check(read_as("lift.txt", &spaced, read_lift_file).unwrap());
+        // regression: a first row written with exponents was taken for a CSV header
+        // ("line 1: no crank_deg column")
+        let exponents: String = solver_lift()
+            .lines()
+            .map(|l| {
+                let f: Vec<f64> = l.split('\t').map(|x| x.parse().unwrap()).collect();
+                format!("{:e}\t{:.6e}\t{:E}\n", f[0], f[1], f[2])
+            })
+            .collect();
+        assert!(
+            exponents.starts_with("0e0\t0.000000e0\t1.7E1\n"),
+            "{exponents}"
+        );
+        check(read_as("lift.txt", &exponents, read_lift_file).unwrap());
         let csv: String = (0..8)
             .map(|k| format!("{},9,{},{}\n", radii[k], lifts[k], angles[k]))
             .collect();
