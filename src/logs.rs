@@ -77,6 +77,38 @@ pub fn read_components(path: &Path) -> Result<Components, String> {
             e.message().lines().next().unwrap_or("invalid TOML")
         )
     })?;
+    // each value against its key, as the file names it
+    let check = |key: String, value: f64| {
+        if value.is_finite() && value >= 0.0 {
+            Ok(())
+        } else {
+            Err(format!(
+                "{shown}: {key} = {value}: must be a finite number, not negative"
+            ))
+        }
+    };
+    check(
+        "crankshaft_inertia_kg_m2".into(),
+        raw.crankshaft_inertia_kg_m2,
+    )?;
+    if let Some(c) = &raw.chain {
+        check("chain.mass_kg".into(), c.mass_kg)?;
+        check(
+            "chain.crank_sprocket_radius_m".into(),
+            c.crank_sprocket_radius_m,
+        )?;
+    }
+    for (k, c) in raw.component.iter().enumerate() {
+        let key = |field: &str| format!("component {} ({:?}): {field}", k + 1, c.name);
+        check(key("inertia_kg_m2"), c.inertia_kg_m2)?;
+        if !c.speed_ratio.is_finite() {
+            return Err(format!(
+                "{shown}: {} = {}: must be a finite number",
+                key("speed_ratio"),
+                c.speed_ratio
+            ));
+        }
+    }
     Ok(Components {
         crankshaft_inertia: raw.crankshaft_inertia_kg_m2,
         chain: raw.chain.map(|c| (c.mass_kg, c.crank_sprocket_radius_m)),
@@ -586,6 +618,37 @@ mod tests {
         .unwrap_err();
         assert!(e.starts_with("typo.toml:4: unknown field `mass`"), "{e}");
         assert!(!e.contains('\n'), "{e}");
+        // each value refused alone, naming its key (and the component by number and name)
+        for (line, value, key) in [
+            (1, "-0.1", "crankshaft_inertia_kg_m2 = -0.1"),
+            (1, "nan", "crankshaft_inertia_kg_m2 = NaN"),
+            (4, "-0.4", "chain.mass_kg = -0.4"),
+            (5, "inf", "chain.crank_sprocket_radius_m = inf"),
+            (
+                9,
+                "-0.002",
+                "component 1 (\"camshaft\"): inertia_kg_m2 = -0.002",
+            ),
+            (
+                15,
+                "-inf",
+                "component 2 (\"alternator\"): speed_ratio = -inf",
+            ),
+        ] {
+            let mut lines: Vec<String> = text.lines().map(String::from).collect();
+            let (name, _) = lines[line - 1].split_once(" = ").unwrap();
+            lines[line - 1] = format!("{name} = {value}");
+            let e = read_as("parts.toml", &(lines.join("\n") + "\n"), read_components).unwrap_err();
+            let rule = if key.contains("speed_ratio") {
+                "must be a finite number"
+            } else {
+                "must be a finite number, not negative"
+            };
+            assert_eq!(e, format!("parts.toml: {key}: {rule}"));
+        }
+        // nothing turning, a gear turning backwards: both are inertias
+        let still = text.replace("= 0.002", "= 0").replace("= 2.5", "= -2.5");
+        assert!(read_as("parts.toml", &still, read_components).is_ok());
         let e = read_as("none.toml", "", read_components).unwrap_err();
         assert!(
             e.starts_with("none.toml:1: missing field `crankshaft_inertia_kg_m2`"),
