@@ -7119,28 +7119,30 @@ fn valve_signal(args: ValveSignalArgs) -> anyhow::Result<ExitCode> {
                   cylinder: usize,
                   valves: &vengine::engine_file::ValveSection|
      -> anyhow::Result<vengine::analytic::LiftSignal> {
-        let columns = vengine::logs::read_csv_columns(path, &["theta_deg", "volts"])
-            .map_err(|e| anyhow!(e))?;
+        let (columns, lines) =
+            vengine::logs::read_csv_columns_with_lines(path, &["theta_deg", "volts"])
+                .map_err(|e| anyhow!(e))?;
         let mut s = vengine::analytic::LiftSignal::new(7200, cycle).expect("a valid resolution");
-        for w in columns[0].windows(2) {
+        for (k, w) in columns[0].windows(2).enumerate() {
             if w[1] <= w[0] {
                 bail!(
-                    "{}: theta_deg must increase ({} then {})",
+                    "{}: line {}: theta_deg must increase ({} after {})",
                     path.display(),
-                    w[0],
-                    w[1]
+                    lines[k + 1],
+                    w[1],
+                    w[0]
                 );
             }
         }
         // the sensor cylinder's own (unbounded) engine angle indexes the signal
         let phase = engine.phases()[cylinder - 1];
-        for (&deg, &volts) in columns[0].iter().zip(&columns[1]) {
+        for ((&deg, &volts), line) in columns[0].iter().zip(&columns[1]).zip(&lines) {
             let lift = (args.gain_m_per_v * (volts - args.offset_v)).max(0.0);
             // no valve lifts by more than its head's diameter (L/D of 0.25–0.35 is usual):
             // beyond it the gain, the offset or the sample is wrong, not the valve
             if lift > valves.head_diameter {
                 bail!(
-                    "{}: at theta_deg {deg:?}, {volts:?} V is a lift of {lift:?} m (--gain-m-per-v {}, --offset-v {}), beyond the valve head's {} mm diameter",
+                    "{}: line {line}: at theta_deg {deg:?}, {volts:?} V is a lift of {lift:?} m (--gain-m-per-v {}, --offset-v {}), beyond the valve head's {} mm diameter",
                     path.display(),
                     args.gain_m_per_v,
                     args.offset_v,

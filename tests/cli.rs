@@ -2231,21 +2231,41 @@ fn valve_lift_signal_replicates_one_valve_to_every_cylinder() {
     args[6] = "5";
     rejected(&vengine(&args), &["--intake-cylinder 5", "1 to 4"]);
     let backwards = dir.join("backwards.csv");
-    std::fs::write(&backwards, "theta_deg,volts\n0,0.5\n10,0.6\n5,0.7\n").unwrap();
+    std::fs::write(
+        &backwards,
+        "# a probe log\ntheta_deg,volts\n0,0.5\n\n10,0.6\n5,0.7\n",
+    )
+    .unwrap();
     let mut args = base.to_vec();
     args[4] = backwards.to_str().unwrap();
-    rejected(&vengine(&args), &["backwards.csv", "must increase"]);
+    // named by its line in the file (regression: no line was named)
+    rejected(
+        &vengine(&args),
+        &["backwards.csv: line 6: theta_deg must increase (5 after 10)"],
+    );
     let mut args = base.to_vec();
     let missing = dir.join("nope.csv");
     args[2] = missing.to_str().unwrap();
     rejected(&vengine(&args), &["nope.csv", "cannot read"]);
     // a gain (or a sample) that makes a lift beyond the valve head's diameter: refused, not
     // written as a lift of 10^297 m (regression)
+    // the first sample off the seat, named by its line (a comment and the header first)
     let mut args = base.to_vec();
     args[10] = "1e300";
+    let intake_lift = column(&truth, "cyl2_intake_lift_m");
+    let first = (200..200 + 2160)
+        .find(|k| 0.5 + intake_lift[k % 1440] / 0.002 > 0.5)
+        .unwrap();
     rejected(
         &vengine(&args),
-        &["intake.csv: at theta_deg", "beyond the valve head's"],
+        &[
+            &format!(
+                "intake.csv: line {}: at theta_deg {:?}, ",
+                first - 200 + 3,
+                first as f64 * 0.5
+            ),
+            "beyond the valve head's",
+        ],
     );
 }
 
