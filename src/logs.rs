@@ -297,6 +297,8 @@ pub fn read_lift_file(path: &Path) -> Result<LiftFile, String> {
         lift: Vec::new(),
         radius: Vec::new(),
     };
+    // each point's line in the file, for the errors found after reading
+    let mut rows = Vec::new();
     for (index, line) in lines {
         let fields: Vec<&str> = line
             .split([',', '\t', ' '])
@@ -326,21 +328,31 @@ pub fn read_lift_file(path: &Path) -> Result<LiftFile, String> {
         out.crank_deg.push(num(columns.0)?);
         out.lift.push(num(columns.1)? * scale);
         out.radius.push(num(columns.2)? * scale);
+        rows.push(index + 1);
     }
     let n = out.crank_deg.len();
     if n < 8 {
         return Err(format!("{shown}: {n} points do not describe a lift curve"));
     }
-    let step = out.crank_deg[1] - out.crank_deg[0];
-    if out.crank_deg[0] != 0.0
-        || step <= 0.0
-        || out
-            .crank_deg
-            .windows(2)
-            .any(|w| ((w[1] - w[0]) - step).abs() > 1e-6)
-    {
+    let angle = &out.crank_deg;
+    if angle[0] != 0.0 {
         return Err(format!(
-            "{shown}: the crank angles must start at 0 and step evenly"
+            "{shown}: line {}: the first crank angle is {}°, a lift curve starts at 0°",
+            rows[0], angle[0]
+        ));
+    }
+    let step = angle[1] - angle[0];
+    if step <= 0.0 {
+        return Err(format!(
+            "{shown}: line {}: the crank angles must increase",
+            rows[1]
+        ));
+    }
+    if let Some(k) = (1..n).find(|&k| ((angle[k] - angle[k - 1]) - step).abs() > 1e-6) {
+        return Err(format!(
+            "{shown}: line {}: the crank angle steps by {}° where the curve steps by {step}° (the steps must be constant)",
+            rows[k],
+            angle[k] - angle[k - 1]
         ));
     }
     if ((n as f64) * step - 720.0).abs() > 1e-6 {
@@ -348,8 +360,8 @@ pub fn read_lift_file(path: &Path) -> Result<LiftFile, String> {
             "{shown}: {n} points of {step}° do not cover the 720° cycle"
         ));
     }
-    if out.lift.iter().any(|l| *l < 0.0) {
-        return Err(format!("{shown}: a lift is negative"));
+    if let Some(k) = out.lift.iter().position(|l| *l < 0.0) {
+        return Err(format!("{shown}: line {}: the lift is negative", rows[k]));
     }
     Ok(out)
 }
@@ -881,15 +893,25 @@ mod tests {
             refused(&seven),
             "lift.txt: 7 points do not describe a lift curve"
         );
-        let uneven = "lift.txt: the crank angles must start at 0 and step evenly";
-        assert_eq!(refused(&with(1, "0.5\t0\t17")), uneven);
-        assert_eq!(refused(&with(2, "0\t2\t18")), uneven);
-        assert_eq!(refused(&with(5, "361\t0\t21")), uneven);
+        assert_eq!(
+            refused(&format!("# solver\n{}", with(1, "0.5\t0\t17"))),
+            "lift.txt: line 2: the first crank angle is 0.5°, a lift curve starts at 0°"
+        );
+        let increase = "lift.txt: line 2: the crank angles must increase";
+        assert_eq!(refused(&with(2, "0\t2\t18")), increase);
+        let backwards: String = (0..8).map(|k| format!("{}\t0\t17\n", -90 * k)).collect();
+        assert_eq!(refused(&backwards), increase);
+        assert_eq!(
+            refused(&with(5, "361\t0\t21")),
+            "lift.txt: line 5: the crank angle steps by 91° where the curve steps by 90° (the steps must be constant)"
+        );
         // the steps' slack is 1e-6°
         assert!(read_as("lift.txt", &with(5, "360.0000009\t0\t21"), read_lift_file).is_ok());
-        assert_eq!(refused(&with(5, "360.0000011\t0\t21")), uneven);
-        let backwards: String = (0..8).map(|k| format!("{}\t0\t17\n", -90 * k)).collect();
-        assert_eq!(refused(&backwards), uneven);
+        let e = refused(&format!("\n{}", with(5, "360.0000011\t0\t21")));
+        assert!(
+            e.starts_with("lift.txt: line 6: the crank angle steps by 90.0000011"),
+            "{e}"
+        );
         let nine: String = (0..9).map(|k| format!("{}\t0\t17\n", 90 * k)).collect();
         assert_eq!(
             refused(&nine),
@@ -903,8 +925,8 @@ mod tests {
         let nine_of_80: String = (0..9).map(|k| format!("{}\t0\t17\n", 80 * k)).collect();
         assert!(read_as("lift.txt", &nine_of_80, read_lift_file).is_ok());
         assert_eq!(
-            refused(&with(3, "180\t-0.001\t19")),
-            "lift.txt: a lift is negative"
+            refused(&format!("# a\n# b\n{}", with(3, "180\t-0.001\t19"))),
+            "lift.txt: line 5: the lift is negative"
         );
         // a lift of nothing is a lift
         assert!(read_as("lift.txt", &with(3, "180\t0\t19"), read_lift_file).is_ok());
