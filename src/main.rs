@@ -3512,16 +3512,51 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
                 .with_context(|| format!("cannot write {}", record.display()))?;
         }
         if path.exists() {
-            let text = vengine::logs::read_text(path, vengine::logs::LOG_LIMIT_BYTES)
+            let mut text = vengine::logs::read_text(path, vengine::logs::LOG_LIMIT_BYTES)
                 .with_context(|| format!("cannot read {} to resume it", path.display()))?;
-            let mut lines = text.lines();
-            if lines.next() != Some(MAP_HEADER) {
+            if text.lines().next() != Some(MAP_HEADER) {
                 bail!(
                     "{}: exists and is not a map with these columns; remove it or choose another --output",
                     path.display()
                 );
             }
-            for line in lines.filter(|l| !l.trim().is_empty()) {
+            // every row is written whole with its newline: a last one without it was cut off
+            // mid-write (a full disk, a power loss), its numbers maybe cut short too, and a
+            // row appended to it would run on from it; it is taken off and its point computed
+            // again
+            if !text.ends_with('\n') {
+                let mend = |end: Option<usize>| {
+                    let mut f = std::fs::OpenOptions::new();
+                    match end {
+                        Some(len) => f.write(true).open(path).and_then(|f| f.set_len(len as u64)),
+                        None => f
+                            .append(true)
+                            .open(path)
+                            .and_then(|mut f| f.write_all(b"\n")),
+                    }
+                    .with_context(|| format!("cannot mend the cut-off end of {}", path.display()))
+                };
+                match text.rfind('\n') {
+                    // the header alone, short of its newline: given it
+                    None => {
+                        mend(None)?;
+                        text.push('\n');
+                    }
+                    Some(i) => {
+                        mend(Some(i + 1))?;
+                        eprintln!(
+                            "vengine map: {}: line {}: the last row was cut off mid-write ({:?}): taken off, its point computed again",
+                            path.display(),
+                            text.lines().count(),
+                            &text[i + 1..]
+                        );
+                        text.truncate(i + 1);
+                    }
+                }
+            }
+            let mut lines = text.lines().enumerate();
+            lines.next();
+            for (index, line) in lines.filter(|(_, l)| !l.trim().is_empty()) {
                 let row: Option<Vec<f64>> =
                     line.split(',').map(|v| v.parse::<f64>().ok()).collect();
                 match row
@@ -3529,7 +3564,11 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
                     .and_then(|r| MapKey::of_row(r, args.fixed_spark))
                 {
                     Some(p) => done.push(p),
-                    None => bail!("{}: cannot resume from the row {line:?}", path.display()),
+                    None => bail!(
+                        "{}: line {}: cannot resume from the row {line:?}",
+                        path.display(),
+                        index + 1
+                    ),
                 }
             }
         }
@@ -3705,7 +3744,8 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
                 .open(path)
                 .with_context(|| format!("cannot open {}", path.display()))?;
             if fresh {
-                writeln!(out, "{MAP_HEADER}")?;
+                // in one write, as each row is
+                out.write_all(format!("{MAP_HEADER}\n").as_bytes())?;
             }
             let out = Mutex::new(out);
             pool.install(|| {

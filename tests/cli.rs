@@ -2838,6 +2838,39 @@ fn map_of_the_built_in_engine_and_its_resume() {
         again.lines().any(|l| l == removed),
         "the recomputed row differs:\n{removed}\n{again}"
     );
+    // a last row cut off mid-write (no newline: a full disk, a power loss), here half a row
+    // or a whole one short of its newline, is taken off and its point computed again; it was
+    // refused, or (cut within its last number) taken as done with that number short, and the
+    // next row appended ran on from it (regression)
+    for cut in [removed.len() / 2, removed.len()] {
+        std::fs::write(&path, lines.join("\n") + "\n" + &removed[..cut]).unwrap();
+        let e = with_output(&[]);
+        assert!(
+            e.contains("line 5: the last row was cut off mid-write") && e.contains("1 to compute"),
+            "{e}"
+        );
+        assert_eq!(
+            std::fs::read_to_string(&path).unwrap(),
+            lines.join("\n") + "\n" + removed + "\n"
+        );
+    }
+    // the header alone, cut off before its newline: given it, every point computed
+    std::fs::write(&path, lines[0]).unwrap();
+    assert!(with_output(&[]).contains("4 to compute"));
+    let rows = std::fs::read_to_string(&path).unwrap();
+    assert!(
+        rows.starts_with(&format!("{}\n", lines[0])) && rows.lines().count() == 5,
+        "{rows}"
+    );
+    // a row that is not one is refused naming its line
+    std::fs::write(&path, lines.join("\n") + "\n1,2,3\n" + removed + "\n").unwrap();
+    let mut a = base.to_vec();
+    a.extend_from_slice(&["--output", path.to_str().unwrap()]);
+    rejected(
+        &vengine(&a),
+        &["map.csv: line 5: cannot resume from the row \"1,2,3\""],
+    );
+    std::fs::write(&path, &again).unwrap();
     // rows of other settings are not mixed in: another tolerance or cycle count is refused,
     // naming what differs, and so is a map without the record of its settings
     let mut a = base.to_vec();
