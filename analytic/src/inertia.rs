@@ -99,8 +99,7 @@ impl RunUp {
             sample: index + 1,
             reason,
         };
-        if let Some(i) = time.iter().chain(&speed).position(|v| !v.is_finite()) {
-            let i = i % time.len();
+        if let Some(i) = (0..time.len()).find(|&i| !(time[i].is_finite() && speed[i].is_finite())) {
             let what = if time[i].is_finite() { "speed" } else { "time" };
             return Err(bad_sample(i, format!("the {what} is not a finite number")));
         }

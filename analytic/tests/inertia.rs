@@ -165,8 +165,23 @@ fn bad_logs_are_rejected_with_a_reason() {
     let mut inf = t.clone();
     inf[11] = f64::INFINITY;
     assert_eq!(
-        RunUp::new(inf, vec![1.0; 20]).unwrap_err().to_string(),
+        RunUp::new(inf.clone(), vec![1.0; 20])
+            .unwrap_err()
+            .to_string(),
         "run_up sample 12: the time is not a finite number"
+    );
+    // the first bad sample, whichever of the two is bad in it
+    let mut late = vec![1.0; 20];
+    late[15] = f64::NAN;
+    assert_eq!(
+        RunUp::new(inf.clone(), late).unwrap_err().to_string(),
+        "run_up sample 12: the time is not a finite number"
+    );
+    let mut early = vec![1.0; 20];
+    early[3] = f64::NEG_INFINITY;
+    assert_eq!(
+        RunUp::new(inf, early).unwrap_err().to_string(),
+        "run_up sample 4: the speed is not a finite number"
     );
     // no common speed range
     let slow = RunUp::new(t.clone(), t.iter().map(|x| 100.0 + x).collect()).unwrap();
