@@ -658,7 +658,7 @@ mod tests {
             };
             assert_eq!(e, format!("parts.toml: {key}: {rule}"));
         }
-        // nothing turning, a gear turning backwards: both are inertias
+        // an inertia of 0 and a gear turning backwards are a drive's
         let still = text.replace("= 0.002", "= 0").replace("= 2.5", "= -2.5");
         assert!(read_as("parts.toml", &still, read_components).is_ok());
         let e = read_as("none.toml", "", read_components).unwrap_err();
