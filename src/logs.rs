@@ -770,8 +770,10 @@ mod tests {
             refused(format!("# c\n{}", with(1, "1e-8 20"))),
             "cam.txt: line 2: the first angle is 0.00000001°, the profile must start at 0°"
         );
-        // within 1e-9° of 0 is 0
-        assert!(read_as("cam.txt", &with(1, "1e-10 20"), read_cam_profile).is_ok());
+        // within 1e-9° of 0 is 0 (1e-9 itself too)
+        for first in ["1e-10 20", "1e-9 20", "-1e-9 20"] {
+            assert!(read_as("cam.txt", &with(1, first), read_cam_profile).is_ok());
+        }
         assert_eq!(
             refused(with(2, "0 21")),
             "cam.txt: line 2: the angles must increase"
@@ -795,6 +797,19 @@ mod tests {
         assert!(read_as("fine.txt", &off, read_cam_profile).is_err());
         let off = fine.replace("\n100 20\n", "\n100.0000008 20\n");
         assert!(read_as("fine.txt", &off, read_cam_profile).is_ok());
+        // a step a little off 45° (a digitiser's scale) drifts round the turn: 8e-5° in
+        // eight steps is within the turn's slack of a millionth of 360°, 8e-4° is not
+        let drifting = |step: f64| -> String {
+            (0..8)
+                .map(|k| format!("{} 20\n", k as f64 * step))
+                .collect()
+        };
+        assert!(read_as("cam.txt", &drifting(45.00001), read_cam_profile).is_ok());
+        let e = read_as("cam.txt", &drifting(45.0001), read_cam_profile).unwrap_err();
+        assert!(
+            e.starts_with("cam.txt: line 8: the profile ends at 315.0007"),
+            "{e}"
+        );
         // a closing angle past 315° that is not 360°, or a profile short of one turn
         assert_eq!(
             refused(format!("{}360.5 20\n", eight(" "))),
