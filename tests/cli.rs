@@ -736,6 +736,34 @@ fn inertia_commands_on_the_sample_data() {
     // 0.08 + ¼·(0.0016 + 0.0015) + 0.0002 + 6.25·0.0009 + 0.35·0.021², by hand
     let by_hand = 0.08 + 0.25 * 0.0031 + 0.0002 + 6.25 * 0.0009 + 0.35 * 0.021 * 0.021;
     assert!((total - by_hand).abs() < 1e-15, "{total} vs {by_hand}");
+    // and each row's share, by hand: (ω_i/ω)²·J_i, the chain's m·R²
+    let shares: Vec<(String, f64)> = csv
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let (name, rest) = l.split_once(',').unwrap();
+            (
+                name.to_string(),
+                rest.rsplit(',').next().unwrap().parse().unwrap(),
+            )
+        })
+        .collect();
+    let expected = [
+        ("crankshaft", 0.08),
+        ("intake camshaft", 0.0004),
+        ("exhaust camshaft", 0.000375),
+        ("oil pump", 0.0002),
+        ("alternator", 0.005625),
+        ("chain", 0.00015435),
+        ("total", by_hand),
+    ];
+    assert_eq!(shares.len(), expected.len(), "{csv}");
+    for ((name, share), (e_name, e_share)) in shares.iter().zip(expected) {
+        assert!(
+            name == e_name && (share - e_share).abs() < 1e-15,
+            "{name} {share}"
+        );
+    }
 
     let o = vengine(&[
         "inertia",
@@ -758,6 +786,56 @@ fn inertia_commands_on_the_sample_data() {
         "mean {mean} spread {spread}"
     );
     assert!(stderr(&o).contains("mean_inertia_kg_m2"));
+    // each bin: its centre 250 rpm (the default --bin-rpm) from the next, its inertia
+    // α_a·I_a/(α_e − α_a) from its own accelerations (Eq. 7.12), the CSV the JSON's
+    let bins = v["bins"].as_array().unwrap();
+    let get = |b: &serde_json::Value, k: &str| b[k].as_f64().unwrap();
+    for pair in bins.windows(2) {
+        let gap = get(&pair[1], "speed_rpm") - get(&pair[0], "speed_rpm");
+        assert!((gap - 250.0).abs() < 1e-9, "{gap}");
+    }
+    for b in bins {
+        let (base, added) = (
+            get(b, "baseline_alpha_rad_s2"),
+            get(b, "added_alpha_rad_s2"),
+        );
+        let by_hand = added * 0.5 / (base - added);
+        assert!(
+            (get(b, "inertia_kg_m2") / by_hand - 1.0).abs() < 1e-12,
+            "{b}"
+        );
+    }
+    let table = vengine(&[
+        "inertia",
+        "estimate",
+        "--baseline",
+        "examples/inertia/runup-baseline.csv",
+        "--added",
+        "examples/inertia/runup-added.csv",
+        "--added-inertia-kg-m2",
+        "0.5",
+    ]);
+    assert!(table.status.success(), "{}", stderr(&table));
+    let table = stdout(&table);
+    for (k, name) in [
+        "speed_rpm",
+        "baseline_alpha_rad_s2",
+        "added_alpha_rad_s2",
+        "inertia_kg_m2",
+    ]
+    .iter()
+    .enumerate()
+    {
+        assert_eq!(table.lines().next().unwrap().split(',').nth(k), Some(*name));
+        let written = column(&table, name);
+        assert_eq!(written.len(), bins.len());
+        for (w, b) in written.iter().zip(bins) {
+            assert!(
+                (w - get(b, name)).abs() <= 1e-12 * w.abs(),
+                "{name}: {w} vs {b}"
+            );
+        }
+    }
 }
 
 #[test]
@@ -827,10 +905,18 @@ fn inertia_estimate_rejects_bad_logs() {
     ] {
         rejected(&estimate(log, &["--added-inertia-kg-m2", "0.5"]), &[needle]);
     }
-    rejected(
-        &estimate(good, &["--added-inertia-kg-m2", "-1"]),
-        &["--added-inertia-kg-m2"],
-    );
+    for bad in ["-1", "0", "inf", "NaN"] {
+        rejected(
+            &estimate(good, &["--added-inertia-kg-m2", bad]),
+            &[&format!(
+                "--added-inertia-kg-m2 {bad}: must be a positive inertia"
+            )],
+        );
+        rejected(
+            &estimate(good, &["--added-inertia-kg-m2", "0.5", "--bin-rpm", bad]),
+            &[&format!("--bin-rpm {bad}: must be a positive speed")],
+        );
+    }
     // bins so narrow that the shared range would hold more than memory (a capacity-overflow
     // panic before; found by fuzzing a log with an outlier speed)
     rejected(
