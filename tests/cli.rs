@@ -2316,6 +2316,10 @@ fn valve_lift_signal_replicates_one_valve_to_every_cylinder() {
     let mut args = base.to_vec();
     args[6] = "5";
     rejected(&vengine(&args), &["--intake-cylinder 5", "1 to 4"]);
+    // the last cylinder is one (found by mutation: 5 refused, 4 not tried)
+    args[6] = "4";
+    let o = vengine(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
     let backwards = dir.join("backwards.csv");
     std::fs::write(
         &backwards,
