@@ -765,18 +765,24 @@ fn inertia_commands_on_the_sample_data() {
         );
     }
 
-    let o = vengine(&[
-        "inertia",
-        "estimate",
-        "--baseline",
-        "examples/inertia/runup-baseline.csv",
-        "--added",
-        "examples/inertia/runup-added.csv",
-        "--added-inertia-kg-m2",
-        "0.5",
-        "--json",
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    // the committed run-ups' estimate, with `flags`
+    let estimate = |flags: &[&str]| {
+        let mut args = vec![
+            "inertia",
+            "estimate",
+            "--baseline",
+            "examples/inertia/runup-baseline.csv",
+            "--added",
+            "examples/inertia/runup-added.csv",
+            "--added-inertia-kg-m2",
+            "0.5",
+        ];
+        args.extend_from_slice(flags);
+        let o = vengine(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        o
+    };
+    let o = estimate(&["--json"]);
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     let mean = v["mean_inertia_kg_m2"].as_f64().unwrap();
     let spread = v["spread_kg_m2"].as_f64().unwrap();
@@ -805,18 +811,7 @@ fn inertia_commands_on_the_sample_data() {
             "{b}"
         );
     }
-    let table = vengine(&[
-        "inertia",
-        "estimate",
-        "--baseline",
-        "examples/inertia/runup-baseline.csv",
-        "--added",
-        "examples/inertia/runup-added.csv",
-        "--added-inertia-kg-m2",
-        "0.5",
-    ]);
-    assert!(table.status.success(), "{}", stderr(&table));
-    let table = stdout(&table);
+    let table = stdout(&estimate(&[]));
     for (k, name) in [
         "speed_rpm",
         "baseline_alpha_rad_s2",
