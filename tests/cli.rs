@@ -792,13 +792,17 @@ fn inertia_commands_on_the_sample_data() {
         "mean {mean} spread {spread}"
     );
     assert!(stderr(&o).contains("mean_inertia_kg_m2"));
-    // each bin: its centre 250 rpm (the default --bin-rpm) from the next, its inertia
-    // α_a·I_a/(α_e − α_a) from its own accelerations (Eq. 7.12), the CSV the JSON's
+    // each bin: its centre 250 rpm (the default --bin-rpm) from the next (measured 9.1e-13
+    // off: the rev/min ↔ rad/s round trip, an ulp at 6000), its inertia α_a·I_a/(α_e − α_a)
+    // from its own accelerations (Eq. 7.12; the same to the bit read exactly, 1e-15 for the
+    // reader's ulps below), the CSV
+    // the JSON's to an ulp (both write the same shortest digits; serde_json's default reader,
+    // without its float_roundtrip feature, reads 134.03272848847539 as 134.0327284884754)
     let bins = v["bins"].as_array().unwrap();
     let get = |b: &serde_json::Value, k: &str| b[k].as_f64().unwrap();
     for pair in bins.windows(2) {
         let gap = get(&pair[1], "speed_rpm") - get(&pair[0], "speed_rpm");
-        assert!((gap - 250.0).abs() < 1e-9, "{gap}");
+        assert!((gap - 250.0).abs() < 1e-11, "{gap}");
     }
     for b in bins {
         let (base, added) = (
@@ -807,7 +811,7 @@ fn inertia_commands_on_the_sample_data() {
         );
         let by_hand = added * 0.5 / (base - added);
         assert!(
-            (get(b, "inertia_kg_m2") / by_hand - 1.0).abs() < 1e-12,
+            (get(b, "inertia_kg_m2") / by_hand - 1.0).abs() < 1e-15,
             "{b}"
         );
     }
@@ -826,7 +830,7 @@ fn inertia_commands_on_the_sample_data() {
         assert_eq!(written.len(), bins.len());
         for (w, b) in written.iter().zip(bins) {
             assert!(
-                (w - get(b, name)).abs() <= 1e-12 * w.abs(),
+                (w - get(b, name)).abs() <= f64::EPSILON * w.abs(),
                 "{name}: {w} vs {b}"
             );
         }
