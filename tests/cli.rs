@@ -4828,6 +4828,46 @@ fn the_throttle_step_free_ramped_beyond_the_map_and_into_an_exhaust_volume() {
             "{traced_speed:?}"
         );
     }
+    // the whole engine's tables (the default source) along a short ramp, 2000 to 2250 rpm
+    // at 5000 rpm/s, from tables at its two ends: made at held speeds though the run ramps
+    // (the tables would otherwise take the ramp from the run's settings and be refused), the
+    // same speeds, the torque within 1% of the cycle model's at every cycle (measured 0.12%)
+    let o = vengine(&[
+        "transient",
+        "--fit",
+        fit.to_str().unwrap(),
+        "--rpm",
+        "2000",
+        "--from-deg",
+        "20",
+        "--to-deg",
+        "20",
+        "--ramp-to-rpm",
+        "2250",
+        "--ramp-rpm-per-s",
+        "5000",
+        "--duration-s",
+        "0.2",
+        "--summary",
+        "--traced",
+        "4",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("at 2 speeds"), "{}", stderr(&o));
+    let t = stdout(&o);
+    let (speed, traced_speed) = (column(&t, "speed_rpm"), column(&t, "speed_rpm_traced"));
+    let (torque, traced_torque) = (column(&t, "torque_nm"), column(&t, "torque_nm_traced"));
+    assert!(
+        (speed[speed.len() - 1] - 2250.0).abs() < 1e-6 && speed.len() >= 3,
+        "{speed:?}"
+    );
+    for k in 0..speed.len() {
+        assert!(
+            (traced_speed[k] / speed[k] - 1.0).abs() < 1e-9
+                && (traced_torque[k] / torque[k] - 1.0).abs() < 0.01,
+            "{traced_speed:?} {speed:?} {traced_torque:?} {torque:?}"
+        );
+    }
     // a ramp beyond the tables' speeds is refused; a free crankshaft that runs beyond them
     // (against a soft dynamometer through the step) is said: they extrapolate there
     rejected(
