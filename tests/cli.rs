@@ -1686,6 +1686,60 @@ fn torque_orders_and_maps() {
         "theta_deg,rpm,alpha_rad_s2,total_nm"
     );
     assert_eq!(csv.lines().count(), 1 + 2 * 2 * 72);
+    // each row the one-speed table's total at its angle, speed and acceleration (written by
+    // another path: the sum of its cylinders' columns), every 10° from 0
+    let long: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    let one_speed = |rpm: &str, alpha: &str| {
+        let o = vengine(&["torque", "--rpm", rpm, "--alpha", alpha, "--step-deg", "10"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let t = stdout(&o);
+        (column(&t, "theta_deg"), column(&t, "total_nm"))
+    };
+    for (block, (rpm, alpha)) in [
+        ("1000", "0"),
+        ("1000", "100"),
+        ("2000", "0"),
+        ("2000", "100"),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let (theta, total) = one_speed(rpm, alpha);
+        assert_eq!(theta.len(), 72);
+        // the two paths' sums in another order: measured 2.7e-15 of the amplitude apart
+        let amplitude = total.iter().fold(0.0, |a: f64, t| a.max(t.abs()));
+        for (k, row) in long[72 * block..72 * (block + 1)].iter().enumerate() {
+            assert_eq!(row[0], 10.0 * k as f64);
+            assert_eq!(
+                (row[0], row[1], row[2]),
+                (theta[k], rpm.parse().unwrap(), alpha.parse().unwrap())
+            );
+            assert!(
+                (row[3] - total[k]).abs() < 1e-13 * amplitude,
+                "{row:?} {}",
+                total[k]
+            );
+        }
+    }
+    // more than 10 million rows (7 speeds × 2 accelerations × 720 000 steps of 0.001°) is
+    // refused before any work
+    rejected(
+        &vengine(&[
+            "torque",
+            "--map",
+            "--rpm-list",
+            "1000,2000,3000,4000,5000,6000,7000",
+            "--alpha-list",
+            "0,100",
+            "--step-deg",
+            "0.001",
+        ]),
+        &["--rpm-list × --alpha-list × the cycle: more than 10000000 rows"],
+    );
     let o = vengine(&[
         "torque",
         "--map",
@@ -1700,9 +1754,12 @@ fn torque_orders_and_maps() {
         csv.lines().next().unwrap(),
         "theta_deg,total_nm_1000rpm,total_nm_2000rpm"
     );
-    // inertia torque scales with ω² at α = 0: the 2000 rpm column is 4 × the 1000 rpm one
-    for l in csv.lines().skip(1) {
+    // inertia torque scales with ω² at α = 0: the 2000 rpm column is 4 × the 1000 rpm one;
+    // the rows every 10° from 0
+    assert_eq!(csv.lines().count(), 1 + 72);
+    for (k, l) in csv.lines().skip(1).enumerate() {
         let f: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+        assert_eq!(f[0], 10.0 * k as f64);
         assert!((f[2] - 4.0 * f[1]).abs() < 1e-9 * f[2].abs().max(1.0));
     }
     rejected(
