@@ -3774,13 +3774,21 @@ fn map(args: MapArgs) -> anyhow::Result<ExitCode> {
             let text = vengine::logs::read_text(path, vengine::logs::LOG_LIMIT_BYTES)
                 .with_context(|| format!("cannot read {} back", path.display()))?;
             let mut rows = Vec::new();
-            for l in text.lines().skip(1).filter(|l| !l.trim().is_empty()) {
+            for (n, l) in text.lines().enumerate().skip(1) {
+                if l.trim().is_empty() {
+                    continue;
+                }
                 let row: Option<Vec<f64>> = l.split(',').map(|v| v.parse::<f64>().ok()).collect();
-                let Some(row) = row.filter(|r| MapKey::of_row(r, args.fixed_spark).is_some())
-                else {
-                    bail!("{}: cannot read back the row {l:?}", path.display());
+                let Some((row, point)) = row.and_then(|r| {
+                    let point = MapKey::of_row(&r, args.fixed_spark)?;
+                    Some((r, point))
+                }) else {
+                    bail!(
+                        "{}: line {}: cannot read back the row {l:?}",
+                        path.display(),
+                        n + 1
+                    );
                 };
-                let point = MapKey::of_row(&row, args.fixed_spark).expect("checked");
                 if points.iter().any(|p| p.same(&point)) {
                     rows.push(row);
                 }
