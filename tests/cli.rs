@@ -1821,10 +1821,50 @@ fn balance_of_the_example_engines() {
     );
     let ts = amp("examples/engines/appendix-a.toml", &["--time-series"]);
     assert!(ts.starts_with("theta_deg,force_x_n,force_y_n,moment_x_nm,moment_y_nm"));
-    rejected(
-        &vengine(&["balance", "--counterweight", "nan"]),
-        &["--counterweight"],
-    );
+    // every 1° of a revolution, and its orders the table's: the amplitude of order n of
+    // the 360 samples by their discrete Fourier transform, |2/N·Σ f_k·e^(−i·n·θ_k)|, that
+    // of the order table's row (measured 1.3e-16 of the second order's apart)
+    let (theta, ts_fy) = (column(&ts, "theta_deg"), column(&ts, "force_y_n"));
+    assert_eq!(theta.len(), 360);
+    for (k, t) in theta.iter().enumerate() {
+        assert_eq!(*t, k as f64);
+    }
+    let order_amplitude = |n: f64| {
+        let (re, im) = theta
+            .iter()
+            .zip(&ts_fy)
+            .fold((0.0, 0.0), |(re, im), (t, f)| {
+                let a = n * t.to_radians();
+                (re + f * a.cos(), im - f * a.sin())
+            });
+        2.0 / 360.0 * re.hypot(im)
+    };
+    let orders = column(&four, "order");
+    for (row, order) in orders.iter().enumerate().take(4) {
+        let a = order_amplitude(*order);
+        assert!(
+            (a - fy[row]).abs() < 1e-13 * fy[1],
+            "order {order}: {a} from the series, {} in the table",
+            fy[row]
+        );
+    }
+    // the counterweight's fraction of the rotating mass: 0 to 2 (over-balanced), no more
+    for w in ["0", "2"] {
+        amp("examples/engines/table-4-1.toml", &["--counterweight", w]);
+    }
+    for (w, shown) in [
+        ("nan", "NaN"),
+        ("-0.1", "-0.1"),
+        ("2.5", "2.5"),
+        ("inf", "inf"),
+    ] {
+        rejected(
+            &vengine(&["balance", "--counterweight", w]),
+            &[&format!(
+                "--counterweight {shown}: must be a fraction in [0, 2]"
+            )],
+        );
+    }
     rejected(&vengine(&["balance", "--pitch-m", "0"]), &["--pitch-m"]);
     // orders the table lists none of, or past what its samples resolve (regressions: an
     // empty table, or one silently cut at 720, with exit 0)
