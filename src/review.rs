@@ -77,9 +77,10 @@ struct VerifyFrame {
 }
 
 /// Collects a verification run's frames for its recording: about `frames_per_revolution`
-/// frames a revolution of each phase, each with the largest error of every quantity over the
-/// steps since the previous frame (so a spike between frames is not lost). Only the last
-/// attempt is kept, the one the report is of.
+/// frames a revolution of each phase, from its first step to its last, each with the largest
+/// error of every quantity over the steps since the previous frame (so a spike between
+/// frames is not lost, nor one after the last). Only the last attempt is kept, the one the
+/// report is of.
 #[derive(Debug, Clone)]
 pub struct VerifyRecorder {
     train: Cranktrain,
@@ -88,6 +89,9 @@ pub struct VerifyRecorder {
     step: usize,
     pending: BTreeMap<&'static str, f64>,
     frames: Vec<VerifyFrame>,
+    /// The phase's latest step where it was not kept as a frame: its last frame if the phase
+    /// ends there (its errors those still pending).
+    tail: Option<VerifyFrame>,
 }
 
 impl VerifyRecorder {
@@ -100,12 +104,23 @@ impl VerifyRecorder {
             step: 0,
             pending: BTreeMap::new(),
             frames: Vec::new(),
+            tail: None,
         }
     }
 
-    /// Frames kept so far (of the current attempt).
+    /// Frames kept so far (of the current attempt), the phase's latest step with them.
     pub fn frame_count(&self) -> usize {
-        self.frames.len()
+        self.frames.len() + usize::from(self.tail.is_some())
+    }
+
+    /// The frames of the current attempt: those kept, and the latest step where it was not one
+    /// with the errors since the last.
+    fn all_frames(&self) -> impl Iterator<Item = VerifyFrame> + '_ {
+        let tail = self.tail.clone().map(|mut t| {
+            t.errors = self.pending.iter().map(|(&n, &e)| (n, e)).collect();
+            t
+        });
+        self.frames.iter().cloned().chain(tail)
     }
 
     /// Takes one compared step (pass it as `verify_observed`'s observer).
@@ -115,6 +130,17 @@ impl VerifyRecorder {
             self.per_revolution = o.per_revolution;
             self.frames.clear();
             self.pending.clear();
+            self.tail = None;
+            self.step = 0;
+        }
+        // a new phase (the free run after the driven): the last one's latest step closes it
+        // with the errors since its last frame, and the new one's first step is a frame
+        let last_phase = self.tail.as_ref().or(self.frames.last()).map(|f| f.phase);
+        if last_phase.is_some_and(|p| p != o.phase) {
+            if let Some(mut t) = self.tail.take() {
+                t.errors = std::mem::take(&mut self.pending).into_iter().collect();
+                self.frames.push(t);
+            }
             self.step = 0;
         }
         for &(name, e) in o.errors {
@@ -128,9 +154,6 @@ impl VerifyRecorder {
         let stride = (o.per_revolution / self.frames_per_revolution).max(1);
         let keep = self.step.is_multiple_of(stride);
         self.step += 1;
-        if !keep {
-            return;
-        }
         let engine = self.train.engine();
         let m = engine.mechanism();
         let rapier = (0..engine.cylinder_count())
@@ -141,15 +164,22 @@ impl VerifyRecorder {
                 rod_angle: o.sample.rods[i].angle,
             })
             .collect();
-        self.frames.push(VerifyFrame {
+        let mut frame = VerifyFrame {
             phase: o.phase,
             time: o.time,
             engine_angle: o.engine_angle,
             analytic_engine_angle: o.analytic_engine_angle,
             omega: o.sample.crank_speed,
             rapier,
-            errors: std::mem::take(&mut self.pending).into_iter().collect(),
-        });
+            errors: vec![],
+        };
+        if keep {
+            frame.errors = std::mem::take(&mut self.pending).into_iter().collect();
+            self.frames.push(frame);
+            self.tail = None;
+        } else {
+            self.tail = Some(frame);
+        }
     }
 
     /// Logs the kept frames: the rapier bodies (`engine/rapier`), the analytic mechanism as a
@@ -172,18 +202,16 @@ impl VerifyRecorder {
         log_scene_static(rec, scene, &RAPIER)?;
         scene.log_static(rec, &ANALYTIC_GHOST)?;
         let driven_end = self
-            .frames
-            .iter()
+            .all_frames()
             .filter(|f| f.phase == Phase::Driven)
             .map(|f| f.time)
             .fold(0.0, f64::max);
         let driven_angle = self
-            .frames
-            .iter()
+            .all_frames()
             .filter(|f| f.phase == Phase::Driven)
             .map(|f| f.engine_angle)
             .fold(0.0, f64::max);
-        for (k, f) in self.frames.iter().enumerate() {
+        for (k, f) in self.all_frames().enumerate() {
             let (time, angle) = match f.phase {
                 Phase::Driven => (f.time, f.engine_angle),
                 Phase::Free => (driven_end + f.time, driven_angle + f.engine_angle),

@@ -265,3 +265,101 @@ pub fn animate(
         duration_s: last_time,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::error::RecordError;
+    use vengine_analytic::{CrankGeometry, Cranktrain, Engine, MassProperties, Mechanism, Strokes};
+
+    fn scene() -> Scene {
+        let g = CrankGeometry {
+            crank_radius: 0.027,
+            rod_length: 0.13,
+            crank_offset: 0.0,
+            pin_offset: 0.0,
+            bore: 0.072,
+            compression_ratio: 10.0,
+            rod_cg_from_big_end: 0.04,
+        };
+        let engine =
+            Engine::from_firing_order(Mechanism::new(g).unwrap(), Strokes::Four, &[1, 3, 4, 2])
+                .unwrap();
+        let masses = MassProperties {
+            piston_mass: 0.3,
+            rod_mass: 0.4,
+            rod_inertia: 1.5e-3,
+            crankshaft_inertia: 0.08,
+        };
+        Scene::new(Cranktrain::new(engine, masses).unwrap(), None, None).unwrap()
+    }
+
+    /// Each setting is refused outside its range, naming it and the range, and taken at its
+    /// bounds; a span shorter than a step records one step (two frames).
+    #[test]
+    fn animation_settings_are_refused_outside_their_ranges() {
+        let (rec, _storage) = RecordingStreamBuilder::new("vengine-test")
+            .memory()
+            .unwrap();
+        let s = scene();
+        let run = |rpm, revolutions, step_deg| {
+            animate(
+                &rec,
+                &s,
+                &AnimationOptions {
+                    rpm,
+                    revolutions,
+                    step_deg,
+                },
+            )
+        };
+        let rpm = "must be in (0, 100000] rev/min";
+        let revolutions = "must be in (0, 1000]";
+        let step = "must be a whole number of degrees in [1, 90]";
+        for (options, setting, reason) in [
+            ((0.0, 1.0, 1), "rpm", format!("0 {rpm}")),
+            ((-3000.0, 1.0, 1), "rpm", format!("-3000 {rpm}")),
+            ((100_000.5, 1.0, 1), "rpm", format!("100000.5 {rpm}")),
+            ((f64::NAN, 1.0, 1), "rpm", format!("NaN {rpm}")),
+            ((f64::INFINITY, 1.0, 1), "rpm", format!("inf {rpm}")),
+            ((3000.0, 0.0, 1), "revolutions", format!("0 {revolutions}")),
+            (
+                (3000.0, -1.0, 1),
+                "revolutions",
+                format!("-1 {revolutions}"),
+            ),
+            (
+                (3000.0, 1000.5, 1),
+                "revolutions",
+                format!("1000.5 {revolutions}"),
+            ),
+            (
+                (3000.0, f64::NAN, 1),
+                "revolutions",
+                format!("NaN {revolutions}"),
+            ),
+            ((3000.0, 1.0, 0), "step_deg", format!("0° {step}")),
+            ((3000.0, 1.0, 91), "step_deg", format!("91° {step}")),
+        ] {
+            match run(options.0, options.1, options.2) {
+                Err(RecordError::Setting {
+                    setting: named,
+                    reason: why,
+                }) => assert_eq!((named, why), (setting, reason), "{options:?}"),
+                other => panic!("{options:?}: {other:?}"),
+            }
+        }
+        // at the bounds: 100 000 rev/min for 0.01 revolutions (3.6°, 4 steps of 1°), 1000
+        // revolutions at 90° (4000 steps)
+        let omega = 100_000.0 * std::f64::consts::PI / 30.0;
+        let fast = run(100_000.0, 0.01, 1).unwrap();
+        assert_eq!(fast.frames, 5);
+        assert!((fast.duration_s - 4f64.to_radians() / omega).abs() < 1e-18);
+        let long = run(3000.0, 1000.0, 90).unwrap();
+        assert_eq!(long.frames, 4001);
+        assert!((long.duration_s - 0.02 * 1000.0).abs() < 1e-12);
+        // 0.001 revolutions (0.36°) is less than the 1° step: one step all the same
+        let short = run(3000.0, 0.001, 1).unwrap();
+        assert_eq!(short.frames, 2);
+    }
+}

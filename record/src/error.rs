@@ -1,6 +1,6 @@
 //! The one error type of the recording crate.
 
-/// Why a recording could not be made.
+/// Why a recording could not be made or read back.
 #[derive(Debug, thiserror::Error)]
 pub enum RecordError {
     /// The Rerun SDK refused: opening the sink, logging or flushing.
@@ -17,6 +17,14 @@ pub enum RecordError {
         /// The setting's name.
         setting: &'static str,
         /// Why it was refused.
+        reason: String,
+    },
+    /// A recording could not be read back.
+    #[error("{path}: {reason}")]
+    Read {
+        /// The file.
+        path: String,
+        /// Why.
         reason: String,
     },
     /// The engine could not be drawn.

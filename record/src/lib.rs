@@ -11,6 +11,11 @@
 //! recordings with the `rerun` viewer of the same version (0.36.3, `pip install
 //! rerun-sdk==0.36.3`).
 //!
+//! A recording can be read back ([`RecordedValues::read`]): the values each entity holds at
+//! each step, for checks of what a recording shows (the crate's `read_back` tests check an
+//! animation's bodies and curves against the mechanism's geometry and energy) or to take
+//! curves out of one.
+//!
 //! ## Layout of a recording
 //! - Timelines: `crank_angle` (engine angle in whole degrees, counting on over revolutions) and
 //!   `time` (seconds).
@@ -24,6 +29,7 @@
 mod animation;
 mod drawing;
 mod error;
+mod read;
 
 pub use animation::{
     animate, blueprint, log_mechanism_series, log_scene_static, open, set_step, AnimationOptions,
@@ -34,6 +40,7 @@ pub use drawing::{
     ENGINE, RAPIER,
 };
 pub use error::RecordError;
+pub use read::{RecordedValues, Sample};
 
 /// The Rerun SDK this crate records with, under the `rerun` crate's paths (`rerun::Scalars`,
 /// `rerun::blueprint::Blueprint`, …), re-exported so the binary and the tests use the very same

@@ -5,14 +5,11 @@
 //! timelines, the rotation sense of the logged transforms, the units of the curves, the
 //! torque's sign), to the f32 precision Rerun stores transforms in.
 
-use re_log_encoding::DecoderApp;
-use std::collections::BTreeMap;
 use std::f64::consts::PI;
 use vengine_analytic::{CrankGeometry, Cranktrain, Engine, MassProperties, Mechanism, Strokes};
-use vengine_record::rerun::components::{RotationAxisAngle, Scalar, Translation3D};
-use vengine_record::rerun::log::{Chunk, LogMsg};
-use vengine_record::rerun::{Scalars, StoreKind, TimelineName, Transform3D};
-use vengine_record::{animate, blueprint, open, AnimationOptions, Scene, Sink};
+use vengine_record::{
+    animate, blueprint, open, AnimationOptions, RecordedValues, Sample, Scene, Sink,
+};
 
 /// An offset crank (crank offset 8 mm, pin offset 4 mm) so that every sign the offsets carry
 /// shows, on a four-cylinder 1-3-4-2 engine.
@@ -35,95 +32,9 @@ const MASSES: MassProperties = MassProperties {
 
 const RPM: f64 = 3000.0;
 
-/// One value of an entity at a step: the step's engine angle (whole degrees, the
-/// `crank_angle` timeline) → (its `time` in ns, the value).
-type Track<T> = BTreeMap<i64, (i64, T)>;
-
-/// What the file holds at each step, by entity path.
-#[derive(Default)]
-struct Recording {
-    scalars: BTreeMap<String, Track<f64>>,
-    translations: BTreeMap<String, Track<[f64; 3]>>,
-    /// A rotation about +z (rad, counter-clockwise positive, as Rerun's).
-    rotations: BTreeMap<String, Track<f64>>,
-}
-
-impl Recording {
-    fn read(path: &std::path::Path) -> Self {
-        let file = std::fs::File::open(path).unwrap();
-        let mut r = Recording::default();
-        let (crank, time) = (
-            TimelineName::from_static_str("crank_angle"),
-            TimelineName::from_static_str("time"),
-        );
-        for msg in DecoderApp::decode_lazy(std::io::BufReader::new(file)) {
-            let LogMsg::ArrowMsg(store, arrow) = msg.expect("a well-formed RRD") else {
-                continue;
-            };
-            if store.kind() != StoreKind::Recording {
-                continue;
-            }
-            let chunk = Chunk::from_arrow_msg(&arrow).unwrap();
-            if chunk.is_static() {
-                continue;
-            }
-            let entity = chunk.entity_path().to_string();
-            let entity = entity.trim_start_matches('/').to_string();
-            let indices = |id| {
-                chunk
-                    .iter_component_indices(crank, id)
-                    .zip(chunk.iter_component_indices(time, id))
-                    .map(|((a, _), (t, _))| (a.as_i64(), t.as_i64()))
-                    .collect::<Vec<_>>()
-            };
-            let id = Scalars::descriptor_scalars().component;
-            for ((a, t), v) in indices(id)
-                .into_iter()
-                .zip(chunk.iter_component::<Scalar>(id))
-            {
-                assert_eq!(v.len(), 1, "{entity}: one scalar a step");
-                let old = r
-                    .scalars
-                    .entry(entity.clone())
-                    .or_default()
-                    .insert(a, (t, v[0].0 .0));
-                assert!(old.is_none(), "{entity}: two values at {a}°");
-            }
-            let id = Transform3D::descriptor_translation().component;
-            for ((a, t), v) in indices(id)
-                .into_iter()
-                .zip(chunk.iter_component::<Translation3D>(id))
-            {
-                let p = v[0].0 .0.map(f64::from);
-                r.translations
-                    .entry(entity.clone())
-                    .or_default()
-                    .insert(a, (t, p));
-            }
-            let id = Transform3D::descriptor_rotation_axis_angle().component;
-            for ((a, t), v) in indices(id)
-                .into_iter()
-                .zip(chunk.iter_component::<RotationAxisAngle>(id))
-            {
-                let rotation = v[0].0;
-                assert_eq!(rotation.axis.0, [0.0, 0.0, 1.0], "{entity}: about +z");
-                r.rotations
-                    .entry(entity.clone())
-                    .or_default()
-                    .insert(a, (t, f64::from(rotation.angle.radians)));
-            }
-        }
-        r
-    }
-
-    /// The values of a scalar entity, one a step in order of the engine angle.
-    fn scalar(&self, entity: &str) -> Vec<f64> {
-        let track = self
-            .scalars
-            .get(entity)
-            .unwrap_or_else(|| panic!("no {entity}"));
-        track.values().map(|&(_, v)| v).collect()
-    }
+/// The values of samples.
+fn values<T: Copy>(samples: &[Sample<T>]) -> Vec<T> {
+    samples.iter().map(|s| s.value).collect()
 }
 
 /// The derivative of samples `y` a step `h` apart at their interior point `k` (two points in
@@ -138,7 +49,7 @@ fn largest(v: &[f64]) -> f64 {
 
 /// The animation of one revolution at 1° steps, written by `open` and `animate` as the
 /// command line does to a file of its own (`name`: the tests run at once), and read back.
-fn recorded(name: &str) -> (Scene, Recording, usize) {
+fn recorded(name: &str) -> (Scene, RecordedValues, usize) {
     let engine = Engine::from_firing_order(
         Mechanism::new(GEOMETRY).unwrap(),
         Strokes::Four,
@@ -163,19 +74,20 @@ fn recorded(name: &str) -> (Scene, Recording, usize) {
     };
     let summary = animate(&rec, &scene, &options).unwrap();
     drop(rec);
-    (scene, Recording::read(&path), summary.frames)
+    (scene, RecordedValues::read(&path).unwrap(), summary.frames)
 }
 
-/// Each step is on both timelines (its angle in whole degrees, its time θ/ω), and every
-/// cylinder's bodies and curves are there at every step.
+/// Each step is on both timelines (its angle in whole degrees, its time θ/ω), every
+/// cylinder's bodies and curves are there at every step, and the bodies' shapes and the
+/// curves' names once, static.
 #[test]
 fn every_step_is_on_both_timelines_with_every_body_and_curve() {
     let (_, r, frames) = recorded("timelines");
     assert_eq!(frames, 361);
     let omega = RPM * PI / 30.0;
     let mut entities = 0;
-    fn steps<T>(t: &Track<T>) -> Vec<(i64, i64)> {
-        t.iter().map(|(a, (t, _))| (*a, *t)).collect()
+    fn steps<T>(t: &[Sample<T>]) -> Vec<(i64, i64)> {
+        t.iter().map(|s| (s.crank_angle, s.time_ns)).collect()
     }
     let tracks = (r.scalars.iter().map(|(e, t)| (e, steps(t))))
         .chain(r.translations.iter().map(|(e, t)| (e, steps(t))))
@@ -211,6 +123,28 @@ fn every_step_is_on_both_timelines_with_every_body_and_curve() {
     // 4 cylinders × (6 curves, the crank's rotation, the rod's translation and rotation, the
     // piston's translation), and the total
     assert_eq!(entities, 4 * 10 + 1);
+    // static: the recording's properties, the engine's view coordinates, each cylinder's place
+    // and its drawn bodies, and every curve's name
+    let mut expected: std::collections::BTreeSet<String> =
+        ["__properties", "engine"].map(String::from).into();
+    for c in 1..=4 {
+        expected.insert(format!("engine/cylinder_{c}"));
+        for part in [
+            "axis",
+            "bore",
+            "offset_line",
+            "crank/journal",
+            "crank/pin",
+            "crank/web",
+            "rod/body",
+            "piston/body",
+            "piston/pin",
+        ] {
+            expected.insert(format!("engine/cylinder_{c}/{part}"));
+        }
+    }
+    expected.extend(r.scalars.keys().cloned());
+    assert_eq!(r.static_entities, expected);
 }
 
 /// The logged bodies join where the mechanism does: from each cylinder's logged crank
@@ -237,14 +171,11 @@ fn the_logged_bodies_join_and_the_curves_are_theirs() {
     let f32_slack = 5e-8;
     for c in 1..=4 {
         let body = |name: &str| format!("engine/cylinder_{c}/{name}");
-        let crank: Vec<f64> = r.rotations[&body("crank")].values().map(|v| v.1).collect();
-        let rod_at: Vec<[f64; 3]> = r.translations[&body("rod")].values().map(|v| v.1).collect();
-        let rod_turn: Vec<f64> = r.rotations[&body("rod")].values().map(|v| v.1).collect();
-        let piston: Vec<[f64; 3]> = r.translations[&body("piston")]
-            .values()
-            .map(|v| v.1)
-            .collect();
-        let series = |name: &str| r.scalar(&format!("plots/{name}/cylinder_{c}"));
+        let crank: Vec<f64> = values(&r.rotations[&body("crank")]);
+        let rod_at: Vec<[f64; 3]> = values(&r.translations[&body("rod")]);
+        let rod_turn: Vec<f64> = values(&r.rotations[&body("rod")]);
+        let piston: Vec<[f64; 3]> = values(&r.translations[&body("piston")]);
+        let series = |name: &str| r.scalar(&format!("plots/{name}/cylinder_{c}")).unwrap();
         let position = series("piston_position_m");
         let velocity = series("piston_velocity_m_s");
         let acceleration = series("piston_acceleration_m_s2");
@@ -320,13 +251,12 @@ fn the_logged_torque_balances_the_logged_bodies_energy() {
     let mut sum = vec![0.0; 361];
     for c in 1..=4 {
         let body = |name: &str| format!("engine/cylinder_{c}/{name}");
-        let rod_at: Vec<[f64; 3]> = r.translations[&body("rod")].values().map(|v| v.1).collect();
-        let rod_turn: Vec<f64> = r.rotations[&body("rod")].values().map(|v| v.1).collect();
-        let piston: Vec<[f64; 3]> = r.translations[&body("piston")]
-            .values()
-            .map(|v| v.1)
-            .collect();
-        let torque = r.scalar(&format!("plots/inertia_torque_nm/cylinder_{c}"));
+        let rod_at: Vec<[f64; 3]> = values(&r.translations[&body("rod")]);
+        let rod_turn: Vec<f64> = values(&r.rotations[&body("rod")]);
+        let piston: Vec<[f64; 3]> = values(&r.translations[&body("piston")]);
+        let torque = r
+            .scalar(&format!("plots/inertia_torque_nm/cylinder_{c}"))
+            .unwrap();
         let coordinate = |v: &[[f64; 3]], i: usize| v.iter().map(|p| p[i]).collect::<Vec<_>>();
         let (piston_y, rod_x, rod_y) = (
             coordinate(&piston, 1),
@@ -360,7 +290,7 @@ fn the_logged_torque_balances_the_logged_bodies_energy() {
             *s += t;
         }
     }
-    let total = r.scalar("plots/inertia_torque_nm/total");
+    let total = r.scalar("plots/inertia_torque_nm/total").unwrap();
     let top = largest(&total);
     for (k, (t, s)) in total.iter().zip(&sum).enumerate() {
         assert!((t - s).abs() < 1e-14 * top, "at {k}°: {t} against {s}");

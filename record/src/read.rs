@@ -1,0 +1,149 @@
+//! Reading a recording back: the values its entities hold step by step, decoded from an
+//! `.rrd` file by the SDK's own decoder (the version that writes vengine's recordings), so
+//! that a test, or a script of the user's, can check or take out what the viewer will show.
+
+use crate::error::RecordError;
+use crate::rerun::components::{RotationAxisAngle, Scalar, Translation3D};
+use crate::rerun::log::{Chunk, LogMsg};
+use crate::rerun::{Scalars, StoreKind, TimelineName, Transform3D};
+use re_log_encoding::DecoderApp;
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::Path;
+
+/// One value an entity holds at one step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample<T> {
+    /// The step's engine angle (whole degrees, the `crank_angle` timeline).
+    pub crank_angle: i64,
+    /// The step's time (ns, the `time` timeline).
+    pub time_ns: i64,
+    /// The value.
+    pub value: T,
+}
+
+/// The temporal values of a recording by entity path (without the leading `/`), each
+/// entity's samples in the order of their time (those at one time in the order logged):
+/// its scalars (`plots/…`, `errors/…`), and its bodies' transforms (`engine/…`), a
+/// translation (m) and a rotation about +z (rad, counter-clockwise positive as Rerun's; the
+/// drawing turns a clockwise-positive angle a by −a); and the paths that hold static data
+/// (the drawn bodies, the curves' names), without it. The blueprint is left out, as are the
+/// values of steps logged without both timelines.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RecordedValues {
+    /// Each entity's `Scalars` (one a step).
+    pub scalars: BTreeMap<String, Vec<Sample<f64>>>,
+    /// Each body's `Transform3D` translation (x, y, z; m).
+    pub translations: BTreeMap<String, Vec<Sample<[f64; 3]>>>,
+    /// Each body's `Transform3D` rotation about +z (rad).
+    pub rotations: BTreeMap<String, Vec<Sample<f64>>>,
+    /// The entities with static data.
+    pub static_entities: BTreeSet<String>,
+}
+
+/// The value logged at a step of `(crank_angle, time_ns)`.
+fn sample<T>((crank_angle, time_ns): (i64, i64), value: T) -> Sample<T> {
+    Sample {
+        crank_angle,
+        time_ns,
+        value,
+    }
+}
+
+impl RecordedValues {
+    /// Reads the recording in the `.rrd` file at `path`.
+    ///
+    /// Errors where the file cannot be read or decoded, where a step holds more than one
+    /// scalar or translation, and where a rotation is not about +z (vengine draws in planes
+    /// across the crankshaft).
+    pub fn read(path: &Path) -> Result<Self, RecordError> {
+        let failed = |reason: String| RecordError::Read {
+            path: path.display().to_string(),
+            reason,
+        };
+        let file = std::fs::File::open(path).map_err(|e| failed(e.to_string()))?;
+        let mut r = RecordedValues::default();
+        let (crank, time) = (
+            TimelineName::from_static_str("crank_angle"),
+            TimelineName::from_static_str("time"),
+        );
+        for msg in DecoderApp::decode_lazy(std::io::BufReader::new(file)) {
+            let msg = msg.map_err(|e| failed(format!("not a readable recording: {e}")))?;
+            let LogMsg::ArrowMsg(store, arrow) = msg else {
+                continue;
+            };
+            if store.kind() != StoreKind::Recording {
+                continue;
+            }
+            let chunk = Chunk::from_arrow_msg(&arrow).map_err(|e| failed(e.to_string()))?;
+            let entity = chunk.entity_path().to_string();
+            let entity = entity.trim_start_matches('/').to_string();
+            if chunk.is_static() {
+                r.static_entities.insert(entity);
+                continue;
+            }
+            let steps = |id| {
+                chunk
+                    .iter_component_indices(crank, id)
+                    .zip(chunk.iter_component_indices(time, id))
+                    .map(|((a, _), (t, _))| (a.as_i64(), t.as_i64()))
+                    .collect::<Vec<_>>()
+            };
+            let one = |len: usize, what: &str| {
+                if len == 1 {
+                    Ok(())
+                } else {
+                    Err(failed(format!("{entity}: {len} {what} at one step")))
+                }
+            };
+            let id = Scalars::descriptor_scalars().component;
+            for (at, v) in steps(id)
+                .into_iter()
+                .zip(chunk.iter_component::<Scalar>(id))
+            {
+                one(v.len(), "scalars")?;
+                let s = sample(at, v[0].0 .0);
+                r.scalars.entry(entity.clone()).or_default().push(s);
+            }
+            let id = Transform3D::descriptor_translation().component;
+            for (at, v) in steps(id)
+                .into_iter()
+                .zip(chunk.iter_component::<Translation3D>(id))
+            {
+                one(v.len(), "translations")?;
+                let s = sample(at, v[0].0 .0.map(f64::from));
+                r.translations.entry(entity.clone()).or_default().push(s);
+            }
+            let id = Transform3D::descriptor_rotation_axis_angle().component;
+            for (at, v) in steps(id)
+                .into_iter()
+                .zip(chunk.iter_component::<RotationAxisAngle>(id))
+            {
+                one(v.len(), "rotations")?;
+                let rotation = v[0].0;
+                if rotation.axis.0 != [0.0, 0.0, 1.0] {
+                    return Err(failed(format!(
+                        "{entity}: a rotation about {:?}, not +z",
+                        rotation.axis.0
+                    )));
+                }
+                let s = sample(at, f64::from(rotation.angle.radians));
+                r.rotations.entry(entity.clone()).or_default().push(s);
+            }
+        }
+        for samples in r.scalars.values_mut().chain(r.rotations.values_mut()) {
+            samples.sort_by_key(|s| s.time_ns);
+        }
+        for samples in r.translations.values_mut() {
+            samples.sort_by_key(|s| s.time_ns);
+        }
+        Ok(r)
+    }
+
+    /// The values of the scalar entity `entity`, in the order of their time (`None` where the
+    /// recording has none).
+    pub fn scalar(&self, entity: &str) -> Option<Vec<f64>> {
+        self.scalars
+            .get(entity)
+            .map(|s| s.iter().map(|s| s.value).collect())
+    }
+}
