@@ -2174,6 +2174,12 @@ fn roller_follower_and_spring_torque() {
         succeeded(&args)
     };
     let flat = solve(&[]);
+    // a row every 0.25° of crank over the 720° cycle
+    let crank = column(&flat, "crank_deg");
+    assert_eq!(crank.len(), 2880);
+    for (k, c) in crank.iter().enumerate() {
+        assert_eq!(*c, 0.25 * k as f64);
+    }
     let roller = solve(&["--follower", "roller", "--roller-radius-m", "0.012"]);
     let (hf, hr) = (column(&flat, "lift_m"), column(&roller, "lift_m"));
     // both reach the nose and rest on the base circle; they differ on the flanks
@@ -2211,10 +2217,21 @@ fn roller_follower_and_spring_torque() {
     // the spring's torque over the opening flank takes exactly the spring's work,
     // P·h + k·h²/2, out of the camshaft: ∫ T dφ_cam from opening to the nose (trapezoid at
     // 0.125° of cam; 1.2e-4 relative measured)
+    // (either sense of rotation: the torque is in the cam's own sense, so the opening flank,
+    // whichever of the profile's flanks it is, takes the work out either way)
     let (preload, rate) = (250.0, 30000.0);
     for extra in [
         vec![],
         vec!["--follower", "roller", "--roller-radius-m", "0.012"],
+        vec!["--direction", "cw"],
+        vec![
+            "--direction",
+            "cw",
+            "--follower",
+            "roller",
+            "--roller-radius-m",
+            "0.012",
+        ],
     ] {
         let mut args = extra.clone();
         args.extend(["--spring-preload-n", "250", "--spring-rate-n-m", "30000"]);
@@ -2247,8 +2264,17 @@ fn roller_follower_and_spring_torque() {
             vec!["--follower", "roller", "--roller-radius-m", "-0.01"],
             "--roller-radius-m -0.01",
         ),
+        (
+            vec!["--follower", "roller", "--roller-radius-m", "0"],
+            "--roller-radius-m 0: must be a positive radius",
+        ),
         (vec!["--spring-preload-n", "-5"], "--spring-preload-n -5"),
+        (vec!["--spring-preload-n", "nan"], "--spring-preload-n NaN"),
         (vec!["--spring-rate-n-m", "nan"], "--spring-rate-n-m"),
+        (
+            vec!["--spring-rate-n-m", "-1"],
+            "--spring-rate-n-m -1: must be a finite rate ≥ 0",
+        ),
         (
             vec!["--spring-rate-n-m", "1000", "--format", "thesis"],
             "--format csv",
