@@ -2024,6 +2024,60 @@ fn cam_time_places_the_events_and_reports_the_overlap() {
         "overlap {lap}° vs {expected}°"
     );
 
+    // the same lobe solved every 2° of crank: a row every 2°, each curve's first open sample
+    // at the angle asked for (sample 170 at 340°, 65 at 130°)
+    let coarse = dir.join("lobe-2deg.csv");
+    let o = vengine(&[
+        "cam",
+        "solve",
+        "--profile",
+        "examples/cams/designed-lobe.txt",
+        "--step-deg",
+        "2",
+        "-o",
+        coarse.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o2 = vengine(&[
+        "cam",
+        "time",
+        "--intake",
+        coarse.to_str().unwrap(),
+        "--exhaust",
+        coarse.to_str().unwrap(),
+        "--ivo-deg",
+        "340",
+        "--evo-deg",
+        "130",
+    ]);
+    assert!(o2.status.success(), "{}", stderr(&o2));
+    let c2 = stdout(&o2);
+    let (crank2, intake2, exhaust2) = (
+        column(&c2, "crank_deg"),
+        column(&c2, "intake_lift_m"),
+        column(&c2, "exhaust_lift_m"),
+    );
+    assert_eq!(crank2.len(), 360);
+    for (k, c) in crank2.iter().enumerate() {
+        assert_eq!(*c, 2.0 * k as f64);
+    }
+    assert!(intake2[169] <= 1e-9 && intake2[170] > 1e-9, "{intake2:?}");
+    assert!(exhaust2[64] <= 1e-9 && exhaust2[65] > 1e-9, "{exhaust2:?}");
+    // and each closes at its first closed sample after (every 2°, wrapping round the cycle)
+    let closes = |lift: &[f64], open: usize| {
+        let k = (open..open + 360).find(|k| lift[k % 360] <= 1e-9).unwrap();
+        2.0 * (k % 360) as f64
+    };
+    let err2 = stderr(&o2);
+    for said in [
+        "IVO 340.0°".to_string(),
+        "EVO 130.0°".to_string(),
+        format!("IVC {:.1}°", closes(&intake2, 170)),
+        format!("EVC {:.1}°", closes(&exhaust2, 65)),
+    ] {
+        assert!(err2.contains(&said), "{said}: {err2}");
+    }
+
     // a plain shift moves the curve by whole samples exactly
     let o = vengine(&[
         "cam",
