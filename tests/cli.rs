@@ -1301,10 +1301,12 @@ fn valve_area_command() {
         &vengine(&["valve-area", "--valve", "intake", "--points", "1"]),
         &["--points"],
     );
-    rejected(
-        &vengine(&["valve-area", "--valve", "intake", "--max-lift-m", "-1"]),
-        &["--max-lift-m"],
-    );
+    for (lift, shown) in [("-1", "-1"), ("0", "0"), ("1.5", "1.5"), ("nan", "NaN")] {
+        rejected(
+            &vengine(&["valve-area", "--valve", "intake", "--max-lift-m", lift]),
+            &[&format!("--max-lift-m {shown}: must be in (0, 1] m")],
+        );
+    }
     rejected(
         &vengine(&["valve-area", "--valve", "intake", "--engine", TABLE_4_1]),
         &["[valves.intake]"],
