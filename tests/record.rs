@@ -400,7 +400,7 @@ fn a_run_s_recorded_curves_are_its_table_s() {
 
 /// `verify --rrd` read back: each quantity's recorded error, as a fraction of its tolerance,
 /// reaches over both runs the largest the report states (no step's error lost between
-/// frames), above 1 exactly for the quantities that fail; and the rapier bodies' piston pins
+/// frames), above 1 exactly for the quantities that fail, under its own run only; and the rapier bodies' piston pins
 /// follow the analytic ghost's to within the report's largest position error.
 #[test]
 fn the_verification_s_recorded_errors_are_its_report_s() {
@@ -437,6 +437,13 @@ fn the_verification_s_recorded_errors_are_its_report_s() {
             "{name}: {recorded} recorded, {stated} in the report"
         );
         assert_eq!(recorded > 1.0, !q["passed"].as_bool().unwrap(), "{name}");
+        // each quantity is compared in one of the runs (the driven run's kinematics and
+        // forces, the free run's angle, speed and energy), and drawn under that run only
+        let phases: Vec<_> = ["driven", "free"]
+            .into_iter()
+            .filter(|phase| r.scalars.contains_key(&format!("errors/{phase}/{name}")))
+            .collect();
+        assert_eq!(phases.len(), 1, "{name} drawn under {phases:?}");
     }
     // the driven run's frames (up to its last error's time): each cylinder's rapier piston
     // where the ghost's is, to the report's largest piston position error and the f32
