@@ -1470,8 +1470,56 @@ fn valvetrain_and_simulated_valve_areas() {
     }
     // the nose: 8.5 mm lobe less 0.2 mm clearance, at 470°
     assert!((c1[470] - 0.0083).abs() < 1e-6, "{}", c1[470]);
-    assert!(stderr(&o).contains("overlap"));
     assert!(!stderr(&o).contains("lobe from"), "{}", stderr(&o));
+    // cylinder 1's events said at zero lift and at 1 mm (to 0.1°, from 7200 samples): the
+    // table's open rows (every 1°) lie between them, and the overlap is the exhaust's
+    // closing less the intake's opening
+    let e1 = column(&csv, "cyl1_exhaust_lift_m");
+    for (label, check) in [("zero lift", 0.0), ("1 mm", 0.001)] {
+        let line = stderr(&o)
+            .lines()
+            .find(|l| l.contains(&format!("cylinder 1 at {label}:")))
+            .unwrap_or_else(|| panic!("{label}: {}", stderr(&o)))
+            .to_string();
+        // the five angles said, in order: IVO, IVC, EVO, EVC, overlap
+        let angles: Vec<f64> = line
+            .split(|c: char| !(c.is_ascii_digit() || c == '.'))
+            .filter(|w| w.contains('.'))
+            .map(|w| w.parse().unwrap())
+            .collect();
+        let [ivo, ivc, evo, evc, overlap] = angles[..] else {
+            panic!("{line}");
+        };
+        let open = |lift: &[f64]| {
+            let rows: Vec<usize> = (0..720).filter(|k| lift[*k] > check).collect();
+            (rows[0] as f64, rows[rows.len() - 1] as f64)
+        };
+        // (both events within the cycle here: no wrap past 720°)
+        let (first, last) = open(&c1);
+        assert!(
+            first >= ivo - 0.05 && first < ivo + 1.0 && last <= ivc + 0.05 && last > ivc - 1.0,
+            "{line}: intake open rows {first}..{last}"
+        );
+        let (first, last) = open(&e1);
+        assert!(
+            first >= evo - 0.05 && first < evo + 1.0 && last <= evc + 0.05 && last > evc - 1.0,
+            "{line}: exhaust open rows {first}..{last}"
+        );
+        assert!((overlap - (evc - ivo)).abs() < 0.11, "{line}");
+    }
+    // every 2°: 360 rows, each the 1° table's at its angle
+    let o2 = vengine(&["valvetrain", "--rpm", "3000", "--step-deg", "2"]);
+    assert!(o2.status.success(), "{}", stderr(&o2));
+    let csv2 = stdout(&o2);
+    let (theta2, lift2) = (
+        column(&csv2, "theta_deg"),
+        column(&csv2, "cyl1_intake_lift_m"),
+    );
+    assert_eq!(theta2.len(), 360);
+    for k in 0..360 {
+        assert_eq!(theta2[k], 2.0 * k as f64);
+        assert!((lift2[k] - c1[2 * k]).abs() < 1e-15, "at {}°", 2 * k);
+    }
     // an engine on measured lobes says where each came from and how it was placed
     let measured = vengine(&[
         "valvetrain",
