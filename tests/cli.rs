@@ -609,6 +609,11 @@ fn throttle_command_models_and_overrides() {
     // the built-in engine's [throttle]: 86° wide open
     let o = vengine(&["throttle", "--step-deg", "43"]);
     assert_eq!(stdout(&o).lines().count(), 1 + 3);
+    let alpha = column(&stdout(&o), "alpha_deg");
+    assert!(
+        alpha[..2] == [0.0, 43.0] && (alpha[2] - 86.0).abs() < 1e-12,
+        "{alpha:?}"
+    );
     rejected(
         &vengine(&["throttle", "--bore-m", "0.06"]),
         &["--bore-m", "--shaft-m", "--closed-deg"],
@@ -635,6 +640,23 @@ fn throttle_command_models_and_overrides() {
                 closed,
             ]),
             needles,
+        );
+    }
+    for (bore, needle) in [
+        ("0", "--bore-m 0: must be in (0, 1000] m"),
+        ("nan", "--bore-m NaN: must be a finite number"),
+    ] {
+        rejected(
+            &vengine(&[
+                "throttle",
+                "--bore-m",
+                bore,
+                "--shaft-m",
+                "0.01",
+                "--closed-deg",
+                "5",
+            ]),
+            &[needle],
         );
     }
     rejected(&vengine(&["throttle", "--step-deg", "0"]), &["--step-deg"]);
@@ -664,8 +686,20 @@ fn tps_command_converts_voltages() {
     let csv = stdout(&o);
     assert_eq!(column(&csv, "tps_percent"), [0.0, 50.0, 100.0]);
     assert_eq!(column(&csv, "alpha_deg"), [0.0, 43.0, 86.0]);
+    // without --voltage: 21 voltages from closed to wide open, 5% apart
     let o = vengine(&["tps", "--closed-v", "0.5", "--wot-v", "4.5"]);
     assert_eq!(stdout(&o).lines().count(), 1 + 21);
+    let (volts, percent) = (
+        column(&stdout(&o), "voltage_v"),
+        column(&stdout(&o), "tps_percent"),
+    );
+    for i in 0..=20 {
+        assert!(
+            (volts[i] - (0.5 + 0.2 * i as f64)).abs() < 1e-12,
+            "{volts:?}"
+        );
+        assert!((percent[i] - 5.0 * i as f64).abs() < 1e-12, "{percent:?}");
+    }
     rejected(
         &vengine(&["tps", "--closed-v", "1", "--wot-v", "1"]),
         &["--closed-v", "differ"],
