@@ -1039,7 +1039,47 @@ fn otto_command_states_sweep_and_pv() {
         &vengine(&["otto", "--heat-kj-kg", "nan"]),
         &["--heat-kj-kg"],
     );
+    // each setting refused at its lower bound and past its upper one
+    let ratio = "a compression ratio in (1, 1000]";
+    let (t1, p1, heat) = (
+        "a temperature in (0, 6000] K",
+        "a pressure in (0, 1e9] Pa",
+        "a heat addition in (0, 1e5] kJ/kg",
+    );
+    for (flag, value, range) in [
+        ("--compression-ratio", "1000.5", ratio),
+        ("--t1-k", "0", t1),
+        ("--t1-k", "6000.5", t1),
+        ("--p1-pa", "0", p1),
+        ("--p1-pa", "2000000000", p1),
+        ("--heat-kj-kg", "0", heat),
+        ("--heat-kj-kg", "100001", heat),
+    ] {
+        rejected(
+            &vengine(&["otto", flag, value]),
+            &[&format!("{flag} {value}: must be {range}")],
+        );
+    }
     rejected(&vengine(&["otto", "--properties", "magic"]), &["magic"]);
+    // a cycle beyond its properties' valid temperatures is warned of, at either end; one
+    // within them is not
+    let warning = |args: &[&str]| {
+        let o = vengine(&[&["otto", "--properties", "nasa"][..], args].concat());
+        assert!(o.status.success(), "{}", stderr(&o));
+        stderr(&o)
+    };
+    assert!(!warning(&[]).contains("warning"), "{}", warning(&[]));
+    for (args, spans) in [
+        (&["--t1-k", "150"][..], "spans 150–"),
+        (&["--heat-kj-kg", "20000"][..], "spans 300–"),
+    ] {
+        let said = warning(args);
+        assert!(
+            said.contains(spans)
+                && said.contains("outside the Nasa properties' valid range 300–3500 K"),
+            "{args:?}: {said}"
+        );
+    }
 }
 
 #[test]
