@@ -1025,8 +1025,62 @@ fn otto_command_states_sweep_and_pv() {
         "efficiency rises with r"
     );
     assert!(stderr(&o).contains("warning") && stderr(&o).contains("valid range"));
+    // constant properties (γ = 1.4): the sweep every 0.5 from r = 2 to 20 at the textbook
+    // 1 − r^(1−γ)
+    let o = vengine(&["otto", "--sweep", "--properties", "constant"]);
+    let (r, eff) = (
+        column(&stdout(&o), "compression_ratio"),
+        column(&stdout(&o), "efficiency"),
+    );
+    assert_eq!(r.len(), 37);
+    for (i, (r, e)) in r.iter().zip(&eff).enumerate() {
+        assert_eq!(*r, 2.0 + 0.5 * i as f64);
+        assert!((e - (1.0 - r.powf(-0.4))).abs() < 1e-12, "r = {r}: {e}");
+    }
     let o = vengine(&["otto", "--pv"]);
     assert_eq!(stdout(&o).lines().count(), 1 + 100 + 98 + 100 + 99);
+    // and its P–v diagram: the compression and expansion isentropes p·v^γ = const, their
+    // volumes spaced evenly in log v, the heat added at v2 and taken out at v1 in even steps
+    // of pressure, from and to the cycle's own four states (its --json)
+    let o = vengine(&["otto", "--pv", "--properties", "constant"]);
+    let pv = stdout(&o);
+    let (v, p) = (column(&pv, "v_m3_kg"), column(&pv, "p_pa"));
+    let o = vengine(&["otto", "--json", "--properties", "constant"]);
+    let state: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let at = |key: &str| state[key].as_f64().unwrap();
+    let (v1, v2) = (at("v1_m3_kg"), at("v2_m3_kg"));
+    let (p1, p2, p3, p4) = (at("p1_pa"), at("p2_pa"), at("p3_pa"), at("p4_pa"));
+    assert_eq!(v.len(), 397);
+    let close = |a: f64, b: f64, what: String| {
+        assert!((a / b - 1.0).abs() < 1e-12, "{what}: {a} against {b}");
+    };
+    for i in 0..100 {
+        let f = i as f64 / 99.0;
+        // compression from state 1 to 2, expansion from 3 (at v2) to 4 (at v1)
+        close(v[i], v1 * (v2 / v1).powf(f), format!("compression row {i}"));
+        close(
+            p[i] * v[i].powf(1.4),
+            p1 * v1.powf(1.4),
+            format!("p·v^γ row {i}"),
+        );
+        let k = 198 + i;
+        close(v[k], v2 * (v1 / v2).powf(f), format!("expansion row {k}"));
+        close(
+            p[k] * v[k].powf(1.4),
+            p3 * v2.powf(1.4),
+            format!("p·v^γ row {k}"),
+        );
+    }
+    for i in 1..99 {
+        let k = 99 + i;
+        close(v[k], v2, format!("heat addition row {k}"));
+        close(p[k], p2 + (p3 - p2) * i as f64 / 99.0, format!("row {k}"));
+    }
+    for i in 1..=99 {
+        let k = 297 + i;
+        close(v[k], v1, format!("heat rejection row {k}"));
+        close(p[k], p4 + (p1 - p4) * i as f64 / 99.0, format!("row {k}"));
+    }
     rejected(
         &vengine(&["otto", "--compression-ratio", "1"]),
         &["--compression-ratio 1: must be a compression ratio in (1, 1000]"],
