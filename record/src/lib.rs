@@ -40,7 +40,7 @@ pub use drawing::{
     ENGINE, RAPIER,
 };
 pub use error::RecordError;
-pub use read::{RecordedValues, Sample};
+pub use read::{RecordedValues, Sample, StaticValues};
 
 /// The Rerun SDK this crate records with, under the `rerun` crate's paths (`rerun::Scalars`,
 /// `rerun::blueprint::Blueprint`, …), re-exported so the binary and the tests use the very same

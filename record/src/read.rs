@@ -3,11 +3,13 @@
 //! that a test, or a script of the user's, can check or take out what the viewer will show.
 
 use crate::error::RecordError;
+use crate::rerun::components::LineStrip3D;
 use crate::rerun::components::{RotationAxisAngle, Scalar, Translation3D};
 use crate::rerun::log::{Chunk, LogMsg};
+use crate::rerun::LineStrips3D;
 use crate::rerun::{Scalars, StoreKind, TimelineName, Transform3D};
 use re_log_encoding::DecoderApp;
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeMap;
 use std::path::Path;
 
 /// One value an entity holds at one step.
@@ -21,13 +23,26 @@ pub struct Sample<T> {
     pub value: T,
 }
 
+/// An entity's static values: those vengine checks a drawing by (the placing of each
+/// cylinder's frame, the lines of its bore, axis and offset).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct StaticValues {
+    /// Its `Transform3D` translation (m), where it has one.
+    pub translation: Option<[f64; 3]>,
+    /// Its `Transform3D` rotation about +z (rad, counter-clockwise positive), where it has
+    /// one.
+    pub rotation: Option<f64>,
+    /// Its `LineStrips3D` strips, each its points (m).
+    pub line_strips: Vec<Vec<[f64; 3]>>,
+}
+
 /// The temporal values of a recording by entity path (without the leading `/`), each
 /// entity's samples in the order of their time (those at one time in the order logged):
 /// its scalars (`plots/…`, `errors/…`), and its bodies' transforms (`engine/…`), a
 /// translation (m) and a rotation about +z (rad, counter-clockwise positive as Rerun's; the
 /// drawing turns a clockwise-positive angle a by −a); and the paths that hold static data
-/// (the drawn bodies, the curves' names), without it. The blueprint is left out, as are the
-/// values of steps logged without both timelines.
+/// (the drawn bodies, the curves' names) with some of it. The blueprint is left out, as are
+/// the values of steps logged without both timelines.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct RecordedValues {
     /// Each entity's `Scalars` (one a step).
@@ -36,8 +51,8 @@ pub struct RecordedValues {
     pub translations: BTreeMap<String, Vec<Sample<[f64; 3]>>>,
     /// Each body's `Transform3D` rotation about +z (rad).
     pub rotations: BTreeMap<String, Vec<Sample<f64>>>,
-    /// The entities with static data.
-    pub static_entities: BTreeSet<String>,
+    /// The entities with static data, with its transform and line strips.
+    pub statics: BTreeMap<String, StaticValues>,
 }
 
 /// The value logged at a step of `(crank_angle, time_ns)`.
@@ -52,9 +67,9 @@ fn sample<T>((crank_angle, time_ns): (i64, i64), value: T) -> Sample<T> {
 impl RecordedValues {
     /// Reads the recording in the `.rrd` file at `path`.
     ///
-    /// Errors where the file cannot be read or decoded, where a step holds more than one
-    /// scalar or translation, and where a rotation is not about +z (vengine draws in planes
-    /// across the crankshaft).
+    /// Errors where the file cannot be read or decoded, where a row (a step, or an entity's
+    /// static data) holds more than one scalar, translation or rotation, and where a
+    /// rotation is not about +z (vengine draws in planes across the crankshaft).
     pub fn read(path: &Path) -> Result<Self, RecordError> {
         let failed = |reason: String| RecordError::Read {
             path: path.display().to_string(),
@@ -77,10 +92,6 @@ impl RecordedValues {
             let chunk = Chunk::from_arrow_msg(&arrow).map_err(|e| failed(e.to_string()))?;
             let entity = chunk.entity_path().to_string();
             let entity = entity.trim_start_matches('/').to_string();
-            if chunk.is_static() {
-                r.static_entities.insert(entity);
-                continue;
-            }
             let steps = |id| {
                 chunk
                     .iter_component_indices(crank, id)
@@ -88,13 +99,45 @@ impl RecordedValues {
                     .map(|((a, _), (t, _))| (a.as_i64(), t.as_i64()))
                     .collect::<Vec<_>>()
             };
+            // a rotation's angle about +z (rad)
+            let about_z = |rotation: crate::rerun::datatypes::RotationAxisAngle| {
+                if rotation.axis.0 == [0.0, 0.0, 1.0] {
+                    Ok(f64::from(rotation.angle.radians))
+                } else {
+                    Err(failed(format!(
+                        "{entity}: a rotation about {:?}, not +z",
+                        rotation.axis.0
+                    )))
+                }
+            };
             let one = |len: usize, what: &str| {
                 if len == 1 {
                     Ok(())
                 } else {
-                    Err(failed(format!("{entity}: {len} {what} at one step")))
+                    Err(failed(format!("{entity}: {len} {what} in one row")))
                 }
             };
+            if chunk.is_static() {
+                let values = r.statics.entry(entity.clone()).or_default();
+                let id = Transform3D::descriptor_translation().component;
+                for v in chunk.iter_component::<Translation3D>(id) {
+                    one(v.len(), "translations")?;
+                    values.translation = Some(v[0].0 .0.map(f64::from));
+                }
+                let id = Transform3D::descriptor_rotation_axis_angle().component;
+                for v in chunk.iter_component::<RotationAxisAngle>(id) {
+                    one(v.len(), "rotations")?;
+                    values.rotation = Some(about_z(v[0].0)?);
+                }
+                let id = LineStrips3D::descriptor_strips().component;
+                for v in chunk.iter_component::<LineStrip3D>(id) {
+                    values.line_strips = v
+                        .iter()
+                        .map(|strip| strip.0.iter().map(|p| p.0.map(f64::from)).collect())
+                        .collect();
+                }
+                continue;
+            }
             let id = Scalars::descriptor_scalars().component;
             for (at, v) in steps(id)
                 .into_iter()
@@ -119,14 +162,7 @@ impl RecordedValues {
                 .zip(chunk.iter_component::<RotationAxisAngle>(id))
             {
                 one(v.len(), "rotations")?;
-                let rotation = v[0].0;
-                if rotation.axis.0 != [0.0, 0.0, 1.0] {
-                    return Err(failed(format!(
-                        "{entity}: a rotation about {:?}, not +z",
-                        rotation.axis.0
-                    )));
-                }
-                let s = sample(at, f64::from(rotation.angle.radians));
+                let s = sample(at, about_z(v[0].0)?);
                 r.rotations.entry(entity.clone()).or_default().push(s);
             }
         }

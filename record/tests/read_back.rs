@@ -5,14 +5,17 @@
 //! timelines, the rotation sense of the logged transforms, the units of the curves, the
 //! torque's sign), to the f32 precision Rerun stores transforms in.
 
+use std::collections::BTreeSet;
 use std::f64::consts::PI;
-use vengine_analytic::{CrankGeometry, Cranktrain, Engine, MassProperties, Mechanism, Strokes};
+use vengine_analytic::{
+    CrankGeometry, Cranktrain, Engine, MassProperties, Mechanism, Placement, Strokes,
+};
 use vengine_record::{
     animate, blueprint, open, AnimationOptions, RecordedValues, Sample, Scene, Sink,
 };
 
 /// An offset crank (crank offset 8 mm, pin offset 4 mm) so that every sign the offsets carry
-/// shows, on a four-cylinder 1-3-4-2 engine.
+/// shows, on a four-cylinder 1-3-4-2 engine (its banks placed in `recorded`).
 const GEOMETRY: CrankGeometry = CrankGeometry {
     crank_radius: 0.027,
     rod_length: 0.11,
@@ -50,11 +53,20 @@ fn largest(v: &[f64]) -> f64 {
 /// The animation of one revolution at 1° steps, written by `open` and `animate` as the
 /// command line does to a file of its own (`name`: the tests run at once), and read back.
 fn recorded(name: &str) -> (Scene, RecordedValues, usize) {
+    // two banks 60° apart (a V4), 90 mm apart along the crankshaft: every frame's place shows
+    let placements: Vec<Placement> = (0..4)
+        .map(|i| Placement {
+            bank_angle: if i % 2 == 0 { -PI / 6.0 } else { PI / 6.0 },
+            axial_position: -0.09 * i as f64,
+        })
+        .collect();
     let engine = Engine::from_firing_order(
         Mechanism::new(GEOMETRY).unwrap(),
         Strokes::Four,
         &[1, 3, 4, 2],
     )
+    .unwrap()
+    .with_placements(&placements)
     .unwrap();
     let scene = Scene::new(Cranktrain::new(engine, MASSES).unwrap(), None, None).unwrap();
     let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
@@ -125,8 +137,7 @@ fn every_step_is_on_both_timelines_with_every_body_and_curve() {
     assert_eq!(entities, 4 * 10 + 1);
     // static: the recording's properties, the engine's view coordinates, each cylinder's place
     // and its drawn bodies, and every curve's name
-    let mut expected: std::collections::BTreeSet<String> =
-        ["__properties", "engine"].map(String::from).into();
+    let mut expected: BTreeSet<String> = ["__properties", "engine"].map(String::from).into();
     for c in 1..=4 {
         expected.insert(format!("engine/cylinder_{c}"));
         for part in [
@@ -144,7 +155,7 @@ fn every_step_is_on_both_timelines_with_every_body_and_curve() {
         }
     }
     expected.extend(r.scalars.keys().cloned());
-    assert_eq!(r.static_entities, expected);
+    assert_eq!(r.statics.keys().cloned().collect::<BTreeSet<_>>(), expected);
 }
 
 /// The logged bodies join where the mechanism does: from each cylinder's logged crank
@@ -294,5 +305,68 @@ fn the_logged_torque_balances_the_logged_bodies_energy() {
     let top = largest(&total);
     for (k, (t, s)) in total.iter().zip(&sum).enumerate() {
         assert!((t - s).abs() < 1e-14 * top, "at {k}°: {t} against {s}");
+    }
+}
+
+/// The static drawing is the engine's: each cylinder's frame placed at its axial position and
+/// turned by its bank angle, its bore's walls a bore apart about the bore's axis at x = −O_c,
+/// the axis on it, and the offset line at x = −(O_c + O_t) spanning the piston pin's travel,
+/// √((L − K)² − O²) to √((L + K)² − O²), with a tenth of the bore beyond each end.
+#[test]
+fn the_static_drawing_is_the_engine_s() {
+    let (scene, r, _) = recorded("static");
+    let g = GEOMETRY;
+    let offset = g.crank_offset + g.pin_offset;
+    let pin_tdc = ((g.rod_length + g.crank_radius).powi(2) - offset.powi(2)).sqrt();
+    let pin_bdc = ((g.rod_length - g.crank_radius).powi(2) - offset.powi(2)).sqrt();
+    // f32 coordinates of up to ~0.2 m
+    let slack = 5e-8;
+    let placements = scene.train().engine().placements();
+    for c in 1..=4 {
+        let path = |part: &str| format!("engine/cylinder_{c}{part}");
+        let frame = &r.statics[&path("")];
+        let placement = placements[c - 1];
+        let z = frame.translation.expect("the cylinder's place")[2];
+        assert!(
+            (z - placement.axial_position).abs() < slack,
+            "cylinder {c}: z {z}"
+        );
+        let turn = frame.rotation.expect("the cylinder's bank");
+        assert!(
+            (turn + placement.bank_angle).abs() < 1e-7,
+            "cylinder {c}: {turn}"
+        );
+        let xs = |part: &str| -> Vec<f64> {
+            r.statics[&path(part)].line_strips[0]
+                .iter()
+                .map(|p| p[0])
+                .collect()
+        };
+        let walls = xs("/bore");
+        let (left, right) = (walls[0], walls[walls.len() - 1]);
+        assert!(
+            (right - left - g.bore).abs() < slack,
+            "cylinder {c}: {walls:?}"
+        );
+        assert!((0.5 * (left + right) + g.crank_offset).abs() < slack);
+        for x in xs("/axis") {
+            assert!(
+                (x + g.crank_offset).abs() < slack,
+                "cylinder {c}: axis at {x}"
+            );
+        }
+        let line = &r.statics[&path("/offset_line")].line_strips[0];
+        assert_eq!(line.len(), 2);
+        for p in line {
+            assert!((p[0] + offset).abs() < slack, "cylinder {c}: {line:?}");
+        }
+        assert!(
+            (line[0][1] - (pin_bdc - 0.1 * g.bore)).abs() < slack,
+            "{line:?}"
+        );
+        assert!(
+            (line[1][1] - (pin_tdc + 0.1 * g.bore)).abs() < slack,
+            "{line:?}"
+        );
     }
 }
