@@ -2145,18 +2145,21 @@ fn cam_time_places_the_events_and_reports_the_overlap() {
     }
     // the solved lobe: nose at crank 0, open for 288° (see cam_build_and_solve), so it opens
     // at 576° and closes at 144°; both file formats are read alike
-    let o = vengine(&[
-        "cam",
-        "time",
-        "--intake",
-        csv_lift.to_str().unwrap(),
-        "--exhaust",
-        thesis_lift.to_str().unwrap(),
-        "--ivo-deg",
-        "340",
-        "--evo-deg",
-        "130",
-    ]);
+    let timed = |intake: &std::path::Path, exhaust: &std::path::Path| {
+        vengine(&[
+            "cam",
+            "time",
+            "--intake",
+            intake.to_str().unwrap(),
+            "--exhaust",
+            exhaust.to_str().unwrap(),
+            "--ivo-deg",
+            "340",
+            "--evo-deg",
+            "130",
+        ])
+    };
+    let o = timed(&csv_lift, &thesis_lift);
     assert!(o.status.success(), "{}", stderr(&o));
     let csv = stdout(&o);
     assert_eq!(
@@ -2216,18 +2219,7 @@ fn cam_time_places_the_events_and_reports_the_overlap() {
         coarse.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let o2 = vengine(&[
-        "cam",
-        "time",
-        "--intake",
-        coarse.to_str().unwrap(),
-        "--exhaust",
-        coarse.to_str().unwrap(),
-        "--ivo-deg",
-        "340",
-        "--evo-deg",
-        "130",
-    ]);
+    let o2 = timed(&coarse, &coarse);
     assert!(o2.status.success(), "{}", stderr(&o2));
     let c2 = stdout(&o2);
     let (crank2, intake2, exhaust2) = (

@@ -1,6 +1,7 @@
 //! The Rerun recordings as a user makes them: `animate`, `verify --rrd`, `simulate --rrd` and
-//! `transient --rrd` write `.rrd` files on the built-in engine and the examples, and bad requests are refused in one
-//! line. (`.ci/run` then opens the files with the official `rerun` tool of the same version.)
+//! `transient --rrd` write `.rrd` files on the built-in engine and the examples, read back
+//! they hold the run's own numbers, and bad requests are refused in one line. (`.ci/run` then
+//! opens the files with the official `rerun` tool of the same version.)
 
 use std::path::PathBuf;
 use std::process::{Command, Output};
@@ -80,60 +81,6 @@ fn animate_records_the_builtin_engine_and_every_example() {
         assert!(o.status.success(), "{engine}: {}", stderr(&o));
         check_rrd(&path, 10_000);
     }
-}
-
-#[test]
-fn verify_and_simulate_record_their_runs() {
-    let path = scratch("verify.rrd");
-    let o = vengine(&[
-        "verify",
-        "--rpm",
-        "3000",
-        "--revolutions",
-        "0.25",
-        "--steps-per-rev",
-        "4000",
-        "--rrd",
-        path.to_str().unwrap(),
-    ]);
-    // the run's verdict is the exit code (0 or 3); the recording is written either way
-    assert!(matches!(o.status.code(), Some(0 | 3)), "{}", stderr(&o));
-    check_rrd(&path, 20_000);
-    let path = scratch("simulate.rrd");
-    let o = vengine(&[
-        "simulate",
-        "--mode",
-        "torque",
-        "--torque-nm",
-        "100",
-        "--initial-rpm",
-        "1000",
-        "--duration-s",
-        "0.05",
-        "--rrd",
-        path.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    check_rrd(&path, 20_000);
-    // the fired engine through a throttle step, from the committed mean-value fit
-    let path = scratch("transient.rrd");
-    let fit = concat!(env!("CARGO_MANIFEST_DIR"), "/docs/map/mean-value.toml");
-    let o = vengine(&[
-        "transient",
-        "--fit",
-        fit,
-        "--free-crankshaft",
-        "--settle-cycles",
-        "2",
-        "--step-at-s",
-        "0.02",
-        "--duration-s",
-        "0.05",
-        "--rrd",
-        path.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    check_rrd(&path, 200_000);
 }
 
 #[test]
@@ -346,6 +293,7 @@ fn a_run_s_recorded_curves_are_its_table_s() {
         "--rrd",
         path.to_str().unwrap(),
     ]);
+    check_rrd(&path, 20_000);
     compare(
         &read(&path),
         &table,
@@ -370,6 +318,7 @@ fn a_run_s_recorded_curves_are_its_table_s() {
         "--rrd",
         path.to_str().unwrap(),
     ]);
+    check_rrd(&path, 200_000);
     compare(
         &read(&path),
         &table,
@@ -400,8 +349,9 @@ fn a_run_s_recorded_curves_are_its_table_s() {
 
 /// `verify --rrd` read back: each quantity's recorded error, as a fraction of its tolerance,
 /// reaches over both runs the largest the report states (no step's error lost between
-/// frames), above 1 exactly for the quantities that fail, under its own run only; and the rapier bodies' piston pins
-/// follow the analytic ghost's to within the report's largest position error.
+/// frames), above 1 exactly for the quantities that fail, under its own run only; and the
+/// rapier bodies' piston pins follow the analytic ghost's to within the report's largest
+/// position error.
 #[test]
 fn the_verification_s_recorded_errors_are_its_report_s() {
     let path = scratch("verify-report.rrd");
@@ -418,6 +368,7 @@ fn the_verification_s_recorded_errors_are_its_report_s() {
         path.to_str().unwrap(),
     ]);
     assert!(matches!(o.status.code(), Some(0 | 3)), "{}", stderr(&o));
+    check_rrd(&path, 20_000);
     let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let r = read(&path);
     let quantities = report["quantities"].as_array().unwrap();

@@ -270,29 +270,6 @@ pub fn animate(
 mod tests {
     use super::*;
     use crate::error::RecordError;
-    use vengine_analytic::{CrankGeometry, Cranktrain, Engine, MassProperties, Mechanism, Strokes};
-
-    fn scene() -> Scene {
-        let g = CrankGeometry {
-            crank_radius: 0.027,
-            rod_length: 0.13,
-            crank_offset: 0.0,
-            pin_offset: 0.0,
-            bore: 0.072,
-            compression_ratio: 10.0,
-            rod_cg_from_big_end: 0.04,
-        };
-        let engine =
-            Engine::from_firing_order(Mechanism::new(g).unwrap(), Strokes::Four, &[1, 3, 4, 2])
-                .unwrap();
-        let masses = MassProperties {
-            piston_mass: 0.3,
-            rod_mass: 0.4,
-            rod_inertia: 1.5e-3,
-            crankshaft_inertia: 0.08,
-        };
-        Scene::new(Cranktrain::new(engine, masses).unwrap(), None, None).unwrap()
-    }
 
     /// Each setting is refused outside its range, naming it and the range, and taken at its
     /// bounds; a span shorter than a step records one step (two frames).
@@ -301,7 +278,7 @@ mod tests {
         let (rec, _storage) = RecordingStreamBuilder::new("vengine-test")
             .memory()
             .unwrap();
-        let s = scene();
+        let s = crate::drawing::tests::scene(0.0, 0.0, 0.13);
         let run = |rpm, revolutions, step_deg| {
             animate(
                 &rec,

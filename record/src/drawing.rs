@@ -622,11 +622,13 @@ impl Scene {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use vengine_analytic::{CrankGeometry, Engine, MassProperties, Mechanism, Strokes};
 
-    fn scene(crank_offset: f64, pin_offset: f64, rod_length: f64) -> Scene {
+    /// A four-cylinder 1-3-4-2 scene of 27 mm crank radius and 72 mm bore with these offsets
+    /// and rod length (m), without valves.
+    pub(crate) fn scene(crank_offset: f64, pin_offset: f64, rod_length: f64) -> Scene {
         let g = CrankGeometry {
             crank_radius: 0.027,
             rod_length,
