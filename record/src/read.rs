@@ -183,3 +183,64 @@ impl RecordedValues {
             .map(|s| s.iter().map(|s| s.value).collect())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A file that is missing, or not a recording, or a recording cut short, is refused
+    /// naming the file, never read as an empty recording.
+    #[test]
+    fn what_is_not_a_recording_is_refused_naming_the_file() {
+        let dir = std::env::temp_dir().join(format!("vengine-read-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let missing = dir.join("missing.rrd");
+        let text = dir.join("text.rrd");
+        std::fs::write(&text, "theta_deg,total_nm\n0,1\n").unwrap();
+        for path in [&missing, &text] {
+            match RecordedValues::read(path) {
+                Err(RecordError::Read { path: named, .. }) => {
+                    assert_eq!(named, path.display().to_string())
+                }
+                other => panic!("{}: {other:?}", path.display()),
+            }
+        }
+        // a recording cut in half (a run stopped mid-write): what it holds up to the cut, or a
+        // refusal naming the file, not a panic
+        let (rec, storage) = crate::rerun::RecordingStreamBuilder::new("vengine-test")
+            .memory()
+            .unwrap();
+        let scene = crate::drawing::tests::scene(0.0, 0.0, 0.13);
+        let options = crate::AnimationOptions {
+            rpm: 3000.0,
+            revolutions: 0.1,
+            step_deg: 1,
+        };
+        crate::animate(&rec, &scene, &options).unwrap();
+        let bytes = storage.drain_as_bytes().unwrap();
+        let whole = dir.join("whole.rrd");
+        std::fs::write(&whole, &bytes).unwrap();
+        let read = RecordedValues::read(&whole).unwrap();
+        assert_eq!(
+            read.scalar("plots/inertia_torque_nm/total").unwrap().len(),
+            37
+        );
+        let cut = dir.join("cut.rrd");
+        std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
+        match RecordedValues::read(&cut) {
+            Ok(part) => {
+                let total = part
+                    .scalar("plots/inertia_torque_nm/total")
+                    .unwrap_or_default();
+                assert!(
+                    total.len() <= 37,
+                    "{} steps from half the file",
+                    total.len()
+                );
+            }
+            Err(RecordError::Read { path, .. }) => assert_eq!(path, cut.display().to_string()),
+            Err(other) => panic!("{other:?}"),
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
