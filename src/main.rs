@@ -2800,6 +2800,10 @@ fn verify(args: VerifyArgs) -> anyhow::Result<ExitCode> {
             &vengine::review::VERIFY_ERROR_VIEWS,
         )?;
         recorder.log(&rec, &scene, &report)?;
+        eprintln!(
+            "vengine verify: recorded {} frames of both runs",
+            recorder.frame_count()
+        );
     }
     let passed = report.passed();
     with_output(&args.common, |out| {

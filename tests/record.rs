@@ -426,5 +426,12 @@ fn the_verification_s_recorded_errors_are_its_report_s() {
             }
         }
         assert!(driven > 50, "{driven} driven frames");
+        // every frame said, each with its bodies
+        assert!(
+            stderr(&o).contains(&format!("recorded {} frames of both runs", rapier.len())),
+            "{} frames read back: {}",
+            rapier.len(),
+            stderr(&o)
+        );
     }
 }
