@@ -4577,10 +4577,10 @@ fn the_engine_file_s_manifolds_are_the_transient_s_defaults() {
     );
 }
 
-/// `transient --summary` on `fit` at 20° of throttle, the speed ramped from 2000 to 4000 rpm at
-/// 5000 rpm/s over a 0.6 s window, with `extra` flags: its table.
-fn ramp_sweep(fit: &std::path::Path, extra: &[&str]) -> String {
-    let o = vengine(
+/// `transient --summary` on `fit` at 20° of throttle, the speed ramped from 2000 rpm to `to_rpm`
+/// at 5000 rpm/s over a window of `duration_s`, with `extra` flags.
+fn ramped(fit: &std::path::Path, to_rpm: &str, duration_s: &str, extra: &[&str]) -> Output {
+    vengine(
         &[
             &[
                 "transient",
@@ -4593,17 +4593,22 @@ fn ramp_sweep(fit: &std::path::Path, extra: &[&str]) -> String {
                 "--to-deg",
                 "20",
                 "--ramp-to-rpm",
-                "4000",
+                to_rpm,
                 "--ramp-rpm-per-s",
                 "5000",
                 "--duration-s",
-                "0.6",
+                duration_s,
                 "--summary",
             ][..],
             extra,
         ]
         .concat(),
-    );
+    )
+}
+
+/// [`ramped`] to 4000 rpm over a 0.6 s window: its table.
+fn ramp_sweep(fit: &std::path::Path, extra: &[&str]) -> String {
+    let o = ramped(fit, "4000", "0.6", extra);
     assert!(o.status.success(), "{}", stderr(&o));
     stdout(&o)
 }
@@ -5179,26 +5184,7 @@ fn the_throttle_step_free_ramped_beyond_the_map_and_into_an_exhaust_volume() {
     // at 5000 rpm/s, from tables at its two ends: made at held speeds though the run ramps
     // (the tables would otherwise take the ramp from the run's settings and be refused), the
     // same speeds, the torque within 1% of the cycle model's at every cycle (measured 0.12%)
-    let o = vengine(&[
-        "transient",
-        "--fit",
-        fit.to_str().unwrap(),
-        "--rpm",
-        "2000",
-        "--from-deg",
-        "20",
-        "--to-deg",
-        "20",
-        "--ramp-to-rpm",
-        "2250",
-        "--ramp-rpm-per-s",
-        "5000",
-        "--duration-s",
-        "0.2",
-        "--summary",
-        "--traced",
-        "4",
-    ]);
+    let o = ramped(&fit, "2250", "0.2", &["--traced", "4"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stderr(&o).contains("at 2 speeds"), "{}", stderr(&o));
     let t = stdout(&o);

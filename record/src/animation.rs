@@ -327,14 +327,15 @@ mod tests {
             }
         }
         // at the bounds: 100 000 rev/min for 0.01 revolutions (3.6°, 4 steps of 1°), 1000
-        // revolutions at 90° (4000 steps)
+        // revolutions at 90° (4000 steps); the spans θ/ω (measured equal: bound a few ulp)
         let omega = 100_000.0 * std::f64::consts::PI / 30.0;
         let fast = run(100_000.0, 0.01, 1).unwrap();
         assert_eq!(fast.frames, 5);
-        assert!((fast.duration_s - 4f64.to_radians() / omega).abs() < 1e-18);
+        let span = 4f64.to_radians() / omega;
+        assert!((fast.duration_s - span).abs() <= 4.0 * f64::EPSILON * span);
         let long = run(3000.0, 1000.0, 90).unwrap();
         assert_eq!(long.frames, 4001);
-        assert!((long.duration_s - 0.02 * 1000.0).abs() < 1e-12);
+        assert!((long.duration_s - 20.0).abs() <= 4.0 * f64::EPSILON * 20.0);
         // 0.001 revolutions (0.36°) is less than the 1° step: one step all the same
         let short = run(3000.0, 0.001, 1).unwrap();
         assert_eq!(short.frames, 2);
