@@ -1051,8 +1051,9 @@ fn otto_command_states_sweep_and_pv() {
     let (v1, v2) = (at("v1_m3_kg"), at("v2_m3_kg"));
     let (p1, p2, p3, p4) = (at("p1_pa"), at("p2_pa"), at("p3_pa"), at("p4_pa"));
     assert_eq!(v.len(), 397);
+    // (measured 2.0e-15 relative at most, the powers' rounding)
     let close = |a: f64, b: f64, what: String| {
-        assert!((a / b - 1.0).abs() < 1e-12, "{what}: {a} against {b}");
+        assert!((a / b - 1.0).abs() < 1e-14, "{what}: {a} against {b}");
     };
     for i in 0..100 {
         let f = i as f64 / 99.0;
