@@ -1898,7 +1898,7 @@ fn torque_orders_and_maps() {
                 (theta[k], rpm.parse().unwrap(), alpha.parse().unwrap())
             );
             assert!(
-                (row[3] - total[k]).abs() < 1e-13 * amplitude,
+                (row[3] - total[k]).abs() < 2e-14 * amplitude,
                 "{row:?} {}",
                 total[k]
             );
@@ -2022,7 +2022,7 @@ fn balance_of_the_example_engines() {
     for (row, order) in orders.iter().enumerate().take(4) {
         let a = order_amplitude(*order);
         assert!(
-            (a - fy[row]).abs() < 1e-13 * fy[1],
+            (a - fy[row]).abs() < 1e-15 * fy[1],
             "order {order}: {a} from the series, {} in the table",
             fy[row]
         );
